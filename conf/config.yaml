@@ -1,0 +1,29 @@
+# GRAIL: the whole pipeline, one group per stage. Read top to bottom:
+# simulate (simulator, actuation) -> transform -> clustering -> llm candidates -> symbols.
+defaults:
+  - grail_schema
+  - simulator: pybullet
+  - actuation: default
+  - transform: arctan
+  - clustering: hdbscan
+  - llm: offline
+  - symbols: default
+  - tracking: mlflow
+  - experiment: null
+  - optional local: default
+  - _self_
+
+seed: 0
+progress: true
+# what the app returns to a sweeper: "ari" (needs the evaluation column), "dbcv" (HDBSCAN's
+# relative validity, needs no labels) or "n_clusters"
+objective: ari
+
+hydra:
+  run:
+    dir: ${paths.outputs}/runs/${now:%Y-%m-%d}/${now:%H-%M-%S}
+  sweep:
+    dir: ${paths.outputs}/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    subdir: ${hydra.job.num}
+  job:
+    chdir: false

@@ -1,0 +1,3 @@
+# @package _global_
+# The symbol stage alone (the default pipeline today).
+objective: ari

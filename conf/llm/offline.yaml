@@ -1,0 +1,9 @@
+# The offline provider: a deterministic SCRIPTED RESPONDER behind litellm. It is NOT a language
+# model; it derives every answer from the text of the prompt it is given.
+defaults:
+  - /schema/llm/llm@_here_
+  - _self_
+model: grail-offline/scripted
+concurrency: 8
+offline:
+  wrong_rate: 0.1    # probability of a plausible wrong phrase, the noise VSMA must remove

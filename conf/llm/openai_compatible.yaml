@@ -1,0 +1,9 @@
+# Any server that speaks the OpenAI API (vLLM, LM Studio, llama.cpp, a proxy): set api_base.
+defaults:
+  - /schema/llm/llm@_here_
+  - _self_
+model: openai/local-model
+api_base: http://127.0.0.1:8000/v1
+api_key_env: OPENAI_COMPATIBLE_API_KEY
+embedding_model: null
+concurrency: 4

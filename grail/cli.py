@@ -1,0 +1,151 @@
+"""The ``grail`` command: a thin Hydra app around :func:`grail.pipeline.run`.
+
+Before Hydra creates a run folder, the command composes the config from the same overrides and
+checks it (types, bounds, group choices, key names), so a bad value stops with one line on
+stderr, exit code 2, and nothing on disk or in MLflow. Each value of a sweep is checked too.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+from typing import Any, Sequence
+
+import hydra
+from hydra.core.global_hydra import GlobalHydra
+from hydra.core.hydra_config import HydraConfig
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.types import RunMode
+from omegaconf import DictConfig
+
+from grail.config import CONF_DIR, register_configs, validate
+from grail.errors import ConfigError, GrailError
+
+log = logging.getLogger("grail")
+EXIT_BAD_INPUT = 2
+
+register_configs()
+
+
+def _group_options(group: str) -> list[str]:
+    loader = GlobalHydra.instance().config_loader()
+    return sorted(o for o in loader.get_group_options(group) if not o.startswith("schema"))
+
+
+def _explain(exc: BaseException, overrides: Sequence[str]) -> str:
+    """Turn Hydra's multi-line composition errors into one line naming the override at fault."""
+    from hydra.errors import MissingConfigException
+
+    text = str(exc)
+    if isinstance(exc, MissingConfigException) or "Could not find" in text:
+        for override in overrides:
+            key, _, value = override.lstrip("+~").partition("=")
+            if "." not in key and f"'{key}/" in text:
+                return f"{key}={value}: no such option; choose one of: {', '.join(_group_options(key))}"
+    if "Could not override" in text or "not in struct" in text:
+        for override in overrides:
+            key = override.lstrip("+~").partition("=")[0]
+            if f"'{key}'" in text:
+                parent, _, leaf = key.rpartition(".")
+                return f"{key}: unknown key{' in ' + parent if parent else ''} (is '{leaf}' misspelt?)"
+    from grail.config import one_line
+
+    cause = exc.__cause__ or exc.__context__
+    if cause is not None and "Error merging override" in text:
+        override = text.rsplit("Error merging override", 1)[1].strip()
+        return f"{override}: {str(cause).strip().splitlines()[0]}"
+    return one_line(exc)
+
+
+def _sweep_points(overrides: Sequence[str]) -> list[list[str]]:
+    """Override lists to check: each value of every sweep once (others at their first value)."""
+    parsed = OverridesParser.create().parse_overrides(list(overrides))
+    choices: list[list[str]] = []
+    for override in parsed:
+        if override.get_key_element().startswith("hydra"):
+            choices.append([])
+            continue
+        if override.is_sweep_override():
+            try:
+                values = list(override.sweep_string_iterator())
+            except Exception:  # interval() and other ranges a sweeper samples: checked per job
+                choices.append([])
+                continue
+            key = override.get_key_element()
+            choices.append([f"{key}={v}" for v in values])
+        else:
+            choices.append([override.input_line])
+    firsts = [c[0] for c in choices if c]
+    points = [firsts]
+    for i, options in enumerate(choices):
+        for option in options[1:]:
+            point = [c[0] for j, c in enumerate(choices) if c and j != i] + [option]
+            points.append(point)
+    return points
+
+
+def precheck(overrides: Sequence[str], config_name: str = "config") -> None:
+    """Compose and validate the config for these overrides; raise ConfigError on the first problem."""
+    from hydra import compose, initialize_config_dir
+
+    try:
+        points = _sweep_points(overrides)
+    except Exception as exc:  # the override syntax itself
+        raise ConfigError(f"bad override: {str(exc).splitlines()[0]}") from None
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        for point in points:
+            try:
+                cfg = compose(config_name=config_name, overrides=point)
+            except Exception as exc:
+                raise ConfigError(_explain(exc, point)) from None
+            validate(cfg)
+            _check_parts(cfg)
+    GlobalHydra.instance().clear()
+
+
+def _check_parts(cfg: DictConfig) -> None:
+    """Build the cheap parts whose constructors check relations between values (e.g. actuation)."""
+    from hydra.errors import InstantiationException
+    from hydra.utils import instantiate
+
+    try:
+        instantiate(cfg.actuation)
+    except InstantiationException as exc:
+        if isinstance(exc.__cause__, GrailError):
+            raise exc.__cause__ from None
+        raise
+
+
+def _task(cfg: DictConfig) -> float:
+    from grail import pipeline
+
+    hydra_cfg = HydraConfig.get()
+    try:
+        result = pipeline.run(cfg, hydra_cfg.runtime.output_dir)
+    except GrailError as exc:
+        log.error("%s", exc)
+        if hydra_cfg.mode == RunMode.MULTIRUN:
+            return float("nan")  # one bad job must not take the sweep down
+        print(f"grail: error: {exc}", file=sys.stderr)
+        sys.exit(EXIT_BAD_INPUT)
+    print(pipeline.summary(result))
+    return result.objective
+
+
+_hydra_main: Any = hydra.main(config_path=str(CONF_DIR), config_name="config", version_base="1.3")(_task)
+
+
+def main() -> None:
+    """Entry point of ``grail`` and ``python -m grail``."""
+    from hydra._internal.utils import get_args_parser
+
+    args, _ = get_args_parser().parse_known_args()
+    informational = args.help or args.hydra_help or args.cfg or args.info or args.shell_completion
+    if not informational:
+        try:
+            precheck(args.overrides, args.config_name or "config")
+        except GrailError as exc:
+            print(f"grail: error: {exc}", file=sys.stderr)
+            sys.exit(EXIT_BAD_INPUT)
+    _hydra_main()

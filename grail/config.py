@@ -1,0 +1,293 @@
+"""Structured configs: one dataclass per swappable part, registered in Hydra's ConfigStore.
+
+Every YAML file under ``conf/<group>/`` starts from one of these schemas, so types are checked
+by OmegaConf when the config is composed, and the bounds declared here (``field(metadata=...)``)
+are checked by :func:`check_bounds` before any work starts. A bound is written once, next to the
+value it constrains, and the error names the full key, the bad value and the valid range.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Optional
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, OmegaConf
+
+from grail.errors import ConfigError
+from grail.trajectory import VELOCITY_CHANNELS
+
+
+def bounded(default: Any, *, gt: float | None = None, ge: float | None = None, le: float | None = None,
+            lt: float | None = None, choices: tuple[Any, ...] | None = None, subset_of: tuple[Any, ...] | None = None,
+            non_empty: bool = False) -> Any:
+    """A dataclass field with a declared valid range (checked by :func:`check_bounds`)."""
+    meta = {k: v for k, v in dict(gt=gt, ge=ge, le=le, lt=lt, choices=choices, subset_of=subset_of,
+                                  non_empty=non_empty).items() if v is not None and v is not False}
+    if isinstance(default, (list, dict)):
+        return field(default_factory=lambda: type(default)(default), metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+# --- simulator / actuation -------------------------------------------------------------------
+
+@dataclass
+class PyBulletSimulatorConfig:
+    _target_: str = "grail.sim.pybullet_sim.PyBulletSimulator"
+    rate_hz: float = bounded(20.0, gt=0, le=1000)
+    physics_hz: int = bounded(240, gt=0, le=10000)
+    noise_std: float = bounded(0.002, ge=0, le=1.0)
+    seed: int = "${seed}"  # type: ignore[assignment]
+    robot: str = bounded("diffdrive", choices=("diffdrive",))
+    room_size_m: float = bounded(30.0, gt=2)
+    progress: bool = "${progress}"  # type: ignore[assignment]
+
+
+@dataclass
+class SegmentConfig:
+    action: str = MISSING
+    duration_s: float = bounded(1.0, gt=0)
+
+
+@dataclass
+class TwistConfig:
+    u: float = 0.0
+    v: float = 0.0
+    wz: float = 0.0
+
+
+@dataclass
+class ActuationConfig:
+    _target_: str = "grail.sim.actuation.ActuationSequence"
+    segments: list[SegmentConfig] = bounded([], non_empty=True)
+    commands: dict[str, TwistConfig] = bounded({}, non_empty=True)
+
+
+# --- transform / clustering ------------------------------------------------------------------
+
+ALL_CHANNELS = tuple(VELOCITY_CHANNELS)
+
+
+@dataclass
+class ArctanTransformConfig:
+    _target_: str = "grail.symbols.transform.ArctanTransform"
+    k: float = bounded(10.0, gt=0, le=1e6)
+    deadband: float = bounded(0.02, ge=0)
+    channels: list[str] = bounded(list(ALL_CHANNELS), subset_of=ALL_CHANNELS, non_empty=True)
+
+
+@dataclass
+class IdentityTransformConfig:
+    _target_: str = "grail.symbols.transform.IdentityTransform"
+    channels: list[str] = bounded(list(ALL_CHANNELS), subset_of=ALL_CHANNELS, non_empty=True)
+
+
+@dataclass
+class StandardTransformConfig:
+    _target_: str = "grail.symbols.transform.StandardTransform"
+    channels: list[str] = bounded(list(ALL_CHANNELS), subset_of=ALL_CHANNELS, non_empty=True)
+
+
+@dataclass
+class HDBSCANConfig:
+    _target_: str = "grail.symbols.cluster.HDBSCANClusterer"
+    min_cluster_size: int = bounded(30, ge=2)
+    min_samples: Optional[int] = bounded(None, ge=1)
+    cluster_selection_epsilon: float = bounded(0.0, ge=0)
+    cluster_selection_method: str = bounded("eom", choices=("eom", "leaf"))
+    metric: str = bounded("euclidean", choices=("euclidean", "manhattan", "chebyshev"))
+    allow_single_cluster: bool = False
+
+
+# --- LLM -------------------------------------------------------------------------------------
+
+@dataclass
+class OfflineResponderConfig:
+    wrong_rate: float = bounded(0.1, ge=0, le=1)
+    seed: int = "${seed}"  # type: ignore[assignment]
+
+
+@dataclass
+class LLMConfig:
+    _target_: str = "grail.llm.client.LLMClient"
+    model: str = MISSING
+    api_base: Optional[str] = None
+    api_key_env: Optional[str] = None
+    temperature: float = bounded(0.0, ge=0, le=2)
+    max_tokens: int = bounded(64, gt=0)
+    timeout_s: float = bounded(60.0, gt=0)
+    max_retries: int = bounded(4, ge=0, le=20)
+    backoff_s: float = bounded(1.0, ge=0)
+    concurrency: int = bounded(8, ge=1, le=256)
+    cache_dir: str = "${paths.llm_cache}"
+    cache: bool = True
+    offline: Optional[OfflineResponderConfig] = None
+    embedding_model: Optional[str] = None
+    progress: bool = "${progress}"  # type: ignore[assignment]
+
+
+# --- symbols: candidates, VSMA, grounding ----------------------------------------------------
+
+@dataclass
+class CandidatesConfig:
+    policy: str = bounded("all", choices=("all", "sample"))
+    sample_per_cluster: int = bounded(25, ge=1)
+    prompt: str = "candidate.txt"
+    min_magnitude: float = bounded(0.05, ge=0)  # a velocity below this is "not moving" (prompt, meaning)
+    active_fraction: float = bounded(0.01, gt=0, le=1)  # a channel moving this often appears in prompts
+
+
+@dataclass
+class GroundingConfig:
+    cell_size_m: float = bounded(1.0, gt=0)
+    turn_angle_deg: float = bounded(90.0, gt=0, le=360)
+    still_duration_s: float = bounded(1.0, gt=0)
+
+
+@dataclass
+class SymbolsConfig:
+    vsma: str = bounded("tfidf", choices=("tfidf", "embedding"))
+    candidates: CandidatesConfig = field(default_factory=CandidatesConfig)
+    grounding: GroundingConfig = field(default_factory=GroundingConfig)
+
+
+# --- tracking --------------------------------------------------------------------------------
+
+@dataclass
+class MLflowConfig:
+    _target_: str = "grail.tracking.MLflowTracker"
+    enabled: bool = True
+    tracking_uri: str = "${paths.mlflow_uri}"
+    experiment: str = "grail"
+    run_name: Optional[str] = None
+
+
+# --- top level -------------------------------------------------------------------------------
+
+@dataclass
+class PathsConfig:
+    root: str = "${grail:cwd}"
+    outputs: str = "${paths.root}/outputs"
+    llm_cache: str = "${paths.outputs}/llm_cache"
+    mlflow_uri: str = "sqlite:///${paths.outputs}/mlflow.db"
+    prompts: str = "${grail:repo}/prompts"
+
+
+@dataclass
+class GrailConfig:
+    simulator: Any = MISSING
+    actuation: Any = MISSING
+    transform: Any = MISSING
+    clustering: Any = MISSING
+    llm: Any = MISSING
+    symbols: Any = MISSING
+    tracking: Any = MISSING
+    paths: PathsConfig = field(default_factory=PathsConfig)
+    seed: int = bounded(0, ge=0)
+    progress: bool = True
+    objective: str = bounded("ari", choices=("ari", "dbcv", "n_clusters"))
+
+
+SCHEMAS: dict[str, dict[str, type]] = {
+    "simulator": {"pybullet": PyBulletSimulatorConfig},
+    "actuation": {"actuation": ActuationConfig},
+    "transform": {"arctan": ArctanTransformConfig, "identity": IdentityTransformConfig,
+                  "standard": StandardTransformConfig},
+    "clustering": {"hdbscan": HDBSCANConfig},
+    "llm": {"llm": LLMConfig},
+    "symbols": {"symbols": SymbolsConfig},
+    "tracking": {"mlflow": MLflowConfig},
+}
+
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+CONF_DIR = REPO_ROOT / "conf"
+
+
+def _grail_path(which: str) -> str:
+    """``${grail:cwd}`` (where the command runs) and ``${grail:repo}`` (this checkout)."""
+    places = {"cwd": Path.cwd(), "repo": REPO_ROOT}
+    if which not in places:
+        raise ConfigError(f"${{grail:{which}}}: unknown place; choose one of: cwd, repo")
+    return str(places[which])
+
+
+def register_configs() -> None:
+    """Register the schemas (``/schema/<group>/<name>`` in YAML defaults) and the ``grail`` resolver."""
+    if not OmegaConf.has_resolver("grail"):
+        OmegaConf.register_new_resolver("grail", _grail_path)
+    cs = ConfigStore.instance()
+    cs.store(name="grail_schema", node=GrailConfig)
+    for group, schemas in SCHEMAS.items():
+        for name, node in schemas.items():
+            cs.store(group=f"schema/{group}", name=name, node=node)
+
+
+# --- bounds ----------------------------------------------------------------------------------
+
+def _violation(value: Any, meta: dict[str, Any]) -> str | None:
+    """The valid range as text when ``value`` breaks it, else None."""
+    if value is None:
+        return None
+    if "choices" in meta and value not in meta["choices"]:
+        return "choose one of: " + ", ".join(map(str, meta["choices"]))
+    if meta.get("non_empty") and len(value) == 0:
+        return "must not be empty"
+    if "subset_of" in meta:
+        bad = [v for v in value if v not in meta["subset_of"]]
+        if bad:
+            return f"{bad[0]!r} is not one of: " + ", ".join(meta["subset_of"])
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        if isinstance(value, float) and not math.isfinite(value):
+            return "must be a finite number"
+        for op, text, ok in (("gt", ">", lambda a, b: a > b), ("ge", ">=", lambda a, b: a >= b),
+                             ("lt", "<", lambda a, b: a < b), ("le", "<=", lambda a, b: a <= b)):
+            if op in meta and not ok(value, meta[op]):
+                return f"must be {text} {meta[op]}"
+    return None
+
+
+def check_bounds(node: Any, path: str = "") -> None:
+    """Walk a config object (dataclasses from ``OmegaConf.to_object``) and raise on the first bad value."""
+    if dataclasses.is_dataclass(node):
+        for f in dataclasses.fields(node):
+            value = getattr(node, f.name)
+            key = f"{path}.{f.name}" if path else f.name
+            problem = _violation(value, dict(f.metadata))
+            if problem:
+                shown = value if not isinstance(value, str) else repr(value)
+                raise ConfigError(f"{key}={shown}: {problem}")
+            check_bounds(value, key)
+    elif isinstance(node, dict):
+        for k, v in node.items():
+            check_bounds(v, f"{path}.{k}")
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            check_bounds(v, f"{path}[{i}]")
+
+
+def validate(cfg: Any) -> Any:
+    """Types, missing values and bounds of a composed config; returns the typed config object."""
+    from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
+
+    try:
+        typed = OmegaConf.to_object(cfg)
+    except MissingMandatoryValue as exc:
+        raise ConfigError(f"{exc.full_key}: no value given; set it, e.g. {exc.full_key}=...") from None
+    except OmegaConfBaseException as exc:
+        raise ConfigError(one_line(exc)) from None
+    check_bounds(typed)
+    return typed
+
+
+def one_line(exc: BaseException) -> str:
+    """An OmegaConf/Hydra error as one line: the key, the value and what was expected."""
+    text = str(exc).strip()
+    full_key = getattr(exc, "full_key", None)
+    first = text.splitlines()[0] if text else type(exc).__name__
+    if full_key and full_key not in first:
+        return f"{full_key}: {first}"
+    return first

@@ -1,0 +1,1 @@
+"""Symbol generation and grounding: transform, cluster, candidates, VSMA, grounding."""

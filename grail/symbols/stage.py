@@ -1,0 +1,107 @@
+"""The symbol stage as one call: trajectory in, grounded symbols and their evidence out.
+
+Order follows the paper's Fig. 2: transform → cluster → candidates → VSMA → grounding. The
+evaluation column is dropped on entry (:func:`grail.trajectory.method_view`) so nothing here
+can read the commanded actions; the ARI against them is computed by the caller.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+import pandas as pd
+
+from grail.symbols import vsma
+from grail.symbols.candidates import active_channels, generate_candidates, load_template, select_rows
+from grail.symbols.cluster import Clustering
+from grail.symbols.grounding import GroundedSymbol, ground_symbols, save_symbols, symbols_table
+from grail.trajectory import method_view
+from grail.report import figures
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class SymbolStageResult:
+    clustering: Clustering
+    raw_clustering: Clustering
+    channels: list[str]
+    candidates: pd.DataFrame
+    counts: pd.DataFrame
+    names: dict[int, str]
+    symbols: list[GroundedSymbol]
+    files: dict[str, Path] = field(default_factory=dict)
+
+
+def vectorizer_for(method: str, client: Any) -> vsma.Vectorizer:
+    """TF-IDF, or embeddings: litellm's for an API provider, the packaged local model offline."""
+    if method == "tfidf":
+        return vsma.tfidf_vectors
+    if getattr(client, "embedding_model", None):
+        return vsma.embedding_vectorizer(client.embed)
+    return vsma.embedding_vectorizer(vsma.local_sentence_embedder())
+
+
+def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callable, client: Any,
+                     symbols_cfg: Any, prompts_dir: str | Path, run_dir: Path, seed: int,
+                     timings: dict[str, float] | None = None) -> SymbolStageResult:
+    """Cluster, label, choose and ground; writes tables, figures and ``symbols.json`` to ``run_dir``."""
+    from grail.timing import timed
+
+    timings = timings if timings is not None else {}
+    data = method_view(table)
+    cand_cfg, ground_cfg = symbols_cfg.candidates, symbols_cfg.grounding
+    with timed(timings, "transform_cluster"):
+        features = transform(data)
+        clustering = clusterer(features)
+        raw = data[transform.channels].to_numpy(dtype=float)
+        raw_clustering = clusterer(raw)
+    log.info("clustering: %d clusters, %.1f%% noise", clustering.n_clusters, 100 * clustering.noise_fraction)
+
+    channels = active_channels(data, cand_cfg.min_magnitude, cand_cfg.active_fraction)
+    template = load_template(prompts_dir, cand_cfg.prompt)
+    rows = select_rows(clustering.labels, cand_cfg.policy, cand_cfg.sample_per_cluster, seed)
+    with timed(timings, "candidates"):
+        candidates = generate_candidates(data, clustering.labels, client, template, channels, rows).table
+    with timed(timings, "vsma"):
+        names = vsma.choose_symbols(candidates, vectorizer_for(symbols_cfg.vsma, client))
+        counts = vsma.candidate_counts(candidates)
+    with timed(timings, "grounding"):
+        symbols = ground_symbols(data, clustering.labels, names, cand_cfg.min_magnitude,
+                                 ground_cfg.cell_size_m, ground_cfg.turn_angle_deg, ground_cfg.still_duration_s)
+
+    files = {
+        "candidates": run_dir / "candidates.csv",
+        "candidate_counts": run_dir / "candidate_counts.csv",
+        "symbols_json": run_dir / "symbols.json",
+        "symbols_table": run_dir / "symbols.csv",
+        "labels": run_dir / "clusters.csv",
+    }
+    candidates.to_csv(files["candidates"], index=False)
+    counts.to_csv(files["candidate_counts"], index=False)
+    save_symbols(symbols, files["symbols_json"])
+    symbols_table(symbols).to_csv(files["symbols_table"], index=False)
+    pd.DataFrame({"t": data["t"], "cluster": clustering.labels, "raw_cluster": raw_clustering.labels}).to_csv(
+        files["labels"], index=False)
+
+    with timed(timings, "figures"):
+        plot_channels = channels or list(transform.channels[:2])
+        axes = _two_axes(plot_channels, transform.channels)
+        idx = [transform.channels.index(c) for c in axes]
+        files["fig3a"] = figures.trajectory_figure(data, plot_channels, run_dir / "fig3a_trajectory.png")
+        files["fig3bd"] = figures.clustering_figure(raw[:, idx], raw_clustering.labels, features[:, idx],
+                                                    clustering.labels, axes, getattr(transform, "k", None),
+                                                    run_dir / "fig3bd_clustering.png")
+        files["fig5a"] = figures.candidates_figure(counts, names, run_dir / "fig5a_candidates.png")
+    return SymbolStageResult(clustering, raw_clustering, channels, candidates, counts, names, symbols, files)
+
+
+def _two_axes(preferred: list[str], available: list[str]) -> list[str]:
+    """Two channels to draw the clustering in: the moving ones first."""
+    chosen = [c for c in preferred if c in available][:2]
+    chosen += [c for c in available if c not in chosen][: 2 - len(chosen)]
+    return chosen if len(chosen) == 2 else chosen * 2

@@ -1,0 +1,114 @@
+"""Unit tests of the symbol stage's parts on small synthetic data with known answers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from grail.symbols.candidates import active_channels, build_prompt, select_rows
+from grail.symbols.cluster import NOISE, HDBSCANClusterer
+from grail.symbols.grounding import ground_symbols, identifier
+from grail.symbols.transform import ArctanTransform, IdentityTransform, StandardTransform
+from grail.symbols.vsma import candidate_counts, choose_symbols, normalize, tfidf_vectors
+from grail.trajectory import VELOCITY_CHANNELS
+
+TEMPLATE = open("prompts/candidate.txt").read()
+
+
+def synthetic(n_per: int = 120, seed: int = 0) -> tuple[pd.DataFrame, np.ndarray]:
+    """Four motions (forward, left, right, still) with small noise, as a trajectory table."""
+    rng = np.random.default_rng(seed)
+    motions = [(0.5, 0.0), (0.0, 0.785), (0.0, -0.785), (0.0, 0.0)]
+    rows, truth = [], []
+    for label, (u, wz) in enumerate(motions):
+        for _ in range(n_per):
+            row = {c: rng.normal(0, 0.003) for c in VELOCITY_CHANNELS}
+            row["u"] += u
+            row["wz"] += wz
+            rows.append(row)
+            truth.append(label)
+    table = pd.DataFrame(rows)
+    table.insert(0, "t", np.arange(len(table)) / 20.0)
+    return table, np.array(truth)
+
+
+def test_arctan_deadband_and_scaling() -> None:
+    table = pd.DataFrame({"u": [0.01, -0.01, 0.5, -0.5, 0.05]})
+    out = ArctanTransform(k=10, deadband=0.02, channels=["u"])(table)[:, 0]
+    assert out[0] == 0 and out[1] == 0
+    assert out[2] == pytest.approx(2 * np.arctan(5)) and out[3] == pytest.approx(-2 * np.arctan(5))
+    assert out[4] == pytest.approx(2 * np.arctan(0.5))
+
+
+def test_identity_and_standard() -> None:
+    table = pd.DataFrame({"u": [1.0, 2.0, 3.0], "v": [0.0, 0.0, 0.0]})
+    assert IdentityTransform(["u"])(table)[:, 0].tolist() == [1.0, 2.0, 3.0]
+    z = StandardTransform(["u", "v"])(table)
+    assert z[:, 0].mean() == pytest.approx(0) and z[:, 0].std() == pytest.approx(1)
+    assert z[:, 1].tolist() == [0.0, 0.0, 0.0]  # a constant channel stays finite
+
+
+def test_hdbscan_finds_the_four_motions_after_arctan() -> None:
+    table, truth = synthetic()
+    features = ArctanTransform(k=10, deadband=0.02, channels=list(VELOCITY_CHANNELS))(table)
+    result = HDBSCANClusterer(min_cluster_size=30)(features)
+    assert result.n_clusters == 4
+    assert result.noise_fraction <= 0.05
+    assert result.labels[0] == 0  # renumbered by first appearance
+    from sklearn.metrics import adjusted_rand_score
+
+    assert adjusted_rand_score(truth, result.labels) > 0.95
+
+
+def test_active_channels_follow_the_data() -> None:
+    table, _ = synthetic()
+    assert active_channels(table, min_magnitude=0.05, min_fraction=0.01) == ["u", "wz"]
+    table["v"] = np.where(np.arange(len(table)) % 10 == 0, 0.3, 0.0)
+    assert active_channels(table, min_magnitude=0.05, min_fraction=0.01) == ["u", "v", "wz"]
+
+
+def test_prompt_is_the_papers_fig_4a() -> None:
+    prompt = build_prompt(TEMPLATE, 17, 0.85, {"u": 0.49812, "wz": -0.0012})
+    assert prompt.startswith("Row 17, Time 0.85: Given:\n1) x body axis linear velocity: 0.4981,\n")
+    assert "2) z body axis angular velocity: -0.0012\n" in prompt
+    assert "3) Orient with a standard right-handed body-fixed coordinate system with an up-pointing z-axis." in prompt
+    assert prompt.rstrip().endswith("Give only a short (1-3 word) phrase that describes the action of the robot.")
+
+
+def test_sample_policy_labels_a_sample_per_cluster() -> None:
+    labels = np.array([0] * 100 + [1] * 50 + [NOISE] * 5)
+    rows = select_rows(labels, "sample", 20, seed=1)
+    assert len(rows) == 40 and set(labels[rows]) == {0, 1}
+    assert len(select_rows(labels, "all", 20, seed=1)) == len(labels)
+
+
+def test_vsma_picks_the_majority_phrase_despite_noise() -> None:
+    phrases = ["Turn left"] * 30 + ["rotate left"] * 8 + ["spin counterclockwise"] * 4 + ["turn right!"] * 3
+    phrases += ["Move forward."] * 40 + ["go straight"] * 5 + ["turn left"] * 2
+    frame = pd.DataFrame({"cluster": [0] * 45 + [1] * 47, "candidate": phrases})
+    assert choose_symbols(frame, tfidf_vectors) == {0: "turn left", 1: "move forward"}
+    counts = candidate_counts(frame)
+    top = counts[counts["cluster"] == 0].iloc[0]
+    assert (top["candidate"], top["count"]) == ("turn left", 30)
+
+
+def test_normalize_and_identifier() -> None:
+    assert normalize("  Turn   LEFT!! ") == "turn left"
+    assert identifier("move forward") == "move_forward"
+    assert identifier("90 degree turn") == "a_90_degree_turn"
+
+
+def test_grounding_meanings_and_primitives_in_physical_units() -> None:
+    table, truth = synthetic()
+    names = {0: "move forward", 1: "turn left", 2: "turn right", 3: "stand still"}
+    symbols = {s.name: s for s in ground_symbols(table, truth, names, min_magnitude=0.05)}
+    forward = symbols["move forward"]
+    assert forward.meaning.startswith("positive x body axis linear velocity, about 0.50 m/s")
+    assert forward.primitive.kind == "translation" and forward.primitive.duration_s == pytest.approx(2.0, rel=0.02)
+    left = symbols["turn left"]
+    assert left.meaning.startswith("positive z body axis angular velocity, about 0.79 rad/s")
+    assert left.primitive.kind == "rotation" and left.primitive.duration_s == pytest.approx(2.0, rel=0.02)
+    assert symbols["turn right"].primitive.twist["wz"] < 0
+    still = symbols["stand still"]
+    assert still.is_null and still.primitive.kind == "null" and still.primitive.twist == {}
