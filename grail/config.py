@@ -39,7 +39,9 @@ class PyBulletSimulatorConfig:
     _target_: str = "grail.sim.pybullet_sim.PyBulletSimulator"
     rate_hz: float = bounded(20.0, gt=0, le=1000)
     physics_hz: int = bounded(240, gt=0, le=10000)
-    noise_std: float = bounded(0.002, ge=0, le=1.0)
+    noise_std: float = bounded(0.02, ge=0, le=1.0)
+    max_linear_accel: float = bounded(0.0, ge=0)  # m/s^2 of the base controller, 0 = no limit
+    max_angular_accel: float = bounded(0.0, ge=0)  # rad/s^2, 0 = no limit
     seed: int = "${seed}"  # type: ignore[assignment]
     robot: str = bounded("diffdrive", choices=("diffdrive",))
     room_size_m: float = bounded(30.0, gt=2)
@@ -50,6 +52,7 @@ class PyBulletSimulatorConfig:
 class SegmentConfig:
     action: str = MISSING
     duration_s: float = bounded(1.0, gt=0)
+    scale: float = bounded(1.0, gt=0)  # multiplies the action's twist: varied speeds
 
 
 @dataclass
@@ -75,7 +78,7 @@ ALL_CHANNELS = tuple(VELOCITY_CHANNELS)
 class ArctanTransformConfig:
     _target_: str = "grail.symbols.transform.ArctanTransform"
     k: float = bounded(10.0, gt=0, le=1e6)
-    deadband: float = bounded(0.02, ge=0)
+    deadband: float = bounded(0.05, ge=0)
     channels: list[str] = bounded(list(ALL_CHANNELS), subset_of=ALL_CHANNELS, non_empty=True)
 
 
@@ -137,7 +140,7 @@ class CandidatesConfig:
     sample_per_cluster: int = bounded(25, ge=1)
     prompt: str = "candidate.txt"
     min_magnitude: float = bounded(0.05, ge=0)  # a velocity below this is "not moving" (prompt, meaning)
-    active_fraction: float = bounded(0.01, gt=0, le=1)  # a channel moving this often appears in prompts
+    active_fraction: float = bounded(0.05, gt=0, le=1)  # a channel moving this often appears in prompts
 
 
 @dataclass

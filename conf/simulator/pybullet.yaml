@@ -4,6 +4,8 @@ defaults:
   - _self_
 rate_hz: 20.0
 physics_hz: 240
-noise_std: 0.002     # Gaussian sensor noise on every value but t (same units as the value)
+noise_std: 0.02      # Gaussian sensor noise on every value but t (wheel-odometry scale, in its units)
 robot: diffdrive
 room_size_m: 30.0
+max_linear_accel: 0.0   # base controller limits (m/s^2, rad/s^2); 0 = none
+max_angular_accel: 0.0

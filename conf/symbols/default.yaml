@@ -8,7 +8,7 @@ candidates:
   sample_per_cluster: 25
   prompt: candidate.txt    # template in prompts/
   min_magnitude: 0.05      # |velocity| below this is "not moving"
-  active_fraction: 0.01    # channels moving in >= 1% of observations appear in the prompt
+  active_fraction: 0.05    # channels moving in >= 5% of observations appear in the prompt
 grounding:
   cell_size_m: 1.0         # one translation step moves one grid cell
   turn_angle_deg: 90.0     # one rotation step turns a quarter

@@ -1,0 +1,327 @@
+"""Run the Fast Downward build bundled with the ``up-fast-downward`` package on PDDL text.
+
+Each call runs the planner's own driver (``fast-downward.py``) with ``sys.executable`` as a
+subprocess (an argument list, never a shell) in a fresh temporary directory, reads the plan file
+and maps the driver's exit code (its ``driver/returncodes.py``) to one of four statuses:
+
+- ``"solved"``: a plan was found;
+- ``"unsolvable"``: the translator or the search proved there is no plan (or an incomplete
+  search gave up, which ``error_text`` then says);
+- ``"timeout"``: a resource limit (time, or memory, which ``error_text`` then says) was hit;
+- ``"error"``: Fast Downward rejected the input or failed; ``error_text`` holds the relevant
+  lines of its output, written to be sent back to an LLM that repairs the domain.
+
+A time-out is a status, never an exception. Most of a call's cost is process and translator
+start-up (about 0.1 s for a 10x10 maze), which is why :meth:`FastDownward.solve_many` runs
+problems in parallel.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+from tqdm import tqdm
+
+from grail.errors import ConfigError, PlanningError
+
+STATUSES: tuple[str, ...] = ("solved", "unsolvable", "timeout", "error")
+
+# Exit codes of the Fast Downward driver (its driver/returncodes.py), by status.
+_PLAN_FOUND = {0: "SUCCESS", 1: "SEARCH_PLAN_FOUND_AND_OUT_OF_MEMORY", 2: "SEARCH_PLAN_FOUND_AND_OUT_OF_TIME",
+               3: "SEARCH_PLAN_FOUND_AND_OUT_OF_MEMORY_AND_TIME"}
+_UNSOLVABLE = {10: "TRANSLATE_UNSOLVABLE", 11: "SEARCH_UNSOLVABLE", 12: "SEARCH_UNSOLVED_INCOMPLETE",
+               13: "SEARCH_UNSOLVABLE_WITHIN_BOUND"}
+_OUT_OF_TIME = {21: "TRANSLATE_OUT_OF_TIME", 23: "SEARCH_OUT_OF_TIME", 24: "SEARCH_OUT_OF_MEMORY_AND_TIME"}
+_OUT_OF_MEMORY = {20: "TRANSLATE_OUT_OF_MEMORY", 22: "SEARCH_OUT_OF_MEMORY"}
+_ERRORS = {30: "TRANSLATE_CRITICAL_ERROR", 31: "TRANSLATE_INPUT_ERROR", 32: "SEARCH_CRITICAL_ERROR",
+           33: "SEARCH_INPUT_ERROR", 34: "SEARCH_UNSUPPORTED", 35: "DRIVER_CRITICAL_ERROR",
+           36: "DRIVER_INPUT_ERROR", 37: "DRIVER_UNSUPPORTED"}
+# The driver passes a component killed by a signal on as sys.exit(-signal), i.e. 256 - signal.
+# SIGXCPU is the soft CPU-time limit, SIGKILL the hard one (or the kernel's out-of-memory killer).
+_KILLED_BY_LIMIT = {256 - signal.SIGXCPU: "killed by SIGXCPU (CPU time limit)",
+                    256 - signal.SIGKILL: "killed by SIGKILL (hard CPU time limit or out of memory)"}
+
+_MAX_ERROR_LINES = 40
+_MAX_ERROR_CHARS = 3000
+_TIMING_LINE = re.compile(r"\[\d+\.\d+s CPU, \d+\.\d+s wall-clock\]$")
+_TRANSLATE_DONE = re.compile(r"^Done! \[[\d.]+s CPU, ([\d.]+)s wall-clock\]", re.MULTILINE)
+_SEARCH_TOTAL = re.compile(r"\] Total time: ([\d.]+)s", re.MULTILINE)
+_OPERATORS = re.compile(r"^Translator operators: (\d+)", re.MULTILINE)
+_COST = re.compile(r"^;\s*cost\s*=\s*(\d+)", re.MULTILINE)
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """What one planner call gave: a status, the plan and where the time went.
+
+    ``plan`` holds lower-case steps such as ``"(move cell0101 cell0102 right)"``. Times are
+    wall-clock seconds; ``translate_time_s`` / ``search_time_s`` are as reported by the two
+    components (None when a component did not finish), ``wall_time_s`` is the whole call.
+    ``ground_actions`` is the number of ground operators the translator produced.
+    """
+
+    status: str
+    plan: tuple[str, ...] = ()
+    cost: int | None = None
+    translate_time_s: float | None = None
+    search_time_s: float | None = None
+    wall_time_s: float = 0.0
+    ground_actions: int | None = None
+    error_text: str = ""
+    exit_code: int | None = None
+
+    @property
+    def solved(self) -> bool:
+        """True when a plan was found."""
+        return self.status == "solved"
+
+
+def driver_path() -> Path:
+    """Path of the bundled ``fast-downward.py`` (found without importing the package)."""
+    spec = importlib.util.find_spec("up_fast_downward")
+    if spec is None or not spec.submodule_search_locations:
+        raise ConfigError("package up-fast-downward is not installed; it provides the Fast Downward planner")
+    path = Path(list(spec.submodule_search_locations)[0]) / "downward" / "fast-downward.py"
+    if not path.is_file():
+        raise ConfigError(f"Fast Downward driver not found at {path}")
+    return path
+
+
+@dataclass(frozen=True)
+class FastDownward:
+    """The Fast Downward planner with one search configuration and resource limits.
+
+    ``search`` is a Fast Downward search string. The default, ``astar(hmax())``, is optimal
+    (plan cost = number of actions, which the sensitivity analysis compares) and, unlike
+    ``astar(lmcut())``, supports conditional effects, which the paper's turn actions use.
+    ``time_limit_s`` is the CPU-time limit of each component (translator, search) as Fast
+    Downward enforces it, rounded up to whole seconds because its driver only takes integers;
+    a wall-clock backstop kills the whole process group after ``backstop_s = 2 * time_limit_s + 10`` s.
+    ``memory_limit_mb`` is the overall address-space limit; ``workers`` is the number of
+    parallel planner processes in :meth:`solve_many` (0 = all cores this process may use).
+    """
+
+    search: str = "astar(hmax())"
+    time_limit_s: float = 20.0
+    memory_limit_mb: int = 2048
+    workers: int = 0
+
+    def __post_init__(self) -> None:
+        if not self.search.strip():
+            raise ConfigError("Fast Downward search string is empty")
+        if not self.time_limit_s > 0:
+            raise ConfigError(f"time_limit_s must be > 0, got {self.time_limit_s}")
+        if self.memory_limit_mb <= 0:
+            raise ConfigError(f"memory_limit_mb must be > 0, got {self.memory_limit_mb}")
+        if self.workers < 0:
+            raise ConfigError(f"workers must be >= 0 (0 = all cores), got {self.workers}")
+
+    @property
+    def n_workers(self) -> int:
+        """The number of parallel planner processes :meth:`solve_many` uses."""
+        if self.workers > 0:
+            return self.workers
+        if hasattr(os, "sched_getaffinity"):
+            return max(1, len(os.sched_getaffinity(0)))
+        return max(1, os.cpu_count() or 1)
+
+    def command(self, domain_file: str, problem_file: str, plan_file: str, sas_file: str) -> list[str]:
+        """The argument list of one planner call (files relative to its working directory)."""
+        limit = f"{max(1, math.ceil(self.time_limit_s))}s"
+        return [
+            sys.executable, str(driver_path()),
+            "--plan-file", plan_file,
+            "--sas-file", sas_file,
+            "--translate-time-limit", limit,
+            "--search-time-limit", limit,
+            "--overall-memory-limit", f"{self.memory_limit_mb}M",
+            domain_file, problem_file,
+            "--search", self.search,
+        ]
+
+    @property
+    def backstop_s(self) -> float:
+        """Wall-clock seconds after which a call's whole process group is killed."""
+        return 2 * self.time_limit_s + 10
+
+    def solve(self, domain_text: str, problem_text: str) -> PlanResult:
+        """Plan for one problem; never raises for what the planner reports (see the statuses)."""
+        return self._solve(domain_text, problem_text, live=None)
+
+    def solve_many(self, domain_text: str, problems: Sequence[str], progress: bool = True) -> list[PlanResult]:
+        """Plan for many problems with one domain in parallel (``n_workers``), order preserved.
+
+        Threads suffice: each one only waits on its planner subprocess. If this call is
+        interrupted (Ctrl-C), the planners it started are killed and pending problems dropped.
+        """
+        results: list[PlanResult | None] = [None] * len(problems)
+        live: set[subprocess.Popen] = set()
+        with ThreadPoolExecutor(max_workers=self.n_workers) as pool:
+            futures = {pool.submit(self._solve, domain_text, problem, live): i for i, problem in enumerate(problems)}
+            try:
+                with tqdm(total=len(problems), desc="Fast Downward", unit="problem", disable=not progress) as bar:
+                    for future in as_completed(futures):
+                        results[futures[future]] = future.result()
+                        bar.update(1)
+            except BaseException:
+                pool.shutdown(wait=False, cancel_futures=True)
+                with _LIVE_LOCK:
+                    running = list(live)
+                for process in running:
+                    _kill_group(process)
+                raise
+        return [result for result in results if result is not None]
+
+    def _solve(self, domain_text: str, problem_text: str, live: set[subprocess.Popen] | None) -> PlanResult:
+        with tempfile.TemporaryDirectory(prefix="grail-fd-") as tmp:
+            workdir = Path(tmp)
+            (workdir / "domain.pddl").write_text(domain_text)
+            (workdir / "problem.pddl").write_text(problem_text)
+            cmd = self.command("domain.pddl", "problem.pddl", "plan", "output.sas")
+            started = time.perf_counter()
+            try:
+                process = subprocess.Popen(
+                    cmd, cwd=workdir, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                    start_new_session=True,  # its own process group, so a kill reaches the components
+                )
+            except OSError as error:
+                raise PlanningError(f"cannot start Fast Downward ({cmd[0]} {cmd[1]}): {error}") from error
+            if live is not None:
+                with _LIVE_LOCK:
+                    live.add(process)
+            try:
+                stdout, stderr = process.communicate(timeout=self.backstop_s)
+            except subprocess.TimeoutExpired:
+                _kill_group(process)
+                process.communicate()
+                return PlanResult(
+                    status="timeout",
+                    wall_time_s=time.perf_counter() - started,
+                    error_text=f"Fast Downward killed after {self.backstop_s:g} s wall clock (the backstop "
+                    f"of its {self.time_limit_s:g} s time limit)",
+                )
+            except BaseException:  # interrupted: do not leave the planner running
+                _kill_group(process)
+                raise
+            finally:
+                if live is not None:
+                    with _LIVE_LOCK:
+                        live.discard(process)
+            wall = time.perf_counter() - started
+            plan_text = _read_plan(workdir)
+        return _result(process.returncode, stdout, stderr, plan_text, wall)
+
+
+_LIVE_LOCK = threading.Lock()
+
+
+def _kill_group(process: subprocess.Popen) -> None:
+    """Kill the planner's process group (driver, translator, search) if it still runs."""
+    if process.poll() is not None:
+        return  # the driver has ended, and it waits for its components, so nothing is left
+    try:
+        os.killpg(process.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+
+
+def _read_plan(workdir: Path) -> str | None:
+    """The plan file's text; anytime searches write plan.1, plan.2, ... (the last is best)."""
+    single = workdir / "plan"
+    if single.is_file():
+        return single.read_text()
+    numbered = sorted(
+        (path for path in workdir.glob("plan.*") if path.suffix[1:].isdigit()),
+        key=lambda path: int(path.suffix[1:]),
+    )
+    return numbered[-1].read_text() if numbered else None
+
+
+def _normalise_step(line: str) -> str:
+    """``"(turnleft )"`` -> ``"(turnleft)"``: lower case, single spaces, no padding in parentheses."""
+    return "(" + " ".join(line.strip().lower().strip("()").split()) + ")"
+
+
+def _result(code: int, stdout: str, stderr: str, plan_text: str | None, wall: float) -> PlanResult:
+    """Turn the driver's exit code and output into a PlanResult."""
+    translate = _TRANSLATE_DONE.search(stdout)
+    search = _SEARCH_TOTAL.search(stdout)
+    operators = _OPERATORS.search(stdout)
+    common = dict(
+        translate_time_s=float(translate.group(1)) if translate else None,
+        search_time_s=float(search.group(1)) if search else None,
+        wall_time_s=wall,
+        ground_actions=int(operators.group(1)) if operators else None,
+        exit_code=code,
+    )
+    if code in _PLAN_FOUND and plan_text is not None:
+        steps = tuple(_normalise_step(line) for line in plan_text.splitlines() if line.strip().startswith("("))
+        cost = _COST.search(plan_text)
+        return PlanResult("solved", steps, int(cost.group(1)) if cost else len(steps), **common)
+    if code in _UNSOLVABLE:
+        note = "" if code != 12 else "the search is incomplete: it found no plan but did not prove there is none"
+        return PlanResult("unsolvable", error_text=note, **common)
+    if code in _OUT_OF_TIME:
+        return PlanResult("timeout", error_text=f"Fast Downward hit its time limit ({_OUT_OF_TIME[code]})", **common)
+    if code in _OUT_OF_MEMORY:
+        return PlanResult("timeout", error_text=f"Fast Downward ran out of memory ({_OUT_OF_MEMORY[code]})", **common)
+    if code in _KILLED_BY_LIMIT:
+        return PlanResult("timeout", error_text=f"Fast Downward component {_KILLED_BY_LIMIT[code]}", **common)
+    return PlanResult("error", error_text=_error_text(code, stdout, stderr, plan_text), **common)
+
+
+def _error_text(code: int, stdout: str, stderr: str, plan_text: str | None) -> str:
+    """The lines of Fast Downward's output that say what is wrong, trimmed for an LLM.
+
+    The translator prints parse errors (with the chain of what it was parsing) on stdout after
+    "Parsing..."; the search and the driver print theirs on stderr. Timing, statistics and
+    driver log lines are dropped.
+    """
+    if code in _PLAN_FOUND:
+        name = f"{_PLAN_FOUND[code]}, but no plan file was written"
+    else:
+        name = _ERRORS.get(code, "unexpected exit code")
+    component = "translator" if code in (30, 31) else "search" if code in (32, 33, 34) else "driver"
+    lines = [f"Fast Downward {component} failed with exit code {code} ({name})."]
+    if code in (30, 31):
+        lines += _translator_lines(stdout)
+    lines += [line.rstrip() for line in stderr.splitlines() if line.strip()]
+    if len(lines) == 1:  # nothing specific found: keep the tail of stdout without log noise
+        lines += [line for line in stdout.splitlines() if _is_message(line)][-_MAX_ERROR_LINES:]
+    if len(lines) > _MAX_ERROR_LINES:
+        # A Python traceback is longest at the top; its last lines name the error.
+        lines = lines[:5] + ["..."] + lines[-(_MAX_ERROR_LINES - 6):]
+    text = "\n".join(lines)
+    if len(text) > _MAX_ERROR_CHARS:
+        text = text[:_MAX_ERROR_CHARS] + "\n... (truncated)"
+    return text
+
+
+def _translator_lines(stdout: str) -> list[str]:
+    """The translator's messages between "Parsing..." and its exit-code line."""
+    lines = stdout.splitlines()
+    begin = next((i + 1 for i, line in enumerate(lines) if line.strip() == "Parsing..."), 0)
+    end = next((i for i, line in enumerate(lines) if line.startswith("translate exit code")), len(lines))
+    return [line.strip().replace("->", "-> ") for line in lines[begin:end] if _is_message(line)]
+
+
+def _is_message(line: str) -> bool:
+    """False for blank, driver log, search log and timing lines."""
+    text = line.strip()
+    return bool(text) and not (
+        text.startswith(("INFO ", "WARNING ", "[t=", "Driver aborting", "translate exit code", "search exit code"))
+        or _TIMING_LINE.search(text)
+    )

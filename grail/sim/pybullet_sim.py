@@ -1,0 +1,391 @@
+"""PyBullet simulator: a differential-drive base in an empty room, logged as the 13-value table.
+
+The paper simulates a MOVO in Drake; this stage stands in a small differential-drive base of our
+own (``models/diffdrive.urdf``) in PyBullet. :class:`PyBulletWorld` owns one physics client and
+knows how to drive and read the robot; :class:`PyBulletSimulator` runs an
+:class:`~grail.sim.actuation.ActuationSequence` in a fresh world and returns the table
+(:data:`grail.trajectory.COLUMNS` plus the evaluation column).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+
+import numpy as np
+import pandas as pd
+import pybullet
+import pybullet_data
+from pybullet_utils.bullet_client import BulletClient
+from tqdm import tqdm
+
+from grail.errors import ConfigError
+from grail.sim.actuation import ActuationSequence
+from grail.trajectory import COLUMNS, EVAL_COLUMN
+
+log = logging.getLogger(__name__)
+
+MODELS_DIR = Path(__file__).parent / "models"
+"""Robot model files ship inside the package (see ``tool.setuptools.package-data``)."""
+
+
+@dataclass(frozen=True)
+class RobotModel:
+    """What the Python side needs to know about a robot model file to drive it.
+
+    The geometry numbers must match the URDF (a test checks them against the loaded model).
+    """
+
+    urdf: str
+    left_wheel_joint: str
+    right_wheel_joint: str
+    wheel_radius_m: float
+    track_width_m: float
+    wheel_torque_limit_nm: float  # per wheel: bounds acceleration, so transitions take a few samples
+    spawn_z_m: float  # base height when resting on the ground
+    lateral_motion: bool = False  # can the base follow a v (sideways) command?
+
+
+ROBOTS: dict[str, RobotModel] = {
+    "diffdrive": RobotModel(
+        urdf="diffdrive.urdf",
+        left_wheel_joint="left_wheel_joint",
+        right_wheel_joint="right_wheel_joint",
+        wheel_radius_m=0.10,
+        track_width_m=0.46,
+        wheel_torque_limit_nm=4.0,
+        spawn_z_m=0.10,
+    ),
+}
+
+WALL_THICKNESS_M = 0.10
+WALL_HEIGHT_M = 0.50
+
+
+def _robot_model(name: str) -> RobotModel:
+    if name not in ROBOTS:
+        raise ConfigError(f"simulator.robot={name!r}: unknown robot model; choose one of {', '.join(sorted(ROBOTS))}")
+    return ROBOTS[name]
+
+
+def check_twist(robot: str, twist: Mapping[str, float], where: str = "twist") -> None:
+    """Reject a twist the robot cannot follow (a sideways v on a differential drive)."""
+    v = float(twist.get("v", 0.0))
+    if v != 0.0 and not _robot_model(robot).lateral_motion:
+        raise ConfigError(f"{where}.v={v!r}: robot {robot!r} is a differential drive and cannot move sideways; use v=0")
+
+
+class PyBulletWorld:
+    """One private PyBullet client (DIRECT mode) holding a ground plane, a square room and the robot.
+
+    A private client (never the global one) lets several worlds live in one process, e.g. one
+    for data collection and one per maze when plans are executed later. Use it as a context
+    manager so the client is disconnected even when a stage fails.
+    """
+
+    def __init__(
+        self,
+        robot: str = "diffdrive",
+        room_size_m: float = 30.0,
+        physics_hz: int = 240,
+        start_pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        max_linear_accel: float = 0.0,
+        max_angular_accel: float = 0.0,
+    ) -> None:
+        self.model = _robot_model(robot)
+        # The base controller's acceleration limits (0 = none): a command is ramped towards,
+        # as a real base does, so transitions between actions are gradual.
+        self.accel_limits = {"u": float(max_linear_accel), "v": float(max_linear_accel), "wz": float(max_angular_accel)}
+        self._target: dict[str, float] = {"u": 0.0, "v": 0.0, "wz": 0.0}
+        self._command: dict[str, float] = dict(self._target)
+        self.robot_name = robot
+        self.room_size_m = float(room_size_m)
+        self.physics_hz = int(physics_hz)
+        self._steps = 0
+        self._p: BulletClient | None = BulletClient(connection_mode=pybullet.DIRECT)
+        p = self._p
+        p.setAdditionalSearchPath(pybullet_data.getDataPath())
+        p.setGravity(0.0, 0.0, -9.81)
+        p.setTimeStep(1.0 / self.physics_hz)
+        self.plane_id: int = p.loadURDF("plane.urdf")
+        self.wall_ids: list[int] = self._build_room(self.room_size_m)
+        x, y, yaw = start_pose
+        self.robot_id: int = p.loadURDF(
+            str(MODELS_DIR / self.model.urdf),
+            basePosition=(x, y, self.model.spawn_z_m),
+            baseOrientation=p.getQuaternionFromEuler((0.0, 0.0, yaw)),
+            flags=pybullet.URDF_USE_INERTIA_FROM_FILE,  # else PyBullet recomputes inertia from the shapes
+        )
+        joints = {p.getJointInfo(self.robot_id, j)[1].decode(): j for j in range(p.getNumJoints(self.robot_id))}
+        self._wheels = (joints[self.model.left_wheel_joint], joints[self.model.right_wheel_joint])
+        # PyBullet adds a little linear/angular damping to every body by default; a real base has
+        # none, and damping would bias the measured velocities below the command.
+        p.changeDynamics(self.robot_id, -1, linearDamping=0.0, angularDamping=0.0)
+        self.set_twist({})
+
+    # -- lifetime ---------------------------------------------------------------------------
+
+    @property
+    def client(self) -> BulletClient:
+        """The underlying client, for callers that need a PyBullet call this class does not wrap."""
+        if self._p is None:
+            raise RuntimeError("PyBulletWorld is closed")
+        return self._p
+
+    def close(self) -> None:
+        """Disconnect the physics client (idempotent)."""
+        if self._p is not None:
+            self._p.disconnect()
+            self._p = None
+
+    def __enter__(self) -> PyBulletWorld:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None) -> None:
+        self.close()
+
+    # -- scene ------------------------------------------------------------------------------
+
+    def add_box(self, center_xy: tuple[float, float], size_xyz: tuple[float, float, float]) -> int:
+        """A static box standing on the ground (room and maze walls); returns its body id."""
+        p = self.client
+        half = [s / 2.0 for s in size_xyz]
+        shape = p.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half)
+        visual = p.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, rgbaColor=(0.8, 0.8, 0.8, 1.0))
+        return p.createMultiBody(
+            baseMass=0.0,
+            baseCollisionShapeIndex=shape,
+            baseVisualShapeIndex=visual,
+            basePosition=(center_xy[0], center_xy[1], half[2]),
+        )
+
+    def _build_room(self, side: float) -> list[int]:
+        """Four thin walls whose inner faces enclose a ``side`` x ``side`` square centred at the origin."""
+        offset = side / 2.0 + WALL_THICKNESS_M / 2.0
+        length = side + 2.0 * WALL_THICKNESS_M
+        return [
+            self.add_box((offset, 0.0), (WALL_THICKNESS_M, length, WALL_HEIGHT_M)),
+            self.add_box((-offset, 0.0), (WALL_THICKNESS_M, length, WALL_HEIGHT_M)),
+            self.add_box((0.0, offset), (length, WALL_THICKNESS_M, WALL_HEIGHT_M)),
+            self.add_box((0.0, -offset), (length, WALL_THICKNESS_M, WALL_HEIGHT_M)),
+        ]
+
+    # -- robot state ------------------------------------------------------------------------
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time since the world was built (s), counted in physics steps."""
+        return self._steps / self.physics_hz
+
+    def reset_pose(self, x: float, y: float, yaw: float) -> None:
+        """Put the robot at rest at (x, y) facing ``yaw`` (rad), e.g. at a maze's start cell."""
+        p = self.client
+        p.resetBasePositionAndOrientation(
+            self.robot_id, (x, y, self.model.spawn_z_m), p.getQuaternionFromEuler((0.0, 0.0, yaw))
+        )
+        p.resetBaseVelocity(self.robot_id, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+        for joint in self._wheels:
+            p.resetJointState(self.robot_id, joint, 0.0, 0.0)
+        self.set_twist({})
+
+    def pose(self) -> tuple[float, float, float]:
+        """Planar pose (x, y, yaw) of the base in the world frame."""
+        p = self.client
+        pos, orn = p.getBasePositionAndOrientation(self.robot_id)
+        return pos[0], pos[1], p.getEulerFromQuaternion(orn)[2]
+
+    def sample(self) -> dict[str, float]:
+        """The 13 values of :data:`grail.trajectory.COLUMNS` now, velocities in the BODY frame.
+
+        PyBullet reports base velocities in the world frame; the paper's u, v, w and wx, wy, wz
+        are body-axis quantities, so both vectors are rotated by the inverse base orientation.
+        """
+        p = self.client
+        pos, orn = p.getBasePositionAndOrientation(self.robot_id)
+        lin, ang = p.getBaseVelocity(self.robot_id)
+        world_from_body = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        u, v, w = world_from_body.T @ np.asarray(lin)
+        wx, wy, wz = world_from_body.T @ np.asarray(ang)
+        roll, pitch, yaw = p.getEulerFromQuaternion(orn)
+        return {
+            "t": self.time_s,
+            "x": pos[0], "y": pos[1], "z": pos[2],
+            "u": float(u), "v": float(v), "w": float(w),
+            "wx": float(wx), "wy": float(wy), "wz": float(wz),
+            "pitch": pitch, "roll": roll, "yaw": yaw,
+        }  # fmt: skip
+
+    # -- actuation --------------------------------------------------------------------------
+
+    def set_twist(self, twist: Mapping[str, float]) -> None:
+        """Command the body twist {u, v, wz} as wheel speeds (differential-drive inverse kinematics).
+
+        The wheels are velocity-controlled with a torque limit, so the base accelerates over a
+        few samples instead of jumping to the new speed.
+        """
+        check_twist(self.robot_name, twist)
+        u = float(twist.get("u", 0.0))
+        wz = float(twist.get("wz", 0.0))
+        half_track = self.model.track_width_m / 2.0
+        left = (u - wz * half_track) / self.model.wheel_radius_m
+        right = (u + wz * half_track) / self.model.wheel_radius_m
+        torque = self.model.wheel_torque_limit_nm
+        self.client.setJointMotorControlArray(
+            self.robot_id,
+            list(self._wheels),
+            pybullet.VELOCITY_CONTROL,
+            targetVelocities=[left, right],
+            forces=[torque, torque],
+        )
+
+    def command(self, twist: Mapping[str, float]) -> None:
+        """Set the target twist; :meth:`step` ramps the wheel command to it within the acceleration limits."""
+        check_twist(self.robot_name, twist)
+        self._target = {k: float(twist.get(k, 0.0)) for k in self._target}
+        if not any(self.accel_limits.values()):
+            self._command = dict(self._target)
+            self.set_twist(self._command)
+
+    def _ramp(self) -> None:
+        dt = 1.0 / self.physics_hz
+        changed = False
+        for key, target in self._target.items():
+            current, limit = self._command[key], self.accel_limits[key]
+            if current != target:
+                delta = target - current
+                if limit > 0 and abs(delta) > limit * dt:
+                    delta = math.copysign(limit * dt, delta)
+                self._command[key] = current + delta
+                changed = True
+        if changed:
+            self.set_twist(self._command)
+
+    def step(self, n: int = 1) -> None:
+        """Advance physics by ``n`` steps of 1/physics_hz s, ramping the command towards its target."""
+        p = self.client
+        for _ in range(n):
+            self._ramp()
+            p.stepSimulation()
+        self._steps += n
+
+    def drive(self, twist: Mapping[str, float], duration_s: float, rate_hz: float) -> list[dict[str, float]]:
+        """Hold ``twist`` for ``duration_s`` and return a sample every 1/rate_hz s (taken at the start of each interval)."""
+        substeps = _substeps(self.physics_hz, rate_hz)
+        self.command(twist)
+        samples = []
+        for _ in range(round(duration_s * rate_hz)):
+            samples.append(self.sample())
+            self.step(substeps)
+        return samples
+
+    def in_collision_with(self, body_ids: Iterable[int]) -> bool:
+        """Whether the robot touched any of ``body_ids`` in the last physics step (e.g. a maze wall)."""
+        p = self.client
+        return any(p.getContactPoints(bodyA=self.robot_id, bodyB=body) for body in body_ids)
+
+    def touches_room_walls(self) -> bool:
+        """Whether the robot touched one of the room's four walls in the last physics step."""
+        return self.in_collision_with(self.wall_ids)
+
+
+def _is_number(value: object) -> bool:
+    """A finite int or float (bool excluded: ``True`` is not a rate)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _substeps(physics_hz: int, rate_hz: float) -> int:
+    """Physics steps per sample; physics_hz must be a whole multiple of rate_hz."""
+    ratio = physics_hz / rate_hz
+    n = round(ratio)
+    if n < 1 or abs(ratio - n) > 1e-9:
+        raise ConfigError(
+            f"simulator.physics_hz={physics_hz!r}: must be a positive whole multiple of rate_hz={rate_hz!r}"
+        )
+    return n
+
+
+class PyBulletSimulator:
+    """Runs an actuation sequence on a PyBullet robot and returns the odometry table.
+
+    Each :meth:`run` builds a fresh world and a fresh noise generator from ``seed``, so the same
+    settings give a bit-identical table and a different seed changes only the sensor noise.
+    """
+
+    def __init__(
+        self,
+        rate_hz: float = 20.0,
+        physics_hz: int = 240,
+        noise_std: float = 0.002,
+        seed: int = 0,
+        robot: str = "diffdrive",
+        room_size_m: float = 30.0,
+        max_linear_accel: float = 0.0,
+        max_angular_accel: float = 0.0,
+        progress: bool = True,
+    ) -> None:
+        for name, value in (("max_linear_accel", max_linear_accel), ("max_angular_accel", max_angular_accel)):
+            if not (_is_number(value) and value >= 0):
+                raise ConfigError(f"simulator.{name}={value!r}: must be a number >= 0 (0 = no limit)")
+        self.accel = (float(max_linear_accel), float(max_angular_accel))
+        if not (_is_number(rate_hz) and rate_hz > 0):
+            raise ConfigError(f"simulator.rate_hz={rate_hz!r}: must be a number > 0")
+        if not (isinstance(physics_hz, int) and not isinstance(physics_hz, bool) and physics_hz > 0):
+            raise ConfigError(f"simulator.physics_hz={physics_hz!r}: must be a positive integer (a whole multiple of rate_hz)")
+        self.substeps = _substeps(physics_hz, rate_hz)
+        if not (_is_number(noise_std) and noise_std >= 0):
+            raise ConfigError(f"simulator.noise_std={noise_std!r}: must be a number >= 0 (0 = no noise)")
+        if not (isinstance(seed, int) and not isinstance(seed, bool) and seed >= 0):
+            raise ConfigError(f"simulator.seed={seed!r}: must be an integer >= 0")
+        _robot_model(robot)
+        if not (_is_number(room_size_m) and room_size_m > 2.0):
+            raise ConfigError(f"simulator.room_size_m={room_size_m!r}: must be a number > 2 (m)")
+        self.rate_hz = float(rate_hz)
+        self.physics_hz = physics_hz
+        self.noise_std = float(noise_std)
+        self.seed = seed
+        self.robot = robot
+        self.room_size_m = float(room_size_m)
+        self.progress = progress
+
+    def run(self, actuation: ActuationSequence) -> pd.DataFrame:
+        """Execute ``actuation`` from the room centre; one row per 1/rate_hz s, plus the commanded action.
+
+        Row k is the state at t = k/rate_hz, labelled with the action commanded during the step
+        that produced it (the one before t), so a label names the motion its row shows.
+        """
+        n = round(actuation.total_duration_s * self.rate_hz)
+        rows: list[dict[str, float]] = []
+        labels: list[str] = []
+        for action, twist in actuation.commands.items():  # fail before simulating, not half-way
+            check_twist(self.robot, twist, where=f"actuation.commands.{action}")
+        with PyBulletWorld(self.robot, self.room_size_m, self.physics_hz, max_linear_accel=self.accel[0],
+                           max_angular_accel=self.accel[1]) as world:
+            current = None
+            produced_by = actuation.command_at(0.0)[0]
+            wall_contacts = 0
+            for k in tqdm(range(n), desc="simulate", unit="sample", disable=not self.progress):
+                action, twist = actuation.command_at(k / self.rate_hz)
+                if (action, twist) != current:
+                    world.command(twist)
+                    current = (action, twist)
+                rows.append(world.sample())
+                labels.append(produced_by)
+                produced_by = action
+                world.step(self.substeps)
+                wall_contacts += world.touches_room_walls()
+        if wall_contacts:
+            # The paper's sequence moves the robot around an EMPTY room; a wall would corrupt the
+            # velocities of that action, so say so rather than hand on a misleading table.
+            log.warning("the robot touched a room wall in %d of %d samples; shorten the actuation sequence", wall_contacts, n)
+        table = pd.DataFrame(rows, columns=list(COLUMNS))
+        if self.noise_std > 0:
+            rng = np.random.default_rng(self.seed)
+            noisy = list(COLUMNS[1:])
+            table[noisy] = table[noisy].to_numpy() + rng.normal(0.0, self.noise_std, size=(n, len(noisy)))
+        table[EVAL_COLUMN] = labels
+        log.info("simulated %d samples (%.1f s at %g Hz) on %s", n, n / self.rate_hz, self.rate_hz, self.robot)
+        return table
