@@ -1,5 +1,6 @@
 # GRAIL: the whole pipeline, one group per stage. Read top to bottom:
-# simulate (simulator, actuation) -> transform -> clustering -> llm candidates -> symbols.
+# simulate (simulator, actuation) -> transform -> clustering -> llm candidates -> symbols
+# -> domain (LLM, repaired) -> planner (Fast Downward on the mazes) -> execution (PyBullet).
 defaults:
   - grail_schema
   - simulator: pybullet
@@ -8,6 +9,9 @@ defaults:
   - clustering: hdbscan
   - llm: offline
   - symbols: default
+  - domain: maze
+  - planner: fast_downward
+  - execution: pybullet
   - tracking: mlflow
   - experiment: null
   - optional local: default

@@ -111,6 +111,7 @@ class HDBSCANConfig:
 class OfflineResponderConfig:
     wrong_rate: float = bounded(0.1, ge=0, le=1)
     seed: int = "${seed}"  # type: ignore[assignment]
+    domain_mistake: str = bounded("none", choices=("none", "paren", "undeclared_predicate", "arity"))
 
 
 @dataclass
@@ -120,7 +121,7 @@ class LLMConfig:
     api_base: Optional[str] = None
     api_key_env: Optional[str] = None
     temperature: float = bounded(0.0, ge=0, le=2)
-    max_tokens: int = bounded(64, gt=0)
+    max_tokens: int = bounded(2048, gt=0)  # an upper bound: a domain or a program needs room
     timeout_s: float = bounded(60.0, gt=0)
     max_retries: int = bounded(4, ge=0, le=20)
     backoff_s: float = bounded(1.0, ge=0)
@@ -157,6 +158,46 @@ class SymbolsConfig:
     grounding: GroundingConfig = field(default_factory=GroundingConfig)
 
 
+# --- domain, planner, execution ------------------------------------------------------------
+
+@dataclass
+class MazesConfig:
+    n: int = bounded(25, ge=1, le=10000)
+    rows: int = bounded(10, ge=2, le=99)
+    cols: int = bounded(10, ge=2, le=99)
+    blocked_fraction: float = bounded(0.3, ge=0, lt=0.9)
+    min_distance: Optional[int] = bounded(None, ge=1)  # start-goal Manhattan distance; null = half the span
+    seed: int = "${seed}"  # type: ignore[assignment]
+
+
+@dataclass
+class DomainConfig:
+    prompt: str = "domain.txt"
+    repair_prompt: str = "domain_repair.txt"
+    human_info: str = "maze_info.txt"  # the human-provided part of the prompt (Fig. 5D, blue)
+    domain_name: str = "grail_maze"
+    max_repairs: int = bounded(3, ge=0, le=20)
+    mazes: MazesConfig = field(default_factory=MazesConfig)
+
+
+@dataclass
+class FastDownwardConfig:
+    _target_: str = "grail.pddl.fast_downward.FastDownward"
+    search: str = "astar(hmax())"  # optimal; hmax supports conditional effects (lmcut does not)
+    time_limit_s: float = bounded(20.0, gt=0)
+    memory_limit_mb: int = bounded(2048, ge=64)
+    workers: int = bounded(0, ge=0, le=256)  # 0 = one per core
+
+
+@dataclass
+class ExecutionConfig:
+    enabled: bool = True
+    mazes: int = bounded(25, ge=0)  # how many of the mazes the robot drives (in parallel)
+    correction: bool = True  # closed-loop heading/centre correction between steps
+    semantic_check: bool = True
+    workers: int = bounded(0, ge=0, le=256)  # 0 = one per core
+
+
 # --- tracking --------------------------------------------------------------------------------
 
 @dataclass
@@ -188,6 +229,9 @@ class GrailConfig:
     llm: Any = MISSING
     symbols: Any = MISSING
     tracking: Any = MISSING
+    domain: Any = None
+    planner: Any = None
+    execution: Any = None
     paths: PathsConfig = field(default_factory=PathsConfig)
     seed: int = bounded(0, ge=0)
     progress: bool = True
@@ -203,6 +247,9 @@ SCHEMAS: dict[str, dict[str, type]] = {
     "llm": {"llm": LLMConfig},
     "symbols": {"symbols": SymbolsConfig},
     "tracking": {"mlflow": MLflowConfig},
+    "domain": {"maze": DomainConfig},
+    "planner": {"fast_downward": FastDownwardConfig},
+    "execution": {"execution": ExecutionConfig},
 }
 
 

@@ -18,6 +18,9 @@ from sklearn.metrics import adjusted_rand_score
 
 from grail import trajectory
 from grail.config import validate
+from grail.pddl.stage import run_domain_stage
+from grail.sim import maze_world
+from grail.sim.execution import run_execution_stage
 from grail.symbols.grounding import GroundedSymbol
 from grail.symbols.stage import run_symbol_stage
 from grail.timing import timed
@@ -34,6 +37,8 @@ class RunResult:
     tracking_link: str
     objective: float
     files: dict[str, Path] = field(default_factory=dict)
+    domain: Any = None  # DomainStageResult, when the domain stage ran
+    execution: Any = None  # ExecutionStageResult, when plans were driven
 
 
 def run(cfg: DictConfig, run_dir: Path) -> RunResult:
@@ -60,19 +65,70 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
             stage = run_symbol_stage(table, transform, clusterer, client, cfg.symbols, cfg.paths.prompts,
                                      run_dir, cfg.seed, timings)
         files.update(stage.files)
-        metrics = _symbol_metrics(table, stage, client.stats())
+        metrics = _symbol_metrics(table, stage)
+        domain_stage = execution = None
+        if cfg.domain is not None:
+            with timed(timings, "domain_and_validation"):
+                domain_stage = run_domain_stage(stage.symbols, client, cfg.domain, instantiate(cfg.planner),
+                                                cfg.paths.prompts, run_dir, cfg.progress)
+            files.update(domain_stage.files)
+            files["fig6d"] = _mazes_figure(domain_stage, run_dir)
+            metrics.update(_domain_metrics(domain_stage))
+            if cfg.execution is not None and cfg.execution.enabled:
+                with timed(timings, "execution"):
+                    execution = run_execution_stage(
+                        domain_stage.domain.domain_text, domain_stage.mazes,
+                        [p.plan if v is not None and v.valid else None
+                         for p, v in zip(domain_stage.plans, domain_stage.validations)],
+                        stage.symbols, domain_stage.domain.action_map, cfg.execution,
+                        _sim_kwargs(cfg), run_dir, cfg.progress)
+                files.update(execution.files)
+                metrics.update(_execution_metrics(execution))
+        metrics.update({f"llm_{k}": float(v) for k, v in client.stats().items()})
         metrics.update({f"time_{k}_s": v for k, v in timings.items()})
         tracker.log_metrics(metrics)
         tracker.log_artifacts(run_dir)
         tracker.end("FINISHED")
     except BaseException:
+        tracker.log_artifacts(run_dir)  # every attempt made so far stays inspectable
         tracker.end("FAILED")
         raise
     objective = metrics[{"ari": "ari", "dbcv": "dbcv", "n_clusters": "n_clusters"}[cfg.objective]]
-    return RunResult(run_dir, metrics, stage.symbols, tracker.link, objective, files)
+    return RunResult(run_dir, metrics, stage.symbols, tracker.link, objective, files, domain_stage, execution)
 
 
-def _symbol_metrics(table: Any, stage: Any, llm_stats: dict[str, float]) -> dict[str, float]:
+def _sim_kwargs(cfg: DictConfig) -> dict[str, Any]:
+    """What plan execution shares with the data-collection simulator and the grounding."""
+    return {"cell_size_m": cfg.symbols.grounding.cell_size_m, "rate_hz": cfg.simulator.rate_hz,
+            "robot": cfg.simulator.robot, "physics_hz": cfg.simulator.physics_hz}
+
+
+def _mazes_figure(domain_stage: Any, run_dir: Path) -> Path:
+    """Fig. 6D: every maze with its start, goal and validated solution path."""
+    cells = [maze_world.plan_cells(domain_stage.domain.domain_text, m, p.plan) if v is not None and v.valid else []
+             for m, p, v in zip(domain_stage.mazes, domain_stage.plans, domain_stage.validations)]
+    return maze_world.paths_grid_figure(domain_stage.mazes, cells, run_dir / "fig6d_mazes.png")
+
+
+def _domain_metrics(domain_stage: Any) -> dict[str, float]:
+    lengths = [len(p.plan) for p, v in zip(domain_stage.plans, domain_stage.validations) if v is not None and v.valid]
+    metrics = {"domain_repairs": domain_stage.domain.repairs, "mazes": len(domain_stage.mazes),
+               "mazes_solved_valid": domain_stage.n_solved,
+               "mazes_unsolved": sum(1 for p in domain_stage.plans if not p.solved),
+               "plan_length_mean": sum(lengths) / len(lengths) if lengths else float("nan")}
+    for action, row in domain_stage.usage.iterrows():
+        metrics[f"usage_{str(action).replace(' ', '_')}_total"] = float(row["total"])
+    return metrics
+
+
+def _execution_metrics(execution: Any) -> dict[str, float]:
+    metrics = {"execution_success_rate": execution.success_rate,
+               "execution_mazes": float(len(execution.table))}
+    metrics.update({f"semantic_agreement_{a}": v for a, v in execution.agreement.items()})
+    return metrics
+
+
+def _symbol_metrics(table: Any, stage: Any) -> dict[str, float]:
     """The symbol stage's figures; the ARI is the only place the evaluation column is read."""
     labels = stage.clustering.labels
     metrics = {
@@ -87,7 +143,6 @@ def _symbol_metrics(table: Any, stage: Any, llm_stats: dict[str, float]) -> dict
         "n_observations": len(labels),
         "n_candidates": len(stage.candidates),
     }
-    metrics.update({f"llm_{k}": float(v) for k, v in llm_stats.items()})
     return metrics
 
 
@@ -104,6 +159,19 @@ def summary(result: RunResult) -> str:
     for s in result.symbols:
         step = f"{s.primitive.duration_s:.2f} s = {s.primitive.step}" if s.primitive else ""
         lines.append(f"    [{s.cluster}] {s.name!r:<22} {s.meaning}" + (f"   (step: {step})" if step else ""))
+    if result.domain is not None:
+        d = result.domain
+        lines.append(f"  PDDL domain: actions {', '.join(sorted(d.domain.action_map.values()))}; "
+                     f"accepted after {d.domain.repairs} repair round(s)")
+        lines.append(f"  mazes: {d.n_solved}/{len(d.mazes)} solved by Fast Downward with validated plans, "
+                     f"mean plan length {m['plan_length_mean']:.2f}")
+        lines.append("  rule usage (Fig. 9):")
+        lines += ["    " + line for line in d.usage.round(2).to_string().splitlines()]
+    if result.execution is not None:
+        e = result.execution
+        agree = ", ".join(f"{a} {v:.0%}" for a, v in sorted(e.agreement.items()))
+        lines.append(f"  simulation: semantic agreement {agree or 'not checked'}; robot reached the goal in "
+                     f"{int(e.table['success'].sum()) if len(e.table) else 0}/{len(e.table)} driven mazes")
     lines += [
         f"  LLM: {m.get('llm_calls', 0):.0f} calls, {m.get('llm_cache_hits', 0):.0f} cache hits, "
         f"{m.get('llm_prompt_tokens', 0) + m.get('llm_completion_tokens', 0):.0f} tokens, "

@@ -25,7 +25,7 @@ def flatten(node: Any, prefix: str = "") -> dict[str, str]:
             flat.update(flatten(value, f"{prefix}.{key}" if prefix else str(key)))
     elif isinstance(node, list) and any(isinstance(v, (Mapping, list)) for v in node):
         for i, value in enumerate(node):
-            flat.update(flatten(value, f"{prefix}[{i}]"))
+            flat.update(flatten(value, f"{prefix}.{i}"))
     else:
         flat[prefix] = str(node)[:MAX_PARAM_LENGTH]
     return flat

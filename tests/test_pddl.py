@@ -363,3 +363,28 @@ def test_rule_usage_uses_the_population_standard_deviation() -> None:
     assert rule_usage(plans, ["move"], ddof=1).loc["move", "std"] == pytest.approx(0.4)
     with pytest.raises(InputError, match="fly"):
         rule_usage([["(fly)"]], ["move"])
+
+
+# -- successors and replay -------------------------------------------------------------------
+
+
+def test_successors_lists_the_applicable_groundings_and_their_states() -> None:
+    from grail.pddl.validate import replay, successors
+
+    domain = parse_domain_text(DOMAIN_TEXT)  # parsed once: the pddl parser is the slow part
+    centre = Maze(3, 3, frozenset({(1, 2)}), (1, 1), (0, 0), "up")  # cell0202, blocked cell0203
+    problem = parse_problem_text(problem_text(centre))
+    [(step, state)] = successors(domain, problem, "move")
+    assert step == "(move cell0202 cell0102 up)"
+    assert "(at cell0102)" in state and "(at cell0202)" not in state and "(facing up)" in state
+    [(turn, turned)] = successors(domain, problem, "TurnLeft")  # names match case-insensitively
+    assert turn == "(turnleft)" and "(facing left)" in turned and "(facing up)" not in turned
+    facing_blocked = Maze(3, 3, frozenset({(1, 2)}), (1, 1), (0, 0), "right")
+    assert successors(domain, problem_text(facing_blocked), "move") == []
+    with pytest.raises(InputError, match="fly.*move, turnleft, turnright"):
+        successors(domain, problem, "fly")
+    # replay gives the same states step by step, initial state first
+    states = replay(domain, problem, [step, "(turnleft)"])
+    assert len(states) == 3 and states[1] == state and "(facing left)" in states[2]
+    with pytest.raises(PlanningError, match=r"step 1 \(move cell0202 cell0203 right\)"):
+        replay(domain, problem, ["(move cell0202 cell0203 right)"])

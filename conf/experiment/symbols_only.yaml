@@ -1,3 +1,6 @@
 # @package _global_
-# The symbol stage alone (the default pipeline today).
-objective: ari
+# The symbol stage alone: simulate, cluster, label, choose and ground (no domain, no planning).
+defaults:
+  - override /domain: null
+  - override /planner: null
+  - override /execution: null

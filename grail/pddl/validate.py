@@ -224,17 +224,9 @@ def validate_plan(domain: str | Domain, problem: str | Problem, plan: Sequence[s
     step (inapplicable, unknown action or object, wrong arity or type) ends the replay and is
     reported in ``first_failure``; malformed PDDL or unsupported features raise PlanningError.
     """
-    if isinstance(domain, str):
-        domain = parse_domain_text(domain)
-    if isinstance(problem, str):
-        problem = parse_problem_text(problem)
-    if str(problem.domain_name).lower() != str(domain.name).lower():
-        raise InputError(f"problem {problem.name} is for domain {problem.domain_name}, not {domain.name}")
-    if domain.derived_predicates:
-        raise PlanningError("the plan validator does not support derived predicates (:derived)")
-    world = _World(domain, problem)
+    world = _world_of(domain, problem)
     state = world.initial_state()
-    steps = [step.strip() for step in plan if step.strip() and not step.strip().startswith(";")]
+    steps = plan_steps(plan)
     applied = 0
     failure = None
     for number, step in enumerate(steps, start=1):
@@ -246,7 +238,7 @@ def validate_plan(domain: str | Domain, problem: str | Problem, plan: Sequence[s
         state = world.apply(action, binding, state)
         applied += 1
     unmet = tuple(world.unmet_goals(state))
-    reached = world.holds(problem.goal, state, {})
+    reached = world.holds(world.goal, state, {})
     return ValidationResult(
         valid=failure is None and reached,
         steps_applied=applied,
@@ -254,6 +246,73 @@ def validate_plan(domain: str | Domain, problem: str | Problem, plan: Sequence[s
         goal_reached=reached,
         unmet_goals=unmet,
     )
+
+
+def successors(domain: str | Domain, problem: str | Problem, action_name: str) -> list[tuple[str, frozenset[str]]]:
+    """Every grounding of ``action_name`` applicable in the problem's initial state, with the state it leads to.
+
+    This is what the domain *predicts* one step of that action does, which the simulator's
+    semantic check compares with what the robot does. Each item is the step text, e.g.
+    ``"(move cell0202 cell0102 up)"``, and the resulting state as atom strings such as
+    ``"(at cell0102)"``. Groundings are enumerated over the typed objects of each parameter
+    (the product of their domains, so keep problems small: 3x3 grids are cheap) and checked
+    and applied with the validator's own logic, in a deterministic order. An action the domain
+    does not have raises InputError naming the ones it has.
+    """
+    world = _world_of(domain, problem)
+    action = world.actions.get(action_name.lower())
+    if action is None:
+        raise InputError(f"the domain has no action {action_name!r} (it has {', '.join(sorted(world.actions))})")
+    state = world.initial_state()
+    found = []
+    for args in itertools.product(*(world.objects_of(variable) for variable in action.parameters)):
+        step = "(" + " ".join((str(action.name).lower(), *args)) + ")"
+        checked = world.check_step(step, state)
+        if not isinstance(checked, str):
+            found.append((step, _state_text(world.apply(*checked, state))))
+    return found
+
+
+def replay(domain: str | Domain, problem: str | Problem, plan: Sequence[str]) -> list[frozenset[str]]:
+    """The states a plan passes through (initial state first, one per step), as atom strings.
+
+    For callers that need more than a verdict, e.g. the cell sequence of a plan for a figure,
+    read from its ``(at ...)`` atoms without knowing the domain's action signatures. A step
+    that does not apply raises PlanningError naming it and why (see :func:`validate_plan` for
+    a report instead of an exception).
+    """
+    world = _world_of(domain, problem)
+    state = world.initial_state()
+    states = [_state_text(state)]
+    for number, step in enumerate(plan_steps(plan), start=1):
+        checked = world.check_step(step, state)
+        if isinstance(checked, str):
+            raise PlanningError(f"step {number} {step}: {checked}")
+        state = world.apply(*checked, state)
+        states.append(_state_text(state))
+    return states
+
+
+def _world_of(domain: str | Domain, problem: str | Problem) -> _World:
+    """Parse (when given text) and check that the two belong together and are supported."""
+    if isinstance(domain, str):
+        domain = parse_domain_text(domain)
+    if isinstance(problem, str):
+        problem = parse_problem_text(problem)
+    if str(problem.domain_name).lower() != str(domain.name).lower():
+        raise InputError(f"problem {problem.name} is for domain {problem.domain_name}, not {domain.name}")
+    if domain.derived_predicates:
+        raise PlanningError("the plan validator does not support derived predicates (:derived)")
+    return _World(domain, problem)
+
+
+def plan_steps(plan: Sequence[str]) -> list[str]:
+    """The plan's steps without empty lines and ``;`` comments (Fast Downward ends with ``; cost``)."""
+    return [step.strip() for step in plan if step.strip() and not step.strip().startswith(";")]
+
+
+def _state_text(state: frozenset[Atom]) -> frozenset[str]:
+    return frozenset("(" + " ".join(atom) + ")" for atom in state)
 
 
 class _World:

@@ -9,19 +9,43 @@ knows how to drive and read the robot; :class:`PyBulletSimulator` runs an
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
-from collections.abc import Iterable, Mapping
+import os
+import sys
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
 
 import numpy as np
 import pandas as pd
-import pybullet
-import pybullet_data
-from pybullet_utils.bullet_client import BulletClient
 from tqdm import tqdm
+
+
+@contextlib.contextmanager
+def _quiet_stdout() -> Iterator[None]:
+    """PyBullet's C code prints banners ("pybullet build time", "argv[0]=") straight to fds 1 and 2;
+    they would break the terminal summary and progress bars, so both are parked on /dev/null."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    try:
+        with open(os.devnull, "w") as devnull:
+            os.dup2(devnull.fileno(), 1)
+            os.dup2(devnull.fileno(), 2)
+            yield
+    finally:
+        for fd, copy in zip((1, 2), saved):
+            os.dup2(copy, fd)
+            os.close(copy)
+
+
+with _quiet_stdout():
+    import pybullet
+    import pybullet_data
+    from pybullet_utils.bullet_client import BulletClient
 
 from grail.errors import ConfigError
 from grail.sim.actuation import ActuationSequence
@@ -106,7 +130,8 @@ class PyBulletWorld:
         self.room_size_m = float(room_size_m)
         self.physics_hz = int(physics_hz)
         self._steps = 0
-        self._p: BulletClient | None = BulletClient(connection_mode=pybullet.DIRECT)
+        with _quiet_stdout():
+            self._p: BulletClient | None = BulletClient(connection_mode=pybullet.DIRECT)
         p = self._p
         p.setAdditionalSearchPath(pybullet_data.getDataPath())
         p.setGravity(0.0, 0.0, -9.81)

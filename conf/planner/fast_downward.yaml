@@ -1,0 +1,8 @@
+# Fast Downward (the build bundled with up-fast-downward), optimal A*: plan lengths are optimal.
+defaults:
+  - /schema/planner/fast_downward@_here_
+  - _self_
+search: astar(hmax())   # admissible and supports conditional effects (lmcut does not)
+time_limit_s: 20.0      # per problem; a time-out counts as unsolved
+memory_limit_mb: 2048
+workers: 0              # 0 = one per core

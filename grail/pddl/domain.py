@@ -1,0 +1,143 @@
+"""PDDL domain generation from grounded symbols, checked by Fast Downward and repaired.
+
+The prompt has the paper's two parts (Fig. 5D): what GRAIL learnt (each symbol's name, meaning
+and motor primitive; green) and what a human tells it about the environment (the maze's
+predicates, directions, PDDL version; blue, kept in a file under ``prompts/``). The reply's PDDL
+is parsed, then planned on the maze problems; any error goes back to the LLM, with the
+conversation so far, for up to ``max_repairs`` rounds. Every attempt is kept on disk.
+"""
+
+from __future__ import annotations
+
+import logging
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+from grail.errors import PlanningError
+from grail.pddl.fast_downward import PlanResult
+from grail.pddl.validate import parse_domain_text, parse_problem_text, validate_plan
+from grail.symbols.grounding import GroundedSymbol
+
+log = logging.getLogger(__name__)
+
+_FENCED = re.compile(r"```[a-zA-Z]*\s*\n(.*?)```", re.DOTALL)
+
+
+def describe_actions(symbols: Sequence[GroundedSymbol]) -> str:
+    """The green part of the prompt: one line per grounded symbol, from its own statistics."""
+    lines = []
+    for s in symbols:
+        p = s.primitive
+        command = ", ".join(f"{k}={v:+.3f}" for k, v in p.twist.items()) or "all velocities zero"
+        line = f'- "{s.name}" [{s.identifier}]: {s.meaning}. Motor primitive: {command} for {p.duration_s:.2f} s'
+        if s.is_null:
+            line += "; this is the null action: it does not move the robot."
+        else:
+            line += f"; one step is {p.step} ({p.kind})."
+        lines.append(line)
+    return "\n".join(lines)
+
+
+def domain_prompt(template: str, human_info: str, symbols: Sequence[GroundedSymbol], domain_name: str) -> str:
+    """The whole domain prompt (Fig. 5D): symbols (green) and human-provided information (blue)."""
+    return template.format(actions=describe_actions(symbols), human_info=human_info.format(domain_name=domain_name))
+
+
+def extract_pddl(reply: str) -> str:
+    """The ``(define (domain …))`` form in a reply, inside a code fence or not."""
+    for block in _FENCED.findall(reply) or [reply]:
+        start = block.find("(define")
+        if start >= 0:
+            return block[start:].strip()
+    raise PlanningError("the reply contains no PDDL domain (no '(define (domain ...)' form)")
+
+
+@dataclass
+class DomainAttempt:
+    round: int
+    reply: str
+    domain_text: str | None
+    errors: str | None
+
+
+@dataclass
+class DomainResult:
+    """The accepted domain, its plans on the problems, and the history that led to it."""
+
+    domain_text: str
+    action_map: dict[str, str]  # symbol name -> PDDL action name
+    plans: list[PlanResult]
+    attempts: list[DomainAttempt] = field(default_factory=list)
+
+    @property
+    def repairs(self) -> int:
+        return len(self.attempts) - 1
+
+
+def action_map_for(domain_text: str, symbols: Sequence[GroundedSymbol]) -> dict[str, str]:
+    """Symbol → PDDL action, matched by the identifier the prompt gave each symbol."""
+    actions = {a.name.lower() for a in parse_domain_text(domain_text).actions}
+    return {s.name: s.identifier for s in symbols if s.identifier.lower() in actions}
+
+
+def check_domain(domain_text: str, problems: Sequence[str], planner: Any, symbols: Sequence[GroundedSymbol],
+                 progress: bool = False) -> tuple[str | None, list[PlanResult]]:
+    """Parse, plan every problem, validate every plan. Returns (error text for the LLM or None, plans)."""
+    try:
+        domain = parse_domain_text(domain_text)
+    except PlanningError as exc:
+        return f"The domain does not parse: {exc}", []
+    missing = [s.identifier for s in symbols if not s.is_null and s.identifier.lower() not in
+               {a.name.lower() for a in domain.actions}]
+    if missing:
+        return f"The domain has no action named {', '.join(missing)}; one is needed per moving action.", []
+    results = planner.solve_many(domain_text, list(problems), progress=progress)
+    for i, result in enumerate(results, start=1):
+        if result.status == "error":
+            return f"Fast Downward rejected the domain on maze problem {i}:\n{result.error_text}", results
+    if not any(r.solved for r in results):
+        return ("Fast Downward found no plan for any of the maze problems, although each has a path from the "
+                "start to the goal through open cells; the actions' preconditions or effects are wrong."), results
+    for i, (problem, result) in enumerate(zip(problems, results), start=1):
+        if result.solved:
+            check = validate_plan(domain, parse_problem_text(problem), result.plan)
+            if not check.valid:
+                return f"A plan for maze problem {i} is not valid under the domain: {check.first_failure}", results
+    return None, results
+
+
+def generate_domain(client: Any, prompt: str, repair_template: str, symbols: Sequence[GroundedSymbol],
+                    problems_for: Callable[[str], list[str]], planner: Any, max_repairs: int, attempts_dir: Path,
+                    progress: bool = False) -> DomainResult:
+    """Ask, check, and repair with the checker's errors until the domain works or rounds run out.
+
+    ``problems_for(domain_text)`` gives the problems to check a candidate domain on (their
+    object declarations depend on the constants the domain declares).
+    """
+    attempts_dir.mkdir(parents=True, exist_ok=True)
+    (attempts_dir / "prompt.txt").write_text(prompt)
+    messages = [{"role": "user", "content": prompt}]
+    attempts: list[DomainAttempt] = []
+    for round_ in range(max_repairs + 1):
+        reply = client.complete(messages).text
+        (attempts_dir / f"round{round_}_reply.txt").write_text(reply)
+        try:
+            domain_text: str | None = extract_pddl(reply)
+        except PlanningError as exc:
+            domain_text, errors, plans = None, str(exc), []
+        else:
+            (attempts_dir / f"round{round_}_domain.pddl").write_text(domain_text)
+            errors, plans = check_domain(domain_text, problems_for(domain_text), planner, symbols, progress)
+        attempts.append(DomainAttempt(round_, reply, domain_text, errors))
+        if errors is None:
+            log.info("domain accepted after %d repair round(s)", round_)
+            return DomainResult(domain_text, action_map_for(domain_text, symbols), plans, attempts)
+        (attempts_dir / f"round{round_}_errors.txt").write_text(errors)
+        log.warning("domain round %d rejected: %s", round_, errors.splitlines()[0])
+        repair = repair_template.format(errors=errors)
+        messages = [*messages, {"role": "assistant", "content": reply}, {"role": "user", "content": repair}]
+    last = attempts[-1].errors.splitlines()[0] if attempts[-1].errors else "unknown error"
+    raise PlanningError(f"no valid domain after {max_repairs} repair round(s); last error: {last} "
+                        f"(all attempts in {attempts_dir})")

@@ -1,0 +1,84 @@
+"""The execution stage: the simulated robot checks the domain's meaning and drives the plans.
+
+Two checks close the loop between the symbols and the physics: each PDDL action's motor
+primitive is executed from every grid heading and compared with what the action predicts
+(semantic agreement), and the validated plans are driven through PyBullet mazes. Mazes run in
+parallel processes (one PyBullet client each).
+"""
+
+from __future__ import annotations
+
+import logging
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+import pandas as pd
+from tqdm import tqdm
+
+from grail.pddl.maze import Maze
+from grail.sim import maze_world
+from grail.symbols.grounding import GroundedSymbol, MotorPrimitive
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class ExecutionStageResult:
+    agreement: dict[str, float]
+    semantic: pd.DataFrame | None
+    results: list[maze_world.ExecutionResult | None]
+    table: pd.DataFrame
+    files: dict[str, Path] = field(default_factory=dict)
+
+    @property
+    def success_rate(self) -> float:
+        done = [r for r in self.results if r is not None]
+        return sum(r.success for r in done) / len(done) if done else float("nan")
+
+
+def primitives_by_action(symbols: Sequence[GroundedSymbol], action_map: dict[str, str]) -> dict[str, MotorPrimitive]:
+    """PDDL action name → the motor primitive of the symbol it was written for."""
+    by_name = {s.name: s for s in symbols}
+    return {action: by_name[name].primitive for name, action in action_map.items() if by_name[name].primitive}
+
+
+def _drive(args: tuple) -> maze_world.ExecutionResult:
+    maze, plan, primitives, kwargs = args
+    return maze_world.execute_plan(maze, plan, primitives, **kwargs)
+
+
+def run_execution_stage(domain_text: str, mazes: Sequence[Maze], plans: Sequence[Sequence[str] | None],
+                        symbols: Sequence[GroundedSymbol], action_map: dict[str, str], exec_cfg: Any,
+                        sim_kwargs: dict[str, Any], run_dir: Path, progress: bool = False) -> ExecutionStageResult:
+    """Semantic check, then drive up to ``exec_cfg.mazes`` plans; writes tables and figures."""
+    primitives = primitives_by_action(symbols, action_map)
+    files: dict[str, Path] = {}
+    semantic, agreement = None, {}
+    if exec_cfg.semantic_check:
+        semantic = maze_world.semantic_check(domain_text, primitives, sorted(primitives), **sim_kwargs)
+        agreement = maze_world.agreement(semantic)
+        files["semantic"] = run_dir / "semantic_check.csv"
+        semantic.to_csv(files["semantic"], index=False)
+    chosen = [i for i, p in enumerate(plans) if p is not None][: exec_cfg.mazes]
+    jobs = [(mazes[i], list(plans[i]), primitives, {**sim_kwargs, "correction": exec_cfg.correction}) for i in chosen]
+    results: list[maze_world.ExecutionResult | None] = [None] * len(plans)
+    if jobs:
+        import os
+
+        workers = exec_cfg.workers or os.cpu_count() or 1
+        with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
+            for i, result in zip(chosen, tqdm(pool.map(_drive, jobs), total=len(jobs), desc="drive mazes",
+                                              unit="maze", disable=not progress)):
+                results[i] = result
+    rows = [{"maze": i + 1, "success": r.success, "final_cell": r.final_cell, "goal_cell": mazes[i].goal,
+             "entered_blocked": r.entered_blocked, "touched_wall": r.touched_wall, "steps": len(r.steps)}
+            for i, r in enumerate(results) if r is not None]
+    table = pd.DataFrame(rows)
+    files["execution"] = run_dir / "execution.csv"
+    table.to_csv(files["execution"], index=False)
+    if chosen:
+        first = chosen[0]
+        files["fig6c"] = maze_world.path_figure(mazes[first], results[first], run_dir / "fig6c_driven_path.png")
+    return ExecutionStageResult(agreement, semantic, results, table, files)

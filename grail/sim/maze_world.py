@@ -1,0 +1,441 @@
+"""Mazes in PyBullet: execute plans with the grounded motor primitives, and check a domain's meaning.
+
+This closes the paper's loop (Sec. 5, Fig. 6C: "the robot was able to successfully navigate the
+maze"): a plan found for a PDDL maze problem is driven step by step in the simulator, each step
+replayed by the motor primitive of its action, and the cells the robot really reaches are
+recorded. :func:`semantic_check` asks the finer question before any maze is driven: does each
+action do in the simulator what the domain says it does?
+
+Grid and world frames: cell ``(r, c)`` (0-based, as in :mod:`grail.pddl.maze`) has its centre at
+``x = c * cell_size_m``, ``y = -r * cell_size_m``. So "up" (row - 1) is +y (yaw pi/2), "right"
+is +x (yaw 0), "down" is -y (yaw -pi/2) and "left" is -x (yaw pi).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+from matplotlib.axes import Axes
+from matplotlib.colors import ListedColormap
+from matplotlib.figure import Figure
+from pddl.core import Domain
+
+from grail.errors import ConfigError, InputError, PlanningError
+from grail.pddl.maze import DIRECTIONS, Cell, Maze, cell_name, parse_cell_name, to_problem_pddl
+from grail.pddl.validate import declared_constants, parse_domain_text, plan_steps, replay, successors
+from grail.sim.pybullet_sim import PyBulletWorld, _substeps, check_twist
+from grail.symbols.grounding import MotorPrimitive
+
+YAWS: dict[str, float] = {"right": 0.0, "up": math.pi / 2, "left": math.pi, "down": -math.pi / 2}
+"""The world yaw of each grid direction (see the module docstring)."""
+
+BLOCK_FILL = 0.9
+"""A wall box covers this fraction of its cell, so a robot in an open neighbour does not touch it."""
+
+COMMANDABLE = ("u", "v", "wz")
+"""The twist channels a ground base can follow; w, wx, wy must be zero in a primitive."""
+
+SETTLE_S = 0.5  # after each primitive the base is stopped and left to come to rest
+# Between-step correction (see execute_plan): proportional gains, saturation, tolerances, time bound.
+K_YAW, MAX_WZ, YAW_TOL = 3.0, 0.8, 0.005  # 1/s, rad/s, rad
+K_POS, MAX_U, POS_TOL = 1.5, 0.2, 0.005  # 1/s, m/s, m
+MAX_CORRECTION_S = 5.0  # per phase (rotate, drive), so a correction can never run away
+
+
+# -- grid <-> world -------------------------------------------------------------------------
+
+
+def heading_of(yaw: float) -> str:
+    """The grid direction nearest to a world yaw (rad)."""
+    quarter = round(yaw / (math.pi / 2)) % 4
+    return ("right", "up", "left", "down")[quarter]
+
+
+def cell_of(x: float, y: float, cell_size_m: float = 1.0) -> Cell:
+    """The (row, col) of the cell containing world point (x, y); may lie outside the grid."""
+    return (round(-y / cell_size_m), round(x / cell_size_m))
+
+
+def cell_center(cell: Cell, cell_size_m: float = 1.0) -> tuple[float, float]:
+    """World (x, y) of a cell's centre."""
+    return (cell[1] * cell_size_m, -cell[0] * cell_size_m)
+
+
+def build_maze(world: PyBulletWorld, maze: Maze, cell_size_m: float, wall_height_m: float = 0.3) -> list[int]:
+    """A box per blocked cell plus a boundary ring of four long boxes around the grid; their body ids.
+
+    Every box leaves the same gap, (1 - BLOCK_FILL) / 2 of a cell, to the open cells next to
+    it, so touching one means the robot left its cell's corridor.
+    """
+    side = BLOCK_FILL * cell_size_m
+    ids = [world.add_box(cell_center(cell, cell_size_m), (side, side, wall_height_m)) for cell in sorted(maze.blocked)]
+    # The ring occupies the virtual rows -1 and `rows` (corners included) and columns -1 and `cols`.
+    width = (maze.cols + 2) * cell_size_m
+    height = maze.rows * cell_size_m
+    x_mid = (maze.cols - 1) / 2 * cell_size_m
+    y_mid = -(maze.rows - 1) / 2 * cell_size_m
+    ids.append(world.add_box((x_mid, cell_size_m), (width, side, wall_height_m)))
+    ids.append(world.add_box((x_mid, -maze.rows * cell_size_m), (width, side, wall_height_m)))
+    ids.append(world.add_box((-cell_size_m, y_mid), (side, height, wall_height_m)))
+    ids.append(world.add_box((maze.cols * cell_size_m, y_mid), (side, height, wall_height_m)))
+    return ids
+
+
+def _maze_world(maze: Maze, cell_size_m: float, robot: str, physics_hz: int) -> tuple[PyBulletWorld, list[int]]:
+    """A fresh world whose room (centred at the origin) holds the maze and its ring; the robot at the start."""
+    if not cell_size_m > 0:
+        raise ConfigError(f"cell_size_m={cell_size_m!r}: must be > 0 (m)")
+    room = 2.0 * (max(maze.rows, maze.cols) + 2) * cell_size_m
+    x, y = cell_center(maze.start, cell_size_m)
+    world = PyBulletWorld(robot, room_size_m=room, physics_hz=physics_hz, start_pose=(x, y, YAWS[maze.start_facing]))
+    try:
+        return world, build_maze(world, maze, cell_size_m)
+    except BaseException:
+        world.close()
+        raise
+
+
+# -- driving ----------------------------------------------------------------------------------
+
+
+def _action_of(step: str) -> str:
+    """The PDDL action name of a plan step, ``"(move a b up)"`` -> ``"move"``."""
+    tokens = step.strip().removeprefix("(").removesuffix(")").split()
+    if not tokens:
+        raise InputError(f"plan step {step!r} is empty; expected (action arg1 arg2 ...)")
+    return tokens[0].lower()
+
+
+def _check_primitive(action: str, primitive: MotorPrimitive, robot: str) -> None:
+    """Reject a primitive the base cannot follow before anything is simulated."""
+    for channel, value in primitive.twist.items():
+        if channel not in COMMANDABLE and float(value) != 0.0:
+            raise ConfigError(f"motor primitive of {action!r}: channel {channel}={value!r} cannot be commanded "
+                              f"on a ground base (only {', '.join(COMMANDABLE)})")
+    check_twist(robot, primitive.twist, where=f"motor primitive of {action!r}: twist")
+    if not (math.isfinite(primitive.duration_s) and primitive.duration_s >= 0):
+        raise ConfigError(f"motor primitive of {action!r}: duration_s={primitive.duration_s!r} must be >= 0")
+
+
+def _primitives_for(actions: Sequence[str], primitives: Mapping[str, MotorPrimitive], robot: str
+                    ) -> dict[str, MotorPrimitive]:
+    """The primitive of each named action (lower-case PDDL names), all checked."""
+    known = {name.lower(): primitive for name, primitive in primitives.items()}
+    for action in actions:
+        if action.lower() not in known:
+            raise ConfigError(f"action {action!r} has no motor primitive (known: {', '.join(sorted(known)) or 'none'})")
+        _check_primitive(action, known[action.lower()], robot)
+    return known
+
+
+def _wrap(angle: float) -> float:
+    return math.atan2(math.sin(angle), math.cos(angle))
+
+
+class _Driver:
+    """Drives the robot of a maze world and records what a run needs (trajectory, cells, contacts)."""
+
+    def __init__(self, world: PyBulletWorld, walls: list[int], maze: Maze, cell_size_m: float, rate_hz: float) -> None:
+        self.world, self.walls, self.maze, self.cell_size_m = world, walls, maze, cell_size_m
+        self.substeps = _substeps(world.physics_hz, rate_hz)
+        self.trajectory: list[tuple[float, float]] = []
+        self.cells: list[Cell] = []
+        self.entered_blocked = False
+        self.touched_wall = False
+        self._record()
+
+    def _record(self) -> None:
+        x, y, _ = self.world.pose()
+        cell = cell_of(x, y, self.cell_size_m)
+        self.trajectory.append((x, y))
+        if not self.cells or self.cells[-1] != cell:
+            self.cells.append(cell)
+        self.entered_blocked |= not self.maze.is_open(cell)  # a blocked cell, or off the grid
+        self.touched_wall |= self.world.in_collision_with(self.walls)
+
+    def _tick(self, n: int | None = None) -> None:
+        self.world.step(self.substeps if n is None else n)
+        self._record()
+
+    def observed(self) -> tuple[Cell, str]:
+        x, y, yaw = self.world.pose()
+        return cell_of(x, y, self.cell_size_m), heading_of(yaw)
+
+    def run(self, primitive: MotorPrimitive) -> None:
+        """Hold the primitive's twist for its duration (to the physics step), then stop and settle."""
+        remaining = round(primitive.duration_s * self.world.physics_hz)
+        self.world.command({k: float(v) for k, v in primitive.twist.items() if k in COMMANDABLE})
+        while remaining > 0:
+            n = min(self.substeps, remaining)
+            self._tick(n)
+            remaining -= n
+        self.stop()
+
+    def stop(self) -> None:
+        self.world.command({})
+        for _ in range(round(SETTLE_S * self.world.physics_hz / self.substeps)):
+            self._tick()
+
+    def correct(self) -> None:
+        """Square up to the nearest grid heading and drive to the centre of the current cell (see execute_plan)."""
+        x, y, yaw = self.world.pose()
+        target_yaw = YAWS[heading_of(yaw)]
+        cx, cy = cell_center(cell_of(x, y, self.cell_size_m), self.cell_size_m)
+        ticks = round(MAX_CORRECTION_S * self.world.physics_hz / self.substeps)
+        for _ in range(ticks):  # 1. rotate in place
+            error = _wrap(target_yaw - self.world.pose()[2])
+            if abs(error) < YAW_TOL:
+                break
+            self.world.command({"wz": max(-MAX_WZ, min(MAX_WZ, K_YAW * error))})
+            self._tick()
+        for _ in range(ticks):  # 2. drive along the heading, holding it
+            x, y, yaw = self.world.pose()
+            along = (cx - x) * math.cos(target_yaw) + (cy - y) * math.sin(target_yaw)
+            if abs(along) < POS_TOL:
+                break
+            self.world.command({"u": max(-MAX_U, min(MAX_U, K_POS * along)),
+                                "wz": max(-MAX_WZ, min(MAX_WZ, K_YAW * _wrap(target_yaw - yaw)))})
+            self._tick()
+        self.stop()
+
+
+@dataclass(frozen=True)
+class ExecutionResult:
+    """What driving one plan in the simulator gave.
+
+    ``success``: the robot ended in the goal cell and its centre never entered a blocked cell
+    (or left the grid). ``touched_wall``: the robot touched a maze wall box in some sample, even
+    without entering its cell. ``cells_visited`` lists the cells the centre passed through
+    (consecutive repeats dropped); ``steps`` holds, per plan step, the cell and heading observed
+    after it (after the correction, when on) and the pose (x, y, yaw) they were read from.
+    """
+
+    success: bool
+    final_cell: Cell
+    final_heading: str
+    entered_blocked: bool
+    touched_wall: bool
+    cells_visited: list[Cell]
+    trajectory_xy: list[tuple[float, float]]
+    steps: list[dict[str, object]]
+    cell_size_m: float = 1.0
+
+
+def execute_plan(
+    maze: Maze,
+    plan: Sequence[str],
+    primitives: Mapping[str, MotorPrimitive],
+    cell_size_m: float = 1.0,
+    correction: bool = True,
+    rate_hz: float = 20.0,
+    robot: str = "diffdrive",
+    physics_hz: int = 240,
+) -> ExecutionResult:
+    """Drive ``plan`` in a fresh PyBullet maze, each step by its action's motor primitive.
+
+    ``primitives`` maps PDDL action names to motor primitives (the grounded symbols'). Each step
+    commands the primitive's twist for its ``duration_s``, then stops the base and lets it come
+    to rest (SETTLE_S). With ``correction`` on, a closed-loop correction follows every step, as
+    a localized real robot would do: it reads the simulator's pose (standing in for
+    localization), rotates in place to the nearest grid heading, then drives along that heading
+    to the centre of the cell it is in, both with saturated proportional control at ``rate_hz``
+    and each phase bounded to MAX_CORRECTION_S. It removes the small heading and distance errors
+    an open-loop primitive leaves, which would otherwise add up over a 25-step plan; the
+    sideways (cross-track) offset is not driven out, as a differential drive would need a
+    turn-drive-turn manoeuvre for it, and straight moves keep it negligible. It never picks a
+    cell or heading for the robot: a primitive that turns 60 degrees is squared to 90 only if
+    90 is nearer than 0. Unknown actions and primitives with channels a ground base cannot
+    follow raise ConfigError before anything is simulated.
+    """
+    steps = plan_steps(plan)
+    known = _primitives_for([_action_of(step) for step in steps], primitives, robot)
+    world, walls = _maze_world(maze, cell_size_m, robot, physics_hz)
+    with world:
+        driver = _Driver(world, walls, maze, cell_size_m, rate_hz)
+        observed = []
+        for step in steps:
+            driver.run(known[_action_of(step)])
+            if correction:
+                driver.correct()
+            cell, heading = driver.observed()
+            x, y, yaw = world.pose()
+            observed.append({"step": step, "cell": cell, "heading": heading, "x": x, "y": y, "yaw": yaw})
+        final_cell, final_heading = driver.observed()
+    return ExecutionResult(
+        success=final_cell == maze.goal and not driver.entered_blocked,
+        final_cell=final_cell,
+        final_heading=final_heading,
+        entered_blocked=driver.entered_blocked,
+        touched_wall=driver.touched_wall,
+        cells_visited=driver.cells,
+        trajectory_xy=driver.trajectory,
+        steps=observed,
+        cell_size_m=float(cell_size_m),
+    )
+
+
+# -- the domain's meaning against the simulator -----------------------------------------------
+
+
+def _maze_problem(domain: Domain, domain_text: str, maze: Maze, name: str) -> str:
+    """The maze as a problem for this domain (typed when it declares types; its constants left out)."""
+    return to_problem_pddl(maze, str(domain.name), name, typed=bool(domain.types),
+                           domain_constants=declared_constants(domain_text))
+
+
+def _atom_values(state: frozenset[str], predicate: str) -> str:
+    """The arguments of the one-argument atoms of ``predicate``, e.g. "cell0102"; "none" or joined by "+"."""
+    values = sorted(atom[len(predicate) + 2:-1] for atom in state if atom.startswith(f"({predicate} "))
+    return "+".join(values) or "none"
+
+
+def semantic_check(
+    domain_text: str,
+    primitives: Mapping[str, MotorPrimitive],
+    action_names: Sequence[str],
+    cell_size_m: float = 1.0,
+    correction: bool = False,
+    rate_hz: float = 20.0,
+    robot: str = "diffdrive",
+    physics_hz: int = 240,
+) -> pd.DataFrame:
+    """Check the domain's meaning against the simulator: does each action do what its PDDL says?
+
+    A domain can be valid PDDL, solve every maze, and still mean something else than the robot
+    does (turnleft bound to a right turn, a move that goes backwards). For each named action and
+    each start heading, the robot stands at the centre of an open 3x3 maze, the action's motor
+    primitive runs ONCE (no correction unless asked), and the cell and heading it ends in are
+    compared with the PDDL prediction: the ``(at ...)`` and ``(facing ...)`` atoms of the state
+    :func:`grail.pddl.validate.successors` gives for that action in that start state. When no
+    grounding applies, the prediction is "not applicable" (and ``agree`` is False: the domain
+    forbids what the robot can do); several differing predictions are joined by " | " (also a
+    disagreement). One row per (action, start heading).
+    """
+    domain = parse_domain_text(domain_text)
+    known = _primitives_for(action_names, primitives, robot)
+    centre = (1, 1)
+    open_maze = Maze(3, 3, frozenset(), centre, (0, 0), "up")
+    world, walls = _maze_world(open_maze, cell_size_m, robot, physics_hz)
+    rows = []
+    with world:
+        for action in action_names:
+            for heading in DIRECTIONS:
+                maze = Maze(3, 3, frozenset(), centre, (0, 0), heading)
+                problem = _maze_problem(domain, domain_text, maze, "semantic_check")
+                predictions = sorted({(_atom_values(state, "at"), _atom_values(state, "facing"))
+                                      for _, state in successors(domain, problem, action)})
+                if not predictions:
+                    predicted_cell = predicted_heading = "not applicable"
+                else:
+                    predicted_cell = " | ".join(cell for cell, _ in predictions)
+                    predicted_heading = " | ".join(facing for _, facing in predictions)
+                world.reset_pose(*cell_center(centre, cell_size_m), YAWS[heading])
+                driver = _Driver(world, walls, maze, cell_size_m, rate_hz)
+                driver.run(known[action.lower()])
+                if correction:
+                    driver.correct()
+                cell, observed_heading = driver.observed()
+                observed_cell = cell_name(cell) if maze.in_grid(cell) else "outside"
+                rows.append({
+                    "action": action, "start_cell": cell_name(centre), "start_heading": heading,
+                    "predicted_cell": predicted_cell, "predicted_heading": predicted_heading,
+                    "observed_cell": observed_cell, "observed_heading": observed_heading,
+                    "agree": len(predictions) == 1 and predictions[0] == (observed_cell, observed_heading),
+                })
+    return pd.DataFrame(rows)
+
+
+def agreement(table: pd.DataFrame) -> dict[str, float]:
+    """The fraction of start states in which each action did what the domain predicts."""
+    return {str(action): float(agree.mean()) for action, agree in table.groupby("action", sort=False)["agree"]}
+
+
+def plan_cells(domain_text: str, maze: Maze, plan: Sequence[str]) -> list[Cell]:
+    """The cells a plan passes through, start first, by replaying it with the plan validator.
+
+    Read from the ``(at ...)`` atom of each state, the one predicate the fixed maze vocabulary
+    guarantees, so it works for any domain in that vocabulary whatever its action signatures
+    (parsing the move steps' arguments would assume which argument is the destination). A step
+    that does not apply raises PlanningError.
+    """
+    domain = parse_domain_text(domain_text)
+    cells: list[Cell] = []
+    for number, state in enumerate(replay(domain, _maze_problem(domain, domain_text, maze, "plan_cells"), plan)):
+        at = _atom_values(state, "at")
+        if "+" in at or at == "none":
+            raise PlanningError(f"after step {number} the robot is in {at!r} cells, not one (check the domain's move)")
+        cell = parse_cell_name(at)
+        if not cells or cells[-1] != cell:
+            cells.append(cell)
+    return cells
+
+
+# -- figures ----------------------------------------------------------------------------------
+
+
+def _draw_maze(ax: Axes, maze: Maze, cell_size_m: float = 1.0) -> None:
+    """The grid in world coordinates (row 0 at the top), blocked cells dark, start and goal marked."""
+    grid = [[1 if (r, c) in maze.blocked else 0 for c in range(maze.cols)] for r in range(maze.rows)]
+    half = cell_size_m / 2
+    extent = (-half, (maze.cols - 0.5) * cell_size_m, -(maze.rows - 0.5) * cell_size_m, half)
+    ax.imshow(grid, cmap=ListedColormap(["white", "#333333"]), vmin=0, vmax=1, extent=extent, origin="upper")
+    for c in range(maze.cols + 1):
+        ax.axvline((c - 0.5) * cell_size_m, color="#bbbbbb", lw=0.5)
+    for r in range(maze.rows + 1):
+        ax.axhline(-(r - 0.5) * cell_size_m, color="#bbbbbb", lw=0.5)
+    ax.plot(*cell_center(maze.start, cell_size_m), "s", color="tab:green", ms=8, label="start")
+    ax.plot(*cell_center(maze.goal, cell_size_m), "*", color="tab:blue", ms=12, label="goal")
+    ax.set_xlim(extent[0], extent[1])
+    ax.set_ylim(extent[2], extent[3])
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def path_figure(maze: Maze, result: ExecutionResult, path: Path) -> Path:
+    """Fig. 6C as a top view: the maze and the trajectory the robot drove through it."""
+    fig = Figure(figsize=(5.5, 5.5 * maze.rows / maze.cols + 0.6))
+    ax = fig.add_subplot()
+    _draw_maze(ax, maze, result.cell_size_m)
+    xs, ys = zip(*result.trajectory_xy) if result.trajectory_xy else ((), ())
+    ax.plot(xs, ys, color="tab:red", lw=1.5, label="driven path")
+    verdict = "reached the goal" if result.success else "did not reach the goal"
+    ax.set_title(f"Plan executed in PyBullet: {verdict}" + (" (touched a wall)" if result.touched_wall else ""),
+                 fontsize=9)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.02), ncol=3, fontsize=8, frameon=False)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    return Path(path)
+
+
+def paths_grid_figure(mazes: Sequence[Maze], plans_cells: Sequence[Sequence[Cell]], path: Path, ncols: int = 5) -> Path:
+    """Fig. 6D: the N mazes side by side, each with its plan's path through the cell centres.
+
+    ``plans_cells`` holds one cell sequence per maze, e.g. from :func:`plan_cells` (empty for
+    a maze without a plan: only the maze is drawn).
+    """
+    if len(mazes) != len(plans_cells):
+        raise InputError(f"{len(mazes)} mazes but {len(plans_cells)} cell sequences")
+    if ncols < 1:
+        raise ConfigError(f"ncols={ncols!r}: must be >= 1")
+    ncols = max(1, min(ncols, len(mazes)))
+    nrows = max(1, math.ceil(len(mazes) / ncols))
+    fig = Figure(figsize=(2.3 * ncols, 2.4 * nrows))
+    axes = fig.subplots(nrows, ncols, squeeze=False)
+    for index, ax in enumerate(axes.flat):
+        if index >= len(mazes):
+            ax.set_axis_off()
+            continue
+        _draw_maze(ax, mazes[index])
+        cells = list(plans_cells[index])
+        if cells:
+            xs, ys = zip(*(cell_center(cell) for cell in cells))
+            ax.plot(xs, ys, color="tab:red", lw=1.2)
+        ax.set_title(f"maze {index}" + ("" if cells else " (no plan)"), fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    return Path(path)

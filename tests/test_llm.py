@@ -1,0 +1,526 @@
+"""The LLM layer: cache keys, the offline scripted responder, and the client against a real HTTP server.
+
+The HTTP tests run a small OpenAI-compatible server on 127.0.0.1 (http.server in a thread) and
+drive it through LLMClient and litellm exactly as a real provider would be, so retries, time-outs,
+key handling and accounting are tested on the wire, not on mocks.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import collections
+import json
+import logging
+import os
+import subprocess
+import sys
+import threading
+import time
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
+
+from grail.errors import ConfigError, LLMError  # noqa: E402
+from grail.llm import offline  # noqa: E402
+from grail.llm.cache import ResponseStore, response_key  # noqa: E402
+from grail.llm.client import LLMClient, LLMResponse  # noqa: E402
+from grail.trajectory import CHANNELS  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+# litellm builds pydantic schemas lazily and pydantic warns about its TypedDicts: not ours to fix.
+pytestmark = pytest.mark.filterwarnings("ignore:.*ReadOnly.*:UserWarning")
+KEY_ENV = "GRAIL_TEST_LLM_KEY"
+SECRET = "sk-test-d0n0tl3ak-7f3a9c2e5b1d"
+
+
+# --------------------------------------------------------------------------------------------- helpers
+
+
+def candidate_prompt(row: int, time_s: float, readings: dict[str, float]) -> str:
+    """A candidate prompt in the paper's Fig. 4A form, with numbered channel lines."""
+    lines = [f"{i}) {CHANNELS[name].description}: {value:.4f}," for i, (name, value) in enumerate(readings.items(), 1)]
+    lines[-1] = lines[-1].rstrip(",")
+    return (
+        f"Row {row}, Time {time_s:.2f}: Given:\n" + "\n".join(lines) + "\n\n"
+        f"{len(lines) + 1}) Orient with a standard right-handed body-fixed coordinate system with an up-pointing z-axis.\n"
+        "Give only a short (1-3 word) phrase that describes the action of the robot."
+    )
+
+
+def user(text: str) -> list[dict]:
+    return [{"role": "user", "content": text}]
+
+
+def judge(phrase: str) -> str:
+    """What motion a phrase names, by keywords written here (independent of the responder's vocabulary)."""
+    p = phrase.lower().strip(' ."\'')
+    words = set(p.split())
+    if words & {"strafe", "slide", "sidestep", "shift"} or p in ("move left", "move right"):
+        return "strafe_left" if "left" in words else "strafe_right"
+    if "counterclockwise" in p or (words & {"turn", "rotate", "spin", "pivot", "turning"} and "left" in words):
+        return "turn_left"
+    if "clockwise" in words or (words & {"turn", "rotate", "spin", "pivot", "turning"} and "right" in words):
+        return "turn_right"
+    if words & {"still", "stop", "stationary", "idle"} or "no movement" in p:
+        return "still"
+    if words & {"backward", "reverse", "back"}:
+        return "backward"
+    if words & {"forward", "advance", "straight"}:
+        return "forward"
+    return "other"
+
+
+MOTIONS = {  # motion -> (channels shown, value generator)
+    "forward": lambda rng: {"u": rng.uniform(0.2, 0.6), "wz": rng.uniform(-0.02, 0.02)},
+    "backward": lambda rng: {"u": -rng.uniform(0.2, 0.6), "wz": rng.uniform(-0.02, 0.02)},
+    "turn_left": lambda rng: {"u": rng.uniform(-0.01, 0.01), "wz": rng.uniform(0.3, 1.0)},
+    "turn_right": lambda rng: {"u": rng.uniform(-0.01, 0.01), "wz": -rng.uniform(0.3, 1.0)},
+    "still": lambda rng: {"u": rng.uniform(-0.01, 0.01), "wz": rng.uniform(-0.01, 0.01)},
+    "strafe_left": lambda rng: {"u": 0.0, "v": rng.uniform(0.2, 0.5), "wz": 0.0},
+    "strafe_right": lambda rng: {"u": 0.0, "v": -rng.uniform(0.2, 0.5), "wz": 0.0},
+}
+
+
+def prompts_for(motion: str, n: int, seed: int = 0) -> list[str]:
+    rng = np.random.default_rng(seed)
+    return [candidate_prompt(i + 1, i / 20, MOTIONS[motion](rng)) for i in range(n)]
+
+
+@pytest.fixture
+def responder() -> offline.OfflineResponder:
+    """A fresh responder installed in litellm, so a test can count the calls that reach it."""
+    previous = offline.registered()
+    fresh = offline.register(offline.OfflineResponder())
+    yield fresh
+    if previous is not None:
+        offline.register(previous)
+
+
+def offline_client(tmp_path: Path, **kwargs) -> LLMClient:
+    settings = {"cache_dir": str(tmp_path / "cache"), "progress": False, **kwargs}
+    return LLMClient("grail-offline/scripted", **settings)
+
+
+# --------------------------------------------------------------------------------------------- cache
+
+
+def test_cache_key_is_stable_across_processes_and_ignores_dict_order() -> None:
+    messages = [{"role": "user", "content": "Row 1, Time 0.05: Given: ... ünïcode"}]
+    params = {"temperature": 0.0, "max_tokens": 64, "offline": {"wrong_rate": 0.1, "seed": 0}}
+    here = response_key("grail-offline/scripted", messages, params, 3)
+    code = (
+        "import json, sys; from grail.llm.cache import response_key; "
+        "a = json.loads(sys.argv[1]); print(response_key(a[0], a[1], a[2], a[3])); "
+        "print('litellm' in sys.modules)"
+    )
+    args = json.dumps(["grail-offline/scripted", messages, params, 3])
+    for hashseed in ("1", "987"):  # Python's own hash() differs between these; the key must not
+        out = subprocess.run([sys.executable, "-c", code, args], cwd=REPO, capture_output=True, text=True, check=True,
+                             env={**os.environ, "PYTHONHASHSEED": hashseed}).stdout.split()
+        assert out[0] == here
+        assert out[1] == "False"  # the cache module does not drag litellm in
+    reordered = {"offline": {"seed": 0, "wrong_rate": 0.1}, "max_tokens": 64, "temperature": 0.0}
+    assert response_key("grail-offline/scripted", [{"content": messages[0]["content"], "role": "user"}], reordered, 3) == here
+    assert response_key("grail-offline/scripted", messages, params, 4) != here
+    assert response_key("grail-offline/scripted", messages, {**params, "temperature": 0.5}, 3) != here
+    assert response_key("other/model", messages, params, 3) != here
+
+
+def test_store_shared_between_processes(tmp_path: Path) -> None:
+    store = ResponseStore(tmp_path / "store")
+    store.put("k1", {"text": "turn left"})
+    code = "import sys; from grail.llm.cache import ResponseStore; s = ResponseStore(sys.argv[1]); print(s.get('k1')['text']); s.put('k2', {'text': 'x'})"
+    out = subprocess.run([sys.executable, "-c", code, str(tmp_path / "store")], cwd=REPO, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "turn left"
+    assert store.get("k2") == {"text": "x"}
+    assert store.get("missing") is None
+
+
+# --------------------------------------------------------------------------------------------- offline responder
+
+
+def test_offline_reply_through_litellm_has_text_usage_and_zero_cost(tmp_path: Path, responder) -> None:
+    import litellm
+
+    prompt = candidate_prompt(17, 0.85, {"u": 0.4981, "wz": -0.0012})
+    reply = litellm.completion(model="grail-offline/scripted", messages=user(prompt))
+    assert reply.choices[0].message.content
+    assert reply.usage.prompt_tokens == len(prompt.split())
+    assert reply.usage.completion_tokens == len(reply.choices[0].message.content.split())
+    assert responder.calls == 1
+    client = offline_client(tmp_path, cache=False)
+    answer = client.complete(user(prompt))
+    assert answer.cost_usd == 0.0 and not answer.cached
+    assert client.stats()["prompt_tokens"] == len(prompt.split())
+
+
+def test_offline_answers_are_deterministic_and_follow_the_numbers(tmp_path: Path) -> None:
+    rng = np.random.default_rng(3)
+    turns = [float(rng.uniform(0.3, 1.0)) for _ in range(60)]
+    prompts = [candidate_prompt(i + 1, i / 20, {"u": 0.0, "wz": wz}) for i, wz in enumerate(turns)]
+    first = [offline.OfflineResponder().respond(user(p)) for p in prompts]
+    again = [offline.OfflineResponder().respond(user(p)) for p in prompts]
+    assert first == again  # same prompt, same answer, in any responder instance
+    via_litellm = [r.text for r in offline_client(tmp_path, cache=False).complete_many([user(p) for p in prompts])]
+    assert via_litellm == first
+    assert len(set(first)) > 1  # prompts that differ in their numbers get varied phrasings
+    # Changing one number (same motion) re-draws the answer.
+    bumped = [offline.OfflineResponder().respond(user(candidate_prompt(i + 1, i / 20, {"u": 0.0, "wz": wz + 0.001})))
+              for i, wz in enumerate(turns)]
+    assert sum(a != b for a, b in zip(first, bumped)) >= 10
+    # A different responder seed gives a different draw for the same prompts.
+    other_seed = [offline.OfflineResponder(seed=1).respond(user(p)) for p in prompts]
+    assert sum(a != b for a, b in zip(first, other_seed)) >= 10
+
+
+@pytest.mark.parametrize("motion", sorted(MOTIONS))
+def test_offline_classifies_motion_correctly_in_most_samples(motion: str) -> None:
+    answers = [offline.OfflineResponder().respond(user(p)) for p in prompts_for(motion, 300, seed=sorted(MOTIONS).index(motion))]
+    verdicts = collections.Counter(judge(a) for a in answers)
+    assert verdicts[motion] / len(answers) >= 0.8, verdicts
+    favourite, _ = collections.Counter(a.lower().strip(' ."') for a in answers).most_common(1)[0]
+    assert judge(favourite) == motion  # a clear favourite phrase, and it is right (the paper's Fig. 5A)
+
+
+def test_offline_right_hand_rule_and_all_six_channels() -> None:
+    r = offline.OfflineResponder(wrong_rate=0.0)
+    six = {"u": 0.0, "v": 0.0, "w": 0.0, "wx": 0.0, "wy": 0.0, "wz": 0.7}  # +wz: counter-clockwise from above
+    assert judge(r.respond(user(candidate_prompt(1, 0.05, six)))) == "turn_left"
+    assert offline.classify_motion({"u": 0.4, "wz": -0.5}) == "arc_forward_right"
+    assert offline.classify_motion({"u": 0.01, "v": 0.0, "wz": 0.03}) == "still"
+    assert offline.classify_motion({"w": 0.3}) == "ascend"
+
+
+def test_offline_wrong_rate_is_respected(tmp_path: Path) -> None:
+    prompts = prompts_for("forward", 600, seed=5) + prompts_for("turn_right", 600, seed=6)
+    truth = ["forward"] * 600 + ["turn_right"] * 600
+    for rate in (0.0, 0.25):
+        r = offline.OfflineResponder(wrong_rate=rate)
+        wrong = np.mean([judge(r.respond(user(p))) != t for p, t in zip(prompts, truth)])
+        sigma = np.sqrt(max(rate, 0.01) * (1 - rate) / len(prompts))
+        assert abs(wrong - rate) < 4 * sigma + 0.005, (rate, wrong)
+    # Through the client the setting comes from the config mapping and is part of the cache key.
+    always_wrong = offline_client(tmp_path, offline={"wrong_rate": 1.0, "seed": 0})
+    replies = always_wrong.complete_many([user(p) for p in prompts[:40]])
+    assert all(judge(x.text) != "forward" for x in replies)
+    honest = offline_client(tmp_path, offline={"wrong_rate": 0.0, "seed": 0})
+    assert [x.cached for x in honest.complete_many([user(p) for p in prompts[:40]])] == [False] * 40
+
+
+def test_offline_settings_are_checked(tmp_path: Path) -> None:
+    with pytest.raises(ConfigError, match="wrong_rat"):
+        offline_client(tmp_path, offline={"wrong_rat": 0.1})
+    with pytest.raises(ConfigError, match="wrong_rate"):
+        offline_client(tmp_path, offline={"wrong_rate": 1.5})
+
+
+def test_offline_unrecognised_prompt_fails_at_once_and_is_not_cached(tmp_path: Path, responder) -> None:
+    client = offline_client(tmp_path)
+    for attempt in (1, 2):
+        with pytest.raises(LLMError, match="grail-offline/scripted.*no skill recognises"):
+            client.complete(user("What is the capital of France?"))
+        assert responder.calls == attempt  # not answered from the cache the second time
+    assert client.stats()["calls"] == 2 and client.stats()["retries"] == 0 and client.stats()["errors"] == 2
+    assert len(ResponseStore(tmp_path / "cache")) == 0
+
+
+def test_skill_registry_is_extensible_and_a_failing_skill_is_not_retried(
+    tmp_path: Path, responder, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    class Echo:
+        name = "echo"
+
+        def __init__(self, settings: offline.OfflineSettings) -> None:
+            pass
+
+        def matches(self, prompt_text: str) -> bool:
+            return prompt_text.startswith("ECHO ")
+
+        def answer(self, prompt_text: str, rng: np.random.Generator, conversation: list) -> str:
+            return prompt_text[5:]
+
+    class Broken(Echo):
+        name = "broken"
+
+        def matches(self, prompt_text: str) -> bool:
+            return prompt_text.startswith("BREAK")
+
+        def answer(self, prompt_text: str, rng: np.random.Generator, conversation: list) -> str:
+            raise ValueError("bug in a skill")
+
+    monkeypatch.setattr(offline, "SKILLS", [*offline.SKILLS, Echo, Broken])
+    client = offline_client(tmp_path, backoff_s=5.0)
+    assert client.complete(user("ECHO hello there")).text == "hello there"
+    assert client.complete(user(candidate_prompt(1, 0.05, {"u": 0.5, "wz": 0.0}))).text  # the first skill still answers
+    started = time.perf_counter()
+    with pytest.raises(LLMError, match="skill 'broken' failed: ValueError: bug in a skill"):
+        client.complete(user("BREAK"))
+    assert time.perf_counter() - started < 2.0 and client.stats()["retries"] == 0
+
+
+# --------------------------------------------------------------------------------------------- client, offline
+
+
+def test_cache_hit_on_rerun_makes_no_litellm_call(tmp_path: Path, responder) -> None:
+    conversations = [user(p) for p in prompts_for("still", 50)]
+    cold = offline_client(tmp_path)
+    first = cold.complete_many(conversations)
+    assert cold.stats()["calls"] == 50 and responder.calls == 50 and not any(x.cached for x in first)
+
+    warm = offline_client(tmp_path)
+    second = warm.complete_many(conversations)
+    assert responder.calls == 50  # the responder was not reached again
+    assert warm.stats()["calls"] == 0 and warm.stats()["cache_hits"] == 50 and warm.stats()["cache_misses"] == 0
+    assert [x.text for x in second] == [x.text for x in first] and all(x.cached for x in second)
+    assert warm.complete(conversations[0]).cached and responder.calls == 50
+    # Another sample index or other responder settings are different requests.
+    warm.complete(conversations[0], sample_index=1)
+    offline_client(tmp_path, offline={"wrong_rate": 0.1, "seed": 7}).complete(conversations[0])
+    assert responder.calls == 52
+
+
+def test_complete_many_keeps_answers_that_arrived_when_others_fail(tmp_path: Path, responder) -> None:
+    good = [user(p) for p in prompts_for("forward", 10)]
+    client = offline_client(tmp_path)
+    with pytest.raises(LLMError, match="1 of 11 requests"):
+        client.complete_many(good[:5] + [user("not a candidate prompt")] + good[5:])
+    again = offline_client(tmp_path)
+    assert all(x.cached for x in again.complete_many(good)) and again.stats()["calls"] == 0
+
+
+def test_offline_performance_cold_and_warm(tmp_path: Path) -> None:
+    rng = np.random.default_rng(1)
+    conversations = [user(candidate_prompt(i + 1, i / 20, {"u": rng.normal(0.3, 0.3), "wz": rng.normal(0, 0.4)})) for i in range(1500)]
+    cold = offline_client(tmp_path)
+    cold.complete(user(candidate_prompt(0, 0.0, {"u": 0.0, "wz": 0.0})))  # first call pays litellm's lazy imports
+    started = time.perf_counter()
+    cold.complete_many(conversations)
+    cold_s = time.perf_counter() - started
+    warm = offline_client(tmp_path)
+    started = time.perf_counter()
+    warm.complete_many(conversations)
+    warm_s = time.perf_counter() - started
+    print(f"\n1500 offline candidate calls: cold {cold_s:.2f} s, warm {warm_s:.3f} s")
+    assert warm.stats()["calls"] == 0
+    assert warm_s < 1.0
+    assert cold_s < 20.0  # a few seconds on 2 cores; generous for a loaded CI machine
+
+
+# --------------------------------------------------------------------------------------------- a real HTTP server
+
+
+class FakeOpenAI:
+    """An OpenAI-compatible server on 127.0.0.1 with a script of failures to play back."""
+
+    def __init__(self) -> None:
+        self.plan: list[tuple[str, float]] = []  # ("status", code) or ("hang", seconds); then 200s
+        self.requests: list[dict] = []
+        self.lock = threading.Lock()
+        server = self
+
+        class Handler(BaseHTTPRequestHandler):
+            def log_message(self, *args) -> None:  # keep the test output clean
+                pass
+
+            def do_POST(self) -> None:
+                body = json.loads(self.rfile.read(int(self.headers.get("Content-Length", 0))) or b"{}")
+                with server.lock:
+                    server.requests.append({"path": self.path, "auth": self.headers.get("Authorization"), "body": body})
+                    step = server.plan.pop(0) if server.plan else ("status", 200)
+                if step[0] == "hang":
+                    time.sleep(step[1])
+                    step = ("status", 200)
+                if step[1] != 200:  # echo the key back, as some servers do, to check it is scrubbed
+                    auth = self.headers.get("Authorization")
+                    return self.reply(int(step[1]), {"error": {"message": f"scripted {step[1]} for {auth}", "type": "test"}})
+                if self.path.endswith("/chat/completions"):
+                    return self.reply(200, {
+                        "id": "chatcmpl-test", "object": "chat.completion", "created": 0, "model": body["model"],
+                        "choices": [{"index": 0, "finish_reason": "stop",
+                                     "message": {"role": "assistant", "content": "echo: " + body["messages"][-1]["content"]}}],
+                        "usage": {"prompt_tokens": 11, "completion_tokens": 3, "total_tokens": 14},
+                    })
+                if self.path.endswith("/embeddings"):
+                    texts = body["input"] if isinstance(body["input"], list) else [body["input"]]
+                    return self.reply(200, {
+                        "object": "list", "model": body["model"],
+                        "data": [{"object": "embedding", "index": i, "embedding": [float(len(t)), 1.0, 0.5]} for i, t in enumerate(texts)],
+                        "usage": {"prompt_tokens": 2 * len(texts), "total_tokens": 2 * len(texts)},
+                    })
+                self.reply(404, {"error": {"message": f"no route {self.path}"}})
+
+            def reply(self, code: int, payload: dict) -> None:
+                data = json.dumps(payload).encode()
+                try:
+                    self.send_response(code)
+                    self.send_header("Content-Type", "application/json")
+                    self.send_header("Content-Length", str(len(data)))
+                    self.end_headers()
+                    self.wfile.write(data)
+                except (BrokenPipeError, ConnectionResetError):  # the client gave up (time-out test)
+                    pass
+
+        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+        self.httpd.daemon_threads = True
+        self.thread = threading.Thread(target=self.httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
+        self.thread.start()
+        self.base = f"http://127.0.0.1:{self.httpd.server_address[1]}/v1"
+
+    def close(self) -> None:
+        self.httpd.shutdown()
+        self.httpd.server_close()
+
+
+@pytest.fixture
+def server():
+    fake = FakeOpenAI()
+    yield fake
+    fake.close()
+
+
+@pytest.fixture
+def key_env(monkeypatch: pytest.MonkeyPatch) -> str:
+    monkeypatch.setenv(KEY_ENV, SECRET)
+    return KEY_ENV
+
+
+def http_client(server: FakeOpenAI, tmp_path: Path, **kwargs) -> LLMClient:
+    settings = {"api_base": server.base, "api_key_env": KEY_ENV, "cache_dir": str(tmp_path / "cache"),
+                "progress": False, "backoff_s": 0.01, "timeout_s": 10.0, **kwargs}
+    return LLMClient("openai/test-model", **settings)
+
+
+def test_http_reply_text_key_sent_and_tokens_summed(server, key_env, tmp_path: Path) -> None:
+    client = http_client(server, tmp_path)
+    for i in range(3):
+        reply = client.complete(user(f"hello {i}"))
+        assert reply == LLMResponse(text=f"echo: hello {i}", cached=False, prompt_tokens=11, completion_tokens=3,
+                                    cost_usd=0.0, model="openai/test-model")
+    assert server.requests[0]["path"] == "/v1/chat/completions"
+    assert server.requests[0]["auth"] == f"Bearer {SECRET}"  # the key does reach the server
+    assert server.requests[0]["body"]["temperature"] == 0.0 and server.requests[0]["body"]["max_tokens"] == 64
+    stats = client.stats()
+    assert (stats["calls"], stats["prompt_tokens"], stats["completion_tokens"]) == (3, 33, 9)
+    assert client.complete(user("hello 0")).cached and len(server.requests) == 3
+
+
+def test_http_cost_comes_from_litellm_price_list(server, key_env, tmp_path: Path) -> None:
+    import litellm
+
+    client = LLMClient("openai/gpt-4o-mini", api_base=server.base, api_key_env=KEY_ENV,
+                       cache_dir=str(tmp_path / "cache"), progress=False)
+    reply = client.complete(user("price me"))
+    price = litellm.model_cost["gpt-4o-mini"]
+    expected = 11 * price["input_cost_per_token"] + 3 * price["output_cost_per_token"]
+    assert expected > 0 and reply.cost_usd == pytest.approx(expected)
+    assert client.stats()["cost_usd"] == pytest.approx(expected)
+
+
+def test_http_429_then_500_then_200_succeeds_after_retries(server, key_env, tmp_path: Path) -> None:
+    server.plan = [("status", 429), ("status", 500)]
+    client = http_client(server, tmp_path)
+    assert client.complete(user("persist")).text == "echo: persist"
+    assert len(server.requests) == 3  # no hidden retries underneath ours (the OpenAI SDK's are off)
+    stats = client.stats()
+    assert (stats["calls"], stats["retries"], stats["errors"]) == (3, 2, 0)
+    assert stats["prompt_tokens"] == 11  # only the successful reply carried usage
+
+
+def test_http_retries_in_complete_many_and_order_kept(server, key_env, tmp_path: Path) -> None:
+    server.plan = [("status", 429), ("status", 503), ("status", 502)]
+    client = http_client(server, tmp_path, concurrency=4)
+    conversations = [user(f"item {i}") for i in range(20)]
+    replies = client.complete_many(conversations)
+    assert [r.text for r in replies] == [f"echo: item {i}" for i in range(20)]
+    assert client.stats()["retries"] == 3 and len(server.requests) == 23
+    # A second batch runs on a new event loop; a fully cached one sends nothing.
+    assert [r.text for r in client.complete_many([user("late")])] == ["echo: late"]
+    before = len(server.requests)
+    assert all(r.cached for r in client.complete_many(conversations)) and len(server.requests) == before
+
+
+def test_http_complete_many_from_a_thread_and_inside_a_running_loop(server, key_env, tmp_path: Path) -> None:
+    client = http_client(server, tmp_path)
+    box: dict[str, list] = {}
+    worker = threading.Thread(target=lambda: box.update(texts=[r.text for r in client.complete_many([user("t1"), user("t2")])]))
+    worker.start()
+    worker.join(30)
+    assert box["texts"] == ["echo: t1", "echo: t2"]
+
+    async def from_a_coroutine() -> list[str]:
+        return [r.text for r in client.complete_many([user("in-loop")])]
+
+    assert asyncio.run(from_a_coroutine()) == ["echo: in-loop"]
+
+
+def test_http_401_fails_at_once_without_the_key(server, key_env, tmp_path: Path) -> None:
+    server.plan = [("status", 401)]
+    client = http_client(server, tmp_path)
+    with pytest.raises(LLMError) as failure:
+        client.complete(user("let me in"))
+    message = str(failure.value)
+    assert "openai/test-model" in message and "401" in message and "\n" not in message
+    assert SECRET not in message and KEY_ENV in message
+    assert failure.value.__cause__ is None and failure.value.__suppress_context__  # no chained litellm error to print
+    assert len(server.requests) == 1 and client.stats()["retries"] == 0 and client.stats()["errors"] == 1
+
+
+def test_http_errors_are_not_cached(server, key_env, tmp_path: Path) -> None:
+    server.plan = [("status", 500)] * 2
+    client = http_client(server, tmp_path, max_retries=1)
+    with pytest.raises(LLMError, match="after 2 attempts"):
+        client.complete(user("flaky"))
+    assert client.complete(user("flaky")).text == "echo: flaky"  # asked again, not served a cached error
+    assert len(server.requests) == 3
+
+
+def test_http_hang_beyond_timeout_retries_then_fails(server, key_env, tmp_path: Path) -> None:
+    server.plan = [("hang", 3.0), ("hang", 3.0)]
+    client = http_client(server, tmp_path, timeout_s=0.4, max_retries=1)
+    started = time.perf_counter()
+    with pytest.raises(LLMError, match="(?i)timeout|timed out"):
+        client.complete(user("are you there"))
+    assert time.perf_counter() - started < 2.5
+    assert len(server.requests) == 2 and client.stats()["retries"] == 1 and client.stats()["errors"] == 1
+
+
+def test_http_key_never_logged_or_shown(server, key_env, tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
+    caplog.set_level(logging.DEBUG)
+    caplog.set_level(logging.DEBUG, logger="LiteLLM")  # litellm's own debug output as well
+    server.plan = [("status", 429), ("status", 401)]
+    client = http_client(server, tmp_path, embedding_model="openai/test-embed")
+    with pytest.raises(LLMError):
+        client.complete(user("first"))
+    client.complete_many([user("second"), user("third")])
+    client.embed(["a"])
+    assert caplog.records  # something was logged, so the check below means something
+    assert SECRET not in caplog.text
+    assert SECRET not in repr(client) and SECRET not in str(client.stats())
+    assert all(SECRET not in repr(value) for value in vars(client).values())
+    for path in (tmp_path / "cache").rglob("*"):
+        if path.is_file():
+            assert SECRET.encode() not in path.read_bytes()
+
+
+def test_missing_key_variable_fails_before_any_call(server, monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    monkeypatch.delenv(KEY_ENV, raising=False)
+    with pytest.raises(LLMError, match=KEY_ENV):
+        http_client(server, tmp_path)
+    assert server.requests == []
+
+
+def test_http_embeddings_are_an_array_cached_per_text(server, key_env, tmp_path: Path) -> None:
+    client = http_client(server, tmp_path, embedding_model="openai/test-embed")
+    vectors = client.embed(["a", "bbb", "a"])
+    assert isinstance(vectors, np.ndarray) and vectors.shape == (3, 3)
+    assert vectors[:, 0].tolist() == [1.0, 3.0, 1.0]
+    assert server.requests[-1]["path"] == "/v1/embeddings" and server.requests[-1]["body"]["input"] == ["a", "bbb"]
+    assert client.stats()["prompt_tokens"] == 4 and client.stats()["calls"] == 1
+    again = client.embed(["bbb", "a"])
+    assert again[:, 0].tolist() == [3.0, 1.0] and len(server.requests) == 1 and client.stats()["calls"] == 1
+    with pytest.raises(ConfigError, match="embedding_model"):
+        http_client(server, tmp_path).embed(["a"])
