@@ -21,7 +21,7 @@ seed: 0
 progress: true
 # what the app returns to a sweeper: "ari" (needs the evaluation column), "dbcv" (HDBSCAN's
 # relative validity, needs no labels) or "n_clusters"
-objective: ari
+sweep_metric: ari
 
 hydra:
   run:

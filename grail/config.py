@@ -235,7 +235,7 @@ class GrailConfig:
     paths: PathsConfig = field(default_factory=PathsConfig)
     seed: int = bounded(0, ge=0)
     progress: bool = True
-    objective: str = bounded("ari", choices=("ari", "dbcv", "n_clusters"))
+    sweep_metric: str = bounded("ari", choices=("ari", "dbcv", "n_clusters"))  # what the app returns to a sweeper
 
 
 SCHEMAS: dict[str, dict[str, type]] = {

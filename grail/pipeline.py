@@ -93,7 +93,7 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
         tracker.log_artifacts(run_dir)  # every attempt made so far stays inspectable
         tracker.end("FAILED")
         raise
-    objective = metrics[{"ari": "ari", "dbcv": "dbcv", "n_clusters": "n_clusters"}[cfg.objective]]
+    objective = metrics[cfg.sweep_metric]
     return RunResult(run_dir, metrics, stage.symbols, tracker.link, objective, files, domain_stage, execution)
 
 
