@@ -111,7 +111,7 @@ class HDBSCANConfig:
 class OfflineResponderConfig:
     wrong_rate: float = bounded(0.1, ge=0, le=1)
     seed: int = "${seed}"  # type: ignore[assignment]
-    domain_mistake: str = bounded("none", choices=("none", "paren", "undeclared_predicate", "arity"))
+    domain_mistake: str = bounded("none", choices=("none", "paren", "undeclared_predicate", "arity", "no_pddl"))
 
 
 @dataclass

@@ -19,7 +19,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-DOMAIN_MISTAKES = ("none", "paren", "undeclared_predicate", "arity")
+DOMAIN_MISTAKES = ("none", "paren", "undeclared_predicate", "arity", "no_pddl")
 
 _ACTION_LINE = re.compile(r'^- "(?P<name>[^"]+)" \[(?P<ident>[A-Za-z][A-Za-z0-9_]*)\]: (?P<rest>.*)$', re.MULTILINE)
 _MOTION = re.compile(r"(positive|negative) (x|y|z) body axis (linear|angular) velocity")
@@ -186,6 +186,10 @@ def compose_domain(request_text: str, mistake: str = "none") -> str:
 
 
 def _with_mistake(text: str, mistake: str, env: Environment) -> str:
+    if mistake == "no_pddl":  # a reply that talks about the domain instead of giving it
+        actions = re.findall(r"\(:action (\S+)", text)
+        return f"The domain needs the actions {', '.join(actions)} over the predicates given; " \
+               "each translation moves the robot to an adjacent open cell and each rotation changes its facing."
     if mistake == "paren":
         return text.rstrip()[:-1] + "\n"
     if mistake == "undeclared_predicate" and "passable" in env.roles:
@@ -203,4 +207,6 @@ def answer_domain_conversation(messages: list[dict], mistake: str) -> str:
         raise DomainPromptError("a repair request without the original domain request in the conversation")
     first_turn = not any(m.get("role") == "assistant" for m in messages)
     domain = compose_domain(request, mistake if first_turn else "none")
+    if "(define" not in domain:
+        return domain
     return f"Here is the PDDL domain.\n\n```pddl\n{domain}```\n"

@@ -1,0 +1,121 @@
+"""Domain generation: the prompt from symbols, the offline responder's domain, extraction, repair."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from grail.errors import PlanningError
+from grail.llm.client import LLMClient
+from grail.pddl.domain import domain_prompt, extract_pddl, generate_domain
+from grail.pddl.fast_downward import FastDownward
+from grail.pddl.maze import Maze, generate_mazes
+from grail.pddl.stage import make_problems
+from grail.pddl.validate import parse_domain_text, parse_problem_text, successors
+from grail.symbols.grounding import ChannelStats, GroundedSymbol, MotorPrimitive, identifier
+
+PROMPTS = Path(__file__).resolve().parents[1] / "prompts"
+TEMPLATE = (PROMPTS / "domain.txt").read_text()
+REPAIR = (PROMPTS / "domain_repair.txt").read_text()
+INFO = (PROMPTS / "maze_info.txt").read_text()
+
+
+def symbol(name: str, channel: str = "", mean: float = 0.0, unit: str = "m/s") -> GroundedSymbol:
+    """A grounded symbol as the grounding stage writes it (meaning text from channel statistics)."""
+    descriptions = {"u": "x body axis linear velocity", "v": "y body axis linear velocity",
+                    "wz": "z body axis angular velocity"}
+    if not channel:
+        return GroundedSymbol(0, name, identifier(name), "no motion: every velocity near zero", True, 100, [],
+                              MotorPrimitive({}, 1.0, "null", "stand still for 1 s"))
+    sign = "positive" if mean > 0 else "negative"
+    meaning = f"{sign} {descriptions[channel]}, about {abs(mean):.2f} {unit} (sd 0.02)"
+    kind = "rotation" if channel == "wz" else "translation"
+    stats = [ChannelStats(channel, descriptions[channel], unit, mean, 0.02, True)]
+    return GroundedSymbol(0, name, identifier(name), meaning, False, 100, stats,
+                          MotorPrimitive({channel: mean}, 2.0, kind, "x"))
+
+
+FORWARD, LEFT, RIGHT = symbol("move forward", "u", 0.15), symbol("turn left", "wz", 0.78, "rad/s"), \
+    symbol("turn right", "wz", -0.78, "rad/s")
+STILL, BACKWARD = symbol("stand still"), symbol("move backward", "u", -0.15)
+
+
+@pytest.fixture
+def client(tmp_path: Path) -> LLMClient:
+    return LLMClient("grail-offline/scripted", cache_dir=str(tmp_path / "cache"), progress=False,
+                     offline={"wrong_rate": 0.0, "seed": 0})
+
+
+def ask(client: LLMClient, symbols: list[GroundedSymbol], info: str = INFO) -> str:
+    reply = client.complete([{"role": "user", "content": domain_prompt(TEMPLATE, info, symbols, "grail_maze")}])
+    return extract_pddl(reply.text)
+
+
+def facing_after(domain_text: str, action: str, facing: str) -> set[str]:
+    maze = Maze(3, 3, frozenset(), (1, 1), (0, 0), facing)
+    problem = make_problems([maze], domain_text, "grail_maze")[0]
+    outcomes = successors(parse_domain_text(domain_text), parse_problem_text(problem), action)
+    return {atom for _, state in outcomes for atom in state if atom.startswith(("(facing", "(at"))}
+
+
+def test_the_prompt_has_the_symbols_and_the_human_information() -> None:
+    prompt = domain_prompt(TEMPLATE, INFO, [FORWARD, STILL], "grail_maze")
+    assert '- "move forward" [move_forward]: positive x body axis linear velocity, about 0.15 m/s' in prompt
+    assert "null action" in prompt
+    assert "(adjacent ?from - cell ?to - cell ?dir - direction)" in prompt and "Name the domain grail_maze" in prompt
+
+
+def test_domain_follows_the_symbols(client: LLMClient) -> None:
+    full = ask(client, [STILL, FORWARD, LEFT, RIGHT])
+    names = {a.name for a in parse_domain_text(full).actions}
+    assert names == {"move_forward", "turn_left", "turn_right"}  # the null action is left out
+    # right-hand rule: a positive z rotation is counter-clockwise seen from above (up -> left)
+    assert "(facing left)" in facing_after(full, "turn_left", "up")
+    assert "(facing right)" in facing_after(full, "turn_right", "up")
+    assert facing_after(full, "move_forward", "up") == {"(at cell0102)", "(facing up)"}
+
+    fewer = ask(client, [FORWARD, LEFT])
+    assert {a.name for a in parse_domain_text(fewer).actions} == {"move_forward", "turn_left"}
+
+    with_back = ask(client, [FORWARD, BACKWARD, LEFT])
+    assert facing_after(with_back, "move_backward", "up") == {"(at cell0302)", "(facing up)"}
+    assert facing_after(with_back, "move_backward", "left") == {"(at cell0203)", "(facing left)"}
+
+
+def test_domain_follows_the_human_information(client: LLMClient) -> None:
+    info = INFO.replace("(open ?c - cell): cell ?c is open.", "(free ?c - cell): cell ?c is free.")
+    domain = ask(client, [FORWARD, LEFT, RIGHT], info)
+    assert "(free ?to)" in domain and "(open ?to)" not in domain
+
+
+def test_left_turns_alone_still_solve_mazes(client: LLMClient) -> None:
+    domain = ask(client, [FORWARD, LEFT])
+    mazes = generate_mazes(n=3, rows=6, cols=6, seed=3)
+    results = FastDownward().solve_many(domain, make_problems(mazes, domain, "grail_maze"), progress=False)
+    assert all(r.solved for r in results)
+    assert all("turn_right" not in " ".join(r.plan) for r in results)
+
+
+def test_extract_pddl() -> None:
+    body = "(define (domain d) (:action a :parameters () :effect (and)))"
+    assert extract_pddl(f"Sure!\n```pddl\n{body}\n```\nDone.") == body
+    assert extract_pddl(f"Here it is: {body}") == body
+    with pytest.raises(PlanningError, match="no PDDL domain"):
+        extract_pddl("I would write a move action and two turns.")
+
+
+@pytest.mark.parametrize("mistake", ["paren", "undeclared_predicate", "arity", "no_pddl"])
+def test_repair_loop_answers_each_mistake(tmp_path: Path, mistake: str) -> None:
+    client = LLMClient("grail-offline/scripted", cache_dir=str(tmp_path / "cache"), progress=False,
+                       offline={"wrong_rate": 0.0, "seed": 0, "domain_mistake": mistake})
+    symbols = [STILL, FORWARD, LEFT, RIGHT]
+    mazes = generate_mazes(n=3, rows=5, cols=5, seed=1)
+    result = generate_domain(client, domain_prompt(TEMPLATE, INFO, symbols, "grail_maze"), REPAIR, symbols,
+                             lambda text: make_problems(mazes, text, "grail_maze"), FastDownward(), 3,
+                             tmp_path / "attempts")
+    assert result.repairs == 1
+    assert result.attempts[0].errors and result.attempts[1].errors is None
+    assert all(p.solved for p in result.plans)
+    assert result.action_map == {"move forward": "move_forward", "turn left": "turn_left", "turn right": "turn_right"}
+    assert (tmp_path / "attempts" / "round0_errors.txt").is_file()
