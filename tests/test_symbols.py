@@ -112,3 +112,15 @@ def test_grounding_meanings_and_primitives_in_physical_units() -> None:
     assert symbols["turn right"].primitive.twist["wz"] < 0
     still = symbols["stand still"]
     assert still.is_null and still.primitive.kind == "null" and still.primitive.twist == {}
+
+
+def test_embedding_vsma_with_the_packaged_offline_model() -> None:
+    pytest.importorskip("sentence_transformers", reason="needs the 'embeddings' extra (make test installs it)")
+    from grail.symbols.vsma import embedding_vectorizer, local_sentence_embedder
+
+    vectorize = embedding_vectorizer(local_sentence_embedder())
+    vectors = vectorize(["move forward", "advance", "stand still"])
+    assert vectors[0] @ vectors[1] > vectors[0] @ vectors[2]  # meaning, with no word in common
+    phrases = ["turn left"] * 20 + ["rotate counterclockwise"] * 6 + ["move forward"] * 2
+    frame = pd.DataFrame({"cluster": [0] * len(phrases), "candidate": phrases})
+    assert choose_symbols(frame, vectorize) == choose_symbols(frame, tfidf_vectors) == {0: "turn left"}
