@@ -65,12 +65,16 @@ class RobotModel:
     """
 
     urdf: str
-    left_wheel_joint: str
-    right_wheel_joint: str
-    wheel_radius_m: float
-    track_width_m: float
-    wheel_torque_limit_nm: float  # per wheel: bounds acceleration, so transitions take a few samples
     spawn_z_m: float  # base height when resting on the ground
+    drive: str = "wheels"  # "wheels": differential-drive wheel motors; "force": holonomic base controller
+    left_wheel_joint: str = ""
+    right_wheel_joint: str = ""
+    wheel_radius_m: float = 0.0
+    track_width_m: float = 0.0
+    wheel_torque_limit_nm: float = 0.0  # per wheel: bounds acceleration, so transitions take a few samples
+    max_force_n: float = 0.0  # "force" drive: planar force limit (bounds acceleration)
+    max_torque_nm: float = 0.0  # "force" drive: yaw torque limit
+    velocity_gain: float = 0.0  # "force" drive: 1/s, how fast the twist error is closed
     lateral_motion: bool = False  # can the base follow a v (sideways) command?
 
 
@@ -83,6 +87,15 @@ ROBOTS: dict[str, RobotModel] = {
         track_width_m=0.46,
         wheel_torque_limit_nm=4.0,
         spawn_z_m=0.10,
+    ),
+    "omni": RobotModel(
+        urdf="omni.urdf",
+        spawn_z_m=0.10,
+        drive="force",
+        max_force_n=60.0,
+        max_torque_nm=8.0,
+        velocity_gain=25.0,
+        lateral_motion=True,
     ),
 }
 
@@ -146,7 +159,14 @@ class PyBulletWorld:
             flags=pybullet.URDF_USE_INERTIA_FROM_FILE,  # else PyBullet recomputes inertia from the shapes
         )
         joints = {p.getJointInfo(self.robot_id, j)[1].decode(): j for j in range(p.getNumJoints(self.robot_id))}
-        self._wheels = (joints[self.model.left_wheel_joint], joints[self.model.right_wheel_joint])
+        self._wheels: tuple[int, ...] = ()
+        if self.model.drive == "wheels":
+            self._wheels = (joints[self.model.left_wheel_joint], joints[self.model.right_wheel_joint])
+        else:
+            dynamics = p.getDynamicsInfo(self.robot_id, -1)
+            links = sum(p.getDynamicsInfo(self.robot_id, j)[0] for j in range(p.getNumJoints(self.robot_id)))
+            self._mass, self._izz = dynamics[0] + links, dynamics[2][2]
+        self._twist: dict[str, float] = {"u": 0.0, "v": 0.0, "wz": 0.0}
         # PyBullet adds a little linear/angular damping to every body by default; a real base has
         # none, and damping would bias the measured velocities below the command.
         p.changeDynamics(self.robot_id, -1, linearDamping=0.0, angularDamping=0.0)
@@ -253,6 +273,9 @@ class PyBulletWorld:
         few samples instead of jumping to the new speed.
         """
         check_twist(self.robot_name, twist)
+        self._twist = {k: float(twist.get(k, 0.0)) for k in ("u", "v", "wz")}
+        if self.model.drive == "force":
+            return  # applied every physics step by _apply_base_force
         u = float(twist.get("u", 0.0))
         wz = float(twist.get("wz", 0.0))
         half_track = self.model.track_width_m / 2.0
@@ -294,8 +317,30 @@ class PyBulletWorld:
         p = self.client
         for _ in range(n):
             self._ramp()
+            if self.model.drive == "force":
+                self._apply_base_force()
             p.stepSimulation()
         self._steps += n
+
+    def _apply_base_force(self) -> None:
+        """The holonomic base controller: force and yaw torque towards the commanded body twist.
+
+        External forces last one physics step in PyBullet, so this runs before every step.
+        """
+        p, m = self.client, self.model
+        pos, orn = p.getBasePositionAndOrientation(self.robot_id)
+        lin, ang = p.getBaseVelocity(self.robot_id)
+        world_from_body = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        body_lin = world_from_body.T @ np.asarray(lin)
+        error = np.array([self._twist["u"] - body_lin[0], self._twist["v"] - body_lin[1], 0.0])
+        force = self._mass * m.velocity_gain * error
+        norm = float(np.linalg.norm(force))
+        if norm > m.max_force_n:
+            force *= m.max_force_n / norm
+        torque = float(np.clip(self._izz * m.velocity_gain * (self._twist["wz"] - ang[2]), -m.max_torque_nm,
+                               m.max_torque_nm))
+        p.applyExternalForce(self.robot_id, -1, (world_from_body @ force).tolist(), pos, pybullet.WORLD_FRAME)
+        p.applyExternalTorque(self.robot_id, -1, [0.0, 0.0, torque], pybullet.WORLD_FRAME)
 
     def drive(self, twist: Mapping[str, float], duration_s: float, rate_hz: float) -> list[dict[str, float]]:
         """Hold ``twist`` for ``duration_s`` and return a sample every 1/rate_hz s (taken at the start of each interval)."""
