@@ -12,6 +12,8 @@ defaults:
   - domain: maze
   - planner: fast_downward
   - execution: pybullet
+  - analysis: default
+  - objective: planning_efficiency
   - tracking: mlflow
   - experiment: null
   - optional local: default
@@ -31,3 +33,6 @@ hydra:
     subdir: ${hydra.job.num}
   job:
     chdir: false
+  callbacks:
+    mlflow_sweep:  # one MLflow parent run per multirun, the jobs' runs nested under it
+      _target_: grail.callbacks.MLflowSweepCallback

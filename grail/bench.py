@@ -140,13 +140,145 @@ def validation_bench(symbols_json: Path, tmp: Path) -> None:
           f"{stage:.2f} s, {valid}/25 valid; target <= 10 s: {'met' if stage <= 10 else 'MISSED'}")
 
 
+def analysis_bench(symbols_json: Path, tmp: Path) -> None:
+    """Sensitivity analysis on 25 and 200 mazes, sequential vs parallel; what pruning changes on a 50x50 maze."""
+    import statistics
+    from types import SimpleNamespace
+
+    from grail.analysis.rules import domain_rules
+    from grail.analysis.sensitivity import sensitivity_analysis
+    from grail.analysis.stage import run_analysis_stage
+    from grail.pddl.fast_downward import FastDownward
+    from grail.pddl.maze import generate_mazes
+    from grail.pddl.stage import make_problems
+
+    domain = _offline_domain(symbols_json, tmp)
+    rules = domain_rules(domain)
+    print(f"\nModel optimization: sensitivity analysis (every rule of {', '.join(rules)} removed in turn, "
+          f"every maze replanned), llm=offline domain")
+    print(f"  {'mazes':<12}{'planner calls':>14}{'sequential [s]':>16}{'parallel [s]':>14}{'speed-up':>10}")
+    for n in (25, 200):
+        problems = make_problems(generate_mazes(n=n, rows=10, cols=10, seed=0, min_distance=18), domain, "grail_maze")
+        baseline = FastDownward().solve_many(domain, problems, progress=False)
+        names = [f"maze{i + 1:03d}" for i in range(n)]
+        seconds = {}
+        for workers in (1, 0):
+            start = time.perf_counter()
+            sensitivity_analysis(domain, problems, names, rules, rules, baseline, FastDownward(workers=workers), 500.0)
+            seconds[workers] = time.perf_counter() - start
+        print(f"  {f'{n} x 10x10':<12}{n * len(rules):>14}{seconds[1]:>16.1f}{seconds[0]:>14.1f}"
+              f"{seconds[1] / seconds[0]:>9.2f}x")
+
+    big = make_problems(generate_mazes(n=1, rows=50, cols=50, seed=0), domain, "grail_maze")
+    analysis = SimpleNamespace(often_share=0.9, never_share=0.0, ablate="all", penalty=5000.0, frequency_weight=1.0,
+                               sensitivity_weight=1.0, sensitivity_scale="percent")
+    objective = SimpleNamespace(name="compute_cost", max_cost_increase_pct=None)
+    stage = run_analysis_stage(domain, big, None, FastDownward(workers=1), analysis, objective, tmp / "analysis_50",
+                               task_names=["maze50x50"])
+    pruned = stage.pruned_domain_text
+    runs: dict[str, list] = {"full domain": [], "pruned": []}
+    for _ in range(5):  # interleaved repeats: the same load on both, medians printed
+        runs["full domain"].append(FastDownward(workers=1).solve(domain, big[0]))
+        runs["pruned"].append(FastDownward(workers=1).solve(pruned, big[0]))
+    print(f"\n  pruning on one 50x50 maze, objective compute_cost: removed {', '.join(stage.pruning.pruned) or 'nothing'}"
+          f" (kept {', '.join(stage.pruning.kept)}); medians of 5 interleaved runs")
+    print(f"  {'':<16}{'translate [s]':>14}{'ground actions':>16}{'search [s]':>12}{'plan length':>13}{'wall [s]':>10}")
+    for label, results in runs.items():
+        solved = [r for r in results if r.solved]
+        if not solved:
+            print(f"  {label:<16} not solved ({results[0].status})")
+            continue
+        print(f"  {label:<16}{statistics.median(r.translate_time_s for r in solved):>14.3f}"
+              f"{statistics.median(r.ground_actions for r in solved):>16.0f}"
+              f"{statistics.median(r.search_time_s for r in solved):>12.3f}{len(solved[0].plan):>13}"
+              f"{statistics.median(r.wall_time_s for r in solved):>10.2f}")
+
+
+
+def genplan_bench(symbols_json: Path, tmp: Path) -> None:
+    """The generalized planner's accepted program vs Fast Downward on the same 1,000 10x10 mazes and one 50x50."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from grail import sandbox
+    from grail.config import REPO_ROOT
+    from grail.llm.client import LLMClient
+    from grail.pddl.fast_downward import FastDownward
+    from grail.pddl.genplan import FUNCTION, GeneralizedPlanner, judge, problem_data
+    from grail.pddl.maze import generate_mazes
+    from grail.pddl.stage import make_problems
+    from grail.pddl.validate import parse_domain_text, parse_problem_text, validate_plan
+
+    domain = _offline_domain(symbols_json, tmp)
+    planner = GeneralizedPlanner(validator=FastDownward())
+    client = LLMClient("grail-offline/scripted", cache_dir=str(tmp / "genplan_cache"), progress=False,
+                       offline={"wrong_rate": 0.1, "seed": 0})
+    training = make_problems(planner.training_mazes(), domain, "grail_maze")
+    synthesis = planner.synthesize(domain, training, client, REPO_ROOT / "prompts", tmp / "genplan")
+    cores = planner.n_workers
+    parsed_domain = parse_domain_text(domain)
+
+    def race(problems: list[str], processes: tuple[int, ...]) -> tuple[dict, list, list, list]:
+        """Wall times per planner and process count; the generalized and Fast Downward outcomes."""
+        with ProcessPoolExecutor(max_workers=cores, mp_context=multiprocessing.get_context("spawn")) as pool:
+            parsed = list(pool.map(parse_problem_text, problems, chunksize=max(1, len(problems) // (4 * cores))))
+        calls = [problem_data(parsed_domain, p) for p in parsed]
+        walls: dict[str, float] = {}
+        for workers in processes:
+            start = time.perf_counter()
+            results = sandbox.run_calls(synthesis.program, FUNCTION, calls, planner.limits, "list_of_str", workers)
+            walls[f"generalized planner, {workers} process(es)"] = time.perf_counter() - start
+        start = time.perf_counter()
+        fd = FastDownward(workers=max(processes)).solve_many(domain, problems, progress=False)
+        walls[f"Fast Downward, {max(processes)} process(es)"] = time.perf_counter() - start
+        outcomes = [judge(parsed_domain, p, r, planner.time_limit_s) for p, r in zip(parsed, results)]
+        fd_valid = [r.solved and validate_plan(parsed_domain, p, r.plan).valid for p, r in zip(parsed, fd)]
+        return walls, outcomes, fd, fd_valid
+
+    n = 1000
+    problems = make_problems(generate_mazes(n=n, rows=10, cols=10, seed=0, min_distance=18), domain, "grail_maze")
+    walls, outcomes, fd, fd_valid = race(problems, (1, cores) if cores > 1 else (1,))
+    print(f"\nGeneralized planner vs Fast Downward (astar(hmax())) on the same {n} random 10x10 mazes; program "
+          f"written by llm=offline, accepted after {synthesis.debug_rounds} debug round(s); {cores} cores")
+    print(f"  {'planner':<36}{'wall [s]':>10}{'mazes/s':>10}")
+    for label, wall in walls.items():
+        print(f"  {label:<36}{wall:>10.2f}{n / wall:>10.1f}")
+    ratio = walls[f"Fast Downward, {cores} process(es)"] / walls[f"generalized planner, {cores} process(es)"]
+    print(f"  ratio generalized / Fast Downward (mazes/s, {cores} process(es) each): {ratio:.1f}x")
+    gp_valid = sum(o.solved for o in outcomes)
+    both = [(len(o.plan), len(r.plan)) for o, r, ok in zip(outcomes, fd, fd_valid) if o.solved and ok]
+    excess = [g - f for g, f in both]
+    print(f"  valid plans: generalized {gp_valid}/{n}, Fast Downward {sum(fd_valid)}/{n}; plan length equal to "
+          f"Fast Downward's optimal on {sum(e == 0 for e in excess)}/{len(both)} mazes, mean excess "
+          f"{sum(excess) / max(1, len(excess)):.2f} steps (max {max(excess, default=0)})")
+    print("  (not counted above: parsing the PDDL problems into the program's plain-data input, and validation)")
+
+    big = make_problems(generate_mazes(n=1, rows=50, cols=50, seed=0), domain, "grail_maze")
+    walls, (outcome,), (result,), fd_valid = race(big, (1,))
+    gp_wall, fd_wall = walls["generalized planner, 1 process(es)"], walls["Fast Downward, 1 process(es)"]
+    print(f"  one 50x50 maze: generalized {gp_wall:.2f} s wall (get_plan {outcome.time_s:.2f} s), "
+          f"{'valid' if outcome.solved else 'NOT valid: ' + str(outcome.category)} plan of "
+          f"{len(outcome.plan or ())} steps; Fast Downward {fd_wall:.2f} s wall, "
+          f"{'valid' if fd_valid[0] else result.status} plan of {len(result.plan)} steps")
+
+
+SECTIONS = {"validation": validation_bench, "analysis": analysis_bench, "genplan": genplan_bench}
+
+
 def main() -> None:
+    """``python -m grail.bench [validation] [analysis] [genplan]``: the symbol stage, then the sections
+    named (all by default)."""
     if len(sys.argv) > 2 and sys.argv[1] == "--worker":
         _worker(*sys.argv[2:])
         return
+    chosen = sys.argv[1:] or list(SECTIONS)
+    unknown = [name for name in chosen if name not in SECTIONS]
+    if unknown:
+        raise SystemExit(f"grail.bench: unknown section {unknown[0]!r}; choose from: {', '.join(SECTIONS)}")
     with tempfile.TemporaryDirectory() as tmp:
         symbols_json = symbol_stage_bench(Path(tmp))
-        validation_bench(symbols_json, Path(tmp))
+        for name in chosen:
+            SECTIONS[name](symbols_json, Path(tmp))
 
 
 if __name__ == "__main__":

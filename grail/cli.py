@@ -105,16 +105,17 @@ def precheck(overrides: Sequence[str], config_name: str = "config") -> None:
 
 
 def _check_parts(cfg: DictConfig) -> None:
-    """Build the cheap parts whose constructors check relations between values (e.g. actuation)."""
+    """Build the parts whose constructors check relations between values, or their input files."""
     from hydra.errors import InstantiationException
     from hydra.utils import instantiate
 
-    try:
-        instantiate(cfg.actuation)
-    except InstantiationException as exc:
-        if isinstance(exc.__cause__, GrailError):
-            raise exc.__cause__ from None
-        raise
+    for part in (cfg.actuation, cfg.simulator):  # a replay simulator reads and checks its log here
+        try:
+            instantiate(part)
+        except InstantiationException as exc:
+            if isinstance(exc.__cause__, GrailError):
+                raise exc.__cause__ from None
+            raise
 
 
 def _task(cfg: DictConfig) -> float:

@@ -18,7 +18,9 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
 
 from grail.errors import ConfigError
+from grail.llm.genplan_skill import GENPLAN_MISTAKES
 from grail.trajectory import VELOCITY_CHANNELS
+from grail.sim.replay import MAPPABLE, UNIT_FACTORS
 
 
 def bounded(default: Any, *, gt: float | None = None, ge: float | None = None, le: float | None = None,
@@ -43,8 +45,53 @@ class PyBulletSimulatorConfig:
     max_linear_accel: float = bounded(0.0, ge=0)  # m/s^2 of the base controller, 0 = no limit
     max_angular_accel: float = bounded(0.0, ge=0)  # rad/s^2, 0 = no limit
     seed: int = "${seed}"  # type: ignore[assignment]
-    robot: str = bounded("diffdrive", choices=("diffdrive",))
+    robot: str = bounded("diffdrive", choices=("diffdrive", "omni"))
     room_size_m: float = bounded(30.0, gt=2)
+    progress: bool = "${progress}"  # type: ignore[assignment]
+
+
+@dataclass
+class DrakeSimulatorConfig(PyBulletSimulatorConfig):
+    """The same settings as PyBullet's; Drake's MultibodyPlant does the physics (optional extra)."""
+
+    _target_: str = "grail.sim.drake_sim.DrakeSimulator"
+
+
+@dataclass
+class ReplayUnitsConfig:
+    time: str = bounded("s", choices=tuple(UNIT_FACTORS["time"]))
+    length: str = bounded("m", choices=tuple(UNIT_FACTORS["length"]))
+    angle: str = bounded("rad", choices=tuple(UNIT_FACTORS["angle"]))
+    linear_velocity: str = bounded("m/s", choices=tuple(UNIT_FACTORS["linear_velocity"]))
+    angular_velocity: str = bounded("rad/s", choices=tuple(UNIT_FACTORS["angular_velocity"]))
+
+
+# GRAIL name -> column of a CSV/Parquet log; null = a column of that very name. A dataclass, so a
+# misspelt name is an unknown key and `simulator.columns.t=stamp` overrides work.
+ReplayColumnsConfig = dataclasses.make_dataclass(
+    "ReplayColumnsConfig", [(name, Optional[str], field(default=None)) for name in MAPPABLE])
+
+
+@dataclass
+class ReplayConfig:
+    """A recorded robot log instead of a simulation (grail/sim/replay.py)."""
+
+    _target_: str = "grail.sim.replay.ReplaySimulator"
+    path: str = MISSING
+    format: str = bounded("auto", choices=("auto", "csv", "parquet", "rosbag1", "rosbag2", "mcap"))
+    rate_hz: float = bounded(20.0, gt=0, le=1000)  # the table GRAIL analyses
+    log_rate_hz: Optional[float] = bounded(None, gt=0)  # the log's own rate; null = rate_hz
+    rate_tolerance: float = bounded(0.25, gt=0, lt=1)
+    max_gap_s: float = bounded(0.5, gt=0)
+    columns: Any = field(default_factory=ReplayColumnsConfig)  # GRAIL name -> column (CSV/Parquet)
+    units: ReplayUnitsConfig = field(default_factory=ReplayUnitsConfig)
+    velocity_frame: str = bounded("body", choices=("body", "world"))
+    label_column: Optional[str] = None
+    odometry_topic: str = "/odom"
+    imu_topic: Optional[str] = None
+    stamps: str = bounded("header", choices=("header", "log"))
+    robot: str = bounded("diffdrive", choices=("diffdrive",))  # for plan execution in a simulated maze
+    physics_hz: int = bounded(240, gt=0, le=10000)
     progress: bool = "${progress}"  # type: ignore[assignment]
 
 
@@ -112,6 +159,7 @@ class OfflineResponderConfig:
     wrong_rate: float = bounded(0.1, ge=0, le=1)
     seed: int = "${seed}"  # type: ignore[assignment]
     domain_mistake: str = bounded("none", choices=("none", "paren", "undeclared_predicate", "arity", "no_pddl"))
+    genplan_mistake: str = bounded("none", choices=GENPLAN_MISTAKES)  # first generalized-planner program's mistake
 
 
 @dataclass
@@ -167,6 +215,7 @@ class MazesConfig:
     cols: int = bounded(10, ge=2, le=99)
     blocked_fraction: float = bounded(0.3, ge=0, lt=0.9)
     min_distance: Optional[int] = bounded(None, ge=1)  # start-goal Manhattan distance; null = half the span
+    goal_facing: bool = False  # a second task family: the goal must also be reached facing a given way
     seed: int = "${seed}"  # type: ignore[assignment]
 
 
@@ -190,12 +239,86 @@ class FastDownwardConfig:
 
 
 @dataclass
+class GeneralizedPlannerConfig:
+    """An LLM-written Python planner, debugged on training mazes, run sandboxed (grail/pddl/genplan.py)."""
+
+    _target_: str = "grail.pddl.genplan.GeneralizedPlanner"
+    max_debug: int = bounded(4, ge=0, le=20)  # feedback-and-correct rounds after the first program
+    n_training: int = bounded(3, ge=1, le=20)
+    training_size: int = bounded(6, ge=3, le=20)  # training mazes are n x n
+    training_blocked_fraction: float = bounded(0.3, ge=0, lt=0.9)
+    time_limit_s: float = bounded(5.0, gt=0, le=600)  # per problem, in the sandbox
+    memory_limit_mb: int = bounded(1024, ge=128, le=65536)  # address space of the sandbox process
+    workers: int = bounded(0, ge=0, le=256)  # sandbox processes for the evaluation problems; 0 = one per core
+    seed: int = "${seed}"  # type: ignore[assignment]
+    strategy_prompt: str = "genplan_strategy.txt"
+    prompt: str = "genplan.txt"
+    debug_prompt: str = "genplan_debug.txt"
+    validator: FastDownwardConfig = field(default_factory=FastDownwardConfig)  # domain checks, optimal lengths
+
+
+@dataclass
 class ExecutionConfig:
     enabled: bool = True
     mazes: int = bounded(25, ge=0)  # how many of the mazes the robot drives (in parallel)
     correction: bool = True  # closed-loop heading/centre correction between steps
     semantic_check: bool = True
     workers: int = bounded(0, ge=0, le=256)  # 0 = one per core
+
+
+# --- PDDL model optimization (issue 5) ------------------------------------------------------
+
+@dataclass
+class AnalysisConfig:
+    enabled: bool = True
+    often_share: float = bounded(0.9, gt=0, le=1)  # share of all plan steps from which a rule is "often used"
+    never_share: float = bounded(0.0, ge=0, lt=1)  # a rule at or below this share of steps is "never used"
+    ablate: str = bounded("rarely", choices=("rarely", "all"))  # which rules the sensitivity analysis removes
+    penalty: float = bounded(500.0, gt=0)  # cost of a task that becomes unsolvable or times out
+    frequency_weight: float = bounded(1.0, ge=0)
+    sensitivity_weight: float = bounded(1.0, ge=0)
+    sensitivity_scale: str = bounded("percent", choices=("percent", "delta"))
+
+
+@dataclass
+class ObjectiveConfig:
+    name: str = bounded("planning_efficiency", choices=("planning_efficiency", "compute_cost"))
+    max_cost_increase_pct: Optional[float] = bounded(0.0, ge=0)  # null = any increase; every task stays solvable
+
+
+# --- colour-maze experiment (issue 6) -------------------------------------------------------
+
+@dataclass
+class QLearningConfig:
+    alpha: float = bounded(0.1, gt=0, le=1)  # learning rate (the paper: 0.1)
+    gamma: float = bounded(0.9, ge=0, lt=1)  # discount factor (the paper: 0.9)
+    epsilon_start: float = bounded(1.0, ge=0, le=1)  # epsilon-greedy: exploration share of the first episode
+    epsilon_min: float = bounded(0.05, ge=0, le=1)
+    epsilon_decay: float = bounded(0.99, gt=0, le=1)  # epsilon is multiplied by this after every episode
+    retrain_epsilon: str = bounded("restart", choices=("restart", "continue"))  # the retraining's schedule
+    reward_step: float = bounded(-1.0, le=0)  # every step that lands on an allowed cell
+    reward_goal: float = bounded(100.0, gt=0)  # reaching the blue cell (ends the episode)
+    reward_forbidden: float = bounded(-100.0, le=0)  # entering a cell of the wrong colour (ends the episode)
+    reward_wall: float = bounded(-10.0, le=0)  # a move into a red edge cell: the robot stays where it is
+    max_episodes: int = bounded(3000, ge=1)  # per training; a training that never succeeds stops here
+    max_steps: int = bounded(200, ge=1)  # per episode and per greedy check
+
+
+@dataclass
+class ColorMazeConfig:
+    rows: int = bounded(10, ge=4, le=99)  # including the red edge
+    cols: int = bounded(10, ge=4, le=99)
+    white_fraction: float = bounded(0.5, gt=0, lt=1)  # share of the free cells off the two guaranteed paths
+    min_distance: Optional[int] = bounded(None, ge=1)  # start-goal Manhattan distance; null = half the inner span
+    seeds: int = bounded(5, ge=1, le=1000)  # mazes (and Q-learning runs): seed i draws maze i and agent i
+    seed: int = "${seed}"  # type: ignore[assignment]
+    prompt: str = "domain.txt"
+    repair_prompt: str = "domain_repair.txt"
+    human_info: str = "color_maze_info.txt"  # the only part of the domain prompt that differs from the maze
+    invert_prompt: str = "invert.txt"
+    domain_name: str = "grail_color_maze"
+    max_repairs: int = bounded(3, ge=0, le=20)
+    qlearning: QLearningConfig = field(default_factory=QLearningConfig)
 
 
 # --- tracking --------------------------------------------------------------------------------
@@ -232,6 +355,9 @@ class GrailConfig:
     domain: Any = None
     planner: Any = None
     execution: Any = None
+    color_maze: Any = None
+    analysis: Any = None
+    objective: Any = None
     paths: PathsConfig = field(default_factory=PathsConfig)
     seed: int = bounded(0, ge=0)
     progress: bool = True
@@ -239,7 +365,7 @@ class GrailConfig:
 
 
 SCHEMAS: dict[str, dict[str, type]] = {
-    "simulator": {"pybullet": PyBulletSimulatorConfig},
+    "simulator": {"pybullet": PyBulletSimulatorConfig, "drake": DrakeSimulatorConfig, "replay": ReplayConfig},
     "actuation": {"actuation": ActuationConfig},
     "transform": {"arctan": ArctanTransformConfig, "identity": IdentityTransformConfig,
                   "standard": StandardTransformConfig},
@@ -248,8 +374,11 @@ SCHEMAS: dict[str, dict[str, type]] = {
     "symbols": {"symbols": SymbolsConfig},
     "tracking": {"mlflow": MLflowConfig},
     "domain": {"maze": DomainConfig},
-    "planner": {"fast_downward": FastDownwardConfig},
+    "planner": {"fast_downward": FastDownwardConfig, "generalized": GeneralizedPlannerConfig},
     "execution": {"execution": ExecutionConfig},
+    "color_maze": {"default": ColorMazeConfig},
+    "analysis": {"default": AnalysisConfig},
+    "objective": {"planning_efficiency": ObjectiveConfig, "compute_cost": ObjectiveConfig},
 }
 
 

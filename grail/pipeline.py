@@ -18,6 +18,9 @@ from sklearn.metrics import adjusted_rand_score
 
 from grail import trajectory
 from grail.config import validate
+from grail.analysis.stage import run_analysis_stage
+from grail.experiments.color_maze import run_color_maze_experiment
+from grail.pddl.genplan import GeneralizedPlanner, run_genplan_stage
 from grail.pddl.stage import run_domain_stage
 from grail.sim import maze_world
 from grail.sim.execution import run_execution_stage
@@ -39,6 +42,9 @@ class RunResult:
     files: dict[str, Path] = field(default_factory=dict)
     domain: Any = None  # DomainStageResult, when the domain stage ran
     execution: Any = None  # ExecutionStageResult, when plans were driven
+    analysis: Any = None  # AnalysisStageResult, when the optimization ran
+    color_maze: Any = None  # ColorMazeResult, for experiment=color_maze
+    genplan: Any = None  # GenplanStageResult, for planner=generalized
 
 
 def run(cfg: DictConfig, run_dir: Path) -> RunResult:
@@ -51,6 +57,9 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
     clusterer = instantiate(cfg.clustering)
     client = instantiate(cfg.llm)
     tracker = instantiate(cfg.tracking)
+    planner = instantiate(cfg.planner) if cfg.planner is not None else None
+    # Fast Downward validates domains and replans ablations; a generalized planner carries its own.
+    fast_downward = getattr(planner, "validator", planner)
 
     run_dir.mkdir(parents=True, exist_ok=True)
     resolved = OmegaConf.to_container(cfg, resolve=True)
@@ -66,22 +75,44 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
                                      run_dir, cfg.seed, timings)
         files.update(stage.files)
         metrics = _symbol_metrics(table, stage)
-        domain_stage = execution = None
+        domain_stage = execution = analysis = color = genplan = None
+        if cfg.color_maze is not None:
+            with timed(timings, "color_maze"):
+                color = run_color_maze_experiment(stage.symbols, client, fast_downward, cfg.color_maze,
+                                                  cfg.paths.prompts, run_dir, cfg.progress)
+            files.update(color.files)
+            metrics.update(color.metrics)
         if cfg.domain is not None:
             with timed(timings, "domain_and_validation"):
-                domain_stage = run_domain_stage(stage.symbols, client, cfg.domain, instantiate(cfg.planner),
+                domain_stage = run_domain_stage(stage.symbols, client, cfg.domain, fast_downward,
                                                 cfg.paths.prompts, run_dir, cfg.progress)
             files.update(domain_stage.files)
             files["fig6d"] = _mazes_figure(domain_stage, run_dir)
             metrics.update(_domain_metrics(domain_stage))
+            plans = [p.plan if v is not None and v.valid else None
+                     for p, v in zip(domain_stage.plans, domain_stage.validations)]
+            if isinstance(planner, GeneralizedPlanner):
+                with timed(timings, "generalized_planner"):
+                    genplan = run_genplan_stage(domain_stage.domain.domain_text, domain_stage.problems,
+                                                domain_stage.plans, client, planner, cfg.paths.prompts, run_dir,
+                                                cfg.progress)
+                files.update({f"genplan_{k}": v for k, v in genplan.files.items()})
+                metrics.update(genplan.metrics)
+                plans = genplan.plans  # the generalized planner's plans feed usage and execution
+            if cfg.analysis is not None and cfg.analysis.enabled:
+                with timed(timings, "analysis"):
+                    analysis = run_analysis_stage(
+                        domain_stage.domain.domain_text, domain_stage.problems, domain_stage.plans,
+                        fast_downward, cfg.analysis, cfg.objective, run_dir, cfg.progress,
+                        task_names=[f"maze{i:03d}" for i in range(1, len(domain_stage.problems) + 1)])
+                files.update({f"analysis_{k}": v for k, v in analysis.files.items()})
+                metrics.update(analysis.metrics)
             if cfg.execution is not None and cfg.execution.enabled:
                 with timed(timings, "execution"):
                     execution = run_execution_stage(
-                        domain_stage.domain.domain_text, domain_stage.mazes,
-                        [p.plan if v is not None and v.valid else None
-                         for p, v in zip(domain_stage.plans, domain_stage.validations)],
-                        stage.symbols, domain_stage.domain.action_map, cfg.execution,
-                        _sim_kwargs(cfg), run_dir, cfg.progress)
+                        domain_stage.domain.domain_text, domain_stage.mazes, plans, stage.symbols,
+                        domain_stage.domain.action_map, cfg.execution, _sim_kwargs(cfg, simulator), run_dir,
+                        cfg.progress)
                 files.update(execution.files)
                 metrics.update(_execution_metrics(execution))
         metrics.update({f"llm_{k}": float(v) for k, v in client.stats().items()})
@@ -94,13 +125,15 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
         tracker.end("FAILED")
         raise
     objective = metrics[cfg.sweep_metric]
-    return RunResult(run_dir, metrics, stage.symbols, tracker.link, objective, files, domain_stage, execution)
+    return RunResult(run_dir, metrics, stage.symbols, tracker.link, objective, files, domain_stage, execution,
+                     analysis, color, genplan)
 
 
-def _sim_kwargs(cfg: DictConfig) -> dict[str, Any]:
+def _sim_kwargs(cfg: DictConfig, simulator: Any) -> dict[str, Any]:
     """What plan execution shares with the data-collection simulator and the grounding."""
     return {"cell_size_m": cfg.symbols.grounding.cell_size_m, "rate_hz": cfg.simulator.rate_hz,
-            "robot": cfg.simulator.robot, "physics_hz": cfg.simulator.physics_hz}
+            "robot": cfg.simulator.robot, "physics_hz": cfg.simulator.physics_hz,
+            "world_factory": simulator.world_factory}
 
 
 def _mazes_figure(domain_stage: Any, run_dir: Path) -> Path:
@@ -131,14 +164,20 @@ def _execution_metrics(execution: Any) -> dict[str, float]:
 def _symbol_metrics(table: Any, stage: Any) -> dict[str, float]:
     """The symbol stage's figures; the ARI is the only place the evaluation column is read."""
     labels = stage.clustering.labels
+    truth = table[trajectory.EVAL_COLUMN]
+    labelled = not truth.isna().all()  # a real robot's log may have no commanded actions
+
+    def ari(predicted: Any) -> float:
+        return float(adjusted_rand_score(truth, predicted)) if labelled else float("nan")
+
     metrics = {
         "n_clusters": stage.clustering.n_clusters,
         "noise_fraction": stage.clustering.noise_fraction,
-        "ari": float(adjusted_rand_score(table[trajectory.EVAL_COLUMN], labels)),
+        "ari": ari(labels),
         "dbcv": stage.clustering.relative_validity,
         "raw_n_clusters": stage.raw_clustering.n_clusters,
         "raw_noise_fraction": stage.raw_clustering.noise_fraction,
-        "raw_ari": float(adjusted_rand_score(table[trajectory.EVAL_COLUMN], stage.raw_clustering.labels)),
+        "raw_ari": ari(stage.raw_clustering.labels),
         "n_symbols": len(stage.symbols),
         "n_observations": len(labels),
         "n_candidates": len(stage.candidates),
@@ -152,7 +191,8 @@ def summary(result: RunResult) -> str:
     lines = [
         "",
         "GRAIL run finished",
-        f"  clusters: {m['n_clusters']:.0f}   noise: {m['noise_fraction']:.1%}   ARI vs commanded actions: {m['ari']:.3f}"
+        f"  clusters: {m['n_clusters']:.0f}   noise: {m['noise_fraction']:.1%}   ARI vs commanded actions: "
+        + (f"{m['ari']:.3f}" if m["ari"] == m["ari"] else "n/a (no commanded actions in the log)") +
         f"   (raw data: {m['raw_n_clusters']:.0f} clusters, {m['raw_noise_fraction']:.0%} noise)",
         "  grounded action symbols:",
     ]
@@ -165,8 +205,26 @@ def summary(result: RunResult) -> str:
                      f"accepted after {d.domain.repairs} repair round(s)")
         lines.append(f"  mazes: {d.n_solved}/{len(d.mazes)} solved by Fast Downward with validated plans, "
                      f"mean plan length {m['plan_length_mean']:.2f}")
-        lines.append("  rule usage (Fig. 9):")
-        lines += ["    " + line for line in d.usage.round(2).to_string().splitlines()]
+        usage, by = (result.genplan.usage, "the generalized planner") if result.genplan else (d.usage, "Fast Downward")
+        if result.genplan is not None:
+            g = m
+            lines.append(f"  generalized planner: accepted after {g['genplan_debug_rounds']:.0f} debug round(s); "
+                         f"{g['genplan_valid']:.0f}/{g['genplan_problems']:.0f} valid plans, "
+                         f"{g['genplan_optimal_fraction']:.0%} of optimal length, "
+                         f"at most {g['genplan_excess_steps_max']:.0f} extra steps")
+        lines.append(f"  rule usage (Fig. 9), plans by {by}:")
+        lines += ["    " + line for line in usage.round(2).to_string().splitlines()]
+    if result.analysis is not None:
+        a = result.analysis
+        lines.append("  rule ranking (Fig. 10B):")
+        lines += ["    " + line for line in a.ranking.round(1).to_string(index=False).splitlines()]
+        pruned = ", ".join(a.pruning.pruned) or "nothing"
+        lines.append(f"  pruning: removed {pruned}")
+    if result.color_maze is not None:
+        lines.append("  colour maze (Fig. 11): the cost of learning and of adapting to 'keep to black'")
+        table = result.color_maze.comparison[["side", "phase", "llm_requests", "planning_time_s", "episodes_mean",
+                                              "env_steps_mean", "success_rate"]]
+        lines += ["    " + line for line in table.round(2).to_string(index=False).splitlines()]
     if result.execution is not None:
         e = result.execution
         agree = ", ".join(f"{a} {v:.0%}" for a, v in sorted(e.agreement.items()))

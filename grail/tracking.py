@@ -3,18 +3,44 @@
 Each run logs the resolved config as flat parameters, the stage metrics, and the run folder's
 files as artifacts. The default store is a SQLite file under ``outputs/``; any tracking URI
 (a server, a file store) is a config value.
+
+Sweeps: :class:`grail.callbacks.MLflowSweepCallback` opens one *parent* run per Hydra multirun
+(:meth:`MLflowTracker.start_sweep`) and leaves its id in the sweep folder; every job's run then
+becomes a child of it (MLflow's ``mlflow.parentRunId`` tag) and carries the ``grail.sweep`` tag,
+which ``grail-compare --sweep`` reads. Jobs find the parent through the sweep folder, so this
+works for launchers that run jobs in other processes or on other machines (joblib, submitit).
 """
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
+import json
 import logging
 import math
+import os
+import shutil
+import tempfile
+import time
+import urllib.error
+import urllib.parse
+import urllib.request
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Iterator, Mapping
+
+from grail.errors import ConfigError
 
 log = logging.getLogger(__name__)
 
 MAX_PARAM_LENGTH = 500  # MLflow's limit on a parameter value
+MAX_RUN_NAME = 250
+SWEEP_TAG = "grail.sweep"  # the sweep folder: on the parent run and on every job's run
+SWEEP_JOB_TAG = "grail.sweep_job"  # the job number within the sweep
+ROLE_TAG = "grail.role"  # "sweep" on a parent run
+PARENT_TAG = "mlflow.parentRunId"  # MLflow's own nesting tag (the UI shows children under the parent)
+PARENT_FILE = "mlflow_parent.json"  # in the sweep folder: the parent run the jobs attach to
+SERVER_CHECK_TIMEOUT_S = 5.0
+MIN_FREE_MB = 64  # a full run writes about 10 MB (run folder + artifact copy); this leaves room for several
 
 
 def flatten(node: Any, prefix: str = "") -> dict[str, str]:
@@ -41,39 +67,48 @@ class MLflowTracker:
         self.experiment = experiment
         self.run_name = run_name
         self.run_id: str | None = None
+        self.experiment_id: str | None = None
         self._client = None
 
-    def start(self, params: Mapping[str, str], tags: Mapping[str, str] | None = None) -> None:
+    # ----------------------------------------------------------------------------- checks
+
+    def check(self) -> None:
+        """Raise ConfigError now (one line) when the run store cannot be reached or written.
+
+        Meant for the command's pre-check, before Hydra creates a run folder: a server URI must
+        accept connections; a SQLite or file store's folder must be writable with room left.
+        """
         if not self.enabled:
             return
-        import mlflow
-        from mlflow.tracking import MlflowClient
+        uri = self.tracking_uri
+        scheme = urllib.parse.urlparse(uri).scheme
+        if scheme in ("http", "https"):
+            _check_server(uri)
+        elif scheme == "sqlite":
+            check_writable(_sqlite_path(uri).parent, "tracking.tracking_uri")
+        elif scheme in ("", "file"):
+            check_writable(Path(urllib.parse.urlparse(uri).path if scheme else uri), "tracking.tracking_uri")
+        # other schemes (databricks, ...) are reached through their own auth: nothing cheap to check
 
-        _prepare_sqlite_store(self.tracking_uri)
-        mlflow.set_tracking_uri(self.tracking_uri)
-        self._client = MlflowClient(self.tracking_uri)
-        experiment = self._client.get_experiment_by_name(self.experiment)
-        experiment_id = experiment.experiment_id if experiment else self._client.create_experiment(
-            self.experiment, artifact_location=_artifact_location(self.tracking_uri, self.experiment))
-        run = self._client.create_run(experiment_id, run_name=self.run_name, tags=dict(tags or {}))
-        self.run_id = run.info.run_id
-        from mlflow.entities import Param
+    # ----------------------------------------------------------------------------- one run
 
-        items = [Param(k, v) for k, v in params.items()]
-        for i in range(0, len(items), 100):  # MLflow takes at most 100 params per batch
-            self._client.log_batch(self.run_id, params=items[i:i + 100])
+    def start(self, params: Mapping[str, str], tags: Mapping[str, str] | None = None) -> None:
+        """Open the run; inside a Hydra multirun it is tagged with the sweep and nested under its parent."""
+        if not self.enabled:
+            return
+        all_tags = {**dict(tags or {}), **self._job_tags()}
+        self._create_run(params, all_tags)
 
     def log_metrics(self, metrics: Mapping[str, float], step: int | None = None) -> None:
         if not self.run_id:
             return
         from mlflow.entities import Metric
-        import time
 
         now = int(time.time() * 1000)
         batch = [Metric(k, float(v), now, step or 0) for k, v in metrics.items()
                  if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(float(v))]
-        if batch:
-            self._client.log_batch(self.run_id, metrics=batch)
+        for i in range(0, len(batch), 1000):  # MLflow takes at most 1000 metrics per batch
+            self._client.log_batch(self.run_id, metrics=batch[i:i + 1000])
 
     def log_artifacts(self, folder: Path) -> None:
         if self.run_id:
@@ -85,18 +120,196 @@ class MLflowTracker:
 
     @property
     def link(self) -> str:
-        """Where to find the run: the experiment and run id (``make ui`` opens the store)."""
-        return f"{self.tracking_uri} run {self.run_id}" if self.run_id else "(tracking disabled)"
+        """Where to find the run: a UI address for a server, else the store and the run id."""
+        if not self.run_id:
+            return "(tracking disabled)"
+        if self.tracking_uri.startswith(("http://", "https://")):
+            return f"{self.tracking_uri.rstrip('/')}/#/experiments/{self.experiment_id}/runs/{self.run_id}"
+        return f"{self.tracking_uri} run {self.run_id}"
+
+    # ----------------------------------------------------------------------------- sweeps
+
+    def start_sweep(self, sweep_dir: Path, params: Mapping[str, str], swept_keys: list[str]) -> None:
+        """Open the parent run of a multirun and leave its id in the sweep folder for the jobs."""
+        if not self.enabled:
+            return
+        sweep_dir = Path(sweep_dir).resolve()
+        if self.run_name is None:
+            self.run_name = f"sweep {sweep_dir.parent.name}/{sweep_dir.name}"
+        self._create_run(params, {SWEEP_TAG: str(sweep_dir), ROLE_TAG: "sweep"})
+        sweep_dir.mkdir(parents=True, exist_ok=True)
+        record = {"run_id": self.run_id, "tracking_uri": self.tracking_uri, "experiment": self.experiment,
+                  "swept_keys": list(swept_keys)}
+        _atomic_write(sweep_dir / PARENT_FILE, json.dumps(record, indent=2))
+
+    def end_sweep(self, sweep_dir: Path, sweep_metric: str) -> None:
+        """Close the parent run: job counts, the sweep metric's range, and the sweep folder's own files."""
+        record = read_parent(Path(sweep_dir))
+        if not self.enabled or record is None:
+            return
+        self._connect()
+        self.run_id = record["run_id"]
+        children = sweep_runs(self._client, self.experiment_id, str(Path(sweep_dir).resolve()))
+        finished = [r for r in children if r.info.status == "FINISHED"]
+        values = [r.data.metrics[sweep_metric] for r in finished if sweep_metric in r.data.metrics]
+        metrics: dict[str, float] = {"jobs": len(children), "jobs_finished": len(finished),
+                                     "jobs_failed": sum(1 for r in children if r.info.status == "FAILED")}
+        if values:
+            metrics.update({f"{sweep_metric}_max": max(values), f"{sweep_metric}_min": min(values)})
+        self.log_metrics(metrics)
+        for path in sorted(Path(sweep_dir).iterdir()):
+            if path.is_file():  # multirun.yaml, optimization_results.yaml; job folders belong to the children
+                self._client.log_artifact(self.run_id, str(path))
+        self.end("FINISHED" if children and len(finished) == len(children) else "FAILED")
+
+    def _job_tags(self) -> dict[str, str]:
+        """Sweep tags and the parent link of a multirun job (empty outside a multirun)."""
+        job = hydra_sweep_job()
+        if job is None:
+            return {}
+        sweep_dir, number, overrides = job
+        tags = {SWEEP_TAG: str(sweep_dir), SWEEP_JOB_TAG: str(number)}
+        record = read_parent(sweep_dir)
+        if record and record["tracking_uri"] == self.tracking_uri and record["experiment"] == self.experiment:
+            tags[PARENT_TAG] = record["run_id"]
+        if self.run_name is None:
+            swept = set(record["swept_keys"]) if record else set()
+            chosen = [o for o in overrides if o.partition("=")[0].lstrip("+~") in swept]
+            self.run_name = (f"job {number}: " + " ".join(chosen) if chosen else f"job {number}")[:MAX_RUN_NAME]
+        return tags
+
+    # ----------------------------------------------------------------------------- MLflow
+
+    def _connect(self) -> None:
+        """The client and the experiment id (created on first use; safe when processes race)."""
+        import mlflow
+        from mlflow.exceptions import MlflowException
+        from mlflow.tracking import MlflowClient
+
+        self.check()
+        mlflow.set_tracking_uri(self.tracking_uri)
+        self._client = MlflowClient(self.tracking_uri)
+        with _store_lock(self.tracking_uri):  # first use creates the SQLite schema: one process at a time
+            experiment = self._client.get_experiment_by_name(self.experiment)
+            if experiment is None:
+                try:
+                    self.experiment_id = self._client.create_experiment(
+                        self.experiment, artifact_location=_artifact_location(self.tracking_uri, self.experiment))
+                except MlflowException:  # another process (on a server) created it meanwhile
+                    experiment = self._client.get_experiment_by_name(self.experiment)
+                    if experiment is None:
+                        raise
+            if experiment is not None:
+                self.experiment_id = experiment.experiment_id
+
+    def _create_run(self, params: Mapping[str, str], tags: Mapping[str, str]) -> None:
+        from mlflow.entities import Param
+
+        self._connect()
+        run = self._client.create_run(self.experiment_id, run_name=self.run_name, tags=dict(tags))
+        self.run_id = run.info.run_id
+        items = [Param(k, v) for k, v in params.items()]
+        for i in range(0, len(items), 100):  # MLflow takes at most 100 params per batch
+            self._client.log_batch(self.run_id, params=items[i:i + 100])
 
 
-def _prepare_sqlite_store(uri: str) -> None:
-    """Create the folder of a ``sqlite:///`` store; MLflow creates the database itself."""
-    if uri.startswith("sqlite:///"):
-        Path(uri[len("sqlite:///"):]).parent.mkdir(parents=True, exist_ok=True)
+# --------------------------------------------------------------------------------- sweeps
+
+
+def hydra_sweep_job() -> tuple[Path, int, list[str]] | None:
+    """(sweep folder, job number, the job's overrides) when called inside a Hydra multirun job."""
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+
+    if not HydraConfig.initialized():
+        return None
+    hydra_cfg = HydraConfig.get()
+    if hydra_cfg.mode != RunMode.MULTIRUN:
+        return None
+    return Path(str(hydra_cfg.sweep.dir)).resolve(), int(hydra_cfg.job.num), [str(o) for o in hydra_cfg.overrides.task]
+
+
+def read_parent(sweep_dir: Path) -> dict | None:
+    """The parent-run record a sweep left in its folder, if any."""
+    path = Path(sweep_dir) / PARENT_FILE
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def sweep_runs(client: Any, experiment_id: str, sweep: str) -> list:
+    """The job runs of one sweep (its parent excluded), oldest first."""
+    runs = client.search_runs([experiment_id], filter_string=f"tags.`{SWEEP_TAG}` = '{sweep}'",
+                              order_by=["attributes.start_time ASC"], max_results=10000)
+    return [r for r in runs if r.data.tags.get(ROLE_TAG) != "sweep"]
+
+
+# --------------------------------------------------------------------------------- store checks
+
+
+def check_writable(folder: Path, key: str, min_free_mb: float = MIN_FREE_MB) -> None:
+    """Raise ConfigError (one line, naming ``key``) unless files can be written under ``folder``.
+
+    Tries a real write in the nearest existing folder (permissions alone say nothing for root or
+    a read-only mount) and checks the free space, so a full disk stops the run before any work.
+    """
+    folder = Path(folder).expanduser()
+    existing = folder
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        raise ConfigError(f"{key}: {existing} is a file, not a folder; choose a folder for the outputs")
+    try:
+        with tempfile.TemporaryFile(dir=existing):
+            pass
+    except OSError as exc:
+        raise ConfigError(f"{key}: cannot write in {existing} ({exc.strerror or exc}); "
+                          "choose a writable folder, e.g. paths.outputs=/tmp/grail-outputs") from None
+    free_mb = shutil.disk_usage(existing).free / 2**20
+    if free_mb < min_free_mb:
+        raise ConfigError(f"{key}: only {free_mb:.1f} MB free in {existing}; a run needs at least {min_free_mb:.0f} MB")
+
+
+def _check_server(uri: str) -> None:
+    """A tracking server must accept connections (any HTTP answer will do: it may want auth)."""
+    try:
+        with urllib.request.urlopen(f"{uri.rstrip('/')}/health", timeout=SERVER_CHECK_TIMEOUT_S):
+            pass
+    except urllib.error.HTTPError:
+        return
+    except (urllib.error.URLError, OSError) as exc:
+        reason = getattr(exc, "reason", exc)
+        raise ConfigError(f"tracking.tracking_uri={uri}: no MLflow server answers there ({reason}); "
+                          "start one (mlflow server ...), use a sqlite:/// URI, or set tracking.enabled=false") from None
+
+
+def _sqlite_path(uri: str) -> Path:
+    return Path(uri[len("sqlite:///"):])
+
+
+@contextlib.contextmanager
+def _store_lock(uri: str) -> Iterator[None]:
+    """An exclusive lock beside a SQLite store (a no-op for other stores)."""
+    if not uri.startswith("sqlite:///"):
+        yield
+        return
+    lock_path = _sqlite_path(uri).with_suffix(".lock")
+    lock_path.parent.mkdir(parents=True, exist_ok=True)
+    with open(lock_path, "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    """Write via a temporary file and rename, so a reader never sees half a file."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
 
 
 def _artifact_location(uri: str, experiment: str) -> str | None:
     """Keep a SQLite store's artifacts next to it (``outputs/mlartifacts``), not in the cwd."""
     if uri.startswith("sqlite:///"):
-        return (Path(uri[len("sqlite:///"):]).parent / "mlartifacts" / experiment).resolve().as_uri()
+        return (_sqlite_path(uri).parent / "mlartifacts" / experiment).resolve().as_uri()
     return None

@@ -13,7 +13,7 @@ from grail.errors import ConfigError
 BAD = [
     ("transform.k=-1", "transform.k=-1.0: must be > 0"),
     ("clustering.min_cluster_size=1", "clustering.min_cluster_size=1: must be >= 2"),
-    ("simulator=nosuch", "simulator=nosuch: no such option; choose one of: pybullet"),
+    ("simulator=nosuch", "simulator=nosuch: no such option; choose one of: "),
     ("transform.kk=3", "transform.kk: unknown key in transform"),
     ("transform.k=abc", "transform.k=abc"),
     ("llm.offline.wrong_rate=1.5", "llm.offline.wrong_rate=1.5: must be <= 1"),

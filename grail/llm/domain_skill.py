@@ -9,6 +9,11 @@ whose sense follows the sign of the angular velocity by the right-hand rule (pos
 up-pointing z is counter-clockwise seen from above); a null action is left out. A different set
 of symbols, or a different environment text, gives a different domain.
 
+Where the robot may go is read from the text's rule "the robot may only ever be in X, Y or Z":
+each item names a one-cell predicate by the property its meaning states ("cell ?c is white"), and
+a move needs its target cell to have one of them (a disjunction when there are several). Without
+such a rule, the predicate whose meaning says a cell "is open" or "free" is the condition.
+
 A settings switch (``domain_mistake``) makes the FIRST answer of a conversation contain one
 realistic mistake, so that the repair loop is exercised; a repair request (a conversation that
 already holds an answer) is answered by composing the domain again from the original request.
@@ -29,6 +34,8 @@ _DIRECTIONS = re.compile(r"constants ((?:\w+, )+\w+) and (\w+), in clockwise ord
 _REQUIREMENTS = re.compile(r"requirements ((?::[\w-]+\s*)+)")
 _DOMAIN_NAME = re.compile(r"Name the domain ([A-Za-z][\w-]*)")
 _TYPES = re.compile(r"the types (\w+) and (\w+)")
+_RULE = re.compile(r"the robot may only ever be in ([^.]+)\.", re.IGNORECASE)
+_PROPERTY = re.compile(r"^cell \?\w+ is (\w+)", re.IGNORECASE)
 
 
 class DomainPromptError(ValueError):
@@ -51,6 +58,7 @@ class Environment:
     directions: tuple[str, ...]  # clockwise
     predicates: dict[str, tuple[tuple[str, str], ...]]  # name -> ((var, type), ...)
     roles: dict[str, str]  # position / heading / adjacency / passable -> predicate name
+    allowed: tuple[str, ...] = ()  # predicates of the cells the robot may be in (any one suffices)
 
 
 def is_domain_request(text: str) -> bool:
@@ -87,14 +95,34 @@ def _role(meaning: str) -> str | None:
     return None
 
 
+def _allowed(text: str, properties: dict[str, str], roles: dict[str, str]) -> tuple[str, ...]:
+    """The predicates named by the rule "the robot may only ever be in ...", in the rule's order.
+
+    An item names the predicate whose stated property ("cell ?c is white") is one of its words;
+    when the rule names none, the predicate whose meaning says a cell is open or free is used.
+    """
+    rule = _RULE.search(text)
+    named: list[str] = []
+    if rule:
+        for item in re.split(r",|\bor\b|\band\b", rule.group(1)):
+            words = set(re.findall(r"\w+", item.lower()))
+            named += [name for name, prop in properties.items() if prop in words and name not in named]
+    if named:
+        return tuple(named)
+    return (roles["passable"],) if "passable" in roles else ()
+
+
 def parse_environment(text: str) -> Environment:
-    predicates, roles = {}, {}
+    predicates, roles, properties = {}, {}, {}
     for m in _PREDICATE_LINE.finditer(text):
         params = tuple(tuple(p.split(" - ")) for p in re.findall(r"\?\w+ - \w+", m.group("params")))
         predicates[m.group("name")] = params
         role = _role(m.group("meaning"))
         if role and role not in roles:
             roles[role] = m.group("name")
+        prop = _PROPERTY.match(m.group("meaning"))
+        if prop and len(params) == 1:
+            properties[m.group("name")] = prop.group(1).lower()
     missing = {"position", "heading", "adjacency"} - set(roles)
     if missing:
         raise DomainPromptError(f"the environment text does not say which predicate gives the {sorted(missing)[0]}")
@@ -107,7 +135,7 @@ def parse_environment(text: str) -> Environment:
         domain_name=name_m.group(1) if name_m else "robot_domain",
         requirements=tuple(req_m.group(1).split()) if req_m else (":strips",),
         types=tuple(types_m.groups()) if types_m else (),
-        directions=directions, predicates=predicates, roles=roles)
+        directions=directions, predicates=predicates, roles=roles, allowed=_allowed(text, properties, roles))
 
 
 # Body axes as quarter turns clockwise from the facing direction (seen from above, z up):
@@ -135,8 +163,10 @@ def _translation(action: StatedAction, turns: int, env: Environment) -> str:
         n = len(env.directions)
         pairs = [f"(and (= ?face {d}) (= ?dir {env.directions[(i + turns) % n]}))" for i, d in enumerate(env.directions)]
         pre.append(f"(or {' '.join(pairs)})")
-    if "passable" in r:
-        pre.append(_atom(r["passable"], "?to"))
+    if len(env.allowed) == 1:
+        pre.append(_atom(env.allowed[0], "?to"))
+    elif env.allowed:
+        pre.append(f"(or {' '.join(_atom(name, '?to') for name in env.allowed)})")
     return (f"  (:action {action.ident}\n"
             f"    :parameters ({' '.join(params)})\n"
             f"    :precondition (and {' '.join(pre)})\n"
@@ -174,6 +204,8 @@ def compose_domain(request_text: str, mistake: str = "none") -> str:
     requirements = list(env.requirements)
     if any("(= ?face" in b for b in bodies):
         requirements += [r for r in (":equality", ":disjunctive-preconditions") if r not in requirements]
+    if any("(or (" in b for b in bodies) and ":disjunctive-preconditions" not in requirements:
+        requirements.append(":disjunctive-preconditions")
     predicates = " ".join(
         _atom(name, *[f"{v} - {t}" if env.types else v for v, t in params]) for name, params in env.predicates.items())
     direction_type = f" - {env.types[1]}" if len(env.types) > 1 else ""
@@ -192,8 +224,8 @@ def _with_mistake(text: str, mistake: str, env: Environment) -> str:
                "each translation moves the robot to an adjacent open cell and each rotation changes its facing."
     if mistake == "paren":
         return text.rstrip()[:-1] + "\n"
-    if mistake == "undeclared_predicate" and "passable" in env.roles:
-        return text.replace(f"({env.roles['passable']} ?to)", "(free ?to)", 1)
+    if mistake == "undeclared_predicate" and env.allowed:
+        return text.replace(f"({env.allowed[0]} ?to)", "(free ?to)", 1)
     if mistake == "arity":
         return text.replace(f"({env.roles['adjacency']} ?from ?to ?dir)", f"({env.roles['adjacency']} ?from ?to)", 1)
     return text

@@ -34,7 +34,9 @@ from litellm.llms.custom_llm import CustomLLM, CustomLLMError
 
 from grail.errors import ConfigError
 from grail.llm import domain_skill
+from grail.llm.color_skill import InversionSkill
 from grail.llm.domain_skill import DOMAIN_MISTAKES
+from grail.llm.genplan_skill import GENPLAN_MISTAKES, GenplanSkill
 from grail.trajectory import CHANNELS
 
 PROVIDER = "grail-offline"
@@ -66,10 +68,13 @@ class OfflineSettings:
     wrong_rate: float = 0.1
     seed: int = 0
     domain_mistake: str = "none"  # the first PDDL domain of a conversation carries this mistake
+    genplan_mistake: str = "none"  # the first generalized-planner program carries this mistake ("walk": each in turn)
 
     def __post_init__(self) -> None:
         if self.domain_mistake not in DOMAIN_MISTAKES:
             raise ConfigError(f"offline.domain_mistake={self.domain_mistake!r}: choose one of: {', '.join(DOMAIN_MISTAKES)}")
+        if self.genplan_mistake not in GENPLAN_MISTAKES:
+            raise ConfigError(f"offline.genplan_mistake={self.genplan_mistake!r}: choose one of: {', '.join(GENPLAN_MISTAKES)}")
         if isinstance(self.wrong_rate, bool) or not isinstance(self.wrong_rate, (int, float)):
             raise ConfigError(f"offline.wrong_rate must be a number in [0, 1], got {self.wrong_rate!r}")
         if not 0.0 <= float(self.wrong_rate) <= 1.0:
@@ -81,14 +86,15 @@ class OfflineSettings:
     def from_dict(cls, values: dict | None) -> "OfflineSettings":
         """Settings from a config mapping; an unknown key is an error, not silently ignored."""
         values = dict(values or {})
-        known = ("wrong_rate", "seed", "domain_mistake")
+        known = ("wrong_rate", "seed", "domain_mistake", "genplan_mistake")
         unknown = sorted(set(values) - set(known))
         if unknown:
             raise ConfigError(f"offline: unknown setting(s) {', '.join(unknown)}; known: {', '.join(known)}")
         return cls(**values)
 
     def as_dict(self) -> dict:
-        return {"wrong_rate": float(self.wrong_rate), "seed": int(self.seed), "domain_mistake": self.domain_mistake}
+        return {"wrong_rate": float(self.wrong_rate), "seed": int(self.seed), "domain_mistake": self.domain_mistake,
+                "genplan_mistake": self.genplan_mistake}
 
 
 class Skill(Protocol):
@@ -289,6 +295,8 @@ class DomainSkill:
 SKILLS: list[Callable[[OfflineSettings], Skill]] = [
     CandidateSkill,
     DomainSkill,
+    InversionSkill,
+    GenplanSkill,
 ]
 
 

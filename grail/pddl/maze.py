@@ -21,7 +21,7 @@ import random
 import re
 from collections import deque
 from collections.abc import Collection, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from grail.errors import ConfigError, InputError
@@ -47,6 +47,7 @@ class Maze:
     start: Cell
     goal: Cell
     start_facing: str = "up"
+    goal_facing: str | None = None  # a second task family: the goal must be reached facing this way
 
     def __post_init__(self) -> None:
         if not (1 <= self.rows <= MAX_SIDE and 1 <= self.cols <= MAX_SIDE):
@@ -66,6 +67,8 @@ class Maze:
             raise InputError(f"start and goal are the same cell {self.start}")
         if self.start_facing not in DIRECTIONS:
             raise InputError(f"start_facing {self.start_facing!r} is not one of {DIRECTIONS}")
+        if self.goal_facing is not None and self.goal_facing not in DIRECTIONS:
+            raise InputError(f"goal_facing {self.goal_facing!r} is not one of {DIRECTIONS}")
 
     def in_grid(self, cell: Cell) -> bool:
         """True when the cell lies inside the grid."""
@@ -130,6 +133,7 @@ def generate_mazes(
     *,
     min_distance: int | None = None,
     max_attempts: int = 1000,
+    goal_facing: bool = False,
 ) -> list[Maze]:
     """``n`` seeded random mazes, each with a start-goal path checked by breadth-first search.
 
@@ -138,6 +142,8 @@ def generate_mazes(
     cells are blocked (never the start or goal); start and goal are at least ``min_distance``
     apart in Manhattan distance (default: half the grid's diameter, ``(rows + cols - 2) // 2``;
     ``rows + cols - 2`` forces opposite corners). A layout without a path is drawn again.
+    ``goal_facing`` also draws a heading the robot must have at the goal (drawn after the
+    layout, so the layouts are the same either way).
     """
     if n < 0:
         raise ConfigError(f"number of mazes must be >= 0, got {n}")
@@ -152,13 +158,15 @@ def generate_mazes(
         raise ConfigError(f"min_distance must be in 1..{diameter} for a {rows}x{cols} maze, got {min_distance}")
     n_blocked = min(round(blocked_fraction * rows * cols), rows * cols - 2)
     return [
-        _generate_one(random.Random(f"grail-maze:{seed}:{index}"), rows, cols, n_blocked, min_distance, max_attempts)
+        _generate_one(random.Random(f"grail-maze:{seed}:{index}"), rows, cols, n_blocked, min_distance, max_attempts,
+                      goal_facing)
         for index in range(n)
     ]
 
 
 def _generate_one(
-    rng: random.Random, rows: int, cols: int, n_blocked: int, min_distance: int, max_attempts: int
+    rng: random.Random, rows: int, cols: int, n_blocked: int, min_distance: int, max_attempts: int,
+    goal_facing: bool = False,
 ) -> Maze:
     cells = [(r, c) for r in range(rows) for c in range(cols)]
     for _ in range(max_attempts):
@@ -171,6 +179,9 @@ def _generate_one(
         blocked = frozenset(rng.sample(others, n_blocked))
         maze = Maze(rows, cols, blocked, start, goal, rng.choice(DIRECTIONS))
         if shortest_path_length(maze) is not None:
+            if goal_facing:
+                opposite = DIRECTIONS[(DIRECTIONS.index(maze.start_facing) + 2) % 4]
+                maze = replace(maze, goal_facing=opposite if rng.random() < 0.5 else rng.choice(DIRECTIONS))
             return maze
     raise ConfigError(
         f"no solvable {rows}x{cols} maze with {n_blocked} blocked cells and start-goal distance "
@@ -216,7 +227,10 @@ def to_problem_pddl(
     lines += [f"    {group}" for group in objects]
     lines += ["  )", "  (:init"]
     lines += [f"    {atom}" for atom in init]
-    lines += ["  )", f"  (:goal (at {cell_name(maze.goal)}))", ")", ""]
+    goal = f"(at {cell_name(maze.goal)})"
+    if maze.goal_facing is not None:
+        goal = f"(and {goal} (facing {maze.goal_facing}))"
+    lines += ["  )", f"  (:goal {goal})", ")", ""]
     return "\n".join(lines)
 
 
@@ -230,6 +244,7 @@ def maze_to_json(maze: Maze) -> str:
             "start": list(maze.start),
             "goal": list(maze.goal),
             "start_facing": maze.start_facing,
+            "goal_facing": maze.goal_facing,
         }
     )
 
@@ -258,6 +273,7 @@ def maze_from_json(text: str | Path) -> Maze:
             start=_as_cell(data["start"]),
             goal=_as_cell(data["goal"]),
             start_facing=str(data["start_facing"]),
+            goal_facing=None if data.get("goal_facing") is None else str(data["goal_facing"]),
         )
     except (TypeError, ValueError) as error:
         raise InputError(f"maze JSON has a malformed value: {error}") from error

@@ -54,7 +54,7 @@ def run_domain_stage(symbols: Sequence[GroundedSymbol], client: Any, domain_cfg:
     """Generate (and repair) the domain, solve and validate every maze, count rule usage."""
     m = domain_cfg.mazes
     mazes = mazes_mod.generate_mazes(n=m.n, rows=m.rows, cols=m.cols, blocked_fraction=m.blocked_fraction,
-                                     seed=m.seed, min_distance=m.min_distance)
+                                     seed=m.seed, min_distance=m.min_distance, goal_facing=m.goal_facing)
     prompt = domain_prompt(load_template(prompts_dir, domain_cfg.prompt), load_template(prompts_dir, domain_cfg.human_info),
                            symbols, domain_cfg.domain_name)
     # The problems depend on the domain only through its declared constants and typing, which

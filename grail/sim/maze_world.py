@@ -1,10 +1,15 @@
-"""Mazes in PyBullet: execute plans with the grounded motor primitives, and check a domain's meaning.
+"""Mazes in the simulator (PyBullet or Drake): execute plans with the grounded motor primitives, and
+check a domain's meaning.
 
 This closes the paper's loop (Sec. 5, Fig. 6C: "the robot was able to successfully navigate the
 maze"): a plan found for a PDDL maze problem is driven step by step in the simulator, each step
 replayed by the motor primitive of its action, and the cells the robot really reaches are
 recorded. :func:`semantic_check` asks the finer question before any maze is driven: does each
 action do in the simulator what the domain says it does?
+
+Both take a ``world_factory``: the world class to build the maze in (:class:`~grail.sim.
+pybullet_sim.PyBulletWorld`, the default, or :class:`~grail.sim.drake_sim.DrakeWorld`). Any class
+with that constructor and the :class:`MazeWorld` methods will do.
 
 Grid and world frames: cell ``(r, c)`` (0-based, as in :mod:`grail.pddl.maze`) has its centre at
 ``x = c * cell_size_m``, ``y = -r * cell_size_m``. So "up" (row - 1) is +y (yaw pi/2), "right"
@@ -14,9 +19,10 @@ is +x (yaw 0), "down" is -y (yaw -pi/2) and "left" is -x (yaw pi).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Protocol
 
 import pandas as pd
 from matplotlib.axes import Axes
@@ -29,6 +35,31 @@ from grail.pddl.maze import DIRECTIONS, Cell, Maze, cell_name, parse_cell_name, 
 from grail.pddl.validate import declared_constants, parse_domain_text, plan_steps, replay, successors
 from grail.sim.pybullet_sim import PyBulletWorld, _substeps, check_twist
 from grail.symbols.grounding import MotorPrimitive
+
+class MazeWorld(Protocol):
+    """What driving a maze needs from a simulator world (PyBulletWorld and DrakeWorld have it)."""
+
+    physics_hz: int
+
+    def add_box(self, center_xy: tuple[float, float], size_xyz: tuple[float, float, float]) -> int: ...
+    def reset_pose(self, x: float, y: float, yaw: float) -> None: ...
+    def pose(self) -> tuple[float, float, float]: ...
+    def command(self, twist: Mapping[str, float]) -> None: ...
+    def step(self, n: int = 1) -> None: ...
+    def in_collision_with(self, body_ids: Iterable[int]) -> bool: ...
+    def close(self) -> None: ...
+    def __enter__(self) -> MazeWorld: ...
+    def __exit__(self, *exc: object) -> None: ...
+
+
+WorldFactory = Callable[..., MazeWorld]
+"""A world class: called as ``factory(robot, room_size_m=..., physics_hz=..., start_pose=(x, y, yaw))``."""
+
+
+def backend_name(world_factory: WorldFactory) -> str:
+    """The simulator's name for titles and logs: ``PyBulletWorld`` -> "PyBullet", ``DrakeWorld`` -> "Drake"."""
+    return getattr(world_factory, "__name__", "simulator").removesuffix("World")
+
 
 YAWS: dict[str, float] = {"right": 0.0, "up": math.pi / 2, "left": math.pi, "down": -math.pi / 2}
 """The world yaw of each grid direction (see the module docstring)."""
@@ -65,7 +96,7 @@ def cell_center(cell: Cell, cell_size_m: float = 1.0) -> tuple[float, float]:
     return (cell[1] * cell_size_m, -cell[0] * cell_size_m)
 
 
-def build_maze(world: PyBulletWorld, maze: Maze, cell_size_m: float, wall_height_m: float = 0.3) -> list[int]:
+def build_maze(world: MazeWorld, maze: Maze, cell_size_m: float, wall_height_m: float = 0.3) -> list[int]:
     """A box per blocked cell plus a boundary ring of four long boxes around the grid; their body ids.
 
     Every box leaves the same gap, (1 - BLOCK_FILL) / 2 of a cell, to the open cells next to
@@ -85,13 +116,14 @@ def build_maze(world: PyBulletWorld, maze: Maze, cell_size_m: float, wall_height
     return ids
 
 
-def _maze_world(maze: Maze, cell_size_m: float, robot: str, physics_hz: int) -> tuple[PyBulletWorld, list[int]]:
+def _maze_world(maze: Maze, cell_size_m: float, robot: str, physics_hz: int,
+                world_factory: WorldFactory = PyBulletWorld) -> tuple[MazeWorld, list[int]]:
     """A fresh world whose room (centred at the origin) holds the maze and its ring; the robot at the start."""
     if not cell_size_m > 0:
         raise ConfigError(f"cell_size_m={cell_size_m!r}: must be > 0 (m)")
     room = 2.0 * (max(maze.rows, maze.cols) + 2) * cell_size_m
     x, y = cell_center(maze.start, cell_size_m)
-    world = PyBulletWorld(robot, room_size_m=room, physics_hz=physics_hz, start_pose=(x, y, YAWS[maze.start_facing]))
+    world = world_factory(robot, room_size_m=room, physics_hz=physics_hz, start_pose=(x, y, YAWS[maze.start_facing]))
     try:
         return world, build_maze(world, maze, cell_size_m)
     except BaseException:
@@ -139,7 +171,7 @@ def _wrap(angle: float) -> float:
 class _Driver:
     """Drives the robot of a maze world and records what a run needs (trajectory, cells, contacts)."""
 
-    def __init__(self, world: PyBulletWorld, walls: list[int], maze: Maze, cell_size_m: float, rate_hz: float) -> None:
+    def __init__(self, world: MazeWorld, walls: list[int], maze: Maze, cell_size_m: float, rate_hz: float) -> None:
         self.world, self.walls, self.maze, self.cell_size_m = world, walls, maze, cell_size_m
         self.substeps = _substeps(world.physics_hz, rate_hz)
         self.trajectory: list[tuple[float, float]] = []
@@ -207,7 +239,8 @@ class _Driver:
 class ExecutionResult:
     """What driving one plan in the simulator gave.
 
-    ``success``: the robot ended in the goal cell and its centre never entered a blocked cell
+    ``success``: the robot ended in the goal cell (facing the goal heading, when the maze asks
+    for one) and its centre never entered a blocked cell
     (or left the grid). ``touched_wall``: the robot touched a maze wall box in some sample, even
     without entering its cell. ``cells_visited`` lists the cells the centre passed through
     (consecutive repeats dropped); ``steps`` holds, per plan step, the cell and heading observed
@@ -223,6 +256,7 @@ class ExecutionResult:
     trajectory_xy: list[tuple[float, float]]
     steps: list[dict[str, object]]
     cell_size_m: float = 1.0
+    backend: str = "PyBullet"  # the simulator the plan was driven in
 
 
 def execute_plan(
@@ -234,8 +268,9 @@ def execute_plan(
     rate_hz: float = 20.0,
     robot: str = "diffdrive",
     physics_hz: int = 240,
+    world_factory: WorldFactory = PyBulletWorld,
 ) -> ExecutionResult:
-    """Drive ``plan`` in a fresh PyBullet maze, each step by its action's motor primitive.
+    """Drive ``plan`` in a fresh maze world of ``world_factory``, each step by its action's motor primitive.
 
     ``primitives`` maps PDDL action names to motor primitives (the grounded symbols'). Each step
     commands the primitive's twist for its ``duration_s``, then stops the base and lets it come
@@ -253,7 +288,7 @@ def execute_plan(
     """
     steps = plan_steps(plan)
     known = _primitives_for([_action_of(step) for step in steps], primitives, robot)
-    world, walls = _maze_world(maze, cell_size_m, robot, physics_hz)
+    world, walls = _maze_world(maze, cell_size_m, robot, physics_hz, world_factory)
     with world:
         driver = _Driver(world, walls, maze, cell_size_m, rate_hz)
         observed = []
@@ -266,7 +301,8 @@ def execute_plan(
             observed.append({"step": step, "cell": cell, "heading": heading, "x": x, "y": y, "yaw": yaw})
         final_cell, final_heading = driver.observed()
     return ExecutionResult(
-        success=final_cell == maze.goal and not driver.entered_blocked,
+        success=(final_cell == maze.goal and not driver.entered_blocked
+                 and maze.goal_facing in (None, final_heading)),
         final_cell=final_cell,
         final_heading=final_heading,
         entered_blocked=driver.entered_blocked,
@@ -275,6 +311,7 @@ def execute_plan(
         trajectory_xy=driver.trajectory,
         steps=observed,
         cell_size_m=float(cell_size_m),
+        backend=backend_name(world_factory),
     )
 
 
@@ -302,6 +339,7 @@ def semantic_check(
     rate_hz: float = 20.0,
     robot: str = "diffdrive",
     physics_hz: int = 240,
+    world_factory: WorldFactory = PyBulletWorld,
 ) -> pd.DataFrame:
     """Check the domain's meaning against the simulator: does each action do what its PDDL says?
 
@@ -319,7 +357,7 @@ def semantic_check(
     known = _primitives_for(action_names, primitives, robot)
     centre = (1, 1)
     open_maze = Maze(3, 3, frozenset(), centre, (0, 0), "up")
-    world, walls = _maze_world(open_maze, cell_size_m, robot, physics_hz)
+    world, walls = _maze_world(open_maze, cell_size_m, robot, physics_hz, world_factory)
     rows = []
     with world:
         for action in action_names:
@@ -404,7 +442,7 @@ def path_figure(maze: Maze, result: ExecutionResult, path: Path) -> Path:
     xs, ys = zip(*result.trajectory_xy) if result.trajectory_xy else ((), ())
     ax.plot(xs, ys, color="tab:red", lw=1.5, label="driven path")
     verdict = "reached the goal" if result.success else "did not reach the goal"
-    ax.set_title(f"Plan executed in PyBullet: {verdict}" + (" (touched a wall)" if result.touched_wall else ""),
+    ax.set_title(f"Plan executed in {result.backend}: {verdict}" + (" (touched a wall)" if result.touched_wall else ""),
                  fontsize=9)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.02), ncol=3, fontsize=8, frameon=False)
     fig.tight_layout()
@@ -435,7 +473,7 @@ def paths_grid_figure(mazes: Sequence[Maze], plans_cells: Sequence[Sequence[Cell
         if cells:
             xs, ys = zip(*(cell_center(cell) for cell in cells))
             ax.plot(xs, ys, color="tab:red", lw=1.2)
-        ax.set_title(f"maze {index}" + ("" if cells else " (no plan)"), fontsize=8)
+        ax.set_title(f"maze {index + 1}" + ("" if cells else " (no plan)"), fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     return Path(path)

@@ -385,6 +385,10 @@ class PyBulletSimulator:
     settings give a bit-identical table and a different seed changes only the sensor noise.
     """
 
+    world_factory = PyBulletWorld
+    """The world class the sequence is run in and plans are driven in (a subclass swaps the physics)."""
+    backend = "PyBullet"
+
     def __init__(
         self,
         rate_hz: float = 20.0,
@@ -432,12 +436,12 @@ class PyBulletSimulator:
         labels: list[str] = []
         for action, twist in actuation.commands.items():  # fail before simulating, not half-way
             check_twist(self.robot, twist, where=f"actuation.commands.{action}")
-        with PyBulletWorld(self.robot, self.room_size_m, self.physics_hz, max_linear_accel=self.accel[0],
-                           max_angular_accel=self.accel[1]) as world:
+        with self.world_factory(self.robot, self.room_size_m, self.physics_hz, max_linear_accel=self.accel[0],
+                                max_angular_accel=self.accel[1]) as world:
             current = None
             produced_by = actuation.command_at(0.0)[0]
             wall_contacts = 0
-            for k in tqdm(range(n), desc="simulate", unit="sample", disable=not self.progress):
+            for k in tqdm(range(n), desc=f"simulate ({self.backend})", unit="sample", disable=not self.progress):
                 action, twist = actuation.command_at(k / self.rate_hz)
                 if (action, twist) != current:
                     world.command(twist)
@@ -457,5 +461,6 @@ class PyBulletSimulator:
             noisy = list(COLUMNS[1:])
             table[noisy] = table[noisy].to_numpy() + rng.normal(0.0, self.noise_std, size=(n, len(noisy)))
         table[EVAL_COLUMN] = labels
-        log.info("simulated %d samples (%.1f s at %g Hz) on %s", n, n / self.rate_hz, self.rate_hz, self.robot)
+        log.info("simulated %d samples (%.1f s at %g Hz) on %s in %s", n, n / self.rate_hz, self.rate_hz, self.robot,
+                 self.backend)
         return table

@@ -1,0 +1,19 @@
+# Let Optuna choose the transform gain k and HDBSCAN's min_cluster_size for the best label-free
+# score (HDBSCAN's DBCV relative validity; sweep_metric=ari would need the evaluation labels):
+#   grail -m hydra/sweeper=symbols_dbcv experiment=symbols_only sweep_metric=dbcv
+# The best parameters are written to <sweep folder>/optimization_results.yaml and logged on the
+# sweep's MLflow parent run; `grail-compare --sweep latest --sort dbcv` lists every trial.
+defaults:
+  - optuna
+  - _self_
+direction: maximize
+study_name: symbols_dbcv
+n_trials: 24
+n_jobs: 1         # trials per batch; raise it with hydra/launcher=joblib
+max_failure_rate: 0.25  # a trial whose DBCV is undefined (fewer than 2 clusters) returns NaN: skip it
+sampler:
+  seed: 0         # reproducible suggestions
+  n_startup_trials: 8
+params:
+  transform.k: tag(log, interval(0.3, 100))
+  clustering.min_cluster_size: range(5, 80, step=5)

@@ -1,0 +1,141 @@
+"""``grail-analyze DOMAIN_FILE PROBLEMS_DIR [key=value ...]``: the model optimization on any PDDL domain.
+
+Runs usage, frequency, sensitivity, ranking and pruning (:func:`grail.analysis.stage.run_analysis_stage`)
+with Fast Downward on a domain file and every ``*.pddl`` problem in a folder, writes the tables
+and figures to an output folder and logs them to MLflow. The overrides are those of the ``grail``
+app (``analysis.*``, ``objective=``, ``planner.*``, ``tracking.*``, ``paths.*``) and are checked the
+same way: a bad value stops with one line and exit code 2 before anything is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any, Sequence
+
+from hydra.utils import instantiate
+from omegaconf import OmegaConf
+
+from grail.config import CONF_DIR, register_configs, validate
+from grail.errors import GrailError, InputError
+
+EXIT_BAD_INPUT = 2
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="grail-analyze",
+        description="Rank and prune the rules (actions) of a PDDL domain: frequency and sensitivity analysis "
+                    "with Fast Downward on a folder of problems.")
+    parser.add_argument("domain", type=Path, help="the PDDL domain file")
+    parser.add_argument("problems", type=Path, help="a folder of PDDL problem files (*.pddl)")
+    parser.add_argument("overrides", nargs="*",
+                        help="config overrides, e.g. objective=compute_cost analysis.ablate=all")
+    parser.add_argument("-o", "--output", type=Path, default=None,
+                        help="output folder (default: <paths.outputs>/analyze/<date>/<time>)")
+    return parser
+
+
+def compose_config(overrides: Sequence[str]) -> Any:
+    """The ``grail`` config for these overrides, checked like the main app checks it."""
+    from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    from grail.cli import precheck
+
+    register_configs()
+    precheck(overrides)
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=list(overrides))
+    GlobalHydra.instance().clear()
+    validate(cfg)
+    return cfg
+
+
+def read_inputs(domain_file: Path, problems_dir: Path) -> tuple[str, list[str], list[str]]:
+    """The domain text, the problem texts and their names (file stems), sorted by file name."""
+    if not domain_file.is_file():
+        raise InputError(f"domain file {domain_file} does not exist (give a PDDL domain file)")
+    if not problems_dir.is_dir():
+        raise InputError(f"problems folder {problems_dir} is not a folder (give a folder of *.pddl problem files)")
+    files = sorted(p for p in problems_dir.glob("*.pddl") if p.resolve() != domain_file.resolve())
+    if not files:
+        raise InputError(f"problems folder {problems_dir} holds no *.pddl file besides the domain")
+    return domain_file.read_text(), [p.read_text() for p in files], [p.stem for p in files]
+
+
+def analyze(domain_file: Path, problems_dir: Path, overrides: Sequence[str],
+            output: Path | None = None) -> tuple[Any, str]:
+    """Check the config and inputs, run the analysis, log it to MLflow.
+
+    Returns the AnalysisStageResult (its ``files["folder"]`` is the output folder) and where the
+    MLflow run is.
+    """
+    from grail.analysis.stage import run_analysis_stage
+    from grail.tracking import flatten
+
+    from grail.analysis.frequency import check_thresholds
+    from grail.analysis.rules import domain_rules
+
+    cfg = compose_config(overrides)
+    check_thresholds(cfg.analysis.often_share, cfg.analysis.never_share)
+    domain_text, problems, names = read_inputs(domain_file, problems_dir)
+    domain_rules(domain_text)  # a domain that does not parse or repeats an action name stops here
+    planner = instantiate(cfg.planner)
+    tracker = instantiate(cfg.tracking)
+    out = Path(output) if output is not None else Path(cfg.paths.outputs) / "analyze" / time.strftime(
+        "%Y-%m-%d/%H-%M-%S")
+    out.mkdir(parents=True, exist_ok=True)
+    settings = {"analysis": OmegaConf.to_container(cfg.analysis, resolve=True),
+                "objective": OmegaConf.to_container(cfg.objective, resolve=True),
+                "planner": OmegaConf.to_container(cfg.planner, resolve=True),
+                "inputs": {"domain": str(domain_file), "problems": str(problems_dir), "n_problems": len(problems)}}
+    (out / "config.yaml").write_text(OmegaConf.to_yaml(settings))
+    tracker.start(flatten(settings), tags={"run_dir": str(out), "entry_point": "grail-analyze"})
+    try:
+        result = run_analysis_stage(domain_text, problems, None, planner, cfg.analysis, cfg.objective, out,
+                                    cfg.progress, names)
+        tracker.log_metrics(result.metrics)
+        tracker.log_artifacts(out)
+        tracker.end("FINISHED")
+    except BaseException:
+        tracker.log_artifacts(out)
+        tracker.end("FAILED")
+        raise
+    result.files["folder"] = out
+    return result, tracker.link
+
+
+def summary(result: Any, tracking_link: str) -> str:
+    """What the terminal shows: the ranking, what was pruned, the before/after table, the notes."""
+    import pandas as pd
+
+    with pd.option_context("display.width", 160, "display.max_columns", 20):
+        ranking = result.ranking[["rank", "rule", "class", "frequency", "sensitivity", "importance", "decision"]]
+        scenarios = result.sensitivity.scenarios.to_string().splitlines()
+        lines = ["", f"GRAIL analysis: {len(result.rules)} rule(s), {len(result.tasks)} task(s)",
+                 "  sensitivity (Fig. 10A):", *("    " + s for s in scenarios),
+                 "  ranking (Fig. 10B):", *("    " + s for s in ranking.round(2).to_string(index=False).splitlines()),
+                 f"  pruned: {', '.join(result.pruning.pruned) or 'nothing'}; kept: {', '.join(result.pruning.kept)}",
+                 "  before vs after pruning:", *("    " + s for s in result.summary.round(4).to_string().splitlines())]
+    lines += [f"  note: {note}" for note in result.notes]
+    lines += [f"  output folder: {result.files['folder']}", f"  MLflow: {tracking_link}"]
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Entry point of ``grail-analyze`` and ``python -m grail.analyze``."""
+    args = _parser().parse_intermixed_args(argv)  # overrides may come before or after -o
+    try:
+        result, link = analyze(args.domain, args.problems, args.overrides, args.output)
+    except GrailError as exc:
+        print(f"grail-analyze: error: {exc}", file=sys.stderr)
+        sys.exit(EXIT_BAD_INPUT)
+    print(summary(result, link))
+
+
+if __name__ == "__main__":
+    main()

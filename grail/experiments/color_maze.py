@@ -1,0 +1,678 @@
+"""The colour-maze experiment (the paper's Sec. 6 and Fig. 11): symbolic re-use against Q-learning retraining.
+
+A colour maze has a green start, a blue goal, red impassable edge cells and every other cell white
+or black, with a white and a black start-goal path (both checked by search). Two learners are
+asked first to keep to white cells, then to keep to black cells instead:
+
+- GRAIL: the domain prompt differs from the open/blocked maze's only in its human-provided part
+  (``prompts/color_maze_info.txt``); the domain is written from the same grounded symbols, checked
+  and repaired as usual (:mod:`grail.pddl.domain`), Fast Downward plans every maze, the independent
+  validator replays each plan, and the cells it passes are checked against the maze's own colours.
+  Then the paper's inversion prompt is sent as a follow-up turn of the same conversation, and the
+  edited domain plans the unchanged mazes, now on black cells. Adapting costs LLM requests,
+  tokens and planning time, which are recorded.
+- Q-learning (:mod:`grail.experiments.qlearning`): the same mazes and the same moves (the effects of
+  GRAIL's own PDDL actions, read with the validator on an open probe grid), trained until its greedy
+  policy reaches the goal on white cells; then retrained for black from that Q-table, and, for
+  reference, trained for black from scratch. Adapting costs episodes and environment steps.
+
+Everything is written under ``<run_dir>/color_maze/``: mazes, problems, both domains and the
+inversion's diff, plans, per-seed results, learning curves, the comparison table and the figures.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+import logging
+import random
+import re
+import time
+from collections import deque
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from matplotlib.colors import ListedColormap  # noqa: E402
+from tqdm.auto import tqdm  # noqa: E402
+
+from grail.errors import ConfigError, InputError, PlanningError  # noqa: E402
+from grail.experiments import qlearning  # noqa: E402
+from grail.pddl import maze as maze_mod  # noqa: E402
+from grail.pddl.domain import check_domain, domain_prompt, extract_pddl, generate_domain  # noqa: E402
+from grail.pddl.fast_downward import PlanResult  # noqa: E402
+from grail.pddl.maze import DIRECTIONS, OFFSETS, Cell, Maze, parse_cell_name  # noqa: E402
+from grail.pddl.validate import (  # noqa: E402
+    ValidationResult, declared_constants, parse_domain_text, parse_problem_text, replay, successors, validate_plan)
+from grail.symbols.candidates import load_template  # noqa: E402
+from grail.symbols.grounding import GroundedSymbol  # noqa: E402
+
+log = logging.getLogger(__name__)
+
+COLOURS: tuple[str, ...] = ("white", "black", "green", "blue", "red")
+START, GOAL, EDGE = "green", "blue", "red"
+REQUIREMENTS: tuple[str, str] = ("white", "black")  # the original and the inverted requirement
+_COLOUR_RGB = {"white": "#ffffff", "black": "#202020", "green": "#2ca02c", "blue": "#1f77b4", "red": "#d62728"}
+_OPEN_FACT = re.compile(r"\(open (cell\d{4})\)")
+
+
+# -- colour mazes -----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ColorMaze:
+    """A grid of colours, row by row; the start is its one green cell, the goal its one blue cell."""
+
+    colours: tuple[tuple[str, ...], ...]
+    start_facing: str = "up"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "colours", tuple(tuple(row) for row in self.colours))
+        if not self.colours or len({len(row) for row in self.colours}) != 1:
+            raise InputError("a colour maze needs rows of equal, non-zero length")
+        bad = sorted({c for row in self.colours for c in row} - set(COLOURS))
+        if bad:
+            raise InputError(f"colour {bad[0]!r} is not one of: {', '.join(COLOURS)}")
+        for colour in (START, GOAL):
+            n = sum(row.count(colour) for row in self.colours)
+            if n != 1:
+                raise InputError(f"a colour maze needs exactly one {colour} cell, this one has {n}")
+        if self.start_facing not in DIRECTIONS:
+            raise InputError(f"start_facing {self.start_facing!r} is not one of {', '.join(DIRECTIONS)}")
+
+    @property
+    def rows(self) -> int:
+        return len(self.colours)
+
+    @property
+    def cols(self) -> int:
+        return len(self.colours[0])
+
+    def colour(self, cell: Cell) -> str:
+        return self.colours[cell[0]][cell[1]]
+
+    def cells_of(self, colour: str) -> frozenset[Cell]:
+        return frozenset((r, c) for r, row in enumerate(self.colours) for c, value in enumerate(row) if value == colour)
+
+    @property
+    def start(self) -> Cell:
+        return next(iter(self.cells_of(START)))
+
+    @property
+    def goal(self) -> Cell:
+        return next(iter(self.cells_of(GOAL)))
+
+    def as_maze(self, keep_to: str | None = None) -> Maze:
+        """The grid as an open/blocked maze: nothing blocked, or every cell the requirement forbids."""
+        blocked = frozenset() if keep_to is None else frozenset(
+            (r, c) for r, row in enumerate(self.colours) for c, colour in enumerate(row)
+            if colour not in (keep_to, START, GOAL))
+        return Maze(self.rows, self.cols, blocked, self.start, self.goal, self.start_facing)
+
+    def path_length(self, keep_to: str) -> int | None:
+        """Fewest moves from start to goal keeping to ``keep_to`` cells (breadth-first search); None if none."""
+        return maze_mod.shortest_path_length(self.as_maze(keep_to))
+
+    def to_json(self) -> str:
+        return json.dumps({"colours": [list(row) for row in self.colours], "start_facing": self.start_facing})
+
+
+def color_maze_from_json(text: str) -> ColorMaze:
+    """A colour maze from :meth:`ColorMaze.to_json` text."""
+    try:
+        data = json.loads(text)
+        return ColorMaze(data["colours"], data["start_facing"])
+    except (json.JSONDecodeError, KeyError, TypeError) as error:
+        raise InputError(f"colour maze JSON is malformed: {error}") from error
+
+
+def generate_color_mazes(n: int, rows: int = 10, cols: int = 10, white_fraction: float = 0.5, seed: int = 0,
+                         min_distance: int | None = None, max_attempts: int = 1000) -> list[ColorMaze]:
+    """``n`` seeded colour mazes, each with a white and a black start-goal path (checked by search).
+
+    The edge cells are red. Start and goal are inner cells at least ``min_distance`` apart
+    (Manhattan; default half the inner span). A random shortest start-goal path is painted white, a
+    shortest path avoiding it black (the layout is drawn again when there is none); every other
+    inner cell is white with probability ``white_fraction``. Maze ``i`` has its own random stream.
+    """
+    if n < 1:
+        raise ConfigError(f"color_maze.seeds={n}: must be >= 1")
+    if not (4 <= rows <= maze_mod.MAX_SIDE and 4 <= cols <= maze_mod.MAX_SIDE):
+        raise ConfigError(f"colour maze size {rows}x{cols}: each side must be 4..{maze_mod.MAX_SIDE} (edge included)")
+    if not 0.0 < white_fraction < 1.0:
+        raise ConfigError(f"color_maze.white_fraction={white_fraction}: must be in (0, 1)")
+    span = (rows - 2) + (cols - 2) - 2
+    min_distance = max(1, span // 2) if min_distance is None else min_distance
+    if not 1 <= min_distance <= span:
+        raise ConfigError(f"color_maze.min_distance={min_distance}: must be in 1..{span} for a {rows}x{cols} "
+                          "maze (its inner cells' span)")
+    return [_generate_one(random.Random(f"grail-color-maze:{seed}:{i}"), rows, cols, white_fraction, min_distance,
+                          max_attempts) for i in range(n)]
+
+
+def _generate_one(rng: random.Random, rows: int, cols: int, white_fraction: float, min_distance: int,
+                  max_attempts: int) -> ColorMaze:
+    inner = [(r, c) for r in range(1, rows - 1) for c in range(1, cols - 1)]
+    for _ in range(max_attempts):
+        start = rng.choice(inner)
+        far = [c for c in inner if abs(c[0] - start[0]) + abs(c[1] - start[1]) >= min_distance]
+        if not far:
+            continue
+        goal = rng.choice(far)
+        white = _random_shortest_path(start, goal, rng)
+        black = _shortest_path_avoiding(start, goal, set(inner) - set(white[1:-1]), rng)
+        if black is None:
+            continue
+        grid = [[EDGE] * cols for _ in range(rows)]
+        for r, c in inner:
+            grid[r][c] = "white" if rng.random() < white_fraction else "black"
+        for colour, path in (("white", white), ("black", black)):
+            for r, c in path:
+                grid[r][c] = colour
+        grid[start[0]][start[1]], grid[goal[0]][goal[1]] = START, GOAL
+        maze = ColorMaze(grid, rng.choice(DIRECTIONS))
+        if all(maze.path_length(colour) is not None for colour in REQUIREMENTS):
+            return maze
+    raise ConfigError(f"no {rows}x{cols} colour maze with a white and a black path and start-goal distance "
+                      f">= {min_distance} in {max_attempts} attempts; lower color_maze.min_distance")
+
+
+def _random_shortest_path(start: Cell, goal: Cell, rng: random.Random) -> list[Cell]:
+    """A uniformly shuffled staircase of row and column steps from start to goal."""
+    dr, dc = goal[0] - start[0], goal[1] - start[1]
+    steps = [(1 if dr > 0 else -1, 0)] * abs(dr) + [(0, 1 if dc > 0 else -1)] * abs(dc)
+    rng.shuffle(steps)
+    path = [start]
+    for step in steps:
+        path.append((path[-1][0] + step[0], path[-1][1] + step[1]))
+    return path
+
+
+def _shortest_path_avoiding(start: Cell, goal: Cell, free: set[Cell], rng: random.Random) -> list[Cell] | None:
+    """A shortest start-goal path through ``free`` cells, neighbours tried in random order (BFS)."""
+    parent: dict[Cell, Cell | None] = {start: None}
+    queue = deque([start])
+    while queue:
+        cell = queue.popleft()
+        if cell == goal:
+            path = [cell]
+            while parent[path[-1]] is not None:
+                path.append(parent[path[-1]])  # type: ignore[arg-type]
+            return path[::-1]
+        offsets = list(OFFSETS.values())
+        rng.shuffle(offsets)
+        for dr, dc in offsets:
+            other = (cell[0] + dr, cell[1] + dc)
+            if other in free and other not in parent:
+                parent[other] = cell
+                queue.append(other)
+    return None
+
+
+def to_problem_pddl(maze: ColorMaze, domain_name: str, name: str, typed: bool = True,
+                    domain_constants: Sequence[str] = ()) -> str:
+    """The colour maze as a PDDL problem: the maze vocabulary with one colour fact per cell.
+
+    Written by :func:`grail.pddl.maze.to_problem_pddl` for the same grid with nothing blocked,
+    then each cell's ``(open c)`` fact replaced by its colour, e.g. ``(white cell0203)``.
+    """
+    text = maze_mod.to_problem_pddl(maze.as_maze(), domain_name, name, typed, domain_constants)
+    text, n = _OPEN_FACT.subn(lambda m: f"({maze.colour(parse_cell_name(m.group(1)))} {m.group(1)})", text)
+    if n != maze.rows * maze.cols:
+        raise PlanningError(f"problem {name}: wrote {n} colour facts for {maze.rows * maze.cols} cells")
+    return text
+
+
+def problems_for(mazes: Sequence[ColorMaze], domain_name: str, domain_text: str) -> list[str]:
+    """The mazes' problems for a domain text (its constants are not declared again)."""
+    typed, constants = "(:types" in domain_text, declared_constants(domain_text)
+    return [to_problem_pddl(m, domain_name, f"color{i:02d}", typed, constants) for i, m in enumerate(mazes)]
+
+
+def plan_cells(domain: Any, problem_text: str, plan: Sequence[str]) -> list[Cell]:
+    """The cells a plan passes, start first, read from the validator's replay of its ``(at ...)`` atoms."""
+    cells: list[Cell] = []
+    for number, state in enumerate(replay(domain, problem_text, plan)):
+        at = [atom[4:-1] for atom in state if atom.startswith("(at ")]
+        if len(at) != 1:
+            raise PlanningError(f"after step {number} the robot is in {len(at)} cells, not one (check the domain's move)")
+        cell = parse_cell_name(at[0])
+        if not cells or cells[-1] != cell:
+            cells.append(cell)
+    return cells
+
+
+def off_colour(maze: ColorMaze, cells: Sequence[Cell], keep_to: str) -> list[Cell]:
+    """The cells of a path that break "keep to ``keep_to`` cells" (start and goal excepted)."""
+    return [cell for cell in cells if maze.colour(cell) not in (keep_to, START, GOAL)]
+
+
+def move_effects(domain_text: str, keep_to: str) -> dict[str, dict[str, qlearning.Effect]]:
+    """What each PDDL action does from each heading: (row offset, column offset, heading after).
+
+    Read with the plan validator on an open 3x3 probe grid (every cell ``keep_to`` but the green
+    centre and a blue corner), so the Q-learning agent moves exactly as GRAIL's actions do. An
+    action that has no single outcome from some heading raises PlanningError.
+    """
+    domain = parse_domain_text(domain_text)
+    name = str(domain.name)
+    # sorted: the parser keeps actions in a set, and the agent's action order must not vary between runs
+    names = sorted(str(a.name).lower() for a in domain.actions)
+    effects: dict[str, dict[str, qlearning.Effect]] = {name: {} for name in names}
+    for heading in DIRECTIONS:
+        probe = ColorMaze([[keep_to, keep_to, keep_to], [keep_to, START, keep_to], [keep_to, keep_to, GOAL]], heading)
+        problem = parse_problem_text(to_problem_pddl(probe, name, "probe", "(:types" in domain_text,
+                                                     declared_constants(domain_text)))
+        for action in effects:
+            outcomes = {(_only(state, "at"), _only(state, "facing")) for _, state in successors(domain, problem, action)}
+            if len(outcomes) != 1:
+                raise PlanningError(f"action {action} facing {heading} has {len(outcomes)} outcomes on an open grid; "
+                                    "Q-learning needs exactly one")
+            (at, facing), = outcomes
+            r, c = parse_cell_name(at)
+            effects[action][heading] = (r - 1, c - 1, facing)
+    return effects
+
+
+def _only(state: frozenset[str], predicate: str) -> str:
+    values = [atom[len(predicate) + 2:-1] for atom in state if atom.startswith(f"({predicate} ")]
+    if len(values) != 1:
+        raise PlanningError(f"the state has {len(values)} ({predicate} ...) atoms, not one")
+    return values[0]
+
+
+# -- the GRAIL side ---------------------------------------------------------------------------
+
+
+class _Metered:
+    """Counts the requests sent through it and their tokens (a cached answer counts its original tokens)."""
+
+    def __init__(self, client: Any) -> None:
+        self.client, self.requests, self.tokens, self.cached = client, 0, 0, 0
+
+    def complete(self, messages: list[dict], sample_index: int = 0) -> Any:
+        response = self.client.complete(messages, sample_index)
+        self.requests += 1
+        self.tokens += response.prompt_tokens + response.completion_tokens
+        self.cached += int(response.cached)
+        return response
+
+
+@dataclass
+class GrailPhase:
+    """One requirement on the GRAIL side: the domain, its plans and checks, and what it cost."""
+
+    keep_to: str
+    domain_text: str
+    plans: list[PlanResult]
+    validations: list[ValidationResult | None]
+    cells: list[list[Cell]]
+    off_colour: list[list[Cell]]
+    llm_requests: int
+    llm_tokens: int
+    llm_cached: int
+    planning_time_s: float  # the planner's wall time summed over the mazes (final domain)
+    wall_time_s: float  # the whole phase: LLM, checking, planning, validation
+
+    @property
+    def successes(self) -> list[bool]:
+        """Per maze: solved, validated and on the right colour."""
+        return [bool(v is not None and v.valid and not off) for v, off in zip(self.validations, self.off_colour)]
+
+
+def _check_plans(domain_text: str, problems: Sequence[str], plans: Sequence[PlanResult], mazes: Sequence[ColorMaze],
+                 keep_to: str) -> tuple[list[ValidationResult | None], list[list[Cell]], list[list[Cell]]]:
+    """Replay every plan with the independent validator and check its cells against the maze's colours."""
+    domain = parse_domain_text(domain_text)
+    validations, cells, wrong = [], [], []
+    for maze, problem, plan in zip(mazes, problems, plans):
+        check = validate_plan(domain, parse_problem_text(problem), plan.plan) if plan.solved else None
+        path = plan_cells(domain, problem, plan.plan) if check is not None and check.valid else []
+        validations.append(check)
+        cells.append(path)
+        wrong.append(off_colour(maze, path, keep_to))
+    return validations, cells, wrong
+
+
+def _conversation(prompt: str, attempts: Sequence[Any], repair_template: str) -> list[dict]:
+    """The domain conversation as generate_domain held it: the prompt, each reply and each repair request."""
+    messages = [{"role": "user", "content": prompt}]
+    for attempt in attempts:
+        messages.append({"role": "assistant", "content": attempt.reply})
+        if attempt.errors is not None:
+            messages.append({"role": "user", "content": repair_template.format(errors=attempt.errors)})
+    return messages
+
+
+def run_grail_side(symbols: Sequence[GroundedSymbol], client: Any, planner: Any, cfg: Any, prompts_dir: str | Path,
+                   mazes: Sequence[ColorMaze], out_dir: Path,
+                   progress: bool = False) -> tuple[GrailPhase, GrailPhase, dict[str, Path]]:
+    """Generate the white domain from the symbols, then invert it with the follow-up prompt; plan and check both."""
+    repair_template = load_template(prompts_dir, cfg.repair_prompt)
+    prompt = domain_prompt(load_template(prompts_dir, cfg.prompt), load_template(prompts_dir, cfg.human_info),
+                           symbols, cfg.domain_name)
+    metered = _Metered(client)
+    started = time.perf_counter()
+    result = generate_domain(metered, prompt, repair_template, symbols,
+                             lambda text: problems_for(mazes, cfg.domain_name, text), planner, cfg.max_repairs,
+                             out_dir / "domain_attempts", progress)
+    white_problems = problems_for(mazes, cfg.domain_name, result.domain_text)
+    white = GrailPhase("white", result.domain_text, result.plans,
+                       *_check_plans(result.domain_text, white_problems, result.plans, mazes, "white"),
+                       metered.requests, metered.tokens, metered.cached,
+                       sum(p.wall_time_s for p in result.plans), time.perf_counter() - started)
+
+    metered = _Metered(client)
+    started = time.perf_counter()
+    invert = load_template(prompts_dir, cfg.invert_prompt)
+    reply = metered.complete([*_conversation(prompt, result.attempts, repair_template),
+                              {"role": "user", "content": invert}]).text
+    (out_dir / "inversion_reply.txt").write_text(reply)
+    inverted = extract_pddl(reply)
+    errors, plans = check_domain(inverted, problems_for(mazes, cfg.domain_name, inverted), planner, symbols, progress)
+    if errors is not None:
+        raise PlanningError(f"the domain after the inversion prompt does not work: {errors.splitlines()[0]} "
+                            f"(reply in {out_dir / 'inversion_reply.txt'})")
+    black_problems = problems_for(mazes, cfg.domain_name, inverted)
+    black = GrailPhase("black", inverted, plans, *_check_plans(inverted, black_problems, plans, mazes, "black"),
+                       metered.requests, metered.tokens, metered.cached,
+                       sum(p.wall_time_s for p in plans), time.perf_counter() - started)
+    files = _write_grail(out_dir, mazes, white_problems, black_problems, white, black)
+    return white, black, files
+
+
+def _write_grail(out_dir: Path, mazes: Sequence[ColorMaze], white_problems: Sequence[str],
+                 black_problems: Sequence[str], white: GrailPhase, black: GrailPhase) -> dict[str, Path]:
+    files = {"color_domain_white": out_dir / "domain_white.pddl", "color_domain_black": out_dir / "domain_black.pddl",
+             "color_inversion_diff": out_dir / "inversion.diff"}
+    files["color_domain_white"].write_text(white.domain_text)
+    files["color_domain_black"].write_text(black.domain_text)
+    files["color_inversion_diff"].write_text("".join(_diff(white.domain_text, black.domain_text)))
+    for sub in ("mazes", "problems", "plans"):
+        (out_dir / sub).mkdir(exist_ok=True)
+    for i, maze in enumerate(mazes):
+        (out_dir / "mazes" / f"color{i:02d}.json").write_text(maze.to_json())
+        (out_dir / "problems" / f"color{i:02d}.pddl").write_text(white_problems[i])
+        if black_problems[i] != white_problems[i]:
+            (out_dir / "problems" / f"color{i:02d}_black_domain.pddl").write_text(black_problems[i])
+        for phase in (white, black):
+            if phase.plans[i].solved:
+                (out_dir / "plans" / f"color{i:02d}_{phase.keep_to}.plan").write_text("\n".join(phase.plans[i].plan) + "\n")
+    return files
+
+
+def _diff(before: str, after: str) -> list[str]:
+    return list(difflib.unified_diff(before.splitlines(keepends=True), after.splitlines(keepends=True),
+                                     "domain_white.pddl", "domain_black.pddl"))
+
+
+def changed_lines(before: str, after: str) -> int:
+    """How many lines of the domain the inversion changed (replaced lines counted once)."""
+    lines = [line for line in _diff(before, after) if line[:1] in "+-" and line[:3] not in ("+++", "---")]
+    return max(sum(1 for line in lines if line.startswith("+")), sum(1 for line in lines if line.startswith("-")))
+
+
+# -- the Q-learning side ----------------------------------------------------------------------
+
+
+def task_for(maze: ColorMaze, keep_to: str, effects: dict[str, dict[str, qlearning.Effect]]) -> qlearning.GridTask:
+    """The maze as a Q-learning task: red cells are walls, cells of the other colour end the episode."""
+    forbidden = next(c for c in REQUIREMENTS if c != keep_to)
+    return qlearning.GridTask(maze.rows, maze.cols, maze.start, maze.start_facing, maze.goal, maze.cells_of(EDGE),
+                              maze.cells_of(forbidden), tuple(effects), effects)
+
+
+@dataclass
+class QLearningRuns:
+    """Per maze: the first training (white), the retraining from its Q-table (black) and black from scratch."""
+
+    first: list[qlearning.Training] = field(default_factory=list)
+    retrain: list[qlearning.Training] = field(default_factory=list)
+    scratch: list[qlearning.Training] = field(default_factory=list)
+
+    def cases(self) -> dict[str, tuple[str, list[qlearning.Training]]]:
+        """Case name -> (the colour it keeps to, its trainings)."""
+        return {"first": ("white", self.first), "retrain": ("black", self.retrain), "scratch": ("black", self.scratch)}
+
+
+def run_qlearning_side(mazes: Sequence[ColorMaze], effects: dict[str, dict[str, qlearning.Effect]], settings: Any,
+                       seed: int, progress: bool = False) -> QLearningRuns:
+    """The three trainings on every maze; agent ``i`` explores with its own seeded stream.
+
+    The retraining starts from the first training's Q-table; its exploration schedule restarts
+    (``retrain_epsilon: restart``, so it differs from the from-scratch run only in that table) or
+    goes on from where the first training left it (``continue``).
+    """
+    runs = QLearningRuns()
+    for i, maze in enumerate(tqdm(mazes, desc="Q-learning", unit="maze", disable=not progress)):
+        white, black = task_for(maze, "white", effects), task_for(maze, "black", effects)
+        first = qlearning.train(white, settings, f"grail-q:{seed}:{i}:first")
+        runs.first.append(first)
+        epsilon = first.epsilon_end if settings.retrain_epsilon == "continue" else None
+        runs.retrain.append(qlearning.train(black, settings, f"grail-q:{seed}:{i}:retrain", q0=first.q,
+                                            epsilon_start=epsilon))
+        runs.scratch.append(qlearning.train(black, settings, f"grail-q:{seed}:{i}:scratch"))
+    return runs
+
+
+# -- the experiment ---------------------------------------------------------------------------
+
+
+@dataclass
+class ColorMazeResult:
+    mazes: list[ColorMaze]
+    white: GrailPhase
+    black: GrailPhase
+    qlearning: QLearningRuns
+    runs: pd.DataFrame  # one row per maze, side and case
+    comparison: pd.DataFrame  # the cost of learning and of adapting, per side
+    metrics: dict[str, float]
+    files: dict[str, Path] = field(default_factory=dict)
+
+
+def run_color_maze_experiment(symbols: Sequence[GroundedSymbol], client: Any, planner: Any, cm_cfg: Any,
+                              prompts_dir: str | Path, run_dir: Path, progress: bool = False) -> ColorMazeResult:
+    """The whole Fig. 11 experiment on ``cm_cfg.seeds`` colour mazes; files under ``run_dir/color_maze``."""
+    qlearning.check_settings(cm_cfg.qlearning)
+    mazes = generate_color_mazes(cm_cfg.seeds, cm_cfg.rows, cm_cfg.cols, cm_cfg.white_fraction, cm_cfg.seed,
+                                 cm_cfg.min_distance)
+    out_dir = Path(run_dir) / "color_maze"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    white, black, files = run_grail_side(symbols, client, planner, cm_cfg, prompts_dir, mazes, out_dir, progress)
+    effects = move_effects(white.domain_text, "white")
+    (out_dir / "move_effects.json").write_text(json.dumps(effects, indent=2))
+    q_runs = run_qlearning_side(mazes, effects, cm_cfg.qlearning, cm_cfg.seed, progress)
+    runs = runs_table(mazes, white, black, q_runs)
+    comparison = comparison_table(white, black, q_runs)
+    files.update({"color_move_effects": out_dir / "move_effects.json", "color_runs": out_dir / "runs.csv",
+                  "color_learning_curves": out_dir / "learning_curves.csv",
+                  "color_comparison": out_dir / "comparison.csv", "color_comparison_text": out_dir / "comparison.txt"})
+    runs.to_csv(files["color_runs"], index=False)
+    curves_table(q_runs).to_csv(files["color_learning_curves"], index=False)
+    comparison.to_csv(files["color_comparison"], index=False)
+    files["color_comparison_text"].write_text(comparison.round(3).to_string(index=False) + "\n")
+    files["fig11ad"] = paths_figure(mazes[0], white.cells[0], black.cells[0], q_runs.first[0].greedy_cells,
+                                    q_runs.retrain[0].greedy_cells, out_dir / "fig11ad_paths.png")
+    files["fig11e"] = learning_figure(q_runs, out_dir / "fig11e_learning_curves.png")
+    files["color_mazes"] = mazes_figure(mazes, white.cells, black.cells, out_dir / "color_mazes.png")
+    metrics = experiment_metrics(white, black, q_runs)
+    log.info("colour maze: GRAIL adapted with %d LLM request(s); Q-learning retraining took %.0f episodes on "
+             "average (first training %.0f, black from scratch %.0f)", black.llm_requests,
+             metrics["color_q_retrain_episodes_mean"], metrics["color_q_first_episodes_mean"],
+             metrics["color_q_scratch_episodes_mean"])
+    return ColorMazeResult(list(mazes), white, black, q_runs, runs, comparison, metrics, files)
+
+
+def runs_table(mazes: Sequence[ColorMaze], white: GrailPhase, black: GrailPhase, q_runs: QLearningRuns) -> pd.DataFrame:
+    """One row per maze, side and case: success, path, colour check, and the cost of that case."""
+    rows = []
+    for phase, case in ((white, "original"), (black, "inverted")):
+        for i, (plan, check, cells, wrong) in enumerate(zip(phase.plans, phase.validations, phase.cells, phase.off_colour)):
+            rows.append({"maze": i, "side": "GRAIL", "case": case, "keep_to": phase.keep_to,
+                         "success": bool(check is not None and check.valid and not wrong),
+                         "plan_valid": bool(check is not None and check.valid), "off_colour_cells": len(wrong),
+                         "path_cells": len(cells), "plan_length": len(plan.plan) if plan.solved else None,
+                         "planning_time_s": plan.wall_time_s, "shortest_path_moves": mazes[i].path_length(phase.keep_to)})
+    for case, (keep_to, trainings) in q_runs.cases().items():
+        for i, t in enumerate(trainings):
+            wrong = off_colour(mazes[i], t.greedy_cells, keep_to)
+            rows.append({"maze": i, "side": "Q-learning", "case": case, "keep_to": keep_to,
+                         "success": bool(t.success and not wrong), "greedy_outcome": t.greedy_outcome,
+                         "off_colour_cells": len(wrong), "path_cells": len(t.greedy_cells), "episodes": t.episodes,
+                         "env_steps": t.env_steps, "training_time_s": t.wall_time_s,
+                         "shortest_path_moves": mazes[i].path_length(keep_to)})
+    return pd.DataFrame(rows)
+
+
+def curves_table(q_runs: QLearningRuns) -> pd.DataFrame:
+    """Every training's learning curve (episode, return, steps, epsilon, greedy success), stacked."""
+    parts = [t.curve.assign(maze=i, case=case) for case, (_, trainings) in q_runs.cases().items()
+             for i, t in enumerate(trainings)]
+    return pd.concat(parts, ignore_index=True)[["case", "maze", "episode", "return", "steps", "epsilon", "greedy_success"]]
+
+
+def _spread(values: Sequence[float]) -> tuple[float, float]:
+    """Mean and population standard deviation (ddof=0, as the rule-usage table)."""
+    array = np.asarray(values, dtype=float)
+    return float(array.mean()), float(array.std(ddof=0))
+
+
+def comparison_table(white: GrailPhase, black: GrailPhase, q_runs: QLearningRuns) -> pd.DataFrame:
+    """The cost of learning each requirement and of adapting to the inverted one, on each side."""
+    rows = []
+    for phase, label in ((white, "learn: keep to white"), (black, "adapt: keep to black (inversion prompt)")):
+        rows.append({"side": "GRAIL", "phase": label, "llm_requests": phase.llm_requests, "llm_tokens": phase.llm_tokens,
+                     "planning_time_s": phase.planning_time_s, "episodes_mean": 0.0, "episodes_sd": 0.0,
+                     "env_steps_mean": 0.0, "env_steps_sd": 0.0, "wall_time_s": phase.wall_time_s,
+                     "success_rate": float(np.mean(phase.successes))})
+    labels = {"first": "learn: keep to white", "retrain": "adapt: keep to black (retrain from white Q-table)",
+              "scratch": "reference: keep to black from scratch"}
+    for case, (keep_to, trainings) in q_runs.cases().items():
+        episodes, steps = _spread([t.episodes for t in trainings]), _spread([t.env_steps for t in trainings])
+        rows.append({"side": "Q-learning", "phase": labels[case], "llm_requests": 0, "llm_tokens": 0,
+                     "planning_time_s": 0.0, "episodes_mean": episodes[0], "episodes_sd": episodes[1],
+                     "env_steps_mean": steps[0], "env_steps_sd": steps[1],
+                     "wall_time_s": float(sum(t.wall_time_s for t in trainings)),
+                     "success_rate": float(np.mean([t.success for t in trainings]))})
+    return pd.DataFrame(rows)
+
+
+def experiment_metrics(white: GrailPhase, black: GrailPhase, q_runs: QLearningRuns) -> dict[str, float]:
+    """Flat metrics for MLflow (prefix ``color_``)."""
+    metrics = {"color_mazes": float(len(white.plans)),
+               "color_inversion_changed_lines": float(changed_lines(white.domain_text, black.domain_text))}
+    for phase in (white, black):
+        p = f"color_grail_{phase.keep_to}"
+        lengths = [len(plan.plan) for plan, ok in zip(phase.plans, phase.successes) if ok]
+        metrics.update({f"{p}_success_rate": float(np.mean(phase.successes)),
+                        f"{p}_llm_requests": float(phase.llm_requests), f"{p}_llm_tokens": float(phase.llm_tokens), f"{p}_planning_time_s": phase.planning_time_s,
+                        f"{p}_wall_time_s": phase.wall_time_s,
+                        f"{p}_plan_length_mean": float(np.mean(lengths)) if lengths else float("nan")})
+    for case, (_, trainings) in q_runs.cases().items():
+        p = f"color_q_{case}"
+        episodes, steps = _spread([t.episodes for t in trainings]), _spread([t.env_steps for t in trainings])
+        metrics.update({f"{p}_episodes_mean": episodes[0], f"{p}_episodes_sd": episodes[1],
+                        f"{p}_env_steps_mean": steps[0], f"{p}_env_steps_sd": steps[1],
+                        f"{p}_success_rate": float(np.mean([t.success for t in trainings])),
+                        f"{p}_wall_time_s": float(sum(t.wall_time_s for t in trainings))})
+    first = metrics["color_q_first_episodes_mean"]
+    metrics["color_q_retrain_over_first_episodes"] = metrics["color_q_retrain_episodes_mean"] / first
+    metrics["color_q_retrain_over_scratch_episodes"] = (metrics["color_q_retrain_episodes_mean"]
+                                                        / metrics["color_q_scratch_episodes_mean"])
+    return metrics
+
+
+# -- figures ----------------------------------------------------------------------------------
+
+
+def _draw(ax: plt.Axes, maze: ColorMaze, cells: Sequence[Cell], title: str, line: str = "tab:orange") -> None:
+    """The maze in its colours (row 0 at the top) with a path through the cell centres."""
+    index = {colour: i for i, colour in enumerate(COLOURS)}
+    grid = [[index[c] for c in row] for row in maze.colours]
+    ax.imshow(grid, cmap=ListedColormap([_COLOUR_RGB[c] for c in COLOURS]), vmin=0, vmax=len(COLOURS) - 1)
+    for k in range(maze.cols + 1):
+        ax.axvline(k - 0.5, color="#888888", lw=0.4)
+    for k in range(maze.rows + 1):
+        ax.axhline(k - 0.5, color="#888888", lw=0.4)
+    if cells:
+        ax.plot([c for _, c in cells], [r for r, _ in cells], color=line, lw=2.2, marker="o", ms=3)
+    dr, dc = OFFSETS[maze.start_facing]
+    ax.annotate("", xy=(maze.start[1] + 0.4 * dc, maze.start[0] + 0.4 * dr), xytext=(maze.start[1], maze.start[0]),
+                arrowprops={"arrowstyle": "->", "color": "white", "lw": 1.5})
+    ax.set_title(title, fontsize=9)
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def paths_figure(maze: ColorMaze, grail_white: Sequence[Cell], grail_black: Sequence[Cell], q_white: Sequence[Cell],
+                 q_black: Sequence[Cell], path: Path) -> Path:
+    """Fig. 11 A-D: GRAIL's plans and the Q-learning greedy paths, keeping to white and then to black cells."""
+    fig, axes = plt.subplots(2, 2, figsize=(8, 8.4))
+    panels = ((grail_white, "A. GRAIL plan: keep to white"), (grail_black, "B. GRAIL after the inversion prompt: black"),
+              (q_white, "C. Q-learning greedy path: white"), (q_black, "D. Q-learning after retraining: black"))
+    for ax, (cells, title) in zip(axes.flat, panels):
+        _draw(ax, maze, cells, title + ("" if cells else " (no path)"))
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def learning_figure(q_runs: QLearningRuns, path: Path, window: int = 25) -> Path:
+    """Fig. 11 E: maze 0's learning curves (return per episode, moving mean) and episodes/steps to success over mazes."""
+    styles = {"first": ("first training (white)", "tab:blue"), "retrain": ("retraining from it (black)", "tab:red"),
+              "scratch": ("from scratch (black)", "tab:gray")}
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), gridspec_kw={"width_ratios": [2, 1, 1]})
+    for case, (_, trainings) in q_runs.cases().items():
+        label, colour = styles[case]
+        curve = trainings[0].curve
+        axes[0].plot(curve["episode"], curve["return"], color=colour, alpha=0.15, lw=0.6)
+        axes[0].plot(curve["episode"], curve["return"].rolling(window, min_periods=1).mean(), color=colour, label=label)
+        if trainings[0].success:
+            axes[0].axvline(trainings[0].episodes, color=colour, ls="--", lw=0.8)
+    axes[0].set_xlabel("episode")
+    axes[0].set_ylabel(f"return (moving mean of {window})")
+    axes[0].set_title("E. Q-learning on maze 0 (dashed: greedy policy succeeds)", fontsize=9)
+    axes[0].legend(fontsize=8)
+    axes[0].grid(alpha=0.3)
+    for ax, attribute, name in ((axes[1], "episodes", "episodes to success"),
+                                (axes[2], "env_steps", "environment steps to success")):
+        for x, (case, (_, trainings)) in enumerate(q_runs.cases().items()):
+            values = [getattr(t, attribute) for t in trainings]
+            mean, sd = _spread(values)
+            ax.bar(x, mean, yerr=sd, color=styles[case][1], alpha=0.6, capsize=4)
+            ax.plot([x] * len(values), values, "k.", ms=5)
+        ax.set_xticks(range(3), ["white", "black\nretrain", "black\nscratch"], fontsize=8)
+        ax.set_title(f"{name}\n({len(q_runs.first)} mazes: mean, sd, each maze)", fontsize=9)
+        ax.grid(alpha=0.3, axis="y")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def mazes_figure(mazes: Sequence[ColorMaze], white_cells: Sequence[Sequence[Cell]], black_cells: Sequence[Sequence[Cell]],
+                 path: Path, ncols: int = 5) -> Path:
+    """Every colour maze with GRAIL's white plan (orange) and its inverted black plan (magenta)."""
+    ncols = min(ncols, len(mazes))
+    nrows = -(-len(mazes) // ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(2.8 * ncols, 2.9 * nrows), squeeze=False)
+    for ax in axes.flat[len(mazes):]:
+        ax.set_axis_off()
+    for i, (ax, maze) in enumerate(zip(axes.flat, mazes)):
+        _draw(ax, maze, white_cells[i], f"maze {i}: white (orange), black (magenta)")
+        if black_cells[i]:
+            ax.plot([c for _, c in black_cells[i]], [r for r, _ in black_cells[i]], color="magenta", lw=2.2,
+                    marker="o", ms=3)
+        ax.title.set_fontsize(7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)

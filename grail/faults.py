@@ -1,0 +1,583 @@
+"""Fault drills: a real HTTP server on loopback that speaks the OpenAI chat and embeddings APIs.
+
+It answers with the offline responder's answers (:class:`grail.llm.offline.OfflineResponder`, a
+scripted responder, not a language model) and can be told to misbehave the way real providers
+do: 429 with Retry-After, 500, 503, a reset connection, a reply slower than the client's
+time-out, malformed JSON, an empty message, a reply cut off mid-way. GRAIL reaches it exactly as
+it reaches any OpenAI-compatible server: ``llm=openai_compatible llm.api_base=<server.url>``.
+
+``python -m grail.faults`` (``make faults``) runs every drill against the real ``grail`` command
+and prints a table of outcomes: each fault once (the run must complete through retries) and for
+good (the run must stop with one line naming the provider and the cause); kill -9 during the
+candidate labelling, then a rerun (no prompt answered before the kill may be asked again); four
+runs at once sharing one response store and one MLflow SQLite store; and the bad-input cases.
+In every drill the response store must hold only replies the server really delivered.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import socket
+import struct
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from dataclasses import dataclass, field
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+from grail.config import REPO_ROOT
+from grail.llm.cache import stable_hash
+from grail.llm.offline import OfflineResponder, OfflineSettings, message_text
+
+FAULTS = ("429", "500", "503", "reset", "slow", "malformed", "empty", "cut")
+FAULT_TEXT = {
+    "429": "429 Too Many Requests with Retry-After",
+    "500": "500 Internal Server Error",
+    "503": "503 Service Unavailable",
+    "reset": "connection reset (TCP RST, no reply)",
+    "slow": "a reply slower than the client's time-out",
+    "malformed": "200 with malformed JSON",
+    "empty": "200 with an empty message",
+    "cut": "a reply cut off mid-way",
+}
+API_KEY_ENV = "OPENAI_COMPATIBLE_API_KEY"  # what conf/llm/openai_compatible.yaml reads
+DRILL_KEY = "grail-fault-drill-key"  # the key the drills set and the server checks
+EMBEDDING_DIM = 256
+
+
+@dataclass(frozen=True)
+class FaultPlan:
+    """What to inject. A prompt is identified by its messages (or embedding inputs).
+
+    ``first_attempts[i]`` is injected on the first request of the i-th new chat prompt (its retries
+    are then answered), ``embedding_first_attempts`` likewise for embedding requests; ``always``
+    is injected on every request once ``always_after`` replies have been answered.
+    """
+
+    first_attempts: tuple[str, ...] = ()
+    embedding_first_attempts: tuple[str, ...] = ()
+    always: str | None = None
+    always_after: int = 0
+
+    def __post_init__(self) -> None:
+        for fault in (*self.first_attempts, *self.embedding_first_attempts, *([self.always] if self.always else [])):
+            if fault not in FAULTS:
+                raise ValueError(f"fault {fault!r}: choose one of: {', '.join(FAULTS)}")
+
+
+@dataclass(frozen=True)
+class Request:
+    """One request the server received, and what it did with it."""
+
+    endpoint: str  # "chat" | "embeddings"
+    digest: str  # sha256 of the messages (or inputs): the same prompt, the same digest
+    fault: str | None  # the fault injected, or None when it was answered
+    at: float  # time.monotonic() when it arrived
+
+
+class FaultServer:
+    """A ThreadingHTTPServer on 127.0.0.1 (a free port) serving ``/v1/chat/completions`` and ``/v1/embeddings``.
+
+    Use as a context manager. ``url`` is the ``api_base`` to give GRAIL. ``requests`` records every
+    request; ``delivered`` holds every reply text sent in full with status 200.
+    """
+
+    def __init__(self, plan: FaultPlan = FaultPlan(), slow_s: float = 5.0, retry_after_s: int = 1,
+                 settings: OfflineSettings | None = None, api_key: str | None = DRILL_KEY) -> None:
+        self.plan = plan
+        self.slow_s = float(slow_s)
+        self.retry_after_s = int(retry_after_s)
+        self.settings = settings or OfflineSettings()
+        self.api_key = api_key
+        self.requests: list[Request] = []
+        self.delivered: set[str] = set()
+        self._responder = OfflineResponder()
+        self._lock = threading.Lock()
+        self._seen: dict[str, set[str]] = {"chat": set(), "embeddings": set()}
+        self._queues: dict[str, list[str]] = {}
+        self._answered = 0
+        self._stopping = threading.Event()
+        self.set_plan(plan)
+        self._httpd = _QuietServer(("127.0.0.1", 0), _handler_for(self))
+        self._thread = threading.Thread(target=self._httpd.serve_forever, name="fault-server", daemon=True)
+
+    @property
+    def url(self) -> str:
+        return f"http://127.0.0.1:{self._httpd.server_address[1]}/v1"
+
+    def __enter__(self) -> "FaultServer":
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self._stopping.set()  # wakes handlers sleeping on a "slow" fault
+        self._httpd.shutdown()
+        self._httpd.server_close()
+
+    def set_plan(self, plan: FaultPlan) -> None:
+        """Replace the plan; prompts seen before count as seen (their first attempt is over)."""
+        with self._lock:
+            self.plan = plan
+            self._queues = {"chat": list(plan.first_attempts), "embeddings": list(plan.embedding_first_attempts)}
+            self._answered = 0
+
+    # ----------------------------------------------------------------------------- records
+
+    def answered(self, endpoint: str = "chat") -> set[str]:
+        """Digests of the prompts answered (status 200, in full) at least once."""
+        with self._lock:
+            return {r.digest for r in self.requests if r.endpoint == endpoint and r.fault is None}
+
+    def count(self, endpoint: str = "chat", fault: str | None = "any") -> int:
+        """Requests received on ``endpoint`` (only those with ``fault``, unless "any")."""
+        with self._lock:
+            return sum(1 for r in self.requests if r.endpoint == endpoint and (fault == "any" or r.fault == fault))
+
+    # ----------------------------------------------------------------------------- serving
+
+    def _decide(self, endpoint: str, digest: str) -> str | None:
+        """The fault for this request (recorded), or None to answer it."""
+        with self._lock:
+            fault = None
+            if digest not in self._seen[endpoint]:
+                self._seen[endpoint].add(digest)
+                if self._queues[endpoint]:
+                    fault = self._queues[endpoint].pop(0)
+            if fault is None and self.plan.always and self._answered >= self.plan.always_after:
+                fault = self.plan.always
+            self.requests.append(Request(endpoint, digest, fault, time.monotonic()))
+            return fault
+
+    def _delivered(self, texts: Sequence[str]) -> None:
+        with self._lock:
+            self.delivered.update(texts)
+            self._answered += 1
+
+    def chat_reply(self, body: dict) -> tuple[dict, str]:
+        """(the OpenAI chat.completion object, its text) for a request body."""
+        messages = body.get("messages") or []
+        text = self._responder.respond(messages, self.settings, 0)
+        prompt_tokens = sum(len(message_text(m).split()) for m in messages)
+        reply = {
+            "id": f"chatcmpl-{stable_hash(messages)[:24]}", "object": "chat.completion", "created": int(time.time()),
+            "model": body.get("model", "local-model"),
+            "choices": [{"index": 0, "finish_reason": "stop", "message": {"role": "assistant", "content": text}}],
+            "usage": {"prompt_tokens": prompt_tokens, "completion_tokens": len(text.split()),
+                      "total_tokens": prompt_tokens + len(text.split())},
+        }
+        return reply, text
+
+    def embedding_reply(self, body: dict) -> dict:
+        """An OpenAI embedding list: hashed character n-grams of each input (deterministic, L2-normalised)."""
+        from sklearn.feature_extraction.text import HashingVectorizer
+
+        inputs = body.get("input")
+        texts = [inputs] if isinstance(inputs, str) else list(inputs or [])
+        vectors = HashingVectorizer(n_features=EMBEDDING_DIM, analyzer="char_wb", ngram_range=(2, 4),
+                                    alternate_sign=False, norm="l2").transform(texts).toarray()
+        tokens = sum(len(t.split()) for t in texts)
+        return {"object": "list", "model": body.get("model", "hash-embed"),
+                "data": [{"object": "embedding", "index": i, "embedding": [float(x) for x in row]}
+                         for i, row in enumerate(vectors)],
+                "usage": {"prompt_tokens": tokens, "total_tokens": tokens}}
+
+
+class _QuietServer(ThreadingHTTPServer):
+    """A client that hangs up mid-reply (a time-out, a kill) is part of the drill, not an error to print."""
+
+    daemon_threads = True
+
+    def handle_error(self, request: Any, client_address: Any) -> None:
+        if not isinstance(sys.exc_info()[1], (ConnectionError, TimeoutError)):
+            super().handle_error(request, client_address)
+
+
+def _handler_for(server: FaultServer) -> type[BaseHTTPRequestHandler]:
+    class Handler(BaseHTTPRequestHandler):
+        protocol_version = "HTTP/1.1"  # keep-alive, like a real API server
+
+        def log_message(self, format: str, *args: Any) -> None:  # noqa: A002  # quiet: the records say it all
+            pass
+
+        def do_GET(self) -> None:
+            if self.path.rstrip("/") in ("/health", "/v1/models"):
+                self._json(200, {"object": "list", "data": [{"id": "local-model", "object": "model"}]})
+            else:
+                self._json(404, {"error": {"message": f"no route {self.path}", "type": "not_found"}})
+
+        def do_POST(self) -> None:
+            body = json.loads(self.rfile.read(int(self.headers.get("Content-Length") or 0)) or b"{}")
+            route = self.path.split("?")[0].rstrip("/").removeprefix("/v1")
+            if server.api_key and self.headers.get("Authorization") != f"Bearer {server.api_key}":
+                self._json(401, {"error": {"message": "invalid API key", "type": "invalid_request_error"}})
+                return
+            if route == "/chat/completions":
+                endpoint, payload = "chat", body.get("messages")
+            elif route == "/embeddings":
+                endpoint, payload = "embeddings", body.get("input")
+            else:
+                self._json(404, {"error": {"message": f"no route {self.path}", "type": "not_found"}})
+                return
+            digest = stable_hash(payload)
+            fault = server._decide(endpoint, digest)
+            try:
+                if endpoint == "chat":
+                    reply, texts = server.chat_reply(body)
+                    texts = [texts]
+                else:
+                    reply, texts = server.embedding_reply(body), []
+            except Exception as exc:  # noqa: BLE001  # e.g. no skill recognises the prompt: a 400, like a real API
+                self._json(400, {"error": {"message": str(exc), "type": "invalid_request_error"}})
+                return
+            if fault is None:
+                self._json(200, reply)
+                server._delivered(texts)
+            else:
+                self._inject(fault, reply)
+
+        def _json(self, status: int, payload: dict, extra: dict[str, str] | None = None) -> None:
+            data = json.dumps(payload).encode()
+            self.send_response(status)
+            self.send_header("Content-Type", "application/json")
+            self.send_header("Content-Length", str(len(data)))
+            for key, value in (extra or {}).items():
+                self.send_header(key, value)
+            self.end_headers()
+            self.wfile.write(data)
+
+        def _inject(self, fault: str, reply: dict) -> None:
+            if fault == "429":
+                self._json(429, {"error": {"message": "Rate limit reached; slow down", "type": "rate_limit_error"}},
+                           {"Retry-After": str(server.retry_after_s)})
+            elif fault in ("500", "503"):
+                self._json(int(fault), {"error": {"message": FAULT_TEXT[fault], "type": "server_error"}})
+            elif fault == "reset":
+                self.connection.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+                self.connection.close()  # RST: the client sees "connection reset by peer"
+                self.close_connection = True
+            elif fault == "slow":
+                server._stopping.wait(server.slow_s)
+                try:
+                    self._json(200, reply)  # too late: the client has given up
+                except OSError:
+                    pass
+            elif fault == "malformed":
+                data = json.dumps(reply).encode()[:-40]  # complete body, broken JSON
+                self._raw(200, data, len(data))
+            elif fault == "empty":
+                reply = json.loads(json.dumps(reply))
+                for choice in reply.get("choices", []):
+                    choice["message"]["content"] = ""
+                for item in reply.get("data", []):
+                    item["embedding"] = []
+                self._json(200, reply)
+            elif fault == "cut":
+                data = json.dumps(reply).encode()
+                self._raw(200, data[: len(data) // 2], len(data))  # announces all, sends half, hangs up
+                self.close_connection = True
+
+        def _raw(self, status: int, data: bytes, length: int) -> None:
+            self.send_response(status)
+            self.send_header("Content-Type", "application/json")
+            self.send_header("Content-Length", str(length))
+            self.end_headers()
+            self.wfile.write(data)
+            self.wfile.flush()
+
+    return Handler
+
+
+# --------------------------------------------------------------------------------- drills
+
+DRILL_OVERRIDES = (
+    "experiment=symbols_only", "llm=openai_compatible", "llm.timeout_s=4", "llm.max_retries=2", "llm.backoff_s=0.2",
+    "llm.concurrency=4", "symbols.candidates.policy=sample", "symbols.candidates.sample_per_cluster=5",
+    "progress=false",
+)
+
+
+@dataclass
+class DrillRun:
+    """What a user can see of one ``grail`` invocation: exit code, output, and the stores it left."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+    outputs: Path
+    seconds: float
+
+    @property
+    def error_line(self) -> str:
+        """The one ``grail: error:`` line, or the last stderr line when there is none."""
+        lines = [line for line in self.stderr.splitlines() if line.strip()]
+        errors = [line for line in lines if line.startswith("grail: error:")]
+        return errors[-1] if errors else (lines[-1] if lines else "")
+
+    @property
+    def traceback(self) -> bool:
+        return "Traceback (most recent call last)" in self.stderr
+
+
+def grail_command(server_url: str, outputs: Path, *overrides: str, multirun: bool = False) -> list[str]:
+    """The ``python -m grail`` command line of a drill against ``server_url``."""
+    return [sys.executable, "-m", "grail", *(["-m"] if multirun else []), f"paths.outputs={outputs}",
+            f"llm.api_base={server_url}", *DRILL_OVERRIDES, *overrides]
+
+
+def drill_env(with_key: bool = True) -> dict[str, str]:
+    env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg"}
+    env.pop(API_KEY_ENV, None)
+    if with_key:
+        env[API_KEY_ENV] = DRILL_KEY
+    return env
+
+
+def run_grail(server_url: str, outputs: Path, *overrides: str, multirun: bool = False, with_key: bool = True,
+              timeout_s: float = 600) -> DrillRun:
+    """Run ``grail`` once against the server, as a user would."""
+    started = time.monotonic()
+    proc = subprocess.run(grail_command(server_url, outputs, *overrides, multirun=multirun), cwd=REPO_ROOT,
+                          env=drill_env(with_key), capture_output=True, text=True, timeout=timeout_s)
+    return DrillRun(proc.returncode, proc.stdout, proc.stderr, outputs, time.monotonic() - started)
+
+
+def stored_replies(folder: Path) -> list[dict]:
+    """Every value in a response store folder (a run's is ``<paths.outputs>/llm_cache``)."""
+    import diskcache
+
+    if not Path(folder).is_dir():
+        return []
+    with diskcache.Cache(str(folder)) as cache:
+        return [cache[key] for key in cache.iterkeys()]
+
+
+def bad_stored_replies(folder: Path, server: FaultServer) -> list[str]:
+    """Store entries that are not a reply the server delivered in full (each one a bug)."""
+    bad = []
+    for value in stored_replies(folder):
+        if "embedding" in value:
+            if not value["embedding"]:
+                bad.append("an empty embedding")
+        elif not isinstance(value, dict) or not value.get("text") or value["text"] not in server.delivered:
+            bad.append(repr(value)[:80])
+    return bad
+
+
+def mlflow_runs(outputs: Path) -> list:
+    """The runs in the drill's MLflow SQLite store (parents of sweeps included)."""
+    from mlflow.tracking import MlflowClient
+
+    db = Path(outputs) / "mlflow.db"
+    if not db.is_file():
+        return []
+    client = MlflowClient(f"sqlite:///{db}")
+    experiment = client.get_experiment_by_name("grail")
+    return client.search_runs([experiment.experiment_id]) if experiment else []
+
+
+@dataclass
+class Outcome:
+    """One row of the table; ``facts`` holds what was measured, for tests and for the reader."""
+
+    case: str
+    injected: str
+    expected: str
+    outcome: str
+    requests: int
+    stored: str
+    ok: bool
+    seconds: float
+    facts: dict[str, Any] = field(default_factory=dict)
+
+
+def one_line_failure(run: DrillRun) -> bool:
+    """Failed with exit code 2, one ``grail: error:`` line naming the provider, and no traceback."""
+    return (run.returncode == 2 and run.error_line.startswith("grail: error:") and not run.traceback
+            and "openai/local-model" in run.error_line)
+
+
+def _store_facts(outputs: Path, server: FaultServer) -> tuple[str, list[str]]:
+    """("N entries, all delivered" or "... K bad", the bad entries) of the drill's response store."""
+    bad = bad_stored_replies(outputs / "llm_cache", server)
+    n = len(stored_replies(outputs / "llm_cache"))
+    return (f"{n} entries, {len(bad)} bad" if bad else f"{n} entries, all delivered"), bad
+
+
+def _retried(server: FaultServer) -> int:
+    """Requests beyond the first for each prompt: the client's retries as the server saw them."""
+    with server._lock:
+        return len(server.requests) - len({(r.endpoint, r.digest) for r in server.requests})
+
+
+def drill_fault(fault: str, persistent: bool, workdir: Path, embeddings: bool = False) -> Outcome:
+    """One fault on the first attempt of the first prompt (``persistent``: on every request).
+
+    ``embeddings``: on the embedding request of VSMA instead (``symbols.vsma=embedding``).
+    Once, the run must complete through retries or stop with one line; for good, stop with one line.
+    """
+    case = f"{fault} {'always' if persistent else 'once'}{' (embeddings)' if embeddings else ''}"
+    outputs = workdir / case.replace(" ", "_").replace("(", "").replace(")", "")
+    if persistent:
+        plan = FaultPlan(always=fault)
+    elif embeddings:
+        plan = FaultPlan(embedding_first_attempts=(fault,))
+    else:
+        plan = FaultPlan(first_attempts=(fault,))
+    extra = ("symbols.vsma=embedding", "llm.embedding_model=openai/hash-embed") if embeddings else ()
+    with FaultServer(plan, slow_s=7.0) as server:
+        run = run_grail(server.url, outputs, *extra)
+        requests = server.count("chat") + server.count("embeddings")
+        retried = _retried(server)
+        stored, bad = _store_facts(outputs, server)
+    if persistent:
+        expected, ok = "fails, one line", one_line_failure(run)
+    else:
+        expected, ok = "completes, or one line", run.returncode == 0 or one_line_failure(run)
+    outcome = (f"completed; {retried} request(s) retried" if run.returncode == 0
+               else f"exit {run.returncode}: {run.error_line}")
+    facts = {"run": run, "retried": retried, "bad_stored": bad}
+    return Outcome(case, FAULT_TEXT[fault], expected, outcome, requests, stored, ok and not bad, run.seconds, facts)
+
+
+def drill_kill(workdir: Path, answered_before_kill: int = 10) -> Outcome:
+    """kill -9 during the candidate labelling, then rerun: nothing answered before the kill is asked again.
+
+    The server answers ``answered_before_kill`` prompts, then holds every further request; once
+    one is held (the client is mid-labelling) the process gets SIGKILL, and the same command runs again.
+    """
+    outputs = workdir / "kill9"
+    overrides = ("symbols.candidates.sample_per_cluster=10",)
+    started = time.monotonic()
+    with FaultServer(FaultPlan(always="slow", always_after=answered_before_kill), slow_s=600) as server:
+        proc = subprocess.Popen(grail_command(server.url, outputs, *overrides), cwd=REPO_ROOT, env=drill_env(),
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            _wait_for(lambda: server.count("chat", fault="slow") >= 1 or proc.poll() is not None, 600)
+            time.sleep(1.0)  # the answers that arrived are stored the moment they arrive
+            os.kill(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=30)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+        before = server.answered("chat")
+        cut_at = len(server.requests)
+        server.set_plan(FaultPlan())
+        rerun = run_grail(server.url, outputs, *overrides)
+        asked_again = {r.digest for r in server.requests[cut_at:]} & before
+        stored, bad = _store_facts(outputs, server)
+        requests = len(server.requests) - cut_at
+    ok = proc.returncode == -signal.SIGKILL and rerun.returncode == 0 and not asked_again and not bad
+    outcome = (f"killed after {len(before)} answers; rerun exit {rerun.returncode}, "
+               f"{requests} requests, {len(asked_again)} for a prompt answered before the kill")
+    facts = {"killed_returncode": proc.returncode, "answered_before_kill": len(before), "rerun": rerun,
+             "rerun_requests": requests, "asked_again": len(asked_again), "bad_stored": bad,
+             "mlflow_statuses": sorted(r.info.status for r in mlflow_runs(outputs))}
+    return Outcome("kill -9, rerun", "SIGKILL during candidate labelling", "rerun asks nothing already answered",
+                   outcome, requests, stored, ok, time.monotonic() - started, facts)
+
+
+def drill_parallel(workdir: Path) -> Outcome:
+    """Four runs at once (joblib launcher) sharing one response store and one MLflow SQLite store."""
+    outputs = workdir / "parallel4"
+    with FaultServer() as server:
+        run = run_grail(server.url, outputs, "hydra/launcher=joblib", "hydra.launcher.n_jobs=4",
+                        "seed=0,1", "transform.k=3,30", multirun=True)
+        stored, bad = _store_facts(outputs, server)
+        requests = server.count("chat")
+    runs = mlflow_runs(outputs)
+    jobs = [r for r in runs if r.data.tags.get("grail.role") != "sweep"]
+    finished = sum(1 for r in jobs if r.info.status == "FINISHED")
+    logs = run.stderr + run.stdout + "".join(p.read_text() for p in outputs.glob("multirun/*/*/*/*.log"))
+    locked = "database is locked" in logs
+    ok = run.returncode == 0 and len(jobs) == 4 and finished == 4 and not locked and not bad
+    outcome = (f"exit {run.returncode}; {finished}/4 runs FINISHED in MLflow, {len(jobs)} recorded; "
+               f"'database is locked' {'seen' if locked else 'never seen'}")
+    facts = {"run": run, "jobs_recorded": len(jobs), "jobs_finished": finished, "locked": locked, "bad_stored": bad,
+             "parents": len(runs) - len(jobs)}
+    return Outcome("4 runs at once", "joblib n_jobs=4, one store, one mlflow.db", "all four complete and recorded",
+                   outcome, requests, stored, ok, run.seconds, facts)
+
+
+def drill_missing_key(workdir: Path) -> Outcome:
+    """A real provider's API key is not set: one line, before any work."""
+    outputs = workdir / "no_key"
+    with FaultServer() as server:
+        run = run_grail(server.url, outputs, with_key=False)
+        requests = server.count("chat")
+    ok = run.returncode == 2 and not run.traceback and API_KEY_ENV in run.error_line and requests == 0
+    return Outcome("missing API key", f"{API_KEY_ENV} unset", "fails, one line, no request",
+                   f"exit {run.returncode}: {run.error_line}", requests,
+                   f"{len(stored_replies(outputs / 'llm_cache'))} entries", ok, run.seconds, {"run": run})
+
+
+def drill_unreachable_tracking(workdir: Path) -> Outcome:
+    """The tracking URI names a server nobody runs: one line, no LLM request."""
+    outputs = workdir / "no_tracking"
+    with socket.socket() as probe:  # a port that was free a moment ago: nothing listens there
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    with FaultServer() as server:
+        run = run_grail(server.url, outputs, f"tracking.tracking_uri=http://127.0.0.1:{port}")
+        requests = server.count("chat")
+    ok = run.returncode == 2 and not run.traceback and "tracking.tracking_uri" in run.error_line and requests == 0
+    return Outcome("unreachable tracking URI", f"http://127.0.0.1:{port} (closed)", "fails, one line, no request",
+                   f"exit {run.returncode}: {run.error_line}", requests,
+                   f"{len(stored_replies(outputs / 'llm_cache'))} entries", ok, run.seconds, {"run": run})
+
+
+def _wait_for(condition: Callable[[], bool], timeout_s: float) -> None:
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"condition not met within {timeout_s:.0f} s")
+        time.sleep(0.1)
+
+
+def all_drills(workdir: Path, only: Sequence[str] = ()) -> list[Callable[[], Outcome]]:
+    """The drills of the issue in table order (``only``: names to keep, e.g. "500", "kill", "parallel")."""
+    drills: list[tuple[str, Callable[[], Outcome]]] = []
+    for persistent in (False, True):
+        for fault in FAULTS:
+            drills.append((fault, lambda f=fault, p=persistent: drill_fault(f, p, workdir)))
+    drills += [("embeddings", lambda: drill_fault("500", False, workdir, embeddings=True)),
+               ("kill", lambda: drill_kill(workdir)), ("parallel", lambda: drill_parallel(workdir)),
+               ("key", lambda: drill_missing_key(workdir)), ("tracking", lambda: drill_unreachable_tracking(workdir))]
+    return [fn for name, fn in drills if not only or name in only]
+
+
+def render(outcomes: Sequence[Outcome]) -> str:
+    """The outcomes as a fixed-width text table (what ``make faults`` prints)."""
+    header = ("case", "injected", "expected", "outcome", "requests", "response store", "ok", "s")
+    rows = [(o.case, o.injected, o.expected, o.outcome, str(o.requests), o.stored, "PASS" if o.ok else "FAIL",
+             f"{o.seconds:.0f}") for o in outcomes]
+    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
+    line = lambda r: " | ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip()  # noqa: E731
+    return "\n".join([line(header), "-+-".join("-" * w for w in widths), *map(line, rows)])
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """``python -m grail.faults``: run the drills, print the table; exit 1 when one fails."""
+    parser = argparse.ArgumentParser(prog="python -m grail.faults", description=__doc__.split("\n\n")[0])
+    names = ", ".join((*FAULTS, "embeddings", "kill", "parallel", "key", "tracking"))
+    parser.add_argument("only", nargs="*", help=f"drills to run (default all): {names}")
+    parser.add_argument("--workdir", type=Path, help="where the drills' outputs go (default: a temporary folder)")
+    args = parser.parse_args(argv)
+    workdir = args.workdir or Path(tempfile.mkdtemp(prefix="grail-faults-"))
+    outcomes = []
+    for drill in all_drills(workdir, args.only):
+        outcomes.append(drill())
+        print(f"  {outcomes[-1].case}: {'PASS' if outcomes[-1].ok else 'FAIL'}", file=sys.stderr, flush=True)
+    print(render(outcomes))
+    print(f"\n{sum(o.ok for o in outcomes)} passed, {sum(not o.ok for o in outcomes)} failed   (outputs in {workdir})")
+    sys.exit(0 if all(o.ok for o in outcomes) else 1)
+
+
+if __name__ == "__main__":
+    main()

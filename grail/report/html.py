@@ -1,0 +1,206 @@
+"""``report.html``: one self-contained page per run, readable without the run folder or a server.
+
+Figures are embedded as base64 data, so the page can be mailed, attached to an issue or opened
+from MLflow's artifact view as it is. It shows what someone reviewing a run looks at first: the
+summary, the config choices, the paper's figures the run produced, the small tables (rule usage,
+symbols, plans), LLM calls, tokens and cost, timings, and where the run is in MLflow. It only
+reads what the stages already wrote; nothing is recomputed here.
+"""
+
+from __future__ import annotations
+
+import base64
+import datetime as dt
+import math
+import re
+from pathlib import Path
+from typing import Any
+
+import jinja2
+import pandas as pd
+from omegaconf import OmegaConf
+
+REPORT_NAME = "report.html"
+MAX_TABLE_ROWS = 60  # a longer CSV (e.g. one row per observation) is listed, not shown
+_FIGURE_ID = re.compile(r"^fig(?P<number>\d+)(?P<panels>[a-z]*)(?:_(?P<rest>.*))?$")
+
+# The paper's captions for the figures the stages draw, keyed by the id in the file name (fig<id>_...).
+CAPTIONS: dict[str, str] = {
+    "3a": "Odometry recorded while the robot ran the initial actuation sequence.",
+    "3bd": "HDBSCAN on the raw odometry (B) and on the scaled-arctangent transformed data (C, D).",
+    "4b": "A snippet of odometry with its action symbol candidates.",
+    "5a": "Action symbol candidates per cluster with their counts; the green bar is the symbol VSMA chose (Fig. 5B).",
+    "6c": "The robot navigating a maze in simulation with the generated PDDL domain.",
+    "6d": "Random mazes with start, goal and the validated solution paths.",
+    "9": "Rule usage over the random mazes.",
+    "10a": "Rule statistics with each rule removed in turn (sensitivity).",
+    "10b": "Frequency and sensitivity of each rule, and the final ranking.",
+    "11ad": "Colour maze: the planner before and after inverting black and white, and the learned policy.",
+    "11e": "Q-learning: retraining after the inversion costs more than the first training.",
+}
+# Titles of the tables the stages write; any other small CSV is shown under its file name.
+TABLE_TITLES: dict[str, str] = {
+    "symbols.csv": "Grounded action symbols (Fig. 5B)",
+    "rule_usage.csv": "Rule usage (Fig. 9)",
+    "plans.csv": "Fast Downward on the mazes",
+    "execution.csv": "Plans driven in simulation",
+    "semantic_check.csv": "Semantic check: each action's predicted and observed effect",
+    "fig10a_sensitivity.csv": "Sensitivity (Fig. 10A)",
+    "fig10b_ranking.csv": "Rule ranking (Fig. 10B)",
+}
+LLM_METRICS = (("llm_calls", "requests sent"), ("llm_cache_hits", "answers from the response store"),
+               ("llm_retries", "retries"), ("llm_errors", "failed requests"),
+               ("llm_prompt_tokens", "prompt tokens"), ("llm_completion_tokens", "completion tokens"),
+               ("llm_cost_usd", "cost (USD)"))
+
+_TEMPLATE = """<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8">
+<title>GRAIL run {{ name }}</title>
+<style>
+body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1100px; color: #222; padding: 0 1em; }
+h1 { font-size: 1.5em; } h2 { font-size: 1.2em; border-bottom: 1px solid #ddd; padding-bottom: .2em; margin-top: 2em; }
+table { border-collapse: collapse; margin: .5em 0 1em; font-size: .85em; }
+td, th { border: 1px solid #ddd; padding: .2em .5em; text-align: left; vertical-align: top; }
+th { background: #f4f4f4; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
+pre { background: #f7f7f7; padding: .8em; overflow-x: auto; font-size: .8em; }
+figure { margin: 1em 0 2em; } figure img { max-width: 100%; border: 1px solid #eee; }
+figcaption { font-size: .9em; color: #444; } .muted { color: #888; font-size: .85em; }
+</style></head>
+<body>
+<h1>GRAIL run {{ name }}</h1>
+<p class="muted">{{ run_dir }} &middot; report written {{ written }}</p>
+<p>MLflow: {% if link_href %}<a href="{{ link_href }}">{{ link }}</a>{% else %}{{ link }}{% endif %}</p>
+{% if summary %}<h2>Summary</h2><pre>{{ summary }}</pre>{% endif %}
+
+<h2>Configuration</h2>
+<table><tr><th>part</th><th>built from</th><th>settings</th></tr>
+{% for part, target, settings in config_rows %}<tr><td>{{ part }}</td><td>{{ target }}</td><td>{{ settings }}</td></tr>
+{% endfor %}</table>
+<details><summary>full resolved config</summary><pre>{{ config_yaml }}</pre></details>
+
+<h2>Figures</h2>
+{% for fig in figures %}<figure><img src="data:image/png;base64,{{ fig.data }}" alt="{{ fig.caption }}">
+<figcaption><b>{{ fig.label }}</b> {{ fig.caption }} <span class="muted">({{ fig.path }})</span></figcaption></figure>
+{% else %}<p class="muted">This run produced no figures.</p>{% endfor %}
+
+<h2>Tables</h2>
+{% for t in tables %}<h3>{{ t.title }} <span class="muted">({{ t.path }})</span></h3>{{ t.html | safe }}
+{% else %}<p class="muted">This run wrote no tables.</p>{% endfor %}
+{% if long_tables %}<p class="muted">In the run folder, too long to show here:
+{% for path, rows in long_tables %}{{ path }} ({{ rows }} rows){% if not loop.last %}, {% endif %}{% endfor %}</p>{% endif %}
+
+<h2>LLM</h2>
+<table>{% for label, value in llm_rows %}<tr><td>{{ label }}</td><td class="num">{{ value }}</td></tr>{% endfor %}</table>
+
+<h2>Timings</h2>
+<table><tr><th>stage</th><th>seconds</th></tr>
+{% for stage, seconds in timing_rows %}<tr><td>{{ stage }}</td><td class="num">{{ seconds }}</td></tr>{% endfor %}</table>
+
+<h2>All metrics</h2>
+<details><summary>{{ metric_rows | length }} metrics</summary><table>
+{% for key, value in metric_rows %}<tr><td>{{ key }}</td><td class="num">{{ value }}</td></tr>{% endfor %}</table></details>
+</body></html>
+"""
+
+
+def write_report(run_dir: Path, config_yaml: str, metrics: dict[str, float], tracking_link: str,
+                 summary: str) -> Path:
+    """Write ``<run_dir>/report.html`` from the files already in the run folder; returns its path."""
+    run_dir = Path(run_dir)
+    env = jinja2.Environment(autoescape=True, undefined=jinja2.StrictUndefined)
+    tables, long_tables = _tables(run_dir)
+    html = env.from_string(_TEMPLATE).render(
+        name=run_dir.name if not run_dir.name.isdigit() else f"{run_dir.parent.name}/{run_dir.name}",
+        run_dir=str(run_dir), written=dt.datetime.now().strftime("%Y-%m-%d %H:%M:%S"),
+        link=tracking_link, link_href=tracking_link if tracking_link.startswith(("http://", "https://")) else "",
+        summary=summary.strip("\n"), config_rows=config_rows(config_yaml), config_yaml=config_yaml,
+        figures=_figures(run_dir), tables=tables, long_tables=long_tables,
+        llm_rows=[(label, _number(metrics[key])) for key, label in LLM_METRICS if key in metrics],
+        timing_rows=[(k[len("time_"):-len("_s")], _number(v)) for k, v in metrics.items()
+                     if k.startswith("time_") and k.endswith("_s")],
+        metric_rows=[(k, _number(v)) for k, v in sorted(metrics.items())],
+    )
+    path = run_dir / REPORT_NAME
+    tmp = path.with_suffix(".html.tmp")
+    tmp.write_text(html, encoding="utf-8")
+    tmp.replace(path)  # never a half-written report
+    return path
+
+
+def config_rows(config_yaml: str) -> list[tuple[str, str, str]]:
+    """(part, class it is built from, its scalar settings) for each config group; top-level values last."""
+    config = OmegaConf.to_container(OmegaConf.create(config_yaml or "{}"), resolve=False)
+    rows, scalars = [], []
+    for key, value in config.items():
+        if isinstance(value, dict):
+            target = str(value.get("_target_", "")).rsplit(".", 1)[-1]
+            settings = ", ".join(f"{k}={_short(v)}" for k, v in value.items()
+                                 if k != "_target_" and not isinstance(v, (dict, list)))
+            rows.append((key, target, settings))
+        elif value is None:
+            rows.append((key, "", "(off)"))
+        else:
+            scalars.append(f"{key}={_short(value)}")
+    if scalars:
+        rows.append(("(top level)", "", ", ".join(scalars)))
+    return rows
+
+
+def figure_label(stem: str) -> tuple[str, str]:
+    """(label, caption) of a figure file: ``fig3bd_clustering`` → ("Fig. 3B–D", the paper's caption)."""
+    found = _FIGURE_ID.match(stem)
+    if not found:
+        return stem.replace("_", " "), ""
+    panels = found["panels"].upper()
+    panels = f"{panels[0]}–{panels[-1]}" if len(panels) > 1 else panels
+    figure_id = found["number"] + found["panels"]
+    caption = CAPTIONS.get(figure_id, (found["rest"] or "").replace("_", " ").capitalize())
+    return f"Fig. {found['number']}{panels}", caption
+
+
+def _figure_order(path: Path) -> tuple:
+    found = _FIGURE_ID.match(path.stem)
+    return (0, int(found["number"]), found["panels"], str(path)) if found else (1, 0, "", str(path))
+
+
+def _figures(run_dir: Path) -> list[dict[str, str]]:
+    """Every PNG under the run folder, the paper's figures first in figure order."""
+    out = []
+    for path in sorted(run_dir.rglob("*.png"), key=lambda p: _figure_order(p.relative_to(run_dir))):
+        label, caption = figure_label(path.stem)
+        out.append({"label": label, "caption": caption, "path": str(path.relative_to(run_dir)),
+                    "data": base64.b64encode(path.read_bytes()).decode("ascii")})
+    return out
+
+
+def _tables(run_dir: Path) -> tuple[list[dict[str, str]], list[tuple[str, int]]]:
+    """The run's CSVs as HTML tables (known ones first); long ones only named."""
+    known = list(TABLE_TITLES)
+    paths = sorted(run_dir.rglob("*.csv"), key=lambda p: (known.index(p.name) if p.name in known else len(known), str(p)))
+    shown, long_tables = [], []
+    for path in paths:
+        relative = str(path.relative_to(run_dir))
+        try:
+            frame = pd.read_csv(path)
+        except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError):
+            long_tables.append((relative, 0))
+            continue
+        if len(frame) > MAX_TABLE_ROWS:
+            long_tables.append((relative, len(frame)))
+            continue
+        html = frame.to_html(index=False, border=0, na_rep="", float_format=lambda v: f"{v:.4g}")
+        shown.append({"title": TABLE_TITLES.get(path.name, relative), "path": relative, "html": html})
+    return shown, long_tables
+
+
+def _number(value: Any) -> str:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return str(value)
+    if not math.isfinite(value):
+        return str(value)
+    return f"{value:.0f}" if float(value).is_integer() else f"{value:.4g}"
+
+
+def _short(value: Any, limit: int = 60) -> str:
+    text = str(value)
+    return text if len(text) <= limit else text[: limit - 1] + "…"

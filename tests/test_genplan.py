@@ -1,0 +1,190 @@
+"""The generalized planner: an LLM-written program, debugged with the validator's feedback, solves the mazes.
+
+The offline responder's ``genplan_mistake`` switch makes its first program wrong; each failure
+category must be fed back with its evidence, fixed, and the final program must give valid plans
+on every training and evaluation maze, as short as Fast Downward's optimal ones.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from grail.cli import precheck
+from grail.errors import ConfigError, PlanningError
+from grail.llm.client import LLMClient
+from grail.llm.genplan_skill import answer_conversation, program, read_domain
+from grail.pddl.fast_downward import FastDownward, PlanResult
+from grail.pddl.genplan import CATEGORIES, GeneralizedPlanner, extract_program, run_genplan_stage
+from grail.pddl.maze import generate_mazes
+from grail.pddl.stage import make_problems
+from grail.pddl.usage import rule_usage
+from grail.pddl.validate import parse_domain_text, parse_problem_text, validate_plan
+
+REPO = Path(__file__).resolve().parents[1]
+PROMPTS = REPO / "prompts"
+# The reference maze domain: actions move / turnright / turnleft, disjunctive preconditions.
+DOMAIN_TEXT = (Path(__file__).parent / "data" / "maze_domain.pddl").read_text()
+WALK = ["syntax_error", "exception", "timeout", "ill_formed_step", "inapplicable_step", "goal_not_reached"]
+# What each category's feedback must show (from the failing program, the sandbox and the validator).
+EVIDENCE = {
+    "syntax_error": ["SyntaxError: expected ':'", 'File "program.py", line', "def apply_effects"],
+    "exception": ["ValueError: too many values to unpack", ", in read_problem"],
+    "timeout": ["did not return within 1 s", ", in search"],
+    "ill_formed_step": ["unknown object ?from", "(move <cell> <cell> <direction>)"],
+    "inapplicable_step": ["cannot be applied: its precondition (adjacent ", " is false"],
+    "goal_not_reached": ["do not hold", "the goal atom(s) (at cell"],
+}
+
+BLOCKS = """(define (domain blocks)
+  (:requirements :strips :typing)
+  (:types block)
+  (:predicates (on ?x - block ?y - block) (ontable ?x - block) (clear ?x - block) (handempty) (holding ?x - block))
+  (:action pick-up :parameters (?x - block)
+    :precondition (and (clear ?x) (ontable ?x) (handempty))
+    :effect (and (holding ?x) (not (ontable ?x)) (not (clear ?x)) (not (handempty))))
+  (:action put-down :parameters (?x - block)
+    :precondition (holding ?x)
+    :effect (and (ontable ?x) (clear ?x) (handempty) (not (holding ?x))))
+  (:action stack :parameters (?x - block ?y - block)
+    :precondition (and (holding ?x) (clear ?y))
+    :effect (and (on ?x ?y) (clear ?x) (handempty) (not (holding ?x)) (not (clear ?y))))
+  (:action unstack :parameters (?x - block ?y - block)
+    :precondition (and (on ?x ?y) (clear ?x) (handempty))
+    :effect (and (holding ?x) (clear ?y) (not (on ?x ?y)) (not (clear ?x)) (not (handempty)))))
+"""
+BLOCKS_PROBLEMS = [
+    """(define (problem invert) (:domain blocks) (:objects a b c - block)
+  (:init (on a b) (on b c) (ontable c) (clear a) (handempty))
+  (:goal (and (on c b) (on b a))))""",
+    """(define (problem tower) (:domain blocks) (:objects a b c d - block)
+  (:init (ontable a) (ontable b) (ontable c) (ontable d) (clear a) (clear b) (clear c) (clear d) (handempty))
+  (:goal (and (on a b) (on b c) (on c d))))""",
+]
+
+
+def client_for(tmp_path: Path, mistake: str) -> LLMClient:
+    return LLMClient("grail-offline/scripted", cache_dir=str(tmp_path / "cache"), progress=False,
+                     offline={"wrong_rate": 0.0, "seed": 0, "genplan_mistake": mistake})
+
+
+def planner(max_debug: int = 6) -> GeneralizedPlanner:
+    return GeneralizedPlanner(max_debug=max_debug, n_training=2, time_limit_s=1.0, workers=1,
+                              validator=FastDownward(workers=2))
+
+
+@pytest.fixture(scope="module")
+def evaluation() -> tuple[list[str], list[PlanResult]]:
+    """Six random 10x10 mazes (start and goal in opposite corners) and Fast Downward's optimal plans."""
+    problems = make_problems(generate_mazes(6, 10, 10, 0.3, seed=3, min_distance=18), DOMAIN_TEXT, "simple_maze")
+    return problems, FastDownward(workers=2).solve_many(DOMAIN_TEXT, problems, progress=False)
+
+
+def test_every_failure_category_is_fed_back_fixed_and_the_program_solves_every_maze(
+        tmp_path: Path, evaluation: tuple[list[str], list[PlanResult]]) -> None:
+    problems, fd = evaluation
+    result = run_genplan_stage(DOMAIN_TEXT, problems, fd, client_for(tmp_path, "walk"), planner(), PROMPTS, tmp_path)
+
+    assert result.synthesis.categories == WALK  # one round per category, in the walk's order
+    assert all(o.solved for o in result.synthesis.attempts[-1].outcomes)  # every training maze
+    domain = parse_domain_text(DOMAIN_TEXT)
+    assert result.n_solved == len(problems)
+    for problem, plan in zip(problems, result.plans):
+        assert plan is not None and validate_plan(domain, parse_problem_text(problem), plan).valid
+    assert [len(p or ()) for p in result.plans] == [len(r.plan) for r in fd]  # breadth-first: optimal too
+    assert result.metrics["genplan_excess_steps_mean"] == 0.0
+    assert result.metrics["genplan_debug_rounds"] == 6
+
+    out = tmp_path / "genplan"
+    for k in range(7):
+        assert (out / f"round{k}_program.py").is_file() and (out / f"round{k}_results.json").is_file()
+        assert (out / f"round{k}_feedback.txt").is_file() == (k < 6)
+    for k, category in enumerate(WALK):  # each feedback names its category and the evidence
+        feedback = (out / f"round{k}_feedback.txt").read_text()
+        assert f"Failure category: {CATEGORIES[category]}." in feedback
+        for text in EVIDENCE[category]:
+            assert text in feedback, (category, feedback)
+    assert (out / "accepted_program.py").read_text() == result.synthesis.program
+    assert len(list((out / "plans").glob("maze*.plan"))) == len(problems)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["categories_fed_back"] == WALK and summary["sandbox"]["separate_process"]
+
+    # The plans feed rule usage exactly as Fast Downward's do.
+    actions = sorted(str(a.name) for a in domain.actions)
+    expected = rule_usage([p for p in result.plans if p is not None], actions)
+    assert result.usage.equals(expected)
+    assert result.usage.loc["total steps", "total"] == sum(len(r.plan) for r in fd)
+
+
+def test_a_single_mistake_is_fed_back_once_and_fixed(tmp_path: Path) -> None:
+    planner_ = planner(max_debug=1)
+    training = make_problems(planner_.training_mazes(), DOMAIN_TEXT, "simple_maze")
+    synthesis = planner_.synthesize(DOMAIN_TEXT, training, client_for(tmp_path, "inapplicable"), PROMPTS,
+                                    tmp_path / "gp")
+    assert synthesis.categories == ["inapplicable_step"] and synthesis.debug_rounds == 1
+    accepted = json.loads((tmp_path / "gp" / "round1_results.json").read_text())
+    assert [r["valid"] for r in accepted] == [True] * len(training)
+
+
+def test_no_working_program_within_the_rounds_is_a_planning_error(tmp_path: Path) -> None:
+    planner_ = planner(max_debug=2)
+    training = make_problems(planner_.training_mazes(), DOMAIN_TEXT, "simple_maze")
+    with pytest.raises(PlanningError) as info:
+        planner_.synthesize(DOMAIN_TEXT, training, client_for(tmp_path, "walk"), PROMPTS, tmp_path / "gp")
+    message = str(info.value)
+    assert "\n" not in message and "after 2 debug round(s)" in message
+    assert "syntax error, exception, time-out" in message
+    assert sorted(p.name for p in (tmp_path / "gp").glob("round*_program.py")) == \
+        ["round0_program.py", "round1_program.py", "round2_program.py"]
+
+
+def test_the_fix_follows_the_feedback_not_the_known_mistake() -> None:
+    request = "Please summarize the domain.\n```pddl\n" + DOMAIN_TEXT + "```\n"
+    broken = program(read_domain(request), frozenset({"goal"}))
+    conversation = [{"role": "user", "content": request}, {"role": "assistant", "content": "summary"},
+                    {"role": "user", "content": "Write def get_plan(objects, init, goal)."},
+                    {"role": "assistant", "content": f"```python\n{broken}```"}]
+    misleading = "Failure category: syntax error.\nCorrect the program."  # points at no function
+    reply = answer_conversation([*conversation, {"role": "user", "content": misleading}], "goal")
+    assert extract_program(reply) == broken and "do not see what to change" in reply
+    honest = "Failure category: goal not reached.\nThe goal atom(s) (at cell0303) do not hold.\nCorrect the program."
+    fixed = extract_program(answer_conversation([*conversation, {"role": "user", "content": honest}], "goal"))
+    assert fixed is not None and fixed != broken and "path[1:-1]" not in fixed
+
+
+def test_the_program_is_written_from_the_domain_it_is_given(tmp_path: Path) -> None:
+    """Another domain (blocks world) gives another program, and its plans are valid too."""
+    planner_ = planner(max_debug=0)
+    synthesis = planner_.synthesize(BLOCKS, BLOCKS_PROBLEMS, client_for(tmp_path, "none"), PROMPTS, tmp_path / "gp")
+    assert "'pick-up'" in synthesis.program and "move" not in synthesis.program
+    strategy = (tmp_path / "gp" / "strategy.txt").read_text()
+    assert "- unstack (?x - block ?y - block): it needs (and (on ?x ?y) (clear ?x) (handempty))" in strategy
+    domain = parse_domain_text(BLOCKS)
+    outcomes = planner_.solve(synthesis.program, domain, [parse_problem_text(p) for p in BLOCKS_PROBLEMS])
+    assert [len(o.plan or ()) for o in outcomes] == [6, 6] and all(o.solved for o in outcomes)
+
+
+def test_planner_generalized_is_a_config_option_and_bad_values_are_named() -> None:
+    from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+    from hydra.utils import instantiate
+
+    from grail.config import CONF_DIR, register_configs
+
+    register_configs()
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose("config", overrides=["planner=generalized", "planner.max_debug=2"])
+    GlobalHydra.instance().clear()
+    built = instantiate(cfg.planner)
+    assert isinstance(built, GeneralizedPlanner) and built.max_debug == 2
+    assert isinstance(built.validator, FastDownward) and built.validator.search == "astar(hmax())"
+    for override, message in (("planner.max_debug=-1", "planner.max_debug=-1: must be >= 0"),
+                              ("planner.time_limit_s=0", "planner.time_limit_s=0.0: must be > 0")):
+        with pytest.raises(ConfigError) as info:
+            precheck(["planner=generalized", override])
+        assert message in str(info.value) and "\n" not in str(info.value)
+    with pytest.raises(ConfigError, match=r"llm.offline.genplan_mistake='often': choose one of: none, syntax"):
+        precheck(["llm.offline.genplan_mistake=often"])

@@ -1,0 +1,320 @@
+"""Real robot logs as input (simulator=replay): CSV/Parquet with a mapping and units, ROS bags, MCAP."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from rosbags.rosbag1 import Writer as Ros1Writer
+from rosbags.rosbag2 import StoragePlugin
+from rosbags.rosbag2 import Writer as Ros2Writer
+from rosbags.typesys import Stores, get_typestore
+from scipy.spatial.transform import Rotation
+
+from conftest import REPO, run_grail
+from grail.errors import ConfigError, InputError
+from grail.sim.actuation import ActuationSequence
+from grail.sim.pybullet_sim import PyBulletSimulator
+from grail.sim.replay import ReplaySimulator
+from grail.trajectory import COLUMNS, EVAL_COLUMN
+
+EXAMPLE = REPO / "tests" / "data" / "example_odometry.csv"
+EXAMPLE_ARGS = (
+    "simulator=replay", f"simulator.path={EXAMPLE}",
+    "simulator.columns={t: time_ms, x: pos_x, y: pos_y, yaw: heading_deg, u: speed, wz: yaw_rate_dps}",
+    "simulator.units.time=ms", "simulator.units.angle=deg", "simulator.units.angular_velocity=deg/s",
+    "simulator.label_column=action",
+)  # fmt: skip
+ROS1 = get_typestore(Stores.ROS1_NOETIC)
+ROS2 = get_typestore(Stores.ROS2_HUMBLE)
+ODOMETRY = "nav_msgs/msg/Odometry"
+IMU = "sensor_msgs/msg/Imu"
+EPOCH = 1_700_000_000.0  # bag stamps are wall-clock times
+
+
+@pytest.fixture(scope="module")
+def truth() -> pd.DataFrame:
+    """A clean 6 s PyBullet trajectory with every action (the log the tests write in each format)."""
+    actions = {"forward": {"u": 0.2}, "left": {"wz": 0.6}, "right": {"wz": -0.6}, "still": {}}
+    segments = [{"action": a, "duration_s": d} for a, d in [("still", 1), ("forward", 2), ("left", 1.5), ("right", 1.5)]]
+    return PyBulletSimulator(noise_std=0.0, progress=False).run(ActuationSequence(segments, actions))
+
+
+def assert_same(got: pd.DataFrame, want: pd.DataFrame, tol: float = 1e-6) -> None:
+    assert list(got.columns) == [*COLUMNS, EVAL_COLUMN]
+    assert len(got) == len(want)
+    for column in COLUMNS:
+        assert np.abs(got[column].to_numpy() - want[column].to_numpy()).max() < tol, column
+
+
+# -- CSV and Parquet -----------------------------------------------------------------------
+
+
+def test_csv_with_a_column_mapping_and_units_reads_back(truth: pd.DataFrame, tmp_path: Path) -> None:
+    names = {"t": "stamp_ms", "x": "px_cm", "y": "py_cm", "z": "pz_cm", "u": "vx", "v": "vy", "w": "vz",
+             "wx": "gx", "wy": "gy", "wz": "gz", "roll": "roll_deg", "pitch": "pitch_deg", "yaw": "heading_deg"}
+    scale = {"t": 1000.0, "x": 100.0, "y": 100.0, "z": 100.0, "u": 3.6, "v": 3.6, "w": 3.6,
+             "wx": 180 / math.pi, "wy": 180 / math.pi, "wz": 180 / math.pi,
+             "roll": 180 / math.pi, "pitch": 180 / math.pi, "yaw": 180 / math.pi}
+    log = pd.DataFrame({names[c]: truth[c] * scale[c] for c in COLUMNS})
+    log["stamp_ms"] += 5_000_000  # a recorder's clock does not start at 0
+    log["what"] = truth[EVAL_COLUMN]
+    path = tmp_path / "odometry.csv"
+    log.to_csv(path, index=False)
+    units = {"time": "ms", "length": "cm", "angle": "deg", "linear_velocity": "km/h", "angular_velocity": "deg/s"}
+    got = ReplaySimulator(str(path), columns=names, units=units, label_column="what").run(None)
+    assert_same(got, truth)
+    assert got["t"].iloc[0] == 0.0 and np.allclose(np.diff(got["t"]), 0.05)
+    assert list(got[EVAL_COLUMN]) == list(truth[EVAL_COLUMN])
+
+
+def test_parquet_with_a_quaternion_and_world_frame_velocities(truth: pd.DataFrame, tmp_path: Path) -> None:
+    rotation = Rotation.from_euler("xyz", truth[["roll", "pitch", "yaw"]].to_numpy(copy=True))
+    quaternion = rotation.as_quat()
+    linear = rotation.apply(truth[["u", "v", "w"]].to_numpy(copy=True))  # body -> world
+    angular = rotation.apply(truth[["wx", "wy", "wz"]].to_numpy(copy=True))
+    log = pd.DataFrame({"t": truth["t"], "x": truth["x"], "y": truth["y"], "z": truth["z"],
+                        "qx": quaternion[:, 0], "qy": quaternion[:, 1], "qz": quaternion[:, 2], "qw": quaternion[:, 3],
+                        "u": linear[:, 0], "v": linear[:, 1], "w": linear[:, 2],
+                        "wx": angular[:, 0], "wy": angular[:, 1], "wz": angular[:, 2]})
+    path = tmp_path / "log.parquet"
+    log.to_parquet(path)
+    got = ReplaySimulator(str(path), velocity_frame="world").run(None)
+    assert_same(got, truth)
+    assert got[EVAL_COLUMN].isna().all()  # no labels in a real log
+
+
+def test_velocities_missing_from_the_log_are_computed_from_the_poses(truth: pd.DataFrame, tmp_path: Path) -> None:
+    path = tmp_path / "poses.csv"
+    truth[["t", "x", "y", "yaw"]].to_csv(path, index=False)
+    got = ReplaySimulator(str(path)).run(None)
+    label = truth[EVAL_COLUMN]
+    settled = (label.shift(3) == label) & (label.shift(-1) == label)  # a central difference within one action
+    for channel in ("u", "v", "wz"):
+        error = np.abs(got[channel] - truth[channel])[settled]
+        assert error.max() < 0.02, channel
+
+
+def test_a_faster_log_is_resampled_with_yaw_unwrapped(tmp_path: Path) -> None:
+    t = np.arange(0, 10.0001, 0.01)  # 100 Hz, turning at 1 rad/s: yaw passes +-pi
+    yaw = np.arctan2(np.sin(t + 2.5), np.cos(t + 2.5))
+    frame = pd.DataFrame({"t": t, "x": np.zeros_like(t), "y": np.zeros_like(t), "yaw": yaw, "wz": np.ones_like(t)})
+    path = tmp_path / "turn.csv"
+    frame.to_csv(path, index=False)
+    got = ReplaySimulator(str(path), rate_hz=20.0, log_rate_hz=100.0).run(None)
+    assert len(got) == 201 and got["t"].iloc[-1] == pytest.approx(10.0)
+    expected = np.arctan2(np.sin(got["t"] + 2.5), np.cos(got["t"] + 2.5))
+    assert np.abs(np.angle(np.exp(1j * (got["yaw"] - expected)))).max() < 1e-9
+    assert np.allclose(got["wz"], 1.0)
+
+
+# -- ROS bags and MCAP ---------------------------------------------------------------------
+
+
+def odometry_message(store, t: float, row: pd.Series, ros1: bool):
+    types = store.types
+    stamp = types["builtin_interfaces/msg/Time"](sec=int(t), nanosec=int(round((t - int(t)) * 1e9)))
+    header = types["std_msgs/msg/Header"](**({"seq": 0} if ros1 else {}), stamp=stamp, frame_id="odom")
+    q = Rotation.from_euler("xyz", [row["roll"], row["pitch"], row["yaw"]]).as_quat()
+    vector, quaternion = types["geometry_msgs/msg/Vector3"], types["geometry_msgs/msg/Quaternion"]
+    pose = types["geometry_msgs/msg/Pose"](position=types["geometry_msgs/msg/Point"](x=row["x"], y=row["y"], z=row["z"]),
+                                           orientation=quaternion(x=q[0], y=q[1], z=q[2], w=q[3]))
+    twist = types["geometry_msgs/msg/Twist"](linear=vector(x=row["u"], y=row["v"], z=row["w"]),
+                                             angular=vector(x=row["wx"], y=row["wy"], z=row["wz"]))
+    return types[ODOMETRY](header=header, child_frame_id="base_link",
+                           pose=types["geometry_msgs/msg/PoseWithCovariance"](pose=pose, covariance=np.zeros(36)),
+                           twist=types["geometry_msgs/msg/TwistWithCovariance"](twist=twist, covariance=np.zeros(36)))
+
+
+def imu_message(store, t: float, roll: float, pitch: float, gyro: tuple[float, float, float], has_orientation: bool):
+    types = store.types
+    stamp = types["builtin_interfaces/msg/Time"](sec=int(t), nanosec=int(round((t - int(t)) * 1e9)))
+    q = Rotation.from_euler("xyz", [roll, pitch, 0.0]).as_quat()
+    vector = types["geometry_msgs/msg/Vector3"]
+    covariance = np.zeros(9) if has_orientation else np.r_[-1.0, np.zeros(8)]
+    return types[IMU](header=types["std_msgs/msg/Header"](stamp=stamp, frame_id="imu"),
+                      orientation=types["geometry_msgs/msg/Quaternion"](x=q[0], y=q[1], z=q[2], w=q[3]),
+                      orientation_covariance=covariance, angular_velocity=vector(x=gyro[0], y=gyro[1], z=gyro[2]),
+                      angular_velocity_covariance=np.zeros(9), linear_acceleration=vector(x=0.0, y=0.0, z=9.81),
+                      linear_acceleration_covariance=np.zeros(9))
+
+
+def write_bag(path: Path, kind: str, messages: dict[str, tuple[str, list[tuple[float, object]]]]) -> Path:
+    """Write {topic: (msgtype, [(stamp, message)])} with rosbags' own writers; returns what to read."""
+    if kind == "rosbag1":
+        with Ros1Writer(path) as writer:
+            for topic, (msgtype, items) in messages.items():
+                connection = writer.add_connection(topic, msgtype, typestore=ROS1)
+                for stamp, message in items:
+                    writer.write(connection, int(stamp * 1e9), ROS1.serialize_ros1(message, msgtype))
+        return path
+    plugin = StoragePlugin.SQLITE3 if kind == "rosbag2" else StoragePlugin.MCAP
+    with Ros2Writer(path, version=9, storage_plugin=plugin) as writer:
+        for topic, (msgtype, items) in messages.items():
+            connection = writer.add_connection(topic, msgtype, typestore=ROS2)
+            for stamp, message in items:
+                writer.write(connection, int(stamp * 1e9), ROS2.serialize_cdr(message, msgtype))
+    return next(path.glob("*.mcap")) if kind == "mcap" else path  # MCAP: the bare file, no metadata.yaml
+
+
+def odometry_bag(path: Path, kind: str, table: pd.DataFrame, stamps: np.ndarray | None = None,
+                 topic: str = "/odom") -> Path:
+    store = ROS1 if kind == "rosbag1" else ROS2
+    stamps = EPOCH + table["t"].to_numpy() if stamps is None else stamps
+    items = [(s, odometry_message(store, s, row, kind == "rosbag1")) for s, (_, row) in zip(stamps, table.iterrows())]
+    return write_bag(path, kind, {topic: (ODOMETRY, items)})
+
+
+@pytest.mark.parametrize("kind,name", [("rosbag1", "log.bag"), ("rosbag2", "log_ros2"), ("mcap", "log_mcap")])
+def test_odometry_bags_read_back(truth: pd.DataFrame, tmp_path: Path, kind: str, name: str) -> None:
+    path = odometry_bag(tmp_path / name, kind, truth)
+    simulator = ReplaySimulator(str(path))
+    assert simulator.format == kind
+    assert_same(simulator.run(None), truth)
+
+
+def test_a_ros2_bag_with_mcap_storage_reads_as_a_folder(truth: pd.DataFrame, tmp_path: Path) -> None:
+    odometry_bag(tmp_path / "bag", "mcap", truth)
+    assert (tmp_path / "bag" / "metadata.yaml").is_file()
+    assert_same(ReplaySimulator(str(tmp_path / "bag")).run(None), truth)
+
+
+@pytest.mark.parametrize("has_orientation", [True, False])
+def test_imu_gives_body_rates_and_tilt(truth: pd.DataFrame, tmp_path: Path, has_orientation: bool) -> None:
+    still = truth.assign(wz=0.0)  # wheel odometry that lost the yaw rate; the gyro still has it
+    odometry = [(EPOCH + t, odometry_message(ROS2, EPOCH + t, row, False)) for t, (_, row) in zip(still["t"], still.iterrows())]
+    imu_t = np.arange(0.0, truth["t"].iloc[-1] + 1e-9, 0.01)  # a 100 Hz IMU
+    gyro_z = np.interp(imu_t, truth["t"], truth["wz"])
+    imu = [(EPOCH + t, imu_message(ROS2, EPOCH + t, 0.02, -0.01, (0.001, 0.002, g), has_orientation))
+           for t, g in zip(imu_t, gyro_z)]
+    path = write_bag(tmp_path / "with_imu", "mcap", {"/odom": (ODOMETRY, odometry), "/imu": (IMU, imu)})
+    got = ReplaySimulator(str(path), imu_topic="/imu").run(None)
+    assert np.abs(got["wz"] - truth["wz"]).max() < 1e-6
+    assert np.allclose(got["wx"], 0.001) and np.allclose(got["wy"], 0.002)
+    roll, pitch = (0.02, -0.01) if has_orientation else (truth["roll"], truth["pitch"])  # else the odometry's
+    assert np.abs(got["roll"] - roll).max() < 1e-6 and np.abs(got["pitch"] - pitch).max() < 1e-6
+
+
+def test_receive_times_can_replace_broken_header_stamps(truth: pd.DataFrame, tmp_path: Path) -> None:
+    store = ROS2
+    items = [(EPOCH + t, odometry_message(store, 0.0, row, False)) for t, (_, row) in zip(truth["t"], truth.iterrows())]
+    path = write_bag(tmp_path / "zero_stamps", "rosbag2", {"/odom": (ODOMETRY, items)})
+    with pytest.raises(InputError, match="timestamps repeat"):
+        ReplaySimulator(str(path))
+    assert_same(ReplaySimulator(str(path), stamps="log").run(None), truth)
+
+
+# -- bad input: one line naming the file and what is wrong ----------------------------------
+
+
+def _csv(tmp_path: Path, frame: pd.DataFrame, name: str) -> Path:
+    path = tmp_path / name
+    frame.to_csv(path, index=False)
+    return path
+
+
+def _bad_inputs(truth: pd.DataFrame, tmp_path: Path) -> dict[str, tuple[Path, dict, str]]:
+    """name -> (log path, ReplaySimulator keywords, expected message pattern)."""
+    poses = truth[["t", "x", "y", "yaw"]]
+    nan = poses.copy()
+    nan.loc[17, "x"] = np.nan
+    inf = poses.copy()
+    inf.loc[5, "yaw"] = np.inf
+    backwards = poses.copy()
+    backwards.loc[30, "t"] = backwards.loc[28, "t"]
+    repeated = poses.copy()
+    repeated.loc[30, "t"] = repeated.loc[29, "t"]
+    slow = poses.iloc[::4]  # 5 Hz where 20 Hz is expected
+    gap = poses.drop(index=range(40, 60))
+    empty = tmp_path / "empty.csv"
+    empty.write_text("")
+    header_only = tmp_path / "header.csv"
+    header_only.write_text("t,x,y,yaw\n")
+    imu_only = write_bag(tmp_path / "imu_only.bag", "rosbag1", {"/odom": (IMU, [])})
+    no_odometry = write_bag(tmp_path / "no_odometry.bag", "rosbag1", {"/odom": (ODOMETRY, [])})
+    other_topic = odometry_bag(tmp_path / "other_topic.bag", "rosbag1", truth.iloc[:5], topic="/wheel_odom")
+    empty_mcap = tmp_path / "empty.mcap"
+    empty_mcap.write_bytes(b"")
+    not_a_bag = tmp_path / "garbage.bag"
+    not_a_bag.write_bytes(b"#ROSBAG V9.9\n" + bytes(64))
+    return {
+        "missing file": (tmp_path / "nope.csv", {}, r"nope\.csv: no such file"),
+        "missing column": (_csv(tmp_path, poses.drop(columns="y"), "no_y.csv"), {}, r"no_y\.csv: no column 'y' \(required\)"),
+        "mapped column missing": (_csv(tmp_path, poses, "no_speed.csv"), {"columns": {"u": "speed"}},
+                                  r"no_speed\.csv: no column 'speed' \(simulator\.columns\.u\)"),
+        "no orientation": (_csv(tmp_path, poses.drop(columns="yaw"), "no_yaw.csv"), {}, r"no column 'yaw' \(an orientation is required"),
+        "not a number": (_csv(tmp_path, poses.astype(object).assign(x=["oops"] + [0.0] * (len(poses) - 1)), "text.csv"), {},
+                         r"text\.csv: column 'x' holds 'oops' in row 1, not a number"),
+        "NaN": (_csv(tmp_path, nan, "nan.csv"), {}, r"nan\.csv: x from column 'x' is NaN in row 18"),
+        "infinite": (_csv(tmp_path, inf, "inf.csv"), {}, r"inf\.csv: yaw from column 'yaw' is infinite in row 6"),
+        "backwards": (_csv(tmp_path, backwards, "backwards.csv"), {}, r"backwards\.csv: timestamps go backwards at row 31"),
+        "repeat": (_csv(tmp_path, repeated, "repeat.csv"), {}, r"repeat\.csv: timestamps repeat at row 31"),
+        "rate": (_csv(tmp_path, slow, "slow.csv"), {}, r"slow\.csv: the log is sampled at 5 Hz, far from the expected 20 Hz"),
+        "gap": (_csv(tmp_path, gap, "gap.csv"), {}, r"gap\.csv: a 1\.05 s gap in the log after t=1\.950 s"),
+        "empty file": (empty, {}, r"empty\.csv: the file is empty"),
+        "header only": (header_only, {}, r"header\.csv: no samples"),
+        "missing topic": (other_topic, {}, r"other_topic\.bag: no topic '/odom' .*/wheel_odom \(nav_msgs/msg/Odometry\)"),
+        "wrong message type": (imu_only, {}, r"imu_only\.bag: topic '/odom' carries sensor_msgs/msg/Imu, "
+                                             r"expected nav_msgs/msg/Odometry"),
+        "no messages": (no_odometry, {}, r"no_odometry\.bag: topic '/odom' has no messages"),
+        "empty MCAP": (empty_mcap, {}, r"empty\.mcap: the file is empty"),
+        "not a bag": (not_a_bag, {}, r"garbage\.bag: not a readable ROS 1 bag"),
+    }
+
+
+def test_every_bad_log_is_a_one_line_input_error_naming_the_file(truth: pd.DataFrame, tmp_path: Path) -> None:
+    for case, (path, settings, pattern) in _bad_inputs(truth, tmp_path).items():
+        with pytest.raises(InputError, match=pattern) as info:
+            ReplaySimulator(str(path), **settings)
+        message = str(info.value)
+        assert "\n" not in message and str(path) in message, case
+
+
+def test_bad_settings_are_config_errors(tmp_path: Path, truth: pd.DataFrame) -> None:
+    path = _csv(tmp_path, truth[["t", "x", "y", "yaw"]], "log.csv")
+    for settings, pattern in [({"units": {"angle": "grad"}}, r"units\.angle='grad': choose one of rad, deg"),
+                              ({"columns": {"heading": "yaw"}}, r"columns\.heading: unknown name"),
+                              ({"rate_hz": 0}, r"rate_hz=0: must be a number > 0"),
+                              ({"velocity_frame": "odom"}, r"velocity_frame='odom'"),
+                              ({"format": "xls"}, r"format='xls'")]:
+        with pytest.raises(ConfigError, match=pattern):
+            ReplaySimulator(str(path), **settings)
+    with pytest.raises(ConfigError, match=r"cannot tell the format from the name"):
+        ReplaySimulator(str(_csv(tmp_path, truth[["t", "x", "y", "yaw"]], name="log.txt")))
+
+
+def test_the_command_line_exits_2_with_one_line_and_writes_nothing(tmp_path: Path) -> None:
+    outputs = tmp_path / "outputs"
+    result = run_grail("simulator=replay", f"simulator.path={tmp_path / 'missing.bag'}", outputs=outputs, timeout=120)
+    assert result.returncode == 2, result.stderr[-2000:]
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "missing.bag: no such file" in lines[0]
+    assert not outputs.exists() or not any(outputs.rglob("*.parquet")) and not (outputs / "runs").exists()
+
+
+# -- the example log --------------------------------------------------------------------------
+
+
+def test_example_log_is_small_and_reads_with_its_mapping() -> None:
+    assert EXAMPLE.stat().st_size < 40_000
+    got = ReplaySimulator(str(EXAMPLE), columns={"t": "time_ms", "x": "pos_x", "y": "pos_y", "yaw": "heading_deg",
+                                                 "u": "speed", "wz": "yaw_rate_dps"},
+                          units={"time": "ms", "angle": "deg", "angular_velocity": "deg/s"}, label_column="action").run(None)
+    assert len(got) == 640 and set(got[EVAL_COLUMN]) == {"forward", "left", "right", "still"}
+    turning = got[got[EVAL_COLUMN] == "left"]["wz"]
+    assert turning.median() == pytest.approx(math.pi / 4, abs=0.02)
+
+
+@pytest.mark.slow
+def test_grail_runs_on_the_example_log(tmp_path: Path) -> None:
+    outputs = tmp_path / "outputs"
+    result = run_grail(*EXAMPLE_ARGS, "experiment=symbols_only", outputs=outputs)
+    assert result.returncode == 0, result.stderr[-3000:]
+    (symbols_file,) = outputs.glob("runs/*/*/symbols.json")
+    symbols = json.loads(symbols_file.read_text())["symbols"]
+    assert sorted(s["name"] for s in symbols) == ["move forward", "stand still", "turn left", "turn right"]
+    assert "clusters: 4" in result.stdout
