@@ -8,6 +8,7 @@ stderr, exit code 2, and nothing on disk or in MLflow. Each value of a sweep is 
 from __future__ import annotations
 
 import logging
+import os
 import sys
 from typing import Any, Sequence
 
@@ -18,7 +19,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.types import RunMode
 from omegaconf import DictConfig
 
-from grail.config import CONF_DIR, register_configs, validate
+from grail.config import CONF_DIR, build, register_configs, validate
 from grail.errors import ConfigError, GrailError
 
 log = logging.getLogger("grail")
@@ -94,28 +95,37 @@ def precheck(overrides: Sequence[str], config_name: str = "config") -> None:
         raise ConfigError(f"bad override: {str(exc).splitlines()[0]}") from None
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        for point in points:
+        for i, point in enumerate(points):
             try:
                 cfg = compose(config_name=config_name, overrides=point)
             except Exception as exc:
                 raise ConfigError(_explain(exc, point)) from None
             validate(cfg)
             _check_parts(cfg)
+            if i == 0:
+                _check_environment(cfg)
     GlobalHydra.instance().clear()
+
+
+def _check_environment(cfg: DictConfig) -> None:
+    """What the machine must offer before a run starts: a writable outputs folder with room,
+    a reachable run store, and the API key a real provider needs (its name, never its value)."""
+    from pathlib import Path
+
+    from grail.tracking import check_writable
+
+    check_writable(Path(cfg.paths.outputs), "paths.outputs")
+    build(cfg.tracking).check()
+    key_env = cfg.llm.get("api_key_env")
+    if key_env and not os.environ.get(key_env):
+        raise ConfigError(f"llm.api_key_env: the environment variable {key_env} is not set; "
+                          f"export it with the API key of {cfg.llm.model}")
 
 
 def _check_parts(cfg: DictConfig) -> None:
     """Build the parts whose constructors check relations between values, or their input files."""
-    from hydra.errors import InstantiationException
-    from hydra.utils import instantiate
-
     for part in (cfg.actuation, cfg.simulator):  # a replay simulator reads and checks its log here
-        try:
-            instantiate(part)
-        except InstantiationException as exc:
-            if isinstance(exc.__cause__, GrailError):
-                raise exc.__cause__ from None
-            raise
+        build(part)
 
 
 def _task(cfg: DictConfig) -> float:
@@ -124,7 +134,9 @@ def _task(cfg: DictConfig) -> float:
     hydra_cfg = HydraConfig.get()
     try:
         result = pipeline.run(cfg, hydra_cfg.runtime.output_dir)
-    except GrailError as exc:
+    except (GrailError, OSError) as exc:
+        if isinstance(exc, OSError):  # a full disk or a folder made read-only during the run
+            exc = GrailError(f"cannot write {exc.filename or 'a file'}: {exc.strerror or exc}")
         log.error("%s", exc)
         if hydra_cfg.mode == RunMode.MULTIRUN:
             return float("nan")  # one bad job must not take the sweep down

@@ -470,3 +470,19 @@ def one_line(exc: BaseException) -> str:
     if full_key and full_key not in first:
         return f"{full_key}: {first}"
     return first
+
+
+def build(node: Any) -> Any:
+    """``hydra.utils.instantiate``, with a GrailError raised by a constructor passed on as itself
+    (Hydra wraps it in a multi-line InstantiationException)."""
+    from hydra.errors import InstantiationException
+    from hydra.utils import instantiate
+
+    from grail.errors import GrailError
+
+    try:
+        return instantiate(node)
+    except InstantiationException as exc:
+        if isinstance(exc.__cause__, GrailError):
+            raise exc.__cause__ from None
+        raise

@@ -473,12 +473,15 @@ def drill_kill(workdir: Path, answered_before_kill: int = 10) -> Outcome:
         asked_again = {r.digest for r in server.requests[cut_at:]} & before
         stored, bad = _store_facts(outputs, server)
         requests = len(server.requests) - cut_at
-    ok = proc.returncode == -signal.SIGKILL and rerun.returncode == 0 and not asked_again and not bad
+    statuses = sorted(r.info.status for r in mlflow_runs(outputs))
+    ok = (proc.returncode == -signal.SIGKILL and rerun.returncode == 0 and not asked_again and not bad
+          and statuses == ["FINISHED", "KILLED"])
     outcome = (f"killed after {len(before)} answers; rerun exit {rerun.returncode}, "
-               f"{requests} requests, {len(asked_again)} for a prompt answered before the kill")
+               f"{requests} requests, {len(asked_again)} for a prompt answered before the kill; "
+               f"MLflow: {', '.join(statuses)}")
     facts = {"killed_returncode": proc.returncode, "answered_before_kill": len(before), "rerun": rerun,
              "rerun_requests": requests, "asked_again": len(asked_again), "bad_stored": bad,
-             "mlflow_statuses": sorted(r.info.status for r in mlflow_runs(outputs))}
+             "mlflow_statuses": statuses}
     return Outcome("kill -9, rerun", "SIGKILL during candidate labelling", "rerun asks nothing already answered",
                    outcome, requests, stored, ok, time.monotonic() - started, facts)
 

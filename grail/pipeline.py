@@ -1,6 +1,6 @@
 """Orders the stages. ``run(cfg, run_dir)`` is the whole pipeline without the command line.
 
-Every part is built from config with ``hydra.utils.instantiate`` before any file is written, so
+Every part is built from config (``grail.config.build``, Hydra's instantiate) before any file is written, so
 a value that a constructor rejects stops the run with nothing half-written. MLflow is only
 touched here, through :class:`grail.tracking.MLflowTracker`.
 """
@@ -12,16 +12,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 from sklearn.metrics import adjusted_rand_score
 
 from grail import trajectory
-from grail.config import validate
+from grail.config import build, validate
 from grail.analysis.stage import run_analysis_stage
 from grail.experiments.color_maze import run_color_maze_experiment
 from grail.pddl.genplan import GeneralizedPlanner, run_genplan_stage
 from grail.pddl.stage import run_domain_stage
+from grail.report.html import write_report
 from grail.sim import maze_world
 from grail.sim.execution import run_execution_stage
 from grail.symbols.grounding import GroundedSymbol
@@ -51,13 +51,13 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
     """Simulate, then find and ground the action symbols; log everything to MLflow."""
     validate(cfg)
     run_dir = Path(run_dir)
-    simulator = instantiate(cfg.simulator)
-    actuation = instantiate(cfg.actuation)
-    transform = instantiate(cfg.transform)
-    clusterer = instantiate(cfg.clustering)
-    client = instantiate(cfg.llm)
-    tracker = instantiate(cfg.tracking)
-    planner = instantiate(cfg.planner) if cfg.planner is not None else None
+    simulator = build(cfg.simulator)
+    actuation = build(cfg.actuation)
+    transform = build(cfg.transform)
+    clusterer = build(cfg.clustering)
+    client = build(cfg.llm)
+    tracker = build(cfg.tracking)
+    planner = build(cfg.planner) if cfg.planner is not None else None
     # Fast Downward validates domains and replans ablations; a generalized planner carries its own.
     fast_downward = getattr(planner, "validator", planner)
 
@@ -117,16 +117,20 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
                 metrics.update(_execution_metrics(execution))
         metrics.update({f"llm_{k}": float(v) for k, v in client.stats().items()})
         metrics.update({f"time_{k}_s": v for k, v in timings.items()})
+        result = RunResult(run_dir, metrics, stage.symbols, tracker.link, metrics[cfg.sweep_metric], files,
+                           domain_stage, execution, analysis, color, genplan)
+        files["report"] = write_report(run_dir, (run_dir / "config.yaml").read_text(), metrics, tracker.link,
+                                       summary(result))
         tracker.log_metrics(metrics)
         tracker.log_artifacts(run_dir)
         tracker.end("FINISHED")
     except BaseException:
-        tracker.log_artifacts(run_dir)  # every attempt made so far stays inspectable
-        tracker.end("FAILED")
+        try:
+            tracker.log_artifacts(run_dir)  # every attempt made so far stays inspectable
+        finally:
+            tracker.end("FAILED")
         raise
-    objective = metrics[cfg.sweep_metric]
-    return RunResult(run_dir, metrics, stage.symbols, tracker.link, objective, files, domain_stage, execution,
-                     analysis, color, genplan)
+    return result
 
 
 def _sim_kwargs(cfg: DictConfig, simulator: Any) -> dict[str, Any]:

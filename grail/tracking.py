@@ -20,6 +20,7 @@ import logging
 import math
 import os
 import shutil
+import socket
 import tempfile
 import time
 import urllib.error
@@ -39,6 +40,7 @@ SWEEP_JOB_TAG = "grail.sweep_job"  # the job number within the sweep
 ROLE_TAG = "grail.role"  # "sweep" on a parent run
 PARENT_TAG = "mlflow.parentRunId"  # MLflow's own nesting tag (the UI shows children under the parent)
 PARENT_FILE = "mlflow_parent.json"  # in the sweep folder: the parent run the jobs attach to
+HOST_TAG, PID_TAG = "grail.host", "grail.pid"  # who runs it: a run whose process died is closed as KILLED
 SERVER_CHECK_TIMEOUT_S = 5.0
 MIN_FREE_MB = 64  # a full run writes about 10 MB (run folder + artifact copy); this leaves room for several
 
@@ -143,7 +145,10 @@ class MLflowTracker:
         _atomic_write(sweep_dir / PARENT_FILE, json.dumps(record, indent=2))
 
     def end_sweep(self, sweep_dir: Path, sweep_metric: str) -> None:
-        """Close the parent run: job counts, the sweep metric's range, and the sweep folder's own files."""
+        """Close the parent run: job counts, the sweep metric's range, and the sweep folder's own files.
+
+        The parent ends FINISHED only when every job run did; otherwise FAILED, so a broken sweep shows.
+        """
         record = read_parent(Path(sweep_dir))
         if not self.enabled or record is None:
             return
@@ -163,7 +168,8 @@ class MLflowTracker:
         self.end("FINISHED" if children and len(finished) == len(children) else "FAILED")
 
     def _job_tags(self) -> dict[str, str]:
-        """Sweep tags and the parent link of a multirun job (empty outside a multirun)."""
+        """Sweep tags and the parent link of a multirun job (empty outside a multirun); an unnamed
+        job run is named after its swept values (``job 3: transform.k=10``)."""
         job = hydra_sweep_job()
         if job is None:
             return {}
@@ -206,11 +212,38 @@ class MLflowTracker:
         from mlflow.entities import Param
 
         self._connect()
-        run = self._client.create_run(self.experiment_id, run_name=self.run_name, tags=dict(tags))
+        self._close_orphans()
+        tags = {**dict(tags), HOST_TAG: socket.gethostname(), PID_TAG: str(os.getpid())}
+        run = self._client.create_run(self.experiment_id, run_name=self.run_name, tags=tags)
         self.run_id = run.info.run_id
         items = [Param(k, v) for k, v in params.items()]
         for i in range(0, len(items), 100):  # MLflow takes at most 100 params per batch
             self._client.log_batch(self.run_id, params=items[i:i + 100])
+
+
+    def _close_orphans(self) -> None:
+        """Mark KILLED the RUNNING runs of this host whose process is gone (kill -9, power loss),
+        so a crash never leaves a run that looks as if it were still going."""
+        host = socket.gethostname()
+        running = self._client.search_runs(
+            [self.experiment_id], filter_string=f"attributes.status = 'RUNNING' and tags.`{HOST_TAG}` = '{host}'",
+            max_results=1000)
+        for run in running:
+            pid = int(run.data.tags.get(PID_TAG, "0") or 0)
+            if pid > 0 and not _alive(pid):
+                log.warning("MLflow run %s (pid %d) was left RUNNING by a process that died; marking it KILLED",
+                            run.info.run_id, pid)
+                self._client.set_terminated(run.info.run_id, status="KILLED")
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process: alive
+        return True
+    return True
 
 
 # --------------------------------------------------------------------------------- sweeps

@@ -144,3 +144,22 @@ def test_no_valid_domain_stops_with_the_last_error(tmp_path: Path) -> None:
     assert len(lines) == 1 and "no valid domain after 0 repair round(s)" in lines[0] and "does not parse" in lines[0]
     (run_dir,) = _run_dirs(outputs)
     assert (run_dir / "domain_attempts" / "round0_reply.txt").is_file()  # every attempt is kept
+
+
+def test_generalized_planner_is_debugged_through_every_failure_category(tmp_path: Path) -> None:
+    outputs = tmp_path / "outputs"
+    result = run_grail("planner=generalized", "llm.offline.genplan_mistake=walk", "planner.max_debug=6",
+                       "analysis.enabled=false", "execution.mazes=1", "tracking.enabled=false", outputs=outputs)
+    assert result.returncode == 0, result.stderr[-3000:]
+    (run_dir,) = _run_dirs(outputs)
+    summary = json.loads((run_dir / "genplan" / "summary.json").read_text())
+    feedback = " ".join((run_dir / "genplan" / f"round{k}_feedback.txt").read_text() for k in range(6))
+    for category in ("syntax", "exception", "time", "ill-formed", "inapplicable", "goal"):
+        assert category in feedback.lower(), category
+    import pandas as pd
+
+    evaluation = pd.read_csv(run_dir / "genplan" / "evaluation.csv")
+    assert len(evaluation) == 25 and evaluation["valid"].all()
+    assert (evaluation["length"] >= evaluation["optimal_length"]).all()
+    assert "accepted after 6 debug round(s)" in result.stdout
+    assert summary

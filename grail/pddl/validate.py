@@ -33,7 +33,7 @@ from pddl.logic.base import And, ExistsCondition, ForallCondition, Formula, Impl
 from pddl.logic.effects import Forall, When
 from pddl.logic.functions import FunctionExpression
 from pddl.logic.predicates import DerivedPredicate, EqualTo, Predicate
-from pddl.logic.terms import Constant, Term, Variable
+from pddl.logic.terms import Term, Variable
 from pddl.parser import GRAMMAR_FILE
 from pddl.parser.domain import DomainParser
 from pddl.parser.problem import ProblemParser

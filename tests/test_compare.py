@@ -1,0 +1,165 @@
+"""Comparing runs: ``grail-compare`` over a real MLflow store, and a run recorded by a real ``mlflow server``."""
+
+from __future__ import annotations
+
+import csv
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+from conftest import REPO, run_grail
+
+from grail.errors import ConfigError
+from grail.tracking import PARENT_TAG, SWEEP_TAG, MLflowTracker
+
+SERVER_START_S = 400  # a loaded 2-core machine needs minutes to import and start mlflow server
+
+
+def _compare(*args: str) -> subprocess.CompletedProcess:
+    env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
+    return subprocess.run([sys.executable, "-m", "grail.compare", *args], cwd=REPO, env=env,
+                          capture_output=True, text=True, timeout=120)
+
+
+@pytest.fixture
+def store(tmp_path: Path) -> tuple[str, str]:
+    """A SQLite store with two plain runs and a sweep (parent + three jobs), written by GRAIL's tracker."""
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    for k, ari in (("10.0", 0.95), ("30.0", 0.90)):
+        tracker = MLflowTracker(tracking_uri=uri, experiment="cmp", run_name=f"plain k={k}")
+        tracker.start({"transform.k": k, "seed": "0"})
+        tracker.log_metrics({"ari": ari, "n_clusters": 4})
+        tracker.end()
+    parent = MLflowTracker(tracking_uri=uri, experiment="cmp")
+    parent.start_sweep(tmp_path / "sweep", {"swept": "clustering.min_cluster_size"}, ["clustering.min_cluster_size"])
+    for job, (mcs, dbcv) in enumerate((("10", 0.21), ("30", 0.35), ("60", 0.28))):
+        tracker = MLflowTracker(tracking_uri=uri, experiment="cmp", run_name=f"job {job}")
+        tracker.start({"transform.k": "10.0", "clustering.min_cluster_size": mcs, "seed": "0"},
+                      tags={SWEEP_TAG: str((tmp_path / "sweep").resolve()), PARENT_TAG: parent.run_id})
+        tracker.log_metrics({"ari": 0.9, "dbcv": dbcv, "n_clusters": 4})
+        tracker.end("FINISHED" if job < 2 else "FAILED")
+    return uri, "cmp"
+
+
+def test_latest_sweep_table_shows_the_varied_parameter_and_writes_csv(store: tuple[str, str], tmp_path: Path) -> None:
+    uri, experiment = store
+    out = tmp_path / "table.csv"
+    result = _compare("--tracking-uri", uri, "--experiment", experiment, "--sweep", "latest",
+                      "--metrics", "dbcv,ari", "--sort", "dbcv", "--csv", str(out))
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert lines[0].split() == ["run", "run_id", "status", "clustering.min_cluster_size", "dbcv", "ari"]
+    assert [line.split()[:2] for line in lines[1:4]] == [["job", "1"], ["job", "2"], ["job", "0"]]  # by dbcv
+    assert "FAILED" in lines[2] and "transform.k" not in lines[0]  # the same in every job: not shown
+    rows = list(csv.DictReader(out.open()))
+    assert [(r["clustering.min_cluster_size"], float(r["dbcv"])) for r in rows] == [("30", 0.35), ("60", 0.28), ("10", 0.21)]
+    assert all(len(r["run_id"]) == 32 for r in rows)
+
+
+def test_experiment_table_leaves_sweep_parents_out(store: tuple[str, str]) -> None:
+    uri, experiment = store
+    result = _compare("--tracking-uri", uri, "--experiment", experiment, "--metrics", "ari")
+    assert result.returncode == 0, result.stderr
+    body = result.stdout.splitlines()[1:]
+    assert len(body) == 5 and not any(line.startswith("sweep") for line in body)
+    assert "transform.k" in result.stdout and "clustering.min_cluster_size" in result.stdout
+
+
+@pytest.mark.parametrize("args, message", [
+    (("--metrics", "nope"), "--metrics: 'nope' is in none of the runs; metrics there: ari, dbcv, "),
+    (("--experiment", "missing"), "--experiment=missing: no such experiment in sqlite:///"),
+    (("--sweep", "/no/such/sweep"), "--sweep=/no/such/sweep: no job runs tagged grail.sweep=/no/such/sweep"),
+    (("--sort", "speed"), "--sort=speed: not a column of the table; columns: run, run_id, status"),
+])
+def test_bad_arguments_are_one_line(store: tuple[str, str], args: tuple[str, ...], message: str) -> None:
+    uri, experiment = store
+    result = _compare("--tracking-uri", uri, "--experiment", experiment, *args)
+    assert result.returncode == 2
+    (line,) = result.stderr.strip().splitlines()
+    assert line.startswith("grail-compare: error: " + message)
+
+
+def test_missing_store_is_one_line_and_creates_nothing(tmp_path: Path) -> None:
+    result = _compare(f"paths.outputs={tmp_path}/none")
+    assert result.returncode == 2
+    assert result.stderr.strip() == (f"grail-compare: error: no MLflow store at {tmp_path}/none/mlflow.db; "
+                                     "run grail first, or pass --tracking-uri")
+    assert not (tmp_path / "none").exists()
+
+
+def test_unreachable_tracking_server_is_one_line() -> None:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    tracker = MLflowTracker(tracking_uri=f"http://127.0.0.1:{port}")
+    expected = rf"^tracking.tracking_uri=http://127.0.0.1:{port}: no MLflow server answers there"
+    with pytest.raises(ConfigError, match=expected):
+        tracker.check()
+
+
+# --------------------------------------------------------------------------------- a real server
+
+
+@pytest.fixture(scope="module")
+def mlflow_server(tmp_path_factory: pytest.TempPathFactory):
+    """``mlflow server`` on loopback with its own SQLite backend and artifact root; yields (uri, root)."""
+    root = tmp_path_factory.mktemp("mlflow_server")
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    mlflow = Path(sys.executable).with_name("mlflow")
+    log = (root / "server.log").open("w")
+    proc = subprocess.Popen([str(mlflow), "server", "--host", "127.0.0.1", "--port", str(port), "--workers", "1",
+                             "--backend-store-uri", f"sqlite:///{root}/backend.db",
+                             "--artifacts-destination", str(root / "artifacts")],
+                            env={**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}, stdout=log,
+                            stderr=subprocess.STDOUT, start_new_session=True)
+    uri = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + SERVER_START_S
+    try:
+        while True:
+            try:
+                with urllib.request.urlopen(f"{uri}/health", timeout=5) as answer:
+                    if answer.read() == b"OK":
+                        break
+            except OSError:
+                pass
+            if proc.poll() is not None or time.monotonic() > deadline:
+                raise RuntimeError(f"mlflow server did not start: {(root / 'server.log').read_text()[-2000:]}")
+            time.sleep(1)
+        yield uri, root
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)  # the server's own process group (it has workers)
+        log.close()
+
+
+@pytest.mark.slow
+def test_run_recorded_by_a_real_tracking_server(mlflow_server: tuple[str, Path], outputs: Path) -> None:
+    from mlflow.tracking import MlflowClient
+
+    uri, root = mlflow_server
+    result = run_grail(f"tracking.tracking_uri={uri}", "domain.mazes.n=3", "execution.mazes=1",
+                       "symbols.candidates.policy=sample", outputs=outputs)
+    assert result.returncode == 0, result.stderr[-3000:]
+    client = MlflowClient(uri)
+    (run,) = client.search_runs([client.get_experiment_by_name("grail").experiment_id])
+    assert run.info.status == "FINISHED"
+    assert run.data.params["transform.k"] == "10.0" and run.data.params["domain.mazes.n"] == "3"
+    assert run.data.metrics["n_clusters"] == 4 and run.data.metrics["mazes"] == 3
+    local = Path(client.download_artifacts(run.info.run_id, "domain.pddl", str(outputs)))
+    domain = local.read_text()
+    assert domain.lstrip().startswith("(define (domain")
+    assert list(root.glob(f"artifacts/*/{run.info.run_id}/artifacts/domain.pddl"))  # stored by the server
+    assert f"{uri}/#/experiments/{run.info.experiment_id}/runs/{run.info.run_id}" in result.stdout
+    table = _compare("--tracking-uri", uri, "--experiment", "grail", "--metrics", "n_clusters,mazes")
+    assert table.returncode == 0 and run.info.run_id[:8] in table.stdout

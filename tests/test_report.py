@@ -1,0 +1,123 @@
+"""report.html: self-contained, and its figures really render in a browser (headless Chromium)."""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+import pytest  # noqa: E402
+from conftest import run_grail  # noqa: E402
+
+from grail.report.html import REPORT_NAME, figure_label, write_report  # noqa: E402
+
+CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+# Appended to a copy of the page: at the load event (which waits for every image to load or fail)
+# it writes each <img>'s decoded pixel width, 0 for an image the browser could not decode.
+PROBE = """<script>
+window.addEventListener('load', () => {
+  const widths = Array.from(document.images).map(i => (i.complete && i.naturalWidth > 0) ? i.naturalWidth : 0);
+  const p = document.createElement('pre'); p.id = 'probe'; p.textContent = JSON.stringify(widths);
+  document.body.appendChild(p);
+});
+</script>"""
+
+
+def rendered_widths(html: Path, workdir: Path) -> list[int]:
+    """Open the page in headless Chromium; the natural width of each image (0 = did not decode)."""
+    chromium = shutil.which("chromium")
+    if chromium is None:
+        pytest.fail("chromium is not installed: `make test` installs it (apt-get install chromium)")
+    probe = workdir / "probe.html"
+    probe.write_text(html.read_text().replace("</body>", PROBE + "</body>"))
+    profile = workdir / "chromium-profile"
+    result = subprocess.run([chromium, *CHROMIUM_FLAGS, f"--user-data-dir={profile}", "--virtual-time-budget=15000",
+                             "--dump-dom", probe.as_uri()], capture_output=True, text=True, timeout=180)
+    found = re.search(r'<pre id="probe">(.*?)</pre>', result.stdout)
+    assert found, f"the probe did not run: {result.stderr[-1500:]}"
+    return json.loads(found.group(1))
+
+
+def _figure(path: Path, width_in: float) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(figsize=(width_in, 2))
+    ax.plot([0, 1, 2], [0, 1, 0])
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+@pytest.fixture
+def run_dir(tmp_path: Path) -> Path:
+    """A run folder as the stages leave it: figures (one in a stage subfolder) and CSV tables."""
+    folder = tmp_path / "run"
+    _figure(folder / "fig3a_trajectory.png", 6)
+    _figure(folder / "analysis" / "fig10b_ranking.png", 4)
+    _figure(folder / "fig6d_mazes.png", 5)
+    pd.DataFrame({"rule": ["move_forward", "turn_left"], "total": [452, 68], "mean": [18.08, 2.72]}).to_csv(
+        folder / "rule_usage.csv", index=False)
+    pd.DataFrame({"row": range(500), "candidate": ["move forward"] * 500}).to_csv(folder / "candidates.csv", index=False)
+    return folder
+
+
+METRICS = {"llm_calls": 1501.0, "llm_cache_hits": 0.0, "llm_prompt_tokens": 70000.0, "llm_completion_tokens": 2402.0,
+           "llm_cost_usd": 0.0123, "time_simulate_s": 3.25, "time_symbols_s": 14.5, "ari": 0.956}
+
+
+def test_report_is_self_contained_with_figures_tables_llm_and_link(run_dir: Path) -> None:
+    path = write_report(run_dir, "transform:\n  _target_: grail.symbols.transform.ArctanTransform\n  k: 10.0\nseed: 0\n",
+                        METRICS, "http://127.0.0.1:5000/#/experiments/1/runs/abc", "GRAIL run finished\n  clusters: 4")
+    assert path == run_dir / REPORT_NAME
+    html = path.read_text()
+    sources = re.findall(r'<img src="([^"]*)"', html)
+    assert len(sources) == 3 and all(s.startswith("data:image/png;base64,") for s in sources)
+    assert not re.search(r'(src|href)="(?!data:|http://127.0.0.1:5000/#/experiments/1/runs/abc)', html)
+    order = [html.index(label) for label in ("Fig. 3A", "Fig. 6D", "Fig. 10B")]
+    assert order == sorted(order)  # the paper's figure order, wherever the stage wrote them
+    assert "Odometry recorded while the robot ran the initial actuation sequence." in html
+    assert "Rule usage (Fig. 9)" in html and "<td>move_forward</td>" in html and "18.08" in html
+    assert "candidates.csv (500 rows)" in html  # too long to show: named, not dumped
+    assert "ArctanTransform" in html and "k=10.0" in html
+    assert re.search(r"requests sent</td><td class=\"num\">1501<", html)
+    assert re.search(r"cost \(USD\)</td><td class=\"num\">0.0123<", html)
+    assert re.search(r"simulate</td><td class=\"num\">3.25<", html)
+    assert '<a href="http://127.0.0.1:5000/#/experiments/1/runs/abc">' in html
+
+
+def test_figures_render_in_headless_chromium(run_dir: Path, tmp_path: Path) -> None:
+    path = write_report(run_dir, "seed: 0\n", METRICS, "sqlite:///x/mlflow.db run abc", "")
+    assert rendered_widths(path, tmp_path) == [600, 500, 400]  # fig3a, fig6d, analysis/fig10b, in pixels
+
+
+def test_the_browser_check_catches_a_broken_figure(run_dir: Path, tmp_path: Path) -> None:
+    path = write_report(run_dir, "seed: 0\n", METRICS, "", "")
+    html = path.read_text()
+    first = html.index("data:image/png;base64,") + len("data:image/png;base64,")
+    path.write_text(html[:first] + "iVBORw0KGgoAAAANSUhEUgAA" + html[first + 200:])  # a corrupt PNG
+    assert rendered_widths(path, tmp_path)[0] == 0
+
+
+def test_figure_labels_follow_the_paper() -> None:
+    assert figure_label("fig3bd_clustering") == ("Fig. 3B–D", "HDBSCAN on the raw odometry (B) and on the "
+                                                 "scaled-arctangent transformed data (C, D).")
+    assert figure_label("fig12x_new_panel") == ("Fig. 12X", "New panel")
+    assert figure_label("before_after") == ("before after", "")
+
+
+@pytest.mark.slow
+def test_report_of_a_real_run_renders_its_figures(outputs: Path, tmp_path: Path) -> None:
+    result = run_grail("experiment=symbols_only", "symbols.candidates.policy=sample", outputs=outputs)
+    assert result.returncode == 0, result.stderr[-3000:]
+    (run,) = (p for p in (outputs / "runs").glob("*/*") if p.is_dir())
+    path = write_report(run, (run / "config.yaml").read_text(), {"llm_calls": 20.0}, "sqlite:///x run y", result.stdout)
+    widths = rendered_widths(path, tmp_path)
+    assert len(widths) == len(list(run.rglob("*.png"))) >= 3 and all(w > 0 for w in widths)
+    assert "Fig. 3B–D" in path.read_text() and "HDBSCANClusterer" in path.read_text()
