@@ -21,7 +21,8 @@ import pandas as pd
 from omegaconf import OmegaConf
 
 REPORT_NAME = "report.html"
-MAX_TABLE_ROWS = 60  # a longer CSV (e.g. one row per observation) is listed, not shown
+MAX_TABLE_ROWS = 60  # a longer CSV (e.g. one row per observation) is shown as a snippet
+SNIPPET_ROWS = 12
 _FIGURE_ID = re.compile(r"^fig(?P<number>\d+)(?P<panels>[a-z]*)(?:_(?P<rest>.*))?$")
 
 # The paper's captions for the figures the stages draw, keyed by the id in the file name (fig<id>_...).
@@ -86,8 +87,11 @@ figcaption { font-size: .9em; color: #444; } .muted { color: #888; font-size: .8
 <h2>Tables</h2>
 {% for t in tables %}<h3>{{ t.title }} <span class="muted">({{ t.path }})</span></h3>{{ t.html | safe }}
 {% else %}<p class="muted">This run wrote no tables.</p>{% endfor %}
-{% if long_tables %}<p class="muted">In the run folder, too long to show here:
+{% if long_tables %}<p class="muted">Shown in part (the whole table is in the run folder):
 {% for path, rows in long_tables %}{{ path }} ({{ rows }} rows){% if not loop.last %}, {% endif %}{% endfor %}</p>{% endif %}
+{% if domains %}<h2>PDDL domains</h2>
+{% for d in domains %}<h3>{{ d.path }}</h3><pre>{{ d.text }}</pre>
+{% endfor %}{% endif %}
 
 <h2>LLM</h2>
 <table>{% for label, value in llm_rows %}<tr><td>{{ label }}</td><td class="num">{{ value }}</td></tr>{% endfor %}</table>
@@ -114,7 +118,7 @@ def write_report(run_dir: Path, config_yaml: str, metrics: dict[str, float], tra
         run_dir=str(run_dir), written=dt.datetime.now().strftime("%Y-%m-%d %H:%M:%S"),
         link=tracking_link, link_href=tracking_link if tracking_link.startswith(("http://", "https://")) else "",
         summary=summary.strip("\n"), config_rows=config_rows(config_yaml), config_yaml=config_yaml,
-        figures=_figures(run_dir), tables=tables, long_tables=long_tables,
+        figures=_figures(run_dir), tables=tables, long_tables=long_tables, domains=_domains(run_dir),
         llm_rows=[(label, _number(metrics[key])) for key, label in LLM_METRICS if key in metrics],
         timing_rows=[(k[len("time_"):-len("_s")], _number(v)) for k, v in metrics.items()
                      if k.startswith("time_") and k.endswith("_s")],
@@ -185,12 +189,20 @@ def _tables(run_dir: Path) -> tuple[list[dict[str, str]], list[tuple[str, int]]]
         except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError):
             long_tables.append((relative, 0))
             continue
+        title = TABLE_TITLES.get(path.name, relative)
         if len(frame) > MAX_TABLE_ROWS:
             long_tables.append((relative, len(frame)))
-            continue
+            # a snippet, as the paper's Fig. 4B shows a few observations with their candidates
+            frame, title = frame.head(SNIPPET_ROWS), f"{title}: the first {SNIPPET_ROWS} of {len(frame)} rows"
         html = frame.to_html(index=False, border=0, na_rep="", float_format=lambda v: f"{v:.4g}")
-        shown.append({"title": TABLE_TITLES.get(path.name, relative), "path": relative, "html": html})
+        shown.append({"title": title, "path": relative, "html": html})
     return shown, long_tables
+
+
+def _domains(run_dir: Path) -> list[dict[str, str]]:
+    """The run's PDDL domains (Fig. 6A: the generated one; pruned or inverted ones when present)."""
+    paths = [p for p in sorted(run_dir.rglob("*.pddl")) if "domain" in p.name and "attempts" not in str(p)]
+    return [{"path": str(p.relative_to(run_dir)), "text": p.read_text()} for p in paths]
 
 
 def _number(value: Any) -> str:
