@@ -396,6 +396,8 @@ class LLMClient:
         key = os.environ.get(self.api_key_env) if self.api_key_env else None
         if key:
             detail = detail.replace(key, "***")  # a server may echo the key back in its error text
+        if isinstance(exc, _Unusable):
+            return f"unusable reply: {detail}"
         prefix = f"HTTP {status} {kind}" if status is not None else kind
         return f"{prefix}: {detail}" if detail else prefix
 
