@@ -16,13 +16,13 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Iterable, Mapping
-from types import ModuleType, TracebackType
+from types import ModuleType
 from typing import Any
 
 import numpy as np
 
 from grail.errors import ConfigError
-from grail.sim.pybullet_sim import MODELS_DIR, PyBulletSimulator, PyBulletWorld, _robot_model, check_twist
+from grail.sim.pybullet_sim import MODELS_DIR, PyBulletSimulator, WorldBase, _robot_model, check_twist
 
 log = logging.getLogger(__name__)
 
@@ -45,7 +45,7 @@ def import_drake() -> ModuleType:
     return drake
 
 
-class DrakeWorld:
+class DrakeWorld(WorldBase):
     """A Drake diagram (MultibodyPlant + SceneGraph) holding a ground, a square room and the robot.
 
     Drake fixes a plant's geometry when it is finalized, so boxes are collected first and the
@@ -54,15 +54,6 @@ class DrakeWorld:
     :class:`~grail.sim.pybullet_sim.PyBulletWorld`; use it as a context manager too.
     """
 
-    # The base controller (acceleration-limited ramp towards the target twist), the clock, the
-    # room and the fixed-rate drive loop are the PyBullet world's: they only use this class's
-    # set_twist/add_box/sample/step, so both backends share one implementation.
-    command = PyBulletWorld.command
-    _ramp = PyBulletWorld._ramp
-    _build_room = PyBulletWorld._build_room
-    drive = PyBulletWorld.drive
-    touches_room_walls = PyBulletWorld.touches_room_walls
-    time_s = PyBulletWorld.time_s
 
     def __init__(
         self,
@@ -97,12 +88,6 @@ class DrakeWorld:
         """Drop the diagram (idempotent); the world cannot be used afterwards."""
         self._simulator = None
         self._closed = True
-
-    def __enter__(self) -> DrakeWorld:
-        return self
-
-    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None) -> None:
-        self.close()
 
     # -- scene ------------------------------------------------------------------------------
 

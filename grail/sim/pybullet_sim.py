@@ -18,6 +18,7 @@ from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
+from typing import Self
 
 import numpy as np
 import pandas as pd
@@ -116,7 +117,75 @@ def check_twist(robot: str, twist: Mapping[str, float], where: str = "twist") ->
         raise ConfigError(f"{where}.v={v!r}: robot {robot!r} is a differential drive and cannot move sideways; use v=0")
 
 
-class PyBulletWorld:
+class WorldBase:
+    """What every simulator world shares, whatever its physics engine.
+
+    A subclass provides the constructor (setting ``physics_hz``, ``accel_limits``, ``_target``,
+    ``_command``, ``_steps`` and ``wall_ids``) and the engine calls ``close``, ``add_box``,
+    ``set_twist``, ``step``, ``sample`` and ``in_collision_with``; the base controller (the
+    acceleration-limited ramp), the clock, the room and the fixed-rate drive loop are written once here.
+    """
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None) -> None:
+        self.close()
+
+    def _build_room(self, side: float) -> list[int]:
+        """Four thin walls whose inner faces enclose a ``side`` x ``side`` square centred at the origin."""
+        offset = side / 2.0 + WALL_THICKNESS_M / 2.0
+        length = side + 2.0 * WALL_THICKNESS_M
+        return [
+            self.add_box((offset, 0.0), (WALL_THICKNESS_M, length, WALL_HEIGHT_M)),
+            self.add_box((-offset, 0.0), (WALL_THICKNESS_M, length, WALL_HEIGHT_M)),
+            self.add_box((0.0, offset), (length, WALL_THICKNESS_M, WALL_HEIGHT_M)),
+            self.add_box((0.0, -offset), (length, WALL_THICKNESS_M, WALL_HEIGHT_M)),
+        ]
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time since the world was built (s), counted in physics steps."""
+        return self._steps / self.physics_hz
+
+    def command(self, twist: Mapping[str, float]) -> None:
+        """Set the target twist; :meth:`step` ramps the wheel command to it within the acceleration limits."""
+        check_twist(self.robot_name, twist)
+        self._target = {k: float(twist.get(k, 0.0)) for k in self._target}
+        if not any(self.accel_limits.values()):
+            self._command = dict(self._target)
+            self.set_twist(self._command)
+
+    def _ramp(self) -> None:
+        dt = 1.0 / self.physics_hz
+        changed = False
+        for key, target in self._target.items():
+            current, limit = self._command[key], self.accel_limits[key]
+            if current != target:
+                delta = target - current
+                if limit > 0 and abs(delta) > limit * dt:
+                    delta = math.copysign(limit * dt, delta)
+                self._command[key] = current + delta
+                changed = True
+        if changed:
+            self.set_twist(self._command)
+
+    def drive(self, twist: Mapping[str, float], duration_s: float, rate_hz: float) -> list[dict[str, float]]:
+        """Hold ``twist`` for ``duration_s`` and return a sample every 1/rate_hz s (taken at the start of each interval)."""
+        substeps = _substeps(self.physics_hz, rate_hz)
+        self.command(twist)
+        samples = []
+        for _ in range(round(duration_s * rate_hz)):
+            samples.append(self.sample())
+            self.step(substeps)
+        return samples
+
+    def touches_room_walls(self) -> bool:
+        """Whether the robot touched one of the room's four walls in the last physics step."""
+        return self.in_collision_with(self.wall_ids)
+
+
+class PyBulletWorld(WorldBase):
     """One private PyBullet client (DIRECT mode) holding a ground plane, a square room and the robot.
 
     A private client (never the global one) lets several worlds live in one process, e.g. one
@@ -187,12 +256,6 @@ class PyBulletWorld:
             self._p.disconnect()
             self._p = None
 
-    def __enter__(self) -> PyBulletWorld:
-        return self
-
-    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None) -> None:
-        self.close()
-
     # -- scene ------------------------------------------------------------------------------
 
     def add_box(self, center_xy: tuple[float, float], size_xyz: tuple[float, float, float]) -> int:
@@ -208,23 +271,7 @@ class PyBulletWorld:
             basePosition=(center_xy[0], center_xy[1], half[2]),
         )
 
-    def _build_room(self, side: float) -> list[int]:
-        """Four thin walls whose inner faces enclose a ``side`` x ``side`` square centred at the origin."""
-        offset = side / 2.0 + WALL_THICKNESS_M / 2.0
-        length = side + 2.0 * WALL_THICKNESS_M
-        return [
-            self.add_box((offset, 0.0), (WALL_THICKNESS_M, length, WALL_HEIGHT_M)),
-            self.add_box((-offset, 0.0), (WALL_THICKNESS_M, length, WALL_HEIGHT_M)),
-            self.add_box((0.0, offset), (length, WALL_THICKNESS_M, WALL_HEIGHT_M)),
-            self.add_box((0.0, -offset), (length, WALL_THICKNESS_M, WALL_HEIGHT_M)),
-        ]
-
     # -- robot state ------------------------------------------------------------------------
-
-    @property
-    def time_s(self) -> float:
-        """Simulated time since the world was built (s), counted in physics steps."""
-        return self._steps / self.physics_hz
 
     def reset_pose(self, x: float, y: float, yaw: float) -> None:
         """Put the robot at rest at (x, y) facing ``yaw`` (rad), e.g. at a maze's start cell."""
@@ -290,28 +337,6 @@ class PyBulletWorld:
             forces=[torque, torque],
         )
 
-    def command(self, twist: Mapping[str, float]) -> None:
-        """Set the target twist; :meth:`step` ramps the wheel command to it within the acceleration limits."""
-        check_twist(self.robot_name, twist)
-        self._target = {k: float(twist.get(k, 0.0)) for k in self._target}
-        if not any(self.accel_limits.values()):
-            self._command = dict(self._target)
-            self.set_twist(self._command)
-
-    def _ramp(self) -> None:
-        dt = 1.0 / self.physics_hz
-        changed = False
-        for key, target in self._target.items():
-            current, limit = self._command[key], self.accel_limits[key]
-            if current != target:
-                delta = target - current
-                if limit > 0 and abs(delta) > limit * dt:
-                    delta = math.copysign(limit * dt, delta)
-                self._command[key] = current + delta
-                changed = True
-        if changed:
-            self.set_twist(self._command)
-
     def step(self, n: int = 1) -> None:
         """Advance physics by ``n`` steps of 1/physics_hz s, ramping the command towards its target."""
         p = self.client
@@ -342,25 +367,10 @@ class PyBulletWorld:
         p.applyExternalForce(self.robot_id, -1, (world_from_body @ force).tolist(), pos, pybullet.WORLD_FRAME)
         p.applyExternalTorque(self.robot_id, -1, [0.0, 0.0, torque], pybullet.WORLD_FRAME)
 
-    def drive(self, twist: Mapping[str, float], duration_s: float, rate_hz: float) -> list[dict[str, float]]:
-        """Hold ``twist`` for ``duration_s`` and return a sample every 1/rate_hz s (taken at the start of each interval)."""
-        substeps = _substeps(self.physics_hz, rate_hz)
-        self.command(twist)
-        samples = []
-        for _ in range(round(duration_s * rate_hz)):
-            samples.append(self.sample())
-            self.step(substeps)
-        return samples
-
     def in_collision_with(self, body_ids: Iterable[int]) -> bool:
         """Whether the robot touched any of ``body_ids`` in the last physics step (e.g. a maze wall)."""
         p = self.client
         return any(p.getContactPoints(bodyA=self.robot_id, bodyB=body) for body in body_ids)
-
-    def touches_room_walls(self) -> bool:
-        """Whether the robot touched one of the room's four walls in the last physics step."""
-        return self.in_collision_with(self.wall_ids)
-
 
 def _is_number(value: object) -> bool:
     """A finite int or float (bool excluded: ``True`` is not a rate)."""
