@@ -1,33 +1,47 @@
-"""Run untrusted Python (an LLM-written planner) in a separate, limited process, never in ours.
+"""Run untrusted Python (an LLM-written planner) in separate, limited processes, never in ours.
 
-One call of :func:`run_calls` starts ``python -I -S`` (isolated mode: no site-packages, no
-``PYTHON*`` variables, no script folder on the path) with an EMPTY environment in a fresh
-temporary working folder, sends the program and the calls as JSON on its stdin and reads one
-JSON line per call back from a pipe. Many calls share one process (1,000 mazes cost one
-start-up); each call gets its own wall-clock limit and its own verdict, and a call that kills
-the process is charged to that call while the remaining calls go on in a fresh process.
+One call of :func:`run_calls` starts ``python -I -S grail/sandbox_worker.py`` (isolated mode: no
+site-packages, no ``PYTHON*`` variables) with an EMPTY environment in a fresh temporary working
+folder and sends it the program and the calls as JSON. The worker never runs program code: for
+each call it forks a child that runs the program's top-level code and the call, and reports on
+pipes made for that call alone. The worker fixes each call's deadline when it forks the child and
+kills the child there; it checks what the child sent (one record, a known verdict, the value's
+type and size) and sends us one line per call over a socket the program has no descriptor for
+(and a socket cannot be reopened through ``/proc``). We check every line again, and we give each
+call its own deadline too, fixed when the call starts (the worker's previous line), so a worker
+that stops answering is killed: nothing a program prints or writes moves a deadline.
 
-Layers, outermost first:
+Layers of a child, outermost first (this module is over 400 lines: the parent's half of one
+protocol, its checks and its redaction belong together):
 
-- a separate process in its own session; the parent kills its process group on a time-out;
+- a process of its own, in the worker's session; the parent kills that process group at the end;
 - no network: a new network namespace (``unshare --net``) when the machine allows it;
-- an unprivileged user: when GRAIL runs as root, the worker drops to ``nobody`` (65534) after
-  loading the standard-library modules a program may use and before any program code runs;
-- resource limits set by the worker on itself before any program code runs: CPU time
-  (RLIMIT_CPU), address space (RLIMIT_AS), file size (RLIMIT_FSIZE), processes (RLIMIT_NPROC = 0:
-  no fork), open files and core dumps;
-- a Python audit hook (``sys.addaudithook``) that refuses, with a clear PermissionError, files
-  opened outside the working folder, process creation, signals to other processes, sockets,
-  ctypes and imports beyond a fixed list of standard-library modules;
-- bounded output: printed text per call, the JSON of each result and anything written to the
-  raw stdout/stderr descriptors are capped; past the cap the call's verdict is ``output_limit``.
+- an unprivileged user: when GRAIL runs as root, each child drops to ``nobody`` (65534) before
+  any program code runs (and, having changed uid, it may not be traced by another child);
+- descriptors: 0 is ``/dev/null`` (read only), 1 and 2 go to the worker, which keeps the first
+  characters as the printed text and stops the call past the output limit; every descriptor the
+  worker holds (its socket to GRAIL included) is closed; the call's result and refusal pipes are
+  the only others, so a program can write only about its own call;
+- resource limits: CPU time, address space, file size, processes (none: no fork), open files,
+  core dumps;
+- a Python audit hook that refuses, with a clear PermissionError, files opened outside the working
+  folder, process creation, signals, sockets, ctypes and imports beyond a fixed list of
+  standard-library modules. Each refusal goes to the worker at once, so the verdict ``blocked``
+  stands even if the program later disables the hook.
+
+What flows back (printed text, error, traceback, returned strings, hence plan steps) is bounded,
+and the values of the parent's secret-named environment variables and the contents of files a
+call was refused are replaced by ``[redacted]`` in every result of the batch.
 
 What it does NOT protect against: a program that uses Python introspection to disable the audit
-hook (it is a guard against accidents, not a security boundary); then, reads of world-readable
-files and writes to world-writable folders such as /tmp (the other layers still hold); kernel
-exploits; a program that forges result lines on the result pipe (results are never trusted:
-every plan is checked by the plan validator); and network access where no network namespace
-can be made once the hook is bypassed.
+hook (a guard against accidents, not a security boundary); after that, reads of files the child's
+user may read and writes to world-writable folders such as /tmp. When GRAIL does not run as root
+the child has GRAIL's own uid: past the hook it can read the user's files (contents that no call
+was refused and that are not in a secret-named variable are not redacted), signal or trace the
+user's processes (GRAIL's included, where the kernel allows tracing) and, where no network
+namespace can be made, reach the network. A program can always forge its own call's result (any
+list of strings): results are never trusted, every plan is checked by the plan validator. Kernel
+exploits are out of scope. For code you consider hostile, run GRAIL as root in a container or VM.
 """
 
 from __future__ import annotations
@@ -36,20 +50,24 @@ import json
 import logging
 import math
 import os
+import re
 import selectors
 import shutil
 import signal
+import socket
+import stat
 import subprocess
 import sys
-import tempfile
 import threading
 import time
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
+from grail import temp_folders
 from grail.errors import ConfigError, PlanningError
 
 log = logging.getLogger(__name__)
@@ -62,19 +80,25 @@ NOBODY = 65534
 ALLOWED_MODULES: tuple[str, ...] = ("abc", "bisect", "collections", "copy", "dataclasses", "enum", "functools",
                                     "heapq", "itertools", "json", "math", "operator", "random", "re", "string",
                                     "time", "typing")
-_GRACE_S = 1.0  # beyond a call's own limit before the parent kills the process
-_KEPT_CHARS = 4000  # printed text and stderr kept for the feedback
+WORKER = Path(__file__).with_name("sandbox_worker.py")
+WORK_PREFIX = "grail-sandbox-"
+REDACTED = "[redacted]"
+KILL_GRACE_S = 0.5  # beyond a call's limit before the worker kills the call (its own alarm stops it first)
+_GRACE_S = 3.0  # beyond a call's limit before the parent kills the worker
+_KEPT_CHARS = 4000  # printed text and traceback kept for the feedback
+_SECRET_NAME = re.compile(r"KEY|TOKEN|SECRET|PASSW|CREDENTIAL|AUTH|COOKIE|SESSION", re.IGNORECASE)
 
 
 @dataclass(frozen=True)
 class SandboxLimits:
-    """Limits of one sandboxed process and of each call in it.
+    """Limits of each sandboxed call.
 
-    ``time_limit_s`` is the wall-clock limit of each call (and of running the program's top-level
-    code); ``memory_mb`` the address space of the process; ``file_size_mb`` the largest file it
-    may write (in its own folder); ``max_output_bytes`` bounds the text a call prints and the
-    JSON of what it returns. ``python_guard=False`` turns the audit hook off: only to show, in
-    tests, that the operating-system limits hold on their own.
+    ``time_limit_s`` is the wall-clock limit of each call (the program's top-level code and the
+    call together); ``memory_mb`` the address space; ``file_size_mb`` the largest file it may
+    write (in its own folder); ``max_output_bytes`` bounds the text a call prints and the JSON of
+    what it returns; ``max_item_chars`` each string of a ``list_of_str`` result (a plan step).
+    ``python_guard=False`` turns the audit hook off: only to show, in tests, that the
+    operating-system limits hold on their own.
     """
 
     time_limit_s: float = 5.0
@@ -82,6 +106,7 @@ class SandboxLimits:
     file_size_mb: float = 1.0
     max_output_bytes: int = 1_000_000
     max_open_files: int = 64
+    max_item_chars: int = 1000
     startup_s: float = 10.0
     python_guard: bool = True
     isolate_network: bool = True
@@ -91,7 +116,8 @@ class SandboxLimits:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > low):
                 raise ConfigError(f"sandbox {name}={value!r}: must be a number > {low:g}")
-        for name, low in (("memory_mb", 64), ("max_output_bytes", 1000), ("max_open_files", 16)):
+        for name, low in (("memory_mb", 64), ("max_output_bytes", 1000), ("max_open_files", 16),
+                          ("max_item_chars", 10)):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise ConfigError(f"sandbox {name}={value!r}: must be an integer >= {low}")
@@ -125,16 +151,17 @@ class _Batch:
     results: list[CallResult] = field(default_factory=list)
     failure: CallResult | None = None  # charged to the first call without a result
     load_failure: CallResult | None = None  # the program did not load: every call gets this
+    refused: set[str] = field(default_factory=set)  # files the calls were refused
 
 
 def run_calls(code: str, function: str, calls: Sequence[Sequence[Any]], limits: SandboxLimits | None = None,
               returns: str = "json", workers: int = 1) -> list[CallResult]:
     """Call ``function(*args)`` of the program ``code`` for each ``args`` in ``calls``, sandboxed.
 
-    Arguments travel as JSON (tuples arrive as lists); every call gets fresh copies. ``returns``
-    is ``"json"`` (any JSON value) or ``"list_of_str"`` (anything else is ``bad_output``).
-    ``workers`` > 1 splits the calls over that many processes run at once. Results come back in
-    input order, one per call; nothing the program does raises here.
+    Arguments travel as JSON (tuples arrive as lists); every call runs in a fresh process.
+    ``returns`` is ``"json"`` (any JSON value) or ``"list_of_str"`` (anything else is
+    ``bad_output``). ``workers`` > 1 splits the calls over that many worker processes run at once.
+    Results come back in input order, one per call, redacted; nothing the program does raises here.
     """
     limits = limits or SandboxLimits()
     if returns not in RETURNS:
@@ -149,26 +176,91 @@ def run_calls(code: str, function: str, calls: Sequence[Sequence[Any]], limits: 
     n_chunks = min(workers, len(encoded))
     bounds = [round(i * len(encoded) / n_chunks) for i in range(n_chunks + 1)]
     chunks = [encoded[bounds[i]:bounds[i + 1]] for i in range(n_chunks)]
+    refused: set[str] = set()
     if n_chunks == 1:
-        return _run_chunk(code, function, chunks[0], limits, returns)
-    with ThreadPoolExecutor(max_workers=n_chunks) as pool:
-        parts = list(pool.map(lambda chunk: _run_chunk(code, function, chunk, limits, returns), chunks))
-    return [result for part in parts for result in part]
+        results = _run_chunk(code, function, chunks[0], limits, returns, refused)
+    else:
+        with ThreadPoolExecutor(max_workers=n_chunks) as pool:
+            parts = list(pool.map(lambda chunk: _run_chunk(code, function, chunk, limits, returns, refused), chunks))
+        results = [result for part in parts for result in part]
+    secrets = secret_strings(refused)
+    return [redact(result, secrets) for result in results]
 
 
 def isolation() -> dict[str, bool]:
     """Which layers are active on this machine (saved next to the results, so a reader knows)."""
-    return {"separate_process": True, "empty_environment": True, "fresh_working_folder": True,
+    return {"separate_process": True, "process_per_call": True, "empty_environment": True,
+            "fresh_working_folder": True,
             "unprivileged_user": True if os.geteuid() != 0 else _can_drop_privileges(),
             "network_namespace": _unshare_prefix() is not None, "resource_limits": True}
 
 
-def _run_chunk(code: str, function: str, calls: list[str], limits: SandboxLimits, returns: str) -> list[CallResult]:
-    """Run calls in one process; after a call that killed it, go on with the rest in a new one."""
+def secret_strings(refused_files: Sequence[str] | set[str] = ()) -> list[str]:
+    """What must never flow back: secret-named environment values, and words and lines of refused files."""
+    found = {value for name, value in os.environ.items() if _SECRET_NAME.search(name) and len(value) >= 8}
+    for path in sorted(refused_files)[:20]:
+        if path.startswith(("/proc/", "/sys/", "/dev/")):
+            continue  # not a file of secrets, and reading some (e.g. /proc/kmsg) has effects
+        text = _read_regular_file(path, 64 * 1024)
+        lines = [line.strip() for line in text.splitlines()]
+        words = re.split(r"[\s=:,;'\"`]+", text)
+        found.update(piece for piece in lines + words if len(piece) >= 8)
+    return sorted(found, key=len, reverse=True)[:5000]
+
+
+def redact(result: CallResult, secrets: Sequence[str]) -> CallResult:
+    """The result with every secret string replaced by ``[redacted]`` (in texts and returned strings)."""
+    if not secrets:
+        return result
+
+    def clean(value: Any) -> Any:
+        if isinstance(value, str):
+            for secret in secrets:
+                if secret in value:
+                    value = value.replace(secret, REDACTED)
+            return value
+        if isinstance(value, list):
+            return [clean(v) for v in value]
+        if isinstance(value, dict):
+            return {clean(k): clean(v) for k, v in value.items()}
+        return value
+
+    def clean_cut(text: str) -> str:
+        """A text cut to a bound may end in the start of a secret: drop that too."""
+        text = clean(text)
+        for secret in secrets:
+            start = text.rfind(secret[:4], max(0, len(text) - len(secret)))
+            if start >= 0 and secret.startswith(text[start:]):
+                text = text[:start] + REDACTED
+        return text
+    return CallResult(result.verdict, clean(result.value), clean_cut(result.error), clean_cut(result.traceback),
+                      clean_cut(result.printed), result.time_s)
+
+
+def _read_regular_file(path: str, limit: int) -> str:
+    """The start of a regular file (never a FIFO or device a program named to make us hang), or ''."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_NOCTTY)
+    except (OSError, ValueError):
+        return ""
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            return ""
+        return os.read(fd, limit).decode("utf-8", "replace")
+    except OSError:
+        return ""
+    finally:
+        os.close(fd)
+
+
+def _run_chunk(code: str, function: str, calls: list[str], limits: SandboxLimits, returns: str,
+               refused: set[str]) -> list[CallResult]:
+    """Run calls in one worker; after a call that killed it, go on with the rest in a new one."""
     results: list[CallResult] = []
     while len(results) < len(calls):
         pending = calls[len(results):]
         batch = _run_process(code, function, pending, limits, returns)
+        refused |= batch.refused
         if batch.load_failure is not None:
             return results + [batch.load_failure] * len(pending)
         results += batch.results[:len(pending)]
@@ -178,7 +270,7 @@ def _run_chunk(code: str, function: str, calls: list[str], limits: SandboxLimits
 
 
 def _run_process(code: str, function: str, calls: list[str], limits: SandboxLimits, returns: str) -> _Batch:
-    workdir = tempfile.mkdtemp(prefix="grail-sandbox-")
+    workdir = temp_folders.make(WORK_PREFIX)
     try:
         dropping = os.geteuid() == 0
         if dropping:
@@ -187,59 +279,59 @@ def _run_process(code: str, function: str, calls: list[str], limits: SandboxLimi
             "code": code, "function": function, "returns": returns, "time_limit_s": limits.time_limit_s,
             "memory_mb": limits.memory_mb, "file_size_bytes": int(limits.file_size_mb * 1024 * 1024),
             "max_output_bytes": limits.max_output_bytes, "max_open_files": limits.max_open_files,
-            "cpu_s": math.ceil(limits.startup_s + limits.time_limit_s * (len(calls) + 1)),
+            "max_item_chars": limits.max_item_chars, "kill_grace_s": KILL_GRACE_S,
+            "cpu_s": math.ceil(limits.time_limit_s) + 1,
             "guard": limits.python_guard, "drop_to": NOBODY if dropping else None, "allowed": ALLOWED_MODULES,
         })
         payload = (request[:-1] + ', "calls": [' + ", ".join(calls) + "]}").encode("utf-8")
         prefix = (_unshare_prefix() or []) if limits.isolate_network else []
-        command = [*prefix, sys.executable, "-I", "-S", "-c", _WORKER]
+        command = [*prefix, sys.executable, "-I", "-S", str(WORKER)]
+        ours, theirs = zip(socket.socketpair(), socket.socketpair())  # (stdout, stderr) pairs
         try:
-            process = subprocess.Popen(command, cwd=workdir, env={}, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                       stderr=subprocess.PIPE, start_new_session=True, close_fds=True)
+            process = subprocess.Popen(command, cwd=workdir, env={}, stdin=subprocess.PIPE, stdout=theirs[0],
+                                       stderr=theirs[1], start_new_session=True, close_fds=True)
         except OSError as error:
             raise PlanningError(f"cannot start the sandbox ({command[0]}): {error}") from error
+        finally:
+            for end in theirs:
+                end.close()
         try:
-            return _talk(process, payload, len(calls), limits)
+            return _talk(process, payload, ours, len(calls), limits, returns)
         finally:
             _kill(process)
+            for end in ours:
+                end.close()
     finally:
         shutil.rmtree(workdir, ignore_errors=True)
 
 
-def _talk(process: subprocess.Popen, payload: bytes, n_calls: int, limits: SandboxLimits) -> _Batch:
-    """Feed the request, read result lines with a per-call watchdog, bound every output."""
+def _talk(process: subprocess.Popen, payload: bytes, ends: tuple[socket.socket, ...], n_calls: int,
+          limits: SandboxLimits, returns: str) -> _Batch:
+    """Feed the request; read one line per call, each under a deadline fixed when the call starts."""
     writer = threading.Thread(target=_feed, args=(process.stdin, payload), daemon=True)
     writer.start()
     batch = _Batch()
     selector = selectors.DefaultSelector()
-    selector.register(process.stdout, selectors.EVENT_READ, "out")
-    selector.register(process.stderr, selectors.EVENT_READ, "err")
-    line_cap = limits.max_output_bytes + 64 * 1024  # the worker caps results; more is not the worker
-    pending, stderr_kept, stderr_total = b"", b"", 0
-    started = time.perf_counter()
-    deadline = started + limits.startup_s + limits.time_limit_s + _GRACE_S
-    loaded = False
+    selector.register(ends[0], selectors.EVENT_READ, "out")
+    selector.register(ends[1], selectors.EVENT_READ, "err")
+    line_cap = limits.max_output_bytes + 3 * 64 * 1024  # the value, the printed text, traceback, error
+    pending, stderr_kept = b"", b""
+    deadline = time.monotonic() + limits.startup_s + limits.time_limit_s + _GRACE_S
     killed_for: CallResult | None = None
     try:
-        while selector.get_map():
-            timeout = deadline - time.perf_counter()
+        while selector.get_map() and killed_for is None:
+            timeout = deadline - time.monotonic()
             if timeout <= 0:
-                what = "the call" if loaded else "loading the program"
-                killed_for = CallResult("timeout", error=f"{what} did not finish within {limits.time_limit_s:g} s "
-                                                         "(the process was stopped)")
+                killed_for = CallResult("timeout", error=f"the call did not finish within {limits.time_limit_s:g} s "
+                                                         "(the sandbox worker was stopped)")
                 break
-            for key, _ in selector.select(timeout=min(timeout, 1.0)):
-                chunk = os.read(key.fileobj.fileno(), 1 << 16)
+            for key, _ in selector.select(timeout=timeout):
+                chunk = key.fileobj.recv(1 << 16)
                 if not chunk:
                     selector.unregister(key.fileobj)
                     continue
                 if key.data == "err":
-                    stderr_total += len(chunk)
                     stderr_kept = (stderr_kept + chunk)[:_KEPT_CHARS]
-                    if stderr_total > limits.max_output_bytes:
-                        killed_for = CallResult("output_limit", error=f"the program wrote more than "
-                                                f"{limits.max_output_bytes} bytes to the raw stdout/stderr")
-                        break
                     continue
                 pending += chunk
                 *lines, pending = pending.split(b"\n")
@@ -247,32 +339,26 @@ def _talk(process: subprocess.Popen, payload: bytes, n_calls: int, limits: Sandb
                     record = _decode(line)
                     kind = record.get("kind")
                     if kind == "fatal":
-                        raise PlanningError(f"the sandbox worker failed: {record.get('error')}")
+                        raise PlanningError(f"the sandbox worker failed: {str(record.get('error'))[:300]}")
+                    batch.refused.update(p for p in record.get("refused") or () if isinstance(p, str))
                     if kind == "load":
-                        loaded = True
-                        if record.get("verdict") != "ok":
-                            batch.load_failure = _call_result(record)
-                            return batch
-                    elif kind == "call":
-                        batch.results.append(_call_result(record))
-                    deadline = time.perf_counter() + limits.time_limit_s + _GRACE_S
+                        batch.load_failure = _call_result(record, returns, limits)
+                        return batch
+                    batch.results.append(_call_result(record, returns, limits))
+                    if len(batch.results) >= n_calls:
+                        return batch
+                    deadline = time.monotonic() + limits.time_limit_s + _GRACE_S  # the next call starts now
                 if len(pending) > line_cap:
                     killed_for = CallResult("output_limit", error=f"a result line exceeded {line_cap} bytes")
                     break
-                if len(batch.results) >= n_calls:
-                    return batch
-            if killed_for is not None:
-                break
     finally:
         selector.close()
     _kill(process)
-    code = process.wait()
     if killed_for is None:
-        killed_for = _death_verdict(code, stderr_kept.decode("utf-8", "replace"), limits)
-    if not loaded:
-        batch.load_failure = killed_for
-    else:
-        batch.failure = killed_for
+        tail = " ".join(stderr_kept.decode("utf-8", "replace").split())[-300:]
+        killed_for = CallResult("crashed", error=f"the sandbox worker ended (exit code {process.returncode}) "
+                                                 "without a result" + (f": {tail}" if tail else ""))
+    batch.failure = killed_for
     return batch
 
 
@@ -285,54 +371,41 @@ def _feed(stream: Any, payload: bytes) -> None:
 
 
 def _decode(line: bytes) -> dict:
-    """A result line as a dict; anything else is treated as a crash of that call."""
+    """A worker line as a dict; anything else is treated as a crash of that call."""
     try:
         record = json.loads(line)
-    except (ValueError, UnicodeDecodeError):
+    except (ValueError, UnicodeDecodeError, RecursionError):
         return {"kind": "call", "verdict": "crashed", "error": "the sandbox sent a line that is not JSON"}
     return record if isinstance(record, dict) else {"kind": "call", "verdict": "crashed",
                                                      "error": "the sandbox sent a line that is not a JSON object"}
 
 
-def _call_result(record: dict) -> CallResult:
+def _call_result(record: dict, returns: str, limits: SandboxLimits) -> CallResult:
+    """A checked CallResult: known verdict, strings bounded, an ``ok`` value of the promised shape."""
     verdict = record.get("verdict")
     if verdict not in VERDICTS:
-        return CallResult("crashed", error=f"the sandbox sent an unknown verdict {verdict!r}")
-    text = {k: str(record.get(k) or "") for k in ("error", "traceback", "printed")}
+        return CallResult("crashed", error=f"the sandbox sent an unknown verdict {str(verdict)[:40]!r}")
+    text = {k: record.get(k) if isinstance(record.get(k), str) else "" for k in ("error", "traceback", "printed")}
     time_s = record.get("time_s")
-    return CallResult(verdict, record.get("value") if verdict == "ok" else None, text["error"][:2000],
-                      text["traceback"][:_KEPT_CHARS], text["printed"][:_KEPT_CHARS],
-                      float(time_s) if isinstance(time_s, (int, float)) else 0.0)
-
-
-def _death_verdict(code: int, stderr: str, limits: SandboxLimits) -> CallResult:
-    """Why the process ended without a result: a signal, a limit or a crash."""
-    tail = " ".join(stderr.split())[-300:]
-    if code < 0:
-        name = signal.Signals(-code).name if -code in signal.valid_signals() else str(-code)
-        if -code == signal.SIGXCPU:
-            return CallResult("timeout", error="the process used up its CPU-time limit (SIGXCPU)")
-        if -code == signal.SIGKILL:
-            return CallResult("memory", error=f"the process was killed (SIGKILL), most likely out of memory "
-                                              f"(limit {limits.memory_mb} MB)")
-        return CallResult("crashed", error=f"the process was killed by {name}" + (f": {tail}" if tail else ""))
-    if "MemoryError" in stderr:
-        return CallResult("memory", error=f"the process ran out of memory (limit {limits.memory_mb} MB)")
-    return CallResult("crashed", error=f"the process exited with code {code} without a result"
-                                       + (f": {tail}" if tail else ""))
+    time_s = float(time_s) if isinstance(time_s, (int, float)) and not isinstance(time_s, bool) else 0.0
+    value = record.get("value") if verdict == "ok" else None
+    if verdict == "ok" and returns == "list_of_str":
+        if type(value) is not list or not all(type(v) is str and len(v) <= limits.max_item_chars for v in value):
+            return CallResult("bad_output", error=f"the result is not a list of strings of at most "
+                                                  f"{limits.max_item_chars} characters", time_s=time_s)
+    return CallResult(verdict, value, text["error"][:2000], text["traceback"][:_KEPT_CHARS],
+                      text["printed"][:_KEPT_CHARS], time_s)
 
 
 def _kill(process: subprocess.Popen) -> None:
-    """Kill the worker's whole process group if it still runs, and reap it."""
-    if process.poll() is None:
+    """Kill the worker's whole process group (the worker and its children) and reap the worker."""
+    try:
+        os.killpg(process.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+    if process.stdin is not None:
         try:
-            os.killpg(process.pid, signal.SIGKILL)
-        except (ProcessLookupError, PermissionError):
-            pass
-    for stream in (process.stdin, process.stdout, process.stderr):
-        try:
-            if stream is not None:
-                stream.close()
+            process.stdin.close()
         except OSError:
             pass
     process.wait()
@@ -360,252 +433,3 @@ def _unshare_prefix() -> list[str] | None:
 def _can_drop_privileges() -> bool:
     results = run_calls("import os\ndef f():\n    return os.getuid()\n", "f", [[]])
     return results[0].ok and results[0].value == NOBODY
-
-
-# ---------------------------------------------------------------------------------------------
-# The worker: run by ``python -I -S -c`` in the child. Standard library only; it trusts nothing
-# the program does. Protocol: request JSON on stdin; one JSON line per event on the result pipe
-# (the original stdout): {"kind": "load", ...} once, then {"kind": "call", ...} per call.
-
-_WORKER = r'''
-import builtins, io, json, linecache, os, resource, signal, sys, time, traceback
-
-def main():
-    request = json.loads(sys.stdin.buffer.read().decode("utf-8"))
-    os.close(0)
-    out = os.fdopen(os.dup(1), "w", encoding="utf-8")
-    os.dup2(2, 1)  # raw writes to stdout land on stderr, which the parent bounds
-    try:
-        for name in request["allowed"]:
-            __import__(name)
-        if request["drop_to"] is not None:
-            os.setgroups([])
-            os.setgid(request["drop_to"])
-            os.setuid(request["drop_to"])
-        limit = lambda what, soft, hard=None: resource.setrlimit(what, (soft, soft if hard is None else hard))
-        limit(resource.RLIMIT_CPU, request["cpu_s"], request["cpu_s"] + 1)
-        limit(resource.RLIMIT_AS, request["memory_mb"] * 1024 * 1024)
-        limit(resource.RLIMIT_FSIZE, request["file_size_bytes"])
-        limit(resource.RLIMIT_NPROC, 0)
-        limit(resource.RLIMIT_NOFILE, request["max_open_files"])
-        limit(resource.RLIMIT_CORE, 0)
-    except Exception as exc:
-        out.write(json.dumps({"kind": "fatal", "error": f"{type(exc).__name__}: {exc}"}) + "\n")
-        out.flush()
-        os._exit(3)
-    run(request, out)
-    out.flush()
-    os._exit(0)
-
-
-class Stop(BaseException):
-    """Raised in the program when its time is up (BaseException: 'except Exception' does not stop it)."""
-
-
-class OutputLimit(BaseException):
-    pass
-
-
-class Sink(io.TextIOBase):
-    """What the program prints: the start is kept, past the limit every write raises."""
-
-    def __init__(self, limit):
-        self.limit, self.size, self.kept, self.exceeded = limit, 0, [], False
-
-    def writable(self):
-        return True
-
-    def write(self, text):
-        text = str(text)
-        self.size += len(text)
-        if self.size > self.limit:
-            self.exceeded = True
-            raise OutputLimit(f"the program printed more than {self.limit} characters")
-        if sum(map(len, self.kept)) < 4000:
-            self.kept.append(text)
-        return len(text)
-
-    def text(self):
-        return "".join(self.kept)[:4000]
-
-
-def make_guard(workdir, allowed, violations):
-    root = os.path.realpath(workdir)
-    readable = ("/dev/null", "/dev/urandom")
-    deny = {"os.system", "os.exec", "os.posix_spawn", "os.spawn", "os.fork", "os.forkpty", "os.kill", "os.killpg",
-            "subprocess.Popen", "pty.spawn", "os.startfile", "webbrowser.open", "resource.setrlimit",
-            "resource.prlimit", "os.setuid", "os.setgid", "os.setreuid", "os.setregid", "os.setresuid",
-            "sys.remote_exec", "cpython.remote_debugger_script"}
-    deny_prefix = ("socket.", "ctypes.", "_ctypes.", "mmap.", "winreg.", "msvcrt.", "_winapi.")
-    path_events = {"os.remove", "os.rename", "os.rmdir", "os.mkdir", "os.chmod", "os.chown", "os.link", "os.symlink",
-                   "os.truncate", "os.utime", "os.chdir", "os.listdir", "os.scandir", "os.chflags", "os.lchflags",
-                   "os.mkfifo", "os.mknod", "os.setxattr", "os.removexattr", "os.listxattr", "os.getxattr",
-                   "os.walk", "os.fwalk", "glob.glob", "glob.glob/2", "shutil.copyfile", "shutil.copymode",
-                   "shutil.copystat", "shutil.copytree", "shutil.rmtree", "shutil.move", "shutil.chown",
-                   "shutil.make_archive", "shutil.unpack_archive", "tempfile.mkstemp", "tempfile.mkdtemp"}
-
-    def inside(path):
-        if path is None or isinstance(path, int):
-            return True  # the current folder, or an already open descriptor
-        try:
-            text = os.fsdecode(path)
-        except TypeError:
-            return True  # not a path (e.g. a flag)
-        full = os.path.realpath(os.path.join(os.getcwd(), text))
-        return full == root or full.startswith(root + os.sep)
-
-    def refuse(what):
-        violations.append(what)
-        raise PermissionError(f"sandbox: {what} is not allowed")
-
-    def guard(event, args):
-        if event == "open":
-            path = args[0]
-            if isinstance(path, (str, bytes)) and os.fsdecode(path) in readable:
-                return
-            if not inside(path):
-                refuse(f"opening {os.fsdecode(path)!r} (outside the working folder)")
-        elif event == "import":
-            name = str(args[0])
-            if name.split(".")[0] not in allowed and name not in sys.modules:
-                refuse(f"importing {name} (available modules: {', '.join(sorted(allowed))})")
-        elif event in deny or event.startswith(deny_prefix):
-            refuse(f"{event}")
-        elif event in path_events:
-            for arg in args:
-                if isinstance(arg, (str, bytes, os.PathLike)) and not inside(arg):
-                    refuse(f"{event} on {os.fsdecode(arg)!r} (outside the working folder)")
-    return guard
-
-
-def program_traceback(tb):
-    frames = [f for f in traceback.StackSummary.extract(traceback.walk_tb(tb), lookup_lines=False)
-              if f.filename == "program.py"]
-    return "".join(traceback.StackSummary.from_list(frames).format()[-20:])
-
-
-def describe(exc):
-    """The exception in one line."""
-    if isinstance(exc, SyntaxError):
-        return f"{type(exc).__name__}: {exc.msg} (program.py, line {exc.lineno})"
-    lines = traceback.format_exception_only(type(exc), exc)
-    return " ".join(lines[-1].split()) if lines else type(exc).__name__
-
-
-def strict_json(value, depth=0):
-    """A copy of value made of exact JSON types only (no program code runs while it is encoded)."""
-    if depth > 100:
-        raise ValueError("nested more than 100 levels deep")
-    kind = type(value)
-    if value is None or kind in (bool, int, str):
-        return value
-    if kind is float:
-        if value != value or value in (float("inf"), float("-inf")):
-            raise ValueError("contains a NaN or infinite number")
-        return value
-    if kind in (list, tuple):
-        return [strict_json(v, depth + 1) for v in value]
-    if kind is dict:
-        if any(type(k) is not str for k in value):
-            raise ValueError("has a dict key that is not a string")
-        return {k: strict_json(v, depth + 1) for k, v in value.items()}
-    raise ValueError(f"contains a {kind.__name__}, which is not JSON data")
-
-
-def check_return(value, returns, function):
-    if returns == "list_of_str":
-        if type(value) is not list:
-            raise ValueError(f"{function} returned a {type(value).__name__}, not a list of strings")
-        for i, item in enumerate(value):
-            if type(item) is not str:
-                raise ValueError(f"item {i} of the list {function} returned is {repr(item)[:60]} "
-                                 f"(of type {type(item).__name__}), not a string")
-        return list(value)
-    return strict_json(value)
-
-
-def run(request, out):
-    code, function, returns = request["code"], request["function"], request["returns"]
-    time_limit, max_output = float(request["time_limit_s"]), int(request["max_output_bytes"])
-    violations = []
-    in_call = [False]
-
-    def on_alarm(signum, frame):
-        if in_call[0]:
-            raise Stop()
-    signal.signal(signal.SIGALRM, on_alarm)
-
-    def emit(record):
-        line = json.dumps(record)
-        if len(line) > max_output:
-            line = json.dumps({"kind": record["kind"], "verdict": "output_limit", "time_s": record.get("time_s", 0),
-                               "error": f"the returned value is {len(line)} bytes of JSON; the limit is {max_output}"})
-        out.write(line + "\n")
-        out.flush()
-
-    def guarded(call, sink):
-        """Run call() under the time limit; the verdict and value or error."""
-        del violations[:]
-        sys.stdout = sys.stderr = sys.__stdout__ = sys.__stderr__ = sink
-        started = time.perf_counter()
-        record = {"verdict": "ok"}
-        try:
-            try:
-                in_call[0] = True
-                signal.setitimer(signal.ITIMER_REAL, time_limit, 0.05)
-                record["value"] = call()
-            finally:
-                in_call[0] = False
-                signal.setitimer(signal.ITIMER_REAL, 0)
-        except Stop as exc:
-            record = {"verdict": "timeout", "error": f"did not return within {time_limit:g} s",
-                      "traceback": program_traceback(exc.__traceback__)}
-        except MemoryError as exc:
-            record = {"verdict": "memory", "error": f"MemoryError (the memory limit is {request['memory_mb']} MB)",
-                      "traceback": program_traceback(exc.__traceback__)}
-        except OutputLimit as exc:
-            record = {"verdict": "output_limit", "error": str(exc)}
-        except BaseException as exc:
-            record = {"verdict": "exception", "error": describe(exc), "traceback": program_traceback(exc.__traceback__)}
-        record["time_s"] = time.perf_counter() - started
-        if sink.exceeded:
-            record = {"verdict": "output_limit", "error": f"the program printed more than {max_output} characters",
-                      "time_s": record["time_s"]}
-        if violations:
-            record = {"verdict": "blocked", "error": "; ".join(violations[:3]), "time_s": record["time_s"],
-                      "traceback": record.get("traceback", "")}
-        record["printed"] = sink.text()
-        return record
-
-    linecache.cache["program.py"] = (len(code), None, code.splitlines(True), "program.py")
-    try:
-        compiled = compile(code, "program.py", "exec")
-    except (SyntaxError, ValueError) as exc:
-        emit({"kind": "load", "verdict": "syntax_error", "error": describe(exc),
-              "traceback": "".join(traceback.format_exception_only(type(exc), exc))})
-        return
-    if request["guard"]:
-        sys.addaudithook(make_guard(os.getcwd(), frozenset(request["allowed"]), violations))
-    namespace = {"__name__": "program", "__builtins__": builtins}
-    loaded = guarded(lambda: exec(compiled, namespace), Sink(max_output))
-    loaded.pop("value", None)
-    if loaded["verdict"] == "ok" and not callable(namespace.get(function)):
-        loaded = {"verdict": "exception", "error": f"the program defines no function {function}()"}
-    emit({"kind": "load", **loaded})
-    if loaded["verdict"] != "ok":
-        return
-    target = namespace[function]
-    calls = request.pop("calls")
-    for index, args in enumerate(calls):
-        calls[index] = None  # free each input once it is used
-        record = guarded(lambda: target(*args), Sink(max_output))
-        if record["verdict"] == "ok":
-            try:
-                record["value"] = check_return(record["value"], returns, function)
-            except (ValueError, RecursionError) as exc:
-                record = {"verdict": "bad_output", "error": str(exc), "time_s": record["time_s"],
-                          "printed": record["printed"]}
-        emit({"kind": "call", **record})
-
-main()
-'''
