@@ -90,6 +90,7 @@ def _offline_domain(symbols_json: Path, tmp: Path) -> str:
     """The domain the offline responder writes for these symbols (the pipeline's own prompt)."""
     from grail.config import REPO_ROOT
     from grail.llm.client import LLMClient
+    from grail.offline.provider import OfflineProvider
     from grail.pddl.domain import domain_prompt, extract_pddl
     from grail.symbols.grounding import load_symbols
 
@@ -97,7 +98,7 @@ def _offline_domain(symbols_json: Path, tmp: Path) -> str:
     prompt = domain_prompt((prompts / "domain.txt").read_text(), (prompts / "maze_info.txt").read_text(),
                            load_symbols(symbols_json), "grail_maze")
     client = LLMClient("grail-offline/scripted", cache_dir=str(tmp / "domain_cache"), progress=False,
-                       offline={"wrong_rate": 0.1, "seed": 0})
+                       offline=OfflineProvider(wrong_rate=0.1, seed=0, domain_mistake="none", genplan_mistake="none"))
     return extract_pddl(client.complete([{"role": "user", "content": prompt}]).text)
 
 
@@ -203,6 +204,7 @@ def genplan_bench(symbols_json: Path, tmp: Path) -> None:
     from grail import sandbox
     from grail.config import REPO_ROOT
     from grail.llm.client import LLMClient
+    from grail.offline.provider import OfflineProvider
     from grail.pddl.fast_downward import FastDownward
     from grail.pddl.genplan import FUNCTION, GeneralizedPlanner, judge, problem_data
     from grail.pddl.maze import generate_mazes
@@ -212,7 +214,7 @@ def genplan_bench(symbols_json: Path, tmp: Path) -> None:
     domain = _offline_domain(symbols_json, tmp)
     planner = GeneralizedPlanner(validator=FastDownward())
     client = LLMClient("grail-offline/scripted", cache_dir=str(tmp / "genplan_cache"), progress=False,
-                       offline={"wrong_rate": 0.1, "seed": 0})
+                       offline=OfflineProvider(wrong_rate=0.1, seed=0, domain_mistake="none", genplan_mistake="none"))
     training = make_problems(planner.training_mazes(), domain, "grail_maze")
     synthesis = planner.synthesize(domain, training, client, REPO_ROOT / "prompts", tmp / "genplan")
     cores = planner.n_workers

@@ -18,9 +18,9 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
 
 from grail.errors import ConfigError
-from grail.llm.genplan_skill import GENPLAN_MISTAKES
+from grail.offline.mistakes import DOMAIN_MISTAKES, GENPLAN_MISTAKES
+from grail.sim.units import MAPPABLE, UNIT_FACTORS
 from grail.trajectory import VELOCITY_CHANNELS
-from grail.sim.replay import MAPPABLE, UNIT_FACTORS
 
 
 def bounded(default: Any, *, gt: float | None = None, ge: float | None = None, le: float | None = None,
@@ -156,9 +156,12 @@ class HDBSCANConfig:
 
 @dataclass
 class OfflineResponderConfig:
+    """The scripted responder's settings; built into the provider handle the LLM client is given."""
+
+    _target_: str = "grail.offline.provider.OfflineProvider"
     wrong_rate: float = bounded(0.1, ge=0, le=1)
     seed: int = "${seed}"  # type: ignore[assignment]
-    domain_mistake: str = bounded("none", choices=("none", "paren", "undeclared_predicate", "arity", "no_pddl"))
+    domain_mistake: str = bounded("none", choices=DOMAIN_MISTAKES)
     genplan_mistake: str = bounded("none", choices=GENPLAN_MISTAKES)  # first generalized-planner program's mistake
 
 
@@ -200,8 +203,25 @@ class GroundingConfig:
 
 
 @dataclass
+class VSMAConfig:
+    """How VSMA vectorizes the candidate phrases (grail/symbols/vsma.py); one option per file in conf/symbols/vsma/."""
+
+    _target_: str = MISSING
+
+
+@dataclass
+class TfidfVSMAConfig(VSMAConfig):
+    _target_: str = "grail.symbols.vsma.TfidfVSMA"
+
+
+@dataclass
+class EmbeddingVSMAConfig(VSMAConfig):
+    _target_: str = "grail.symbols.vsma.EmbeddingVSMA"
+
+
+@dataclass
 class SymbolsConfig:
-    vsma: str = bounded("tfidf", choices=("tfidf", "embedding"))
+    vsma: VSMAConfig = MISSING  # chosen by the group symbols/vsma (tfidf | embedding)
     candidates: CandidatesConfig = field(default_factory=CandidatesConfig)
     grounding: GroundingConfig = field(default_factory=GroundingConfig)
 
@@ -372,6 +392,7 @@ SCHEMAS: dict[str, dict[str, type]] = {
     "clustering": {"hdbscan": HDBSCANConfig},
     "llm": {"llm": LLMConfig},
     "symbols": {"symbols": SymbolsConfig},
+    "symbols/vsma": {"tfidf": TfidfVSMAConfig, "embedding": EmbeddingVSMAConfig},
     "tracking": {"mlflow": MLflowConfig},
     "domain": {"maze": DomainConfig},
     "planner": {"fast_downward": FastDownwardConfig, "generalized": GeneralizedPlannerConfig},

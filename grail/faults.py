@@ -1,6 +1,6 @@
 """Fault drills: a real HTTP server on loopback that speaks the OpenAI chat and embeddings APIs.
 
-It answers with the offline responder's answers (:class:`grail.llm.offline.OfflineResponder`, a
+It answers with the offline responder's answers (:class:`grail.offline.responder.OfflineResponder`, a
 scripted responder, not a language model) and can be told to misbehave the way real providers
 do: 429 with Retry-After, 500, 503, a reset connection, a reply slower than the client's
 time-out, malformed JSON, an empty message, a reply cut off mid-way. GRAIL reaches it exactly as
@@ -34,7 +34,8 @@ from typing import Any, Callable, Sequence
 
 from grail.config import REPO_ROOT
 from grail.llm.cache import stable_hash
-from grail.llm.offline import OfflineResponder, OfflineSettings, message_text
+from grail.offline.responder import OfflineResponder
+from grail.offline.settings import OfflineSettings, message_text
 
 FAULTS = ("429", "500", "503", "reset", "slow", "malformed", "empty", "cut")
 FAULT_TEXT = {
@@ -419,7 +420,7 @@ def _retried(server: FaultServer) -> int:
 def drill_fault(fault: str, persistent: bool, workdir: Path, embeddings: bool = False) -> Outcome:
     """One fault on the first attempt of the first prompt (``persistent``: on every request).
 
-    ``embeddings``: on the embedding request of VSMA instead (``symbols.vsma=embedding``).
+    ``embeddings``: on the embedding request of VSMA instead (``symbols/vsma=embedding``).
     Once, the run must complete through retries or stop with one line; for good, stop with one line.
     """
     case = f"{fault} {'always' if persistent else 'once'}{' (embeddings)' if embeddings else ''}"
@@ -430,7 +431,7 @@ def drill_fault(fault: str, persistent: bool, workdir: Path, embeddings: bool = 
         plan = FaultPlan(embedding_first_attempts=(fault,))
     else:
         plan = FaultPlan(first_attempts=(fault,))
-    extra = ("symbols.vsma=embedding", "llm.embedding_model=openai/hash-embed") if embeddings else ()
+    extra = ("symbols/vsma=embedding", "llm.embedding_model=openai/hash-embed") if embeddings else ()
     with FaultServer(plan, slow_s=7.0) as server:
         run = run_grail(server.url, outputs, *extra)
         requests = server.count("chat") + server.count("embeddings")

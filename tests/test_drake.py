@@ -20,16 +20,16 @@ from test_sim import default_actuation
 
 from grail.errors import ConfigError
 from grail.pddl.fast_downward import FastDownward, driver_path
-from grail.pddl.maze import Maze, generate_mazes, to_problem_pddl
+from grail.tasks.maze import Maze, generate_mazes, to_problem_pddl
 from grail.pddl.validate import declared_constants
 from grail.sim.actuation import ActuationSequence
 from grail.sim.drake_sim import DRAKE_MODELS, DrakeSimulator, DrakeWorld
 from grail.sim.maze_world import agreement, execute_plan, plan_cells, semantic_check
-from grail.sim.pybullet_sim import MODELS_DIR, ROBOTS, PyBulletSimulator
+from grail.sim.pybullet_sim import PyBulletSimulator
+from grail.sim.world import MODELS_DIR, ROBOTS
 from grail.trajectory import COLUMNS, EVAL_COLUMN
 
-needs_drake = pytest.mark.skipif(importlib.util.find_spec("pydrake") is None,
-                                 reason="the Drake extra is not installed: pip install -e '.[drake]'")
+needs_drake = pytest.mark.drake
 
 
 # -- the model ------------------------------------------------------------------------------

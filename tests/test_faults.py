@@ -22,7 +22,8 @@ from grail.faults import (API_KEY_ENV, DRILL_KEY, FAULTS, FaultPlan, FaultServer
                           drill_kill, drill_missing_key, drill_parallel, drill_unreachable_tracking, mlflow_runs,
                           stored_replies)
 from grail.llm.client import LLMClient
-from grail.llm.offline import OfflineResponder, OfflineSettings
+from grail.offline.responder import OfflineResponder
+from grail.offline.settings import OfflineSettings
 from grail.tracking import check_writable
 
 PROMPT = ("Row 7, Time 0.30: Given: 1) x body axis linear velocity: 0.151\n2) z body axis angular velocity: 0.002\n"

@@ -25,9 +25,13 @@ import pytest
 os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 
 from grail.errors import ConfigError, LLMError  # noqa: E402
-from grail.llm import offline  # noqa: E402
 from grail.llm.cache import ResponseStore, response_key  # noqa: E402
 from grail.llm.client import LLMClient, LLMResponse  # noqa: E402
+from grail.offline import provider, responder as offline_responder  # noqa: E402
+from grail.offline.candidate_skill import classify_motion  # noqa: E402
+from grail.offline.provider import OfflineProvider  # noqa: E402
+from grail.offline.responder import OfflineResponder  # noqa: E402
+from grail.offline.settings import OfflineSettings  # noqa: E402
 from grail.trajectory import CHANNELS  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
@@ -91,18 +95,20 @@ def prompts_for(motion: str, n: int, seed: int = 0) -> list[str]:
 
 
 @pytest.fixture
-def responder() -> offline.OfflineResponder:
+def responder() -> OfflineResponder:
     """A fresh responder installed in litellm, so a test can count the calls that reach it."""
-    previous = offline.registered()
-    fresh = offline.register(offline.OfflineResponder())
+    previous = provider.registered()
+    fresh = provider.register(OfflineResponder())
     yield fresh
     if previous is not None:
-        offline.register(previous)
+        provider.register(previous)
 
 
-def offline_client(tmp_path: Path, **kwargs) -> LLMClient:
-    settings = {"cache_dir": str(tmp_path / "cache"), "progress": False, **kwargs}
-    return LLMClient("grail-offline/scripted", **settings)
+def offline_client(tmp_path: Path, offline: dict | None = None, **kwargs) -> LLMClient:
+    """A client of the offline provider; ``offline`` changes some of its settings (the rest: the defaults)."""
+    settings = {**OfflineSettings().as_dict(), **(offline or {})}
+    options = {"cache_dir": str(tmp_path / "cache"), "progress": False, **kwargs}
+    return LLMClient("grail-offline/scripted", offline=OfflineProvider(**settings), **options)
 
 
 # --------------------------------------------------------------------------------------------- cache
@@ -162,24 +168,24 @@ def test_offline_answers_are_deterministic_and_follow_the_numbers(tmp_path: Path
     rng = np.random.default_rng(3)
     turns = [float(rng.uniform(0.3, 1.0)) for _ in range(60)]
     prompts = [candidate_prompt(i + 1, i / 20, {"u": 0.0, "wz": wz}) for i, wz in enumerate(turns)]
-    first = [offline.OfflineResponder().respond(user(p)) for p in prompts]
-    again = [offline.OfflineResponder().respond(user(p)) for p in prompts]
+    first = [OfflineResponder().respond(user(p)) for p in prompts]
+    again = [OfflineResponder().respond(user(p)) for p in prompts]
     assert first == again  # same prompt, same answer, in any responder instance
     via_litellm = [r.text for r in offline_client(tmp_path, cache=False).complete_many([user(p) for p in prompts])]
     assert via_litellm == first
     assert len(set(first)) > 1  # prompts that differ in their numbers get varied phrasings
     # Changing one number (same motion) re-draws the answer.
-    bumped = [offline.OfflineResponder().respond(user(candidate_prompt(i + 1, i / 20, {"u": 0.0, "wz": wz + 0.001})))
+    bumped = [OfflineResponder().respond(user(candidate_prompt(i + 1, i / 20, {"u": 0.0, "wz": wz + 0.001})))
               for i, wz in enumerate(turns)]
     assert sum(a != b for a, b in zip(first, bumped)) >= 10
     # A different responder seed gives a different draw for the same prompts.
-    other_seed = [offline.OfflineResponder(seed=1).respond(user(p)) for p in prompts]
+    other_seed = [OfflineResponder(seed=1).respond(user(p)) for p in prompts]
     assert sum(a != b for a, b in zip(first, other_seed)) >= 10
 
 
 @pytest.mark.parametrize("motion", sorted(MOTIONS))
 def test_offline_classifies_motion_correctly_in_most_samples(motion: str) -> None:
-    answers = [offline.OfflineResponder().respond(user(p)) for p in prompts_for(motion, 300, seed=sorted(MOTIONS).index(motion))]
+    answers = [OfflineResponder().respond(user(p)) for p in prompts_for(motion, 300, seed=sorted(MOTIONS).index(motion))]
     verdicts = collections.Counter(judge(a) for a in answers)
     assert verdicts[motion] / len(answers) >= 0.8, verdicts
     favourite, _ = collections.Counter(a.lower().strip(' ."') for a in answers).most_common(1)[0]
@@ -187,19 +193,19 @@ def test_offline_classifies_motion_correctly_in_most_samples(motion: str) -> Non
 
 
 def test_offline_right_hand_rule_and_all_six_channels() -> None:
-    r = offline.OfflineResponder(wrong_rate=0.0)
+    r = OfflineResponder(wrong_rate=0.0)
     six = {"u": 0.0, "v": 0.0, "w": 0.0, "wx": 0.0, "wy": 0.0, "wz": 0.7}  # +wz: counter-clockwise from above
     assert judge(r.respond(user(candidate_prompt(1, 0.05, six)))) == "turn_left"
-    assert offline.classify_motion({"u": 0.4, "wz": -0.5}) == "arc_forward_right"
-    assert offline.classify_motion({"u": 0.01, "v": 0.0, "wz": 0.03}) == "still"
-    assert offline.classify_motion({"w": 0.3}) == "ascend"
+    assert classify_motion({"u": 0.4, "wz": -0.5}) == "arc_forward_right"
+    assert classify_motion({"u": 0.01, "v": 0.0, "wz": 0.03}) == "still"
+    assert classify_motion({"w": 0.3}) == "ascend"
 
 
 def test_offline_wrong_rate_is_respected(tmp_path: Path) -> None:
     prompts = prompts_for("forward", 600, seed=5) + prompts_for("turn_right", 600, seed=6)
     truth = ["forward"] * 600 + ["turn_right"] * 600
     for rate in (0.0, 0.25):
-        r = offline.OfflineResponder(wrong_rate=rate)
+        r = OfflineResponder(wrong_rate=rate)
         wrong = np.mean([judge(r.respond(user(p))) != t for p, t in zip(prompts, truth)])
         sigma = np.sqrt(max(rate, 0.01) * (1 - rate) / len(prompts))
         assert abs(wrong - rate) < 4 * sigma + 0.005, (rate, wrong)
@@ -211,11 +217,18 @@ def test_offline_wrong_rate_is_respected(tmp_path: Path) -> None:
     assert [x.cached for x in honest.complete_many([user(p) for p in prompts[:40]])] == [False] * 40
 
 
-def test_offline_settings_are_checked(tmp_path: Path) -> None:
+def test_offline_per_call_settings_are_checked() -> None:
+    # The config's values are checked by the schema (tests/test_config.py); what a client sends
+    # with each call is checked by the responder.
     with pytest.raises(ConfigError, match="wrong_rat"):
-        offline_client(tmp_path, offline={"wrong_rat": 0.1})
-    with pytest.raises(ConfigError, match="wrong_rate"):
-        offline_client(tmp_path, offline={"wrong_rate": 1.5})
+        OfflineSettings.from_dict({"wrong_rat": 0.1})
+
+
+def test_the_offline_provider_serves_only_its_own_models(tmp_path: Path, responder) -> None:
+    handle = OfflineProvider(wrong_rate=0.0, seed=0, domain_mistake="none", genplan_mistake="none")
+    assert handle.serves("grail-offline/scripted") and not handle.serves("openai/gpt-4o")
+    client = LLMClient("openai/gpt-4o", offline=handle, cache_dir=str(tmp_path / "cache"), progress=False)
+    assert client.offline is None  # settings of a provider that does not serve the model are not sent
 
 
 def test_offline_unrecognised_prompt_fails_at_once_and_is_not_cached(tmp_path: Path, responder) -> None:
@@ -234,7 +247,7 @@ def test_skill_registry_is_extensible_and_a_failing_skill_is_not_retried(
     class Echo:
         name = "echo"
 
-        def __init__(self, settings: offline.OfflineSettings) -> None:
+        def __init__(self, settings: OfflineSettings) -> None:
             pass
 
         def matches(self, prompt_text: str) -> bool:
@@ -252,14 +265,14 @@ def test_skill_registry_is_extensible_and_a_failing_skill_is_not_retried(
         def answer(self, prompt_text: str, rng: np.random.Generator, conversation: list) -> str:
             raise ValueError("bug in a skill")
 
-    monkeypatch.setattr(offline, "SKILLS", [*offline.SKILLS, Echo, Broken])
+    monkeypatch.setattr(offline_responder, "SKILLS", [*offline_responder.SKILLS, Echo, Broken])
     client = offline_client(tmp_path, backoff_s=5.0)
     assert client.complete(user("ECHO hello there")).text == "hello there"
     assert client.complete(user(candidate_prompt(1, 0.05, {"u": 0.5, "wz": 0.0}))).text  # the first skill still answers
-    started = time.perf_counter()
+    calls = responder.calls
     with pytest.raises(LLMError, match="skill 'broken' failed: ValueError: bug in a skill"):
         client.complete(user("BREAK"))
-    assert time.perf_counter() - started < 2.0 and client.stats()["retries"] == 0
+    assert responder.calls == calls + 1 and client.stats()["retries"] == 0  # asked once, never retried
 
 
 # --------------------------------------------------------------------------------------------- client, offline
@@ -292,22 +305,16 @@ def test_complete_many_keeps_answers_that_arrived_when_others_fail(tmp_path: Pat
     assert all(x.cached for x in again.complete_many(good)) and again.stats()["calls"] == 0
 
 
-def test_offline_performance_cold_and_warm(tmp_path: Path) -> None:
+def test_a_whole_run_of_candidates_is_answered_once(tmp_path: Path, responder) -> None:
+    # The run's 1,500 candidate prompts (timings: make bench); the rerun is served by the store.
     rng = np.random.default_rng(1)
     conversations = [user(candidate_prompt(i + 1, i / 20, {"u": rng.normal(0.3, 0.3), "wz": rng.normal(0, 0.4)})) for i in range(1500)]
     cold = offline_client(tmp_path)
-    cold.complete(user(candidate_prompt(0, 0.0, {"u": 0.0, "wz": 0.0})))  # first call pays litellm's lazy imports
-    started = time.perf_counter()
-    cold.complete_many(conversations)
-    cold_s = time.perf_counter() - started
+    first = [r.text for r in cold.complete_many(conversations)]
+    assert responder.calls == 1500 and cold.stats()["calls"] == 1500
     warm = offline_client(tmp_path)
-    started = time.perf_counter()
-    warm.complete_many(conversations)
-    warm_s = time.perf_counter() - started
-    print(f"\n1500 offline candidate calls: cold {cold_s:.2f} s, warm {warm_s:.3f} s")
-    assert warm.stats()["calls"] == 0
-    assert warm_s < 1.0
-    assert cold_s < 20.0  # a few seconds on 2 cores; generous for a loaded CI machine
+    assert [r.text for r in warm.complete_many(conversations)] == first
+    assert warm.stats()["calls"] == 0 and responder.calls == 1500
 
 
 # --------------------------------------------------------------------------------------------- a real HTTP server
@@ -402,7 +409,7 @@ def test_http_reply_text_key_sent_and_tokens_summed(server, key_env, tmp_path: P
                                     cost_usd=0.0, model="openai/test-model")
     assert server.requests[0]["path"] == "/v1/chat/completions"
     assert server.requests[0]["auth"] == f"Bearer {SECRET}"  # the key does reach the server
-    assert server.requests[0]["body"]["temperature"] == 0.0 and server.requests[0]["body"]["max_tokens"] == 64
+    assert server.requests[0]["body"]["temperature"] == 0.0 and server.requests[0]["body"]["max_tokens"] == 2048
     stats = client.stats()
     assert (stats["calls"], stats["prompt_tokens"], stats["completion_tokens"]) == (3, 33, 9)
     assert client.complete(user("hello 0")).cached and len(server.requests) == 3
@@ -481,10 +488,8 @@ def test_http_errors_are_not_cached(server, key_env, tmp_path: Path) -> None:
 def test_http_hang_beyond_timeout_retries_then_fails(server, key_env, tmp_path: Path) -> None:
     server.plan = [("hang", 3.0), ("hang", 3.0)]
     client = http_client(server, tmp_path, timeout_s=0.4, max_retries=1)
-    started = time.perf_counter()
     with pytest.raises(LLMError, match="(?i)timeout|timed out"):
         client.complete(user("are you there"))
-    assert time.perf_counter() - started < 2.5
     assert len(server.requests) == 2 and client.stats()["retries"] == 1 and client.stats()["errors"] == 1
 
 

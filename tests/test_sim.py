@@ -14,7 +14,8 @@ from omegaconf import OmegaConf
 from grail.errors import ConfigError
 from grail.sim import Simulator
 from grail.sim.actuation import ActuationSequence
-from grail.sim.pybullet_sim import ROBOTS, PyBulletSimulator, PyBulletWorld
+from grail.sim.pybullet_sim import PyBulletSimulator, PyBulletWorld
+from grail.sim.world import ROBOTS
 from grail.trajectory import COLUMNS, EVAL_COLUMN
 
 DEFAULT_YAML = Path(__file__).resolve().parents[1] / "conf" / "actuation" / "default.yaml"
@@ -96,7 +97,7 @@ def test_different_seed_changes_only_the_noise(
     assert not np.array_equal(noisy_table[values].to_numpy(), other[values].to_numpy())
     np.testing.assert_array_equal(noisy_table["t"].to_numpy(), other["t"].to_numpy())
     noise = (noisy_table[values] - clean_table[values]).to_numpy()
-    assert noise.std() == pytest.approx(0.002, rel=0.05)
+    assert noise.std() == pytest.approx(0.02, rel=0.05)  # the configured sensor noise (conf/simulator/pybullet.yaml)
     assert abs(noise.mean()) < 0.0005
 
 
@@ -142,25 +143,13 @@ def test_pybullet_simulator_is_a_simulator() -> None:
 # -- validation -----------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize(
-    ("kwargs", "shown"),
-    [
-        ({"rate_hz": 0}, "rate_hz=0"),
-        ({"rate_hz": -20.0}, "rate_hz=-20.0"),
-        ({"physics_hz": 250}, "physics_hz=250"),
-        ({"physics_hz": 0}, "physics_hz=0"),
-        ({"physics_hz": 240.5}, "physics_hz=240.5"),
-        ({"noise_std": -0.1}, "noise_std=-0.1"),
-        ({"seed": -1}, "seed=-1"),
-        ({"robot": "movo"}, "robot='movo'"),
-        ({"room_size_m": 1.0}, "room_size_m=1.0"),
-    ],
-)
-def test_bad_simulator_values_raise_config_error(kwargs: dict, shown: str) -> None:
+def test_physics_rate_must_be_a_multiple_of_the_sample_rate() -> None:
+    # A relation between two values, checked by the simulator; each value's own bounds are the
+    # schema's (tests/test_config.py).
     with pytest.raises(ConfigError) as info:
-        PyBulletSimulator(**kwargs)
+        PyBulletSimulator(physics_hz=250, rate_hz=20.0)
     message = str(info.value)
-    assert shown in message and "\n" not in message
+    assert "physics_hz=250" in message and "whole multiple of rate_hz=20.0" in message and "\n" not in message
 
 
 def test_lateral_command_on_diffdrive_raises_config_error() -> None:

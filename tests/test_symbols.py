@@ -114,11 +114,26 @@ def test_grounding_meanings_and_primitives_in_physical_units() -> None:
     assert still.is_null and still.primitive.kind == "null" and still.primitive.twist == {}
 
 
+def vsma_option(option: str) -> object:
+    """The VSMA method ``symbols/vsma=<option>`` builds, composed from conf/ as the command line does."""
+    from hydra import compose, initialize_config_dir
+    from hydra.utils import instantiate
+
+    from grail.config import CONF_DIR, register_configs
+
+    register_configs()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return instantiate(compose("config", overrides=[f"symbols/vsma={option}"]).symbols.vsma)
+
+
+def test_tfidf_is_the_default_vsma_option() -> None:
+    assert vsma_option("tfidf").vectorizer(client=None) is tfidf_vectors
+
+
 def test_embedding_vsma_with_the_packaged_offline_model() -> None:
     pytest.importorskip("sentence_transformers", reason="needs the 'embeddings' extra (make test installs it)")
-    from grail.symbols.vsma import embedding_vectorizer, local_sentence_embedder
 
-    vectorize = embedding_vectorizer(local_sentence_embedder())
+    vectorize = vsma_option("embedding").vectorizer(client=None)  # no llm.embedding_model: the local model
     vectors = vectorize(["move forward", "advance", "stand still"])
     assert vectors[0] @ vectors[1] > vectors[0] @ vectors[2]  # meaning, with no word in common
     phrases = ["turn left"] * 20 + ["rotate counterclockwise"] * 6 + ["move forward"] * 2

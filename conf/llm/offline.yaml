@@ -1,5 +1,6 @@
-# The offline provider: a deterministic SCRIPTED RESPONDER behind litellm. It is NOT a language
-# model; it derives every answer from the text of the prompt it is given.
+# The offline provider: a deterministic SCRIPTED RESPONDER behind litellm (grail/offline/). It is
+# NOT a language model; it derives every answer from the text of the prompt it is given.
+# llm.offline builds the provider handle the client is given (its _target_ is in the schema).
 defaults:
   - /schema/llm/llm@_here_
   - _self_

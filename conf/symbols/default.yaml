@@ -1,8 +1,8 @@
-# Candidates (one LLM phrase per observation), VSMA (tfidf | embedding), grounding.
+# Candidates (one LLM phrase per observation), VSMA (symbols/vsma=tfidf | embedding), grounding.
 defaults:
   - /schema/symbols/symbols@_here_
+  - vsma: tfidf
   - _self_
-vsma: tfidf
 candidates:
   policy: all              # all: one call per observation (the paper); sample: per cluster
   sample_per_cluster: 25

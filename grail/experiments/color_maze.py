@@ -51,7 +51,7 @@ from grail.pddl.fast_downward import PlanResult  # noqa: E402
 from grail.pddl.maze import DIRECTIONS, OFFSETS, Cell, Maze, parse_cell_name  # noqa: E402
 from grail.pddl.validate import (  # noqa: E402
     ValidationResult, declared_constants, parse_domain_text, parse_problem_text, replay, successors, validate_plan)
-from grail.symbols.candidates import load_template  # noqa: E402
+from grail.templates import load_template  # noqa: E402
 from grail.symbols.grounding import GroundedSymbol  # noqa: E402
 
 log = logging.getLogger(__name__)

@@ -1,5 +1,6 @@
-"""The LLM layer: :mod:`~grail.llm.client` (every call goes through litellm), :mod:`~grail.llm.cache`
-(the disk store of replies) and :mod:`~grail.llm.offline` (the scripted responder, not a language model).
+"""The LLM layer: :mod:`~grail.llm.client` (every call goes through litellm) and :mod:`~grail.llm.cache`
+(the store of replies). The offline scripted responder (not a language model) is a provider of its
+own, :mod:`grail.offline`, which this package does not import.
 
 Names are imported lazily so that ``grail.llm.cache`` can be used without importing litellm (~3 s).
 """
@@ -13,7 +14,6 @@ _EXPORTS = {
     "LLMResponse": "grail.llm.client",
     "ResponseStore": "grail.llm.cache",
     "response_key": "grail.llm.cache",
-    "OfflineResponder": "grail.llm.offline",
 }
 
 __all__ = sorted(_EXPORTS)

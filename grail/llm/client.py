@@ -11,8 +11,10 @@ Why this layer exists:
 - the API key is read from a named environment variable at call time and never kept, logged,
   returned or written anywhere.
 
-Models named ``grail-offline/...`` reach the scripted responder of :mod:`grail.llm.offline` (not a
-language model) through litellm's custom-provider mechanism, exactly like a real provider.
+Models named ``grail-offline/...`` reach the scripted responder of :mod:`grail.offline` (not a
+language model) through litellm's custom-provider mechanism, exactly like a real provider. This
+module imports nothing of it: the client is handed a :class:`CustomProvider` (``llm.offline``,
+built from its ``_target_``) that registers itself with litellm and names its per-call settings.
 """
 
 from __future__ import annotations
@@ -25,14 +27,13 @@ import random
 import threading
 import time
 from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Protocol, Sequence
 
 import litellm
 import numpy as np
 from tqdm.auto import tqdm
 
 from grail.errors import ConfigError, LLMError
-from grail.llm import offline as offline_provider
 from grail.llm.cache import ResponseStore, embedding_key, response_key
 
 log = logging.getLogger(__name__)
@@ -78,6 +79,26 @@ class LLMResponse:
     model: str
 
 
+class CustomProvider(Protocol):
+    """A custom litellm provider the client talks to (e.g. :class:`grail.offline.provider.OfflineProvider`)."""
+
+    def serves(self, model: str) -> bool:
+        """Whether ``model`` is one of this provider's."""
+        ...
+
+    def connect(self, model: str) -> None:
+        """Register the provider with litellm so that ``model`` reaches it."""
+        ...
+
+    def as_dict(self) -> dict:
+        """The settings that change its answers (part of every cache key)."""
+        ...
+
+    def request_params(self, sample_index: int) -> dict:
+        """Extra litellm keywords for one call."""
+        ...
+
+
 class _Unusable(Exception):
     """A reply that arrived but cannot be used (no text): an error, never cached."""
 
@@ -105,8 +126,8 @@ def _one_line(text: str, limit: int = 200) -> str:
 class LLMClient:
     """Cached, retrying, rate-bounded chat completions and embeddings through litellm.
 
-    ``offline`` holds the scripted responder's settings (``wrong_rate``, ``seed``) and is used only
-    for ``grail-offline/...`` models; ``api_key_env`` names the environment variable holding the key
+    ``offline`` is the custom provider of the scripted responder (with its settings), used only
+    for the models it serves; ``api_key_env`` names the environment variable holding the key
     (never the key itself). ``api_base`` and the key apply to completions and embeddings alike.
     """
 
@@ -116,26 +137,20 @@ class LLMClient:
         api_base: str | None = None,
         api_key_env: str | None = None,
         temperature: float = 0.0,
-        max_tokens: int = 64,
+        max_tokens: int = 2048,
         timeout_s: float = 60.0,
         max_retries: int = 4,
         backoff_s: float = 1.0,
         concurrency: int = 8,
         cache_dir: str = "outputs/llm_cache",
         cache: bool = True,
-        offline: dict | None = None,
+        offline: CustomProvider | None = None,
         embedding_model: str | None = None,
         progress: bool = True,
     ) -> None:
         _configure_litellm()
         if not isinstance(model, str) or "/" not in model:
             raise ConfigError(f"llm.model must be 'provider/model' (e.g. grail-offline/scripted), got {model!r}")
-        _check_number("llm.temperature", temperature, low=0.0)
-        _check_int("llm.max_tokens", max_tokens, low=1)
-        _check_number("llm.timeout_s", timeout_s, low=0.0, strict=True)
-        _check_int("llm.max_retries", max_retries, low=0)
-        _check_number("llm.backoff_s", backoff_s, low=0.0)
-        _check_int("llm.concurrency", concurrency, low=1)
         self.model = model
         self.api_base = api_base
         self.api_key_env = api_key_env
@@ -149,12 +164,12 @@ class LLMClient:
         self.embedding_model = embedding_model
         self.progress = bool(progress)
 
-        self.offline: offline_provider.OfflineSettings | None = None
-        if model.startswith(f"{offline_provider.PROVIDER}/"):
-            self.offline = offline_provider.OfflineSettings.from_dict(offline)
-            offline_provider.register(model=model)
-        elif offline:
-            log.debug("llm.offline settings ignored: model %s is not a %s model", model, offline_provider.PROVIDER)
+        self.offline: CustomProvider | None = None
+        if offline is not None and offline.serves(model):
+            self.offline = offline
+            offline.connect(model)
+        elif offline is not None:
+            log.debug("llm.offline settings ignored: %r does not serve model %s", offline, model)
 
         self._store = ResponseStore(self.cache_dir) if cache else None
         self._lock = threading.Lock()
@@ -311,7 +326,7 @@ class LLMClient:
         if key is not None:
             kwargs["api_key"] = key
         if self.offline is not None:
-            kwargs[offline_provider.SETTINGS_PARAM] = {**self.offline.as_dict(), "sample_index": int(sample_index)}
+            kwargs.update(self.offline.request_params(sample_index))
         return kwargs
 
     def _embedding_kwargs(self, batch: list[str]) -> dict[str, Any]:
@@ -485,16 +500,3 @@ def _cost(response: Any, model: str) -> float:
     except Exception:  # noqa: BLE001  # litellm raises for unknown models: an unpriced call counts as free
         return 0.0
 
-
-def _check_number(name: str, value: Any, low: float, strict: bool = False) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(f"{name} must be a number, got {value!r}")
-    if value < low or (strict and value == low):
-        raise ConfigError(f"{name} must be {'>' if strict else '>='} {low}, got {value!r}")
-
-
-def _check_int(name: str, value: Any, low: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise ConfigError(f"{name} must be an integer, got {value!r}")
-    if value < low:
-        raise ConfigError(f"{name} must be >= {low}, got {value!r}")

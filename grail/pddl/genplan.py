@@ -40,7 +40,7 @@ from grail.pddl.validate import (
     replay,
     validate_plan,
 )
-from grail.symbols.candidates import load_template
+from grail.templates import load_template
 
 log = logging.getLogger(__name__)
 

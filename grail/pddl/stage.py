@@ -20,7 +20,7 @@ from grail.pddl.domain import DomainResult, domain_prompt, generate_domain
 from grail.pddl.fast_downward import PlanResult
 from grail.pddl.usage import rule_usage
 from grail.pddl.validate import ValidationResult, declared_constants, parse_domain_text, parse_problem_text, validate_plan
-from grail.symbols.candidates import load_template
+from grail.templates import load_template
 from grail.symbols.grounding import GroundedSymbol
 
 log = logging.getLogger(__name__)

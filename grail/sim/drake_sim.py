@@ -1,8 +1,9 @@
 """Drake simulator: the same differential-drive base as in PyBullet, simulated by Drake's MultibodyPlant.
 
 The paper collects its data in Drake. :class:`DrakeWorld` offers what :class:`~grail.sim.pybullet_sim.
-PyBulletWorld` offers (boxes, pose, sample, command, step, contacts), so the data collection and
-the maze execution of :mod:`grail.sim.maze_world` run unchanged on either backend.
+PyBulletWorld` offers (both are :class:`~grail.sim.world.WorldBase`: boxes, pose, sample, command,
+step, contacts), so the data collection and the maze execution of :mod:`grail.sim.maze_world` run
+unchanged on either backend.
 :class:`DrakeSimulator` takes the PyBullet simulator's settings (and their checks) and produces
 the same 13-value table at the same rate.
 
@@ -22,13 +23,14 @@ from typing import Any
 import numpy as np
 
 from grail.errors import ConfigError
-from grail.sim.pybullet_sim import MODELS_DIR, PyBulletSimulator, WorldBase, _robot_model, check_twist
+from grail.sim.pybullet_sim import PyBulletSimulator
+from grail.sim.world import MODELS_DIR, WorldBase, check_twist
 
 log = logging.getLogger(__name__)
 
 DRAKE_EXTRA = "pip install -e '.[drake]'"
 DRAKE_MODELS = {"diffdrive": "diffdrive_drake.urdf"}
-"""Drake's model file of each robot in :data:`grail.sim.pybullet_sim.ROBOTS` (same geometry and inertia)."""
+"""Drake's model file of each robot in :data:`grail.sim.world.ROBOTS` (same geometry and inertia)."""
 
 WHEEL_VELOCITY_GAIN = 50.0
 """N*m*s/rad of the wheels' velocity controller: stiff, so the torque limit sets the acceleration."""
@@ -54,7 +56,6 @@ class DrakeWorld(WorldBase):
     :class:`~grail.sim.pybullet_sim.PyBulletWorld`; use it as a context manager too.
     """
 
-
     def __init__(
         self,
         robot: str = "diffdrive",
@@ -65,16 +66,9 @@ class DrakeWorld(WorldBase):
         max_angular_accel: float = 0.0,
     ) -> None:
         self._drake = import_drake()
-        self.model = _robot_model(robot)
         if robot not in DRAKE_MODELS:
             raise ConfigError(f"simulator.robot={robot!r}: no Drake model; choose one of {', '.join(sorted(DRAKE_MODELS))}")
-        self.accel_limits = {"u": float(max_linear_accel), "v": float(max_linear_accel), "wz": float(max_angular_accel)}
-        self._target: dict[str, float] = {"u": 0.0, "v": 0.0, "wz": 0.0}
-        self._command: dict[str, float] = dict(self._target)
-        self.robot_name = robot
-        self.room_size_m = float(room_size_m)
-        self.physics_hz = int(physics_hz)
-        self._steps = 0
+        super().__init__(robot, room_size_m, physics_hz, max_linear_accel, max_angular_accel)
         self._start_pose = tuple(float(v) for v in start_pose)
         self._boxes: list[tuple[tuple[float, float], tuple[float, float, float]]] = []
         self._geometry: list[Any] = []  # GeometryId of each box, by box id, once built

@@ -33,7 +33,9 @@ from pddl.core import Domain
 from grail.errors import ConfigError, InputError, PlanningError
 from grail.pddl.maze import DIRECTIONS, Cell, Maze, cell_name, parse_cell_name, to_problem_pddl
 from grail.pddl.validate import declared_constants, parse_domain_text, plan_steps, replay, successors
-from grail.sim.pybullet_sim import PyBulletWorld, _substeps, check_twist
+from grail.sim.pybullet_sim import PyBulletWorld
+from grail.sim.world import check_twist
+from grail.sim.world import substeps_per_sample as _substeps
 from grail.symbols.grounding import MotorPrimitive
 
 class MazeWorld(Protocol):

@@ -36,20 +36,11 @@ import pandas as pd
 
 from grail.errors import ConfigError, InputError
 from grail.sim.actuation import ActuationSequence, _plain
+from grail.sim.units import MAPPABLE, QUATERNION, UNIT_FACTORS
 from grail.trajectory import COLUMNS, EVAL_COLUMN, VELOCITY_CHANNELS
 
 log = logging.getLogger(__name__)
 
-UNIT_FACTORS: dict[str, dict[str, float]] = {
-    "time": {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9},
-    "length": {"m": 1.0, "cm": 0.01, "mm": 0.001, "ft": 0.3048, "in": 0.0254},
-    "angle": {"rad": 1.0, "deg": math.pi / 180.0},
-    "linear_velocity": {"m/s": 1.0, "cm/s": 0.01, "mm/s": 0.001, "km/h": 1.0 / 3.6, "ft/s": 0.3048, "mph": 0.44704},
-    "angular_velocity": {"rad/s": 1.0, "deg/s": math.pi / 180.0},
-}
-"""Factor to SI of each unit a table column may be in, by quantity."""
-
-QUATERNION: tuple[str, ...] = ("qx", "qy", "qz", "qw")
 ANGLES: tuple[str, ...] = ("roll", "pitch", "yaw")
 QUANTITY: dict[str, str] = {
     "t": "time", "x": "length", "y": "length", "z": "length",
@@ -57,7 +48,6 @@ QUANTITY: dict[str, str] = {
     "wx": "angular_velocity", "wy": "angular_velocity", "wz": "angular_velocity",
     "roll": "angle", "pitch": "angle", "yaw": "angle",
 }  # fmt: skip
-MAPPABLE: tuple[str, ...] = (*COLUMNS, *QUATERNION)
 FORMATS: dict[str, str] = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet", ".bag": "rosbag1",
                            ".mcap": "mcap", ".db3": "rosbag2"}
 BAG_FORMATS = ("rosbag1", "rosbag2", "mcap")

@@ -9,13 +9,11 @@ differential-drive robot lists u and ωz, and for a holonomic base also v, with 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Protocol, Sequence
 
 import numpy as np
 import pandas as pd
 
-from grail.errors import ConfigError
 from grail.symbols.cluster import NOISE
 from grail.trajectory import CHANNELS, VELOCITY_CHANNELS
 
@@ -28,15 +26,6 @@ def active_channels(table: pd.DataFrame, min_magnitude: float, min_fraction: flo
                     channels: Sequence[str] = VELOCITY_CHANNELS) -> list[str]:
     """Velocity channels whose magnitude exceeds ``min_magnitude`` in at least ``min_fraction`` of rows."""
     return [c for c in channels if float(np.mean(np.abs(table[c].to_numpy()) > min_magnitude)) >= min_fraction]
-
-
-def load_template(prompts_dir: str | Path, name: str) -> str:
-    """A prompt template file from ``prompts/``; a missing one is a config error naming it."""
-    path = Path(prompts_dir) / name
-    if not path.is_file():
-        choices = sorted(p.name for p in Path(prompts_dir).glob("*.txt"))
-        raise ConfigError(f"prompt template {str(path)!r} not found; available: {', '.join(choices)}")
-    return path.read_text()
 
 
 def build_prompt(template: str, row_number: int, time: float, values: dict[str, float]) -> str:

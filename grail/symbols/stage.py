@@ -15,9 +15,10 @@ from typing import Any, Callable
 import pandas as pd
 
 from grail.symbols import vsma
-from grail.symbols.candidates import active_channels, generate_candidates, load_template, select_rows
+from grail.symbols.candidates import active_channels, generate_candidates, select_rows
 from grail.symbols.cluster import Clustering
 from grail.symbols.grounding import GroundedSymbol, ground_symbols, save_symbols, symbols_table
+from grail.templates import load_template
 from grail.trajectory import method_view
 from grail.report import figures
 
@@ -36,19 +37,12 @@ class SymbolStageResult:
     files: dict[str, Path] = field(default_factory=dict)
 
 
-def vectorizer_for(method: str, client: Any) -> vsma.Vectorizer:
-    """TF-IDF, or embeddings: litellm's for an API provider, the packaged local model offline."""
-    if method == "tfidf":
-        return vsma.tfidf_vectors
-    if getattr(client, "embedding_model", None):
-        return vsma.embedding_vectorizer(client.embed)
-    return vsma.embedding_vectorizer(vsma.local_sentence_embedder())
-
-
 def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callable, client: Any,
                      symbols_cfg: Any, prompts_dir: str | Path, run_dir: Path, seed: int,
                      timings: dict[str, float] | None = None) -> SymbolStageResult:
     """Cluster, label, choose and ground; writes tables, figures and ``symbols.json`` to ``run_dir``."""
+    from hydra.utils import instantiate
+
     from grail.timing import timed
 
     timings = timings if timings is not None else {}
@@ -67,7 +61,7 @@ def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callab
     with timed(timings, "candidates"):
         candidates = generate_candidates(data, clustering.labels, client, template, channels, rows).table
     with timed(timings, "vsma"):
-        names = vsma.choose_symbols(candidates, vectorizer_for(symbols_cfg.vsma, client))
+        names = vsma.choose_symbols(candidates, instantiate(symbols_cfg.vsma).vectorizer(client))
         counts = vsma.candidate_counts(candidates)
     with timed(timings, "grounding"):
         symbols = ground_symbols(data, clustering.labels, names, cand_cfg.min_magnitude,

@@ -4,6 +4,8 @@ HDBSCAN clusters on density, but raw odometry is roughly uniform in density what
 magnitude. The scaled arctangent f(x) = 2·atan(k·x) pulls large magnitudes together (any fast
 forward motion lands near ±π) and spreads small ones apart; a deadband first zeroes magnitudes
 too small to be motion, so a robot standing still becomes one dense point.
+
+The settings have no defaults here: they come from ``conf/transform/`` (the schema's defaults).
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ def _columns(table: pd.DataFrame, channels: Sequence[str]) -> np.ndarray:
 class ArctanTransform:
     """f(x) = 2·atan(k·x) after a deadband |x| < deadband → 0 (the paper's transform, k = 10)."""
 
-    def __init__(self, k: float = 10.0, deadband: float = 0.02, channels: Sequence[str] = ("u", "v", "w", "wx", "wy", "wz")):
+    def __init__(self, k: float, deadband: float, channels: Sequence[str]) -> None:
         self.k = float(k)
         self.deadband = float(deadband)
         self.channels = list(channels)
@@ -46,7 +48,7 @@ class ArctanTransform:
 class IdentityTransform:
     """The raw values: the baseline on which the paper shows HDBSCAN failing (Fig. 3B)."""
 
-    def __init__(self, channels: Sequence[str] = ("u", "v", "w", "wx", "wy", "wz")):
+    def __init__(self, channels: Sequence[str]) -> None:
         self.channels = list(channels)
 
     def __call__(self, table: pd.DataFrame) -> np.ndarray:
@@ -56,7 +58,7 @@ class IdentityTransform:
 class StandardTransform:
     """Per-channel z-score, the usual preprocessing, for comparison; constant channels map to 0."""
 
-    def __init__(self, channels: Sequence[str] = ("u", "v", "w", "wx", "wy", "wz")):
+    def __init__(self, channels: Sequence[str]) -> None:
         self.channels = list(channels)
 
     def __call__(self, table: pd.DataFrame) -> np.ndarray:

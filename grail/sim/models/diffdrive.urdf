@@ -7,7 +7,7 @@
   ground when standing); x forward, y left, z up. The base inertial frame coincides with the link
   origin, so PyBullet's base position/velocity are those of the chassis centre.
 
-  Numbers the Python side relies on (grail/sim/pybullet_sim.py, ROBOTS["diffdrive"]):
+  Numbers the Python side relies on (grail/sim/world.py, ROBOTS["diffdrive"]):
     wheel radius 0.10 m, track width 0.46 m (wheel centres at y = +/-0.23 m),
     joints left_wheel_joint / right_wheel_joint, positive rotation about +y drives forward.
   Collision footprint (for maze walls): x +/-0.25 m (chassis), y +/-0.33 m (wheel spheres).

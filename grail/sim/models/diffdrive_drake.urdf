@@ -6,7 +6,7 @@
 
   Frames: the base link origin is the chassis centre, at wheel-axle height (0.10 m above the
   ground when standing); x forward, y left, z up.
-  Numbers the Python side relies on (ROBOTS["diffdrive"] in grail/sim/pybullet_sim.py):
+  Numbers the Python side relies on (ROBOTS["diffdrive"] in grail/sim/world.py):
     wheel radius 0.10 m, track width 0.46 m (wheel centres at y = +/-0.23 m),
     joints left_wheel_joint / right_wheel_joint, positive rotation about +y drives forward.
   The wheel actuators (torque-limited velocity control) are added in code from ROBOTS.

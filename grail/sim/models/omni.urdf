@@ -2,7 +2,7 @@
 <!--
   GRAIL omnidirectional base (the paper's MOVO has one): a box chassis on four frictionless
   ball contacts, standing in for mecanum/omni wheels. Its drive is a force-limited body-velocity
-  controller (grail/sim/pybullet_sim.py, RobotModel.drive = "force"): every physics step it applies
+  controller (grail/sim/pybullet_sim.py; RobotModel.drive = "force" in grail/sim/world.py): every physics step it applies
   a planar force and a yaw torque proportional to the twist error, capped by the motor limits, so
   the base accelerates over a few samples like a real holonomic base and can move sideways.
 

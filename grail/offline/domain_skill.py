@@ -24,7 +24,10 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-DOMAIN_MISTAKES = ("none", "paren", "undeclared_predicate", "arity", "no_pddl")
+import numpy as np
+
+from grail.offline.settings import OfflineSettings, plain_conversation
+
 
 _ACTION_LINE = re.compile(r'^- "(?P<name>[^"]+)" \[(?P<ident>[A-Za-z][A-Za-z0-9_]*)\]: (?P<rest>.*)$', re.MULTILINE)
 _MOTION = re.compile(r"(positive|negative) (x|y|z) body axis (linear|angular) velocity")
@@ -242,3 +245,22 @@ def answer_domain_conversation(messages: list[dict], mistake: str) -> str:
     if "(define" not in domain:
         return domain
     return f"Here is the PDDL domain.\n\n```pddl\n{domain}```\n"
+
+
+class DomainSkill:
+    """Writes the PDDL domain a domain prompt describes, and answers its repair requests.
+
+    The domain is composed from the stated symbols and predicates only; the repair answer
+    recomposes it from the original request in the conversation.
+    """
+
+    name = "pddl_domain"
+
+    def __init__(self, settings: OfflineSettings) -> None:
+        self.mistake = settings.domain_mistake
+
+    def matches(self, prompt_text: str) -> bool:
+        return is_domain_request(prompt_text) or is_repair_request(prompt_text)
+
+    def answer(self, prompt_text: str, rng: np.random.Generator, conversation: list[dict]) -> str:
+        return answer_domain_conversation(plain_conversation(conversation), self.mistake)

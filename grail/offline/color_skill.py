@@ -13,8 +13,9 @@ from __future__ import annotations
 import re
 
 from grail.errors import PlanningError
-from grail.llm.domain_skill import DomainPromptError
-from grail.pddl.domain import extract_pddl
+from grail.offline.domain_skill import DomainPromptError
+from grail.offline.settings import plain_conversation
+from grail.domain_generation import extract_pddl
 
 _INVERT = re.compile(r"invert the meaning of ([A-Za-z][\w-]*) and ([A-Za-z][\w-]*)", re.IGNORECASE)
 
@@ -76,6 +77,4 @@ class InversionSkill:
         return is_inversion_request(prompt_text)
 
     def answer(self, prompt_text: str, rng: object, conversation: list[dict]) -> str:
-        from grail.llm.offline import message_text  # offline imports this module: import at call time
-
-        return answer_inversion(prompt_text, [{"role": m.get("role"), "content": message_text(m)} for m in conversation])
+        return answer_inversion(prompt_text, plain_conversation(conversation))
