@@ -1,6 +1,8 @@
-# GRAIL: the whole pipeline, one group per stage. Read top to bottom:
-# simulate (simulator, actuation) -> transform -> clustering -> llm candidates -> symbols
-# -> domain (LLM, repaired) -> planner (Fast Downward on the mazes) -> execution (PyBullet).
+# GRAIL: the whole pipeline. `stages` lists what runs, in order (one module each in grail/stages/);
+# the groups below choose the parts they use. Read top to bottom:
+# simulate (simulator, actuation) -> symbols (transform, clustering, llm candidates, VSMA, grounding)
+# -> domain (llm writes PDDL for the task family, the validator checks and it is repaired)
+# -> plan (the planner solves every task) -> analysis (rank, prune) -> execution (drive the plans).
 defaults:
   - grail_schema
   - simulator: pybullet
@@ -9,16 +11,19 @@ defaults:
   - clustering: hdbscan
   - llm: offline
   - symbols: default
-  - domain: maze
+  - task: maze
+  - domain: default
+  - validator: fast_downward
   - planner: fast_downward
   - execution: pybullet
   - analysis: default
   - objective: planning_efficiency
   - tracking: mlflow
+  - _self_              # before the presets: an experiment may change anything below (e.g. stages)
   - experiment: null
   - optional local: default
-  - _self_
 
+stages: [simulate, symbols, domain, plan, analysis, execution]
 seed: 0
 progress: true
 # what the app returns to a sweeper: "ari" (needs the evaluation column), "dbcv" (HDBSCAN's
@@ -26,13 +31,17 @@ progress: true
 sweep_metric: ari
 
 hydra:
+  # one folder per run, even for runs started in the same second: the time to the microsecond and
+  # a random token of the process (grail.owner also refuses a folder that another live run owns)
   run:
-    dir: ${paths.outputs}/runs/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: ${paths.outputs}/runs/${now:%Y-%m-%d}/${now:%H-%M-%S.%f}-${grail:token}
   sweep:
-    dir: ${paths.outputs}/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: ${paths.outputs}/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S.%f}-${grail:token}
     subdir: ${hydra.job.num}
   job:
     chdir: false
   callbacks:
+    run_folder_owner:  # a run (or sweep) claims its folder before anything is written there
+      _target_: grail.callbacks.RunFolderOwnerCallback
     mlflow_sweep:  # one MLflow parent run per multirun, the jobs' runs nested under it
       _target_: grail.callbacks.MLflowSweepCallback

@@ -20,6 +20,8 @@ from omegaconf import OmegaConf
 
 from grail.config import CONF_DIR, register_configs, validate
 from grail.errors import GrailError, InputError
+from grail.pddl.parse import (declare_requirements, parse_domain_text, read_pddl_file, requirement_refusal,
+                              requirement_warning, undeclared_requirements)
 
 EXIT_BAD_INPUT = 2
 
@@ -35,6 +37,9 @@ def _parser() -> argparse.ArgumentParser:
                         help="config overrides, e.g. objective=compute_cost analysis.ablate=all")
     parser.add_argument("-o", "--output", type=Path, default=None,
                         help="output folder (default: <paths.outputs>/analyze/<date>/<time>)")
+    parser.add_argument("--strict", action="store_true",
+                        help="refuse PDDL that uses a feature (forall, exists, =, types, ...) without declaring its "
+                             "requirement; by default it is read as declared, with a warning, as Fast Downward does")
     return parser
 
 
@@ -64,17 +69,45 @@ def read_inputs(domain_file: Path, problems_dir: Path) -> tuple[str, list[str], 
     files = sorted(p for p in problems_dir.glob("*.pddl") if p.resolve() != domain_file.resolve())
     if not files:
         raise InputError(f"problems folder {problems_dir} holds no *.pddl file besides the domain")
-    return domain_file.read_text(), [p.read_text() for p in files], [p.stem for p in files]
+    return read_pddl_file(domain_file), [read_pddl_file(p) for p in files], [p.stem for p in files]
+
+
+def check_requirements(domain_text: str, problems: Sequence[str], names: Sequence[str],
+                       strict: bool) -> tuple[str, list[str]]:
+    """The domain text with the requirements it uses but does not declare added, and a warning for each file.
+
+    With ``strict`` an undeclared requirement is an InputError instead. A text that does not
+    parse is left as it is: the analysis reports it.
+    """
+    warnings = []
+    missing = undeclared_requirements(domain_text)
+    if missing:
+        if strict:
+            raise InputError(requirement_refusal(missing, "the domain"))
+        warnings.append(requirement_warning(missing, "the domain"))
+        domain_text = declare_requirements(domain_text, missing)
+    try:
+        declared = [str(r) for r in parse_domain_text(domain_text).requirements]
+    except GrailError:
+        return domain_text, warnings
+    for name, text in zip(names, problems):
+        missing = undeclared_requirements(text, "problem", declared)
+        if missing and strict:
+            raise InputError(requirement_refusal(missing, f"problem {name}"))
+        if missing:
+            warnings.append(requirement_warning(missing, f"problem {name}"))
+    return domain_text, warnings
 
 
 def analyze(domain_file: Path, problems_dir: Path, overrides: Sequence[str],
-            output: Path | None = None) -> tuple[Any, str]:
+            output: Path | None = None, strict: bool = False) -> tuple[Any, str]:
     """Check the config and inputs, run the analysis, log it to MLflow.
 
     Returns the AnalysisStageResult (its ``files["folder"]`` is the output folder) and where the
-    MLflow run is.
+    MLflow run is. ``strict``: refuse undeclared requirements (see :func:`check_requirements`).
+    A failure after the output folder exists names the folder, which holds the notes so far.
     """
-    from grail.analysis.stage import run_analysis_stage
+    from grail.analysis.stage import run_analysis_stage, write_notes
     from grail.tracking import flatten
 
     from grail.analysis.frequency import check_thresholds
@@ -83,21 +116,34 @@ def analyze(domain_file: Path, problems_dir: Path, overrides: Sequence[str],
     cfg = compose_config(overrides)
     check_thresholds(cfg.analysis.often_share, cfg.analysis.never_share)
     domain_text, problems, names = read_inputs(domain_file, problems_dir)
+    domain_text, warnings = check_requirements(domain_text, problems, names, strict)
     domain_rules(domain_text)  # a domain that does not parse or repeats an action name stops here
-    planner = instantiate(cfg.planner)
+    for warning in warnings:
+        print(f"grail-analyze: warning: {warning}", file=sys.stderr)
+    planner = instantiate(cfg.validator)  # the analysis replans its ablations with the validator
     tracker = instantiate(cfg.tracking)
     out = Path(output) if output is not None else Path(cfg.paths.outputs) / "analyze" / time.strftime(
         "%Y-%m-%d/%H-%M-%S")
     out.mkdir(parents=True, exist_ok=True)
     settings = {"analysis": OmegaConf.to_container(cfg.analysis, resolve=True),
                 "objective": OmegaConf.to_container(cfg.objective, resolve=True),
-                "planner": OmegaConf.to_container(cfg.planner, resolve=True),
-                "inputs": {"domain": str(domain_file), "problems": str(problems_dir), "n_problems": len(problems)}}
+                "validator": OmegaConf.to_container(cfg.validator, resolve=True),
+                "inputs": {"domain": str(domain_file), "problems": str(problems_dir), "n_problems": len(problems),
+                           "strict": strict, "warnings": warnings}}
     (out / "config.yaml").write_text(OmegaConf.to_yaml(settings))
     tracker.start(flatten(settings), tags={"run_dir": str(out), "entry_point": "grail-analyze"})
     try:
-        result = run_analysis_stage(domain_text, problems, None, planner, cfg.analysis, cfg.objective, out,
-                                    cfg.progress, names)
+        try:
+            result = run_analysis_stage(domain_text, problems, None, planner, cfg.analysis, cfg.objective, out,
+                                        cfg.progress, names)
+        except GrailError as error:  # the stage wrote its notes so far: add the warnings, say where
+            notes = out / "analysis" / "notes.txt"
+            if warnings and notes.is_file():
+                write_notes(notes.parent, [*warnings, *(line[2:] for line in notes.read_text().splitlines()
+                                                        if line.startswith("- "))])
+            raise type(error)(f"{error} (notes so far: {notes})" if notes.is_file() else str(error)) from None
+        result.notes[:0] = warnings
+        write_notes(out / "analysis", result.notes)
         tracker.log_metrics(result.metrics)
         tracker.log_artifacts(out)
         tracker.end("FINISHED")
@@ -130,7 +176,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     """Entry point of ``grail-analyze`` and ``python -m grail.analyze``."""
     args = _parser().parse_intermixed_args(argv)  # overrides may come before or after -o
     try:
-        result, link = analyze(args.domain, args.problems, args.overrides, args.output)
+        result, link = analyze(args.domain, args.problems, args.overrides, args.output, args.strict)
     except GrailError as exc:
         print(f"grail-analyze: error: {exc}", file=sys.stderr)
         sys.exit(EXIT_BAD_INPUT)

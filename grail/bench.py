@@ -86,12 +86,31 @@ def symbol_stage_bench(tmp: Path) -> Path:
     return shared / "run" / "symbols.json"
 
 
+def _part(group: str, *overrides: str):
+    """A part built from the app's config (e.g. the maze task family), as a run builds it."""
+    from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    from grail.config import CONF_DIR, build, register_configs
+
+    register_configs()
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose("config", overrides=list(overrides))
+    GlobalHydra.instance().clear()
+    return build(cfg[group])
+
+
+def _maze_problems(mazes: list, domain: str) -> list[str]:
+    return _part("task").problems(domain, mazes)
+
+
 def _offline_domain(symbols_json: Path, tmp: Path) -> str:
     """The domain the offline responder writes for these symbols (the pipeline's own prompt)."""
     from grail.config import REPO_ROOT
     from grail.llm.client import LLMClient
     from grail.offline.provider import OfflineProvider
-    from grail.pddl.domain import domain_prompt, extract_pddl
+    from grail.domain_generation import domain_prompt, extract_pddl
     from grail.symbols.grounding import load_symbols
 
     prompts = REPO_ROOT / "prompts"
@@ -103,8 +122,9 @@ def _offline_domain(symbols_json: Path, tmp: Path) -> str:
 
 
 def _solve_rate(domain: str, problems: list[str], workers: int) -> tuple[float, list]:
-    from grail.pddl.fast_downward import FastDownward
+    from grail.pddl.fast_downward import FastDownward, clear_memo
 
+    clear_memo()  # time the planner, not the memo of an earlier call
     start = time.perf_counter()
     results = FastDownward(workers=workers).solve_many(domain, problems, progress=False)
     return len(problems) / (time.perf_counter() - start), results
@@ -112,8 +132,7 @@ def _solve_rate(domain: str, problems: list[str], workers: int) -> tuple[float, 
 
 def validation_bench(symbols_json: Path, tmp: Path) -> None:
     """Fast Downward on random mazes: mazes/s sequential vs parallel, a 50x50 maze, the 25-maze stage."""
-    from grail.pddl.maze import generate_mazes
-    from grail.pddl.stage import make_problems
+    from grail.tasks.maze import generate_mazes
     from grail.pddl.validate import parse_domain_text, parse_problem_text, validate_plan
 
     domain = _offline_domain(symbols_json, tmp)
@@ -121,18 +140,18 @@ def validation_bench(symbols_json: Path, tmp: Path) -> None:
     print(f"\nValidation with Fast Downward (astar(hmax())), domain written by llm=offline; {cores} cores")
     print(f"  {'mazes':<12}{'sequential [mazes/s]':>22}{'parallel [mazes/s]':>20}{'speed-up':>10}")
     for n in (25, 200):
-        problems = make_problems(generate_mazes(n=n, rows=10, cols=10, seed=0, min_distance=18), domain, "grail_maze")
+        problems = _maze_problems(generate_mazes(n=n, rows=10, cols=10, seed=0, min_distance=18), domain)
         seq, _ = _solve_rate(domain, problems, workers=1)
         par, results = _solve_rate(domain, problems, workers=0)
         solved = sum(r.solved for r in results)
         print(f"  {f'{n} x 10x10':<12}{seq:>22.1f}{par:>20.1f}{par / seq:>9.2f}x   ({solved}/{n} solved)")
-    big = make_problems(generate_mazes(n=1, rows=50, cols=50, seed=0), domain, "grail_maze")
+    big = _maze_problems(generate_mazes(n=1, rows=50, cols=50, seed=0), domain)
     _, (result,) = _solve_rate(domain, big, workers=1)
     print(f"  one 50x50 maze: {result.wall_time_s:.2f} s wall (translate {result.translate_time_s:.2f} s, "
           f"search {result.search_time_s:.2f} s, {result.ground_actions} ground actions, plan {len(result.plan)} steps)")
     mazes = generate_mazes(n=25, rows=10, cols=10, seed=0, min_distance=18)
     start = time.perf_counter()
-    problems = make_problems(mazes, domain, "grail_maze")
+    problems = _maze_problems(mazes, domain)
     _, results = _solve_rate(domain, problems, workers=0)
     parsed = parse_domain_text(domain)
     valid = sum(validate_plan(parsed, parse_problem_text(p), r.plan).valid for p, r in zip(problems, results) if r.solved)
@@ -149,9 +168,8 @@ def analysis_bench(symbols_json: Path, tmp: Path) -> None:
     from grail.analysis.rules import domain_rules
     from grail.analysis.sensitivity import sensitivity_analysis
     from grail.analysis.stage import run_analysis_stage
-    from grail.pddl.fast_downward import FastDownward
-    from grail.pddl.maze import generate_mazes
-    from grail.pddl.stage import make_problems
+    from grail.pddl.fast_downward import FastDownward, clear_memo
+    from grail.tasks.maze import generate_mazes
 
     domain = _offline_domain(symbols_json, tmp)
     rules = domain_rules(domain)
@@ -159,18 +177,19 @@ def analysis_bench(symbols_json: Path, tmp: Path) -> None:
           f"every maze replanned), llm=offline domain")
     print(f"  {'mazes':<12}{'planner calls':>14}{'sequential [s]':>16}{'parallel [s]':>14}{'speed-up':>10}")
     for n in (25, 200):
-        problems = make_problems(generate_mazes(n=n, rows=10, cols=10, seed=0, min_distance=18), domain, "grail_maze")
+        problems = _maze_problems(generate_mazes(n=n, rows=10, cols=10, seed=0, min_distance=18), domain)
         baseline = FastDownward().solve_many(domain, problems, progress=False)
         names = [f"maze{i + 1:03d}" for i in range(n)]
         seconds = {}
         for workers in (1, 0):
+            clear_memo()
             start = time.perf_counter()
             sensitivity_analysis(domain, problems, names, rules, rules, baseline, FastDownward(workers=workers), 500.0)
             seconds[workers] = time.perf_counter() - start
         print(f"  {f'{n} x 10x10':<12}{n * len(rules):>14}{seconds[1]:>16.1f}{seconds[0]:>14.1f}"
               f"{seconds[1] / seconds[0]:>9.2f}x")
 
-    big = make_problems(generate_mazes(n=1, rows=50, cols=50, seed=0), domain, "grail_maze")
+    big = _maze_problems(generate_mazes(n=1, rows=50, cols=50, seed=0), domain)
     analysis = SimpleNamespace(often_share=0.9, never_share=0.0, ablate="all", penalty=5000.0, frequency_weight=1.0,
                                sensitivity_weight=1.0, sensitivity_scale="percent")
     objective = SimpleNamespace(name="compute_cost", max_cost_increase_pct=None)
@@ -179,6 +198,7 @@ def analysis_bench(symbols_json: Path, tmp: Path) -> None:
     pruned = stage.pruned_domain_text
     runs: dict[str, list] = {"full domain": [], "pruned": []}
     for _ in range(5):  # interleaved repeats: the same load on both, medians printed
+        clear_memo()
         runs["full domain"].append(FastDownward(workers=1).solve(domain, big[0]))
         runs["pruned"].append(FastDownward(workers=1).solve(pruned, big[0]))
     print(f"\n  pruning on one 50x50 maze, objective compute_cost: removed {', '.join(stage.pruning.pruned) or 'nothing'}"
@@ -205,17 +225,17 @@ def genplan_bench(symbols_json: Path, tmp: Path) -> None:
     from grail.config import REPO_ROOT
     from grail.llm.client import LLMClient
     from grail.offline.provider import OfflineProvider
-    from grail.pddl.fast_downward import FastDownward
+    from grail.pddl.fast_downward import FastDownward, clear_memo
     from grail.pddl.genplan import FUNCTION, GeneralizedPlanner, judge, problem_data
-    from grail.pddl.maze import generate_mazes
-    from grail.pddl.stage import make_problems
+    from grail.tasks.maze import generate_mazes
     from grail.pddl.validate import parse_domain_text, parse_problem_text, validate_plan
 
     domain = _offline_domain(symbols_json, tmp)
-    planner = GeneralizedPlanner(validator=FastDownward())
+    planner = _part("planner", "planner=generalized")
     client = LLMClient("grail-offline/scripted", cache_dir=str(tmp / "genplan_cache"), progress=False,
                        offline=OfflineProvider(wrong_rate=0.1, seed=0, domain_mistake="none", genplan_mistake="none"))
-    training = make_problems(planner.training_mazes(), domain, "grail_maze")
+    task = _part("task")
+    training = task.problems(domain, task.training_instances(planner.n_training))
     synthesis = planner.synthesize(domain, training, client, REPO_ROOT / "prompts", tmp / "genplan")
     cores = planner.n_workers
     parsed_domain = parse_domain_text(domain)
@@ -230,6 +250,7 @@ def genplan_bench(symbols_json: Path, tmp: Path) -> None:
             start = time.perf_counter()
             results = sandbox.run_calls(synthesis.program, FUNCTION, calls, planner.limits, "list_of_str", workers)
             walls[f"generalized planner, {workers} process(es)"] = time.perf_counter() - start
+        clear_memo()
         start = time.perf_counter()
         fd = FastDownward(workers=max(processes)).solve_many(domain, problems, progress=False)
         walls[f"Fast Downward, {max(processes)} process(es)"] = time.perf_counter() - start
@@ -238,7 +259,7 @@ def genplan_bench(symbols_json: Path, tmp: Path) -> None:
         return walls, outcomes, fd, fd_valid
 
     n = 1000
-    problems = make_problems(generate_mazes(n=n, rows=10, cols=10, seed=0, min_distance=18), domain, "grail_maze")
+    problems = _maze_problems(generate_mazes(n=n, rows=10, cols=10, seed=0, min_distance=18), domain)
     walls, outcomes, fd, fd_valid = race(problems, (1, cores) if cores > 1 else (1,))
     print(f"\nGeneralized planner vs Fast Downward (astar(hmax())) on the same {n} random 10x10 mazes; program "
           f"written by llm=offline, accepted after {synthesis.debug_rounds} debug round(s); {cores} cores")
@@ -255,7 +276,7 @@ def genplan_bench(symbols_json: Path, tmp: Path) -> None:
           f"{sum(excess) / max(1, len(excess)):.2f} steps (max {max(excess, default=0)})")
     print("  (not counted above: parsing the PDDL problems into the program's plain-data input, and validation)")
 
-    big = make_problems(generate_mazes(n=1, rows=50, cols=50, seed=0), domain, "grail_maze")
+    big = _maze_problems(generate_mazes(n=1, rows=50, cols=50, seed=0), domain)
     walls, (outcome,), (result,), fd_valid = race(big, (1,))
     gp_wall, fd_wall = walls["generalized planner, 1 process(es)"], walls["Fast Downward, 1 process(es)"]
     print(f"  one 50x50 maze: generalized {gp_wall:.2f} s wall (get_plan {outcome.time_s:.2f} s), "

@@ -1,4 +1,5 @@
-"""Hydra callbacks. :class:`MLflowSweepCallback` gives every multirun one MLflow parent run.
+"""Hydra callbacks. :class:`MLflowSweepCallback` gives every multirun one MLflow parent run;
+:class:`RunFolderOwnerCallback` makes a run's (or a sweep's) folder its own before Hydra writes there.
 
 It runs in the process that starts the sweep (before and after all jobs, whatever the launcher),
 so the parent exists before any job starts; the jobs attach to it through the sweep folder (see
@@ -8,13 +9,24 @@ parallel jobs could race to do it.
 
 from __future__ import annotations
 
+import json
+import math
+import sys
 from pathlib import Path
 from typing import Any
 
 from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.core.utils import JobStatus
 from hydra.experimental.callback import Callback
+from hydra.types import RunMode
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
+
+from grail.errors import ConfigError
+from grail.owner import claim_folder, release_folder
+
+EXIT_BAD_INPUT = 2
+JOB_RETURN_FILE = "job_return.json"  # in a sweep job's folder: its status and the value it returned
 
 
 def swept_keys(config: DictConfig) -> list[str]:
@@ -47,3 +59,46 @@ class MLflowSweepCallback(Callback):
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         instantiate(config.tracking).end_sweep(_sweep_dir(config), str(config.sweep_metric))
+
+    def on_job_end(self, config: DictConfig, job_return: Any, **kwargs: Any) -> None:
+        """Leave what a sweep job returned to the sweeper in its folder (``job_return.json``): the
+        basic sweeper keeps nothing of it, and on a cluster it is the job's last word."""
+        if config.hydra.mode != RunMode.MULTIRUN:
+            return
+        completed = job_return.status == JobStatus.COMPLETED
+        value = job_return._return_value  # the property re-raises a failed job's exception
+        number = isinstance(value, (int, float)) and math.isfinite(value)
+        record = {"status": job_return.status.name, "sweep_metric": str(config.sweep_metric),
+                  "return_value": float(value) if completed and number else None}
+        if not completed:
+            record["error"] = str(value)[:500]
+        (Path(str(config.hydra.runtime.output_dir)) / JOB_RETURN_FILE).write_text(json.dumps(record, indent=2))
+
+
+class RunFolderOwnerCallback(Callback):
+    """Claim the run folder (``hydra.run.dir``) or the sweep folder before anything is written there.
+
+    Folder names are unique per process already (``conf/config.yaml``); this catches a folder
+    given by hand (``hydra.run.dir=...``) that another run still writes to: one line, exit 2.
+    Runs before Hydra saves ``.hydra/`` and opens the log, so the other run's files stay intact.
+    """
+
+    def on_run_start(self, config: DictConfig, **kwargs: Any) -> None:
+        _claim(Path(str(config.hydra.run.dir)), "run folder")
+
+    def on_run_end(self, config: DictConfig, **kwargs: Any) -> None:
+        release_folder(Path(str(config.hydra.run.dir)))
+
+    def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
+        _claim(_sweep_dir(config), "sweep folder")
+
+    def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
+        release_folder(_sweep_dir(config))
+
+
+def _claim(folder: Path, what: str) -> None:
+    try:
+        claim_folder(folder.resolve(), what)
+    except ConfigError as exc:
+        print(f"grail: error: {exc}", file=sys.stderr)
+        sys.exit(EXIT_BAD_INPUT)

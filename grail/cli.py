@@ -8,7 +8,9 @@ stderr, exit code 2, and nothing on disk or in MLflow. Each value of a sweep is 
 from __future__ import annotations
 
 import logging
+import math
 import os
+import re
 import sys
 from typing import Any, Sequence
 
@@ -16,6 +18,7 @@ import hydra
 from hydra.core.global_hydra import GlobalHydra
 from hydra.core.hydra_config import HydraConfig
 from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.core.override_parser.types import ValueType
 from hydra.types import RunMode
 from omegaconf import DictConfig
 
@@ -85,6 +88,26 @@ def _sweep_points(overrides: Sequence[str]) -> list[list[str]]:
     return points
 
 
+_SECRET_KEY = re.compile(r"(api_?key|secret|token|password)$", re.IGNORECASE)
+
+
+def _refuse_slips(overrides: Sequence[str]) -> None:
+    """Overrides that compose but would fail later or leak: a secret (Hydra saves every override
+    in the run's ``.hydra/overrides.yaml``), an interval that only a sampling sweeper can use."""
+    parsed = OverridesParser.create().parse_overrides(list(overrides))
+    sweeper = next((str(o.value()) for o in parsed if o.get_key_element() == "hydra/sweeper"), "basic")
+    for override in parsed:
+        key = override.get_key_element()
+        if _SECRET_KEY.search(key.rsplit(".", 1)[-1]):
+            raise ConfigError(f"{key}: an API key is never taken on the command line (Hydra would save it in the "
+                              "run's .hydra/overrides.yaml); export it in the environment variable that "
+                              "llm.api_key_env names (e.g. OPENAI_API_KEY) instead")
+        if override.value_type == ValueType.INTERVAL_SWEEP and sweeper == "basic":
+            raise ConfigError(f"{override.input_line}: an interval is sampled by a sweeper such as Optuna, but this "
+                              f"sweep uses Hydra's basic sweeper; give a list or a range ({key}=1,2,5,10 or "
+                              f"{key}=range(1,11)), or choose an Optuna sweeper (hydra/sweeper=symbols_dbcv)")
+
+
 def precheck(overrides: Sequence[str], config_name: str = "config") -> None:
     """Compose and validate the config for these overrides; raise ConfigError on the first problem."""
     from hydra import compose, initialize_config_dir
@@ -93,6 +116,7 @@ def precheck(overrides: Sequence[str], config_name: str = "config") -> None:
         points = _sweep_points(overrides)
     except Exception as exc:  # the override syntax itself
         raise ConfigError(f"bad override: {str(exc).splitlines()[0]}") from None
+    _refuse_slips(overrides)
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         for i, point in enumerate(points):
@@ -116,6 +140,9 @@ def _check_environment(cfg: DictConfig) -> None:
 
     check_writable(Path(cfg.paths.outputs), "paths.outputs")
     build(cfg.tracking).check()
+    from grail.llm.cache import check_store
+
+    check_store(cfg.llm.get("store", "disk"), cfg.llm.get("redis_url"))  # a shared Redis store must answer now
     key_env = cfg.llm.get("api_key_env")
     if key_env and not os.environ.get(key_env):
         raise ConfigError(f"llm.api_key_env: the environment variable {key_env} is not set; "
@@ -123,7 +150,11 @@ def _check_environment(cfg: DictConfig) -> None:
 
 
 def _check_parts(cfg: DictConfig) -> None:
-    """Build the parts whose constructors check relations between values, or their input files."""
+    """Build the parts whose constructors check relations between values, or their input files;
+    check that every stage in ``stages`` exists and comes after the stages it needs."""
+    from grail.pipeline import stage_classes
+
+    stage_classes(cfg)
     for part in (cfg.actuation, cfg.simulator):  # a replay simulator reads and checks its log here
         build(part)
 
@@ -138,12 +169,27 @@ def _task(cfg: DictConfig) -> float:
         if isinstance(exc, OSError):  # a full disk or a folder made read-only during the run
             exc = GrailError(f"cannot write {exc.filename or 'a file'}: {exc.strerror or exc}")
         log.error("%s", exc)
-        if hydra_cfg.mode == RunMode.MULTIRUN:
-            return float("nan")  # one bad job must not take the sweep down
+        if hydra_cfg.mode == RunMode.MULTIRUN:  # one bad job must not take the sweep down
+            print(f"grail: error: job {hydra_cfg.job.num}: {exc}", file=sys.stderr)
+            return _failed_trial(hydra_cfg, str(exc))
         print(f"grail: error: {exc}", file=sys.stderr)
         sys.exit(EXIT_BAD_INPUT)
     print(pipeline.summary(result))
+    if hydra_cfg.mode == RunMode.MULTIRUN and not math.isfinite(result.objective):
+        return _failed_trial(hydra_cfg, f"{cfg.sweep_metric} is undefined for this run")
     return result.objective
+
+
+class FailedTrial(str):
+    """What a failed job returns to an Optuna sweeper: not a number, so the sweeper records the
+    trial as failed and goes on (a NaN makes Optuna's ``study.tell`` raise and end the sweep)."""
+
+
+def _failed_trial(hydra_cfg: Any, reason: str) -> Any:
+    """NaN for Hydra's basic sweeper (a row in the sweep's table), a FailedTrial for Optuna."""
+    if "optuna" in str(hydra_cfg.sweeper.get("_target_", "")).lower():
+        return FailedTrial(reason)
+    return float("nan")
 
 
 _hydra_main: Any = hydra.main(config_path=str(CONF_DIR), config_name="config", version_base="1.3")(_task)
@@ -161,4 +207,18 @@ def main() -> None:
         except GrailError as exc:
             print(f"grail: error: {exc}", file=sys.stderr)
             sys.exit(EXIT_BAD_INPUT)
-    _hydra_main()
+    if not args.multirun:
+        _hydra_main()
+        return
+    os.environ["HYDRA_FULL_ERROR"] = "1"  # let a sweep's own failure reach the lines below, not a traceback
+    try:
+        _hydra_main()
+    except GrailError as exc:
+        print(f"grail: error: {exc}", file=sys.stderr)
+        sys.exit(EXIT_BAD_INPUT)
+    except ValueError as exc:
+        if "No trials are completed yet" not in str(exc):  # Optuna's study.best_trial
+            raise
+        print("grail: error: every trial of the sweep failed (each one's reason is above), so there is no best "
+              "value", file=sys.stderr)
+        sys.exit(EXIT_BAD_INPUT)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import secrets
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Optional
@@ -92,6 +93,7 @@ class ReplayConfig:
     stamps: str = bounded("header", choices=("header", "log"))
     robot: str = bounded("diffdrive", choices=("diffdrive",))  # for plan execution in a simulated maze
     physics_hz: int = bounded(240, gt=0, le=10000)
+    max_table_mb: float = bounded(512.0, gt=0)  # a larger CSV/Parquet log is refused (it is read whole)
     progress: bool = "${progress}"  # type: ignore[assignment]
 
 
@@ -179,6 +181,8 @@ class LLMConfig:
     concurrency: int = bounded(8, ge=1, le=256)
     cache_dir: str = "${paths.llm_cache}"
     cache: bool = True
+    store: str = bounded("disk", choices=("disk", "redis"))  # the response store: a folder, or a shared Redis
+    redis_url: str = "redis://127.0.0.1:6379/0"  # llm.store=redis: the server every node reaches
     offline: Optional[OfflineResponderConfig] = None
     embedding_model: Optional[str] = None
     progress: bool = "${progress}"  # type: ignore[assignment]
@@ -229,24 +233,45 @@ class SymbolsConfig:
 # --- domain, planner, execution ------------------------------------------------------------
 
 @dataclass
-class MazesConfig:
+class MazeTaskConfig:
+    """Random open/blocked mazes (grail/tasks/maze.py); ``goal_facing`` asks for a heading at the goal."""
+
+    _target_: str = "grail.tasks.maze.MazeTask"
     n: int = bounded(25, ge=1, le=10000)
     rows: int = bounded(10, ge=2, le=99)
     cols: int = bounded(10, ge=2, le=99)
     blocked_fraction: float = bounded(0.3, ge=0, lt=0.9)
     min_distance: Optional[int] = bounded(None, ge=1)  # start-goal Manhattan distance; null = half the span
-    goal_facing: bool = False  # a second task family: the goal must also be reached facing a given way
+    goal_facing: bool = False  # the goal must also be reached facing a given way
     seed: int = "${seed}"  # type: ignore[assignment]
+    human_info: str = "maze_info.txt"  # the human-provided part of the domain prompt (Fig. 5D, blue)
+    domain_name: str = "grail_maze"
+    training_size: int = bounded(6, ge=3, le=20)  # the generalized planner's training mazes are n x n
+    training_blocked_fraction: float = bounded(0.3, ge=0, lt=0.9)
+
+
+@dataclass
+class ColorMazeTaskConfig:
+    """Random colour mazes (grail/tasks/color_maze.py): keep to white cells."""
+
+    _target_: str = "grail.tasks.color_maze.ColorMazeTask"
+    n: int = bounded(5, ge=1, le=1000)  # mazes (and Q-learning runs): seed i draws maze i and agent i
+    rows: int = bounded(10, ge=4, le=99)  # including the red edge
+    cols: int = bounded(10, ge=4, le=99)
+    white_fraction: float = bounded(0.5, gt=0, lt=1)  # share of the free cells off the two guaranteed paths
+    min_distance: Optional[int] = bounded(None, ge=1)  # start-goal Manhattan distance; null = half the inner span
+    seed: int = "${seed}"  # type: ignore[assignment]
+    human_info: str = "color_maze_info.txt"  # the only part of the domain prompt that differs from the maze
+    domain_name: str = "grail_color_maze"
 
 
 @dataclass
 class DomainConfig:
+    """The LLM writes the domain; the validator checks it on the task's problems (grail/stages/domain.py)."""
+
     prompt: str = "domain.txt"
     repair_prompt: str = "domain_repair.txt"
-    human_info: str = "maze_info.txt"  # the human-provided part of the prompt (Fig. 5D, blue)
-    domain_name: str = "grail_maze"
     max_repairs: int = bounded(3, ge=0, le=20)
-    mazes: MazesConfig = field(default_factory=MazesConfig)
 
 
 @dataclass
@@ -260,21 +285,17 @@ class FastDownwardConfig:
 
 @dataclass
 class GeneralizedPlannerConfig:
-    """An LLM-written Python planner, debugged on training mazes, run sandboxed (grail/pddl/genplan.py)."""
+    """An LLM-written Python planner, debugged on training problems, run sandboxed (grail/pddl/genplan.py)."""
 
     _target_: str = "grail.pddl.genplan.GeneralizedPlanner"
     max_debug: int = bounded(4, ge=0, le=20)  # feedback-and-correct rounds after the first program
-    n_training: int = bounded(3, ge=1, le=20)
-    training_size: int = bounded(6, ge=3, le=20)  # training mazes are n x n
-    training_blocked_fraction: float = bounded(0.3, ge=0, lt=0.9)
+    n_training: int = bounded(3, ge=1, le=20)  # training problems, drawn by the task family
     time_limit_s: float = bounded(5.0, gt=0, le=600)  # per problem, in the sandbox
     memory_limit_mb: int = bounded(1024, ge=128, le=65536)  # address space of the sandbox process
     workers: int = bounded(0, ge=0, le=256)  # sandbox processes for the evaluation problems; 0 = one per core
-    seed: int = "${seed}"  # type: ignore[assignment]
     strategy_prompt: str = "genplan_strategy.txt"
     prompt: str = "genplan.txt"
     debug_prompt: str = "genplan_debug.txt"
-    validator: FastDownwardConfig = field(default_factory=FastDownwardConfig)  # domain checks, optimal lengths
 
 
 @dataclass
@@ -326,18 +347,9 @@ class QLearningConfig:
 
 @dataclass
 class ColorMazeConfig:
-    rows: int = bounded(10, ge=4, le=99)  # including the red edge
-    cols: int = bounded(10, ge=4, le=99)
-    white_fraction: float = bounded(0.5, gt=0, lt=1)  # share of the free cells off the two guaranteed paths
-    min_distance: Optional[int] = bounded(None, ge=1)  # start-goal Manhattan distance; null = half the inner span
-    seeds: int = bounded(5, ge=1, le=1000)  # mazes (and Q-learning runs): seed i draws maze i and agent i
-    seed: int = "${seed}"  # type: ignore[assignment]
-    prompt: str = "domain.txt"
-    repair_prompt: str = "domain_repair.txt"
-    human_info: str = "color_maze_info.txt"  # the only part of the domain prompt that differs from the maze
+    """The Fig. 11 experiment (grail/experiments/color_maze.py); its mazes are ``task=color_maze``."""
+
     invert_prompt: str = "invert.txt"
-    domain_name: str = "grail_color_maze"
-    max_repairs: int = bounded(3, ge=0, le=20)
     qlearning: QLearningConfig = field(default_factory=QLearningConfig)
 
 
@@ -372,13 +384,16 @@ class GrailConfig:
     llm: Any = MISSING
     symbols: Any = MISSING
     tracking: Any = MISSING
+    task: Any = None
     domain: Any = None
+    validator: Any = None
     planner: Any = None
     execution: Any = None
     color_maze: Any = None
     analysis: Any = None
     objective: Any = None
     paths: PathsConfig = field(default_factory=PathsConfig)
+    stages: list[str] = bounded(["simulate", "symbols"], non_empty=True)  # the pipeline, in order (grail/stages/)
     seed: int = bounded(0, ge=0)
     progress: bool = True
     sweep_metric: str = bounded("ari", choices=("ari", "dbcv", "n_clusters"))  # what the app returns to a sweeper
@@ -394,7 +409,9 @@ SCHEMAS: dict[str, dict[str, type]] = {
     "symbols": {"symbols": SymbolsConfig},
     "symbols/vsma": {"tfidf": TfidfVSMAConfig, "embedding": EmbeddingVSMAConfig},
     "tracking": {"mlflow": MLflowConfig},
-    "domain": {"maze": DomainConfig},
+    "task": {"maze": MazeTaskConfig, "color_maze": ColorMazeTaskConfig},
+    "domain": {"default": DomainConfig},
+    "validator": {"fast_downward": FastDownwardConfig},
     "planner": {"fast_downward": FastDownwardConfig, "generalized": GeneralizedPlannerConfig},
     "execution": {"execution": ExecutionConfig},
     "color_maze": {"default": ColorMazeConfig},
@@ -407,18 +424,24 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 CONF_DIR = REPO_ROOT / "conf"
 
 
+RUN_TOKEN = secrets.token_hex(3)  # ${grail:token}: one per process, makes run folder names unique
+
+
 def _grail_path(which: str) -> str:
-    """``${grail:cwd}`` (where the command runs) and ``${grail:repo}`` (this checkout)."""
-    places = {"cwd": Path.cwd(), "repo": REPO_ROOT}
+    """``${grail:cwd}`` (where the command runs), ``${grail:repo}`` (this checkout) and
+    ``${grail:token}`` (a random suffix for run folders). Registered with ``use_cache``: a sweep
+    job in another process or on another node (joblib, Ray) gets the values of the process that
+    launched the sweep, as Hydra's own ``${now:...}`` does."""
+    places = {"cwd": Path.cwd(), "repo": REPO_ROOT, "token": RUN_TOKEN}
     if which not in places:
-        raise ConfigError(f"${{grail:{which}}}: unknown place; choose one of: cwd, repo")
+        raise ConfigError(f"${{grail:{which}}}: unknown place; choose one of: {', '.join(places)}")
     return str(places[which])
 
 
 def register_configs() -> None:
     """Register the schemas (``/schema/<group>/<name>`` in YAML defaults) and the ``grail`` resolver."""
     if not OmegaConf.has_resolver("grail"):
-        OmegaConf.register_new_resolver("grail", _grail_path)
+        OmegaConf.register_new_resolver("grail", _grail_path, use_cache=True)
     cs = ConfigStore.instance()
     cs.store(name="grail_schema", node=GrailConfig)
     for group, schemas in SCHEMAS.items():

@@ -11,7 +11,8 @@ and prints a table of outcomes: each fault once (the run must complete through r
 good (the run must stop with one line naming the provider and the cause); kill -9 during the
 candidate labelling, then a rerun (no prompt answered before the kill may be asked again); four
 runs at once sharing one response store and one MLflow SQLite store; and the bad-input cases.
-In every drill the response store must hold only replies the server really delivered.
+In every drill the response store must hold only replies the server really delivered. The
+``sandbox`` drills (:mod:`grail.sandbox_drills`) run hostile programs against the sandbox itself.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from typing import Any, Callable, Sequence
 
 from grail.config import REPO_ROOT
 from grail.llm.cache import stable_hash
+from grail.sandbox_drills import Drill, drills as sandbox_drills, run_drill as run_sandbox_drill
 from grail.offline.responder import OfflineResponder
 from grail.offline.settings import OfflineSettings, message_text
 
@@ -544,6 +546,11 @@ def _wait_for(condition: Callable[[], bool], timeout_s: float) -> None:
         time.sleep(0.1)
 
 
+def drill_sandbox(drill: Drill) -> Outcome:
+    """A hostile program against the sandbox's own channels; no server, no LLM request."""
+    return Outcome(requests=0, stored="-", **run_sandbox_drill(drill))
+
+
 def all_drills(workdir: Path, only: Sequence[str] = ()) -> list[Callable[[], Outcome]]:
     """The drills of the issue in table order (``only``: names to keep, e.g. "500", "kill", "parallel")."""
     drills: list[tuple[str, Callable[[], Outcome]]] = []
@@ -553,6 +560,7 @@ def all_drills(workdir: Path, only: Sequence[str] = ()) -> list[Callable[[], Out
     drills += [("embeddings", lambda: drill_fault("500", False, workdir, embeddings=True)),
                ("kill", lambda: drill_kill(workdir)), ("parallel", lambda: drill_parallel(workdir)),
                ("key", lambda: drill_missing_key(workdir)), ("tracking", lambda: drill_unreachable_tracking(workdir))]
+    drills += [("sandbox", lambda d=d: drill_sandbox(d)) for d in sandbox_drills()]
     return [fn for name, fn in drills if not only or name in only]
 
 
@@ -569,7 +577,7 @@ def render(outcomes: Sequence[Outcome]) -> str:
 def main(argv: Sequence[str] | None = None) -> None:
     """``python -m grail.faults``: run the drills, print the table; exit 1 when one fails."""
     parser = argparse.ArgumentParser(prog="python -m grail.faults", description=__doc__.split("\n\n")[0])
-    names = ", ".join((*FAULTS, "embeddings", "kill", "parallel", "key", "tracking"))
+    names = ", ".join((*FAULTS, "embeddings", "kill", "parallel", "key", "tracking", "sandbox"))
     parser.add_argument("only", nargs="*", help=f"drills to run (default all): {names}")
     parser.add_argument("--workdir", type=Path, help="where the drills' outputs go (default: a temporary folder)")
     args = parser.parse_args(argv)

@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import Any, Iterator, Mapping
 
 from grail.errors import ConfigError
+from grail.owner import pid_alive
 
 log = logging.getLogger(__name__)
 
@@ -193,10 +194,12 @@ class MLflowTracker:
         from mlflow.tracking import MlflowClient
 
         self.check()
-        mlflow.set_tracking_uri(self.tracking_uri)
-        self._client = MlflowClient(self.tracking_uri)
         with _store_lock(self.tracking_uri):  # first use creates the SQLite schema: one process at a time
-            experiment = self._client.get_experiment_by_name(self.experiment)
+            if self.tracking_uri.startswith("sqlite:///"):
+                _create_sqlite_store(_sqlite_path(self.tracking_uri))
+            mlflow.set_tracking_uri(self.tracking_uri)
+            self._client = MlflowClient(self.tracking_uri)
+            experiment = self._get_experiment()
             if experiment is None:
                 try:
                     self.experiment_id = self._client.create_experiment(
@@ -207,6 +210,17 @@ class MLflowTracker:
                         raise
             if experiment is not None:
                 self.experiment_id = experiment.experiment_id
+
+    def _get_experiment(self) -> Any:
+        """The experiment, or None; a SQLite store that cannot be opened is one line, not a traceback."""
+        try:
+            return self._client.get_experiment_by_name(self.experiment)
+        except Exception as exc:  # noqa: BLE001  # SQLAlchemy and MLflow errors of a broken file
+            if not self.tracking_uri.startswith("sqlite:///"):
+                raise
+            first = (str(exc).strip().splitlines() or [type(exc).__name__])[0][:200]
+            raise ConfigError(f"tracking.tracking_uri={self.tracking_uri}: the MLflow store cannot be opened ({first}); "
+                              "move the file away (an older GRAIL killed while creating it leaves it half-made)") from None
 
     def _create_run(self, params: Mapping[str, str], tags: Mapping[str, str]) -> None:
         from mlflow.entities import Param
@@ -230,20 +244,10 @@ class MLflowTracker:
             max_results=1000)
         for run in running:
             pid = int(run.data.tags.get(PID_TAG, "0") or 0)
-            if pid > 0 and not _alive(pid):
+            if pid > 0 and not pid_alive(pid):
                 log.warning("MLflow run %s (pid %d) was left RUNNING by a process that died; marking it KILLED",
                             run.info.run_id, pid)
                 self._client.set_terminated(run.info.run_id, status="KILLED")
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # someone else's process: alive
-        return True
-    return True
 
 
 # --------------------------------------------------------------------------------- sweeps
@@ -332,6 +336,27 @@ def _store_lock(uri: str) -> Iterator[None]:
             yield
         finally:
             fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def _create_sqlite_store(db: Path) -> None:
+    """Create a missing SQLite store whole, or not at all (call under :func:`_store_lock`).
+
+    MLflow builds the schema in place over dozens of migrations; a process killed meanwhile would
+    leave a half-made file that every later run fails on. Here the schema is built in
+    ``<name>.partial-<pid>`` and renamed into place once complete; partial files of killed
+    processes are removed.
+    """
+    for stale in db.parent.glob(f"{db.name}.partial-*"):
+        stale.unlink(missing_ok=True)  # we hold the lock: whoever wrote it was killed
+    if db.exists():
+        return
+    from mlflow.store.tracking.sqlalchemy_store import SqlAlchemyStore
+
+    partial = db.with_name(f"{db.name}.partial-{os.getpid()}")
+    store = SqlAlchemyStore(f"sqlite:///{partial}", str(db.parent / "mlartifacts"))  # runs every migration
+    store.engine.dispose()
+    getattr(SqlAlchemyStore, "_engine_map", {}).pop(f"sqlite:///{partial}", None)  # a cached engine of the old path
+    os.replace(partial, db)
 
 
 def _atomic_write(path: Path, text: str) -> None:

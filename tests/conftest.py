@@ -21,6 +21,52 @@ def run_grail(*overrides: str, outputs: Path, timeout: float = 300) -> subproces
                           cwd=REPO, env=env, capture_output=True, text=True, timeout=timeout)
 
 
+# marker -> (is the component there?, what to do when it is not). A missing component fails the
+# test with this line instead of skipping it silently; deselect with -m "not <marker>".
+REQUIRED = {
+    "drake": (lambda: __import__("importlib.util").util.find_spec("pydrake") is not None,
+              "pydrake is not installed: `make test` installs the drake extra (pip install -e '.[drake]')"),
+    "chromium": (lambda: __import__("shutil").which("chromium") is not None,
+                 "chromium is not installed: `make test` installs it (apt-get install chromium)"),
+    "mlflow_server": (lambda: (Path(sys.executable).parent / "mlflow").exists(),
+                      "the mlflow command is not installed next to this Python"),
+}
+
+
+@pytest.fixture(autouse=True)
+def _required_components(request: pytest.FixtureRequest) -> None:
+    for marker, (present, missing) in REQUIRED.items():
+        if request.node.get_closest_marker(marker) is not None and not present():
+            pytest.fail(missing)
+
+
+def compose(*overrides: str):
+    """The app's config for these overrides, composed as ``grail`` composes it (nothing is run)."""
+    from hydra import compose as hydra_compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    from grail.config import CONF_DIR, register_configs
+
+    register_configs()
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return hydra_compose(config_name="config", overrides=list(overrides))
+
+
+def build_part(group: str, *overrides: str):
+    """One part (e.g. ``task``, ``validator``) built from the app's config, as a run builds it."""
+    from grail.config import build
+
+    return build(compose(*overrides)[group])
+
+
+def offline_client(cache_dir: Path, **offline: object):
+    """The offline provider's client as ``llm=offline`` builds it, answers stored under ``cache_dir``."""
+    settings = {"wrong_rate": 0.0, **offline}
+    return build_part("llm", f"llm.cache_dir={cache_dir}", "progress=false",
+                      *(f"llm.offline.{key}={value}" for key, value in settings.items()))
+
+
 @pytest.fixture
 def outputs(tmp_path: Path) -> Path:
     path = tmp_path / "outputs"

@@ -31,7 +31,7 @@ from grail.analysis.rules import domain_rules, without_rules
 from grail.analysis.stage import run_analysis_stage
 from grail.errors import ConfigError, InputError
 from grail.pddl.fast_downward import FastDownward
-from grail.pddl.maze import generate_mazes, to_problem_pddl
+from grail.tasks.maze import generate_mazes, to_problem_pddl
 from grail.pddl.usage import rule_usage
 from grail.pddl.validate import declared_constants, parse_domain_text, validate_plan
 

@@ -158,8 +158,9 @@ def test_generalized_planner_is_debugged_through_every_failure_category(tmp_path
         assert category in feedback.lower(), category
     import pandas as pd
 
-    evaluation = pd.read_csv(run_dir / "genplan" / "evaluation.csv")
+    evaluation = pd.read_csv(run_dir / "plans.csv")  # the generalized planner's plans, with Fast Downward's lengths
     assert len(evaluation) == 25 and evaluation["valid"].all()
-    assert (evaluation["length"] >= evaluation["optimal_length"]).all()
+    assert (evaluation["plan_length"] >= evaluation["optimal_length"]).all()
+    assert "25/25 solved by generalized planner with validated plans" in result.stdout
     assert "accepted after 6 debug round(s)" in result.stdout
     assert summary

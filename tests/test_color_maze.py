@@ -6,21 +6,20 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import run_grail
-from omegaconf import OmegaConf
+from conftest import build_part, compose, offline_client, run_grail
 
 from grail.cli import precheck
-from grail.config import ColorMazeConfig, QLearningConfig
+from grail.config import QLearningConfig
 from grail.errors import ConfigError, LLMError
 from grail.experiments import qlearning
-from grail.experiments.color_maze import (
-    generate_color_mazes, off_colour, problems_for, run_color_maze_experiment)
+from grail.experiments.color_maze import run_color_maze_experiment
 from grail.llm.client import LLMClient
-from grail.llm.domain_skill import compose_domain
-from grail.pddl.domain import domain_prompt, extract_pddl
+from grail.offline.domain_skill import compose_domain
+from grail.domain_generation import domain_prompt, extract_pddl
 from grail.pddl.fast_downward import FastDownward
 from grail.pddl.validate import parse_problem_text
 from grail.symbols.grounding import ChannelStats, GroundedSymbol, MotorPrimitive, identifier, load_symbols
+from grail.tasks.color_maze import generate_color_mazes, off_colour
 
 PROMPTS = Path(__file__).resolve().parents[1] / "prompts"
 INFO = (PROMPTS / "color_maze_info.txt").read_text()
@@ -47,12 +46,17 @@ SYMBOLS = [symbol("stand still"), symbol("move forward", "u", 0.15), symbol("tur
 
 
 def client_for(tmp_path: Path, **offline: object) -> LLMClient:
-    return LLMClient("grail-offline/scripted", cache_dir=str(tmp_path / "cache"), progress=False,
-                     offline={"wrong_rate": 0.0, "seed": 0, **offline})
+    return offline_client(tmp_path / "cache", **offline)
 
 
-def small_config(**changes: object) -> ColorMazeConfig:
-    return OmegaConf.structured(ColorMazeConfig(seed=0, seeds=3, **changes))
+SMALL = ("experiment=color_maze", "task.n=3")
+
+
+def run_experiment(symbols, client: LLMClient, run_dir: Path):
+    """The experiment as the color_maze stage runs it, on three colour mazes."""
+    cfg = compose(*SMALL)
+    return run_color_maze_experiment(symbols, client, FastDownward(workers=2), build_part("task", *SMALL), cfg.domain,
+                                     cfg.color_maze, PROMPTS, run_dir)
 
 
 # -- mazes ------------------------------------------------------------------------------------
@@ -65,7 +69,7 @@ def test_colour_mazes_are_seeded_and_have_a_white_and_a_black_path() -> None:
     for m in mazes:
         edge = {(r, c) for r in range(10) for c in range(10) if r in (0, 9) or c in (0, 9)}
         assert m.cells_of("red") == edge
-        inner_colours = {m.colour(cell) for cell in set(m.as_maze().cells()) - edge}
+        inner_colours = {m.colour((r, c)) for r in range(10) for c in range(10) if (r, c) not in edge}
         assert inner_colours == {"white", "black", "green", "blue"}
         assert abs(m.start[0] - m.goal[0]) + abs(m.start[1] - m.goal[1]) >= 10
         assert m.path_length("white") is not None and m.path_length("black") is not None
@@ -74,7 +78,7 @@ def test_colour_mazes_are_seeded_and_have_a_white_and_a_black_path() -> None:
 def test_problem_states_the_colour_of_every_cell() -> None:
     maze = generate_color_mazes(1, rows=6, cols=6, seed=0, min_distance=4)[0]
     domain = compose_domain(domain_prompt(TEMPLATE, INFO, SYMBOLS, "grail_color_maze"))
-    problem = parse_problem_text(problems_for([maze], "grail_color_maze", domain)[0])
+    problem = parse_problem_text(build_part("task", "task=color_maze").problems(domain, [maze])[0])
     facts = {str(f) for f in problem.init}
     for r in range(6):
         for c in range(6):
@@ -83,7 +87,7 @@ def test_problem_states_the_colour_of_every_cell() -> None:
 
 
 def test_bad_maze_settings_are_named_in_one_line() -> None:
-    with pytest.raises(ConfigError, match=r"color_maze.min_distance=50: must be in 1..14 for a 10x10 maze") as info:
+    with pytest.raises(ConfigError, match=r"task.min_distance=50: must be in 1..14 for this grid") as info:
         generate_color_mazes(1, rows=10, cols=10, min_distance=50)
     assert "\n" not in str(info.value)
     with pytest.raises(ConfigError, match="epsilon_min=0.5 must be <= qlearning.epsilon_start=0.2"):
@@ -122,8 +126,7 @@ def test_inversion_edits_the_domain_in_the_conversation(tmp_path: Path) -> None:
 @pytest.fixture(scope="module")
 def experiment(tmp_path_factory: pytest.TempPathFactory):
     tmp = tmp_path_factory.mktemp("color")
-    return run_color_maze_experiment(SYMBOLS, client_for(tmp, domain_mistake="paren"), FastDownward(workers=2),
-                                     small_config(), PROMPTS, tmp / "run"), tmp / "run" / "color_maze"
+    return run_experiment(SYMBOLS, client_for(tmp, domain_mistake="paren"), tmp / "run"), tmp / "run" / "color_maze"
 
 
 def test_both_grail_plans_are_validated_and_on_the_right_colour(experiment) -> None:
@@ -200,7 +203,6 @@ def test_with_the_symbols_of_a_whole_run(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr[-3000:]
     (run_dir,) = sorted(p for p in (outputs / "runs").glob("*/*") if p.is_dir())
     symbols = load_symbols(run_dir / "symbols.json")
-    result = run_color_maze_experiment(symbols, client_for(tmp_path), FastDownward(workers=2), small_config(),
-                                       PROMPTS, tmp_path / "run")
+    result = run_experiment(symbols, client_for(tmp_path), tmp_path / "run")
     assert all(result.white.successes) and all(result.black.successes)
     assert result.metrics["color_q_retrain_success_rate"] == 1.0

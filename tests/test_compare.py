@@ -144,17 +144,18 @@ def mlflow_server(tmp_path_factory: pytest.TempPathFactory):
 
 
 @pytest.mark.slow
+@pytest.mark.mlflow_server
 def test_run_recorded_by_a_real_tracking_server(mlflow_server: tuple[str, Path], outputs: Path) -> None:
     from mlflow.tracking import MlflowClient
 
     uri, root = mlflow_server
-    result = run_grail(f"tracking.tracking_uri={uri}", "domain.mazes.n=3", "execution.mazes=1",
+    result = run_grail(f"tracking.tracking_uri={uri}", "task.n=3", "execution.mazes=1",
                        "symbols.candidates.policy=sample", outputs=outputs)
     assert result.returncode == 0, result.stderr[-3000:]
     client = MlflowClient(uri)
     (run,) = client.search_runs([client.get_experiment_by_name("grail").experiment_id])
     assert run.info.status == "FINISHED"
-    assert run.data.params["transform.k"] == "10.0" and run.data.params["domain.mazes.n"] == "3"
+    assert run.data.params["transform.k"] == "10.0" and run.data.params["task.n"] == "3"
     assert run.data.metrics["n_clusters"] == 4 and run.data.metrics["mazes"] == 3
     local = Path(client.download_artifacts(run.info.run_id, "domain.pddl", str(outputs)))
     domain = local.read_text()

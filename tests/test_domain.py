@@ -8,10 +8,10 @@ import pytest
 
 from grail.errors import PlanningError
 from grail.llm.client import LLMClient
-from grail.pddl.domain import domain_prompt, extract_pddl, generate_domain
+from conftest import build_part, offline_client
+from grail.domain_generation import domain_prompt, extract_pddl, generate_domain
 from grail.pddl.fast_downward import FastDownward
-from grail.pddl.maze import Maze, generate_mazes
-from grail.pddl.stage import make_problems
+from grail.tasks.maze import Maze, generate_mazes
 from grail.pddl.validate import parse_domain_text, parse_problem_text, successors
 from grail.symbols.grounding import ChannelStats, GroundedSymbol, MotorPrimitive, identifier
 
@@ -19,6 +19,7 @@ PROMPTS = Path(__file__).resolve().parents[1] / "prompts"
 TEMPLATE = (PROMPTS / "domain.txt").read_text()
 REPAIR = (PROMPTS / "domain_repair.txt").read_text()
 INFO = (PROMPTS / "maze_info.txt").read_text()
+MAZES = build_part("task", "task.n=3", "task.rows=5", "task.cols=5", "task.min_distance=null")
 
 
 def symbol(name: str, channel: str = "", mean: float = 0.0, unit: str = "m/s") -> GroundedSymbol:
@@ -43,8 +44,7 @@ STILL, BACKWARD = symbol("stand still"), symbol("move backward", "u", -0.15)
 
 @pytest.fixture
 def client(tmp_path: Path) -> LLMClient:
-    return LLMClient("grail-offline/scripted", cache_dir=str(tmp_path / "cache"), progress=False,
-                     offline={"wrong_rate": 0.0, "seed": 0})
+    return offline_client(tmp_path / "cache")
 
 
 def ask(client: LLMClient, symbols: list[GroundedSymbol], info: str = INFO) -> str:
@@ -54,7 +54,7 @@ def ask(client: LLMClient, symbols: list[GroundedSymbol], info: str = INFO) -> s
 
 def facing_after(domain_text: str, action: str, facing: str) -> set[str]:
     maze = Maze(3, 3, frozenset(), (1, 1), (0, 0), facing)
-    problem = make_problems([maze], domain_text, "grail_maze")[0]
+    problem = MAZES.problems(domain_text, [maze])[0]
     outcomes = successors(parse_domain_text(domain_text), parse_problem_text(problem), action)
     return {atom for _, state in outcomes for atom in state if atom.startswith(("(facing", "(at"))}
 
@@ -92,7 +92,7 @@ def test_domain_follows_the_human_information(client: LLMClient) -> None:
 def test_left_turns_alone_still_solve_mazes(client: LLMClient) -> None:
     domain = ask(client, [FORWARD, LEFT])
     mazes = generate_mazes(n=3, rows=6, cols=6, seed=3)
-    results = FastDownward().solve_many(domain, make_problems(mazes, domain, "grail_maze"), progress=False)
+    results = FastDownward().solve_many(domain, MAZES.problems(domain, mazes), progress=False)
     assert all(r.solved for r in results)
     assert all("turn_right" not in " ".join(r.plan) for r in results)
 
@@ -107,13 +107,10 @@ def test_extract_pddl() -> None:
 
 @pytest.mark.parametrize("mistake", ["paren", "undeclared_predicate", "arity", "no_pddl"])
 def test_repair_loop_answers_each_mistake(tmp_path: Path, mistake: str) -> None:
-    client = LLMClient("grail-offline/scripted", cache_dir=str(tmp_path / "cache"), progress=False,
-                       offline={"wrong_rate": 0.0, "seed": 0, "domain_mistake": mistake})
+    client = offline_client(tmp_path / "cache", domain_mistake=mistake)
     symbols = [STILL, FORWARD, LEFT, RIGHT]
-    mazes = generate_mazes(n=3, rows=5, cols=5, seed=1)
     result = generate_domain(client, domain_prompt(TEMPLATE, INFO, symbols, "grail_maze"), REPAIR, symbols,
-                             lambda text: make_problems(mazes, text, "grail_maze"), FastDownward(), 3,
-                             tmp_path / "attempts")
+                             MAZES, FastDownward(), 3, tmp_path / "attempts")
     assert result.repairs == 1
     assert result.attempts[0].errors and result.attempts[1].errors is None
     assert all(p.solved for p in result.plans)

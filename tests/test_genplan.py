@@ -15,11 +15,14 @@ import pytest
 from grail.cli import precheck
 from grail.errors import ConfigError, PlanningError
 from grail.llm.client import LLMClient
-from grail.llm.genplan_skill import answer_conversation, program, read_domain
+from grail.offline.genplan_domain import read_domain
+from grail.offline.genplan_program import program
+from grail.offline.genplan_skill import answer_conversation
 from grail.pddl.fast_downward import FastDownward, PlanResult
-from grail.pddl.genplan import CATEGORIES, GeneralizedPlanner, extract_program, run_genplan_stage
-from grail.pddl.maze import generate_mazes
-from grail.pddl.stage import make_problems
+from conftest import build_part, offline_client
+from grail.pddl.genplan import CATEGORIES, GeneralizedPlanner, extract_program
+from grail.pddl.planner import PlannerSession
+from grail.tasks.maze import generate_mazes
 from grail.pddl.usage import rule_usage
 from grail.pddl.validate import parse_domain_text, parse_problem_text, validate_plan
 
@@ -66,38 +69,48 @@ BLOCKS_PROBLEMS = [
 
 
 def client_for(tmp_path: Path, mistake: str) -> LLMClient:
-    return LLMClient("grail-offline/scripted", cache_dir=str(tmp_path / "cache"), progress=False,
-                     offline={"wrong_rate": 0.0, "seed": 0, "genplan_mistake": mistake})
+    return offline_client(tmp_path / "cache", genplan_mistake=mistake)
+
+
+SIMPLE = build_part("task", "task.domain_name=simple_maze")  # mazes for the reference domain's name
 
 
 def planner(max_debug: int = 6) -> GeneralizedPlanner:
-    return GeneralizedPlanner(max_debug=max_debug, n_training=2, time_limit_s=1.0, workers=1,
-                              validator=FastDownward(workers=2))
+    return build_part("planner", "planner=generalized", f"planner.max_debug={max_debug}", "planner.n_training=2",
+                      "planner.time_limit_s=1.0", "planner.workers=1")
+
+
+def training_problems() -> list[str]:
+    return SIMPLE.problems(DOMAIN_TEXT, SIMPLE.training_instances(2))
 
 
 @pytest.fixture(scope="module")
 def evaluation() -> tuple[list[str], list[PlanResult]]:
     """Six random 10x10 mazes (start and goal in opposite corners) and Fast Downward's optimal plans."""
-    problems = make_problems(generate_mazes(6, 10, 10, 0.3, seed=3, min_distance=18), DOMAIN_TEXT, "simple_maze")
+    problems = SIMPLE.problems(DOMAIN_TEXT, generate_mazes(6, 10, 10, 0.3, seed=3, min_distance=18))
     return problems, FastDownward(workers=2).solve_many(DOMAIN_TEXT, problems, progress=False)
 
 
 def test_every_failure_category_is_fed_back_fixed_and_the_program_solves_every_maze(
         tmp_path: Path, evaluation: tuple[list[str], list[PlanResult]]) -> None:
     problems, fd = evaluation
-    result = run_genplan_stage(DOMAIN_TEXT, problems, fd, client_for(tmp_path, "walk"), planner(), PROMPTS, tmp_path)
-
-    assert result.synthesis.categories == WALK  # one round per category, in the walk's order
-    assert all(o.solved for o in result.synthesis.attempts[-1].outcomes)  # every training maze
-    domain = parse_domain_text(DOMAIN_TEXT)
-    assert result.n_solved == len(problems)
-    for problem, plan in zip(problems, result.plans):
-        assert plan is not None and validate_plan(domain, parse_problem_text(problem), plan).valid
-    assert [len(p or ()) for p in result.plans] == [len(r.plan) for r in fd]  # breadth-first: optimal too
-    assert result.metrics["genplan_excess_steps_mean"] == 0.0
-    assert result.metrics["genplan_debug_rounds"] == 6
-
+    planner_ = planner()
     out = tmp_path / "genplan"
+    preparation = planner_.prepare(DOMAIN_TEXT, training_problems(),
+                                   PlannerSession(client_for(tmp_path, "walk"), PROMPTS, out))
+    results = planner_.solve_many(DOMAIN_TEXT, problems)
+
+    synthesis = planner_.synthesis
+    assert synthesis.categories == WALK  # one round per category, in the walk's order
+    assert all(o.solved for o in synthesis.attempts[-1].outcomes)  # every training maze
+    domain = parse_domain_text(DOMAIN_TEXT)
+    assert all(r.solved for r in results)
+    for problem, result in zip(problems, results):
+        assert validate_plan(domain, parse_problem_text(problem), result.plan).valid
+    assert [len(r.plan) for r in results] == [len(r.plan) for r in fd]  # breadth-first: optimal too
+    assert preparation.metrics["genplan_debug_rounds"] == 6
+    assert "accepted after 6 debug round(s)" in preparation.summary[0]
+
     for k in range(7):
         assert (out / f"round{k}_program.py").is_file() and (out / f"round{k}_results.json").is_file()
         assert (out / f"round{k}_feedback.txt").is_file() == (k < 6)
@@ -106,21 +119,20 @@ def test_every_failure_category_is_fed_back_fixed_and_the_program_solves_every_m
         assert f"Failure category: {CATEGORIES[category]}." in feedback
         for text in EVIDENCE[category]:
             assert text in feedback, (category, feedback)
-    assert (out / "accepted_program.py").read_text() == result.synthesis.program
-    assert len(list((out / "plans").glob("maze*.plan"))) == len(problems)
+    assert (out / "accepted_program.py").read_text() == synthesis.program
+    assert len(list((out / "training").glob("train*.pddl"))) == 2
     summary = json.loads((out / "summary.json").read_text())
     assert summary["categories_fed_back"] == WALK and summary["sandbox"]["separate_process"]
 
     # The plans feed rule usage exactly as Fast Downward's do.
     actions = sorted(str(a.name) for a in domain.actions)
-    expected = rule_usage([p for p in result.plans if p is not None], actions)
-    assert result.usage.equals(expected)
-    assert result.usage.loc["total steps", "total"] == sum(len(r.plan) for r in fd)
+    usage = rule_usage([r.plan for r in results], actions)
+    assert usage.loc["total steps", "total"] == sum(len(r.plan) for r in fd)
 
 
 def test_a_single_mistake_is_fed_back_once_and_fixed(tmp_path: Path) -> None:
     planner_ = planner(max_debug=1)
-    training = make_problems(planner_.training_mazes(), DOMAIN_TEXT, "simple_maze")
+    training = training_problems()
     synthesis = planner_.synthesize(DOMAIN_TEXT, training, client_for(tmp_path, "inapplicable"), PROMPTS,
                                     tmp_path / "gp")
     assert synthesis.categories == ["inapplicable_step"] and synthesis.debug_rounds == 1
@@ -130,7 +142,7 @@ def test_a_single_mistake_is_fed_back_once_and_fixed(tmp_path: Path) -> None:
 
 def test_no_working_program_within_the_rounds_is_a_planning_error(tmp_path: Path) -> None:
     planner_ = planner(max_debug=2)
-    training = make_problems(planner_.training_mazes(), DOMAIN_TEXT, "simple_maze")
+    training = training_problems()
     with pytest.raises(PlanningError) as info:
         planner_.synthesize(DOMAIN_TEXT, training, client_for(tmp_path, "walk"), PROMPTS, tmp_path / "gp")
     message = str(info.value)
@@ -180,7 +192,8 @@ def test_planner_generalized_is_a_config_option_and_bad_values_are_named() -> No
     GlobalHydra.instance().clear()
     built = instantiate(cfg.planner)
     assert isinstance(built, GeneralizedPlanner) and built.max_debug == 2
-    assert isinstance(built.validator, FastDownward) and built.validator.search == "astar(hmax())"
+    validator = instantiate(cfg.validator)  # a part of its own, whatever the planner
+    assert isinstance(validator, FastDownward) and validator.search == "astar(hmax())"
     for override, message in (("planner.max_debug=-1", "planner.max_debug=-1: must be >= 0"),
                               ("planner.time_limit_s=0", "planner.time_limit_s=0.0: must be > 0")):
         with pytest.raises(ConfigError) as info:

@@ -9,20 +9,19 @@ import pytest
 
 from grail.errors import ConfigError
 from grail.pddl.fast_downward import FastDownward, driver_path
-from grail.pddl.maze import Maze, generate_mazes, to_problem_pddl
+from grail.tasks.maze import Maze, generate_mazes, to_problem_pddl
 from grail.pddl.validate import declared_constants
 from grail.sim.maze_world import (
     agreement,
     build_maze,
-    cell_center,
     cell_of,
     execute_plan,
     heading_of,
     path_figure,
-    paths_grid_figure,
     plan_cells,
     semantic_check,
 )
+from grail.tasks.maze import cell_center, paths_grid_figure
 from grail.sim.pybullet_sim import PyBulletWorld
 from grail.symbols.grounding import MotorPrimitive
 

@@ -9,7 +9,7 @@ import pytest
 
 from grail.errors import ConfigError, InputError, PlanningError
 from grail.pddl.fast_downward import FastDownward, PlanResult, driver_path
-from grail.pddl.maze import (
+from grail.tasks.maze import (
     DIRECTIONS,
     Maze,
     cell_name,

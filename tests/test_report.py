@@ -92,11 +92,13 @@ def test_report_is_self_contained_with_figures_tables_llm_and_link(run_dir: Path
     assert '<a href="http://127.0.0.1:5000/#/experiments/1/runs/abc">' in html
 
 
+@pytest.mark.chromium
 def test_figures_render_in_headless_chromium(run_dir: Path, tmp_path: Path) -> None:
     path = write_report(run_dir, "seed: 0\n", METRICS, "sqlite:///x/mlflow.db run abc", "")
     assert rendered_widths(path, tmp_path) == [600, 500, 400]  # fig3a, fig6d, analysis/fig10b, in pixels
 
 
+@pytest.mark.chromium
 def test_the_browser_check_catches_a_broken_figure(run_dir: Path, tmp_path: Path) -> None:
     path = write_report(run_dir, "seed: 0\n", METRICS, "", "")
     html = path.read_text()
@@ -113,6 +115,7 @@ def test_figure_labels_follow_the_paper() -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.chromium
 def test_report_of_a_real_run_renders_its_figures(outputs: Path, tmp_path: Path) -> None:
     result = run_grail("experiment=symbols_only", "symbols.candidates.policy=sample", outputs=outputs)
     assert result.returncode == 0, result.stderr[-3000:]

@@ -4,10 +4,8 @@
 defaults:
   - override /actuation: holonomic
   - override /objective: compute_cost
+  - override /task: goal_facing
 analysis:
   ablate: all
-domain:
-  mazes:
-    goal_facing: true
 execution:
   mazes: 5

@@ -28,7 +28,11 @@ SCALES: tuple[str, ...] = ("percent", "delta")
 def sensitivity_value(extra_cost: float, baseline_cost: float, n_tasks: int, scale: str) -> float:
     """The extra cost a removal causes on the configured scale (see the module docstring)."""
     if scale == "percent":
-        return 100.0 * extra_cost / baseline_cost if baseline_cost > 0 else math.inf * (extra_cost > 0)
+        if baseline_cost > 0:
+            return 100.0 * extra_cost / baseline_cost
+        # A baseline of 0 (every goal already true): any extra cost is infinitely many percent,
+        # none is 0 % (not inf * 0, which is NaN).
+        return math.inf if extra_cost > 0 else 0.0
     if scale == "delta":
         return extra_cost / n_tasks
     raise ConfigError(f"analysis.sensitivity_scale={scale!r}: choose one of: {', '.join(SCALES)}")

@@ -14,7 +14,7 @@ from collections.abc import Iterable
 from grail.errors import InputError
 from grail.pddl.validate import _blank_comments, parse_domain_text
 
-_ACTION = re.compile(r"\(\s*:action\s+([^\s()]+)")
+_ACTION = re.compile(r"\(\s*:action\s+([^\s()]+)", re.IGNORECASE)  # PDDL is case-insensitive
 
 
 def _action_spans(domain_text: str) -> list[tuple[str, int, int]]:

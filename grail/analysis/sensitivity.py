@@ -43,7 +43,7 @@ class SensitivityResult:
     scenarios: pd.DataFrame
     tasks: pd.DataFrame
     results: dict[str, list[PlanResult]] = field(default_factory=dict)
-    errors: dict[str, str] = field(default_factory=dict)  # rule -> Fast Downward's first error text
+    errors: dict[str, str] = field(default_factory=dict)  # rule -> why Fast Downward failed (its first line)
 
 
 def sensitivity_analysis(domain_text: str, problems: Sequence[str], task_names: Sequence[str], rules: Sequence[str],
@@ -61,7 +61,7 @@ def sensitivity_analysis(domain_text: str, problems: Sequence[str], task_names: 
         results[rule] = planner.solve_many(without_rules(domain_text, [rule]), list(problems), progress=progress)
         failed = next((r for r in results[rule] if r.status == "error"), None)
         if failed is not None:
-            errors[rule] = failed.error_text.splitlines()[0] if failed.error_text else "Fast Downward error"
+            errors[rule] = failed.reason
     scenarios = [(BASELINE, list(baseline))] + [(scenario_name(rule), results[rule]) for rule in ablate]
     rows, task_rows = [], []
     for name, outcome in scenarios:

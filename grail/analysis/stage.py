@@ -27,7 +27,7 @@ from grail.analysis.prune import (COMPARED, PruneResult, before_after, before_af
 from grail.analysis.ranking import rank_rules, ranking_figure
 from grail.analysis.rules import domain_rules
 from grail.analysis.sensitivity import SensitivityResult, sensitivity_analysis
-from grail.errors import InputError, PlanningError
+from grail.errors import GrailError, InputError, PlanningError
 from grail.pddl.fast_downward import PlanResult
 from grail.pddl.usage import rule_usage
 from grail.pddl.validate import ValidationResult, parse_domain_text, parse_problem_text, validate_plan
@@ -81,8 +81,12 @@ def run_analysis_stage(domain_text: str, problems: Sequence[str], baseline_plans
         given = len(baseline_plans) if baseline_plans is not None else "no"
         raise InputError(f"{len(problems)} problems but {len(names)} task names and {given} baseline results: "
                          "they must match")
-    tasks, task_problems, parsed, baseline = _baseline_tasks(domain, domain_text, problems, names, baseline_plans,
-                                                             planner, progress, notes, timings)
+    try:
+        tasks, task_problems, parsed, baseline = _baseline_tasks(domain, domain_text, problems, names, baseline_plans,
+                                                                 planner, progress, notes, timings)
+    except GrailError:  # no task to analyse: keep what was learned about each one before stopping
+        write_notes(Path(run_dir) / "analysis", notes)
+        raise
     usage = rule_usage([r.plan for r in baseline], rules)
     frequency = frequency_table(usage, analysis_cfg.often_share, analysis_cfg.never_share)
     notes += [f"rule {rule!r} is used by no plan of the {len(tasks)} task(s): classed never used"
@@ -128,19 +132,24 @@ def _baseline_tasks(domain: Any, domain_text: str, problems: Sequence[str], name
     """The tasks the analysis can use (names, texts, parsed problems, full-domain results); the rest become notes."""
     usable = _usable_problems(domain, problems, names, notes)
     if not usable:
-        raise InputError(f"none of the {len(problems)} problem(s) can be used with domain {domain.name}: " + notes[0])
+        raise InputError(f"none of the {len(problems)} problem(s) can be used with domain {domain.name}: "
+                         + notes[0] + _more(notes))
     if baseline_plans is None:
         with timed(timings, "baseline"):
             fresh = planner.solve_many(domain_text, [problems[i] for i, _ in usable], progress=progress)
         baseline_by_index = {i: r for (i, _), r in zip(usable, fresh)}
     else:
         baseline_by_index = {i: baseline_plans[i] for i, _ in usable}
+    before = len(notes)
     kept = _solved_tasks(domain, usable, baseline_by_index, names, notes)
     if not kept:
-        statuses = Counter(baseline_by_index[i].status for i, _ in usable)
+        statuses = Counter("refused by the validator" if baseline_by_index[i].solved else baseline_by_index[i].status
+                           for i, _ in usable)
         counts = ", ".join(f"{n} {status}" for status, n in statuses.items())
-        raise PlanningError(f"no task is solved with the full domain ({counts} of {len(usable)}): there is no "
-                            "baseline to compare a smaller domain with")
+        first, result = usable[0][0], baseline_by_index[usable[0][0]]
+        why = result.reason if not result.solved else notes[before].split(" left out: ", 1)[1]
+        raise PlanningError(f"no task is solved with the full domain ({counts} of {len(usable)}), so there is no "
+                            f"baseline; problem {names[first]}: {why}" + _more(notes))
     return ([names[i] for i, _ in kept], [problems[i] for i, _ in kept], [p for _, p in kept],
             [baseline_by_index[i] for i, _ in kept])
 
@@ -169,8 +178,8 @@ def _solved_tasks(domain: Any, usable: Sequence[tuple[int, Any]], baseline: dict
     for i, problem in usable:
         result = baseline[i]
         if not result.solved:
-            why = f": {result.error_text.splitlines()[0]}" if result.error_text else ""
-            notes.append(f"problem {names[i]} left out: not solved with the full domain ({result.status}{why})")
+            notes.append(f"problem {names[i]} left out: not solved with the full domain ({result.status}: "
+                         f"{result.reason})")
             continue
         check = _check(domain, problem, result.plan)
         if isinstance(check, str) or not check.valid:
@@ -207,6 +216,19 @@ def _validate(domain_text: str, problems: Sequence[Any], results: Sequence[PlanR
     return checks
 
 
+def _more(notes: Sequence[str]) -> str:
+    """ "; and N more note(s) in analysis/notes.txt" when one line cannot hold them all."""
+    return f"; and {len(notes) - 1} more note(s) in analysis/notes.txt" if len(notes) > 1 else ""
+
+
+def write_notes(folder: Path, notes: Sequence[str]) -> Path:
+    """``notes.txt``: one line per thing left out, assumed or worth knowing."""
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "notes.txt"
+    path.write_text("".join(f"- {note}\n" for note in notes) or "no problems found\n")
+    return path
+
+
 def _write(folder: Path, result: AnalysisStageResult, objective_cfg: Any, analysis_cfg: Any) -> dict[str, Path]:
     folder.mkdir(parents=True, exist_ok=True)
     files = {"usage": folder / "rule_usage.csv", "frequency": folder / "frequency.csv",
@@ -225,7 +247,7 @@ def _write(folder: Path, result: AnalysisStageResult, objective_cfg: Any, analys
     files["pruned_domain"].write_text(header + result.pruning.domain_text)
     result.before_after.to_csv(files["before_after"], index=False)
     result.summary.to_csv(files["summary"])
-    files["notes"].write_text("".join(f"- {note}\n" for note in result.notes) or "no problems found\n")
+    write_notes(folder, result.notes)
     files["ranking_figure"] = ranking_figure(result.ranking, analysis_cfg.frequency_weight,
                                              analysis_cfg.sensitivity_weight, folder / "fig10b_ranking.png")
     files["before_after_figure"] = before_after_figure(result.before_after, result.pruning.pruned,

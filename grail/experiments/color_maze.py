@@ -6,7 +6,7 @@ asked first to keep to white cells, then to keep to black cells instead:
 
 - GRAIL: the domain prompt differs from the open/blocked maze's only in its human-provided part
   (``prompts/color_maze_info.txt``); the domain is written from the same grounded symbols, checked
-  and repaired as usual (:mod:`grail.pddl.domain`), Fast Downward plans every maze, the independent
+  and repaired as usual (:mod:`grail.domain_generation`), Fast Downward plans every maze, the independent
   validator replays each plan, and the cells it passes are checked against the maze's own colours.
   Then the paper's inversion prompt is sent as a follow-up turn of the same conversation, and the
   edited domain plans the unchanged mazes, now on black cells. Adapting costs LLM requests,
@@ -25,233 +25,29 @@ from __future__ import annotations
 import difflib
 import json
 import logging
-import random
-import re
 import time
-from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import matplotlib
+import numpy as np
+import pandas as pd
+from tqdm.auto import tqdm
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-from matplotlib.colors import ListedColormap  # noqa: E402
-from tqdm.auto import tqdm  # noqa: E402
-
-from grail.errors import ConfigError, InputError, PlanningError  # noqa: E402
-from grail.experiments import qlearning  # noqa: E402
-from grail.pddl import maze as maze_mod  # noqa: E402
-from grail.pddl.domain import check_domain, domain_prompt, extract_pddl, generate_domain  # noqa: E402
-from grail.pddl.fast_downward import PlanResult  # noqa: E402
-from grail.pddl.maze import DIRECTIONS, OFFSETS, Cell, Maze, parse_cell_name  # noqa: E402
-from grail.pddl.validate import (  # noqa: E402
-    ValidationResult, declared_constants, parse_domain_text, parse_problem_text, replay, successors, validate_plan)
-from grail.templates import load_template  # noqa: E402
-from grail.symbols.grounding import GroundedSymbol  # noqa: E402
+from grail.domain_generation import check_domain, domain_prompt, extract_pddl, generate_domain
+from grail.errors import PlanningError
+from grail.experiments import qlearning
+from grail.pddl.fast_downward import PlanResult
+from grail.pddl.validate import (ValidationResult, declared_constants, parse_domain_text, parse_problem_text,
+                                 successors, validate_plan)
+from grail.symbols.grounding import GroundedSymbol
+from grail.tasks.color_maze import (EDGE, GOAL, REQUIREMENTS, START, ColorMaze, ColorMazeTask, draw_color_maze,
+                                    mazes_figure, off_colour, to_problem_pddl)
+from grail.tasks.grid import DIRECTIONS, Cell, parse_cell_name
+from grail.templates import load_template
 
 log = logging.getLogger(__name__)
-
-COLOURS: tuple[str, ...] = ("white", "black", "green", "blue", "red")
-START, GOAL, EDGE = "green", "blue", "red"
-REQUIREMENTS: tuple[str, str] = ("white", "black")  # the original and the inverted requirement
-_COLOUR_RGB = {"white": "#ffffff", "black": "#202020", "green": "#2ca02c", "blue": "#1f77b4", "red": "#d62728"}
-_OPEN_FACT = re.compile(r"\(open (cell\d{4})\)")
-
-
-# -- colour mazes -----------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class ColorMaze:
-    """A grid of colours, row by row; the start is its one green cell, the goal its one blue cell."""
-
-    colours: tuple[tuple[str, ...], ...]
-    start_facing: str = "up"
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "colours", tuple(tuple(row) for row in self.colours))
-        if not self.colours or len({len(row) for row in self.colours}) != 1:
-            raise InputError("a colour maze needs rows of equal, non-zero length")
-        bad = sorted({c for row in self.colours for c in row} - set(COLOURS))
-        if bad:
-            raise InputError(f"colour {bad[0]!r} is not one of: {', '.join(COLOURS)}")
-        for colour in (START, GOAL):
-            n = sum(row.count(colour) for row in self.colours)
-            if n != 1:
-                raise InputError(f"a colour maze needs exactly one {colour} cell, this one has {n}")
-        if self.start_facing not in DIRECTIONS:
-            raise InputError(f"start_facing {self.start_facing!r} is not one of {', '.join(DIRECTIONS)}")
-
-    @property
-    def rows(self) -> int:
-        return len(self.colours)
-
-    @property
-    def cols(self) -> int:
-        return len(self.colours[0])
-
-    def colour(self, cell: Cell) -> str:
-        return self.colours[cell[0]][cell[1]]
-
-    def cells_of(self, colour: str) -> frozenset[Cell]:
-        return frozenset((r, c) for r, row in enumerate(self.colours) for c, value in enumerate(row) if value == colour)
-
-    @property
-    def start(self) -> Cell:
-        return next(iter(self.cells_of(START)))
-
-    @property
-    def goal(self) -> Cell:
-        return next(iter(self.cells_of(GOAL)))
-
-    def as_maze(self, keep_to: str | None = None) -> Maze:
-        """The grid as an open/blocked maze: nothing blocked, or every cell the requirement forbids."""
-        blocked = frozenset() if keep_to is None else frozenset(
-            (r, c) for r, row in enumerate(self.colours) for c, colour in enumerate(row)
-            if colour not in (keep_to, START, GOAL))
-        return Maze(self.rows, self.cols, blocked, self.start, self.goal, self.start_facing)
-
-    def path_length(self, keep_to: str) -> int | None:
-        """Fewest moves from start to goal keeping to ``keep_to`` cells (breadth-first search); None if none."""
-        return maze_mod.shortest_path_length(self.as_maze(keep_to))
-
-    def to_json(self) -> str:
-        return json.dumps({"colours": [list(row) for row in self.colours], "start_facing": self.start_facing})
-
-
-def color_maze_from_json(text: str) -> ColorMaze:
-    """A colour maze from :meth:`ColorMaze.to_json` text."""
-    try:
-        data = json.loads(text)
-        return ColorMaze(data["colours"], data["start_facing"])
-    except (json.JSONDecodeError, KeyError, TypeError) as error:
-        raise InputError(f"colour maze JSON is malformed: {error}") from error
-
-
-def generate_color_mazes(n: int, rows: int = 10, cols: int = 10, white_fraction: float = 0.5, seed: int = 0,
-                         min_distance: int | None = None, max_attempts: int = 1000) -> list[ColorMaze]:
-    """``n`` seeded colour mazes, each with a white and a black start-goal path (checked by search).
-
-    The edge cells are red. Start and goal are inner cells at least ``min_distance`` apart
-    (Manhattan; default half the inner span). A random shortest start-goal path is painted white, a
-    shortest path avoiding it black (the layout is drawn again when there is none); every other
-    inner cell is white with probability ``white_fraction``. Maze ``i`` has its own random stream.
-    """
-    if n < 1:
-        raise ConfigError(f"color_maze.seeds={n}: must be >= 1")
-    if not (4 <= rows <= maze_mod.MAX_SIDE and 4 <= cols <= maze_mod.MAX_SIDE):
-        raise ConfigError(f"colour maze size {rows}x{cols}: each side must be 4..{maze_mod.MAX_SIDE} (edge included)")
-    if not 0.0 < white_fraction < 1.0:
-        raise ConfigError(f"color_maze.white_fraction={white_fraction}: must be in (0, 1)")
-    span = (rows - 2) + (cols - 2) - 2
-    min_distance = max(1, span // 2) if min_distance is None else min_distance
-    if not 1 <= min_distance <= span:
-        raise ConfigError(f"color_maze.min_distance={min_distance}: must be in 1..{span} for a {rows}x{cols} "
-                          "maze (its inner cells' span)")
-    return [_generate_one(random.Random(f"grail-color-maze:{seed}:{i}"), rows, cols, white_fraction, min_distance,
-                          max_attempts) for i in range(n)]
-
-
-def _generate_one(rng: random.Random, rows: int, cols: int, white_fraction: float, min_distance: int,
-                  max_attempts: int) -> ColorMaze:
-    inner = [(r, c) for r in range(1, rows - 1) for c in range(1, cols - 1)]
-    for _ in range(max_attempts):
-        start = rng.choice(inner)
-        far = [c for c in inner if abs(c[0] - start[0]) + abs(c[1] - start[1]) >= min_distance]
-        if not far:
-            continue
-        goal = rng.choice(far)
-        white = _random_shortest_path(start, goal, rng)
-        black = _shortest_path_avoiding(start, goal, set(inner) - set(white[1:-1]), rng)
-        if black is None:
-            continue
-        grid = [[EDGE] * cols for _ in range(rows)]
-        for r, c in inner:
-            grid[r][c] = "white" if rng.random() < white_fraction else "black"
-        for colour, path in (("white", white), ("black", black)):
-            for r, c in path:
-                grid[r][c] = colour
-        grid[start[0]][start[1]], grid[goal[0]][goal[1]] = START, GOAL
-        maze = ColorMaze(grid, rng.choice(DIRECTIONS))
-        if all(maze.path_length(colour) is not None for colour in REQUIREMENTS):
-            return maze
-    raise ConfigError(f"no {rows}x{cols} colour maze with a white and a black path and start-goal distance "
-                      f">= {min_distance} in {max_attempts} attempts; lower color_maze.min_distance")
-
-
-def _random_shortest_path(start: Cell, goal: Cell, rng: random.Random) -> list[Cell]:
-    """A uniformly shuffled staircase of row and column steps from start to goal."""
-    dr, dc = goal[0] - start[0], goal[1] - start[1]
-    steps = [(1 if dr > 0 else -1, 0)] * abs(dr) + [(0, 1 if dc > 0 else -1)] * abs(dc)
-    rng.shuffle(steps)
-    path = [start]
-    for step in steps:
-        path.append((path[-1][0] + step[0], path[-1][1] + step[1]))
-    return path
-
-
-def _shortest_path_avoiding(start: Cell, goal: Cell, free: set[Cell], rng: random.Random) -> list[Cell] | None:
-    """A shortest start-goal path through ``free`` cells, neighbours tried in random order (BFS)."""
-    parent: dict[Cell, Cell | None] = {start: None}
-    queue = deque([start])
-    while queue:
-        cell = queue.popleft()
-        if cell == goal:
-            path = [cell]
-            while parent[path[-1]] is not None:
-                path.append(parent[path[-1]])  # type: ignore[arg-type]
-            return path[::-1]
-        offsets = list(OFFSETS.values())
-        rng.shuffle(offsets)
-        for dr, dc in offsets:
-            other = (cell[0] + dr, cell[1] + dc)
-            if other in free and other not in parent:
-                parent[other] = cell
-                queue.append(other)
-    return None
-
-
-def to_problem_pddl(maze: ColorMaze, domain_name: str, name: str, typed: bool = True,
-                    domain_constants: Sequence[str] = ()) -> str:
-    """The colour maze as a PDDL problem: the maze vocabulary with one colour fact per cell.
-
-    Written by :func:`grail.pddl.maze.to_problem_pddl` for the same grid with nothing blocked,
-    then each cell's ``(open c)`` fact replaced by its colour, e.g. ``(white cell0203)``.
-    """
-    text = maze_mod.to_problem_pddl(maze.as_maze(), domain_name, name, typed, domain_constants)
-    text, n = _OPEN_FACT.subn(lambda m: f"({maze.colour(parse_cell_name(m.group(1)))} {m.group(1)})", text)
-    if n != maze.rows * maze.cols:
-        raise PlanningError(f"problem {name}: wrote {n} colour facts for {maze.rows * maze.cols} cells")
-    return text
-
-
-def problems_for(mazes: Sequence[ColorMaze], domain_name: str, domain_text: str) -> list[str]:
-    """The mazes' problems for a domain text (its constants are not declared again)."""
-    typed, constants = "(:types" in domain_text, declared_constants(domain_text)
-    return [to_problem_pddl(m, domain_name, f"color{i:02d}", typed, constants) for i, m in enumerate(mazes)]
-
-
-def plan_cells(domain: Any, problem_text: str, plan: Sequence[str]) -> list[Cell]:
-    """The cells a plan passes, start first, read from the validator's replay of its ``(at ...)`` atoms."""
-    cells: list[Cell] = []
-    for number, state in enumerate(replay(domain, problem_text, plan)):
-        at = [atom[4:-1] for atom in state if atom.startswith("(at ")]
-        if len(at) != 1:
-            raise PlanningError(f"after step {number} the robot is in {len(at)} cells, not one (check the domain's move)")
-        cell = parse_cell_name(at[0])
-        if not cells or cells[-1] != cell:
-            cells.append(cell)
-    return cells
-
-
-def off_colour(maze: ColorMaze, cells: Sequence[Cell], keep_to: str) -> list[Cell]:
-    """The cells of a path that break "keep to ``keep_to`` cells" (start and goal excepted)."""
-    return [cell for cell in cells if maze.colour(cell) not in (keep_to, START, GOAL)]
 
 
 def move_effects(domain_text: str, keep_to: str) -> dict[str, dict[str, qlearning.Effect]]:
@@ -327,14 +123,14 @@ class GrailPhase:
         return [bool(v is not None and v.valid and not off) for v, off in zip(self.validations, self.off_colour)]
 
 
-def _check_plans(domain_text: str, problems: Sequence[str], plans: Sequence[PlanResult], mazes: Sequence[ColorMaze],
+def _check_plans(task: ColorMazeTask, domain_text: str, problems: Sequence[str], plans: Sequence[PlanResult],
                  keep_to: str) -> tuple[list[ValidationResult | None], list[list[Cell]], list[list[Cell]]]:
     """Replay every plan with the independent validator and check its cells against the maze's colours."""
     domain = parse_domain_text(domain_text)
     validations, cells, wrong = [], [], []
-    for maze, problem, plan in zip(mazes, problems, plans):
+    for maze, problem, plan in zip(task.instances, problems, plans):
         check = validate_plan(domain, parse_problem_text(problem), plan.plan) if plan.solved else None
-        path = plan_cells(domain, problem, plan.plan) if check is not None and check.valid else []
+        path = task.plan_cells(domain_text, problem, plan.plan) if check is not None and check.valid else []
         validations.append(check)
         cells.append(path)
         wrong.append(off_colour(maze, path, keep_to))
@@ -351,40 +147,39 @@ def _conversation(prompt: str, attempts: Sequence[Any], repair_template: str) ->
     return messages
 
 
-def run_grail_side(symbols: Sequence[GroundedSymbol], client: Any, planner: Any, cfg: Any, prompts_dir: str | Path,
-                   mazes: Sequence[ColorMaze], out_dir: Path,
+def run_grail_side(symbols: Sequence[GroundedSymbol], client: Any, validator: Any, task: ColorMazeTask,
+                   domain_cfg: Any, invert_prompt: str, prompts_dir: str | Path, out_dir: Path,
                    progress: bool = False) -> tuple[GrailPhase, GrailPhase, dict[str, Path]]:
     """Generate the white domain from the symbols, then invert it with the follow-up prompt; plan and check both."""
-    repair_template = load_template(prompts_dir, cfg.repair_prompt)
-    prompt = domain_prompt(load_template(prompts_dir, cfg.prompt), load_template(prompts_dir, cfg.human_info),
-                           symbols, cfg.domain_name)
+    repair_template = load_template(prompts_dir, domain_cfg.repair_prompt)
+    prompt = domain_prompt(load_template(prompts_dir, domain_cfg.prompt), load_template(prompts_dir, task.human_info),
+                           symbols, task.domain_name)
     metered = _Metered(client)
     started = time.perf_counter()
-    result = generate_domain(metered, prompt, repair_template, symbols,
-                             lambda text: problems_for(mazes, cfg.domain_name, text), planner, cfg.max_repairs,
+    result = generate_domain(metered, prompt, repair_template, symbols, task, validator, domain_cfg.max_repairs,
                              out_dir / "domain_attempts", progress)
-    white_problems = problems_for(mazes, cfg.domain_name, result.domain_text)
+    white_problems = task.problems(result.domain_text)
     white = GrailPhase("white", result.domain_text, result.plans,
-                       *_check_plans(result.domain_text, white_problems, result.plans, mazes, "white"),
+                       *_check_plans(task, result.domain_text, white_problems, result.plans, "white"),
                        metered.requests, metered.tokens, metered.cached,
                        sum(p.wall_time_s for p in result.plans), time.perf_counter() - started)
 
     metered = _Metered(client)
     started = time.perf_counter()
-    invert = load_template(prompts_dir, cfg.invert_prompt)
+    invert = load_template(prompts_dir, invert_prompt)
     reply = metered.complete([*_conversation(prompt, result.attempts, repair_template),
                               {"role": "user", "content": invert}]).text
     (out_dir / "inversion_reply.txt").write_text(reply)
     inverted = extract_pddl(reply)
-    errors, plans = check_domain(inverted, problems_for(mazes, cfg.domain_name, inverted), planner, symbols, progress)
+    black_problems = task.problems(inverted)
+    errors, plans = check_domain(inverted, black_problems, validator, symbols, task, progress)
     if errors is not None:
         raise PlanningError(f"the domain after the inversion prompt does not work: {errors.splitlines()[0]} "
                             f"(reply in {out_dir / 'inversion_reply.txt'})")
-    black_problems = problems_for(mazes, cfg.domain_name, inverted)
-    black = GrailPhase("black", inverted, plans, *_check_plans(inverted, black_problems, plans, mazes, "black"),
+    black = GrailPhase("black", inverted, plans, *_check_plans(task, inverted, black_problems, plans, "black"),
                        metered.requests, metered.tokens, metered.cached,
                        sum(p.wall_time_s for p in plans), time.perf_counter() - started)
-    files = _write_grail(out_dir, mazes, white_problems, black_problems, white, black)
+    files = _write_grail(out_dir, task.instances, white_problems, black_problems, white, black)
     return white, black, files
 
 
@@ -477,18 +272,19 @@ class ColorMazeResult:
     files: dict[str, Path] = field(default_factory=dict)
 
 
-def run_color_maze_experiment(symbols: Sequence[GroundedSymbol], client: Any, planner: Any, cm_cfg: Any,
-                              prompts_dir: str | Path, run_dir: Path, progress: bool = False) -> ColorMazeResult:
-    """The whole Fig. 11 experiment on ``cm_cfg.seeds`` colour mazes; files under ``run_dir/color_maze``."""
+def run_color_maze_experiment(symbols: Sequence[GroundedSymbol], client: Any, validator: Any, task: ColorMazeTask,
+                              domain_cfg: Any, cm_cfg: Any, prompts_dir: str | Path, run_dir: Path,
+                              progress: bool = False) -> ColorMazeResult:
+    """The whole Fig. 11 experiment on the task's colour mazes; files under ``run_dir/color_maze``."""
     qlearning.check_settings(cm_cfg.qlearning)
-    mazes = generate_color_mazes(cm_cfg.seeds, cm_cfg.rows, cm_cfg.cols, cm_cfg.white_fraction, cm_cfg.seed,
-                                 cm_cfg.min_distance)
+    mazes = task.instances
     out_dir = Path(run_dir) / "color_maze"
     out_dir.mkdir(parents=True, exist_ok=True)
-    white, black, files = run_grail_side(symbols, client, planner, cm_cfg, prompts_dir, mazes, out_dir, progress)
+    white, black, files = run_grail_side(symbols, client, validator, task, domain_cfg, cm_cfg.invert_prompt, prompts_dir,
+                                         out_dir, progress)
     effects = move_effects(white.domain_text, "white")
     (out_dir / "move_effects.json").write_text(json.dumps(effects, indent=2))
-    q_runs = run_qlearning_side(mazes, effects, cm_cfg.qlearning, cm_cfg.seed, progress)
+    q_runs = run_qlearning_side(mazes, effects, cm_cfg.qlearning, task.seed, progress)
     runs = runs_table(mazes, white, black, q_runs)
     comparison = comparison_table(white, black, q_runs)
     files.update({"color_move_effects": out_dir / "move_effects.json", "color_runs": out_dir / "runs.csv",
@@ -592,33 +388,16 @@ def experiment_metrics(white: GrailPhase, black: GrailPhase, q_runs: QLearningRu
 # -- figures ----------------------------------------------------------------------------------
 
 
-def _draw(ax: plt.Axes, maze: ColorMaze, cells: Sequence[Cell], title: str, line: str = "tab:orange") -> None:
-    """The maze in its colours (row 0 at the top) with a path through the cell centres."""
-    index = {colour: i for i, colour in enumerate(COLOURS)}
-    grid = [[index[c] for c in row] for row in maze.colours]
-    ax.imshow(grid, cmap=ListedColormap([_COLOUR_RGB[c] for c in COLOURS]), vmin=0, vmax=len(COLOURS) - 1)
-    for k in range(maze.cols + 1):
-        ax.axvline(k - 0.5, color="#888888", lw=0.4)
-    for k in range(maze.rows + 1):
-        ax.axhline(k - 0.5, color="#888888", lw=0.4)
-    if cells:
-        ax.plot([c for _, c in cells], [r for r, _ in cells], color=line, lw=2.2, marker="o", ms=3)
-    dr, dc = OFFSETS[maze.start_facing]
-    ax.annotate("", xy=(maze.start[1] + 0.4 * dc, maze.start[0] + 0.4 * dr), xytext=(maze.start[1], maze.start[0]),
-                arrowprops={"arrowstyle": "->", "color": "white", "lw": 1.5})
-    ax.set_title(title, fontsize=9)
-    ax.set_xticks([])
-    ax.set_yticks([])
-
-
 def paths_figure(maze: ColorMaze, grail_white: Sequence[Cell], grail_black: Sequence[Cell], q_white: Sequence[Cell],
                  q_black: Sequence[Cell], path: Path) -> Path:
     """Fig. 11 A-D: GRAIL's plans and the Q-learning greedy paths, keeping to white and then to black cells."""
+    import matplotlib.pyplot as plt
+
     fig, axes = plt.subplots(2, 2, figsize=(8, 8.4))
     panels = ((grail_white, "A. GRAIL plan: keep to white"), (grail_black, "B. GRAIL after the inversion prompt: black"),
               (q_white, "C. Q-learning greedy path: white"), (q_black, "D. Q-learning after retraining: black"))
     for ax, (cells, title) in zip(axes.flat, panels):
-        _draw(ax, maze, cells, title + ("" if cells else " (no path)"))
+        draw_color_maze(ax, maze, cells, title + ("" if cells else " (no path)"))
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -629,6 +408,8 @@ def learning_figure(q_runs: QLearningRuns, path: Path, window: int = 25) -> Path
     """Fig. 11 E: maze 0's learning curves (return per episode, moving mean) and episodes/steps to success over mazes."""
     styles = {"first": ("first training (white)", "tab:blue"), "retrain": ("retraining from it (black)", "tab:red"),
               "scratch": ("from scratch (black)", "tab:gray")}
+    import matplotlib.pyplot as plt
+
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), gridspec_kw={"width_ratios": [2, 1, 1]})
     for case, (_, trainings) in q_runs.cases().items():
         label, colour = styles[case]
@@ -652,26 +433,6 @@ def learning_figure(q_runs: QLearningRuns, path: Path, window: int = 25) -> Path
         ax.set_xticks(range(3), ["white", "black\nretrain", "black\nscratch"], fontsize=8)
         ax.set_title(f"{name}\n({len(q_runs.first)} mazes: mean, sd, each maze)", fontsize=9)
         ax.grid(alpha=0.3, axis="y")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
-
-
-def mazes_figure(mazes: Sequence[ColorMaze], white_cells: Sequence[Sequence[Cell]], black_cells: Sequence[Sequence[Cell]],
-                 path: Path, ncols: int = 5) -> Path:
-    """Every colour maze with GRAIL's white plan (orange) and its inverted black plan (magenta)."""
-    ncols = min(ncols, len(mazes))
-    nrows = -(-len(mazes) // ncols)
-    fig, axes = plt.subplots(nrows, ncols, figsize=(2.8 * ncols, 2.9 * nrows), squeeze=False)
-    for ax in axes.flat[len(mazes):]:
-        ax.set_axis_off()
-    for i, (ax, maze) in enumerate(zip(axes.flat, mazes)):
-        _draw(ax, maze, white_cells[i], f"maze {i}: white (orange), black (magenta)")
-        if black_cells[i]:
-            ax.plot([c for _, c in black_cells[i]], [r for r, _ in black_cells[i]], color="magenta", lw=2.2,
-                    marker="o", ms=3)
-        ax.title.set_fontsize(7)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

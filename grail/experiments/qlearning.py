@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from grail.errors import ConfigError, InputError
-from grail.pddl.maze import DIRECTIONS, Cell
+from grail.tasks.grid import DIRECTIONS, Cell
 
 Effect = tuple[int, int, str]  # (row offset, column offset, heading after) of one action from one heading
 

@@ -2,8 +2,10 @@
 
 Why this layer exists:
 
-- a disk cache in front of every request, so reruns are free and a crash loses nothing already paid
-  for (each answer is stored the moment it arrives; errors are never stored);
+- a response store in front of every request (:mod:`grail.llm.cache`: a folder, or a Redis server
+  shared by a cluster), so reruns are free, a crash loses nothing already paid for (each answer is
+  stored the moment it arrives; errors are never stored), and processes running at once pay for
+  a prompt once (one asks, the others wait for its answer);
 - bounded concurrency, time-outs and retries with exponential back-off and jitter for the failures
   that pass (429, 5xx, time-outs, dropped connections), and an immediate one-line
   :class:`~grail.errors.LLMError` for those that do not (bad key, bad request);
@@ -34,7 +36,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from grail.errors import ConfigError, LLMError
-from grail.llm.cache import ResponseStore, embedding_key, response_key
+from grail.llm.cache import POLL_S, Claim, answer_once, embedding_key, open_store, response_key
 
 log = logging.getLogger(__name__)
 
@@ -144,6 +146,8 @@ class LLMClient:
         concurrency: int = 8,
         cache_dir: str = "outputs/llm_cache",
         cache: bool = True,
+        store: str = "disk",
+        redis_url: str = "redis://127.0.0.1:6379/0",
         offline: CustomProvider | None = None,
         embedding_model: str | None = None,
         progress: bool = True,
@@ -171,7 +175,7 @@ class LLMClient:
         elif offline is not None:
             log.debug("llm.offline settings ignored: %r does not serve model %s", offline, model)
 
-        self._store = ResponseStore(self.cache_dir) if cache else None
+        self._store = open_store(store, self.cache_dir, redis_url) if cache else None
         self._lock = threading.Lock()
         self._stats: dict[str, float] = {
             "calls": 0, "cache_hits": 0, "cache_misses": 0, "prompt_tokens": 0,
@@ -185,12 +189,14 @@ class LLMClient:
     def complete(self, messages: list[dict], sample_index: int = 0) -> LLMResponse:
         """One chat completion (from the cache when this exact request was answered before)."""
         key = self._chat_key(messages, sample_index)
-        cached = self._lookup(key)
-        if cached is not None:
-            return cached
-        value = self._with_retries_sync(lambda: self._parse_chat(litellm.completion(**self._chat_kwargs(messages, sample_index))))
-        self._save(key, value)
-        return _as_response(value, cached=False)
+
+        async def ask() -> dict:
+            return self._with_retries_sync(
+                lambda: self._parse_chat(litellm.completion(**self._chat_kwargs(messages, sample_index))))
+
+        value, cached = _run_coroutine(lambda: answer_once(self._store, key, ask))
+        self._count("cache_hits" if cached else "cache_misses")
+        return _as_response(value, cached=cached)
 
     def complete_many(
         self, conversations: list[list[dict]], desc: str = "LLM", sample_indices: Sequence[int] | None = None
@@ -198,8 +204,9 @@ class LLMClient:
         """Many completions, answers in input order; at most ``concurrency`` requests in flight.
 
         The cache is read first, so a fully cached batch makes no litellm call at all. Identical
-        requests in one batch are sent once. If some requests fail for good, every answer that
-        did arrive is stored before LLMError is raised.
+        requests in one batch are sent once, and a request another process is already asking is
+        waited for, not sent again. If some requests fail for good, every answer that did arrive
+        is stored before LLMError is raised.
         """
         indices = [0] * len(conversations) if sample_indices is None else [int(i) for i in sample_indices]
         if len(indices) != len(conversations):
@@ -222,18 +229,21 @@ class LLMClient:
             jobs = [(key, positions, conversations[positions[0]], indices[positions[0]]) for key, positions in pending.items()]
             outcomes = _run_coroutine(lambda: self._run_batch(jobs, len(conversations), desc))
             failures: list[LLMError] = []
+            elsewhere = 0  # answered by another process while this one waited
             for (key, positions, _, _), outcome in zip(jobs, outcomes):
                 if isinstance(outcome, LLMError):
                     failures.append(outcome)
                     continue
                 if isinstance(outcome, BaseException):
                     raise outcome  # a bug, not a failed request
+                value, cached = outcome
+                elsewhere += cached
                 for pos in positions:
-                    results[pos] = _as_response(outcome, cached=False)
+                    results[pos] = _as_response(value, cached=cached)
             log.info(
-                "%s: %d requests, %d from cache, %d sent to %s in %.2f s",
+                "%s: %d requests, %d from cache, %d answered by another process, %d sent to %s in %.2f s",
                 desc, len(conversations), len(conversations) - sum(len(p) for p in pending.values()),
-                len(pending), self.model, time.perf_counter() - started,
+                elsewhere, len(pending) - elsewhere, self.model, time.perf_counter() - started,
             )
             if failures:
                 raise LLMError(f"{len(failures)} of {len(jobs)} requests to {self.model} failed; first: {failures[0]}")
@@ -256,7 +266,32 @@ class LLMClient:
             else:
                 missing.setdefault(key, []).append(pos)
                 self._count("cache_misses")
-        todo = list(missing.items())
+        todo, delay = list(missing.items()), POLL_S[0]
+        while todo:  # texts another process is embedding are waited for, then read from the store
+            mine, waiting = [], []
+            for key, positions in todo:
+                claim = self._store.claim(key) if self._store is not None else Claim(leased=True)
+                if claim.value is not None:
+                    for pos in positions:
+                        vectors[pos] = claim.value["embedding"]
+                else:
+                    (mine if claim.leased else waiting).append((key, positions))
+            try:
+                self._embed_leased(texts, mine, vectors, model)
+            finally:
+                for key, _ in mine:  # a no-op for those stored; frees the rest after a failure
+                    if self._store is not None:
+                        self._store.release(key)
+            todo = waiting
+            if todo:
+                time.sleep(delay)
+                delay = min(delay * 2, POLL_S[1])
+        if not texts:
+            return np.empty((0, 0))
+        return np.asarray(vectors, dtype=float)
+
+    def _embed_leased(self, texts: list[str], todo: list[tuple[str, list[int]]], vectors: list, model: str) -> None:
+        """Embed the texts this process holds the leases of, in batches; store each vector at once."""
         for start in range(0, len(todo), EMBEDDING_BATCH):
             chunk = todo[start : start + EMBEDDING_BATCH]
             batch = [texts[positions[0]] for _, positions in chunk]
@@ -268,9 +303,6 @@ class LLMClient:
                     self._store.put(key, {"embedding": row, "model": model})
                 for pos in positions:
                     vectors[pos] = row
-        if not texts:
-            return np.empty((0, 0))
-        return np.asarray(vectors, dtype=float)
 
     def stats(self) -> dict:
         """Calls actually made to litellm, cache hits/misses, tokens, cost (USD), retries, errors."""
@@ -421,15 +453,16 @@ class LLMClient:
         return f"{self.model}: request failed{tries}: {self._reason(exc)}"
 
     async def _run_batch(self, jobs: list[tuple[str, list[int], list[dict], int]], total: int, desc: str) -> list[Any]:
+        """(answer, from the store) or the LLMError, per job; each answer stored the moment it arrives."""
         limit = asyncio.Semaphore(self.concurrency)
         waiting = sum(len(positions) for _, positions, _, _ in jobs)
         with tqdm(total=total, initial=total - waiting, desc=desc, disable=not self.progress, leave=False) as bar:
 
-            async def one(key: str, positions: list[int], messages: list[dict], sample_index: int) -> dict:
-                value = await self._with_retries_async(messages, sample_index, limit)
-                self._save(key, value)  # stored the moment it arrives
+            async def one(key: str, positions: list[int], messages: list[dict], sample_index: int) -> tuple[dict, bool]:
+                outcome = await answer_once(self._store, key,
+                                            lambda: self._with_retries_async(messages, sample_index, limit))
                 bar.update(len(positions))
-                return value
+                return outcome
 
             return await asyncio.gather(*(one(*job) for job in jobs), return_exceptions=True)
 
@@ -439,10 +472,6 @@ class LLMClient:
         value = self._store.get(key) if self._store is not None else None
         self._count("cache_hits" if value is not None else "cache_misses")
         return _as_response(value, cached=True) if value is not None else None
-
-    def _save(self, key: str, value: dict) -> None:
-        if self._store is not None:
-            self._store.put(key, value)
 
     def _count(self, name: str, amount: float = 1) -> None:
         with self._lock:

@@ -18,6 +18,7 @@ problems in parallel.
 
 from __future__ import annotations
 
+import hashlib
 import importlib.util
 import math
 import os
@@ -32,9 +33,11 @@ from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from tqdm import tqdm
 
+from grail import temp_folders
 from grail.errors import ConfigError, PlanningError
 
 STATUSES: tuple[str, ...] = ("solved", "unsolvable", "timeout", "error")
@@ -88,6 +91,18 @@ class PlanResult:
         """True when a plan was found."""
         return self.status == "solved"
 
+    @property
+    def reason(self) -> str:
+        """Why there is no plan, in one line ("" when solved), for a user or a note.
+
+        For an error this is the planner's first meaningful line with its detail, e.g.
+        ``Predicate 'at-robby' of arity 1 used with 2 arguments. Got: (at-robby rooma roomb)``,
+        not the exit code (which ``error_text`` starts with, for the LLM that repairs a domain).
+        """
+        if self.solved:
+            return ""
+        return failure_reason(self.error_text) or _STATUS_REASONS.get(self.status, self.status)
+
 
 def driver_path() -> Path:
     """Path of the bundled ``fast-downward.py`` (found without importing the package)."""
@@ -129,6 +144,15 @@ class FastDownward:
         if self.workers < 0:
             raise ConfigError(f"workers must be >= 0 (0 = all cores), got {self.workers}")
 
+    name = "Fast Downward"
+    n_training = 0  # nothing to learn: :meth:`prepare` does nothing
+
+    def prepare(self, domain_text: str, training_problems: Sequence[str], session: Any) -> Any:
+        """Fast Downward needs no preparation (the planner interface of :mod:`grail.pddl.planner`)."""
+        from grail.pddl.planner import Preparation
+
+        return Preparation()
+
     @property
     def n_workers(self) -> int:
         """The number of parallel planner processes :meth:`solve_many` uses."""
@@ -167,14 +191,19 @@ class FastDownward:
         Threads suffice: each one only waits on its planner subprocess. If this call is
         interrupted (Ctrl-C), the planners it started are killed and pending problems dropped.
         """
-        results: list[PlanResult | None] = [None] * len(problems)
+        results: list[PlanResult | None] = [self._memo.get(_memo_key(domain_text, p)) for p in problems]
+        todo = [i for i, result in enumerate(results) if result is None]
         live: set[subprocess.Popen] = set()
         with ThreadPoolExecutor(max_workers=self.n_workers) as pool:
-            futures = {pool.submit(self._solve, domain_text, problem, live): i for i, problem in enumerate(problems)}
+            futures = {pool.submit(self._solve, domain_text, problems[i], live): i for i in todo}
             try:
-                with tqdm(total=len(problems), desc="Fast Downward", unit="problem", disable=not progress) as bar:
+                with tqdm(total=len(problems), initial=len(problems) - len(todo), desc="Fast Downward",
+                          unit="problem", disable=not progress) as bar:
                     for future in as_completed(futures):
-                        results[futures[future]] = future.result()
+                        i = futures[future]
+                        results[i] = future.result()
+                        if results[i].status != "timeout":  # a time-out may not recur: ask again next time
+                            self._memo[_memo_key(domain_text, problems[i])] = results[i]
                         bar.update(1)
             except BaseException:
                 pool.shutdown(wait=False, cancel_futures=True)
@@ -185,8 +214,18 @@ class FastDownward:
                 raise
         return [result for result in results if result is not None]
 
+    @property
+    def _memo(self) -> dict[str, PlanResult]:
+        """Results of this configuration (same search and limits) in this process, by domain and problem.
+
+        The domain stage checks a domain on every task, the plan stage asks for the same plans
+        and the analysis replans the full domain: each pair is planned once.
+        """
+        return _MEMO.setdefault((self.search, self.time_limit_s, self.memory_limit_mb), {})
+
     def _solve(self, domain_text: str, problem_text: str, live: set[subprocess.Popen] | None) -> PlanResult:
-        with tempfile.TemporaryDirectory(prefix="grail-fd-") as tmp:
+        temp_folders.remove_stale("grail-fd-")  # left by a run killed with SIGKILL (once per process)
+        with tempfile.TemporaryDirectory(prefix=f"grail-fd-{os.getpid()}-") as tmp:
             workdir = Path(tmp)
             (workdir / "domain.pddl").write_text(domain_text)
             (workdir / "problem.pddl").write_text(problem_text)
@@ -226,6 +265,16 @@ class FastDownward:
 
 
 _LIVE_LOCK = threading.Lock()
+_MEMO: dict[tuple, dict[str, PlanResult]] = {}
+
+
+def clear_memo() -> None:
+    """Forget every remembered result (benchmarks that time the planner itself call this)."""
+    _MEMO.clear()
+
+
+def _memo_key(domain_text: str, problem_text: str) -> str:
+    return hashlib.sha256(f"{domain_text}\0{problem_text}".encode()).hexdigest()
 
 
 def _kill_group(process: subprocess.Popen) -> None:
@@ -308,6 +357,40 @@ def _error_text(code: int, stdout: str, stderr: str, plan_text: str | None) -> s
     if len(text) > _MAX_ERROR_CHARS:
         text = text[:_MAX_ERROR_CHARS] + "\n... (truncated)"
     return text
+
+
+_STATUS_REASONS = {"unsolvable": "Fast Downward proved that no plan exists",
+                   "timeout": "Fast Downward hit a resource limit", "error": "Fast Downward failed"}
+_HEADER = re.compile(r"^Fast Downward \w+ failed with exit code")
+# What the component was doing when it failed: the translator's "-> Parsing ..." chain, the
+# search's "Traceback:" of its option parser.
+_CONTEXT = re.compile(r"^(->|Parsing\b|Traceback:$|Start semantic analysis)")
+_DETAIL = ("Got:", "Reason:", "Expected:")
+_MAX_REASON_CHARS = 400
+
+
+def failure_reason(error_text: str) -> str:
+    """The first meaningful line of :attr:`PlanResult.error_text`, with the detail lines after it.
+
+    The exit-code header and the translator's "Parsing ..." chain are skipped; "Got: ..." and
+    "Reason: ..." lines that follow the message are joined to it; of a Python traceback the
+    last line (the exception) is taken.
+    """
+    lines = [line.strip() for line in error_text.splitlines()
+             if line.strip() and not _HEADER.match(line.strip()) and not _CONTEXT.match(line.strip())
+             and line.strip() != "..."]
+    if not lines:
+        return error_text.strip().splitlines()[0] if error_text.strip() else ""
+    if lines[0].startswith("Traceback (most recent call last)"):  # a Python traceback: its exception
+        return lines[-1][:_MAX_REASON_CHARS]
+    picked = [lines[0]]
+    for line in lines[1:]:
+        if not line.startswith(_DETAIL) or len(picked) == 3:
+            break
+        picked.append(line)
+    text = " ".join(part if part.endswith((".", ":", "!", "?")) or i == len(picked) - 1 else part + "."
+                    for i, part in enumerate(picked))
+    return text if len(text) <= _MAX_REASON_CHARS else text[:_MAX_REASON_CHARS - 3] + "..."
 
 
 def _translator_lines(stdout: str) -> list[str]:

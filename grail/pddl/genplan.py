@@ -15,23 +15,21 @@ from __future__ import annotations
 
 import json
 import logging
+import os
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import pandas as pd
 from pddl.core import Domain, Problem
 from pddl.logic.base import And
 from pddl.logic.predicates import Predicate
 
 from grail import sandbox
-from grail.errors import ConfigError, PlanningError
-from grail.pddl import maze as mazes_mod
-from grail.pddl.fast_downward import FastDownward, PlanResult
-from grail.pddl.stage import make_problems
-from grail.pddl.usage import rule_usage
+from grail.errors import PlanningError
+from grail.pddl.fast_downward import PlanResult
+from grail.pddl.planner import PlannerSession, Preparation
 from grail.pddl.validate import (
     ValidationResult,
     parse_domain_text,
@@ -114,73 +112,55 @@ class Synthesis:
         return [a.category for a in self.attempts if a.category is not None]
 
 
-@dataclass
-class GenplanStageResult:
-    """The accepted program, its plans on the evaluation problems and how they compare."""
-
-    synthesis: Synthesis
-    outcomes: list[ProblemOutcome]
-    optimal_lengths: list[int | None]
-    table: pd.DataFrame
-    usage: pd.DataFrame | None
-    metrics: dict[str, float]
-    files: dict[str, Path] = field(default_factory=dict)
-
-    @property
-    def plans(self) -> list[tuple[str, ...] | None]:
-        """Per problem the validated plan, or None (the shape the execution stage takes)."""
-        return [o.plan if o.solved else None for o in self.outcomes]
-
-    @property
-    def n_solved(self) -> int:
-        return sum(o.solved for o in self.outcomes)
-
-
-@dataclass(frozen=True)
 class GeneralizedPlanner:
-    """LLM-written generalized planner, debugged on training mazes, run in the sandbox.
+    """LLM-written generalized planner (``planner=generalized``), debugged on training problems, run in the sandbox.
 
-    ``validator`` is the Fast Downward planner used to validate the domain and for the optimal
-    reference lengths. Training mazes are ``n_training`` random ``training_size`` squares drawn
-    from a stream no evaluation maze set uses (see :meth:`training_mazes`). ``time_limit_s`` and
-    ``memory_limit_mb`` bound each sandboxed call; ``workers`` sandbox processes (0 = one per core)
-    share the evaluation problems.
+    :meth:`prepare` holds the dialogue on ``n_training`` training problems (the task family draws
+    them) and keeps the accepted program; :meth:`solve_many` runs it on any number of problems of
+    the domain in ``workers`` sandbox processes (0 = one per core) and checks every plan with the
+    independent validator. ``time_limit_s`` and ``memory_limit_mb`` bound each sandboxed call.
     """
 
-    max_debug: int = 4
-    n_training: int = 3
-    training_size: int = 6
-    training_blocked_fraction: float = 0.3
-    time_limit_s: float = 5.0
-    memory_limit_mb: int = 1024
-    workers: int = 0
-    seed: int = 0
-    strategy_prompt: str = "genplan_strategy.txt"
-    prompt: str = "genplan.txt"
-    debug_prompt: str = "genplan_debug.txt"
-    validator: FastDownward = field(default_factory=FastDownward)
+    name = "generalized planner"
+    folder = "genplan"  # its dialogue, programs and results go to <run>/genplan/
 
-    def __post_init__(self) -> None:
-        for name, low in (("max_debug", 0), ("n_training", 1), ("training_size", 3), ("workers", 0)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < low:
-                raise ConfigError(f"planner.{name}={value!r}: must be an integer >= {low}")
-        if not isinstance(self.validator, FastDownward):
-            raise ConfigError(f"planner.validator must be a Fast Downward planner, got {type(self.validator).__name__}")
-        sandbox.SandboxLimits(time_limit_s=self.time_limit_s, memory_mb=self.memory_limit_mb)  # checks both
-
-    @property
-    def limits(self) -> sandbox.SandboxLimits:
-        return sandbox.SandboxLimits(time_limit_s=self.time_limit_s, memory_mb=self.memory_limit_mb)
+    def __init__(self, max_debug: int, n_training: int, time_limit_s: float, memory_limit_mb: int, workers: int,
+                 strategy_prompt: str, prompt: str, debug_prompt: str) -> None:
+        self.max_debug, self.n_training, self.workers = max_debug, n_training, workers
+        self.time_limit_s, self.memory_limit_mb = time_limit_s, memory_limit_mb
+        self.strategy_prompt, self.prompt, self.debug_prompt = strategy_prompt, prompt, debug_prompt
+        self.limits = sandbox.SandboxLimits(time_limit_s=time_limit_s, memory_mb=memory_limit_mb)  # checks both
+        self.synthesis: Synthesis | None = None
 
     @property
     def n_workers(self) -> int:
-        return self.workers or self.validator.n_workers
+        return self.workers or os.cpu_count() or 1
 
-    def training_mazes(self) -> list[mazes_mod.Maze]:
-        """Training mazes from the stream of seed ``-(seed + 1)``: evaluation seeds are >= 0."""
-        return mazes_mod.generate_mazes(self.n_training, self.training_size, self.training_size,
-                                        self.training_blocked_fraction, seed=-(self.seed + 1))
+    def prepare(self, domain_text: str, training_problems: Sequence[str], session: PlannerSession) -> Preparation:
+        """Write the program on the training problems (the dialogue in ``session.out_dir``); keep it."""
+        out_dir = session.out_dir
+        (out_dir / "training").mkdir(parents=True, exist_ok=True)
+        for i, text in enumerate(training_problems, start=1):
+            (out_dir / "training" / f"train{i:02d}.pddl").write_text(text)
+        self.synthesis = self.synthesize(domain_text, training_problems, session.client, session.prompts_dir, out_dir)
+        files = {"genplan_program": out_dir / "accepted_program.py"}
+        metrics = {"genplan_debug_rounds": float(self.synthesis.debug_rounds)}
+        fed_back = ", ".join(CATEGORIES[c] for c in self.synthesis.categories) or "none"
+        summary = [f"generalized planner: accepted after {self.synthesis.debug_rounds} debug round(s) "
+                   f"(failures fed back: {fed_back})"]
+        (out_dir / "summary.json").write_text(json.dumps(
+            {"metrics": metrics, "categories_fed_back": self.synthesis.categories,
+             "attempts": len(self.synthesis.attempts), "sandbox": sandbox.isolation()}, indent=2))
+        return Preparation(metrics, files, summary)
+
+    def solve_many(self, domain_text: str, problems: Sequence[str], progress: bool = False) -> list[PlanResult]:
+        """The accepted program on every problem, sandboxed; a plan the validator rejects is status ``failed``."""
+        if self.synthesis is None:
+            raise PlanningError("the generalized planner has no program yet: prepare() it for the domain first")
+        domain = parse_domain_text(domain_text)
+        outcomes = self.solve(self.synthesis.program, domain, [parse_problem_text(p) for p in problems],
+                              workers=self.n_workers)
+        return [as_plan_result(o) for o in outcomes]
 
     def solve(self, program: str, domain: Domain, problems: Sequence[Problem], workers: int = 1) -> list[ProblemOutcome]:
         """Run the program on each problem in the sandbox and check every plan it returns."""
@@ -315,40 +295,13 @@ def feedback_text(template: str, outcomes: Sequence[ProblemOutcome], has_program
                            evidence=outcomes[first].evidence, summary="\n".join(lines))
 
 
-def run_genplan_stage(domain_text: str, problems: Sequence[str], fd_plans: Sequence[PlanResult] | None, client: Any,
-                      planner: GeneralizedPlanner, prompts_dir: str | Path, run_dir: Path,
-                      progress: bool = False) -> GenplanStageResult:
-    """Synthesize the program on training mazes, solve every evaluation problem, compare with Fast Downward.
-
-    ``problems`` are the evaluation problems (PDDL text, e.g. the domain stage's), ``fd_plans``
-    Fast Downward's results on them (None: they are planned here with ``planner.validator``).
-    Writes ``genplan/`` (every attempt, ``evaluation.csv``, ``plans/``, ``rule_usage.csv``,
-    ``summary.json``). Raises PlanningError when no program passes the training problems.
-    """
-    out_dir = Path(run_dir) / "genplan"
-    domain = parse_domain_text(domain_text)
-    training = make_problems(planner.training_mazes(), domain_text, str(domain.name))
-    (out_dir / "training").mkdir(parents=True, exist_ok=True)
-    for i, text in enumerate(training, start=1):
-        (out_dir / "training" / f"train{i:02d}.pddl").write_text(text)
-    synthesis = planner.synthesize(domain_text, training, client, prompts_dir, out_dir)
-    parsed = [parse_problem_text(p) for p in problems]
-    outcomes = planner.solve(synthesis.program, domain, parsed, workers=planner.n_workers)
-    if fd_plans is None:
-        fd_plans = planner.validator.solve_many(domain_text, list(problems), progress=progress)
-    optimal = [len(r.plan) if r.solved else None for r in fd_plans]
-    table = pd.DataFrame([{
-        "problem": i, "verdict": o.verdict, "valid": o.solved, "category": o.category or "",
-        "length": len(o.plan) if o.solved and o.plan is not None else None, "optimal_length": best,
-        "excess_steps": len(o.plan) - best if o.solved and o.plan is not None and best is not None else None,
-        "time_s": o.time_s} for i, (o, best) in enumerate(zip(outcomes, optimal), start=1)])
-    valid_plans = [o.plan for o in outcomes if o.solved and o.plan is not None]
-    usage = rule_usage(valid_plans, sorted(str(a.name) for a in domain.actions)) if valid_plans else None
-    metrics = _metrics(synthesis, outcomes, table)
-    files = _write(out_dir, synthesis, outcomes, table, usage, metrics)
-    log.info("generalized planner: %d/%d problems with valid plans, mean excess over optimal %.2f steps",
-             sum(o.solved for o in outcomes), len(outcomes), metrics["genplan_excess_steps_mean"])
-    return GenplanStageResult(synthesis, outcomes, optimal, table, usage, metrics, files)
+def as_plan_result(outcome: ProblemOutcome) -> PlanResult:
+    """A program's outcome in the planner interface's terms (the category leads the error text)."""
+    if outcome.solved:
+        return PlanResult("solved", outcome.plan or (), len(outcome.plan or ()), wall_time_s=outcome.time_s)
+    status = "timeout" if outcome.category == "timeout" else "failed"
+    return PlanResult(status, outcome.plan or (), wall_time_s=outcome.time_s,
+                      error_text=f"{CATEGORIES[outcome.category or 'exception']}: {outcome.evidence}")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -400,38 +353,3 @@ def _results_json(outcomes: Sequence[ProblemOutcome]) -> list[dict]:
              "plan_length": len(o.plan) if o.plan is not None else None, "time_s": round(o.time_s, 4),
              "evidence": o.evidence, "plan": list(o.plan) if o.plan is not None else None}
             for i, o in enumerate(outcomes, start=1)]
-
-
-def _metrics(synthesis: Synthesis, outcomes: Sequence[ProblemOutcome], table: pd.DataFrame) -> dict[str, float]:
-    compared = table.dropna(subset=["excess_steps"])
-    total_time = float(table["time_s"].sum())
-    return {
-        "genplan_debug_rounds": float(synthesis.debug_rounds),
-        "genplan_problems": float(len(outcomes)),
-        "genplan_valid": float(sum(o.solved for o in outcomes)),
-        "genplan_valid_fraction": float(sum(o.solved for o in outcomes)) / max(1, len(outcomes)),
-        "genplan_length_mean": float(table["length"].mean()) if table["length"].notna().any() else float("nan"),
-        "genplan_excess_steps_mean": float(compared["excess_steps"].mean()) if len(compared) else float("nan"),
-        "genplan_excess_steps_max": float(compared["excess_steps"].max()) if len(compared) else float("nan"),
-        "genplan_optimal_fraction": float((compared["excess_steps"] == 0).mean()) if len(compared) else float("nan"),
-        "genplan_call_time_s": total_time,
-    }
-
-
-def _write(out_dir: Path, synthesis: Synthesis, outcomes: Sequence[ProblemOutcome], table: pd.DataFrame,
-           usage: pd.DataFrame | None, metrics: dict[str, float]) -> dict[str, Path]:
-    files = {"genplan_program": out_dir / "accepted_program.py", "genplan_evaluation": out_dir / "evaluation.csv",
-             "genplan_summary": out_dir / "summary.json"}
-    table.to_csv(files["genplan_evaluation"], index=False)
-    if usage is not None:
-        files["genplan_usage"] = out_dir / "rule_usage.csv"
-        usage.to_csv(files["genplan_usage"])
-    plan_dir = out_dir / "plans"
-    plan_dir.mkdir(exist_ok=True)
-    for i, outcome in enumerate(outcomes, start=1):
-        if outcome.solved and outcome.plan is not None:
-            (plan_dir / f"maze{i:03d}.plan").write_text("\n".join(outcome.plan) + "\n")
-    summary = {"metrics": metrics, "categories_fed_back": synthesis.categories,
-               "attempts": len(synthesis.attempts), "sandbox": sandbox.isolation()}
-    files["genplan_summary"].write_text(json.dumps(summary, indent=2))
-    return files

@@ -9,8 +9,9 @@ Supported: typed and untyped objects (with a type hierarchy and ``either``), dom
 ``:strips``, ``:typing``, ``:negative-preconditions``, ``:disjunctive-preconditions``,
 ``:equality``, ``:conditional-effects``, ``and``/``or``/``not``/``imply`` and ``exists``/
 ``forall`` in preconditions, goals and effect conditions, ``forall`` effects and parameter-free
-actions. Numeric effects such as ``(increase (total-cost) 1)`` are ignored (they cannot make a
-step inapplicable); numeric conditions and derived predicates raise PlanningError.
+actions, and derived predicates (``:derived``, evaluated to their least fixpoint stratum by stratum,
+as Fast Downward does). Numeric effects such as ``(increase (total-cost) 1)`` are ignored (they
+cannot make a step inapplicable); numeric conditions raise PlanningError.
 
 Semantics are the standard ones: every effect condition is evaluated in the state before the
 step, then deletions are applied and then additions (an atom both added and deleted is true).
@@ -19,26 +20,20 @@ step, then deletions are applied and then additions (an atom both added and dele
 from __future__ import annotations
 
 import itertools
-import re
-import sys
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from functools import lru_cache
 
-import lark
 from pddl.action import Action
 from pddl.core import Domain, Problem
-from pddl.exceptions import PDDLError
 from pddl.logic.base import And, ExistsCondition, ForallCondition, Formula, Imply, Not, Or
 from pddl.logic.effects import Forall, When
 from pddl.logic.functions import FunctionExpression
 from pddl.logic.predicates import DerivedPredicate, EqualTo, Predicate
 from pddl.logic.terms import Term, Variable
-from pddl.parser import GRAMMAR_FILE
-from pddl.parser.domain import DomainParser
-from pddl.parser.problem import ProblemParser
 
 from grail.errors import InputError, PlanningError
+# Parsing lives in grail.pddl.parse; these names are re-exported for the modules that import them here.
+from grail.pddl.parse import _blank_comments, declared_constants, parse_domain_text, parse_problem_text  # noqa: F401
 
 Atom = tuple[str, ...]  # ("adjacent", "cell0101", "cell0102", "right")
 Binding = Mapping[str, str]  # variable name (without "?") -> object name
@@ -59,157 +54,6 @@ class ValidationResult:
     first_failure: str | None
     goal_reached: bool
     unmet_goals: tuple[str, ...]
-
-
-# ---------------------------------------------------------------------------------------------
-# Parsing
-
-
-def parse_domain_text(text: str) -> Domain:
-    """Parse a domain; raise PlanningError with the parser's message in one line.
-
-    A new parser is built per call: the ``pddl`` parser keeps state (constants, requirements)
-    from the previous text, which would let a broken domain pass after a good one. Actions
-    without ``:parameters``, ``:precondition`` or ``:effect`` (legal PDDL that pddl 0.5.1 fails
-    on) are given empty ones first.
-    """
-    return _parse(DomainParser, _fill_optional_action_parts(text), "domain")
-
-
-def parse_problem_text(text: str) -> Problem:
-    """Parse a problem; raise PlanningError with the parser's message in one line."""
-    return _parse(ProblemParser, text, "problem")
-
-
-def declared_constants(domain_text: str) -> frozenset[str]:
-    """Names in the domain's ``(:constants ...)`` (lower case), read without a full parse.
-
-    Problems must not declare them again as objects (Fast Downward rejects duplicates), so this
-    is what to pass as ``domain_constants`` to :func:`grail.pddl.maze.to_problem_pddl`.
-    """
-    tokens = re.findall(r"\(|\)|[^\s()]+", _blank_comments(domain_text).lower())
-    names: set[str] = set()
-    for i in range(1, len(tokens)):
-        if tokens[i] != ":constants" or tokens[i - 1] != "(":
-            continue
-        # Walk the block's items (a name, or a parenthesised "(either ...)"); skip each type,
-        # i.e. the item after "-".
-        j, skip_next = i + 1, False
-        while j < len(tokens) and tokens[j] != ")":
-            if tokens[j] == "(":
-                depth = 1
-                while depth and j + 1 < len(tokens):
-                    j += 1
-                    depth += {"(": 1, ")": -1}.get(tokens[j], 0)
-                skip_next = False
-            elif tokens[j] == "-":
-                skip_next = True
-            elif skip_next:
-                skip_next = False
-            else:
-                names.add(tokens[j])
-            j += 1
-    return frozenset(names)
-
-
-def _parse(parser_cls: type[DomainParser] | type[ProblemParser], text: str, kind: str) -> Domain | Problem:
-    # The pddl parser sets sys.tracebacklimit = 0 and leaves it so when parsing fails, which
-    # would hide every later traceback in the process; restore it.
-    had_limit = hasattr(sys, "tracebacklimit")
-    old_limit = getattr(sys, "tracebacklimit", None)
-    try:
-        return parser_cls()(text)
-    except Exception as error:  # the pddl parser raises lark, pddl and plain Python errors
-        raise PlanningError(f"PDDL {kind} does not parse: {_one_line(error, text)}") from None
-    finally:
-        if had_limit:
-            sys.tracebacklimit = old_limit
-        elif hasattr(sys, "tracebacklimit"):
-            del sys.tracebacklimit
-
-
-def _one_line(error: Exception, text: str) -> str:
-    """The parser's message in one line, with line, column and the offending source line."""
-    if isinstance(error, lark.exceptions.VisitError):
-        error = error.orig_exc
-    if isinstance(error, lark.exceptions.UnexpectedInput):
-        if isinstance(error, lark.exceptions.UnexpectedToken):
-            found = "end of text" if error.token.type == "$END" else repr(str(error.token))
-            expected = error.expected
-        elif isinstance(error, lark.exceptions.UnexpectedCharacters):
-            found, expected = repr(error.char), error.allowed or set()
-        else:
-            found, expected = "end of text", getattr(error, "expected", set())
-        message = f"unexpected {found}"
-        if expected:
-            shown = sorted(_terminal_text(name) for name in expected)
-            message += "; expected " + ", ".join(shown[:10]) + (", ..." if len(shown) > 10 else "")
-        line, column = getattr(error, "line", -1), getattr(error, "column", -1)
-        if isinstance(line, int) and line > 0:
-            source = text.splitlines()[line - 1].strip() if line <= len(text.splitlines()) else ""
-            message = f"line {line}, column {column}: {message}" + (f" (in: {source[:80]})" if source else "")
-        return message
-    message = " ".join(str(error).split()) or type(error).__name__
-    if isinstance(error, (lark.exceptions.LarkError, PDDLError)):
-        return message  # raised by the parser with a message of its own
-    return f"{type(error).__name__}: {message} (the pddl library failed on this text)"
-
-
-@lru_cache(maxsize=1)
-def _terminal_literals() -> dict[str, str]:
-    """Grammar terminal name -> its literal text (``RPAR`` -> ``)``), read from pddl's grammar."""
-    literals = dict(re.findall(r'^([A-Z_]+):\s*"([^"]*)"\s*$', GRAMMAR_FILE.read_text(), flags=re.MULTILINE))
-    literals.update({"LPAR": "(", "RPAR": ")", "NAME": "a name", "VARIABLE": "a ?variable", "NUMBER": "a number"})
-    return literals
-
-
-def _terminal_text(name: str) -> str:
-    literal = _terminal_literals().get(name)
-    if literal is None:
-        return name
-    return literal if literal.startswith("a ") else f"'{literal}'"
-
-
-def _blank_comments(text: str) -> str:
-    """The text with ``; ...`` comments replaced by spaces (positions kept)."""
-    return re.sub(r";[^\n]*", lambda match: " " * len(match.group(0)), text)
-
-
-def _fill_optional_action_parts(text: str) -> str:
-    """Give every ``(:action ...)`` the ``:parameters ()``, ``:precondition (and)`` and
-    ``:effect (and)`` it omits; the text is otherwise unchanged."""
-    clean = _blank_comments(text).lower()
-    insertions: list[tuple[int, str]] = []
-    for match in re.finditer(r"\(\s*:action\b", clean):
-        depth, keywords, i = 0, {}, match.start()
-        name_end = None
-        while i < len(clean):
-            char = clean[i]
-            if char == "(":
-                depth += 1
-            elif char == ")":
-                depth -= 1
-                if depth == 0:
-                    break
-            elif depth == 1 and char == ":":
-                keyword = re.match(r":[a-z-]+", clean[i:]).group(0)
-                keywords[keyword] = i
-                if keyword == ":action":
-                    name_match = re.match(r":action\s+[^\s()]+", clean[i:])
-                    name_end = i + name_match.end() if name_match else None
-                i += len(keyword) - 1
-            i += 1
-        if depth != 0 or name_end is None:
-            continue  # unbalanced or nameless: leave it for the parser to report
-        if ":parameters" not in keywords:
-            insertions.append((name_end, " :parameters ()"))
-        if ":precondition" not in keywords:
-            insertions.append((keywords.get(":effect", i), ":precondition (and) "))
-        if ":effect" not in keywords:
-            insertions.append((i, " :effect (and)"))
-    for position, extra in sorted(insertions, reverse=True):
-        text = text[:position] + extra + text[position:]
-    return text
 
 
 # ---------------------------------------------------------------------------------------------
@@ -301,8 +145,6 @@ def _world_of(domain: str | Domain, problem: str | Problem) -> _World:
         problem = parse_problem_text(problem)
     if str(problem.domain_name).lower() != str(domain.name).lower():
         raise InputError(f"problem {problem.name} is for domain {problem.domain_name}, not {domain.name}")
-    if domain.derived_predicates:
-        raise PlanningError("the plan validator does not support derived predicates (:derived)")
     return _World(domain, problem)
 
 
@@ -329,6 +171,8 @@ class _World:
             self.object_types[str(constant.name).lower()] = self._with_ancestors(constant.type_tags)
         self.init = problem.init
         self.goal = problem.goal
+        self.derived_names = frozenset(str(rule.predicate.name).lower() for rule in domain.derived_predicates)
+        self.strata = _strata(domain.derived_predicates, self.derived_names)
 
     # -- types -----------------------------------------------------------------------------
 
@@ -357,7 +201,22 @@ class _World:
             if isinstance(fact, Predicate):
                 atoms.add(self.ground(fact, {}))
             # (= (f) 3) numeric facts and negative literals add nothing to a closed-world state
-        return frozenset(atoms)
+        return self.with_derived(atoms)
+
+    def with_derived(self, basic: set[Atom]) -> frozenset[Atom]:
+        """The state with its derived atoms: each stratum's rules applied until nothing changes."""
+        state = set(basic)
+        for stratum in self.strata:
+            changed = True
+            while changed:
+                changed = False
+                for rule in stratum:
+                    for binding in self._bindings(rule.predicate.terms, {}):
+                        atom = self.ground(rule.predicate, binding)
+                        if atom not in state and self.holds(rule.condition, state, binding):  # type: ignore[arg-type]
+                            state.add(atom)
+                            changed = True
+        return frozenset(state)
 
     def ground(self, predicate: Predicate, binding: Binding) -> Atom:
         return (str(predicate.name).lower(), *(self.term(term, binding) for term in predicate.terms))
@@ -403,7 +262,8 @@ class _World:
         deletes: set[Atom] = set()
         if action.effect is not None and not _is_empty(action.effect):
             self._collect(action.effect, state, dict(binding), adds, deletes)
-        return frozenset((state - deletes) | adds)
+        basic = {atom for atom in state if atom[0] not in self.derived_names}
+        return self.with_derived((basic - deletes) | adds)
 
     def _collect(self, effect: object, state: frozenset[Atom], binding: dict[str, str],
                  adds: set[Atom], deletes: set[Atom]) -> None:
@@ -457,8 +317,6 @@ class _World:
             return any(self.holds(formula.condition, state, b) for b in self._bindings(formula.variables, binding))
         if isinstance(formula, ForallCondition):
             return all(self.holds(formula.condition, state, b) for b in self._bindings(formula.variables, binding))
-        if isinstance(formula, DerivedPredicate):
-            raise PlanningError("the plan validator does not support derived predicates")
         raise PlanningError(f"the plan validator does not support the condition {formula}")
 
     def why_false(self, formula: Formula, state: frozenset[Atom], binding: Binding) -> str | None:
@@ -493,6 +351,46 @@ class _World:
         if isinstance(formula, (And, Or, Imply)):
             return f"({formula.SYMBOL} " + " ".join(self.text(part, binding) for part in formula.operands) + ")"
         return str(formula)  # quantified conditions: shown as written
+
+
+def _strata(rules: Sequence[DerivedPredicate], derived: frozenset[str]) -> list[list[DerivedPredicate]]:
+    """The derived-predicate rules in evaluation order: a predicate used negated by a rule is
+    complete before that rule runs (PDDL's stratification); a negative cycle raises PlanningError."""
+    level = {name: 0 for name in derived}
+    uses = [(str(rule.predicate.name).lower(), _derived_uses(rule.condition, derived, True)) for rule in rules]
+    for _ in range(len(derived) + 1):
+        changed = False
+        for head, used in uses:
+            for name, positive in used:
+                needed = level[name] + (0 if positive else 1)
+                if level[head] < needed:
+                    level[head], changed = needed, True
+        if not changed:
+            break
+    else:
+        raise PlanningError("the derived predicates are not stratified: one depends on its own negation")
+    by_level: dict[int, list[DerivedPredicate]] = {}
+    for rule in rules:
+        by_level.setdefault(level[str(rule.predicate.name).lower()], []).append(rule)
+    return [by_level[key] for key in sorted(by_level)]
+
+
+def _derived_uses(formula: object, derived: frozenset[str], positive: bool) -> list[tuple[str, bool]]:
+    """(derived predicate, used un-negated?) for each occurrence in a condition."""
+    if isinstance(formula, Predicate):
+        name = str(formula.name).lower()
+        return [(name, positive)] if name in derived else []
+    if isinstance(formula, Not):
+        return _derived_uses(formula.argument, derived, not positive)
+    if isinstance(formula, Imply):
+        first, *rest = formula.operands
+        return [*_derived_uses(first, derived, not positive),
+                *(use for part in rest for use in _derived_uses(part, derived, positive))]
+    if isinstance(formula, (And, Or)):
+        return [use for part in formula.operands for use in _derived_uses(part, derived, positive)]
+    if isinstance(formula, (ExistsCondition, ForallCondition)):
+        return _derived_uses(formula.condition, derived, positive)
+    return []
 
 
 def _is_empty(formula: object) -> bool:

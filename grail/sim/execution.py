@@ -17,7 +17,7 @@ from typing import Any, Sequence
 import pandas as pd
 from tqdm import tqdm
 
-from grail.pddl.maze import Maze
+from grail.tasks.maze import Maze
 from grail.sim import maze_world
 from grail.symbols.grounding import GroundedSymbol, MotorPrimitive
 

@@ -11,7 +11,7 @@ Both take a ``world_factory``: the world class to build the maze in (:class:`~gr
 pybullet_sim.PyBulletWorld`, the default, or :class:`~grail.sim.drake_sim.DrakeWorld`). Any class
 with that constructor and the :class:`MazeWorld` methods will do.
 
-Grid and world frames: cell ``(r, c)`` (0-based, as in :mod:`grail.pddl.maze`) has its centre at
+Grid and world frames: cell ``(r, c)`` (0-based, as in :mod:`grail.tasks.grid`) has its centre at
 ``x = c * cell_size_m``, ``y = -r * cell_size_m``. So "up" (row - 1) is +y (yaw pi/2), "right"
 is +x (yaw 0), "down" is -y (yaw -pi/2) and "left" is -x (yaw pi).
 """
@@ -26,12 +26,12 @@ from typing import Protocol
 
 import pandas as pd
 from matplotlib.axes import Axes
-from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 from pddl.core import Domain
 
 from grail.errors import ConfigError, InputError, PlanningError
-from grail.pddl.maze import DIRECTIONS, Cell, Maze, cell_name, parse_cell_name, to_problem_pddl
+from grail.tasks.grid import DIRECTIONS, Cell, cell_name, cells_visited
+from grail.tasks.maze import Maze, cell_center, draw_maze, to_problem_pddl
 from grail.pddl.validate import declared_constants, parse_domain_text, plan_steps, replay, successors
 from grail.sim.pybullet_sim import PyBulletWorld
 from grail.sim.world import check_twist
@@ -91,11 +91,6 @@ def heading_of(yaw: float) -> str:
 def cell_of(x: float, y: float, cell_size_m: float = 1.0) -> Cell:
     """The (row, col) of the cell containing world point (x, y); may lie outside the grid."""
     return (round(-y / cell_size_m), round(x / cell_size_m))
-
-
-def cell_center(cell: Cell, cell_size_m: float = 1.0) -> tuple[float, float]:
-    """World (x, y) of a cell's centre."""
-    return (cell[1] * cell_size_m, -cell[0] * cell_size_m)
 
 
 def build_maze(world: MazeWorld, maze: Maze, cell_size_m: float, wall_height_m: float = 0.3) -> list[int]:
@@ -395,87 +390,25 @@ def agreement(table: pd.DataFrame) -> dict[str, float]:
 
 
 def plan_cells(domain_text: str, maze: Maze, plan: Sequence[str]) -> list[Cell]:
-    """The cells a plan passes through, start first, by replaying it with the plan validator.
-
-    Read from the ``(at ...)`` atom of each state, the one predicate the fixed maze vocabulary
-    guarantees, so it works for any domain in that vocabulary whatever its action signatures
-    (parsing the move steps' arguments would assume which argument is the destination). A step
-    that does not apply raises PlanningError.
-    """
+    """The cells a plan passes through, start first, by replaying it with the plan validator."""
     domain = parse_domain_text(domain_text)
-    cells: list[Cell] = []
-    for number, state in enumerate(replay(domain, _maze_problem(domain, domain_text, maze, "plan_cells"), plan)):
-        at = _atom_values(state, "at")
-        if "+" in at or at == "none":
-            raise PlanningError(f"after step {number} the robot is in {at!r} cells, not one (check the domain's move)")
-        cell = parse_cell_name(at)
-        if not cells or cells[-1] != cell:
-            cells.append(cell)
-    return cells
+    return cells_visited(replay(domain, _maze_problem(domain, domain_text, maze, "plan_cells"), plan))
 
 
 # -- figures ----------------------------------------------------------------------------------
-
-
-def _draw_maze(ax: Axes, maze: Maze, cell_size_m: float = 1.0) -> None:
-    """The grid in world coordinates (row 0 at the top), blocked cells dark, start and goal marked."""
-    grid = [[1 if (r, c) in maze.blocked else 0 for c in range(maze.cols)] for r in range(maze.rows)]
-    half = cell_size_m / 2
-    extent = (-half, (maze.cols - 0.5) * cell_size_m, -(maze.rows - 0.5) * cell_size_m, half)
-    ax.imshow(grid, cmap=ListedColormap(["white", "#333333"]), vmin=0, vmax=1, extent=extent, origin="upper")
-    for c in range(maze.cols + 1):
-        ax.axvline((c - 0.5) * cell_size_m, color="#bbbbbb", lw=0.5)
-    for r in range(maze.rows + 1):
-        ax.axhline(-(r - 0.5) * cell_size_m, color="#bbbbbb", lw=0.5)
-    ax.plot(*cell_center(maze.start, cell_size_m), "s", color="tab:green", ms=8, label="start")
-    ax.plot(*cell_center(maze.goal, cell_size_m), "*", color="tab:blue", ms=12, label="goal")
-    ax.set_xlim(extent[0], extent[1])
-    ax.set_ylim(extent[2], extent[3])
-    ax.set_aspect("equal")
-    ax.set_xticks([])
-    ax.set_yticks([])
 
 
 def path_figure(maze: Maze, result: ExecutionResult, path: Path) -> Path:
     """Fig. 6C as a top view: the maze and the trajectory the robot drove through it."""
     fig = Figure(figsize=(5.5, 5.5 * maze.rows / maze.cols + 0.6))
     ax = fig.add_subplot()
-    _draw_maze(ax, maze, result.cell_size_m)
+    draw_maze(ax, maze, result.cell_size_m)
     xs, ys = zip(*result.trajectory_xy) if result.trajectory_xy else ((), ())
     ax.plot(xs, ys, color="tab:red", lw=1.5, label="driven path")
     verdict = "reached the goal" if result.success else "did not reach the goal"
     ax.set_title(f"Plan executed in {result.backend}: {verdict}" + (" (touched a wall)" if result.touched_wall else ""),
                  fontsize=9)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.02), ncol=3, fontsize=8, frameon=False)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    return Path(path)
-
-
-def paths_grid_figure(mazes: Sequence[Maze], plans_cells: Sequence[Sequence[Cell]], path: Path, ncols: int = 5) -> Path:
-    """Fig. 6D: the N mazes side by side, each with its plan's path through the cell centres.
-
-    ``plans_cells`` holds one cell sequence per maze, e.g. from :func:`plan_cells` (empty for
-    a maze without a plan: only the maze is drawn).
-    """
-    if len(mazes) != len(plans_cells):
-        raise InputError(f"{len(mazes)} mazes but {len(plans_cells)} cell sequences")
-    if ncols < 1:
-        raise ConfigError(f"ncols={ncols!r}: must be >= 1")
-    ncols = max(1, min(ncols, len(mazes)))
-    nrows = max(1, math.ceil(len(mazes) / ncols))
-    fig = Figure(figsize=(2.3 * ncols, 2.4 * nrows))
-    axes = fig.subplots(nrows, ncols, squeeze=False)
-    for index, ax in enumerate(axes.flat):
-        if index >= len(mazes):
-            ax.set_axis_off()
-            continue
-        _draw_maze(ax, mazes[index])
-        cells = list(plans_cells[index])
-        if cells:
-            xs, ys = zip(*(cell_center(cell) for cell in cells))
-            ax.plot(xs, ys, color="tab:red", lw=1.2)
-        ax.set_title(f"maze {index + 1}" + ("" if cells else " (no plan)"), fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     return Path(path)

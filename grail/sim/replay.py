@@ -87,12 +87,37 @@ def detect_format(path: Path, fmt: str = "auto") -> str:
     return FORMATS[path.suffix.lower()]
 
 
-def _read_frame(path: Path, fmt: str) -> pd.DataFrame:
-    """A CSV or Parquet file as a DataFrame; an empty or unreadable file is an InputError."""
-    if path.is_file() and path.stat().st_size == 0:
+MAX_LINE_BYTES = 1 << 20  # a CSV row longer than this is not a log sample (binary, or holes of a sparse file)
+_BLOCK_BYTES = 8 << 20  # the CSV is checked and parsed this many bytes / rows at a time
+_CHUNK_ROWS = 200_000
+
+
+def _read_frame(path: Path, fmt: str, max_table_mb: float = 512.0) -> pd.DataFrame:
+    """A CSV or Parquet file as a DataFrame; an empty, unreadable or too large file is an InputError.
+
+    A table is read whole into memory, so one larger than ``max_table_mb`` is refused before
+    reading; a CSV is first checked block by block (a NUL byte or a line longer than
+    ``MAX_LINE_BYTES`` means it is not a text log) and then parsed in chunks of rows, so no
+    single allocation grows with a malformed file.
+    """
+    size = path.stat().st_size if path.is_file() else 0
+    if path.is_file() and size == 0:
         raise InputError(f"{path}: the file is empty")
+    if size > max_table_mb * 2**20:
+        megabytes = size / 2**20
+        shown = f"{megabytes:,.0f}" if megabytes >= 10 else f"{megabytes:.2g}"
+        raise InputError(f"{path}: the file is {shown} MB, more than simulator.max_table_mb="
+                         f"{max_table_mb:g} (a CSV/Parquet log is read whole into memory); cut the log to the part to "
+                         "analyse, or raise simulator.max_table_mb")
     try:
-        frame = pd.read_parquet(path) if fmt == "parquet" else pd.read_csv(path)
+        if fmt == "parquet":
+            frame = pd.read_parquet(path)
+        else:
+            _check_csv_text(path)
+            with pd.read_csv(path, chunksize=_CHUNK_ROWS) as chunks:
+                frame = pd.concat(list(chunks), ignore_index=True)
+    except InputError:
+        raise
     except pd.errors.EmptyDataError:
         raise InputError(f"{path}: the file is empty") from None
     except Exception as exc:  # pyarrow and the CSV parser raise many types; the first line says what
@@ -101,6 +126,24 @@ def _read_frame(path: Path, fmt: str) -> pd.DataFrame:
     if frame.empty:
         raise InputError(f"{path}: no samples (the table has a header but no rows)")
     return frame
+
+
+def _check_csv_text(path: Path) -> None:
+    """Read the file in blocks: a NUL byte or an overlong line is an InputError naming its offset."""
+    offset, current = 0, 0  # current: the length of the line still open at the end of the last block
+    with open(path, "rb") as file:
+        while block := file.read(_BLOCK_BYTES):
+            nul = block.find(b"\0")
+            if nul >= 0:
+                raise InputError(f"{path}: byte {offset + nul} is a NUL byte: not a CSV text file (a binary file, or "
+                                 "one with holes such as a sparse or partly written file)")
+            parts = block.split(b"\n")
+            lengths = [current + len(parts[0]), *(len(part) for part in parts[1:])]
+            if max(lengths) > MAX_LINE_BYTES:
+                raise InputError(f"{path}: a line in bytes {offset}-{offset + len(block)} is longer than "
+                                 f"{MAX_LINE_BYTES} bytes: not a CSV log of samples")
+            current = lengths[-1]
+            offset += len(block)
 
 
 def _column(path: Path, frame: pd.DataFrame, column: str, key: str) -> np.ndarray:
@@ -115,13 +158,13 @@ def _column(path: Path, frame: pd.DataFrame, column: str, key: str) -> np.ndarra
 
 
 def read_table(path: Path, fmt: str, columns: Mapping[str, str], units: Mapping[str, str],
-               velocity_frame: str = "body", label_column: str | None = None) -> Stream:
+               velocity_frame: str = "body", label_column: str | None = None, max_table_mb: float = 512.0) -> Stream:
     """A CSV/Parquet log as a Stream: mapped columns, SI units, orientation as roll/pitch/yaw.
 
     Velocities keep the frame they were logged in (see :func:`to_table`); missing optional
-    channels are simply absent from ``values``.
+    channels are simply absent from ``values``. A file larger than ``max_table_mb`` is refused.
     """
-    frame = _read_frame(path, fmt)
+    frame = _read_frame(path, fmt, max_table_mb)
 
     def name(key: str) -> str:
         return str(columns.get(key, key))
@@ -411,6 +454,7 @@ class ReplaySimulator:
     farther than ``rate_tolerance`` from it is rejected, and so is a gap longer than ``max_gap_s``.
     ``label_column`` optionally names a column of known actions, kept as the evaluation column.
     ``robot`` and ``physics_hz`` are used when plans are later driven in a simulated maze.
+    ``max_table_mb`` caps a CSV/Parquet log, which is read whole (bags are read message by message).
     """
 
     def __init__(
@@ -431,6 +475,7 @@ class ReplaySimulator:
         robot: str = "diffdrive",
         physics_hz: int = 240,
         progress: bool = True,
+        max_table_mb: float = 512.0,
     ) -> None:
         self.rate_hz = _positive("rate_hz", rate_hz)
         self.log_rate_hz = self.rate_hz if log_rate_hz is None else _positive("log_rate_hz", log_rate_hz)
@@ -462,7 +507,8 @@ class ReplaySimulator:
         if self.format in BAG_FORMATS:
             odometry, imu = read_bag(self.path, self.format, odometry_topic, imu_topic, stamps)
         else:
-            odometry = read_table(self.path, self.format, columns, units, velocity_frame, label_column)
+            odometry = read_table(self.path, self.format, columns, units, velocity_frame, label_column,
+                                  _positive("max_table_mb", max_table_mb))
         check_stream(self.path, odometry, self.log_rate_hz, self.rate_tolerance, self.max_gap_s,
                      what="odometry" if self.format in BAG_FORMATS else "log")
         if imu is not None:

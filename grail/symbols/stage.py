@@ -16,7 +16,7 @@ import pandas as pd
 
 from grail.symbols import vsma
 from grail.symbols.candidates import active_channels, generate_candidates, select_rows
-from grail.symbols.cluster import Clustering
+from grail.symbols.cluster import Clustering, check_clusterable, check_clusters
 from grail.symbols.grounding import GroundedSymbol, ground_symbols, save_symbols, symbols_table
 from grail.templates import load_template
 from grail.trajectory import method_view
@@ -48,12 +48,14 @@ def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callab
     timings = timings if timings is not None else {}
     data = method_view(table)
     cand_cfg, ground_cfg = symbols_cfg.candidates, symbols_cfg.grounding
+    check_clusterable(data, transform.channels, clusterer)  # in words, before any LLM request
     with timed(timings, "transform_cluster"):
         features = transform(data)
         clustering = clusterer(features)
         raw = data[transform.channels].to_numpy(dtype=float)
         raw_clustering = clusterer(raw)
     log.info("clustering: %d clusters, %.1f%% noise", clustering.n_clusters, 100 * clustering.noise_fraction)
+    check_clusters(clustering, clusterer)
 
     channels = active_channels(data, cand_cfg.min_magnitude, cand_cfg.active_fraction)
     template = load_template(prompts_dir, cand_cfg.prompt)

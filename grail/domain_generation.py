@@ -1,4 +1,4 @@
-"""PDDL domain generation from grounded symbols, checked by Fast Downward and repaired.
+"""PDDL domain generation from grounded symbols, checked by Fast Downward and repaired (the paper's Sec. 5).
 
 The prompt has the paper's two parts (Fig. 5D): what GRAIL learnt (each symbol's name, meaning
 and motor primitive; green) and what a human tells it about the environment (the maze's
@@ -13,10 +13,11 @@ import logging
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any, Sequence
 
 from grail.errors import PlanningError
 from grail.pddl.fast_downward import PlanResult
+from grail.tasks.base import TaskFamily
 from grail.pddl.validate import parse_domain_text, parse_problem_text, validate_plan
 from grail.symbols.grounding import GroundedSymbol
 
@@ -82,9 +83,12 @@ def action_map_for(domain_text: str, symbols: Sequence[GroundedSymbol]) -> dict[
     return {s.name: s.identifier for s in symbols if s.identifier.lower() in actions}
 
 
-def check_domain(domain_text: str, problems: Sequence[str], planner: Any, symbols: Sequence[GroundedSymbol],
-                 progress: bool = False) -> tuple[str | None, list[PlanResult]]:
-    """Parse, plan every problem, validate every plan. Returns (error text for the LLM or None, plans)."""
+def check_domain(domain_text: str, problems: Sequence[str], validator: Any, symbols: Sequence[GroundedSymbol],
+                 task: TaskFamily, progress: bool = False) -> tuple[str | None, list[PlanResult]]:
+    """Parse, plan every problem, validate every plan. Returns (error text for the LLM or None, plans).
+
+    The task family words the feedback when no problem has a plan (what a solution would need).
+    """
     try:
         domain = parse_domain_text(domain_text)
     except PlanningError as exc:
@@ -93,28 +97,28 @@ def check_domain(domain_text: str, problems: Sequence[str], planner: Any, symbol
                {a.name.lower() for a in domain.actions}]
     if missing:
         return f"The domain has no action named {', '.join(missing)}; one is needed per moving action.", []
-    results = planner.solve_many(domain_text, list(problems), progress=progress)
-    for i, result in enumerate(results, start=1):
+    results = validator.solve_many(domain_text, list(problems), progress=progress)
+    names = task.task_names(len(problems))
+    for name, result in zip(names, results):
         if result.status == "error":
-            return f"Fast Downward rejected the domain on maze problem {i}:\n{result.error_text}", results
+            return f"Fast Downward rejected the domain on problem {name}:\n{result.error_text}", results
     if not any(r.solved for r in results):
-        return ("Fast Downward found no plan for any of the maze problems, although each has a path from the "
-                "start to the goal through open cells; the actions' preconditions or effects are wrong."), results
-    for i, (problem, result) in enumerate(zip(problems, results), start=1):
+        return task.no_plan_feedback(), results
+    for name, problem, result in zip(names, problems, results):
         if result.solved:
             check = validate_plan(domain, parse_problem_text(problem), result.plan)
             if not check.valid:
-                return f"A plan for maze problem {i} is not valid under the domain: {check.first_failure}", results
+                return f"A plan for problem {name} is not valid under the domain: {check.first_failure}", results
     return None, results
 
 
 def generate_domain(client: Any, prompt: str, repair_template: str, symbols: Sequence[GroundedSymbol],
-                    problems_for: Callable[[str], list[str]], planner: Any, max_repairs: int, attempts_dir: Path,
+                    task: TaskFamily, validator: Any, max_repairs: int, attempts_dir: Path,
                     progress: bool = False) -> DomainResult:
     """Ask, check, and repair with the checker's errors until the domain works or rounds run out.
 
-    ``problems_for(domain_text)`` gives the problems to check a candidate domain on (their
-    object declarations depend on the constants the domain declares).
+    Each candidate domain is checked on the task family's problems written for it (their object
+    declarations depend on the constants the domain declares).
     """
     attempts_dir.mkdir(parents=True, exist_ok=True)
     (attempts_dir / "prompt.txt").write_text(prompt)
@@ -129,7 +133,7 @@ def generate_domain(client: Any, prompt: str, repair_template: str, symbols: Seq
             domain_text, errors, plans = None, str(exc), []
         else:
             (attempts_dir / f"round{round_}_domain.pddl").write_text(domain_text)
-            errors, plans = check_domain(domain_text, problems_for(domain_text), planner, symbols, progress)
+            errors, plans = check_domain(domain_text, task.problems(domain_text), validator, symbols, task, progress)
         attempts.append(DomainAttempt(round_, reply, domain_text, errors))
         if errors is None:
             log.info("domain accepted after %d repair round(s)", round_)

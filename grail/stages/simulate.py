@@ -1,0 +1,32 @@
+"""Stage ``simulate``: run the actuation sequence in the simulator (or replay a log) into the odometry table."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import pandas as pd
+
+from grail import trajectory
+from grail.stages.base import RunContext, StageResult
+
+
+@dataclass
+class Trajectory:
+    """The 13-value odometry table (plus the commanded action, for evaluation only)."""
+
+    table: pd.DataFrame
+
+
+class SimulateStage:
+    name = "simulate"
+    config_key = "simulator"
+    needs: tuple[type, ...] = ()
+    makes = Trajectory
+
+    def run(self, ctx: RunContext) -> StageResult:
+        table = ctx.part("simulator").run(ctx.part("actuation"))
+        files = {"trajectory": trajectory.save(table, ctx.run_dir / "trajectory.parquet")}
+        return StageResult(Trajectory(table), files)
+
+
+STAGE = SimulateStage

@@ -1,0 +1,62 @@
+"""Stage ``symbols``: transform, cluster, label, choose and ground (the paper's Sec. 4); the ARI is read here."""
+
+from __future__ import annotations
+
+import pandas as pd
+from sklearn.metrics import adjusted_rand_score
+
+from grail import trajectory
+from grail.stages.base import RunContext, StageResult
+from grail.stages.simulate import Trajectory
+from grail.symbols.stage import SymbolStageResult, run_symbol_stage
+
+
+class SymbolStage:
+    name = "symbols"
+    config_key = "symbols"
+    needs = (Trajectory,)
+    makes = SymbolStageResult
+
+    def run(self, ctx: RunContext) -> StageResult:
+        table = ctx.get(Trajectory).table
+        stage = run_symbol_stage(table, ctx.part("transform"), ctx.part("clustering"), ctx.part("client"),
+                                 ctx.cfg.symbols, ctx.prompts_dir, ctx.run_dir, ctx.cfg.seed, ctx.timings)
+        metrics = symbol_metrics(table, stage)
+        return StageResult(stage, stage.files, metrics, summary_lines(stage, metrics))
+
+
+def symbol_metrics(table: pd.DataFrame, stage: SymbolStageResult) -> dict[str, float]:
+    """The symbol stage's figures; the ARI is the only place the evaluation column is read."""
+    labels = stage.clustering.labels
+    truth = table[trajectory.EVAL_COLUMN]
+    labelled = not truth.isna().all()  # a real robot's log may have no commanded actions
+
+    def ari(predicted) -> float:
+        return float(adjusted_rand_score(truth, predicted)) if labelled else float("nan")
+
+    return {
+        "n_clusters": stage.clustering.n_clusters,
+        "noise_fraction": stage.clustering.noise_fraction,
+        "ari": ari(labels),
+        "dbcv": stage.clustering.relative_validity,
+        "raw_n_clusters": stage.raw_clustering.n_clusters,
+        "raw_noise_fraction": stage.raw_clustering.noise_fraction,
+        "raw_ari": ari(stage.raw_clustering.labels),
+        "n_symbols": len(stage.symbols),
+        "n_observations": len(labels),
+        "n_candidates": len(stage.candidates),
+    }
+
+
+def summary_lines(stage: SymbolStageResult, m: dict[str, float]) -> list[str]:
+    ari = f"{m['ari']:.3f}" if m["ari"] == m["ari"] else "n/a (no commanded actions in the log)"
+    lines = [f"clusters: {m['n_clusters']:.0f}   noise: {m['noise_fraction']:.1%}   ARI vs commanded actions: {ari}"
+             f"   (raw data: {m['raw_n_clusters']:.0f} clusters, {m['raw_noise_fraction']:.0%} noise)",
+             "grounded action symbols:"]
+    for s in stage.symbols:
+        step = f"{s.primitive.duration_s:.2f} s = {s.primitive.step}" if s.primitive else ""
+        lines.append(f"  [{s.cluster}] {s.name!r:<22} {s.meaning}" + (f"   (step: {step})" if step else ""))
+    return lines
+
+
+STAGE = SymbolStage

@@ -1,0 +1,1 @@
+"""Task families: what the planning tasks are (see :mod:`grail.tasks.base`)."""

@@ -1,0 +1,293 @@
+"""The open/blocked maze task family (the paper's Sec. 5), and the goal-facing family built on it.
+
+Random rows x cols grids with blocked cells, a start cell and heading and a goal cell, in the
+fixed grid vocabulary of :mod:`grail.tasks.grid`: init ``(open c)`` or ``(blocked c)`` for every
+cell, adjacency for every in-grid neighbour pair (open and blocked alike), ``(at start)``,
+``(facing dir)``; goal ``(at goal)``, or ``(and (at goal) (facing dir))`` when the family asks
+for a heading at the goal (``goal_facing: true``, :file:`conf/task/goal_facing.yaml`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Collection, Iterator, Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from grail.errors import ConfigError, InputError
+from grail.tasks.base import TaskFamily
+from grail.tasks.grid import (DIRECTIONS, MAX_SIDE, OFFSETS, Cell, cell_name, check_grid, draw_layouts,  # noqa: F401
+                              grid_problem, neighbours, parse_cell_name, resolve_min_distance, shortest_path)
+
+
+@dataclass(frozen=True)
+class Maze:
+    """A rows x cols grid with blocked cells, a start cell and heading, and a goal cell."""
+
+    rows: int
+    cols: int
+    blocked: frozenset[Cell]
+    start: Cell
+    goal: Cell
+    start_facing: str = "up"
+    goal_facing: str | None = None  # a second task family: the goal must be reached facing this way
+
+    def __post_init__(self) -> None:
+        if not (1 <= self.rows <= MAX_SIDE and 1 <= self.cols <= MAX_SIDE):
+            raise InputError(f"maze size {self.rows}x{self.cols} is outside 1..{MAX_SIDE} per side")
+        object.__setattr__(self, "blocked", frozenset(tuple(cell) for cell in self.blocked))
+        object.__setattr__(self, "start", tuple(self.start))
+        object.__setattr__(self, "goal", tuple(self.goal))
+        for cell in self.blocked:
+            if not self.in_grid(cell):
+                raise InputError(f"blocked cell {cell} is outside the {self.rows}x{self.cols} grid")
+        for label, cell in (("start", self.start), ("goal", self.goal)):
+            if not self.in_grid(cell):
+                raise InputError(f"{label} cell {cell} is outside the {self.rows}x{self.cols} grid")
+            if cell in self.blocked:
+                raise InputError(f"{label} cell {cell} is blocked")
+        if self.start == self.goal:
+            raise InputError(f"start and goal are the same cell {self.start}")
+        if self.start_facing not in DIRECTIONS:
+            raise InputError(f"start_facing {self.start_facing!r} is not one of {DIRECTIONS}")
+        if self.goal_facing is not None and self.goal_facing not in DIRECTIONS:
+            raise InputError(f"goal_facing {self.goal_facing!r} is not one of {DIRECTIONS}")
+
+    def in_grid(self, cell: Cell) -> bool:
+        """True when the cell lies inside the grid."""
+        return 0 <= cell[0] < self.rows and 0 <= cell[1] < self.cols
+
+    def is_open(self, cell: Cell) -> bool:
+        """True when the cell is inside the grid and not blocked."""
+        return self.in_grid(cell) and cell not in self.blocked
+
+    def cells(self) -> Iterator[Cell]:
+        """Every cell, row by row."""
+        for r in range(self.rows):
+            for c in range(self.cols):
+                yield (r, c)
+
+    def neighbours(self, cell: Cell) -> Iterator[tuple[str, Cell]]:
+        """(direction, cell) for every in-grid neighbour, open or blocked."""
+        return neighbours(cell, self.rows, self.cols)
+
+
+def shortest_path_length(maze: Maze) -> int | None:
+    """Fewest moves from start to goal through open cells, ignoring turns; None when cut off."""
+    path = shortest_path(maze.start, maze.goal, maze.is_open, maze.rows, maze.cols)
+    return None if path is None else len(path) - 1
+
+
+def generate_mazes(
+    n: int = 25,
+    rows: int = 10,
+    cols: int = 10,
+    blocked_fraction: float = 0.3,
+    seed: int = 0,
+    *,
+    min_distance: int | None = None,
+    max_attempts: int = 1000,
+    goal_facing: bool = False,
+) -> list[Maze]:
+    """``n`` seeded random mazes, each with a start-goal path checked by breadth-first search.
+
+    Each maze draws from its own random stream (seeded by ``seed`` and its index), so the first
+    k mazes are the same whatever ``n`` is. Exactly ``round(blocked_fraction * rows * cols)``
+    cells are blocked (never the start or goal); start and goal are at least ``min_distance``
+    apart in Manhattan distance (default: half the grid's diameter, ``(rows + cols - 2) // 2``;
+    ``rows + cols - 2`` forces opposite corners). A layout without a path is drawn again.
+    ``goal_facing`` also draws a heading the robot must have at the goal (drawn after the
+    layout, so the layouts are the same either way).
+    """
+    if n < 0:
+        raise ConfigError(f"number of mazes must be >= 0, got {n}")
+    check_grid(rows, cols, 1, "maze")
+    if rows * cols < 2:
+        raise ConfigError(f"maze size {rows}x{cols} must have >= 2 cells")
+    if not 0.0 <= blocked_fraction < 1.0:
+        raise ConfigError(f"blocked_fraction must be in [0, 1), got {blocked_fraction}")
+    min_distance = resolve_min_distance(min_distance, rows + cols - 2, "maze")
+    n_blocked = min(round(blocked_fraction * rows * cols), rows * cols - 2)
+    cells = [(r, c) for r in range(rows) for c in range(cols)]
+
+    def fill(rng, start: Cell, goal: Cell) -> Maze | None:
+        others = [cell for cell in cells if cell != start and cell != goal]
+        maze = Maze(rows, cols, frozenset(rng.sample(others, n_blocked)), start, goal, rng.choice(DIRECTIONS))
+        if shortest_path_length(maze) is None:
+            return None
+        if goal_facing:
+            opposite = DIRECTIONS[(DIRECTIONS.index(maze.start_facing) + 2) % 4]
+            maze = replace(maze, goal_facing=opposite if rng.random() < 0.5 else rng.choice(DIRECTIONS))
+        return maze
+
+    return draw_layouts("grail-maze", n, seed, cells, min_distance, max_attempts, fill,
+                        f"no solvable {rows}x{cols} maze with {n_blocked} blocked cells and start-goal distance "
+                        f">= {min_distance} in {max_attempts} attempts; lower blocked_fraction or min_distance")
+
+
+def to_problem_pddl(
+    maze: Maze,
+    domain_name: str,
+    name: str,
+    typed: bool = True,
+    domain_constants: Collection[str] = (),
+) -> str:
+    """The maze as a PDDL problem in the fixed vocabulary (see :func:`grail.tasks.grid.grid_problem`)."""
+    goal = f"(at {cell_name(maze.goal)})"
+    if maze.goal_facing is not None:
+        goal = f"(and {goal} (facing {maze.goal_facing}))"
+    return grid_problem(name, domain_name, maze.rows, maze.cols,
+                        lambda cell: f"({'blocked' if cell in maze.blocked else 'open'} {cell_name(cell)})",
+                        maze.start, maze.start_facing, goal, typed, domain_constants)
+
+
+def maze_to_json(maze: Maze) -> str:
+    """The maze as JSON text (0-based [row, col] pairs, blocked cells sorted)."""
+    return json.dumps(
+        {
+            "rows": maze.rows,
+            "cols": maze.cols,
+            "blocked": [list(cell) for cell in sorted(maze.blocked)],
+            "start": list(maze.start),
+            "goal": list(maze.goal),
+            "start_facing": maze.start_facing,
+            "goal_facing": maze.goal_facing,
+        }
+    )
+
+
+def maze_from_json(text: str | Path) -> Maze:
+    """A maze from the JSON text written by :func:`maze_to_json` (or from a file holding it)."""
+    if isinstance(text, Path):
+        try:
+            text = text.read_text()
+        except OSError as error:
+            raise InputError(f"cannot read maze file {text}: {error}") from error
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise InputError(f"maze JSON does not parse: {error}") from error
+    if not isinstance(data, dict):
+        raise InputError(f"maze JSON must be an object, got {type(data).__name__}")
+    missing = {"rows", "cols", "blocked", "start", "goal", "start_facing"} - data.keys()
+    if missing:
+        raise InputError(f"maze JSON lacks the field(s) {sorted(missing)}")
+    try:
+        return Maze(
+            rows=int(data["rows"]),
+            cols=int(data["cols"]),
+            blocked=frozenset(_as_cell(cell) for cell in data["blocked"]),
+            start=_as_cell(data["start"]),
+            goal=_as_cell(data["goal"]),
+            start_facing=str(data["start_facing"]),
+            goal_facing=None if data.get("goal_facing") is None else str(data["goal_facing"]),
+        )
+    except (TypeError, ValueError) as error:
+        raise InputError(f"maze JSON has a malformed value: {error}") from error
+
+
+def _as_cell(value: object) -> Cell:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise InputError(f"a cell must be a [row, col] pair, got {value!r}")
+    return (int(value[0]), int(value[1]))
+
+
+class MazeTask(TaskFamily):
+    """Random open/blocked mazes (``task=maze``), optionally with a heading at the goal (``task=goal_facing``).
+
+    The training instances of the generalized planner are ``training_size`` squares drawn from the
+    stream of seed ``-(seed + 1)``: evaluation seeds are >= 0, so no evaluation maze is among them.
+    """
+
+    problem_prefix = "maze"
+
+    def __init__(self, n: int, rows: int, cols: int, blocked_fraction: float, min_distance: int | None,
+                 goal_facing: bool, seed: int, human_info: str, domain_name: str, training_size: int,
+                 training_blocked_fraction: float) -> None:
+        self.n, self.rows, self.cols, self.blocked_fraction = n, rows, cols, blocked_fraction
+        self.min_distance, self.goal_facing, self.seed = min_distance, goal_facing, seed
+        self.human_info, self.domain_name = human_info, domain_name
+        self.training_size, self.training_blocked_fraction = training_size, training_blocked_fraction
+
+    def _draw(self) -> list[Maze]:
+        return generate_mazes(self.n, self.rows, self.cols, self.blocked_fraction, self.seed,
+                              min_distance=self.min_distance, goal_facing=self.goal_facing)
+
+    def training_instances(self, n: int) -> list[Maze]:
+        return generate_mazes(n, self.training_size, self.training_size, self.training_blocked_fraction,
+                              seed=-(self.seed + 1), goal_facing=self.goal_facing)
+
+    def problem(self, instance: Maze, name: str, typed: bool, constants: Sequence[str]) -> str:
+        return to_problem_pddl(instance, self.domain_name, name, typed, constants)
+
+    def instance_json(self, instance: Maze) -> str:
+        return maze_to_json(instance)
+
+    def no_plan_feedback(self) -> str:
+        facing = " and then turn to the required heading" if self.goal_facing else ""
+        return ("Fast Downward found no plan for any of the maze problems, although each has a path from the "
+                f"start to the goal through open cells{facing}; the actions' preconditions or effects are wrong.")
+
+    def figure(self, instances: Sequence[Maze], paths: Sequence[Sequence[Cell]], path: Path) -> Path:
+        return paths_grid_figure(instances, paths, path)
+
+
+# -- figures ----------------------------------------------------------------------------------
+
+
+def cell_center(cell: Cell, cell_size_m: float = 1.0) -> tuple[float, float]:
+    """World (x, y) of a cell's centre: column along +x, row along -y."""
+    return (cell[1] * cell_size_m, -cell[0] * cell_size_m)
+
+
+def draw_maze(ax, maze: Maze, cell_size_m: float = 1.0) -> None:
+    """The grid in world coordinates (row 0 at the top), blocked cells dark, start and goal marked."""
+    from matplotlib.colors import ListedColormap
+
+    grid = [[1 if (r, c) in maze.blocked else 0 for c in range(maze.cols)] for r in range(maze.rows)]
+    half = cell_size_m / 2
+    extent = (-half, (maze.cols - 0.5) * cell_size_m, -(maze.rows - 0.5) * cell_size_m, half)
+    ax.imshow(grid, cmap=ListedColormap(["white", "#333333"]), vmin=0, vmax=1, extent=extent, origin="upper")
+    for c in range(maze.cols + 1):
+        ax.axvline((c - 0.5) * cell_size_m, color="#bbbbbb", lw=0.5)
+    for r in range(maze.rows + 1):
+        ax.axhline(-(r - 0.5) * cell_size_m, color="#bbbbbb", lw=0.5)
+    ax.plot(*cell_center(maze.start, cell_size_m), "s", color="tab:green", ms=8, label="start")
+    ax.plot(*cell_center(maze.goal, cell_size_m), "*", color="tab:blue", ms=12, label="goal")
+    ax.set_xlim(extent[0], extent[1])
+    ax.set_ylim(extent[2], extent[3])
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def paths_grid_figure(mazes: Sequence[Maze], plans_cells: Sequence[Sequence[Cell]], path: Path, ncols: int = 5) -> Path:
+    """Fig. 6D: the N mazes side by side, each with its plan's path through the cell centres.
+
+    ``plans_cells`` holds one cell sequence per maze (empty for a maze without a plan: only the
+    maze is drawn).
+    """
+    from matplotlib.figure import Figure
+
+    if len(mazes) != len(plans_cells):
+        raise InputError(f"{len(mazes)} mazes but {len(plans_cells)} cell sequences")
+    if ncols < 1:
+        raise ConfigError(f"ncols={ncols!r}: must be >= 1")
+    ncols = max(1, min(ncols, len(mazes)))
+    nrows = max(1, math.ceil(len(mazes) / ncols))
+    fig = Figure(figsize=(2.3 * ncols, 2.4 * nrows))
+    axes = fig.subplots(nrows, ncols, squeeze=False)
+    for index, ax in enumerate(axes.flat):
+        if index >= len(mazes):
+            ax.set_axis_off()
+            continue
+        draw_maze(ax, mazes[index])
+        cells = list(plans_cells[index])
+        if cells:
+            xs, ys = zip(*(cell_center(cell) for cell in cells))
+            ax.plot(xs, ys, color="tab:red", lw=1.2)
+        ax.set_title(f"maze {index + 1}" + ("" if cells else " (no plan)"), fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    return Path(path)

@@ -1,0 +1,170 @@
+"""Real servers on loopback for the concurrency and cluster tests: Redis, an MLflow tracking server,
+and a Ray cluster of a head node plus one worker node. Each is started as its own process group
+and stopped by that group's id (never by name). A missing binary fails the test with the command
+that installs it (``make test`` does): nothing is skipped.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import secrets
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+from pathlib import Path
+from typing import Callable, Iterator
+
+import pytest
+
+VENV_BIN = Path(sys.executable).parent
+
+
+def free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+def binary(name: str, install: str) -> str:
+    """The path of a server binary (the venv's first), or a failed test naming how to install it."""
+    path = VENV_BIN / name if (VENV_BIN / name).exists() else shutil.which(name)
+    if not path:
+        pytest.fail(f"{name} is not installed; {install} (make test does this)")
+    return str(path)
+
+
+def wait_until(ready: Callable[[], bool], timeout_s: float, what: str, proc: subprocess.Popen | None = None) -> None:
+    deadline = time.monotonic() + timeout_s
+    while not ready():
+        if proc is not None and proc.poll() is not None:
+            raise RuntimeError(f"{what} exited with {proc.returncode} before it was ready")
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"{what} not ready within {timeout_s:.0f} s")
+        time.sleep(0.3)
+
+
+def stop_group(proc: subprocess.Popen, grace_s: float = 30) -> None:
+    """SIGTERM the process group started for ``proc`` (its own session), SIGKILL what is left."""
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, sig)
+        try:
+            proc.wait(timeout=grace_s)
+            break
+        except subprocess.TimeoutExpired:
+            continue
+    with contextlib.suppress(ProcessLookupError):  # children that outlived their leader
+        os.killpg(proc.pid, signal.SIGKILL)
+
+
+def service_env(**extra: str) -> dict[str, str]:
+    return {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg", **extra}
+
+
+@contextlib.contextmanager
+def redis_server(folder: Path) -> Iterator[str]:
+    """A redis-server on a free loopback port with an append-only file in ``folder``; yields its URL."""
+    import redis
+
+    exe = binary("redis-server", "install Debian's redis-server (apt-get install redis-server)")
+    port = free_port()
+    folder.mkdir(parents=True, exist_ok=True)
+    proc = subprocess.Popen([exe, "--port", str(port), "--bind", "127.0.0.1", "--dir", str(folder), "--save", "",
+                             "--appendonly", "yes"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    url = f"redis://127.0.0.1:{port}/0"
+
+    def ready() -> bool:
+        try:
+            return bool(redis.Redis.from_url(url, socket_timeout=1).ping())
+        except redis.RedisError:
+            return False
+
+    try:
+        wait_until(ready, 30, "redis-server", proc)
+        yield url
+    finally:
+        stop_group(proc)
+
+
+@contextlib.contextmanager
+def mlflow_server(folder: Path) -> Iterator[str]:
+    """``mlflow server`` on a free loopback port (SQLite backend, artifacts served by it); yields its URI."""
+    exe = binary("mlflow", "pip install -e . (MLflow is a dependency)")
+    port = free_port()
+    folder.mkdir(parents=True, exist_ok=True)
+    log = open(folder / "server.log", "w")
+    proc = subprocess.Popen([exe, "server", "--backend-store-uri", f"sqlite:///{folder}/mlflow.db",
+                             "--artifacts-destination", str(folder / "artifacts"), "--host", "127.0.0.1",
+                             "--port", str(port), "--workers", "1"], stdout=log, stderr=subprocess.STDOUT,
+                            env=service_env(), start_new_session=True)
+    uri = f"http://127.0.0.1:{port}"
+
+    def ready() -> bool:
+        try:
+            with urllib.request.urlopen(f"{uri}/health", timeout=2) as reply:
+                return reply.status == 200
+        except OSError:
+            return False
+
+    try:
+        wait_until(ready, 240, "mlflow server", proc)
+        yield uri
+    finally:
+        stop_group(proc)
+        log.close()
+
+
+class RayCluster:
+    """A Ray head node and ``workers`` worker nodes on loopback, each with ``cpus`` CPUs.
+
+    Every node is a ``ray start --block`` process in its own session: SIGTERM to it stops that
+    node's processes, and :meth:`kill_worker` kills one worker node outright (a machine lost).
+    ``env`` is what the driver (``grail -m ...``) needs: the cluster's auth token.
+    """
+
+    def __init__(self, node_env: dict[str, str], workers: int = 1, cpus: int = 1) -> None:
+        self.exe = binary("ray", "pip install -e '.[cluster]'")
+        self.temp = Path(tempfile.mkdtemp(prefix="grail-ray-", dir="/tmp"))  # short: Unix socket paths
+        self.port = free_port()
+        self.address = f"127.0.0.1:{self.port}"
+        self.env = {"RAY_AUTH_TOKEN": secrets.token_hex(32)}
+        self.node_env = service_env(**node_env, **self.env)
+        self.cpus = cpus
+        self.nodes: list[subprocess.Popen] = []
+        self._start(["--head", f"--port={self.port}", "--include-dashboard=false", f"--temp-dir={self.temp}"])
+        for _ in range(workers):
+            self._start([f"--address={self.address}"])
+        wait_until(lambda: self.alive_nodes() == 1 + workers, 120, "Ray cluster")
+
+    def _start(self, args: list[str]) -> None:
+        log = open(self.temp / f"node{len(self.nodes)}.log", "w")
+        self.nodes.append(subprocess.Popen(
+            [self.exe, "start", "--block", "--node-ip-address=127.0.0.1", f"--num-cpus={self.cpus}",
+             "--disable-usage-stats", *args], stdout=log, stderr=subprocess.STDOUT, env=self.node_env,
+            start_new_session=True))
+
+    def alive_nodes(self) -> int:
+        """Alive nodes as the head's GCS sees them (asked from a fresh process, as ``ray status`` would)."""
+        code = (f"import ray; ray.init(address={self.address!r}, logging_level='ERROR', log_to_driver=False); "
+                "print(sum(n['Alive'] for n in ray.nodes()))")
+        out = subprocess.run([sys.executable, "-c", code], env=self.node_env, capture_output=True, text=True,
+                             timeout=120)
+        return int(out.stdout.strip().splitlines()[-1]) if out.returncode == 0 and out.stdout.strip() else -1
+
+    def kill_worker(self) -> None:
+        """SIGKILL every process of the last worker node (its raylet and the jobs running there)."""
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(self.nodes[-1].pid, signal.SIGKILL)
+        self.nodes[-1].wait(timeout=30)
+
+    def stop(self) -> None:
+        for node in reversed(self.nodes):
+            stop_group(node)
+        shutil.rmtree(self.temp, ignore_errors=True)

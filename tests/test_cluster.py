@@ -1,0 +1,119 @@
+"""Beyond one machine, for real on loopback: a Ray cluster (head + one worker node) runs the sweep
+through hydra-ray-launcher (``hydra/launcher=ray_cluster``), every job logs to one ``mlflow server``
+(``tracking=mlflow_server``), and the response store is one redis-server (``llm.store=redis``).
+
+The LLM is a real provider as far as GRAIL knows: ``llm=openai_compatible`` against the loopback
+server of :mod:`grail.faults`, which counts every request. Its API key reaches the jobs the way it
+must on a real cluster: in the environment of ``ray start`` on every node, never in the config.
+"""
+
+from __future__ import annotations
+
+import collections
+import json
+import subprocess
+from pathlib import Path
+from typing import Iterator
+
+import pytest
+import yaml
+from cluster_services import RayCluster, free_port, mlflow_server, redis_server
+from conftest import REPO
+
+from grail.callbacks import JOB_RETURN_FILE
+from grail.faults import API_KEY_ENV, DRILL_KEY, FaultServer, drill_env, grail_command
+from grail.tracking import PARENT_TAG, ROLE_TAG, SWEEP_TAG
+
+GRID = ("transform.k=3,10,30,100", "symbols.grounding.cell_size_m=1.0,0.5")  # 8 jobs; pairs share prompts
+
+
+@pytest.fixture(scope="module")
+def services(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict]:
+    """The LLM server, Redis, an MLflow server and a two-node Ray cluster, for this module's tests."""
+    base = tmp_path_factory.mktemp("services")
+    with FaultServer() as llm, redis_server(base / "redis") as redis_url, mlflow_server(base / "mlflow") as mlflow_uri:
+        cluster = RayCluster({API_KEY_ENV: DRILL_KEY}, workers=1, cpus=1)
+        try:
+            yield {"llm": llm, "redis_url": redis_url, "mlflow_uri": mlflow_uri, "ray": cluster}
+        finally:
+            cluster.stop()
+
+
+def _sweep(services: dict, outputs: Path, *extra: str) -> subprocess.CompletedProcess:
+    """``grail -m`` over the Ray cluster, one MLflow server and the Redis store, as a user types it."""
+    cmd = grail_command(services["llm"].url, outputs, "hydra/launcher=ray_cluster",
+                        f"hydra.launcher.ray.init.address={services['ray'].address}",
+                        "tracking=mlflow_server", f"tracking.tracking_uri={services['mlflow_uri']}",
+                        "llm.store=redis", f"llm.redis_url={services['redis_url']}", *extra, multirun=True)
+    return subprocess.run(cmd, cwd=REPO, env={**drill_env(), **services["ray"].env}, capture_output=True,
+                          text=True, timeout=1800)
+
+
+def _sweep_runs(mlflow_uri: str, sweep: Path) -> tuple:
+    """(the parent run, its job runs by job number) of one sweep on the MLflow server."""
+    from mlflow.tracking import MlflowClient
+
+    client = MlflowClient(mlflow_uri)
+    experiment = client.get_experiment_by_name("grail")
+    runs = client.search_runs([experiment.experiment_id], filter_string=f"tags.`{SWEEP_TAG}` = '{sweep}'")
+    (parent,) = [r for r in runs if r.data.tags.get(ROLE_TAG) == "sweep"]
+    jobs = sorted((r for r in runs if r is not parent), key=lambda r: int(r.data.tags["grail.sweep_job"]))
+    return client, parent, jobs
+
+
+def _chat_requests(services: dict) -> collections.Counter:
+    return collections.Counter(r.digest for r in services["llm"].requests if r.endpoint == "chat")
+
+
+@pytest.mark.slow
+def test_a_sweep_of_8_jobs_on_a_ray_cluster_pays_each_prompt_once_and_a_rerun_nothing(services: dict,
+                                                                                      tmp_path: Path) -> None:
+    outputs = tmp_path / "outputs"
+    before = sum(_chat_requests(services).values())
+    run = _sweep(services, outputs, *GRID)
+    assert run.returncode == 0, run.stderr[-3000:]
+    (sweep,) = (outputs / "multirun").glob("*/*")
+    client, parent, jobs = _sweep_runs(services["mlflow_uri"], sweep)
+    assert parent.info.status == "FINISHED" and parent.data.metrics["jobs_finished"] == 8
+    assert parent.data.params["launcher"].endswith("RayLauncher")
+    assert len(jobs) == 8
+    expected = [(k, c) for k in ("3.0", "10.0", "30.0", "100.0") for c in ("1.0", "0.5")]
+    for number, (job, (k, cell)) in enumerate(zip(jobs, expected)):
+        folder = sweep / str(number)
+        assert job.info.status == "FINISHED" and job.data.tags[PARENT_TAG] == parent.info.run_id
+        assert job.data.tags["run_dir"] == str(folder)
+        assert (job.data.params["transform.k"], job.data.params["symbols.grounding.cell_size_m"]) == (k, cell)
+        config = yaml.safe_load((folder / "config.yaml").read_text())
+        assert (str(float(config["transform"]["k"])), str(float(config["symbols"]["grounding"]["cell_size_m"]))) == (k, cell)
+        returned = json.loads((folder / JOB_RETURN_FILE).read_text())
+        assert returned["status"] == "COMPLETED" and returned["return_value"] == pytest.approx(job.data.metrics["ari"])
+        logged = {a.path for a in client.list_artifacts(job.info.run_id)}
+        assert {"config.yaml", "symbols.json", "report.html"} <= logged  # artifacts served by the MLflow server
+    # 1 CPU per node and per job: two jobs at once means both nodes ran jobs
+    spans = [(j.info.start_time, j.info.end_time) for j in jobs]
+    assert any(a[0] < b[1] and b[0] < a[1] for i, a in enumerate(spans) for b in spans[i + 1:])
+
+    requests = _chat_requests(services)
+    assert set(requests.values()) == {1}  # across both nodes, each distinct prompt was paid for once
+    paid = sum(requests.values()) - before
+    assert paid == sum(j.data.metrics["llm_calls"] for j in jobs)
+    assert sum(j.data.metrics["llm_cache_hits"] for j in jobs) > 0  # the jobs did ask overlapping prompts
+
+    rerun = _sweep(services, tmp_path / "rerun", *GRID)
+    assert rerun.returncode == 0, rerun.stderr[-3000:]
+    assert sum(_chat_requests(services).values()) - before == paid  # the rerun paid nothing
+    (sweep2,) = (tmp_path / "rerun" / "multirun").glob("*/*")
+    _, parent2, jobs2 = _sweep_runs(services["mlflow_uri"], sweep2)
+    assert parent2.info.status == "FINISHED" and len(jobs2) == 8
+    assert all(j.data.metrics["llm_calls"] == 0 for j in jobs2)
+
+
+def test_redis_unreachable_at_start_is_one_line_and_exit_2(tmp_path: Path) -> None:
+    port = free_port()  # free a moment ago: nothing listens there
+    outputs = tmp_path / "outputs"
+    cmd = grail_command("http://127.0.0.1:9/v1", outputs, "llm.store=redis", f"llm.redis_url=redis://127.0.0.1:{port}/0")
+    run = subprocess.run(cmd, cwd=REPO, env=drill_env(), capture_output=True, text=True, timeout=300)
+    assert run.returncode == 2 and "Traceback" not in run.stderr
+    (line,) = [x for x in run.stderr.splitlines() if x.strip()]
+    assert line.startswith(f"grail: error: llm.redis_url=redis://127.0.0.1:{port}/0: no Redis server answers there")
+    assert not outputs.exists()  # nothing written
