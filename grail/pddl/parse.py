@@ -109,8 +109,9 @@ class _GoalRequirements(ProblemTransformer):
 
     pddl 0.5.1 parses a problem's goal with a fresh domain transformer that has no requirements,
     so every ``forall``, ``exists`` or ``or`` goal failed ("Missing PDDL requirement") even when
-    both files declare it, and it leaves a quantified goal's variables unparsed. This sets them (private attributes of pddl 0.5.1, pinned for this):
-    the given ones plus the problem's own, or all of them.
+    both files declare it, and it leaves a quantified goal's variables unparsed. This parses
+    those variables and sets the requirements (private attributes of pddl 0.5.1): the given ones
+    plus the problem's own, or all of them.
     """
 
     def __init__(self, requirements: list[Requirements] | None) -> None:
@@ -200,7 +201,8 @@ def undeclared_requirements(text: str, kind: str = "domain", requirements: Itera
     for _ in range(len(Requirements)):
         try:
             if kind == "domain":
-                _quietly(lambda: DomainParser()(_fill_optional_action_parts(declare_requirements(text, missing)).lower()))
+                declared = _fill_optional_action_parts(declare_requirements(text, missing))
+                _quietly(lambda: DomainParser()(declared.lower()))
             else:
                 allowed = [_requirement(name) for name in [*(requirements or []), *missing]]
                 _quietly(lambda: _ProblemParser(allowed)(text.lower()))
@@ -229,7 +231,7 @@ def _missing_requirement(error: BaseException) -> str | None:
 
 def declare_requirements(text: str, names: Iterable[str]) -> str:
     """The domain text with ``names`` added to its ``(:requirements ...)`` (made when there is none)."""
-    names = [name for name in names]
+    names = list(names)
     if not names:
         return text
     clean = _blank_comments(text).lower()
@@ -247,8 +249,9 @@ def requirement_refusal(names: Iterable[str], where: str) -> str:
     """One line refusing what ``where`` uses without declaring (``--strict``), and how to fix it."""
     names = list(names)
     uses = ", ".join(REQUIREMENT_FEATURES.get(name, name) for name in names)
-    return (f"{where} uses {uses} without declaring {' '.join(names)} in its (:requirements ...); declare {'them' if len(names) > 1 else 'it'}, or "
-            "leave out --strict to read it as declared (as Fast Downward does)")
+    them = "them" if len(names) > 1 else "it"
+    return (f"{where} uses {uses} without declaring {' '.join(names)} in its (:requirements ...); declare {them}, "
+            "or leave out --strict to read it as declared (as Fast Downward does)")
 
 
 def requirement_warning(names: Iterable[str], where: str) -> str:
