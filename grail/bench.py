@@ -285,7 +285,43 @@ def genplan_bench(symbols_json: Path, tmp: Path) -> None:
           f"{'valid' if fd_valid[0] else result.status} plan of {len(result.plan)} steps")
 
 
-SECTIONS = {"validation": validation_bench, "analysis": analysis_bench, "genplan": genplan_bench}
+def cluster_bench(symbols_json: Path, tmp: Path) -> None:
+    """An 8-job sweep (symbol stage, sampled candidates, ``llm=openai_compatible`` on the loopback
+    server of :mod:`grail.faults`): wall time with the joblib launcher (2 processes) vs a local Ray
+    cluster (head + 1 worker node, 1 CPU each, hydra-ray-launcher), and the requests paid with no
+    store vs one shared Redis store (then a rerun). Needs the ``cluster`` extra and redis-server."""
+    from grail.faults import API_KEY_ENV, DRILL_KEY, FaultServer, drill_env, grail_command
+    from grail.local_cluster import RayCluster, redis_server
+
+    grid = ("transform.k=3,10,30,100", "symbols.grounding.cell_size_m=1.0,0.5")
+    rows: list[tuple[str, float, int]] = []
+    with FaultServer() as server, redis_server(tmp / "redis") as redis_url:
+        def sweep(name: str, outputs: str, *overrides: str, env: dict | None = None) -> None:
+            before, start = server.count("chat"), time.perf_counter()
+            cmd = grail_command(server.url, tmp / outputs, "tracking.enabled=false", *grid, *overrides, multirun=True)
+            proc = subprocess.run(cmd, env={**drill_env(), **(env or {})}, capture_output=True, text=True)
+            if proc.returncode != 0:
+                raise SystemExit(f"bench sweep {name!r} failed:\n{proc.stderr[-3000:]}")
+            rows.append((name, time.perf_counter() - start, server.count("chat") - before))
+
+        sweep("joblib, 2 processes, disk store", "joblib", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2")
+        cluster = RayCluster({API_KEY_ENV: DRILL_KEY}, workers=1, cpus=1)
+        try:
+            ray = ("hydra/launcher=ray_cluster", f"hydra.launcher.ray.init.address={cluster.address}")
+            redis = ("llm.store=redis", f"llm.redis_url={redis_url}")
+            sweep("Ray, 2 nodes, no store", "ray_none", *ray, "llm.cache=false", env=cluster.env)
+            sweep("Ray, 2 nodes, shared Redis store", "ray_redis", *ray, *redis, env=cluster.env)
+            sweep("Ray, 2 nodes, shared Redis store, rerun", "ray_rerun", *ray, *redis, env=cluster.env)
+        finally:
+            cluster.stop()
+    print("\nAn 8-job sweep (transform.k x cell size), symbol stage, 20 sampled prompts a job, loopback LLM server")
+    print(f"  {'launcher and response store':<42}{'wall [s]':>10}{'requests paid':>15}")
+    for name, wall, paid in rows:
+        print(f"  {name:<42}{wall:>10.1f}{paid:>15d}")
+
+
+SECTIONS = {"validation": validation_bench, "analysis": analysis_bench, "genplan": genplan_bench,
+            "cluster": cluster_bench}
 
 
 def main() -> None:
@@ -294,7 +330,7 @@ def main() -> None:
     if len(sys.argv) > 2 and sys.argv[1] == "--worker":
         _worker(*sys.argv[2:])
         return
-    chosen = sys.argv[1:] or list(SECTIONS)
+    chosen = sys.argv[1:] or [name for name in SECTIONS if name != "cluster"]  # cluster: on request (extras)
     unknown = [name for name in chosen if name not in SECTIONS]
     if unknown:
         raise SystemExit(f"grail.bench: unknown section {unknown[0]!r}; choose from: {', '.join(SECTIONS)}")

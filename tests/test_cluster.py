@@ -17,11 +17,11 @@ from typing import Iterator
 
 import pytest
 import yaml
-from cluster_services import RayCluster, free_port, mlflow_server, redis_server
 from conftest import REPO
 
 from grail.callbacks import JOB_RETURN_FILE
 from grail.faults import API_KEY_ENV, DRILL_KEY, FaultServer, drill_env, grail_command
+from grail.local_cluster import RayCluster, free_port, mlflow_server, redis_server
 from grail.tracking import PARENT_TAG, ROLE_TAG, SWEEP_TAG
 
 GRID = ("transform.k=3,10,30,100", "symbols.grounding.cell_size_m=1.0,0.5")  # 8 jobs; pairs share prompts

@@ -20,12 +20,12 @@ from typing import Iterator
 
 import pytest
 import yaml
-from cluster_services import redis_server
 from conftest import REPO
 
 from grail.errors import ConfigError
 from grail.faults import FaultServer, drill_env, grail_command, mlflow_runs
 from grail.llm.cache import answer_once, open_store
+from grail.local_cluster import redis_server
 from grail.owner import OWNER_FILE
 
 PROMPTS = [f"Row {i}, Time {i / 20:.2f}: Given: 1) x body axis linear velocity: {0.05 * i:.3f}\n"

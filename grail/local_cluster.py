@@ -1,7 +1,8 @@
-"""Real servers on loopback for the concurrency and cluster tests: Redis, an MLflow tracking server,
-and a Ray cluster of a head node plus one worker node. Each is started as its own process group
-and stopped by that group's id (never by name). A missing binary fails the test with the command
-that installs it (``make test`` does): nothing is skipped.
+"""Real servers on loopback, for the cluster tests and ``make bench``: Redis, an MLflow tracking
+server, and a Ray cluster of a head node plus worker nodes. Each is started as its own process
+group and stopped by that group's id (never by name). A missing binary raises
+:class:`MissingServer` naming the command that installs it (``make test`` does): a test that
+needs it fails, it is never skipped.
 """
 
 from __future__ import annotations
@@ -20,8 +21,6 @@ import urllib.request
 from pathlib import Path
 from typing import Callable, Iterator
 
-import pytest
-
 VENV_BIN = Path(sys.executable).parent
 
 
@@ -31,11 +30,15 @@ def free_port() -> int:
         return probe.getsockname()[1]
 
 
+class MissingServer(RuntimeError):
+    """A server binary is not installed."""
+
+
 def binary(name: str, install: str) -> str:
-    """The path of a server binary (the venv's first), or a failed test naming how to install it."""
+    """The path of a server binary (the venv's first)."""
     path = VENV_BIN / name if (VENV_BIN / name).exists() else shutil.which(name)
     if not path:
-        pytest.fail(f"{name} is not installed; {install} (make test does this)")
+        raise MissingServer(f"{name} is not installed; {install} (make test does this)")
     return str(path)
 
 
@@ -103,7 +106,8 @@ def mlflow_server(folder: Path) -> Iterator[str]:
     proc = subprocess.Popen([exe, "server", "--backend-store-uri", f"sqlite:///{folder}/mlflow.db",
                              "--artifacts-destination", str(folder / "artifacts"), "--host", "127.0.0.1",
                              "--port", str(port), "--workers", "1"], stdout=log, stderr=subprocess.STDOUT,
-                            env=service_env(), start_new_session=True)
+                            env=service_env(MLFLOW_SERVER_ENABLE_JOB_EXECUTION="false"),  # no job consumers
+                            start_new_session=True)
     uri = f"http://127.0.0.1:{port}"
 
     def ready() -> bool:
@@ -121,6 +125,9 @@ def mlflow_server(folder: Path) -> Iterator[str]:
         log.close()
 
 
+RAY_NODE_IP = "127.0.0.2"  # loopback; Ray replaces 127.0.0.1 by the machine's own address, not this one
+
+
 class RayCluster:
     """A Ray head node and ``workers`` worker nodes on loopback, each with ``cpus`` CPUs.
 
@@ -133,7 +140,7 @@ class RayCluster:
         self.exe = binary("ray", "pip install -e '.[cluster]'")
         self.temp = Path(tempfile.mkdtemp(prefix="grail-ray-", dir="/tmp"))  # short: Unix socket paths
         self.port = free_port()
-        self.address = f"127.0.0.1:{self.port}"
+        self.address = f"{RAY_NODE_IP}:{self.port}"
         self.env = {"RAY_AUTH_TOKEN": secrets.token_hex(32)}
         self.node_env = service_env(**node_env, **self.env)
         self.cpus = cpus
@@ -146,7 +153,7 @@ class RayCluster:
     def _start(self, args: list[str]) -> None:
         log = open(self.temp / f"node{len(self.nodes)}.log", "w")
         self.nodes.append(subprocess.Popen(
-            [self.exe, "start", "--block", "--node-ip-address=127.0.0.1", f"--num-cpus={self.cpus}",
+            [self.exe, "start", "--block", f"--node-ip-address={RAY_NODE_IP}", f"--num-cpus={self.cpus}",
              "--disable-usage-stats", *args], stdout=log, stderr=subprocess.STDOUT, env=self.node_env,
             start_new_session=True))
 
