@@ -200,6 +200,16 @@ def main() -> None:
     from hydra._internal.utils import get_args_parser
 
     args, _ = get_args_parser().parse_known_args()
+    if args.help:  # ours: no config composition, the internal schema groups hidden
+        from grail.quick import help_text
+
+        print(help_text())
+        return
+    if args.shell_completion and any(o.startswith("query=") for o in args.overrides):
+        from grail.quick import complete_from_environment
+
+        print(complete_from_environment())
+        return
     informational = args.help or args.hydra_help or args.cfg or args.info or args.shell_completion
     if not informational:
         try:

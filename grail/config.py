@@ -301,7 +301,8 @@ class GeneralizedPlannerConfig:
 @dataclass
 class ExecutionConfig:
     enabled: bool = True
-    mazes: int = bounded(25, ge=0)  # how many of the mazes the robot drives (in parallel)
+    mazes: int = bounded(2, ge=0)  # how many of the mazes the robot drives (in parallel); all 25 with 25
+    physics_hz: int = bounded(60, gt=0, le=10000)  # physics steps per second while driving (a multiple of rate_hz)
     correction: bool = True  # closed-loop heading/centre correction between steps
     semantic_check: bool = True
     workers: int = bounded(0, ge=0, le=256)  # 0 = one per core
@@ -372,7 +373,7 @@ class PathsConfig:
     outputs: str = "${paths.root}/outputs"
     llm_cache: str = "${paths.outputs}/llm_cache"
     mlflow_uri: str = "sqlite:///${paths.outputs}/mlflow.db"
-    prompts: str = "${grail:repo}/prompts"
+    prompts: str = "${grail:prompts}"  # the packaged templates (grail.prompts); a folder of your own to change them
 
 
 @dataclass
@@ -420,19 +421,32 @@ SCHEMAS: dict[str, dict[str, type]] = {
 }
 
 
-REPO_ROOT = Path(__file__).resolve().parents[1]
-CONF_DIR = REPO_ROOT / "conf"
+REPO_ROOT = Path(__file__).resolve().parents[1]  # the checkout (dev tools: faults, bench); site-packages when installed
+
+
+def package_folder(package: str) -> Path:
+    """A data package's folder: ``grail.conf`` and ``grail.prompts`` are the top-level ``conf/`` and
+    ``prompts/`` mapped into the package (setup.py), in site-packages for a wheel, in the checkout
+    for ``pip install -e .``. Wheels install unpacked, so this is a real folder Hydra can read."""
+    import importlib.resources
+
+    return Path(str(importlib.resources.files(package)))
+
+
+CONF_DIR = package_folder("grail.conf")
+PROMPTS_DIR = package_folder("grail.prompts")
 
 
 RUN_TOKEN = secrets.token_hex(3)  # ${grail:token}: one per process, makes run folder names unique
 
 
 def _grail_path(which: str) -> str:
-    """``${grail:cwd}`` (where the command runs), ``${grail:repo}`` (this checkout) and
+    """``${grail:cwd}`` (where the command runs), ``${grail:repo}`` (this checkout), ``${grail:prompts}``
+    (the packaged prompt templates) and
     ``${grail:token}`` (a random suffix for run folders). Registered with ``use_cache``: a sweep
     job in another process or on another node (joblib, Ray) gets the values of the process that
     launched the sweep, as Hydra's own ``${now:...}`` does."""
-    places = {"cwd": Path.cwd(), "repo": REPO_ROOT, "token": RUN_TOKEN}
+    places = {"cwd": Path.cwd(), "repo": REPO_ROOT, "prompts": PROMPTS_DIR, "token": RUN_TOKEN}
     if which not in places:
         raise ConfigError(f"${{grail:{which}}}: unknown place; choose one of: {', '.join(places)}")
     return str(places[which])

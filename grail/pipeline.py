@@ -86,6 +86,7 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
             with timed(ctx.timings, stage.name):
                 result = stage.run(ctx)
             results[stage.name] = result
+            log.info("stage %s done in %.2f s", stage.name, ctx.timings[stage.name])
             ctx.payloads[type(result.payload)] = result.payload
         metrics = {k: v for r in results.values() for k, v in r.metrics.items()}
         metrics.update({f"llm_{k}": float(v) for k, v in client.stats().items()})

@@ -10,10 +10,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from grail.errors import InputError
+
+if TYPE_CHECKING:  # the config schema reads the column names here: pandas stays out of start-up
+    import pandas as pd
 
 COLUMNS: tuple[str, ...] = ("t", "x", "y", "z", "u", "v", "w", "wx", "wy", "wz", "pitch", "roll", "yaw")
 VELOCITY_CHANNELS: tuple[str, ...] = ("u", "v", "w", "wx", "wy", "wz")
@@ -62,6 +64,8 @@ def load(path: Path) -> pd.DataFrame:
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: no such trajectory file")
+    import pandas as pd
+
     table = pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
     missing = [c for c in COLUMNS if c not in table.columns]
     if missing:

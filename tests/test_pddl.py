@@ -388,3 +388,18 @@ def test_successors_lists_the_applicable_groundings_and_their_states() -> None:
     assert len(states) == 3 and states[1] == state and "(facing left)" in states[2]
     with pytest.raises(PlanningError, match=r"step 1 \(move cell0202 cell0203 right\)"):
         replay(domain, problem, ["(move cell0202 cell0203 right)"])
+
+
+def test_planning_without_a_rule_equals_planning_the_domain_without_it() -> None:
+    """Removing a rule's operators from the translated task gives the same answers as removing the action."""
+    from grail.analysis.rules import domain_rules, without_rules
+
+    mazes = generate_mazes(n=6, rows=6, cols=6, seed=5)
+    problems = [problem_text(m) for m in mazes]
+    planner = FastDownward(workers=2)
+    for rule in domain_rules(DOMAIN_TEXT):
+        ablated = planner.solve_many(DOMAIN_TEXT, problems, progress=False, without=[rule])
+        edited = planner.solve_many(without_rules(DOMAIN_TEXT, [rule]), problems, progress=False)
+        assert [r.status for r in ablated] == [r.status for r in edited], rule
+        assert [r.cost for r in ablated] == [r.cost for r in edited], rule
+        assert all(rule not in " ".join(r.plan) for r in ablated if r.solved)

@@ -86,8 +86,8 @@ def choose_pruning(domain_text: str, problems: Sequence[str], ranking: pd.DataFr
             if not pruned and row["ablated"]:
                 outcome, planned = sensitivity.results[rule], "ablation"  # the ablation planned this very domain
             else:
-                outcome, planned = planner.solve_many(without_rules(domain_text, pruned + [rule]), list(problems),
-                                                      progress=progress), "replanned"
+                outcome, planned = planner.solve_many(domain_text, list(problems), progress=progress,
+                                                      without=pruned + [rule]), "replanned"
             verdict = objective_verdict(outcome, baseline_total, penalty, max_cost_increase_pct)
             if verdict is None:
                 pruned.append(rule)

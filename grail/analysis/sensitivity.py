@@ -2,7 +2,9 @@
 
 A task's cost is its plan length (the paper's "total actions"); a task that becomes unsolvable,
 times out or fails in the ablated domain costs ``penalty`` instead (the paper used 500). Each
-ablated domain's tasks are solved in parallel by :meth:`FastDownward.solve_many`.
+ablated domain's tasks are solved in parallel by :meth:`FastDownward.solve_many` with
+``without=[rule]``: each task is translated once, and the rule's operators are removed from the
+translated task before the search, which is the same as removing the action from the domain.
 """
 
 from __future__ import annotations
@@ -14,7 +16,6 @@ from typing import Any
 
 import pandas as pd
 
-from grail.analysis.rules import without_rules
 from grail.pddl.fast_downward import PlanResult
 from grail.pddl.usage import step_action
 
@@ -58,7 +59,8 @@ def sensitivity_analysis(domain_text: str, problems: Sequence[str], task_names: 
     results: dict[str, list[PlanResult]] = {}
     errors: dict[str, str] = {}
     for rule in ablate:
-        results[rule] = planner.solve_many(without_rules(domain_text, [rule]), list(problems), progress=progress)
+        # the full domain's translation, its rule's operators removed: the same as the domain without the rule
+        results[rule] = planner.solve_many(domain_text, list(problems), progress=progress, without=[rule])
         failed = next((r for r in results[rule] if r.status == "error"), None)
         if failed is not None:
             errors[rule] = failed.reason

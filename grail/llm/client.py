@@ -31,7 +31,6 @@ import time
 from dataclasses import dataclass
 from typing import Any, Callable, Protocol, Sequence
 
-import litellm
 import numpy as np
 from tqdm.auto import tqdm
 
@@ -45,12 +44,16 @@ EMBEDDING_BATCH = 256  # texts per embedding request
 _RETRYABLE_STATUS = {408, 409, 425, 429}  # plus every 5xx
 _AUTH_STATUS = {401, 403}
 
-_litellm_configured = False
+_litellm_module: Any = None
 _litellm_lock = threading.Lock()
 
 
-def _configure_litellm() -> None:
-    """Process-wide litellm settings, applied once.
+def _litellm() -> Any:
+    """litellm, imported on the first request that is not answered from the response store.
+
+    Importing it takes seconds; a run whose every answer is stored never needs it. Before the
+    import, ``LITELLM_LOCAL_MODEL_COST_MAP`` is set (unless the user set it): otherwise litellm
+    fetches its price list from the network. Process-wide settings, applied once:
 
     - ``suppress_debug_info``: otherwise litellm prints "Provider List" / "Give Feedback" banners
       to stdout on errors and on every price-list miss.
@@ -58,14 +61,18 @@ def _configure_litellm() -> None:
       no level of their own, so under an INFO root logger (Hydra's default) litellm would log
       one INFO line per call, and under DEBUG whole request dumps, through its own stderr handler.
     """
-    global _litellm_configured
+    global _litellm_module
     with _litellm_lock:
-        if not _litellm_configured:
+        if _litellm_module is None:
+            os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
+            import litellm
+
             litellm.suppress_debug_info = True
             if "LITELLM_LOG" not in os.environ:
                 for name in ("LiteLLM", "LiteLLM Router", "LiteLLM Proxy"):
                     logging.getLogger(name).setLevel(logging.WARNING)
-            _litellm_configured = True
+            _litellm_module = litellm
+        return _litellm_module
 
 
 @dataclass(frozen=True)
@@ -112,6 +119,7 @@ def _status_of(exc: BaseException) -> int | None:
 
 def _is_retryable(exc: BaseException) -> bool:
     """Rate limits, server errors, time-outs and connection errors pass; the rest will not."""
+    litellm = _litellm()
     if isinstance(exc, (litellm.Timeout, litellm.APIConnectionError, asyncio.TimeoutError, TimeoutError, ConnectionError)):
         return True
     if isinstance(exc, (litellm.RateLimitError, litellm.InternalServerError, litellm.ServiceUnavailableError)):
@@ -152,7 +160,6 @@ class LLMClient:
         embedding_model: str | None = None,
         progress: bool = True,
     ) -> None:
-        _configure_litellm()
         if not isinstance(model, str) or "/" not in model:
             raise ConfigError(f"llm.model must be 'provider/model' (e.g. grail-offline/scripted), got {model!r}")
         self.model = model
@@ -170,8 +177,7 @@ class LLMClient:
 
         self.offline: CustomProvider | None = None
         if offline is not None and offline.serves(model):
-            self.offline = offline
-            offline.connect(model)
+            self.offline = offline  # connected to litellm on the first request sent (see _send)
         elif offline is not None:
             log.debug("llm.offline settings ignored: %r does not serve model %s", offline, model)
 
@@ -182,7 +188,16 @@ class LLMClient:
             "completion_tokens": 0, "cost_usd": 0.0, "retries": 0, "errors": 0,
         }
         self._jitter = random.Random()
+        self._connected = False
         self._api_key()  # fail now, before any call, when the named variable is not set
+
+    def _send(self) -> Any:
+        """litellm, with this client's custom provider registered, for a request the store could not answer."""
+        litellm = _litellm()
+        if self.offline is not None and not self._connected:
+            self.offline.connect(self.model)
+            self._connected = True
+        return litellm
 
     # ----------------------------------------------------------------------------- public API
 
@@ -192,7 +207,7 @@ class LLMClient:
 
         async def ask() -> dict:
             return self._with_retries_sync(
-                lambda: self._parse_chat(litellm.completion(**self._chat_kwargs(messages, sample_index))))
+                lambda: self._parse_chat(self._send().completion(**self._chat_kwargs(messages, sample_index))))
 
         value, cached = _run_coroutine(lambda: answer_once(self._store, key, ask))
         self._count("cache_hits" if cached else "cache_misses")
@@ -296,7 +311,7 @@ class LLMClient:
             chunk = todo[start : start + EMBEDDING_BATCH]
             batch = [texts[positions[0]] for _, positions in chunk]
             rows = self._with_retries_sync(
-                lambda batch=batch: self._parse_embedding(litellm.embedding(**self._embedding_kwargs(batch)), len(batch))
+                lambda batch=batch: self._parse_embedding(self._send().embedding(**self._embedding_kwargs(batch)), len(batch))
             )
             for (key, positions), row in zip(chunk, rows):
                 if self._store is not None:
@@ -411,7 +426,7 @@ class LLMClient:
             async with limit:
                 self._count("calls")
                 try:
-                    return self._parse_chat(await litellm.acompletion(**self._chat_kwargs(messages, sample_index)))
+                    return self._parse_chat(await self._send().acompletion(**self._chat_kwargs(messages, sample_index)))
                 except Exception as exc:  # noqa: BLE001  # sorted into retry / fail below
                     delay = self._after_failure(exc, attempt)
             await asyncio.sleep(delay)  # outside the semaphore: others may use the slot meanwhile
@@ -525,7 +540,7 @@ def _cost(response: Any, model: str) -> float:
     if isinstance(stamped, (int, float)):
         return float(stamped)
     try:
-        return float(litellm.completion_cost(completion_response=response, model=model) or 0.0)
+        return float(_litellm().completion_cost(completion_response=response, model=model) or 0.0)
     except Exception:  # noqa: BLE001  # litellm raises for unknown models: an unpriced call counts as free
         return 0.0
 

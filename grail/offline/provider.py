@@ -9,11 +9,12 @@ package; it only uses the small protocol :class:`grail.llm.client.CustomProvider
 from __future__ import annotations
 
 import threading
+from typing import TYPE_CHECKING
 
-import litellm
+from grail.offline.settings import DEFAULT_MODEL, PROVIDER, SETTINGS_PARAM, OfflineSettings
 
-from grail.offline.responder import DEFAULT_MODEL, PROVIDER, SETTINGS_PARAM, OfflineResponder
-from grail.offline.settings import OfflineSettings
+if TYPE_CHECKING:  # litellm and the responder load on the first request, not when the config is built
+    from grail.offline.responder import OfflineResponder
 
 
 class OfflineProvider:
@@ -56,6 +57,8 @@ def _register_price(model: str) -> None:
     Without an entry litellm searches its whole price list on every reply (for the cost and its
     zero-cost diagnostic) and fails; with one the lookup is direct: about 0.5 ms less per call.
     """
+    import litellm
+
     if model in _priced_models:
         return
     zero = {"input_cost_per_token": 0.0, "output_cost_per_token": 0.0, "cache_creation_input_token_cost": 0.0,
@@ -71,6 +74,10 @@ def register(responder: OfflineResponder | None = None, model: str = DEFAULT_MOD
     it in place of any earlier ``grail-offline`` entry (tests use this to count calls). ``model``
     is also entered in litellm's price list at zero cost.
     """
+    import litellm
+
+    from grail.offline.responder import OfflineResponder
+
     with _register_lock:
         entries = [e for e in litellm.custom_provider_map if e.get("provider") == PROVIDER]
         if responder is None and entries and isinstance(entries[0].get("custom_handler"), OfflineResponder):
@@ -85,6 +92,10 @@ def register(responder: OfflineResponder | None = None, model: str = DEFAULT_MOD
 
 def registered() -> OfflineResponder | None:
     """The responder litellm currently routes ``grail-offline`` to, if any."""
+    import litellm
+
+    from grail.offline.responder import OfflineResponder
+
     for entry in litellm.custom_provider_map:
         if entry.get("provider") == PROVIDER and isinstance(entry.get("custom_handler"), OfflineResponder):
             return entry["custom_handler"]

@@ -34,13 +34,9 @@ from grail.offline.candidate_skill import CandidateSkill
 from grail.offline.color_skill import InversionSkill
 from grail.offline.domain_skill import DomainSkill
 from grail.offline.genplan_skill import GenplanSkill
-from grail.offline.settings import OfflineSettings, Skill, message_text
+from grail.offline.settings import DEFAULT_MODEL, PROVIDER, SETTINGS_PARAM, OfflineSettings, Skill, message_text  # noqa: F401
 
-PROVIDER = "grail-offline"
-DEFAULT_MODEL = f"{PROVIDER}/scripted"
-# Name of the per-call keyword the client passes through litellm (it arrives in optional_params)
-# carrying the settings to answer with, so two clients with different settings can share one process.
-SETTINGS_PARAM = "grail_offline"
+
 
 
 class UnrecognisedPrompt(CustomLLMError):

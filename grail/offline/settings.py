@@ -13,6 +13,12 @@ import numpy as np
 
 from grail.errors import ConfigError
 
+PROVIDER = "grail-offline"
+DEFAULT_MODEL = f"{PROVIDER}/scripted"
+# Name of the per-call keyword the client passes through litellm (it arrives in optional_params)
+# carrying the settings to answer with, so two clients with different settings can share one process.
+SETTINGS_PARAM = "grail_offline"
+
 
 @dataclass(frozen=True)
 class OfflineSettings:
@@ -25,7 +31,7 @@ class OfflineSettings:
     wrong_rate: float = 0.1
     seed: int = 0
     domain_mistake: str = "none"  # the first PDDL domain of a conversation carries this mistake
-    genplan_mistake: str = "none"  # the first generalized-planner program carries this mistake ("walk": each in turn)
+    genplan_mistake: str = "none"  # the first generalized-planner program carries this mistake
 
     @classmethod
     def from_dict(cls, values: dict | None) -> "OfflineSettings":

@@ -1,8 +1,9 @@
 """Run the Fast Downward build bundled with the ``up-fast-downward`` package on PDDL text.
 
-Each call runs the planner's own driver (``fast-downward.py``) with ``sys.executable`` as a
-subprocess (an argument list, never a shell) in a fresh temporary directory, reads the plan file
-and maps the driver's exit code (its ``driver/returncodes.py``) to one of four statuses:
+Each problem is translated by Fast Downward's own translator in a long-lived worker process and
+searched by its search binary on the translated task (:mod:`grail.pddl.fd_components`; argument
+lists, never a shell, in a fresh temporary directory); the exit codes are the driver's
+(``driver/returncodes.py``), mapped to one of four statuses:
 
 - ``"solved"``: a plan was found;
 - ``"unsolvable"``: the translator or the search proved there is no plan (or an incomplete
@@ -11,9 +12,9 @@ and maps the driver's exit code (its ``driver/returncodes.py``) to one of four s
 - ``"error"``: Fast Downward rejected the input or failed; ``error_text`` holds the relevant
   lines of its output, written to be sent back to an LLM that repairs the domain.
 
-A time-out is a status, never an exception. Most of a call's cost is process and translator
-start-up (about 0.1 s for a 10x10 maze), which is why :meth:`FastDownward.solve_many` runs
-problems in parallel.
+A time-out is a status, never an exception. Results and translations are remembered per domain
+and problem in this process, so the domain check, the plan stage and the analysis plan each task
+once, and an ablation only searches.
 """
 
 from __future__ import annotations
@@ -24,10 +25,8 @@ import math
 import os
 import re
 import signal
-import subprocess
 import sys
 import tempfile
-import threading
 import time
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
@@ -38,7 +37,9 @@ from typing import Any
 from tqdm import tqdm
 
 from grail import temp_folders
+from grail.pddl import fd_components
 from grail.errors import ConfigError, PlanningError
+from grail.pddl.planner import PlannerSession, PlanResult, Preparation
 
 STATUSES: tuple[str, ...] = ("solved", "unsolvable", "timeout", "error")
 
@@ -64,44 +65,6 @@ _TRANSLATE_DONE = re.compile(r"^Done! \[[\d.]+s CPU, ([\d.]+)s wall-clock\]", re
 _SEARCH_TOTAL = re.compile(r"\] Total time: ([\d.]+)s", re.MULTILINE)
 _OPERATORS = re.compile(r"^Translator operators: (\d+)", re.MULTILINE)
 _COST = re.compile(r"^;\s*cost\s*=\s*(\d+)", re.MULTILINE)
-
-
-@dataclass(frozen=True)
-class PlanResult:
-    """What one planner call gave: a status, the plan and where the time went.
-
-    ``plan`` holds lower-case steps such as ``"(move cell0101 cell0102 right)"``. Times are
-    wall-clock seconds; ``translate_time_s`` / ``search_time_s`` are as reported by the two
-    components (None when a component did not finish), ``wall_time_s`` is the whole call.
-    ``ground_actions`` is the number of ground operators the translator produced.
-    """
-
-    status: str
-    plan: tuple[str, ...] = ()
-    cost: int | None = None
-    translate_time_s: float | None = None
-    search_time_s: float | None = None
-    wall_time_s: float = 0.0
-    ground_actions: int | None = None
-    error_text: str = ""
-    exit_code: int | None = None
-
-    @property
-    def solved(self) -> bool:
-        """True when a plan was found."""
-        return self.status == "solved"
-
-    @property
-    def reason(self) -> str:
-        """Why there is no plan, in one line ("" when solved), for a user or a note.
-
-        For an error this is the planner's first meaningful line with its detail, e.g.
-        ``Predicate 'at-robby' of arity 1 used with 2 arguments. Got: (at-robby rooma roomb)``,
-        not the exit code (which ``error_text`` starts with, for the LLM that repairs a domain).
-        """
-        if self.solved:
-            return ""
-        return failure_reason(self.error_text) or _STATUS_REASONS.get(self.status, self.status)
 
 
 def driver_path() -> Path:
@@ -147,10 +110,8 @@ class FastDownward:
     name = "Fast Downward"
     n_training = 0  # nothing to learn: :meth:`prepare` does nothing
 
-    def prepare(self, domain_text: str, training_problems: Sequence[str], session: Any) -> Any:
+    def prepare(self, domain_text: str, training_problems: Sequence[str], session: PlannerSession) -> Preparation:
         """Fast Downward needs no preparation (the planner interface of :mod:`grail.pddl.planner`)."""
-        from grail.pddl.planner import Preparation
-
         return Preparation()
 
     @property
@@ -162,20 +123,6 @@ class FastDownward:
             return max(1, len(os.sched_getaffinity(0)))
         return max(1, os.cpu_count() or 1)
 
-    def command(self, domain_file: str, problem_file: str, plan_file: str, sas_file: str) -> list[str]:
-        """The argument list of one planner call (files relative to its working directory)."""
-        limit = f"{max(1, math.ceil(self.time_limit_s))}s"
-        return [
-            sys.executable, str(driver_path()),
-            "--plan-file", plan_file,
-            "--sas-file", sas_file,
-            "--translate-time-limit", limit,
-            "--search-time-limit", limit,
-            "--overall-memory-limit", f"{self.memory_limit_mb}M",
-            domain_file, problem_file,
-            "--search", self.search,
-        ]
-
     @property
     def backstop_s(self) -> float:
         """Wall-clock seconds after which a call's whole process group is killed."""
@@ -183,19 +130,21 @@ class FastDownward:
 
     def solve(self, domain_text: str, problem_text: str) -> PlanResult:
         """Plan for one problem; never raises for what the planner reports (see the statuses)."""
-        return self._solve(domain_text, problem_text, live=None)
+        return self._solve(domain_text, problem_text)
 
-    def solve_many(self, domain_text: str, problems: Sequence[str], progress: bool = True) -> list[PlanResult]:
+    def solve_many(self, domain_text: str, problems: Sequence[str], progress: bool = True,
+                   without: Sequence[str] = ()) -> list[PlanResult]:
         """Plan for many problems with one domain in parallel (``n_workers``), order preserved.
 
-        Threads suffice: each one only waits on its planner subprocess. If this call is
-        interrupted (Ctrl-C), the planners it started are killed and pending problems dropped.
+        Threads suffice: each one only waits on its translator worker and its search process.
+        ``without`` removes these actions' operators from each translated task (see :meth:`_solve`).
         """
-        results: list[PlanResult | None] = [self._memo.get(_memo_key(domain_text, p)) for p in problems]
+        removed = frozenset(a.lower() for a in without)
+        keys = [_memo_key(domain_text, p) + ("-without:" + ",".join(sorted(removed)) if removed else "") for p in problems]
+        results: list[PlanResult | None] = [self._memo.get(k) for k in keys]
         todo = [i for i, result in enumerate(results) if result is None]
-        live: set[subprocess.Popen] = set()
         with ThreadPoolExecutor(max_workers=self.n_workers) as pool:
-            futures = {pool.submit(self._solve, domain_text, problems[i], live): i for i in todo}
+            futures = {pool.submit(self._solve, domain_text, problems[i], removed): i for i in todo}
             try:
                 with tqdm(total=len(problems), initial=len(problems) - len(todo), desc="Fast Downward",
                           unit="problem", disable=not progress) as bar:
@@ -203,14 +152,10 @@ class FastDownward:
                         i = futures[future]
                         results[i] = future.result()
                         if results[i].status != "timeout":  # a time-out may not recur: ask again next time
-                            self._memo[_memo_key(domain_text, problems[i])] = results[i]
+                            self._memo[keys[i]] = results[i]
                         bar.update(1)
-            except BaseException:
+            except BaseException:  # interrupted: pending problems are dropped, running searches end at their limits
                 pool.shutdown(wait=False, cancel_futures=True)
-                with _LIVE_LOCK:
-                    running = list(live)
-                for process in running:
-                    _kill_group(process)
                 raise
         return [result for result in results if result is not None]
 
@@ -223,68 +168,67 @@ class FastDownward:
         """
         return _MEMO.setdefault((self.search, self.time_limit_s, self.memory_limit_mb), {})
 
-    def _solve(self, domain_text: str, problem_text: str, live: set[subprocess.Popen] | None) -> PlanResult:
+    def _solve(self, domain_text: str, problem_text: str, without: frozenset[str] = frozenset()) -> PlanResult:
+        """Translate (once per domain and problem: the task is remembered), then search.
+
+        ``without`` names actions whose ground operators are removed from the translated task
+        before the search: the same as planning with those actions removed from the domain.
+        """
         temp_folders.remove_stale("grail-fd-")  # left by a run killed with SIGKILL (once per process)
+        key = _memo_key(domain_text, problem_text)
+        started = time.perf_counter()
         with tempfile.TemporaryDirectory(prefix=f"grail-fd-{os.getpid()}-") as tmp:
             workdir = Path(tmp)
-            (workdir / "domain.pddl").write_text(domain_text)
-            (workdir / "problem.pddl").write_text(problem_text)
-            cmd = self.command("domain.pddl", "problem.pddl", "plan", "output.sas")
-            started = time.perf_counter()
-            try:
-                process = subprocess.Popen(
-                    cmd, cwd=workdir, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                    start_new_session=True,  # its own process group, so a kill reaches the components
-                )
-            except OSError as error:
-                raise PlanningError(f"cannot start Fast Downward ({cmd[0]} {cmd[1]}): {error}") from error
-            if live is not None:
-                with _LIVE_LOCK:
-                    live.add(process)
-            try:
-                stdout, stderr = process.communicate(timeout=self.backstop_s)
-            except subprocess.TimeoutExpired:
-                _kill_group(process)
-                process.communicate()
-                return PlanResult(
-                    status="timeout",
-                    wall_time_s=time.perf_counter() - started,
-                    error_text=f"Fast Downward killed after {self.backstop_s:g} s wall clock (the backstop "
-                    f"of its {self.time_limit_s:g} s time limit)",
-                )
-            except BaseException:  # interrupted: do not leave the planner running
-                _kill_group(process)
-                raise
-            finally:
-                if live is not None:
-                    with _LIVE_LOCK:
-                        live.discard(process)
-            wall = time.perf_counter() - started
+            translated = _TASKS.get(key)
+            translate_out = ""
+            if translated is None:
+                (workdir / "domain.pddl").write_text(domain_text)
+                (workdir / "problem.pddl").write_text(problem_text)
+                pool = fd_components.translator_pool(driver_path().parent / "builds" / "release" / "bin",
+                                                     self.memory_limit_mb)
+                outcome = pool.translate(workdir / "domain.pddl", workdir / "problem.pddl", workdir / "output.sas",
+                                         self.time_limit_s, self.backstop_s)
+                if outcome is None:
+                    return self._killed(started)
+                if outcome.code != 0:
+                    return _result(outcome.code, outcome.stdout, "", None, time.perf_counter() - started)
+                translated = ((workdir / "output.sas").read_text(), outcome.stdout)
+                _TASKS[key] = translated
+                translate_out = outcome.stdout
+            sas_text, translate_log = translated
+            if without:
+                sas_text, left = fd_components.without_operators(sas_text, set(without))
+                translate_log = re.sub(r"^Translator operators: \d+", f"Translator operators: {left}", translate_log,
+                                       flags=re.MULTILINE)
+            elif not translate_out:  # a remembered translation costs nothing now
+                translate_log = _TRANSLATE_DONE.sub("Done! [0.000s CPU, 0.000s wall-clock]", translate_log)
+            outcome = fd_components.search(driver_path().parent / "builds" / "release" / "bin" / "downward",
+                                           self.search, sas_text, workdir, self.time_limit_s, self.memory_limit_mb,
+                                           self.backstop_s)
+            if outcome is None:
+                return self._killed(started)
             plan_text = _read_plan(workdir)
-        return _result(process.returncode, stdout, stderr, plan_text, wall)
+        return _result(outcome.code, translate_log + outcome.stdout, outcome.stderr, plan_text,
+                       time.perf_counter() - started)
+
+    def _killed(self, started: float) -> PlanResult:
+        return PlanResult(status="timeout", wall_time_s=time.perf_counter() - started,
+                          error_text=f"Fast Downward killed after {self.backstop_s:g} s wall clock (the backstop "
+                          f"of its {self.time_limit_s:g} s time limit)")
 
 
-_LIVE_LOCK = threading.Lock()
 _MEMO: dict[tuple, dict[str, PlanResult]] = {}
+_TASKS: dict[str, tuple[str, str]] = {}  # domain and problem -> (translated task, translator output)
 
 
 def clear_memo() -> None:
-    """Forget every remembered result (benchmarks that time the planner itself call this)."""
+    """Forget every remembered result and translation (benchmarks that time the planner itself call this)."""
     _MEMO.clear()
+    _TASKS.clear()
 
 
 def _memo_key(domain_text: str, problem_text: str) -> str:
     return hashlib.sha256(f"{domain_text}\0{problem_text}".encode()).hexdigest()
-
-
-def _kill_group(process: subprocess.Popen) -> None:
-    """Kill the planner's process group (driver, translator, search) if it still runs."""
-    if process.poll() is not None:
-        return  # the driver has ended, and it waits for its components, so nothing is left
-    try:
-        os.killpg(process.pid, signal.SIGKILL)
-    except ProcessLookupError:
-        pass
 
 
 def _read_plan(workdir: Path) -> str | None:

@@ -29,9 +29,9 @@ from typing import Any
 import lark
 from pddl.core import Domain, Problem
 from pddl.exceptions import PDDLError, PDDLMissingRequirementError, PDDLValidationError
-from pddl.parser import GRAMMAR_FILE
-from pddl.parser.domain import DomainParser
-from pddl.parser.problem import ProblemParser, ProblemTransformer
+from pddl.parser import GRAMMAR_FILE, PARSERS_DIRECTORY
+from pddl.parser.domain import DomainTransformer
+from pddl.parser.problem import ProblemTransformer
 from pddl.requirements import Requirements, _extend_domain_requirements
 
 from grail.errors import InputError, PlanningError
@@ -82,15 +82,17 @@ def read_pddl_file(path: Path) -> str:
 # Parsing
 
 
+@lru_cache(maxsize=256)
 def parse_domain_text(text: str) -> Domain:
     """Parse a domain; raise PlanningError with the parser's message in one line.
 
-    A new parser is built per call: the ``pddl`` parser keeps state (constants, requirements)
-    from the previous text, which would let a broken domain pass after a good one. Actions
-    without ``:parameters``, ``:precondition`` or ``:effect`` (legal PDDL that pddl 0.5.1 fails
-    on) are given empty ones first.
+    The grammar is built once (:func:`_grammar`), the transformer afresh per text: the ``pddl``
+    transformer keeps state (constants, requirements) from the previous text, which would let a
+    broken domain pass after a good one. Actions without ``:parameters``, ``:precondition`` or
+    ``:effect`` (legal PDDL that pddl 0.5.1 fails on) are given empty ones first. The parsed
+    domain of a text is remembered (the validator, the plan stage and the figures read the same).
     """
-    return _parse(lambda: DomainParser()(_fill_optional_action_parts(text).lower()), text, "domain")
+    return _parse(lambda: _read_domain(_fill_optional_action_parts(text).lower()), text, "domain")
 
 
 def parse_problem_text(text: str, requirements: Iterable[str] | None = None) -> Problem:
@@ -100,8 +102,35 @@ def parse_problem_text(text: str, requirements: Iterable[str] | None = None) -> 
     what the goal may use besides the problem's own ``(:requirements ...)``; None allows every
     one (the domain is then what is checked).
     """
+    return _parse_problem(text, None if requirements is None else tuple(sorted(requirements)))
+
+
+@lru_cache(maxsize=4096)
+def _parse_problem(text: str, requirements: tuple[str, ...] | None) -> Problem:
     allowed = None if requirements is None else [_requirement(name) for name in requirements]
-    return _parse(lambda: _ProblemParser(allowed)(text.lower()), text, "problem")
+    return _parse(lambda: _read_problem(text.lower(), allowed), text, "problem")
+
+
+@lru_cache(maxsize=2)
+def _grammar(start: str) -> lark.Lark:
+    """The ``pddl`` library's grammar for one start symbol, built once (building it costs ~0.1 s)."""
+    return lark.Lark(GRAMMAR_FILE.read_text(), parser="lalr", import_paths=[PARSERS_DIRECTORY], start=start)
+
+
+def _transform(start: str, transformer: Any, text: str) -> Any:
+    """Parse with the shared grammar, then transform with this text's own transformer."""
+    try:
+        return transformer.transform(_grammar(start).parse(text))
+    except lark.exceptions.VisitError as error:  # the transformer's own error, as the inline parser raised it
+        raise error.orig_exc from None
+
+
+def _read_domain(text: str) -> Domain:
+    return _transform("domain", DomainTransformer(), text)
+
+
+def _read_problem(text: str, allowed: list[Requirements] | None) -> Problem:
+    return _transform("problem", _GoalRequirements(allowed), text)
 
 
 class _GoalRequirements(ProblemTransformer):
@@ -136,15 +165,6 @@ class _GoalRequirements(ProblemTransformer):
         if self._given is not None:
             self._allow(self._given | set(result[1]))
         return result
-
-
-class _ProblemParser(ProblemParser):
-    def __init__(self, requirements: list[Requirements] | None) -> None:
-        self._allowed = requirements
-        super().__init__()
-
-    def transformer_cls(self) -> _GoalRequirements:  # type: ignore[override]  # BaseParser calls it
-        return _GoalRequirements(self._allowed)
 
 
 def _requirement(name: str) -> Requirements:
@@ -202,10 +222,10 @@ def undeclared_requirements(text: str, kind: str = "domain", requirements: Itera
         try:
             if kind == "domain":
                 declared = _fill_optional_action_parts(declare_requirements(text, missing))
-                _quietly(lambda: DomainParser()(declared.lower()))
+                _quietly(lambda: _read_domain(declared.lower()))
             else:
                 allowed = [_requirement(name) for name in [*(requirements or []), *missing]]
-                _quietly(lambda: _ProblemParser(allowed)(text.lower()))
+                _quietly(lambda: _read_problem(text.lower(), allowed))
         except Exception as error:  # noqa: BLE001 (only a missing requirement is of interest here)
             name = _missing_requirement(error)
             if name is None or name in missing:

@@ -13,7 +13,46 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
 
-from grail.pddl.fast_downward import PlanResult
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """What one planner call gave: a status, the plan and where the time went.
+
+    ``plan`` holds lower-case steps such as ``"(move cell0101 cell0102 right)"``. Times are
+    wall-clock seconds; ``translate_time_s`` / ``search_time_s`` are as reported by the two
+    components (None when a component did not finish), ``wall_time_s`` is the whole call.
+    ``ground_actions`` is the number of ground operators the translator produced.
+    """
+
+    status: str
+    plan: tuple[str, ...] = ()
+    cost: int | None = None
+    translate_time_s: float | None = None
+    search_time_s: float | None = None
+    wall_time_s: float = 0.0
+    ground_actions: int | None = None
+    error_text: str = ""
+    exit_code: int | None = None
+
+    @property
+    def solved(self) -> bool:
+        """True when a plan was found."""
+        return self.status == "solved"
+
+    @property
+    def reason(self) -> str:
+        """Why there is no plan, in one line ("" when solved), for a user or a note.
+
+        For an error this is the planner's first meaningful line with its detail, e.g.
+        ``Predicate 'at-robby' of arity 1 used with 2 arguments. Got: (at-robby rooma roomb)``,
+        not the exit code (which ``error_text`` starts with, for the LLM that repairs a domain).
+        """
+        if self.solved:
+            return ""
+        from grail.pddl.fast_downward import _STATUS_REASONS, failure_reason  # how its error texts read
+
+        return failure_reason(self.error_text) or _STATUS_REASONS.get(self.status, self.status)
 
 
 @dataclass(frozen=True)

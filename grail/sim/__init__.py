@@ -8,13 +8,14 @@ the package does not load the physics engine.
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
-import pandas as pd
+if TYPE_CHECKING:  # the command line imports this package's constants: keep pandas out of its start-up
+    import pandas as pd
 
-from grail.sim.actuation import ActuationSequence
+    from grail.sim.actuation import ActuationSequence
 
-__all__ = ["ActuationSequence", "Simulator"]
+__all__ = ["Simulator"]
 
 
 @runtime_checkable
@@ -25,6 +26,6 @@ class Simulator(Protocol):
     :data:`grail.trajectory.EVAL_COLUMN`, one row per sample.
     """
 
-    def run(self, actuation: ActuationSequence) -> pd.DataFrame:
+    def run(self, actuation: "ActuationSequence") -> "pd.DataFrame":
         """Execute ``actuation`` and return the logged table."""
         ...

@@ -26,7 +26,7 @@ class ExecutionStage:
         cfg, outcome = ctx.cfg, ctx.get(DomainOutcome)
         simulator = ctx.part("simulator")
         sim_kwargs = {"cell_size_m": cfg.symbols.grounding.cell_size_m, "rate_hz": cfg.simulator.rate_hz,
-                      "robot": cfg.simulator.robot, "physics_hz": cfg.simulator.physics_hz,
+                      "robot": cfg.simulator.robot, "physics_hz": cfg.execution.physics_hz,
                       "world_factory": simulator.world_factory}
         result: ExecutionStageResult = run_execution_stage(
             outcome.domain.domain_text, outcome.instances, ctx.get(PlanOutcome).plans,

@@ -189,8 +189,6 @@ class ColorMazeTask(TaskFamily):
                 "preconditions or effects are wrong.")
 
     def figure(self, instances: Sequence[ColorMaze], paths: Sequence[Sequence[Cell]], path: Path) -> Path:
-        from grail.experiments.color_maze import mazes_figure
-
         return mazes_figure(instances, paths, [[] for _ in instances], path)
 
 

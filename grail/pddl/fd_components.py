@@ -1,0 +1,172 @@
+"""Fast Downward's two components, called directly: the translator in long-lived workers, the search binary.
+
+The driver script (``fast-downward.py``) starts a fresh Python for the translator on every call,
+which costs more than translating and searching a 10x10 maze. Here each planner thread borrows a
+translator worker (:mod:`grail.pddl.translate_worker`, a separate process with the memory limit
+as its address-space limit) and then runs the search binary on the SAS file, with CPU-time and
+memory limits set on it by the operating system. Exit codes are the driver's, so
+:func:`grail.pddl.fast_downward._result` reads them as before.
+
+:func:`without_operators` removes a rule's ground operators from a translated task: planning that
+task is planning with the rule removed from the domain (the translator only ever drops what no
+operator can reach), so the sensitivity analysis translates each problem once.
+"""
+
+from __future__ import annotations
+
+import atexit
+import json
+import os
+import queue
+import resource
+import subprocess
+import sys
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+
+_WORKER = Path(__file__).with_name("translate_worker.py")
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What one component did: its exit code (the driver's numbering), its output, its wall time."""
+
+    code: int
+    stdout: str
+    stderr: str = ""
+
+
+class _Worker:
+    def __init__(self, bin_folder: Path, memory_mb: int) -> None:
+        self.process = subprocess.Popen([sys.executable, "-I", str(_WORKER), str(bin_folder), str(memory_mb)],
+                                        stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                                        start_new_session=True)
+
+    def translate(self, domain: Path, problem: Path, sas: Path, time_limit_s: float,
+                  timeout_s: float) -> Outcome | None:
+        """The translator's outcome, or None when it did not answer in time (the worker is then dead)."""
+        assert self.process.stdin is not None and self.process.stdout is not None
+        request = {"cwd": str(domain.parent), "domain": domain.name, "problem": problem.name, "sas": sas.name,
+                   "time_limit_s": time_limit_s}
+        self.process.stdin.write(json.dumps(request) + "\n")
+        self.process.stdin.flush()
+        answer: list[str] = []
+        reader = threading.Thread(target=lambda: answer.append(self.process.stdout.readline()), daemon=True)
+        reader.start()
+        reader.join(timeout_s)
+        if not answer or not answer[0]:
+            self.kill()
+            return None
+        reply = json.loads(answer[0])
+        return Outcome(int(reply["code"]), reply["output"])
+
+    def kill(self) -> None:
+        if self.process.poll() is None:
+            self.process.kill()
+        self.process.wait()
+
+
+class TranslatorPool:
+    """Translator workers for one memory limit, shared by every thread of this process."""
+
+    def __init__(self, bin_folder: Path, memory_mb: int) -> None:
+        self.bin_folder, self.memory_mb = bin_folder, memory_mb
+        self._idle: queue.SimpleQueue[_Worker] = queue.SimpleQueue()
+        self._all: list[_Worker] = []
+        self._lock = threading.Lock()
+
+    def translate(self, domain: Path, problem: Path, sas: Path, time_limit_s: float,
+                  timeout_s: float) -> Outcome | None:
+        """Translate with an idle worker (a new one if none is idle) within ``time_limit_s`` CPU seconds;
+        None when it did not answer within ``timeout_s`` of wall clock."""
+        try:
+            worker = self._idle.get_nowait()
+        except queue.Empty:
+            worker = _Worker(self.bin_folder, self.memory_mb)
+            with self._lock:
+                self._all.append(worker)
+        outcome = worker.translate(domain, problem, sas, time_limit_s, timeout_s)
+        if outcome is None or outcome.code in (20, 21):  # timed out (killed) or out of memory: do not reuse it
+            worker.kill()
+        else:
+            self._idle.put(worker)
+        return outcome
+
+    def close(self) -> None:
+        with self._lock:
+            for worker in self._all:
+                worker.kill()
+            self._all.clear()
+
+
+_POOLS: dict[tuple[Path, int], TranslatorPool] = {}
+_POOLS_LOCK = threading.Lock()
+
+
+def translator_pool(bin_folder: Path, memory_mb: int) -> TranslatorPool:
+    with _POOLS_LOCK:
+        key = (bin_folder, memory_mb)
+        if key not in _POOLS:
+            _POOLS[key] = TranslatorPool(bin_folder, memory_mb)
+        return _POOLS[key]
+
+
+@atexit.register
+def _close_pools() -> None:
+    for pool in _POOLS.values():
+        pool.close()
+
+
+def search(binary: Path, search_string: str, sas_text: str, workdir: Path, time_limit_s: float, memory_mb: int,
+           backstop_s: float) -> Outcome | None:
+    """The search binary on a translated task (``sas_text``); the plan is written to ``workdir/plan``.
+
+    CPU time and address space are limited by the operating system, as the driver does; None when
+    the wall-clock backstop had to kill it.
+    """
+    cpu = max(1, int(time_limit_s + 0.999))
+    memory = memory_mb * 1024 * 1024
+
+    def limits() -> None:
+        resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 1))
+        resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
+
+    (workdir / "output.sas").write_text(sas_text)
+    with (workdir / "output.sas").open() as sas:
+        process = subprocess.Popen([str(binary), "--search", search_string, "--internal-plan-file", "plan"],
+                                   cwd=workdir, stdin=sas, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                   preexec_fn=limits, start_new_session=True)
+        try:
+            stdout, stderr = process.communicate(timeout=backstop_s)
+        except subprocess.TimeoutExpired:
+            os.killpg(process.pid, 9)
+            process.communicate()
+            return None
+        except BaseException:
+            os.killpg(process.pid, 9)
+            raise
+    code = process.returncode
+    if code < 0:  # killed by a signal: the driver reports it as 256 - signal
+        code = 256 + code
+    return Outcome(code, stdout, stderr)
+
+
+def without_operators(sas_text: str, actions: set[str]) -> tuple[str, int]:
+    """The translated task without the ground operators of ``actions`` (lower-case names); and how many are left."""
+    lines = sas_text.split("\n")
+    try:
+        start = lines.index("begin_operator")
+    except ValueError:  # no operator at all
+        return sas_text, 0
+    count_at = start - 1
+    kept: list[str] = []
+    i, total = start, 0
+    while i < len(lines) and lines[i] == "begin_operator":
+        end = lines.index("end_operator", i)
+        name = lines[i + 1].split(" ", 1)[0].lower()
+        if name not in actions:
+            kept += lines[i:end + 1]
+            total += 1
+        i = end + 1
+    return "\n".join([*lines[:count_at], str(total), *kept, *lines[i:]]), total

@@ -1,0 +1,78 @@
+"""A long-lived Fast Downward translator process: one Python start-up for many translations.
+
+Run by path (``python -I translate_worker.py <fast-downward bin folder> <memory MB>``), never
+imported by GRAIL. It reads one JSON request per line on stdin (``{"cwd": folder, "domain": name,
+"problem": name, "sas": name, "time_limit_s": CPU seconds}``), runs Fast Downward's own translator on it in this process, and answers one
+JSON line (``{"code": exit code, "output": what the translator printed}``) with the exit codes of
+Fast Downward's driver (30 critical error, 31 input error, 20 out of memory). The translator's
+start-up (Python, its modules) is most of a small task's cost, which is why it is paid once here.
+Each request gets its own CPU-time limit (a SIGXCPU ends it with code 21, as the driver's
+limit would); the parent's wall-clock backstop kills the whole process.
+"""
+
+import contextlib
+import io
+import json
+import os
+import math
+import resource
+import signal
+import sys
+import traceback
+
+
+class OutOfTime(BaseException):
+    """Raised by SIGXCPU: this request used up its CPU time (the driver's translate time limit)."""
+
+
+def _out_of_time(signum, frame):
+    raise OutOfTime()
+
+
+def _cpu_used() -> float:
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
+def main() -> None:
+    bin_folder, memory_mb = sys.argv[1], int(sys.argv[2])
+    sys.path.insert(0, bin_folder)
+    limit = memory_mb * 1024 * 1024
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    from fast_downward.translate import options, pddl_parser
+    from fast_downward.translate.main import main as translate
+
+    signal.signal(signal.SIGXCPU, _out_of_time)
+    reply = sys.stdout
+    for line in sys.stdin:
+        request = json.loads(line)
+        os.chdir(request["cwd"])  # the translator's messages name the files as given: relative, not /tmp/...
+        printed = io.StringIO()
+        code = 0
+        soft = math.ceil(_cpu_used() + float(request["time_limit_s"]))
+        resource.setrlimit(resource.RLIMIT_CPU, (soft, resource.RLIM_INFINITY))
+        with contextlib.redirect_stdout(printed), contextlib.redirect_stderr(printed):
+            try:
+                options.set_options([request["domain"], request["problem"], "--sas-file", request["sas"]])
+                translate()
+            except pddl_parser.ParseError as error:
+                print(error)
+                code = 31
+            except SystemExit as stop:  # the translator exits for an unsolvable task (10) and its own errors
+                code = stop.code if isinstance(stop.code, int) else 30
+            except OutOfTime:
+                print("Translator hit the time limit")
+                code = 21
+            except MemoryError:
+                print("Translator ran out of memory")
+                code = 20
+            except Exception:  # noqa: BLE001 - the translator's own crash is a result, reported as the driver does
+                traceback.print_exc(file=printed)
+                code = 30
+        resource.setrlimit(resource.RLIMIT_CPU, (resource.RLIM_INFINITY, resource.RLIM_INFINITY))
+        reply.write(json.dumps({"code": code, "output": printed.getvalue()}) + "\n")
+        reply.flush()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,41 @@
+"""``grail --help`` and tab completion, answered without composing the config (fast), as a user sees them."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+from conftest import REPO
+
+
+def grail(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "grail", *args], cwd=REPO, capture_output=True, text=True,
+                          env={**os.environ, **(env or {})}, timeout=120)
+
+
+def complete(line: str) -> list[str]:
+    done = grail("-sc", "query=bash", env={"COMP_LINE": line})
+    assert done.returncode == 0, done.stderr
+    return done.stdout.split()
+
+
+def test_help_lists_the_groups_and_options_without_the_internal_schemas() -> None:
+    done = grail("--help")
+    assert done.returncode == 0 and "schema" not in done.stdout
+    assert "is powered by Hydra" not in done.stdout and done.stdout.startswith("grail:")
+    for group in sorted(p.name for p in (REPO / "conf").iterdir() if p.is_dir() and p.name != "hydra"):
+        for option in (REPO / "conf" / group).glob("*.yaml"):
+            line = next(line for line in done.stdout.splitlines() if line.strip().startswith(group + " "))
+            assert option.stem in line, (group, option.stem)
+    assert "grail experiment=symbols_only" in done.stdout  # the README's examples
+
+
+def test_completion_offers_groups_options_and_the_keys_of_the_chosen_option() -> None:
+    assert complete("grail tra") == ["tracking.", "tracking=", "transform.", "transform="]
+    assert complete("grail transform=i") == ["transform=identity"]
+    assert complete("grail transform.") == ["transform.k=", "transform.deadband=", "transform.channels="]
+    assert complete("grail transform=identity transform.") == ["transform.channels="]  # the chosen option's keys
+    assert "task.goal_facing=" in complete("grail task.go")
+    assert complete("grail symbols.candidates.pol") == ["symbols.candidates.policy="]
+    assert "experiment." not in complete("grail ")  # no option is chosen by default, so no keys
