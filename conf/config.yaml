@@ -39,6 +39,7 @@ hydra:
     dir: ${paths.outputs}/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S.%f}-${grail:token}
     subdir: ${hydra.job.num}
   job:
+    name: grail  # the app's name: grail.log in each run folder, "grail is powered by Hydra" (else: the module, cli)
     chdir: false
   callbacks:
     run_folder_owner:  # a run (or sweep) claims its folder before anything is written there

@@ -38,6 +38,18 @@ def swept_keys(config: DictConfig) -> list[str]:
     return keys
 
 
+def sweep_summary(tracking_uri: str, experiment: str, sweep_dir: Path) -> str:
+    """The table ``grail-compare --sweep latest`` prints for this sweep, with a heading line."""
+    from grail.compare import compare, render
+    from grail.errors import GrailError
+
+    try:
+        table = render(compare(tracking_uri, experiment, sweep=str(sweep_dir)))
+    except GrailError as exc:  # e.g. no job was recorded
+        return f"sweep summary: {exc}"
+    return f"\nsweep summary ({sweep_dir}; grail-compare --sweep latest):\n{table}"
+
+
 def _sweep_dir(config: DictConfig) -> Path:
     return Path(str(config.hydra.sweep.dir)).resolve()
 
@@ -58,7 +70,10 @@ class MLflowSweepCallback(Callback):
         tracker.start_sweep(_sweep_dir(config), params, keys)
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
-        instantiate(config.tracking).end_sweep(_sweep_dir(config), str(config.sweep_metric))
+        tracker = instantiate(config.tracking)
+        tracker.end_sweep(_sweep_dir(config), str(config.sweep_metric))
+        if tracker.enabled:
+            print(sweep_summary(tracker.tracking_uri, tracker.experiment, _sweep_dir(config)))
 
     def on_job_end(self, config: DictConfig, job_return: Any, **kwargs: Any) -> None:
         """Leave what a sweep job returned to the sweeper in its folder (``job_return.json``): the

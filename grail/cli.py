@@ -144,7 +144,7 @@ def _check_environment(cfg: DictConfig) -> None:
 
     check_store(cfg.llm.get("store", "disk"), cfg.llm.get("redis_url"))  # a shared Redis store must answer now
     key_env = cfg.llm.get("api_key_env")
-    if key_env and not os.environ.get(key_env):
+    if key_env and not os.environ.get(key_env) and not cfg.llm.get("api_key_optional"):
         raise ConfigError(f"llm.api_key_env: the environment variable {key_env} is not set; "
                           f"export it with the API key of {cfg.llm.model}")
 

@@ -173,8 +173,9 @@ class LLMConfig:
     model: str = MISSING
     api_base: Optional[str] = None
     api_key_env: Optional[str] = None
+    api_key_optional: bool = False  # local servers (vLLM, llama.cpp, LM Studio, Ollama) need no key
     temperature: float = bounded(0.0, ge=0, le=2)
-    max_tokens: int = bounded(2048, gt=0)  # an upper bound: a domain or a program needs room
+    max_tokens: int = bounded(2048, gt=0)  # an upper bound for long answers: a domain, a program (candidates: their own)
     timeout_s: float = bounded(60.0, gt=0)
     max_retries: int = bounded(4, ge=0, le=20)
     backoff_s: float = bounded(1.0, ge=0)
@@ -195,6 +196,7 @@ class CandidatesConfig:
     policy: str = bounded("all", choices=("all", "sample"))
     sample_per_cluster: int = bounded(25, ge=1)
     prompt: str = "candidate.txt"
+    max_tokens: int = bounded(32, gt=0)  # a 1-3 word phrase: the answer budget of a candidate prompt
     min_magnitude: float = bounded(0.05, ge=0)  # a velocity below this is "not moving" (prompt, meaning)
     active_fraction: float = bounded(0.05, gt=0, le=1)  # a channel moving this often appears in prompts
 

@@ -512,10 +512,11 @@ def drill_parallel(workdir: Path) -> Outcome:
 
 
 def drill_missing_key(workdir: Path) -> Outcome:
-    """A real provider's API key is not set: one line, before any work."""
+    """A real provider's API key is not set: one line, before any work (the server needs a key,
+    so the key is made required; conf/llm/openai_compatible.yaml makes it optional for local servers)."""
     outputs = workdir / "no_key"
     with FaultServer() as server:
-        run = run_grail(server.url, outputs, with_key=False)
+        run = run_grail(server.url, outputs, "llm.api_key_optional=false", with_key=False)
         requests = server.count("chat")
     ok = run.returncode == 2 and not run.traceback and API_KEY_ENV in run.error_line and requests == 0
     return Outcome("missing API key", f"{API_KEY_ENV} unset", "fails, one line, no request",

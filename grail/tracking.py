@@ -1,7 +1,8 @@
 """MLflow tracking: the one place that talks to MLflow.
 
-Each run logs the resolved config as flat parameters, the stage metrics, and the run folder's
-files as artifacts. The default store is a SQLite file under ``outputs/``; any tracking URI
+Each run logs the resolved config as flat parameters (long lists as one artifact each), the
+stage metrics, and the run folder's files as artifacts (PDDL domains also as ``.txt``, which the UI
+previews), with MLflow's system tags and a name from the command's overrides (:mod:`grail.mlflow_record`). The default store is a SQLite file under ``outputs/``; any tracking URI
 (a server, a file store) is a config value.
 
 Sweeps: :class:`grail.callbacks.MLflowSweepCallback` opens one *parent* run per Hydra multirun
@@ -30,6 +31,7 @@ from pathlib import Path
 from typing import Any, Iterator, Mapping
 
 from grail.errors import ConfigError
+from grail.mlflow_record import collapse_lists, domain_text_copies, run_name, system_tags, write_lists
 from grail.owner import pid_alive
 
 log = logging.getLogger(__name__)
@@ -40,6 +42,7 @@ SWEEP_TAG = "grail.sweep"  # the sweep folder: on the parent run and on every jo
 SWEEP_JOB_TAG = "grail.sweep_job"  # the job number within the sweep
 ROLE_TAG = "grail.role"  # "sweep" on a parent run
 PARENT_TAG = "mlflow.parentRunId"  # MLflow's own nesting tag (the UI shows children under the parent)
+KIND_TAG, KIND = "mlflow.experimentKind", "custom_model_development"  # MLflow 3's UI: the runs table, not traces
 PARENT_FILE = "mlflow_parent.json"  # in the sweep folder: the parent run the jobs attach to
 HOST_TAG, PID_TAG = "grail.host", "grail.pid"  # who runs it: a run whose process died is closed as KILLED
 SERVER_CHECK_TIMEOUT_S = 5.0
@@ -100,7 +103,14 @@ class MLflowTracker:
         if not self.enabled:
             return
         all_tags = {**dict(tags or {}), **self._job_tags()}
+        if self.run_name is None:
+            self.run_name = run_name(_hydra_overrides())[:MAX_RUN_NAME]
+        params, lists = collapse_lists(params)
         self._create_run(params, all_tags)
+        if lists:
+            with tempfile.TemporaryDirectory(prefix="grail-mlflow-") as tmp:
+                write_lists(lists, Path(tmp))
+                self._client.log_artifacts(self.run_id, tmp)
 
     def log_metrics(self, metrics: Mapping[str, float], step: int | None = None) -> None:
         if not self.run_id:
@@ -116,6 +126,9 @@ class MLflowTracker:
     def log_artifacts(self, folder: Path) -> None:
         if self.run_id:
             self._client.log_artifacts(self.run_id, str(folder))
+            with tempfile.TemporaryDirectory(prefix="grail-mlflow-") as tmp:
+                if domain_text_copies(Path(folder), Path(tmp)):
+                    self._client.log_artifacts(self.run_id, tmp)
 
     def end(self, status: str = "FINISHED") -> None:
         if self.run_id:
@@ -210,6 +223,8 @@ class MLflowTracker:
                         raise
             if experiment is not None:
                 self.experiment_id = experiment.experiment_id
+            if experiment is None or KIND_TAG not in experiment.tags:
+                self._client.set_experiment_tag(self.experiment_id, KIND_TAG, KIND)
 
     def _get_experiment(self) -> Any:
         """The experiment, or None; a SQLite store that cannot be opened is one line, not a traceback."""
@@ -227,7 +242,7 @@ class MLflowTracker:
 
         self._connect()
         self._close_orphans()
-        tags = {**dict(tags), HOST_TAG: socket.gethostname(), PID_TAG: str(os.getpid())}
+        tags = {**system_tags(), **dict(tags), HOST_TAG: socket.gethostname(), PID_TAG: str(os.getpid())}
         run = self._client.create_run(self.experiment_id, run_name=self.run_name, tags=tags)
         self.run_id = run.info.run_id
         items = [Param(k, v) for k, v in params.items()]
@@ -264,6 +279,13 @@ def hydra_sweep_job() -> tuple[Path, int, list[str]] | None:
     if hydra_cfg.mode != RunMode.MULTIRUN:
         return None
     return Path(str(hydra_cfg.sweep.dir)).resolve(), int(hydra_cfg.job.num), [str(o) for o in hydra_cfg.overrides.task]
+
+
+def _hydra_overrides() -> list[str]:
+    """The command's overrides (``hydra.overrides.task``); none outside a Hydra app."""
+    from hydra.core.hydra_config import HydraConfig
+
+    return [str(o) for o in HydraConfig.get().overrides.task] if HydraConfig.initialized() else []
 
 
 def read_parent(sweep_dir: Path) -> dict | None:

@@ -164,3 +164,52 @@ def test_run_recorded_by_a_real_tracking_server(mlflow_server: tuple[str, Path],
     assert f"{uri}/#/experiments/{run.info.experiment_id}/runs/{run.info.run_id}" in result.stdout
     table = _compare("--tracking-uri", uri, "--experiment", "grail", "--metrics", "n_clusters,mazes")
     assert table.returncode == 0 and run.info.run_id[:8] in table.stdout
+
+
+@pytest.mark.slow
+@pytest.mark.mlflow_server
+def test_make_ui_serves_the_store_on_the_chosen_port_and_names_the_runs_page(tmp_path: Path) -> None:
+    import json
+
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    tracker = MLflowTracker(tracking_uri=uri, experiment="grail")
+    tracker.start({"transform.k": "10.0"})
+    tracker.end()
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    dry = subprocess.run(["make", "-n", "ui", f"PORT={port}"], cwd=REPO, capture_output=True, text=True)
+    assert f"-m grail.ui --store {REPO}/outputs/mlflow.db --port {port}" in dry.stdout  # what make ui runs
+    log = (tmp_path / "ui.log").open("w")
+    proc = subprocess.Popen([sys.executable, "-m", "grail.ui", "--store", str(tmp_path / "mlflow.db"), "--port", str(port)],
+                            env={**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}, stdout=log,
+                            stderr=subprocess.STDOUT, start_new_session=True)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + SERVER_START_S
+        while True:
+            try:
+                with urllib.request.urlopen(f"{base}/health", timeout=5) as answer:
+                    if answer.read() == b"OK":
+                        break
+            except OSError:
+                pass
+            if proc.poll() is not None or time.monotonic() > deadline:
+                raise RuntimeError(f"make ui did not start: {(tmp_path / 'ui.log').read_text()[-2000:]}")
+            time.sleep(1)
+        cmdline = Path(f"/proc/{proc.pid}/cmdline").read_bytes().split(b"\0")
+        assert b"--workers" in cmdline and cmdline[cmdline.index(b"--workers") + 1] == b"1"
+        search = urllib.request.Request(f"{base}/api/2.0/mlflow/runs/search", method="POST",
+                                        data=json.dumps({"experiment_ids": [tracker.experiment_id]}).encode(),
+                                        headers={"Content-Type": "application/json"})
+        with urllib.request.urlopen(search, timeout=30) as answer:
+            assert [r["info"]["run_id"] for r in json.load(answer)["runs"]] == [tracker.run_id]
+        printed = (tmp_path / "ui.log").read_text()
+        assert f"MLflow UI (Ctrl-C stops it): {base}/#/experiments/{tracker.experiment_id}/runs" in printed
+    finally:
+        os.killpg(proc.pid, signal.SIGTERM)
+        try:
+            proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+        log.close()

@@ -529,3 +529,92 @@ def test_http_embeddings_are_an_array_cached_per_text(server, key_env, tmp_path:
     assert again[:, 0].tolist() == [3.0, 1.0] and len(server.requests) == 1 and client.stats()["calls"] == 1
     with pytest.raises(ConfigError, match="embedding_model"):
         http_client(server, tmp_path).embed(["a"])
+
+
+# --------------------------------------------------------------------------------------------- local servers, budgets, start-up
+
+
+def test_local_server_needs_no_key(server, monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    """llm=openai_compatible / ollama: an unset key variable means no key; the request still goes out."""
+    monkeypatch.delenv(KEY_ENV, raising=False)
+    monkeypatch.delenv("OPENAI_API_KEY", raising=False)
+    assert http_client(server, tmp_path, api_key_optional=True).complete(user("hi")).text == "echo: hi"
+    assert http_client(server, tmp_path / "b", api_key_env=None).complete(user("hi")).text == "echo: hi"
+    assert len(server.requests) == 2  # one each: no retries
+    assert all(r["auth"] == "Bearer no-key" for r in server.requests)
+
+
+def test_no_credentials_fail_at_once_not_after_retries(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    """A provider whose SDK finds no key raises before any request: one attempt, one line."""
+    monkeypatch.delenv("OPENAI_API_KEY", raising=False)
+    client = LLMClient("openai/gpt-4o-mini", cache_dir=str(tmp_path / "cache"), progress=False, backoff_s=0.01,
+                       max_retries=4)
+    with pytest.raises(LLMError, match="Missing credentials") as err:
+        client.complete_many([user("a"), user("b")])
+    assert "\n" not in str(err.value)
+    assert client.stats()["calls"] == 2 and client.stats()["retries"] == 0
+
+
+def test_max_tokens_per_prompt_kind(server, key_env, tmp_path: Path) -> None:
+    client = http_client(server, tmp_path)
+    client.complete_many([user("phrase")], max_tokens=32)
+    client.complete(user("phrase"))  # the same prompt with the long budget is another request
+    assert [r["body"]["max_tokens"] for r in server.requests] == [32, 2048]
+    assert client.complete(user("phrase"), max_tokens=32).cached
+    from conftest import compose
+
+    cfg = compose()
+    assert cfg.symbols.candidates.max_tokens < 100 <= cfg.llm.max_tokens  # a phrase vs a domain or a program
+
+
+def test_unreachable_api_base_is_one_line_before_any_work(tmp_path: Path) -> None:
+    import socket
+
+    from conftest import run_grail
+    from grail.llm.endpoint import check_reachable
+
+    with socket.socket() as probe:  # a port nothing listens on
+        probe.bind(("127.0.0.1", 0))
+        closed = f"http://127.0.0.1:{probe.getsockname()[1]}"
+    with pytest.raises(ConfigError, match="nothing answers there"):
+        check_reachable(closed)
+    outputs = tmp_path / "outputs"
+    result = run_grail("llm=ollama", f"llm.api_base={closed}", outputs=outputs, timeout=120)
+    assert result.returncode == 2
+    assert result.stderr.strip().splitlines() == [
+        f"grail: error: llm.api_base={closed}: nothing answers there (Connection refused); start the server "
+        "(e.g. `ollama serve`, `vllm serve ...`) or point llm.api_base at it"]
+    assert not (outputs / "runs").exists()
+
+
+def test_openai_compatible_precheck_passes_without_a_key(server, monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    from grail.cli import precheck
+    from grail.llm.endpoint import check_reachable
+
+    monkeypatch.delenv("OPENAI_COMPATIBLE_API_KEY", raising=False)
+    check_reachable(server.base)  # the server answers
+    precheck(["llm=openai_compatible", f"llm.api_base={server.base}", f"paths.outputs={tmp_path}"])
+    with pytest.raises(ConfigError, match="OPENAI_COMPATIBLE_API_KEY is not set"):
+        precheck(["llm=openai_compatible", f"llm.api_base={server.base}", f"paths.outputs={tmp_path}",
+                  "llm.api_key_optional=false"])
+    assert server.requests == []
+
+
+def test_importing_grail_keeps_litellm_off_the_network() -> None:
+    """LITELLM_LOCAL_MODEL_COST_MAP is set by `import grail` (unless the user set it), so litellm,
+    imported by any GRAIL module, serves its packaged price list and fetches nothing."""
+    report = ("from litellm.litellm_core_utils.get_model_cost_map import get_model_cost_map_source_info as info; "
+              "print(info()['is_env_forced'], info()['url'])")
+    env = {k: v for k, v in os.environ.items() if k != "LITELLM_LOCAL_MODEL_COST_MAP"}
+
+    def source(imports: str, **extra: str) -> list[str]:
+        out = subprocess.run([sys.executable, "-c", f"{imports}; {report}"], env={**env, **extra}, cwd=REPO,
+                             capture_output=True, text=True, check=True)
+        return out.stdout.split()
+
+    assert source("import litellm")[0] == "False"  # litellm alone would fetch the remote map
+    assert source("import grail.offline.responder") == ["True", "None"]
+    assert source("import grail.llm.client as c; c._litellm()") == ["True", "None"]
+    mine = subprocess.run([sys.executable, "-c", "import grail, os; print(os.environ['LITELLM_LOCAL_MODEL_COST_MAP'])"],
+                          env={**env, "LITELLM_LOCAL_MODEL_COST_MAP": "False"}, capture_output=True, text=True, check=True)
+    assert mine.stdout.strip() == "False"  # the user's choice wins

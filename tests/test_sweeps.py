@@ -77,6 +77,10 @@ def test_grid_in_parallel_with_joblib_is_one_parent_run_and_compares(outputs: Pa
     header, *rows = table.stdout.splitlines()[:5]
     assert header.split()[3:] == ["clustering.min_cluster_size", "transform.k", "n_clusters", "ari"]
     assert len(rows) == 4 and (outputs / "sweep.csv").read_text().count("\n") == 5
+    same = subprocess.run([sys.executable, "-m", "grail.compare", f"paths.outputs={outputs}", "--sweep", "latest"],
+                          cwd=REPO, env=env, capture_output=True, text=True, timeout=120)
+    assert same.stdout.strip() in result.stdout  # the sweep ended with that very table
+    assert f"sweep summary ({sweep}; grail-compare --sweep latest):" in result.stdout
 
 
 @pytest.mark.slow

@@ -5,5 +5,6 @@ defaults:
 model: openai/local-model
 api_base: http://127.0.0.1:8000/v1
 api_key_env: OPENAI_COMPATIBLE_API_KEY
+api_key_optional: true  # local servers need none; set the variable for a proxy that does
 embedding_model: null
 concurrency: 4

@@ -43,6 +43,8 @@ MAX_BACKOFF_S = 60.0
 EMBEDDING_BATCH = 256  # texts per embedding request
 _RETRYABLE_STATUS = {408, 409, 425, 429}  # plus every 5xx
 _AUTH_STATUS = {401, 403}
+NO_KEY = "no-key"  # sent to a server at llm.api_base when no key is set: the OpenAI SDK refuses to send none
+_NO_CREDENTIALS = ("Missing credentials", "api_key client option must be set")  # a local error: never retried
 
 _litellm_module: Any = None
 _litellm_lock = threading.Lock()
@@ -120,6 +122,8 @@ def _status_of(exc: BaseException) -> int | None:
 def _is_retryable(exc: BaseException) -> bool:
     """Rate limits, server errors, time-outs and connection errors pass; the rest will not."""
     litellm = _litellm()
+    if any(text in str(exc) for text in _NO_CREDENTIALS):  # raised before any request: a retry cannot help
+        return False
     if isinstance(exc, (litellm.Timeout, litellm.APIConnectionError, asyncio.TimeoutError, TimeoutError, ConnectionError)):
         return True
     if isinstance(exc, (litellm.RateLimitError, litellm.InternalServerError, litellm.ServiceUnavailableError)):
@@ -138,7 +142,10 @@ class LLMClient:
 
     ``offline`` is the custom provider of the scripted responder (with its settings), used only
     for the models it serves; ``api_key_env`` names the environment variable holding the key
-    (never the key itself). ``api_base`` and the key apply to completions and embeddings alike.
+    (never the key itself); with ``api_key_optional`` (local servers: vLLM, llama.cpp, LM Studio,
+    Ollama) an unset variable means no key. ``api_base`` and the key apply to completions and
+    embeddings alike. ``max_tokens`` is the default answer budget; a caller whose answers are short
+    (a candidate phrase) passes its own to :meth:`complete` / :meth:`complete_many`.
     """
 
     def __init__(
@@ -146,6 +153,7 @@ class LLMClient:
         model: str,
         api_base: str | None = None,
         api_key_env: str | None = None,
+        api_key_optional: bool = False,
         temperature: float = 0.0,
         max_tokens: int = 2048,
         timeout_s: float = 60.0,
@@ -165,6 +173,7 @@ class LLMClient:
         self.model = model
         self.api_base = api_base
         self.api_key_env = api_key_env
+        self.api_key_optional = bool(api_key_optional)
         self.temperature = float(temperature)
         self.max_tokens = int(max_tokens)
         self.timeout_s = float(timeout_s)
@@ -201,20 +210,23 @@ class LLMClient:
 
     # ----------------------------------------------------------------------------- public API
 
-    def complete(self, messages: list[dict], sample_index: int = 0) -> LLMResponse:
-        """One chat completion (from the cache when this exact request was answered before)."""
-        key = self._chat_key(messages, sample_index)
+    def complete(self, messages: list[dict], sample_index: int = 0, max_tokens: int | None = None) -> LLMResponse:
+        """One chat completion (from the cache when this exact request was answered before);
+        ``max_tokens`` overrides the client's budget for this kind of prompt."""
+        budget = self._budget(max_tokens)
+        key = self._chat_key(messages, sample_index, budget)
 
         async def ask() -> dict:
             return self._with_retries_sync(
-                lambda: self._parse_chat(self._send().completion(**self._chat_kwargs(messages, sample_index))))
+                lambda: self._parse_chat(self._send().completion(**self._chat_kwargs(messages, sample_index, budget))))
 
         value, cached = _run_coroutine(lambda: answer_once(self._store, key, ask))
         self._count("cache_hits" if cached else "cache_misses")
         return _as_response(value, cached=cached)
 
     def complete_many(
-        self, conversations: list[list[dict]], desc: str = "LLM", sample_indices: Sequence[int] | None = None
+        self, conversations: list[list[dict]], desc: str = "LLM", sample_indices: Sequence[int] | None = None,
+        max_tokens: int | None = None,
     ) -> list[LLMResponse]:
         """Many completions, answers in input order; at most ``concurrency`` requests in flight.
 
@@ -226,7 +238,8 @@ class LLMClient:
         indices = [0] * len(conversations) if sample_indices is None else [int(i) for i in sample_indices]
         if len(indices) != len(conversations):
             raise ValueError(f"sample_indices has {len(indices)} entries for {len(conversations)} conversations")
-        keys = [self._chat_key(c, i) for c, i in zip(conversations, indices)]
+        budget = self._budget(max_tokens)
+        keys = [self._chat_key(c, i, budget) for c, i in zip(conversations, indices)]
         results: list[LLMResponse | None] = [None] * len(conversations)
         pending: dict[str, list[int]] = {}  # key -> positions waiting for that answer
         for pos, key in enumerate(keys):
@@ -242,7 +255,7 @@ class LLMClient:
         if pending:
             started = time.perf_counter()
             jobs = [(key, positions, conversations[positions[0]], indices[positions[0]]) for key, positions in pending.items()]
-            outcomes = _run_coroutine(lambda: self._run_batch(jobs, len(conversations), desc))
+            outcomes = _run_coroutine(lambda: self._run_batch(jobs, len(conversations), desc, budget))
             failures: list[LLMError] = []
             elsewhere = 0  # answered by another process while this one waited
             for (key, positions, _, _), outcome in zip(jobs, outcomes):
@@ -342,48 +355,59 @@ class LLMClient:
         if self.api_key_env is None:
             return None
         value = os.environ.get(self.api_key_env)
+        if not value and self.api_key_optional:
+            return None
         if not value:
             raise LLMError(f"environment variable {self.api_key_env} (llm.api_key_env) is not set; it must hold the API key")
         return value
 
-    def _cache_params(self) -> dict:
+    def _budget(self, max_tokens: int | None) -> int:
+        if max_tokens is not None and int(max_tokens) <= 0:
+            raise ValueError(f"max_tokens must be > 0, got {max_tokens}")
+        return self.max_tokens if max_tokens is None else int(max_tokens)
+
+    def _cache_params(self, max_tokens: int) -> dict:
         """Everything besides model, messages and sample index that changes an answer."""
         return {
             "temperature": self.temperature,
-            "max_tokens": self.max_tokens,
+            "max_tokens": max_tokens,
             "api_base": self.api_base,
             "offline": self.offline.as_dict() if self.offline is not None else None,
         }
 
-    def _chat_key(self, messages: list[dict], sample_index: int) -> str:
-        return response_key(self.model, messages, self._cache_params(), sample_index)
+    def _chat_key(self, messages: list[dict], sample_index: int, max_tokens: int) -> str:
+        return response_key(self.model, messages, self._cache_params(max_tokens), sample_index)
 
-    def _chat_kwargs(self, messages: list[dict], sample_index: int) -> dict[str, Any]:
+    def _chat_kwargs(self, messages: list[dict], sample_index: int, max_tokens: int) -> dict[str, Any]:
         kwargs: dict[str, Any] = {
             "model": self.model,
             "messages": messages,
             "temperature": self.temperature,
-            "max_tokens": self.max_tokens,
+            "max_tokens": max_tokens,
             "timeout": self.timeout_s,
             "max_retries": 0,  # retries are ours; otherwise the OpenAI SDK retries underneath us as well
         }
-        if self.api_base is not None:
-            kwargs["api_base"] = self.api_base
-        key = self._api_key()
-        if key is not None:
-            kwargs["api_key"] = key
+        kwargs.update(self._endpoint())
         if self.offline is not None:
             kwargs.update(self.offline.request_params(sample_index))
         return kwargs
 
     def _embedding_kwargs(self, batch: list[str]) -> dict[str, Any]:
         kwargs: dict[str, Any] = {"model": self.embedding_model, "input": batch, "timeout": self.timeout_s, "max_retries": 0}
+        return {**kwargs, **self._endpoint()}
+
+    def _endpoint(self) -> dict[str, Any]:
+        """``api_base`` and ``api_key`` for a request; a server of one's own without a key gets a
+        placeholder (vLLM and the rest ignore it), a provider without api_base its SDK's defaults."""
+        out: dict[str, Any] = {}
         if self.api_base is not None:
-            kwargs["api_base"] = self.api_base
+            out["api_base"] = self.api_base
         key = self._api_key()
         if key is not None:
-            kwargs["api_key"] = key
-        return kwargs
+            out["api_key"] = key
+        elif self.api_base is not None and self.offline is None:
+            out["api_key"] = NO_KEY
+        return out
 
     def _parse_chat(self, response: Any) -> dict:
         """The storable value of a completion; accounts its tokens and cost."""
@@ -421,12 +445,14 @@ class LLMClient:
             time.sleep(delay)
         raise AssertionError("unreachable")  # the last attempt either returns or raises
 
-    async def _with_retries_async(self, messages: list[dict], sample_index: int, limit: asyncio.Semaphore) -> dict:
+    async def _with_retries_async(self, messages: list[dict], sample_index: int, limit: asyncio.Semaphore,
+                                  max_tokens: int) -> dict:
         for attempt in range(self.max_retries + 1):
             async with limit:
                 self._count("calls")
                 try:
-                    return self._parse_chat(await self._send().acompletion(**self._chat_kwargs(messages, sample_index)))
+                    kwargs = self._chat_kwargs(messages, sample_index, max_tokens)
+                    return self._parse_chat(await self._send().acompletion(**kwargs))
                 except Exception as exc:  # noqa: BLE001  # sorted into retry / fail below
                     delay = self._after_failure(exc, attempt)
             await asyncio.sleep(delay)  # outside the semaphore: others may use the slot meanwhile
@@ -467,7 +493,8 @@ class LLMClient:
         tries = f" after {attempts} attempts" if retryable and attempts > 1 else ""
         return f"{self.model}: request failed{tries}: {self._reason(exc)}"
 
-    async def _run_batch(self, jobs: list[tuple[str, list[int], list[dict], int]], total: int, desc: str) -> list[Any]:
+    async def _run_batch(self, jobs: list[tuple[str, list[int], list[dict], int]], total: int, desc: str,
+                         max_tokens: int) -> list[Any]:
         """(answer, from the store) or the LLMError, per job; each answer stored the moment it arrives."""
         limit = asyncio.Semaphore(self.concurrency)
         waiting = sum(len(positions) for _, positions, _, _ in jobs)
@@ -475,7 +502,7 @@ class LLMClient:
 
             async def one(key: str, positions: list[int], messages: list[dict], sample_index: int) -> tuple[dict, bool]:
                 outcome = await answer_once(self._store, key,
-                                            lambda: self._with_retries_async(messages, sample_index, limit))
+                                            lambda: self._with_retries_async(messages, sample_index, limit, max_tokens))
                 bar.update(len(positions))
                 return outcome
 

@@ -19,7 +19,7 @@ from grail.trajectory import CHANNELS, VELOCITY_CHANNELS
 
 
 class CompletionClient(Protocol):
-    def complete_many(self, conversations: list[list[dict]], desc: str = ...) -> list: ...
+    def complete_many(self, conversations: list[list[dict]], desc: str = ..., max_tokens: int | None = ...) -> list: ...
 
 
 def active_channels(table: pd.DataFrame, min_magnitude: float, min_fraction: float,
@@ -58,11 +58,13 @@ class CandidateSet:
 
 
 def generate_candidates(table: pd.DataFrame, labels: np.ndarray, client: CompletionClient, template: str,
-                        channels: list[str], rows: np.ndarray) -> CandidateSet:
-    """Ask the LLM for one phrase per selected observation; cached answers cost no call."""
+                        channels: list[str], rows: np.ndarray, max_tokens: int | None = None) -> CandidateSet:
+    """Ask the LLM for one phrase per selected observation; cached answers cost no call.
+    ``max_tokens``: the answer budget of a short phrase (None: the client's, sized for domains)."""
     prompts = [build_prompt(template, int(r) + 1, float(table["t"].iloc[r]),
                             {c: float(table[c].iloc[r]) for c in channels}) for r in rows]
-    replies = client.complete_many([[{"role": "user", "content": p}] for p in prompts], desc="LLM candidates")
+    replies = client.complete_many([[{"role": "user", "content": p}] for p in prompts], desc="LLM candidates",
+                                   max_tokens=max_tokens)
     out = pd.DataFrame({"row": rows + 1, "t": table["t"].to_numpy()[rows], "cluster": labels[rows]})
     for c in channels:
         out[c] = table[c].to_numpy()[rows]

@@ -1,0 +1,1 @@
+"""The Hydra config repository: installed as the package ``grail.conf`` (see setup.py)."""
