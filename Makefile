@@ -11,7 +11,7 @@ export LITELLM_LOCAL_MODEL_COST_MAP := True
 export MPLBACKEND := Agg
 
 .PHONY: help run test bench ui clean
-.PHONY: chromium redis faults
+.PHONY: chromium redis faults repairs
 
 help: ## list the targets
 	@grep -E '^[a-z]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-6s %s\n", $$1, $$2}'
@@ -50,12 +50,14 @@ redis: ## Debian's redis-server for the shared response store tests
 faults: $(RUN_STAMP) ## fault drills against a loopback OpenAI-compatible server; prints the outcome table
 	$(PY) -m grail.faults $(ARGS)
 
+repairs: $(RUN_STAMP) ## start each feedback loop from a mistake nobody planted; prints the outcome table
+	$(PY) -m grail.tools.repairs $(ARGS)
+
 bench: $(RUN_STAMP) ## speed and memory figures, side by side (SECTIONS="validation analysis genplan")
 	$(PY) -m grail.bench $(SECTIONS)
 
-PORT ?= 5000
-ui: $(RUN_STAMP) ## the MLflow UI on the run store, one worker, on the runs page (make ui PORT=5001)
-	$(PY) -m grail.ui --store $(CURDIR)/outputs/mlflow.db --port $(PORT)
+ui: $(RUN_STAMP) ## the MLflow UI on the project's run store (http://127.0.0.1:5000)
+	$(VENV)/bin/mlflow ui --backend-store-uri sqlite:///$(CURDIR)/outputs/mlflow.db --host 127.0.0.1 --port 5000
 
 clean: ## remove run outputs (keeps the LLM response store)
 	rm -rf outputs/runs outputs/multirun

@@ -13,8 +13,9 @@ import logging
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
+from grail.domain_feedback import declaration_errors, parse_feedback
 from grail.errors import PlanningError
 from grail.pddl.fast_downward import PlanResult
 from grail.tasks.base import TaskFamily
@@ -71,6 +72,7 @@ class DomainResult:
     action_map: dict[str, str]  # symbol name -> PDDL action name
     plans: list[PlanResult]
     attempts: list[DomainAttempt] = field(default_factory=list)
+    left_out: dict[str, str] = field(default_factory=dict)  # symbol name -> why the reply left it out
 
     @property
     def repairs(self) -> int:
@@ -83,25 +85,69 @@ def action_map_for(domain_text: str, symbols: Sequence[GroundedSymbol]) -> dict[
     return {s.name: s.identifier for s in symbols if s.identifier.lower() in actions}
 
 
-def check_domain(domain_text: str, problems: Sequence[str], validator: Any, symbols: Sequence[GroundedSymbol],
-                 task: TaskFamily, progress: bool = False) -> tuple[str | None, list[PlanResult]]:
-    """Parse, plan every problem, validate every plan. Returns (error text for the LLM or None, plans).
+Gate = Callable[[str], "str | None"]
+"""An extra check of a domain that parses and plans (e.g. the simulator's semantic check): feedback, or None."""
 
+
+def _action_feedback(domain_actions: set[str], symbols: Sequence[GroundedSymbol], left_out: Mapping[str, str]
+                     ) -> tuple[list[str], list[str]]:
+    """(moving symbols without an action and not explicitly left out, actions no symbol corresponds to)."""
+    identifiers = {s.identifier.lower() for s in symbols if not s.is_null}
+    missing = [s.identifier for s in symbols if not s.is_null and s.identifier.lower() not in domain_actions
+               and s.identifier.lower() not in left_out]
+    extra = sorted(a for a in domain_actions if a not in identifiers)
+    return missing, extra
+
+
+def _extra_feedback(extra: Sequence[str], names: Sequence[str], results: Sequence[PlanResult]) -> str:
+    """Actions no robot action corresponds to, and what the plans do with them (a teleport makes them short)."""
+    lines = [f"The domain has the action(s) {', '.join(extra)}, which are none of the robot's actions: no motor "
+             f"primitive drives them, so the robot cannot execute a plan that uses them. Remove {', '.join(extra)}."]
+    using = [(n, r) for n, r in zip(names, results) if r.solved and any(
+        step.strip("() ").split(" ")[0].lower() in extra for step in r.plan)]
+    if using:
+        name, result = using[0]
+        lines.append(f"The planner uses them in {len(using)}/{len(results)} plans; e.g. problem {name} is solved in "
+                     f"{len(result.plan)} step(s): {' '.join(result.plan[:4])}")
+    return "\n".join(lines)
+
+
+def check_domain(domain_text: str, problems: Sequence[str], validator: Any, symbols: Sequence[GroundedSymbol],
+                 task: TaskFamily, progress: bool = False, gates: Sequence[Gate] = (),
+                 left_out: Mapping[str, str] | None = None) -> tuple[str | None, list[PlanResult]]:
+    """Parse, plan every problem, validate every plan, run the gates. Returns (error text for the LLM or None, plans).
+
+    The feedback names each mistake (see :mod:`grail.domain_feedback`). ``gates`` (the semantic
+    check, for tasks the simulator can drive) run on a domain that Fast Downward accepts, before
+    "no plan" is judged: a domain can plan and still mean something the robot does not do.
+    ``left_out`` maps the identifiers of symbols the reply explicitly left out to its reason.
     The task family words the feedback when no problem has a plan (what a solution would need).
     """
+    left_out = {k.lower(): v for k, v in (left_out or {}).items()}
     try:
         domain = parse_domain_text(domain_text)
     except PlanningError as exc:
-        return f"The domain does not parse: {exc}", []
-    missing = [s.identifier for s in symbols if not s.is_null and s.identifier.lower() not in
-               {a.name.lower() for a in domain.actions}]
+        return parse_feedback(domain_text, str(exc)), []
+    missing, extra = _action_feedback({a.name.lower() for a in domain.actions}, symbols, left_out)
     if missing:
-        return f"The domain has no action named {', '.join(missing)}; one is needed per moving action.", []
+        message = f"The domain has no action named {', '.join(missing)}; one is needed per moving action."
+        if extra:
+            message += (f"\nThe domain has the action(s) {', '.join(extra)}, which are none of the robot's actions "
+                        "(no motor primitive drives them).")
+        return message, []
     results = validator.solve_many(domain_text, list(problems), progress=progress)
     names = task.task_names(len(problems))
     for name, result in zip(names, results):
         if result.status == "error":
-            return f"Fast Downward rejected the domain on problem {name}:\n{result.error_text}", results
+            diagnosis = "\n".join(declaration_errors(domain_text))
+            return ((diagnosis + "\n" if diagnosis else "")
+                    + f"Fast Downward rejected the domain on problem {name}:\n{result.error_text}"), results
+    if extra:
+        return _extra_feedback(extra, names, results), results
+    for gate in gates:
+        feedback = gate(domain_text)
+        if feedback:
+            return feedback, results
     if not any(r.solved for r in results):
         return task.no_plan_feedback(), results
     for name, problem, result in zip(names, problems, results):
@@ -112,13 +158,23 @@ def check_domain(domain_text: str, problems: Sequence[str], validator: Any, symb
     return None, results
 
 
+_LEFT_OUT = re.compile(r"^Left out: \[?([A-Za-z][\w-]*)\]?\s*[:-]\s*(.+)$", re.MULTILINE)
+
+
+def left_out_in(reply: str) -> dict[str, str]:
+    """The actions a reply says it left out, each with its reason (lines "Left out: <name>: <reason>")."""
+    return {m.group(1): m.group(2).strip() for m in _LEFT_OUT.finditer(reply)}
+
+
 def generate_domain(client: Any, prompt: str, repair_template: str, symbols: Sequence[GroundedSymbol],
                     task: TaskFamily, validator: Any, max_repairs: int, attempts_dir: Path,
-                    progress: bool = False) -> DomainResult:
+                    progress: bool = False, gates: Sequence[Gate] = ()) -> DomainResult:
     """Ask, check, and repair with the checker's errors until the domain works or rounds run out.
 
     Each candidate domain is checked on the task family's problems written for it (their object
-    declarations depend on the constants the domain declares).
+    declarations depend on the constants the domain declares), then by the ``gates``. A symbol
+    the reply explicitly leaves out ("Left out: <name>: <reason>") is not demanded again; the
+    accepted result names it and the reason.
     """
     attempts_dir.mkdir(parents=True, exist_ok=True)
     (attempts_dir / "prompt.txt").write_text(prompt)
@@ -133,11 +189,15 @@ def generate_domain(client: Any, prompt: str, repair_template: str, symbols: Seq
             domain_text, errors, plans = None, str(exc), []
         else:
             (attempts_dir / f"round{round_}_domain.pddl").write_text(domain_text)
-            errors, plans = check_domain(domain_text, task.problems(domain_text), validator, symbols, task, progress)
+            errors, plans = check_domain(domain_text, task.problems(domain_text), validator, symbols, task, progress,
+                                         gates, left_out_in(reply))
         attempts.append(DomainAttempt(round_, reply, domain_text, errors))
         if errors is None:
             log.info("domain accepted after %d repair round(s)", round_)
-            return DomainResult(domain_text, action_map_for(domain_text, symbols), plans, attempts)
+            action_map = action_map_for(domain_text, symbols)
+            left_out = {s.name: reason for s in symbols for ident, reason in left_out_in(reply).items()
+                        if s.identifier.lower() == ident.lower() and s.name not in action_map}
+            return DomainResult(domain_text, action_map, plans, attempts, left_out)
         (attempts_dir / f"round{round_}_errors.txt").write_text(errors)
         log.warning("domain round %d rejected: %s", round_, errors.splitlines()[0])
         repair = repair_template.format(errors=errors)

@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import run_grail
+from conftest import REPO, run_grail
 
 pytestmark = pytest.mark.slow
 FAST = ("execution.mazes=2",)  # the robot drives two of the 25 mazes (all 25 are planned and validated)
@@ -146,21 +146,57 @@ def test_no_valid_domain_stops_with_the_last_error(tmp_path: Path) -> None:
     assert (run_dir / "domain_attempts" / "round0_reply.txt").is_file()  # every attempt is kept
 
 
-def test_generalized_planner_is_debugged_through_every_failure_category(tmp_path: Path) -> None:
+def test_generalized_planner_is_debugged_from_the_feedback(tmp_path: Path) -> None:
     outputs = tmp_path / "outputs"
-    result = run_grail("planner=generalized", "llm.offline.genplan_mistake=walk", "planner.max_debug=6",
+    result = run_grail("planner=generalized", "llm.offline.genplan_mistake=goal", "planner.max_debug=2",
                        "analysis.enabled=false", "execution.mazes=1", "tracking.enabled=false", outputs=outputs)
     assert result.returncode == 0, result.stderr[-3000:]
     (run_dir,) = _run_dirs(outputs)
     summary = json.loads((run_dir / "genplan" / "summary.json").read_text())
-    feedback = " ".join((run_dir / "genplan" / f"round{k}_feedback.txt").read_text() for k in range(6))
-    for category in ("syntax", "exception", "time", "ill-formed", "inapplicable", "goal"):
-        assert category in feedback.lower(), category
+    assert summary["categories_fed_back"] == ["goal_not_reached"]
+    assert "Failure category: goal not reached." in (run_dir / "genplan" / "round0_feedback.txt").read_text()
+    assert "Changed: rewrote extract_plan" in (run_dir / "genplan" / "round1_reply.txt").read_text()
     import pandas as pd
 
     evaluation = pd.read_csv(run_dir / "plans.csv")  # the generalized planner's plans, with Fast Downward's lengths
     assert len(evaluation) == 25 and evaluation["valid"].all()
     assert (evaluation["plan_length"] >= evaluation["optimal_length"]).all()
     assert "25/25 solved by generalized planner with validated plans" in result.stdout
-    assert "accepted after 6 debug round(s)" in result.stdout
-    assert summary
+    assert "accepted after 1 debug round(s)" in result.stdout
+
+
+def test_repair_a_move_that_jumps_anywhere_served_by_a_real_server(tmp_path: Path) -> None:
+    """The issue's case: through llm=openai_compatible, a move_forward without the adjacency precondition
+    (a jump to any open cell) plans every maze; the semantic gate rejects it and the loop repairs it."""
+    import subprocess
+    import sys
+
+    from grail.faults import drill_env
+    from grail.tools.repairs import MutatingServer, domain_of, first_domain_request
+    from grail.tools.mutations import fenced
+
+    def jump(reply: str) -> str:
+        domain = domain_of(reply)
+        assert " (adjacent ?from ?to ?dir)" in domain
+        return fenced(domain.replace(" (adjacent ?from ?to ?dir)", "", 1))
+
+    with MutatingServer(first_domain_request, jump) as server:
+        result = subprocess.run(
+            [sys.executable, "-m", "grail", f"paths.outputs={tmp_path / 'outputs'}", "llm=openai_compatible",
+             f"llm.api_base={server.url}", "symbols.candidates.policy=sample", "progress=false", "execution.mazes=1",
+             "analysis.enabled=false", "tracking.enabled=false", "task.n=4"],
+            cwd=REPO, env=drill_env(), capture_output=True, text=True, timeout=600)
+    assert server.mutated == 1
+    assert result.returncode == 0, result.stderr[-3000:]
+    (run_dir,) = _run_dirs(tmp_path / "outputs")
+    errors = (run_dir / "domain_attempts" / "round0_errors.txt").read_text()
+    assert errors.startswith("The semantic check disagrees in 8 of 16 cases, first: move_forward from cell0202 "
+                             "facing up allows 9 outcomes (cell0101 facing up, cell0102 facing up,")
+    assert "the robot, driven with the 'move forward' primitive, ended in cell0102 facing up." in errors
+    assert "wrote move_forward again from the meaning the request states" in \
+        (run_dir / "domain_attempts" / "round1_reply.txt").read_text()
+    assert "accepted after 1 repair round(s)" in result.stdout
+    import pandas as pd
+
+    assert pd.read_csv(run_dir / "semantic_check.csv")["agree"].all()
+    assert pd.read_csv(run_dir / "execution.csv")["success"].all()

@@ -105,14 +105,47 @@ def test_extract_pddl() -> None:
         extract_pddl("I would write a move action and two turns.")
 
 
-@pytest.mark.parametrize("mistake", ["paren", "undeclared_predicate", "arity", "no_pddl"])
-def test_repair_loop_answers_each_mistake(tmp_path: Path, mistake: str) -> None:
-    client = offline_client(tmp_path / "cache", domain_mistake=mistake)
-    symbols = [STILL, FORWARD, LEFT, RIGHT]
+def arc(name: str, wz: float, seconds: float) -> GroundedSymbol:
+    """A forward-and-turning symbol as the grounding writes it for actuation=arcs."""
+    meaning = (f"positive x body axis linear velocity, about 0.15 m/s (sd 0.02); {'positive' if wz > 0 else 'negative'} "
+               f"z body axis angular velocity, about {abs(wz):.2f} rad/s (sd 0.05)")
+    stats = [ChannelStats("u", "x body axis linear velocity", "m/s", 0.15, 0.02, True),
+             ChannelStats("wz", "z body axis angular velocity", "rad/s", wz, 0.05, True)]
+    return GroundedSymbol(0, name, identifier(name), meaning, False, 100, stats,
+                          MotorPrimitive({"u": 0.15, "wz": wz}, seconds, "combined", "a 90 degree turn"))
+
+
+FORWARD_1M = GroundedSymbol(0, "move forward", "move_forward", FORWARD.meaning, False, 100, FORWARD.channels,
+                            MotorPrimitive({"u": 0.15}, 6.67, "translation", "one cell (1 m)"))
+
+
+def test_a_combined_motion_is_composed_from_its_numbers(client: LLMClient) -> None:
+    """An arc of radius 0.38 m ends inside its own cell facing a quarter turn away: a change of facing."""
+    domain = ask(client, [FORWARD_1M, LEFT, RIGHT, arc("veer left", 0.40, 3.93), arc("veer right", -0.40, 3.93)])
+    assert "(facing left)" in facing_after(domain, "veer_left", "up")
+    assert facing_after(domain, "veer_left", "up") == {"(at cell0202)", "(facing left)"}
+    assert facing_after(domain, "veer_right", "up") == {"(at cell0202)", "(facing right)"}
+    # A wide arc (radius 1.5 m) would end two cells away: no action of the grid says that; the reply says so.
+    prompt = domain_prompt(TEMPLATE, INFO, [FORWARD_1M, LEFT, arc("sweep left", 0.10, 15.7)], "grail_maze")
+    reply = client.complete([{"role": "user", "content": prompt}]).text
+    assert "Left out: sweep_left: it ends neither in its own cell nor in the cell ahead" in reply
+    assert "(:action sweep_left" not in extract_pddl(reply)
+
+
+def test_a_left_handed_frame_and_other_units_are_read_not_ignored(client: LLMClient) -> None:
+    left_handed = INFO + "\nThe body frame is left-handed, with z pointing up."
+    domain = ask(client, [FORWARD_1M, LEFT], left_handed)
+    assert "(facing right)" in facing_after(domain, "turn_left", "up")  # positive z is clockwise there
+    degrees = symbol("turn left", "wz", 45.0, "deg/s")
+    assert "(facing left)" in facing_after(ask(client, [FORWARD_1M, degrees]), "turn_left", "up")
+    with pytest.raises(Exception, match="'rpm', a unit I cannot read"):
+        ask(client, [FORWARD_1M, symbol("turn left", "wz", 7.5, "rpm")])
+
+
+def test_a_symbol_left_out_with_a_reason_is_named_in_the_result(tmp_path: Path) -> None:
+    client = offline_client(tmp_path / "cache")
+    symbols = [STILL, FORWARD_1M, LEFT, RIGHT, arc("sweep left", 0.10, 15.7)]
     result = generate_domain(client, domain_prompt(TEMPLATE, INFO, symbols, "grail_maze"), REPAIR, symbols,
                              MAZES, FastDownward(), 3, tmp_path / "attempts")
-    assert result.repairs == 1
-    assert result.attempts[0].errors and result.attempts[1].errors is None
-    assert all(p.solved for p in result.plans)
-    assert result.action_map == {"move forward": "move_forward", "turn left": "turn_left", "turn right": "turn_right"}
-    assert (tmp_path / "attempts" / "round0_errors.txt").is_file()
+    assert result.repairs == 0 and "sweep left" not in result.action_map
+    assert result.left_out["sweep left"].startswith("it ends neither in its own cell nor in the cell ahead")

@@ -1,7 +1,8 @@
 """The generalized planner: an LLM-written program, debugged with the validator's feedback, solves the mazes.
 
-The offline responder's ``genplan_mistake`` switch makes its first program wrong; each failure
-category must be fed back with its evidence, fixed, and the final program must give valid plans
+A program broken outside the responder (a loopback server, as in tests/test_repairs.py) or by the
+responder's own ``genplan_mistake`` switch (its first program only) must be fed back with its
+category and evidence and fixed from that evidence alone; the final program must give valid plans
 on every training and evaluation maze, as short as Fast Downward's optimal ones.
 """
 
@@ -24,13 +25,14 @@ from grail.pddl.genplan import CATEGORIES, GeneralizedPlanner, extract_program
 from grail.pddl.planner import PlannerSession
 from grail.tasks.maze import generate_mazes
 from grail.pddl.usage import rule_usage
+from grail.tools.mutations import PROGRAM_MUTATIONS, program_reply
+from grail.tools.repairs import MutatingServer, first_code_request, program_of, server_client
 from grail.pddl.validate import parse_domain_text, parse_problem_text, validate_plan
 
 REPO = Path(__file__).resolve().parents[1]
 PROMPTS = REPO / "prompts"
 # The reference maze domain: actions move / turnright / turnleft, disjunctive preconditions.
 DOMAIN_TEXT = (Path(__file__).parent / "data" / "maze_domain.pddl").read_text()
-WALK = ["syntax_error", "exception", "timeout", "ill_formed_step", "inapplicable_step", "goal_not_reached"]
 # What each category's feedback must show (from the failing program, the sandbox and the validator).
 EVIDENCE = {
     "syntax_error": ["SyntaxError: expected ':'", 'File "program.py", line', "def apply_effects"],
@@ -72,6 +74,7 @@ def client_for(tmp_path: Path, mistake: str) -> LLMClient:
     return offline_client(tmp_path / "cache", genplan_mistake=mistake)
 
 
+BY_KIND = {m.kind: m for m in PROGRAM_MUTATIONS}
 SIMPLE = build_part("task", "task.domain_name=simple_maze")  # mazes for the reference domain's name
 
 
@@ -91,38 +94,42 @@ def evaluation() -> tuple[list[str], list[PlanResult]]:
     return problems, FastDownward(workers=2).solve_many(DOMAIN_TEXT, problems, progress=False)
 
 
-def test_every_failure_category_is_fed_back_fixed_and_the_program_solves_every_maze(
+def test_a_program_broken_outside_the_responder_is_debugged_and_solves_every_maze(
         tmp_path: Path, evaluation: tuple[list[str], list[PlanResult]]) -> None:
+    """The first program comes from a loopback server that breaks the responder's own (tests/test_repairs.py
+    covers every kind); the debugging sees only the conversation."""
     problems, fd = evaluation
     planner_ = planner()
     out = tmp_path / "genplan"
-    preparation = planner_.prepare(DOMAIN_TEXT, training_problems(),
-                                   PlannerSession(client_for(tmp_path, "walk"), PROMPTS, out))
+    server = MutatingServer(first_code_request, lambda reply: program_reply(
+        BY_KIND["inapplicable_step"].apply(program_of(reply))))
+    with server:
+        client = server_client(server, tmp_path / "cache")
+        preparation = planner_.prepare(DOMAIN_TEXT, training_problems(), PlannerSession(client, PROMPTS, out))
+    assert server.mutated == 1
     results = planner_.solve_many(DOMAIN_TEXT, problems)
 
     synthesis = planner_.synthesis
-    assert synthesis.categories == WALK  # one round per category, in the walk's order
+    assert synthesis.categories == ["inapplicable_step"]
     assert all(o.solved for o in synthesis.attempts[-1].outcomes)  # every training maze
     domain = parse_domain_text(DOMAIN_TEXT)
     assert all(r.solved for r in results)
     for problem, result in zip(problems, results):
         assert validate_plan(domain, parse_problem_text(problem), result.plan).valid
     assert [len(r.plan) for r in results] == [len(r.plan) for r in fd]  # breadth-first: optimal too
-    assert preparation.metrics["genplan_debug_rounds"] == 6
-    assert "accepted after 6 debug round(s)" in preparation.summary[0]
-
-    for k in range(7):
-        assert (out / f"round{k}_program.py").is_file() and (out / f"round{k}_results.json").is_file()
-        assert (out / f"round{k}_feedback.txt").is_file() == (k < 6)
-    for k, category in enumerate(WALK):  # each feedback names its category and the evidence
-        feedback = (out / f"round{k}_feedback.txt").read_text()
-        assert f"Failure category: {CATEGORIES[category]}." in feedback
-        for text in EVIDENCE[category]:
-            assert text in feedback, (category, feedback)
+    assert preparation.metrics["genplan_debug_rounds"] == 1
+    assert "accepted after 1 debug round(s)" in preparation.summary[0]
+    feedback = (out / "round0_feedback.txt").read_text()
+    assert f"Failure category: {CATEGORIES['inapplicable_step']}." in feedback
+    for text in EVIDENCE["inapplicable_step"]:
+        assert text in feedback, feedback
+    note = (out / "round1_reply.txt").read_text().splitlines()[0]
+    assert "category inapplicable step; it points at bindings, successors, apply_effects" in note
+    assert "Changed: rewrote bindings" in note
     assert (out / "accepted_program.py").read_text() == synthesis.program
     assert len(list((out / "training").glob("train*.pddl"))) == 2
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["categories_fed_back"] == WALK and summary["sandbox"]["separate_process"]
+    assert summary["categories_fed_back"] == ["inapplicable_step"] and summary["sandbox"]["separate_process"]
 
     # The plans feed rule usage exactly as Fast Downward's do.
     actions = sorted(str(a.name) for a in domain.actions)
@@ -141,15 +148,13 @@ def test_a_single_mistake_is_fed_back_once_and_fixed(tmp_path: Path) -> None:
 
 
 def test_no_working_program_within_the_rounds_is_a_planning_error(tmp_path: Path) -> None:
-    planner_ = planner(max_debug=2)
+    planner_ = planner(max_debug=0)
     training = training_problems()
     with pytest.raises(PlanningError) as info:
-        planner_.synthesize(DOMAIN_TEXT, training, client_for(tmp_path, "walk"), PROMPTS, tmp_path / "gp")
+        planner_.synthesize(DOMAIN_TEXT, training, client_for(tmp_path, "syntax"), PROMPTS, tmp_path / "gp")
     message = str(info.value)
-    assert "\n" not in message and "after 2 debug round(s)" in message
-    assert "syntax error, exception, time-out" in message
-    assert sorted(p.name for p in (tmp_path / "gp").glob("round*_program.py")) == \
-        ["round0_program.py", "round1_program.py", "round2_program.py"]
+    assert "\n" not in message and "after 0 debug round(s)" in message and "(failures: syntax error)" in message
+    assert sorted(p.name for p in (tmp_path / "gp").glob("round*_program.py")) == ["round0_program.py"]
 
 
 def test_the_fix_follows_the_feedback_not_the_known_mistake() -> None:

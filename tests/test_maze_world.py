@@ -53,7 +53,11 @@ def test_maze_walls_leave_the_neighbouring_cells_free() -> None:
 
 def test_semantic_check_agrees_for_the_reference_domain() -> None:
     table = semantic_check(DOMAIN_TEXT, PRIMITIVES, ACTIONS)
-    assert len(table) == 12 and set(table["start_heading"]) == {"up", "right", "down", "left"}
+    open_rows, walled = table[table["blocked_cell"] == ""], table[table["blocked_cell"] != ""]
+    assert len(open_rows) == 12 and set(table["start_heading"]) == {"up", "right", "down", "left"}
+    # move also runs once per heading into a blocked neighbour: the robot hits the wall, the domain forbids it
+    assert set(walled["action"]) == {"move"} and len(walled) == 4 and walled["touched_wall"].all()
+    assert set(walled["predicted_cell"]) == {"not applicable"}
     assert agreement(table) == {"move": 1.0, "turnleft": 1.0, "turnright": 1.0}
     up = table[(table["action"] == "move") & (table["start_heading"] == "up")].iloc[0]
     assert (up["start_cell"], up["predicted_cell"], up["observed_cell"]) == ("cell0202", "cell0102", "cell0102")
@@ -70,7 +74,9 @@ def test_semantic_check_catches_a_wrong_mapping() -> None:
 def test_semantic_check_reports_an_action_the_domain_forbids() -> None:
     never = DOMAIN_TEXT.replace("(open ?to))", "(open ?to) (blocked ?to))")  # move can never apply
     table = semantic_check(never, PRIMITIVES, ["move"])
-    assert set(table["predicted_cell"]) == {"not applicable"} and agreement(table) == {"move": 0.0}
+    open_rows = table[table["blocked_cell"] == ""]
+    assert set(table["predicted_cell"]) == {"not applicable"} and not open_rows["agree"].any()
+    assert agreement(table) == {"move": 0.5}  # forbidding the move is right only where the cell ahead is blocked
 
 
 @pytest.fixture(scope="module")

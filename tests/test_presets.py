@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -23,11 +24,17 @@ def test_every_experiment_preset_runs(tmp_path: Path, preset: str) -> None:
     assert (run_dir / "report.html").is_file() and (run_dir / "symbols.json").is_file()
 
 
-@pytest.mark.parametrize("actuation", ["holonomic"])
+@pytest.mark.parametrize("actuation", ["holonomic", "arcs"])
 def test_every_actuation_runs_the_whole_pipeline(tmp_path: Path, actuation: str) -> None:
     result = run_grail(f"actuation={actuation}", *QUICK, outputs=tmp_path / "outputs", timeout=900)
     assert result.returncode == 0, result.stderr[-3000:]
     assert "simulation: semantic agreement" in result.stdout
+    # every moving symbol is in the domain, or named in the summary as left out and why
+    symbols = [line.split("'")[1] for line in result.stdout.splitlines() if re.match(r"\s+\[\d+\] '", line)]
+    domain_line = next(line for line in result.stdout.splitlines() if "PDDL domain: actions" in line)
+    actions = domain_line.split("actions ")[1].split(";")[0].split(", ")
+    for name in symbols:
+        assert name == "stand still" or name.replace(" ", "_") in actions or f"left out: '{name}':" in result.stdout
 
 
 def test_the_goal_facing_task_family_runs_the_whole_pipeline(tmp_path: Path) -> None:

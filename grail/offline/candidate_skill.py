@@ -20,11 +20,20 @@ ANGULAR_THRESHOLD = 0.05  # rad/s
 STYLE_NOISE_RATE = 0.15  # share of replies with surface noise (capitals, quotes, a full stop), like real LLM output
 
 _NUMBER = r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?"
+_UNIT = r"(?:\s*(m/s|cm/s|mm/s|rad/s|deg/s|°/s|[^\s,;]+/s))?"
 # One pattern per channel, built from the channel descriptions the prompts are written with.
 _CHANNEL_PATTERNS: dict[str, re.Pattern[str]] = {
-    name: re.compile(re.escape(channel.description) + r"\s*[:=]\s*(" + _NUMBER + r")", re.IGNORECASE)
+    name: re.compile(re.escape(channel.description) + r"\s*[:=]\s*(" + _NUMBER + r")" + _UNIT, re.IGNORECASE)
     for name, channel in CHANNELS.items()
 }
+_ANY_LINE = re.compile(r"^\s*\d+\)\s*([^:=\n]+?)\s*[:=]\s*" + _NUMBER, re.MULTILINE)
+# A unit the prompt writes after a value -> the factor to the channel's SI unit (m/s, rad/s).
+UNITS = {"m/s": 1.0, "cm/s": 0.01, "mm/s": 0.001, "rad/s": 1.0, "deg/s": 3.141592653589793 / 180,
+         "°/s": 3.141592653589793 / 180}
+
+
+class CandidatePromptError(ValueError):
+    """The prompt says something the responder cannot honour (a unit, a frame, a channel): it refuses."""
 
 # Synonyms per motion with weights: the first, most natural phrase is the clear favourite.
 VOCABULARY: dict[str, tuple[tuple[str, float], ...]] = {
@@ -75,13 +84,44 @@ CONFUSIONS: dict[str, tuple[tuple[str, float], ...]] = {
 
 
 def parse_channels(prompt_text: str) -> dict[str, float]:
-    """The channel readings written in the prompt, by channel name ("u", "wz", ...)."""
+    """The channel readings written in the prompt, by channel name ("u", "wz", ...), in SI units.
+
+    Refused (:class:`CandidatePromptError`): a unit it does not know, a channel line in other
+    words than the body-axis descriptions, a frame other than a right-handed one with z up. A
+    left-handed frame with z up (x ahead) has y to the right and rotations of the other sense:
+    those readings are turned into the right-handed frame.
+    """
+    known = {c.description.lower() for c in CHANNELS.values()}
+    for wording in _ANY_LINE.findall(prompt_text):
+        if wording.strip().lower() not in known:
+            raise CandidatePromptError(f"the prompt names a channel {wording.strip()!r}, which I cannot read "
+                                       f"(I read: {', '.join(sorted(known))})")
     readings: dict[str, float] = {}
     for name, pattern in _CHANNEL_PATTERNS.items():
         found = pattern.search(prompt_text)
         if found is not None:
-            readings[name] = float(found.group(1))
-    return readings
+            unit = found.group(2)
+            if unit and unit.lower() not in UNITS:
+                raise CandidatePromptError(f"the prompt gives {CHANNELS[name].description} in {unit!r}, a unit I "
+                                           f"cannot read (known: {', '.join(UNITS)})")
+            if unit and (unit.lower() in ("rad/s", "deg/s", "°/s")) != (CHANNELS[name].kind == "angular"):
+                raise CandidatePromptError(f"the prompt gives {CHANNELS[name].description} in {unit!r}, which is not "
+                                           "a unit of that kind of velocity")
+            readings[name] = float(found.group(1)) * (UNITS[unit.lower()] if unit else 1.0)
+    return _in_right_handed_frame(prompt_text, readings)
+
+
+def _in_right_handed_frame(prompt_text: str, readings: dict[str, float]) -> dict[str, float]:
+    lowered = prompt_text.lower()
+    frame = re.search(r"\b(\w+)-handed\b", lowered)
+    if frame is None or frame.group(1) == "right":
+        return readings
+    if frame.group(1) != "left" or "up-pointing z" not in lowered:
+        raise CandidatePromptError(f"the prompt states a {frame.group(1)}-handed frame"
+                                   + ("" if frame.group(1) != "left" else " without saying where z points")
+                                   + ", which I cannot read")
+    flipped = {"v", "wx", "wy", "wz"}  # y points right; every rotation has the other sense
+    return {name: -value if name in flipped else value for name, value in readings.items()}
 
 
 def classify_motion(readings: dict[str, float]) -> str:
@@ -161,7 +201,8 @@ class CandidateSkill:
         lowered = prompt_text.lower()
         if "phrase" not in lowered or "action of the robot" not in lowered:
             return False
-        return any(pattern.search(prompt_text) for pattern in _CHANNEL_PATTERNS.values())
+        return any(pattern.search(prompt_text) for pattern in _CHANNEL_PATTERNS.values()) or \
+            bool(_ANY_LINE.search(prompt_text))
 
     def answer(self, prompt_text: str, rng: np.random.Generator, conversation: list[dict]) -> str:
         motion = classify_motion(parse_channels(prompt_text))

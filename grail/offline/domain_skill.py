@@ -14,13 +14,21 @@ each item names a one-cell predicate by the property its meaning states ("cell ?
 a move needs its target cell to have one of them (a disjunction when there are several). Without
 such a rule, the predicate whose meaning says a cell "is open" or "free" is the condition.
 
+A combined motion (forward while turning, an arc) is composed from its numbers: the speeds the
+meaning states (m/s, rad/s or deg/s; another unit is refused) held for the primitive's duration
+give the displacement and the turn; at the cell size the prompt states, an arc that ends in its
+own cell is a change of facing, one that ends in the cell ahead is a move plus a change of
+facing, anything else is left out with a "Left out: <name>: <reason>" line. A prompt stating a
+left-handed frame reverses the sense of a rotation; one stating another frame is refused.
+
 A settings switch (``domain_mistake``) makes the FIRST answer of a conversation contain one
-realistic mistake, so that the repair loop is exercised; a repair request (a conversation that
-already holds an answer) is answered by composing the domain again from the original request.
+realistic mistake. A repair request is answered by :mod:`grail.offline.domain_repair` from the
+conversation alone (the earlier reply and the feedback): it never learns what was planted.
 """
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 
@@ -51,6 +59,10 @@ class StatedAction:
     ident: str
     motions: tuple[tuple[int, str, str], ...]  # (sign, axis, linear|angular)
     is_null: bool
+    speeds: tuple[float | None, ...] = ()  # per motion: its stated speed in SI units (m/s, rad/s), if stated
+    duration_s: float | None = None  # the motor primitive's duration
+    cell_m: float | None = None  # the cell size the prompt states ("one cell (1 m)")
+    handedness: int = 1  # +1: right-handed frame (positive z is counter-clockwise), -1: left-handed
 
 
 @dataclass(frozen=True)
@@ -72,19 +84,48 @@ def is_repair_request(text: str) -> bool:
     return "PDDL domain you wrote does not work" in text
 
 
+_SPEED = re.compile(r"(positive|negative) (x|y|z) body axis (linear|angular) velocity, about ([\d.]+) ([^\s,;()]+)")
+_UNITS = {"m/s": 1.0, "cm/s": 0.01, "mm/s": 0.001, "rad/s": 1.0, "deg/s": math.pi / 180, "°/s": math.pi / 180}
+_DURATION = re.compile(r"Motor primitive:[^\n]*? for ([\d.]+) s")
+_CELL = re.compile(r"one cell \(([\d.]+) m\)")
+
+
+def handedness(text: str) -> int:
+    """+1 for a right-handed frame (or none stated), -1 for a left-handed one; another frame is refused."""
+    lowered = text.lower()
+    if "left-handed" in lowered or "left handed" in lowered:
+        return -1
+    other = re.search(r"\b(\w+)-handed\b", lowered)
+    if other and other.group(1) != "right":
+        raise DomainPromptError(f"the prompt states a {other.group(1)}-handed frame, which I cannot read")
+    return 1
+
+
 def parse_actions(text: str) -> list[StatedAction]:
-    actions = []
+    """The actions the prompt lists, with their motions read from the stated meaning (units converted)."""
+    actions, frame = [], handedness(text)
+    cell = _CELL.search(text)
     for m in _ACTION_LINE.finditer(text):
         meaning = m.group("rest").split("Motor primitive:")[0]
         motions = tuple((1 if s == "positive" else -1, axis, kind) for s, axis, kind in _MOTION.findall(meaning))
+        speeds = []
+        for _, _, _, value, unit in _SPEED.findall(meaning):
+            if unit not in _UNITS:
+                raise DomainPromptError(f"the meaning of {m.group('name')!r} gives a speed in {unit!r}, a unit I "
+                                        f"cannot read (known: {', '.join(_UNITS)})")
+            speeds.append(float(value) * _UNITS[unit])
+        duration = _DURATION.search(m.group("rest"))
         actions.append(StatedAction(m.group("name"), m.group("ident"), motions,
-                                    "null action" in m.group("rest") or not motions))
+                                    "null action" in m.group("rest") or not motions,
+                                    tuple(speeds) if len(speeds) == len(motions) else (),
+                                    float(duration.group(1)) if duration else None,
+                                    float(cell.group(1)) if cell else None, frame))
     if not actions:
         raise DomainPromptError("no actions listed in the domain prompt")
     return actions
 
 
-def _role(meaning: str) -> str | None:
+def role_of(meaning: str) -> str | None:
     """Which part a predicate plays, read from the meaning the human wrote for it."""
     text = meaning.lower()
     if "neighbour" in text or "adjacent" in text:
@@ -120,7 +161,7 @@ def parse_environment(text: str) -> Environment:
     for m in _PREDICATE_LINE.finditer(text):
         params = tuple(tuple(p.split(" - ")) for p in re.findall(r"\?\w+ - \w+", m.group("params")))
         predicates[m.group("name")] = params
-        role = _role(m.group("meaning"))
+        role = role_of(m.group("meaning"))
         if role and role not in roles:
             roles[role] = m.group("name")
         prop = _PROPERTY.match(m.group("meaning"))
@@ -186,22 +227,54 @@ def _rotation(action: StatedAction, turns: int, env: Environment) -> str:
             f"    :effect (and\n" + "\n".join(whens) + "))")
 
 
-def _action_text(action: StatedAction, env: Environment) -> str | None:
+def _arc(action: StatedAction, env: Environment) -> str | None:
+    """Forward (or backward) while turning about z: where the stated speeds, held for the step, end."""
+    by_kind = {(a, k): (sign * speed) for (sign, a, k), speed in zip(action.motions, action.speeds)}
+    u, wz = by_kind.get(("x", "linear")), by_kind.get(("z", "angular"))
+    if u is None or wz is None or len(by_kind) != 2 or not action.duration_s or not action.cell_m or wz == 0:
+        return None
+    angle = wz * action.handedness * action.duration_s  # counter-clockwise, seen from above
+    ahead, left = u / wz * math.sin(wz * action.duration_s), u / wz * (1 - math.cos(wz * action.duration_s))
+    quarter = round(angle / (math.pi / 2))
+    cells = (round(ahead / action.cell_m), round(left * action.handedness / action.cell_m))
+    if quarter == 0 or abs(angle - quarter * math.pi / 2) > math.pi / 8:
+        return None
+    if cells == (0, 0):
+        return _rotation(action, -quarter, env)
+    if cells in ((1, 0), (-1, 0)):
+        move = _translation(action, 0 if cells[0] > 0 else 2, env)
+        heading, dirs, n = env.roles["heading"], env.directions, len(env.directions)
+        whens = " ".join(f"(when {_atom(heading, d)} (and {_atom(heading, dirs[(i - quarter) % n])} "
+                         f"(not {_atom(heading, d)})))" for i, d in enumerate(dirs))
+        return move[:-2] + f" {whens}))"
+    return None
+
+
+def why_left_out(action: StatedAction) -> str:
+    """Why :func:`action_text` writes no action for a moving action (for its "Left out:" line)."""
+    if not action.speeds or not action.duration_s or not action.cell_m:
+        return "its speeds, its duration or the cell size are not stated, so I cannot tell where it ends"
+    return ("it ends neither in its own cell nor in the cell ahead at a grid heading, which no action of this "
+            "maze vocabulary can say")
+
+
+def action_text(action: StatedAction, env: Environment) -> str | None:
+    """The PDDL action for one stated action, or None (null action, or a motion the grid cannot say)."""
     linear = [(s, a) for s, a, k in action.motions if k == "linear" and (s, a) in _TRANSLATION_TURNS]
     angular = [s for s, a, k in action.motions if k == "angular" and a == "z"]
     if action.is_null or (not linear and not angular):
         return None
     if linear and not angular and len(linear) == 1:
         return _translation(action, _TRANSLATION_TURNS[linear[0]], env)
-    if angular and not linear:
-        return _rotation(action, -1 if angular[0] > 0 else 1, env)  # right-hand rule: + is counter-clockwise
-    return None  # a combined motion has no single-cell meaning in this grid vocabulary
+    if angular and not linear:  # right-hand rule: + is counter-clockwise (reversed in a left-handed frame)
+        return _rotation(action, -1 if angular[0] * action.handedness > 0 else 1, env)
+    return _arc(action, env)
 
 
 def compose_domain(request_text: str, mistake: str = "none") -> str:
     """The PDDL domain the request describes, optionally with one deliberate, realistic mistake."""
     actions, env = parse_actions(request_text), parse_environment(request_text)
-    bodies = [b for b in (_action_text(a, env) for a in actions) if b]
+    bodies = [b for b in (action_text(a, env) for a in actions) if b]
     if not bodies:
         raise DomainPromptError("none of the listed actions moves the robot")
     requirements = list(env.requirements)
@@ -234,17 +307,28 @@ def _with_mistake(text: str, mistake: str, env: Environment) -> str:
     return text
 
 
+def left_out_lines(request_text: str) -> str:
+    """A "Left out: <name>: <reason>" line per moving action the domain cannot say."""
+    env = parse_environment(request_text)
+    return "".join(f"Left out: {a.ident}: {why_left_out(a)}.\n" for a in parse_actions(request_text)
+                   if not a.is_null and action_text(a, env) is None)
+
+
 def answer_domain_conversation(messages: list[dict], mistake: str) -> str:
-    """Reply to a domain request (first turn: maybe with the mistake) or a repair request."""
+    """Reply to a domain request (maybe with the mistake), or hand a repair request to the repair skill."""
+    from grail.offline.domain_repair import repair_domain  # it imports this module
+
     users = [m["content"] for m in messages if m.get("role") == "user"]
     request = next((u for u in users if is_domain_request(u)), None)
     if request is None:
         raise DomainPromptError("a repair request without the original domain request in the conversation")
-    first_turn = not any(m.get("role") == "assistant" for m in messages)
-    domain = compose_domain(request, mistake if first_turn else "none")
+    replies = [m["content"] for m in messages if m.get("role") == "assistant"]
+    if replies and not is_domain_request(users[-1]):
+        return repair_domain(request, replies[-1], users[-1])
+    domain = compose_domain(request, mistake)
     if "(define" not in domain:
         return domain
-    return f"Here is the PDDL domain.\n\n```pddl\n{domain}```\n"
+    return f"Here is the PDDL domain.\n{left_out_lines(request)}\n```pddl\n{domain}```\n"
 
 
 class DomainSkill:

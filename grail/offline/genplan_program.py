@@ -268,9 +268,3 @@ def program(domain: DomainModel, faults: frozenset[str] = frozenset()) -> str:
     for name, (right, wrong) in _FUNCTIONS.items():
         parts.append(wrong if name in wrong_functions and wrong else right)
     return "\n\n".join(parts)
-
-
-def faults_in(program_text: str) -> frozenset[str]:
-    """Which of the known mistakes a program still holds (each is a whole wrong function text)."""
-    return frozenset(f for f, (name, _) in MISTAKES.items() if _FUNCTIONS[name][1] in program_text)
-

@@ -10,14 +10,15 @@ It answers the three prompts of the Silver et al. (2024) style dialogue, from th
    problem's own atoms. The code is generic: nothing in it knows about mazes, cells or
    directions; another domain gives another ``ACTIONS`` table;
 3. a debug request (``prompts/genplan_debug.txt``): it reads the feedback (the category, the line
-   numbers and function names of a traceback), finds the function of its previous program the
-   feedback points at, and rewrites that function. A function the feedback does not point at is
-   left as it was; when it finds nothing to change it says so and returns the same program.
+   numbers and function names of a traceback, names not defined), finds the functions of its
+   previous program the feedback points at, and rewrites the first of them that differs from how
+   it writes that function (or adds a function the feedback says is missing). A function the
+   feedback does not point at is left as it was; when it finds nothing to change it says so and
+   returns the same program. It never learns which mistake a program holds.
 
 The setting ``genplan_mistake`` makes the FIRST program carry one realistic mistake (see
-:data:`~grail.offline.mistakes.MISTAKES`; each produces one feedback category). ``walk`` goes through all of them: the
-program of attempt k (counted from the conversation) carries the k-th mistake, while the fix of
-the previous one is still derived from the feedback, so every category is met once in turn.
+:data:`~grail.offline.mistakes.MISTAKES`; each produces one feedback category); the debugging
+that follows is the same evidence-driven one.
 """
 
 from __future__ import annotations
@@ -25,9 +26,8 @@ from __future__ import annotations
 import re
 from typing import Any
 
-from grail.offline.genplan_domain import GenplanPromptError, read_domain, summary
-from grail.offline.genplan_program import faults_in, program
-from grail.offline.mistakes import MISTAKES
+from grail.offline.genplan_domain import DomainModel, GenplanPromptError, read_domain, summary
+from grail.offline.genplan_program import program
 from grail.offline.settings import OfflineSettings, plain_conversation
 
 # Which functions each feedback category makes the responder look at (a traceback adds its own).
@@ -100,6 +100,56 @@ def _fenced(code: str) -> str:
     return f"```python\n{code}```\n"
 
 
+def functions_of(program_text: str) -> dict[str, str]:
+    """Each top-level function of a program: name -> its text (from ``def`` to the next top-level line)."""
+    lines, found, current = program_text.splitlines(keepends=True), {}, None
+    for line in lines:
+        header = re.match(r"def (\w+)\(", line)
+        if header:
+            current = header.group(1)
+            found[current] = line
+        elif current and (not line.strip() or line[0].isspace()):
+            found[current] += line
+        else:
+            current = None
+    return {name: text.rstrip("\n") + "\n" for name, text in found.items()}
+
+
+def _missing_names(feedback: str) -> list[str]:
+    """Names the feedback says are not defined (NameError, or a program without get_plan)."""
+    names = re.findall(r"name '(\w+)' is not defined", feedback)
+    if re.search(r"code block defining get_plan|no function get_plan|has no get_plan", feedback):
+        names.append("get_plan")
+    return list(dict.fromkeys(names))
+
+
+def debug(domain: DomainModel, previous: str, feedback: str) -> str:
+    """The reply to a debug request: the functions the feedback points at, rewritten where they differ
+    from how this responder writes them; missing functions it names, added. Nothing else changes.
+
+    What it sees: the previous program and the feedback. It does not know which mistake a
+    program holds; a function the feedback does not point at is left as it was.
+    """
+    own = functions_of(program(domain))
+    have = functions_of(previous)
+    suspects = implicated(feedback, previous)
+    missing = [name for name in _missing_names(feedback) if name in own and name not in have]
+    rewritten = next((name for name in suspects if name in own and name in have and have[name] != own[name]), None)
+    category = re.search(r"Failure category: ([^\n.]+)", feedback)
+    note = (f"Debug (offline skill genplan_debug). Read from the feedback: category "
+            f"{category.group(1) if category else 'none'}; it points at "
+            f"{', '.join(suspects) or 'no function'}" + (f"; missing: {', '.join(missing)}" if missing else "") + ".")
+    if rewritten is None and not missing:
+        return (f"{note} I do not see what to change there, so the program is the same.\n\n{_fenced(previous)}")
+    fixed = previous
+    if rewritten:
+        fixed = fixed.replace(have[rewritten], own[rewritten], 1)
+    for name in missing:
+        fixed = fixed.rstrip("\n") + "\n\n\n" + own[name]
+    changes = ([f"rewrote {rewritten}"] if rewritten else []) + [f"added {name}" for name in missing]
+    return f"{note} Changed: {', '.join(changes)}. Here is the corrected program.\n\n{_fenced(fixed)}"
+
+
 def answer_conversation(messages: list[dict], mistake: str) -> str:
     """Reply to the strategy request, the code request or a debug request, from the conversation."""
     users = [m["content"] for m in messages if m.get("role") == "user"]
@@ -110,26 +160,14 @@ def answer_conversation(messages: list[dict], mistake: str) -> str:
     last = users[-1]
     if is_strategy_request(last):
         return summary(domain)
+    if is_code_request(last):
+        faults = frozenset({mistake} - {"none"})
+        return "Here is the program, following the strategy above.\n\n" + _fenced(program(domain, faults))
     programs = [found.group(1) for m in messages if m.get("role") == "assistant"
                 for found in [_PYTHON_BLOCK.search(str(m.get("content") or ""))] if found]
-    walking = list(MISTAKES)[len(programs)] if mistake == "walk" and len(programs) < len(MISTAKES) else None
-    if is_code_request(last):
-        first = walking if mistake == "walk" else (None if mistake == "none" else mistake)
-        faults = frozenset({first} - {None})
-        return "Here is the program, following the strategy above.\n\n" + _fenced(program(domain, faults))
     if not programs:
         raise GenplanPromptError("a debug request without an earlier program in the conversation")
-    previous = programs[-1]
-    remaining = faults_in(previous)
-    suspects = implicated(last, previous)
-    fixed = next((f for name in suspects for f in remaining if MISTAKES[f][0] == name), None)
-    if fixed is None:
-        where = ", ".join(suspects) or "no function"
-        return (f"The feedback points at {where}; I do not see what to change there, so the program is the same."
-                f"\n\n{_fenced(previous)}")
-    faults = (remaining - {fixed}) | ({walking} if walking else set())
-    return (f"Thank you. The failure comes from {MISTAKES[fixed][0]}: {MISTAKES[fixed][1]}. "
-            f"Here is the corrected program.\n\n" + _fenced(program(domain, frozenset(faults))))
+    return debug(domain, programs[-1], last)
 
 
 class GenplanSkill:

@@ -18,5 +18,5 @@ MISTAKES: dict[str, tuple[str, str]] = {
                                   "and the rest of the precondition")),
     "goal": ("extract_plan", "extract_plan dropped the last step of the path"),
 }
-GENPLAN_MISTAKES: tuple[str, ...] = ("none", *MISTAKES, "walk")
-"""``llm.offline.genplan_mistake``: the first program's mistake; ``walk`` makes each in turn."""
+GENPLAN_MISTAKES: tuple[str, ...] = ("none", *MISTAKES)
+"""``llm.offline.genplan_mistake``: the first program carries this mistake (the debugging never learns which)."""

@@ -29,6 +29,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from pddl.core import Domain
 
+from grail.report.figures import save_figure
 from grail.errors import ConfigError, InputError, PlanningError
 from grail.tasks.grid import DIRECTIONS, Cell, cell_name, cells_visited
 from grail.tasks.maze import Maze, cell_center, draw_maze, to_problem_pddl
@@ -327,6 +328,19 @@ def _atom_values(state: frozenset[str], predicate: str) -> str:
     return "+".join(values) or "none"
 
 
+def _predictions(domain: Domain, domain_text: str, maze: Maze, action: str) -> list[tuple[str, str]]:
+    """The (cell, heading) outcomes the domain predicts for one action from the maze's start (sorted, unique)."""
+    problem = _maze_problem(domain, domain_text, maze, "semantic_check")
+    return sorted({(_atom_values(state, "at"), _atom_values(state, "facing"))
+                   for _, state in successors(domain, problem, action)})
+
+
+def _predicted(predictions: list[tuple[str, str]]) -> tuple[str, str]:
+    if not predictions:
+        return "not applicable", "not applicable"
+    return " | ".join(cell for cell, _ in predictions), " | ".join(facing for _, facing in predictions)
+
+
 def semantic_check(
     domain_text: str,
     primitives: Mapping[str, MotorPrimitive],
@@ -341,47 +355,92 @@ def semantic_check(
     """Check the domain's meaning against the simulator: does each action do what its PDDL says?
 
     A domain can be valid PDDL, solve every maze, and still mean something else than the robot
-    does (turnleft bound to a right turn, a move that goes backwards). For each named action and
-    each start heading, the robot stands at the centre of an open 3x3 maze, the action's motor
-    primitive runs ONCE (no correction unless asked), and the cell and heading it ends in are
-    compared with the PDDL prediction: the ``(at ...)`` and ``(facing ...)`` atoms of the state
-    :func:`grail.pddl.validate.successors` gives for that action in that start state. When no
-    grounding applies, the prediction is "not applicable" (and ``agree`` is False: the domain
-    forbids what the robot can do); several differing predictions are joined by " | " (also a
-    disagreement). One row per (action, start heading).
+    does (turnleft bound to a right turn, a move that goes backwards, a move through walls). For
+    each named action and each start heading, the robot stands at the centre of an open 3x3
+    maze, the action's motor primitive runs ONCE (no correction unless asked), and the cell and
+    heading it ends in are compared with the PDDL prediction: the ``(at ...)`` and ``(facing
+    ...)`` atoms of the state :func:`grail.pddl.validate.successors` gives for that action in that
+    start state. When no grounding applies, the prediction is "not applicable" (and ``agree`` is
+    False: the domain forbids what the robot can do); several differing predictions are joined by
+    " | " (also a disagreement). When the primitive took the robot into a neighbouring cell, it
+    runs once more with the four neighbours blocked (``blocked_cell``): the robot hits the wall
+    of the cell it drove at, and a domain agrees only if the action is then not applicable, or
+    predicts the cell the robot stayed in. One row per (action, start heading[, blocked]).
     """
     domain = parse_domain_text(domain_text)
     known = _primitives_for(action_names, primitives, robot)
     centre = (1, 1)
-    open_maze = Maze(3, 3, frozenset(), centre, (0, 0), "up")
-    world, walls = _maze_world(open_maze, cell_size_m, robot, physics_hz, world_factory)
+    neighbours = frozenset({(0, 1), (1, 0), (1, 2), (2, 1)})
+    worlds: dict[bool, tuple[MazeWorld, list[int]]] = {}
     rows = []
-    with world:
+
+    def drive(action: str, heading: str, walled: bool) -> tuple[_Driver, Maze]:
+        maze = Maze(3, 3, neighbours if walled else frozenset(), centre, (0, 0), heading)
+        if walled not in worlds:
+            worlds[walled] = _maze_world(maze, cell_size_m, robot, physics_hz, world_factory)
+        world, walls = worlds[walled]
+        world.reset_pose(*cell_center(centre, cell_size_m), YAWS[heading])
+        driver = _Driver(world, walls, maze, cell_size_m, rate_hz)
+        driver.run(known[action.lower()])
+        if correction:
+            driver.correct()
+        return driver, maze
+
+    def case(action: str, heading: str, walled: bool) -> tuple[dict, Cell]:
+        """One row and the cell the robot ended in (walled: every neighbour blocked)."""
+        driver, maze = drive(action, heading, walled)
+        predictions = _predictions(domain, domain_text, maze, action)
+        cell, observed_heading = driver.observed()
+        observed = (cell_name(cell) if maze.in_grid(cell) else "outside", observed_heading)
+        predicted_cell, predicted_heading = _predicted(predictions)
+        in_order = (not predictions or (predictions == [observed] and maze.is_open(cell))) if walled else \
+            predictions == [observed]
+        return {"action": action, "start_cell": cell_name(centre), "start_heading": heading, "blocked_cell": "",
+                "predicted_cell": predicted_cell, "predicted_heading": predicted_heading, "observed_cell": observed[0],
+                "observed_heading": observed[1], "touched_wall": bool(walled and driver.touched_wall),
+                "agree": in_order}, cell
+
+    try:
         for action in action_names:
             for heading in DIRECTIONS:
-                maze = Maze(3, 3, frozenset(), centre, (0, 0), heading)
-                problem = _maze_problem(domain, domain_text, maze, "semantic_check")
-                predictions = sorted({(_atom_values(state, "at"), _atom_values(state, "facing"))
-                                      for _, state in successors(domain, problem, action)})
-                if not predictions:
-                    predicted_cell = predicted_heading = "not applicable"
-                else:
-                    predicted_cell = " | ".join(cell for cell, _ in predictions)
-                    predicted_heading = " | ".join(facing for _, facing in predictions)
-                world.reset_pose(*cell_center(centre, cell_size_m), YAWS[heading])
-                driver = _Driver(world, walls, maze, cell_size_m, rate_hz)
-                driver.run(known[action.lower()])
-                if correction:
-                    driver.correct()
-                cell, observed_heading = driver.observed()
-                observed_cell = cell_name(cell) if maze.in_grid(cell) else "outside"
-                rows.append({
-                    "action": action, "start_cell": cell_name(centre), "start_heading": heading,
-                    "predicted_cell": predicted_cell, "predicted_heading": predicted_heading,
-                    "observed_cell": observed_cell, "observed_heading": observed_heading,
-                    "agree": len(predictions) == 1 and predictions[0] == (observed_cell, observed_heading),
-                })
+                row, cell = case(action, heading, walled=False)
+                rows.append(row)
+                if cell in neighbours:
+                    rows.append({**case(action, heading, walled=True)[0], "blocked_cell": cell_name(cell)})
+    finally:
+        for world, _ in worlds.values():
+            world.close()
     return pd.DataFrame(rows)
+
+
+def disagreements(table: pd.DataFrame, labels: Mapping[str, str] | None = None) -> list[str]:
+    """Each row of a semantic check where the domain and the robot differ, in words (one line each).
+
+    ``labels`` names the symbol whose primitive drove each action (action -> symbol name).
+    """
+    labels = {k.lower(): v for k, v in (labels or {}).items()}
+    lines = []
+    for row in table[~table["agree"].astype(bool)].to_dict("records"):
+        action = str(row["action"])
+        start = f"{action} from {row['start_cell']} facing {row['start_heading']}"
+        if row.get("blocked_cell"):
+            start += f" with {row['blocked_cell']} blocked"
+        outcomes = [f"{cell} facing {heading}" for cell, heading in
+                    zip(str(row["predicted_cell"]).split(" | "), str(row["predicted_heading"]).split(" | "))]
+        if row["predicted_cell"] == "not applicable":
+            predicts = "is not applicable in the domain"
+        elif len(outcomes) > 1:
+            predicts = f"allows {len(outcomes)} outcomes ({', '.join(outcomes)})"
+        else:
+            predicts = f"predicts {outcomes[0]}"
+        primitive = f"the robot, driven with the '{labels.get(action.lower(), action)}' primitive,"
+        if row.get("blocked_cell") and row.get("touched_wall"):
+            observed = (f"{primitive} hit the wall of the blocked cell {row['blocked_cell']} and stayed in "
+                        f"{row['observed_cell']} facing {row['observed_heading']}")
+        else:
+            observed = f"{primitive} ended in {row['observed_cell']} facing {row['observed_heading']}"
+        lines.append(f"{start} {predicts}; {observed}.")
+    return lines
 
 
 def agreement(table: pd.DataFrame) -> dict[str, float]:
@@ -409,6 +468,4 @@ def path_figure(maze: Maze, result: ExecutionResult, path: Path) -> Path:
     ax.set_title(f"Plan executed in {result.backend}: {verdict}" + (" (touched a wall)" if result.touched_wall else ""),
                  fontsize=9)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.02), ncol=3, fontsize=8, frameon=False)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    return Path(path)
+    return save_figure(fig, path)

@@ -11,13 +11,16 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Sequence
 
 from grail.domain_generation import DomainResult, domain_prompt, generate_domain
 from grail.pddl.fast_downward import PlanResult
 from grail.pddl.validate import ValidationResult, parse_domain_text, parse_problem_text, validate_plan
 from grail.stages.base import RunContext, StageResult
+from grail.sim import maze_world
+from grail.symbols.grounding import GroundedSymbol, MotorPrimitive
 from grail.symbols.stage import SymbolStageResult
+from grail.tasks.maze import MazeTask
 from grail.tasks.base import TaskFamily
 from grail.templates import load_template
 
@@ -48,6 +51,46 @@ def check_plans(domain_text: str, problems: list[str], results: list[PlanResult]
             for p, r in zip(problems, results)]
 
 
+def _drivable(ctx: RunContext) -> bool:
+    """Whether the simulator can check the domain's meaning: a maze task, a simulator world, the check on."""
+    return (isinstance(ctx.part("task"), MazeTask) and bool(ctx.cfg.execution.semantic_check)
+            and getattr(ctx.part("simulator"), "world_factory", None) is not None)
+
+
+@dataclass
+class SemanticGate:
+    """The simulator's semantic check as a gate of the domain loop: a domain whose actions do not do
+    what the robot's primitives do is rejected, with each disagreement in words.
+
+    The execution stage runs the same check again on the accepted domain, as its report.
+    """
+
+    primitives: dict[str, MotorPrimitive]  # PDDL action (the symbol's identifier) -> its motor primitive
+    labels: dict[str, str]  # PDDL action -> symbol name
+    sim_kwargs: dict[str, Any]
+
+    @classmethod
+    def for_run(cls, ctx: RunContext, symbols: Sequence[GroundedSymbol]) -> "SemanticGate":
+        cfg = ctx.cfg
+        moving = [s for s in symbols if not s.is_null and s.primitive]
+        return cls({s.identifier: s.primitive for s in moving}, {s.identifier: s.name for s in moving},
+                   {"cell_size_m": cfg.symbols.grounding.cell_size_m, "rate_hz": cfg.simulator.rate_hz,
+                    "robot": cfg.simulator.robot, "physics_hz": cfg.simulator.physics_hz,
+                    "world_factory": ctx.part("simulator").world_factory})
+
+    def __call__(self, domain_text: str) -> str | None:
+        actions = {a.name.lower() for a in parse_domain_text(domain_text).actions}
+        named = sorted(a for a in self.primitives if a.lower() in actions)
+        table = maze_world.semantic_check(domain_text, self.primitives, named, **self.sim_kwargs)
+        lines = maze_world.disagreements(table, self.labels)
+        if not lines:
+            return None
+        return (f"The semantic check disagrees in {len(lines)} of {len(table)} cases, first: {lines[0]}\n"
+                "The simulator drove each action's motor primitive once from the centre of a 3x3 maze (open, then "
+                "with the cell it reached blocked); where the domain predicts something else:\n"
+                + "\n".join(f"- {line}" for line in lines))
+
+
 class DomainStage:
     name = "domain"
     config_key = "domain"
@@ -59,9 +102,10 @@ class DomainStage:
         symbols = ctx.get(SymbolStageResult).symbols
         prompt = domain_prompt(load_template(ctx.prompts_dir, cfg.prompt), load_template(ctx.prompts_dir, task.human_info),
                                symbols, task.domain_name)
+        gates = [SemanticGate.for_run(ctx, symbols)] if _drivable(ctx) else []
         result = generate_domain(ctx.part("client"), prompt, load_template(ctx.prompts_dir, cfg.repair_prompt), symbols,
                                  task, ctx.part("validator"), cfg.max_repairs, ctx.run_dir / "domain_attempts",
-                                 ctx.progress)
+                                 ctx.progress, gates)
         problems = task.problems(result.domain_text)
         outcome = DomainOutcome(result, task, problems, result.plans, check_plans(result.domain_text, problems, result.plans))
         files = {"domain": ctx.run_dir / "domain.pddl", "action_map": ctx.run_dir / "action_map.json"}
@@ -76,6 +120,7 @@ class DomainStage:
                    "tasks": float(len(problems)), "tasks_solved_by_validator": float(outcome.n_solved)}
         summary = [f"PDDL domain: actions {', '.join(sorted(result.action_map.values()))}; "
                    f"accepted after {result.repairs} repair round(s)"]
+        summary += [f"  left out: '{name}': {reason}" for name, reason in result.left_out.items()]
         return StageResult(outcome, files, metrics, summary)
 
 

@@ -1,0 +1,22 @@
+"""The app's config composed as ``grail`` composes it, for tools that build single parts (nothing is run)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from grail.config import REPO_ROOT
+
+PROMPTS = REPO_ROOT / "prompts"
+
+
+def compose(*overrides: str) -> Any:
+    """The resolved config for these command-line overrides."""
+    from hydra import compose as hydra_compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    from grail.config import CONF_DIR, register_configs
+
+    register_configs()
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return hydra_compose(config_name="config", overrides=list(overrides))

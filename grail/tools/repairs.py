@@ -1,0 +1,237 @@
+"""``make repairs``: start each feedback loop from a mistake nobody planted, and print what happened.
+
+For every mutation of :mod:`grail.tools.mutations`, a loopback OpenAI-compatible server
+(:class:`MutatingServer`, built on :class:`grail.faults.FaultServer`) answers the loop's first
+request with the offline responder's own reply broken by the mutation, and every later request
+with the responder's reply to the conversation as it stands. GRAIL reaches it as it reaches any
+server (``llm=openai_compatible``), so the responder meets the mistake only as its "earlier
+reply" in the conversation, followed by the checker's feedback. The domain loop runs with the
+default symbols of ``grail`` (move forward 0.15 m/s for 6.67 s, turns of pi/4 rad/s for 2 s), the
+simulator's semantic check as a gate and Fast Downward on small mazes; the program loop runs
+the generalized planner on its training mazes.
+
+A row: the mutation, whether the checker caught it, the feedback's first line (for a semantic
+disagreement, its first case), the repair rounds used and whether the loop ended with an
+accepted domain or program; a loop that cannot repair ends with the one-line error it raised.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from grail.errors import PlanningError
+from grail.faults import API_KEY_ENV, DRILL_KEY, FaultServer
+from grail.offline.domain_skill import is_domain_request
+from grail.offline.genplan_skill import is_code_request
+from grail.offline.settings import message_text
+from grail.tools.mutations import DOMAIN_MUTATIONS, PROGRAM_MUTATIONS, Mutation, program_reply
+
+MAX_REPAIRS = 3
+
+
+class MutatingServer(FaultServer):
+    """A loopback OpenAI-compatible server whose answer to the first matching request is broken by ``mutate``.
+
+    ``first(messages)`` says which request is the loop's first; its reply (the responder's own,
+    accepted one) goes through ``mutate``. Every other request gets the responder's reply.
+    """
+
+    def __init__(self, first: Callable[[list[dict]], bool], mutate: Callable[[str], str]) -> None:
+        super().__init__()
+        self.first, self.mutate, self.mutated = first, mutate, 0
+
+    def chat_reply(self, body: dict) -> tuple[dict, str]:
+        reply, text = super().chat_reply(body)
+        if self.first(body.get("messages") or []):
+            text = self.mutate(text)
+            reply["choices"][0]["message"]["content"] = text
+            self.mutated += 1
+        return reply, text
+
+
+def first_domain_request(messages: list[dict]) -> bool:
+    users = [message_text(m) for m in messages if m.get("role") == "user"]
+    return len(users) == 1 and is_domain_request(users[0])
+
+
+def first_code_request(messages: list[dict]) -> bool:
+    users = [message_text(m) for m in messages if m.get("role") == "user"]
+    return bool(users) and is_code_request(users[-1]) and not any(m.get("role") == "assistant" and "```python" in
+                                                                    message_text(m) for m in messages)
+
+
+def domain_of(reply: str) -> str:
+    found = re.search(r"```pddl\s*\n(.*?)```", reply, re.DOTALL)
+    if not found:
+        raise ValueError("the responder's reply holds no ```pddl block")
+    return found.group(1)
+
+
+def program_of(reply: str) -> str:
+    found = re.search(r"```python\s*\n(.*?)```", reply, re.DOTALL)
+    if not found:
+        raise ValueError("the responder's reply holds no ```python block")
+    return found.group(1)
+
+
+@dataclass
+class Row:
+    loop: str  # "domain" or "program"
+    kind: str
+    what: str
+    caught: bool
+    feedback: str  # the first line naming the mistake
+    rounds: int
+    repaired: bool
+    error: str = ""  # the loop's one-line error when it ended without a result
+
+
+def server_client(server: MutatingServer, cache_dir: Path):
+    from grail.config import build
+    from grail.tools.compose import compose
+
+    os.environ.setdefault(API_KEY_ENV, DRILL_KEY)
+    return build(compose("llm=openai_compatible", f"llm.api_base={server.url}", f"llm.cache_dir={cache_dir}",
+                         "progress=false").llm)
+
+
+def _first_named_line(feedback: str) -> str:
+    lines = [line for line in feedback.splitlines() if line.strip()]
+    if not lines:
+        return ""
+    return lines[0].split(", first: ")[-1] if lines[0].startswith("The semantic check") else lines[0]
+
+
+def default_symbols():
+    """The four symbols ``grail`` grounds by default, with their motor primitives (see the module docstring)."""
+    from grail.symbols.grounding import ChannelStats, GroundedSymbol, MotorPrimitive, identifier
+
+    def moving(name: str, channel: str, description: str, mean: float, unit: str, seconds: float, kind: str,
+               step: str) -> GroundedSymbol:
+        sign = "positive" if mean > 0 else "negative"
+        meaning = f"{sign} {description}, about {abs(mean):.2f} {unit} (sd 0.02)"
+        return GroundedSymbol(0, name, identifier(name), meaning, False, 100,
+                              [ChannelStats(channel, description, unit, mean, 0.02, True)],
+                              MotorPrimitive({channel: mean}, seconds, kind, step))
+
+    still = GroundedSymbol(0, "stand still", "stand_still", "no motion: every velocity near zero", True, 100, [],
+                           MotorPrimitive({}, 1.0, "null", "stand still for 1 s"))
+    return [still,
+            moving("move forward", "u", "x body axis linear velocity", 0.15, "m/s", 6.67, "translation", "one cell (1 m)"),
+            moving("turn left", "wz", "z body axis angular velocity", 0.785, "rad/s", 2.0, "rotation", "a 90 degree turn"),
+            moving("turn right", "wz", "z body axis angular velocity", -0.785, "rad/s", 2.0, "rotation",
+                   "a 90 degree turn")]
+
+
+def domain_row(mutation: Mutation, workdir: Path, max_repairs: int = MAX_REPAIRS) -> Row:
+    """Run the domain loop from the mutated first reply."""
+    from grail.config import build
+    from grail.domain_generation import domain_prompt, generate_domain
+    from grail.sim.pybullet_sim import PyBulletWorld
+    from grail.stages.domain import SemanticGate
+    from grail.templates import load_template
+    from grail.tools.compose import PROMPTS, compose
+
+    symbols = default_symbols()
+    cfg = compose("task.n=3", "task.rows=6", "task.cols=6", "task.min_distance=null")
+    task, validator = build(cfg.task), build(cfg.validator)
+    moving = [s for s in symbols if not s.is_null]
+    gate = SemanticGate({s.identifier: s.primitive for s in moving}, {s.identifier: s.name for s in moving},
+                        {"cell_size_m": 1.0, "rate_hz": 20.0, "robot": "diffdrive", "physics_hz": 240,
+                         "world_factory": PyBulletWorld})
+    prompt = domain_prompt(load_template(PROMPTS, "domain.txt"), load_template(PROMPTS, task.human_info), symbols,
+                           task.domain_name)
+    server = MutatingServer(first_domain_request,
+                            lambda reply: mutation.apply(domain_of(reply)))
+    attempts = workdir / "domain_attempts"
+    with server:
+        client = server_client(server, workdir / "cache")
+        try:
+            result = generate_domain(client, prompt, load_template(PROMPTS, "domain_repair.txt"), symbols, task,
+                                     validator, max_repairs, attempts, gates=[gate])
+            first_errors, rounds, repaired, error = result.attempts[0].errors, result.repairs, True, ""
+        except PlanningError as exc:
+            first = attempts / "round0_errors.txt"
+            first_errors = first.read_text() if first.is_file() else None
+            rounds, repaired, error = max_repairs, False, str(exc)
+    return Row("domain", mutation.kind, mutation.what, bool(first_errors), _first_named_line(first_errors or ""),
+               rounds, repaired, error)
+
+
+def program_row(mutation: Mutation, workdir: Path, max_debug: int = MAX_REPAIRS) -> Row:
+    """Run the generalized planner's dialogue from the mutated first program."""
+    from grail.config import build
+    from grail.tools.compose import PROMPTS, compose
+
+    cfg = compose("planner=generalized", f"planner.max_debug={max_debug}", "planner.n_training=2",
+                  "planner.time_limit_s=1.0", "planner.workers=1")
+    planner, task = build(cfg.planner), build(cfg.task)
+    from grail.offline.domain_skill import compose_domain  # the accepted default domain, as the domain loop gives it
+    from grail.domain_generation import domain_prompt
+    from grail.templates import load_template
+
+    domain_text = compose_domain(domain_prompt(load_template(PROMPTS, "domain.txt"),
+                                               load_template(PROMPTS, task.human_info), default_symbols(),
+                                               task.domain_name))
+    training = task.problems(domain_text, task.training_instances(2))
+    server = MutatingServer(first_code_request,
+                            lambda reply: program_reply(mutation.apply(program_of(reply))))
+    out = workdir / "genplan"
+    with server:
+        client = server_client(server, workdir / "cache")
+        try:
+            synthesis = planner.synthesize(domain_text, training, client, PROMPTS, out)
+            rounds, repaired, error = synthesis.debug_rounds, True, ""
+        except PlanningError as exc:
+            rounds, repaired, error = max_debug, False, str(exc)
+    feedback = out / "round0_feedback.txt"
+    text = feedback.read_text() if feedback.is_file() else ""
+    first = next((line for line in text.splitlines() if line.startswith("Failure category:")), "")
+    evidence = " ".join(line.strip() for line in text.split("Results on all training problems:")[0].splitlines()[2:]
+                        if line.strip())
+    return Row("program", mutation.kind, mutation.what, bool(text), f"{first} {evidence}".strip(), rounds, repaired,
+               error)
+
+
+def table(rows: list[Row], width: int = 110) -> str:
+    """The rows as the README shows them."""
+    def cut(text: str) -> str:
+        return text if len(text) <= width else text[: width - 3] + "..."
+
+    lines = ["| loop | mutation | caught | feedback (first line) | rounds | repaired |", "|---|---|---|---|---|---|"]
+    for r in rows:
+        outcome = "yes" if r.repaired else f"no: {cut(r.error)}"
+        lines.append(f"| {r.loop} | {r.kind} | {'yes' if r.caught else 'no'} | {cut(r.feedback).replace('|', '/')} | "
+                     f"{r.rounds} | {outcome.replace('|', '/')} |")
+    caught = sum(r.caught for r in rows)
+    repaired = sum(r.repaired for r in rows)
+    lines += ["", f"{len(rows)} mutations: {caught} caught, {repaired} repaired within {MAX_REPAIRS} round(s)"]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m grail.tools.repairs", description=__doc__.splitlines()[0])
+    parser.add_argument("--only", nargs="*", default=None, help="mutation kinds to run (default: all)")
+    args = parser.parse_args(argv)
+    os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
+    rows: list[Row] = []
+    with tempfile.TemporaryDirectory(prefix="grail-repairs-") as tmp:
+        for loop, mutations, run in (("domain", DOMAIN_MUTATIONS, domain_row), ("program", PROGRAM_MUTATIONS, program_row)):
+            for mutation in mutations:
+                if args.only is None or mutation.kind in args.only:
+                    rows.append(run(mutation, Path(tmp) / f"{loop}-{mutation.kind}"))
+                    print(f"{loop} {mutation.kind}: {'repaired' if rows[-1].repaired else 'not repaired'}",
+                          file=sys.stderr, flush=True)
+    print(table(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
