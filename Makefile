@@ -56,8 +56,9 @@ repairs: $(RUN_STAMP) ## start each feedback loop from a mistake nobody planted;
 bench: $(RUN_STAMP) ## speed and memory figures, side by side (SECTIONS="validation analysis genplan")
 	$(PY) -m grail.bench $(SECTIONS)
 
-ui: $(RUN_STAMP) ## the MLflow UI on the project's run store (http://127.0.0.1:5000)
-	$(VENV)/bin/mlflow ui --backend-store-uri sqlite:///$(CURDIR)/outputs/mlflow.db --host 127.0.0.1 --port 5000
+PORT ?= 5000
+ui: $(RUN_STAMP) ## the MLflow UI on the run store, one worker, on the runs page (make ui PORT=5001)
+	$(PY) -m grail.ui --store $(CURDIR)/outputs/mlflow.db --port $(PORT)
 
 clean: ## remove run outputs (keeps the LLM response store)
 	rm -rf outputs/runs outputs/multirun
