@@ -315,7 +315,7 @@ class ExecutionConfig:
 @dataclass
 class AnalysisConfig:
     enabled: bool = True
-    often_share: float = bounded(0.9, gt=0, le=1)  # share of all plan steps from which a rule is "often used"
+    often_share: Optional[float] = bounded(None, gt=0, le=1)  # "often used" from this share of all steps; null = 1/(rules)
     never_share: float = bounded(0.0, ge=0, lt=1)  # a rule at or below this share of steps is "never used"
     ablate: str = bounded("rarely", choices=("rarely", "all"))  # which rules the sensitivity analysis removes
     penalty: float = bounded(500.0, gt=0)  # cost of a task that becomes unsolvable or times out

@@ -24,7 +24,7 @@ import pandas as pd
 import pytest
 from conftest import REPO, run_grail
 
-from grail.analysis.frequency import frequency_table
+from grail.analysis.frequency import class_rule, frequency_table
 from grail.analysis.prune import choose_pruning
 from grail.analysis.ranking import rank_rules
 from grail.analysis.rules import domain_rules, without_rules
@@ -80,6 +80,19 @@ def test_default_weights_and_scale_give_the_papers_fig10b_from_its_fig10a() -> N
     assert ranking["importance"].round(6).tolist() == [1918, 45, 18]
 
 
+def test_default_classes_match_what_a_reader_calls_often_and_rarely() -> None:
+    """The pipeline's mazes: move forward makes 456 of 592 steps (77 %), the turns 74 and 62."""
+    plans = [["(move_forward)"] * 456 + ["(turn_left)"] * 74 + ["(turn_right)"] * 62]
+    usage = rule_usage(plans, ["move_forward", "turn_left", "turn_right", "wait"])
+    analysis, _ = _configs()
+    table = frequency_table(usage, analysis.often_share, analysis.never_share)
+    assert table["class"].to_dict() == {"move_forward": "often", "turn_left": "rarely", "turn_right": "rarely",
+                                        "wait": "never"}
+    assert class_rule(analysis.often_share, analysis.never_share, 4) == (
+        "a rule is often used when it makes up at least 25.0% of all plan steps (an even split among the 4 rules), "
+        "never used when it is in no plan, rarely used otherwise")
+
+
 def test_frequency_classes_follow_the_thresholds() -> None:
     usage = rule_usage([["(a)"] * 9 + ["(b)"], ["(a)"] * 10], ["a", "b", "c"])
     table = frequency_table(usage, often_share=0.9, never_share=0.0)
@@ -108,7 +121,7 @@ def maze_analysis(tmp_path_factory: pytest.TempPathFactory):
     mazes = generate_mazes(n=8, rows=10, cols=10, seed=0, min_distance=18)
     problems = [to_problem_pddl(m, "simple_maze", f"maze{i:03d}", domain_constants=declared_constants(MAZE_DOMAIN))
                 for i, m in enumerate(mazes, start=1)]
-    analysis, objective = _configs("objective=compute_cost")
+    analysis, objective = _configs("objective=compute_cost", "analysis.ablate=all")  # move is "often": ablate it too
     planner = FastDownward()
     baseline = planner.solve_many(MAZE_DOMAIN, problems, progress=False)  # as the pipeline's domain stage hands them
     result = run_analysis_stage(MAZE_DOMAIN, problems, baseline, planner, analysis, objective,
@@ -162,7 +175,7 @@ def test_maze_planning_efficiency_keeps_every_rule_whose_removal_raises_cost(maz
 def test_gripper_ranking_by_hand_and_nothing_pruned(tmp_path: Path) -> None:
     out = tmp_path / "gripper"
     run = _analyze(str(DATA / "gripper" / "domain.pddl"), str(DATA / "gripper"), "tracking.enabled=false",
-                   "-o", str(out), outputs=tmp_path)
+                   "analysis.ablate=all", "-o", str(out), outputs=tmp_path)  # by hand: every rule removed in turn
     assert run.returncode == 0, run.stderr[-2000:]
     ranking = pd.read_csv(out / "analysis" / "fig10b_ranking.csv").set_index("rule")
     assert list(ranking.index) == ["drop", "move", "pick"]
@@ -178,7 +191,8 @@ BLOCKS_FAILED_WITHOUT = {"stack": 4, "unstack": 3, "pick-up": 2, "put-down": 1}
 
 def test_blocks_ranking_by_hand_and_the_useless_action_pruned(tmp_path: Path) -> None:
     out = tmp_path / "blocks"
-    run = _analyze(str(DATA / "blocks" / "domain.pddl"), str(DATA / "blocks"), "-o", str(out), outputs=tmp_path)
+    run = _analyze(str(DATA / "blocks" / "domain.pddl"), str(DATA / "blocks"), "analysis.often_share=0.9", "-o",
+                   str(out), outputs=tmp_path)  # by hand: every used rule rarely used, so ablated; admire never
     assert run.returncode == 0, run.stderr[-2000:]
     ranking = pd.read_csv(out / "analysis" / "fig10b_ranking.csv").set_index("rule")
     assert list(ranking.index) == BLOCKS_RANKING
@@ -237,7 +251,7 @@ def test_a_one_rule_domain_is_reported_and_kept(tmp_path: Path) -> None:
 
 def test_a_problem_for_another_domain_is_left_out_and_the_rest_analysed(tmp_path: Path) -> None:
     files = [*sorted((DATA / "gripper").glob("p*.pddl")), DATA / "blocks" / "p01-onto-table.pddl"]
-    analysis, objective = _configs()
+    analysis, objective = _configs("analysis.ablate=all")  # the ranking by hand: every rule removed in turn
     result = run_analysis_stage((DATA / "gripper" / "domain.pddl").read_text(), [f.read_text() for f in files], None,
                                 FastDownward(), analysis, objective, tmp_path, task_names=[f.stem for f in files])
     assert result.notes == ["problem p01-onto-table left out: it is for domain blocks, not gripper"]
@@ -281,7 +295,7 @@ def test_end_to_end_the_apps_own_maze_domain_ranks_move_forward_first(tmp_path: 
     assert app.returncode == 0, app.stderr[-3000:]
     (run_dir,) = [p for p in (tmp_path / "runs").glob("*/*") if p.is_dir()]
     run = _analyze(str(run_dir / "domain.pddl"), str(run_dir / "problems"), "objective=compute_cost",
-                   "tracking.enabled=false", "-o", str(tmp_path / "out"), outputs=tmp_path)
+                   "analysis.ablate=all", "tracking.enabled=false", "-o", str(tmp_path / "out"), outputs=tmp_path)
     assert run.returncode == 0, run.stderr[-2000:]
     ranking = pd.read_csv(tmp_path / "out" / "analysis" / "fig10b_ranking.csv").set_index("rule")
     assert list(ranking.index)[0] == "move_forward"

@@ -111,7 +111,8 @@ def test_figure_labels_follow_the_paper() -> None:
     assert figure_label("fig3bd_clustering") == ("Fig. 3B–D", "HDBSCAN on the raw odometry (B) and on the "
                                                  "scaled-arctangent transformed data (C, D).")
     assert figure_label("fig12x_new_panel") == ("Fig. 12X", "New panel")
-    assert figure_label("before_after") == ("before after", "")
+    label, caption = figure_label("before_after")
+    assert label == "before after" and caption.startswith("Before and after pruning")
 
 
 @pytest.mark.slow
@@ -124,3 +125,69 @@ def test_report_of_a_real_run_renders_its_figures(outputs: Path, tmp_path: Path)
     widths = rendered_widths(path, tmp_path)
     assert len(widths) == len(list(run.rglob("*.png"))) >= 3 and all(w > 0 for w in widths)
     assert "Fig. 3B–D" in path.read_text() and "HDBSCANClusterer" in path.read_text()
+
+
+def screenshot(html: Path, png: Path, workdir: Path, width: int = 1280) -> Path:
+    """A full-height screenshot of the page in headless Chromium (kept with the test's files)."""
+    chromium = shutil.which("chromium")
+    if chromium is None:
+        pytest.fail("chromium is not installed: `make test` installs it (apt-get install chromium)")
+    subprocess.run([chromium, *CHROMIUM_FLAGS, f"--user-data-dir={workdir / 'chromium-shot'}", "--hide-scrollbars",
+                    f"--window-size={width},4000", "--virtual-time-budget=15000", f"--screenshot={png}", html.as_uri()],
+                   capture_output=True, text=True, timeout=180)
+    return png
+
+
+OVERFLOW_PROBE = """<script>
+window.addEventListener('load', () => {
+  const p = document.createElement('pre'); p.id = 'overflow';
+  p.textContent = JSON.stringify([document.documentElement.scrollWidth, window.innerWidth]);
+  document.body.appendChild(p);
+});
+</script>"""
+
+
+def test_clusters_keep_their_colour_and_name_in_every_panel() -> None:
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    from grail.report.figures import _scatter, matched_palette
+
+    raw = np.array([0] * 50 + [1] * 30 + [-1] * 2)  # raw cluster 0 is the final cluster 2, raw 1 the final 0
+    final = np.array([2] * 50 + [0] * 30 + [-1] * 2)
+    assert matched_palette(raw, final) == {0: 2, 1: 0}
+    ax = Figure().subplots()
+    _scatter(ax, np.zeros((82, 2)), final, "D", ["u [m/s]", "wz [rad/s]"], None, {0: "move forward", 2: "stand still"})
+    assert "2 clusters, 2.4% noise" in ax.get_title()  # one decimal, as the run summary prints it
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["0: move forward", "2: stand still", "noise"]
+    assert ax.get_xlabel() == "u [m/s]"
+
+
+@pytest.mark.slow
+@pytest.mark.chromium
+def test_report_of_a_default_run_reads_well_in_chromium(outputs: Path, tmp_path: Path) -> None:
+    result = run_grail("execution.mazes=1", outputs=outputs)
+    assert result.returncode == 0, result.stderr[-3000:]
+    (run,) = (p for p in (outputs / "runs").glob("*/*") if p.is_dir())
+    assert "report.html" in result.stdout
+    html = (run / REPORT_NAME).read_text()
+    assert html.count("Rule usage (Fig. 9)") == 1 and "analysis/rule_usage.csv" not in html  # listed once
+    assert "Frequency classes: a rule is often used when it makes up at least 33.3% of all plan steps" in html
+    frequency = pd.read_csv(run / "analysis" / "frequency.csv", index_col="rule")
+    assert frequency.loc["move_forward", "class"] == "often" and frequency.loc["move_forward", "share"] > 0.7
+    accepted, pruned = html.index("Accepted domain (Fig. 6A)"), html.index("Pruned domain")
+    assert accepted < pruned and "Nothing pruned" in html  # the default objective keeps every rule
+    assert html.count("(define (domain") == 1  # the accepted domain only, no copy of it as the pruned one
+    assert "Before and after pruning" in html
+
+    probe = tmp_path / "overflow.html"
+    probe.write_text(html.replace("</body>", OVERFLOW_PROBE + "</body>"))
+    chromium = shutil.which("chromium")
+    dom = subprocess.run([chromium, *CHROMIUM_FLAGS, f"--user-data-dir={tmp_path / 'profile'}", "--window-size=1280,900",
+                          "--virtual-time-budget=15000", "--dump-dom", probe.as_uri()],
+                         capture_output=True, text=True, timeout=180).stdout
+    page_width, window_width = json.loads(re.search(r'<pre id="overflow">(.*?)</pre>', dom).group(1))
+    assert page_width <= window_width  # wide tables scroll inside their box, not the page
+    shot = screenshot(run / REPORT_NAME, tmp_path / "report.png", tmp_path)
+    print(f"report screenshot: {shot}")
+    assert shot.is_file() and shot.stat().st_size > 50_000

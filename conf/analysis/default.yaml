@@ -5,7 +5,8 @@ defaults:
   - /schema/analysis/default@_here_
   - _self_
 enabled: true
-often_share: 0.9        # a rule making up >= 90% of all plan steps is "often used": kept, not ablated
+often_share: null       # "often used" (kept, not ablated) from this share of all plan steps; null = an even
+                        # split, 1/(number of rules): 33% for 3 rules, so move forward (77%) is often, the turns rarely
 never_share: 0.0        # a rule at or below this share of steps is "never used" (0 = no use at all)
 ablate: rarely          # rarely: ablate the rarely used rules (as the paper); all: every rule
 penalty: 500            # cost of a task that becomes unsolvable or times out (the paper's 500)

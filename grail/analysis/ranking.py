@@ -73,25 +73,32 @@ def rank_rules(frequency: pd.DataFrame, scenarios: pd.DataFrame, n_tasks: int, f
 
 
 def ranking_figure(ranking: pd.DataFrame, frequency_weight: float, sensitivity_weight: float, path: Path) -> Path:
-    """Fig. 10B as bars: each rule's importance split into its weighted frequency and sensitivity parts."""
+    """Fig. 10B: frequency and sensitivity side by side, each on its own linear axis with its value
+    written at the bar, and the importance they add up to in the labels (stacked bars on one log
+    axis misstate the parts: the paper's 18 + 1900 would look like halves)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     shown = ranking.iloc[::-1]
-    labels = [f"{rank}. {rule} ({cls})" for rank, rule, cls in zip(shown["rank"], shown["rule"], shown["class"])]
-    frequency_part = frequency_weight * shown["frequency"]
-    sensitivity_part = (sensitivity_weight * shown["sensitivity"]).fillna(0.0)
-    fig, ax = plt.subplots(figsize=(7.5, 0.55 * len(ranking) + 1.5))
-    ax.barh(labels, frequency_part, color="#2ca02c", label="frequency part")
-    ax.barh(labels, sensitivity_part, left=frequency_part, color="#d62728", label="sensitivity part")
-    for y, total in enumerate(frequency_part + sensitivity_part):
-        ax.text(total, y, f" {total:.4g}", va="center", fontsize=8)
-    ax.set_xscale("symlog", linthresh=1.0)  # the paper's 18 vs 1918: both readable
-    ax.set_xlabel("importance (symlog scale)")
-    ax.legend(fontsize=8, loc="lower right")
-    ax.grid(axis="x", alpha=0.3)
+    labels = [f"{rank}. {rule} ({cls})\nimportance {imp:.4g}" for rank, rule, cls, imp
+              in zip(shown["rank"], shown["rule"], shown["class"], shown["importance"])]
+    fig, (left, right) = plt.subplots(1, 2, sharey=True, figsize=(10, 0.7 * len(ranking) + 1.8))
+    parts = ((left, frequency_weight * shown["frequency"], "#2ca02c",
+              f"frequency part: {frequency_weight:g} × uses per task"),
+             (right, sensitivity_weight * shown["sensitivity"], "#d62728",
+              f"sensitivity part: {sensitivity_weight:g} × sensitivity"))
+    for ax, values, color, title in parts:
+        ax.barh(labels, values.fillna(0.0), color=color)
+        top = float(values.max()) if values.notna().any() else 1.0
+        for y, value in enumerate(values):
+            ax.text(0 if math.isnan(value) else value, y, " not ablated" if math.isnan(value) else f" {value:.4g}",
+                    va="center", fontsize=8)
+        ax.set_xlim(0, max(top, 1e-9) * 1.25)
+        ax.set_xlabel(title, fontsize=9)
+        ax.grid(axis="x", alpha=0.3)
+    fig.suptitle("Rule ranking: importance = frequency part + sensitivity part", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Sequence
 
 import matplotlib
+import matplotlib.lines
 import numpy as np
 import pandas as pd
 from matplotlib.axes import Axes
@@ -35,9 +36,27 @@ def save_figure(fig: Figure, path: str | Path) -> Path:
     return Path(path)
 
 
-def _cluster_colors(labels: np.ndarray) -> list:
+def _cluster_colors(labels: np.ndarray, palette_of: dict[int, int] | None = None) -> list:
+    """A colour per point: cluster ``c`` gets palette entry ``palette_of[c]`` (default ``c``), noise grey."""
     palette = matplotlib.colormaps["tab10"]
-    return [NOISE_COLOR if label < 0 else palette(label % 10) for label in labels]
+    mapping = palette_of or {}
+    return [NOISE_COLOR if label < 0 else palette(mapping.get(int(label), int(label)) % 10) for label in labels]
+
+
+def matched_palette(raw_labels: np.ndarray, labels: np.ndarray) -> dict[int, int]:
+    """Raw cluster -> the colour of the final cluster it shares most points with, so the same group
+    of observations has the same colour in Figs. 3B and 3D; a second raw cluster on the same final
+    cluster (or one only on noise) gets a colour no final cluster uses."""
+    finals = sorted(set(labels.tolist()) - {-1})
+    spare = iter(i for i in range(10, 100) if i % 10 not in {f % 10 for f in finals})
+    taken: set[int] = set()
+    palette: dict[int, int] = {}
+    for raw in sorted(set(raw_labels.tolist()) - {-1}, key=lambda r: -int(np.sum(raw_labels == r))):
+        overlap = pd.Series(labels[(raw_labels == raw) & (labels >= 0)]).value_counts()
+        best = int(overlap.index[0]) if len(overlap) else None
+        palette[raw] = best if best is not None and best not in taken else next(spare, raw)
+        taken.add(palette[raw])
+    return palette
 
 
 def trajectory_figure(table: pd.DataFrame, channels: Sequence[str], path: Path) -> Path:
@@ -53,21 +72,42 @@ def trajectory_figure(table: pd.DataFrame, channels: Sequence[str], path: Path) 
     return save_figure(fig, path)
 
 
-def _scatter(ax: Axes, points: np.ndarray, labels: np.ndarray, title: str, axis_names: Sequence[str]) -> None:
-    ax.scatter(points[:, 0], points[:, 1], c=_cluster_colors(labels), s=8, alpha=0.7, linewidths=0)
-    n = len(set(labels.tolist()) - {-1})
-    ax.set_title(f"{title}\n{n} clusters, {np.mean(labels < 0):.0%} noise", fontsize=9)
+def _scatter(ax: Axes, points: np.ndarray, labels: np.ndarray, title: str, axis_names: Sequence[str],
+             palette_of: dict[int, int] | None = None, names: dict[int, str] | None = None) -> None:
+    ax.scatter(points[:, 0], points[:, 1], c=_cluster_colors(labels, palette_of), s=8, alpha=0.7, linewidths=0)
+    clusters = sorted(set(labels.tolist()) - {-1})
+    ax.set_title(f"{title}\n{len(clusters)} clusters, {np.mean(labels < 0):.1%} noise", fontsize=9)
     ax.set_xlabel(axis_names[0])
     ax.set_ylabel(axis_names[1])
     ax.grid(alpha=0.3)
+    palette = matplotlib.colormaps["tab10"]
+    handles = [matplotlib.lines.Line2D([], [], ls="", marker="o", color=palette((palette_of or {}).get(c, c) % 10),
+                                       label=f"{c}: {names[c]}" if names and c in names else f"cluster {c}")
+               for c in clusters]
+    if np.any(labels < 0):
+        handles.append(matplotlib.lines.Line2D([], [], ls="", marker="o", color=NOISE_COLOR, label="noise"))
+    ax.legend(handles=handles, fontsize=7, loc="best", framealpha=0.8)
+
+
+def _axis_label(name: str, wrap: str = "") -> str:
+    """``u [m/s]`` for a channel; a transformed value ``f(u)`` has no unit (it is in radians of atan)."""
+    unit = CHANNELS[name].unit if name in CHANNELS else ""
+    if wrap:
+        return f"{wrap}({name}) [dimensionless]"
+    return f"{name} [{unit}]" if unit else name
 
 
 def clustering_figure(raw: np.ndarray, raw_labels: np.ndarray, transformed: np.ndarray, labels: np.ndarray,
-                      axis_names: Sequence[str], k: float | None, path: Path) -> Path:
-    """Figs. 3B–D: raw data clustered, the transform, and the transformed data clustered."""
-    fig = Figure(figsize=(13, 4.2))
+                      axis_names: Sequence[str], k: float | None, path: Path,
+                      names: dict[int, str] | None = None) -> Path:
+    """Figs. 3B–D: raw data clustered, the transform, and the transformed data clustered. Each
+    final cluster has one colour in B and D, its legend names the symbol VSMA chose for it."""
+    fig = Figure(figsize=(14, 4.6))
     axes = fig.subplots(1, 3)
-    _scatter(axes[0], raw, raw_labels, "B. HDBSCAN on raw odometry", axis_names)
+    raw_palette = matched_palette(np.asarray(raw_labels), np.asarray(labels))
+    raw_names = {r: f"mostly {names[c]}" for r, c in raw_palette.items() if names and c in names}
+    _scatter(axes[0], raw, raw_labels, "B. HDBSCAN on raw odometry", [_axis_label(a) for a in axis_names],
+             raw_palette, raw_names)
     x = np.linspace(-1.0, 1.0, 400)
     if k is not None:
         axes[1].plot(x, 2 * np.arctan(k * x))
@@ -75,10 +115,11 @@ def clustering_figure(raw: np.ndarray, raw_labels: np.ndarray, transformed: np.n
     else:
         axes[1].plot(x, x)
         axes[1].set_title("C. transform: identity", fontsize=9)
-    axes[1].set_xlabel("x")
-    axes[1].set_ylabel("f(x)")
+    axes[1].set_xlabel("x: a velocity [m/s or rad/s]")
+    axes[1].set_ylabel("f(x) [dimensionless]")
     axes[1].grid(alpha=0.3)
-    _scatter(axes[2], transformed, labels, "D. HDBSCAN on transformed odometry", [f"f({a})" for a in axis_names])
+    _scatter(axes[2], transformed, labels, "D. HDBSCAN on transformed odometry",
+             [_axis_label(a, "f") for a in axis_names], None, names)
     return save_figure(fig, path)
 
 
@@ -92,5 +133,6 @@ def candidates_figure(counts: pd.DataFrame, symbols: dict[int, str], path: Path,
         colors = ["tab:green" if c == symbols.get(cluster) else "tab:gray" for c in rows["candidate"]]
         ax.barh(rows["candidate"], rows["count"], color=colors)
         ax.set_title(f"cluster {cluster}: {symbols.get(cluster, '?')}", fontsize=9)
+        ax.set_xlabel("observations answered with it")
         ax.tick_params(axis="y", labelsize=8)
     return save_figure(fig, path)

@@ -39,6 +39,12 @@ CAPTIONS: dict[str, str] = {
     "11ad": "Colour maze: the planner before and after inverting black and white, and the learned policy.",
     "11e": "Q-learning: retraining after the inversion costs more than the first training.",
 }
+# Captions of the figures that are not the paper's, keyed by file stem.
+NAMED_CAPTIONS: dict[str, str] = {
+    "before_after": ("Before and after pruning: mean and spread over the tasks of Fast Downward's translate time, "
+                     "ground actions, search time and plan length, with the full domain (grey) and the pruned one "
+                     "(blue); when nothing was pruned the two bars measure the same domain twice."),
+}
 # Titles of the tables the stages write; any other small CSV is shown under its file name.
 TABLE_TITLES: dict[str, str] = {
     "symbols.csv": "Grounded action symbols (Fig. 5B)",
@@ -63,7 +69,8 @@ h1 { font-size: 1.5em; } h2 { font-size: 1.2em; border-bottom: 1px solid #ddd; p
 table { border-collapse: collapse; margin: .5em 0 1em; font-size: .85em; }
 td, th { border: 1px solid #ddd; padding: .2em .5em; text-align: left; vertical-align: top; }
 th { background: #f4f4f4; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
-pre { background: #f7f7f7; padding: .8em; overflow-x: auto; font-size: .8em; }
+pre { background: #f7f7f7; padding: .8em; overflow-x: auto; font-size: .8em; white-space: pre-wrap; }
+.wide { overflow-x: auto; max-width: 100%; } .note { font-size: .9em; color: #333; }
 figure { margin: 1em 0 2em; } figure img { max-width: 100%; border: 1px solid #eee; }
 figcaption { font-size: .9em; color: #444; } .muted { color: #888; font-size: .85em; }
 </style></head>
@@ -85,12 +92,14 @@ figcaption { font-size: .9em; color: #444; } .muted { color: #888; font-size: .8
 {% else %}<p class="muted">This run produced no figures.</p>{% endfor %}
 
 <h2>Tables</h2>
-{% for t in tables %}<h3>{{ t.title }} <span class="muted">({{ t.path }})</span></h3>{{ t.html | safe }}
+{% for t in tables %}<h3>{{ t.title }} <span class="muted">({{ t.path }})</span></h3>
+{% if t.note %}<p class="note">{{ t.note }}</p>{% endif %}<div class="wide">{{ t.html | safe }}</div>
 {% else %}<p class="muted">This run wrote no tables.</p>{% endfor %}
 {% if long_tables %}<p class="muted">Shown in part (the whole table is in the run folder):
 {% for path, rows in long_tables %}{{ path }} ({{ rows }} rows){% if not loop.last %}, {% endif %}{% endfor %}</p>{% endif %}
 {% if domains %}<h2>PDDL domains</h2>
-{% for d in domains %}<h3>{{ d.path }}</h3><pre>{{ d.text }}</pre>
+{% for d in domains %}<h3>{{ d.title }} <span class="muted">({{ d.path }})</span></h3>
+{% if d.text %}<pre>{{ d.text }}</pre>{% else %}<p class="note">{{ d.note }}</p>{% endif %}
 {% endfor %}{% endif %}
 
 <h2>LLM</h2>
@@ -112,7 +121,7 @@ def write_report(run_dir: Path, config_yaml: str, metrics: dict[str, float], tra
     """Write ``<run_dir>/report.html`` from the files already in the run folder; returns its path."""
     run_dir = Path(run_dir)
     env = jinja2.Environment(autoescape=True, undefined=jinja2.StrictUndefined)
-    tables, long_tables = _tables(run_dir)
+    tables, long_tables = _tables(run_dir, config_yaml)
     html = env.from_string(_TEMPLATE).render(
         name=run_dir.name if not run_dir.name.isdigit() else f"{run_dir.parent.name}/{run_dir.name}",
         run_dir=str(run_dir), written=dt.datetime.now().strftime("%Y-%m-%d %H:%M:%S"),
@@ -154,7 +163,7 @@ def figure_label(stem: str) -> tuple[str, str]:
     """(label, caption) of a figure file: ``fig3bd_clustering`` → ("Fig. 3B–D", the paper's caption)."""
     found = _FIGURE_ID.match(stem)
     if not found:
-        return stem.replace("_", " "), ""
+        return stem.replace("_", " "), NAMED_CAPTIONS.get(stem, "")
     panels = found["panels"].upper()
     panels = f"{panels[0]}–{panels[-1]}" if len(panels) > 1 else panels
     figure_id = found["number"] + found["panels"]
@@ -177,32 +186,60 @@ def _figures(run_dir: Path) -> list[dict[str, str]]:
     return out
 
 
-def _tables(run_dir: Path) -> tuple[list[dict[str, str]], list[tuple[str, int]]]:
-    """The run's CSVs as HTML tables (known ones first); long ones only named."""
+def _tables(run_dir: Path, config_yaml: str = "") -> tuple[list[dict[str, str]], list[tuple[str, int]]]:
+    """The run's CSVs as HTML tables (known ones first), each table once (the analysis keeps its own
+    copy of the rule usage); long ones as a snippet."""
     known = list(TABLE_TITLES)
-    paths = sorted(run_dir.rglob("*.csv"), key=lambda p: (known.index(p.name) if p.name in known else len(known), str(p)))
-    shown, long_tables = [], []
+    paths = sorted(run_dir.rglob("*.csv"), key=lambda p: (known.index(p.name) if p.name in known else len(known),
+                                                          len(p.relative_to(run_dir).parts), str(p)))
+    shown, long_tables, seen = [], [], set()
     for path in paths:
         relative = str(path.relative_to(run_dir))
+        content = path.read_bytes()
+        if content in seen or (path.name in TABLE_TITLES and path.name in seen):  # e.g. analysis/rule_usage.csv
+            continue
+        seen.update({content, path.name})
         try:
             frame = pd.read_csv(path)
         except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError):
             long_tables.append((relative, 0))
             continue
         title = TABLE_TITLES.get(path.name, relative)
+        note = frequency_rule(config_yaml, len(frame)) if path.name == "frequency.csv" else ""
         if len(frame) > MAX_TABLE_ROWS:
             long_tables.append((relative, len(frame)))
             # a snippet, as the paper's Fig. 4B shows a few observations with their candidates
             frame, title = frame.head(SNIPPET_ROWS), f"{title}: the first {SNIPPET_ROWS} of {len(frame)} rows"
         html = frame.to_html(index=False, border=0, na_rep="", float_format=lambda v: f"{v:.4g}")
-        shown.append({"title": title, "path": relative, "html": html})
+        shown.append({"title": title, "path": relative, "html": html, "note": note})
     return shown, long_tables
 
 
+def frequency_rule(config_yaml: str, n_rules: int) -> str:
+    """How the frequency classes were decided, in words (from the run's own analysis settings)."""
+    from grail.analysis.frequency import class_rule
+
+    analysis = (OmegaConf.to_container(OmegaConf.create(config_yaml or "{}"), resolve=False) or {}).get("analysis") or {}
+    return "Frequency classes: " + class_rule(analysis.get("often_share"), float(analysis.get("never_share", 0.0)),
+                                              n_rules) + "."
+
+
 def _domains(run_dir: Path) -> list[dict[str, str]]:
-    """The run's PDDL domains (Fig. 6A: the generated one; pruned or inverted ones when present)."""
-    paths = [p for p in sorted(run_dir.rglob("*.pddl")) if "domain" in p.name and "attempts" not in str(p)]
-    return [{"path": str(p.relative_to(run_dir)), "text": p.read_text()} for p in paths]
+    """The run's PDDL domains: the accepted one first (Fig. 6A), then pruned or inverted ones; a
+    pruned domain that removed nothing is named as such, not shown again."""
+    paths = [p for p in run_dir.rglob("*.pddl") if "domain" in p.name and "attempts" not in str(p)]
+    out = []
+    for p in sorted(paths, key=lambda p: (len(p.relative_to(run_dir).parts), p.name != "domain.pddl", str(p))):
+        text, relative = p.read_text(), str(p.relative_to(run_dir))
+        title = "Accepted domain (Fig. 6A)" if relative == "domain.pddl" else relative
+        if p.name == "domain_pruned.pddl":
+            title = "Pruned domain"
+            if text.startswith("; pruned") and "removed nothing" in text.splitlines()[0]:
+                out.append({"title": title, "path": relative, "text": "",
+                            "note": "Nothing pruned: the objective kept every rule, so it is the accepted domain."})
+                continue
+        out.append({"title": title, "path": relative, "text": text, "note": ""})
+    return out
 
 
 def _number(value: Any) -> str:

@@ -91,7 +91,7 @@ def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callab
         files["fig3a"] = figures.trajectory_figure(data, plot_channels, run_dir / "fig3a_trajectory.png")
         files["fig3bd"] = figures.clustering_figure(raw[:, idx], raw_clustering.labels, features[:, idx],
                                                     clustering.labels, axes, getattr(transform, "k", None),
-                                                    run_dir / "fig3bd_clustering.png")
+                                                    run_dir / "fig3bd_clustering.png", names)
         files["fig5a"] = figures.candidates_figure(counts, names, run_dir / "fig5a_candidates.png")
     return SymbolStageResult(clustering, raw_clustering, channels, candidates, counts, names, symbols, files)
 
