@@ -31,8 +31,10 @@ $(TEST_STAMP): pyproject.toml | $(PY)
 run: $(RUN_STAMP) ## the whole pipeline, offline, on the embedded defaults
 	$(VENV)/bin/grail $(ARGS)
 
+# Two test processes (the machine's two cores), a test file each at a time, so a file's shared
+# end-to-end run is made once; PYTEST_ARGS="-m 'not slow'" leaves the end-to-end runs out.
 test: $(TEST_STAMP) ## install (with the dev extra) and run the tests
-	$(PY) -m pytest $(PYTEST_ARGS)
+	$(PY) -m pytest -n 2 --dist loadfile $(PYTEST_ARGS)
 
 test: chromium  # the report test opens report.html in headless Chromium
 test: redis  # the concurrency and cluster tests start their own redis-server on loopback
@@ -48,13 +50,13 @@ redis: ## Debian's redis-server for the shared response store tests
 	@command -v redis-server >/dev/null 2>&1 || { $(APT_INSTALL) redis-server; }
 
 faults: $(RUN_STAMP) ## fault drills against a loopback OpenAI-compatible server; prints the outcome table
-	$(PY) -m grail.faults $(ARGS)
+	$(PY) -m grail.tools.faults $(ARGS)
 
 repairs: $(RUN_STAMP) ## start each feedback loop from a mistake nobody planted; prints the outcome table
 	$(PY) -m grail.tools.repairs $(ARGS)
 
 bench: $(RUN_STAMP) ## speed and memory figures, side by side (SECTIONS="validation analysis genplan")
-	$(PY) -m grail.bench $(SECTIONS)
+	$(PY) -m grail.tools.bench $(SECTIONS)
 
 PORT ?= 5000
 ui: $(RUN_STAMP) ## the MLflow UI on the run store, one worker, on the runs page (make ui PORT=5001)

@@ -147,6 +147,10 @@ def _check_environment(cfg: DictConfig) -> None:
     if key_env and not os.environ.get(key_env) and not cfg.llm.get("api_key_optional"):
         raise ConfigError(f"llm.api_key_env: the environment variable {key_env} is not set; "
                           f"export it with the API key of {cfg.llm.model}")
+    if cfg.llm.get("api_base") and cfg.llm.get("offline") is None:  # a server that is down: one line now
+        from grail.llm.endpoint import check_reachable
+
+        check_reachable(cfg.llm.api_base)
 
 
 def _check_parts(cfg: DictConfig) -> None:

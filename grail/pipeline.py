@@ -9,6 +9,7 @@ times them, collects their files, metrics and summary lines, and tracks the run 
 from __future__ import annotations
 
 import logging
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
@@ -79,7 +80,10 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
     run_dir.mkdir(parents=True, exist_ok=True)
     resolved = OmegaConf.to_container(cfg, resolve=True)
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(resolved))
-    tracker.start(flatten(resolved), tags={"run_dir": str(run_dir)})
+    # MLflow's import and its store take seconds: the run is opened beside the first stages
+    opening = ThreadPoolExecutor(1, thread_name_prefix="tracking")
+    opened = opening.submit(tracker.start, flatten(resolved), {"run_dir": str(run_dir)})
+    opening.shutdown(wait=False)
     results: dict[str, StageResult] = {}
     try:
         for stage in stages:
@@ -88,6 +92,9 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
             results[stage.name] = result
             log.info("stage %s done in %.2f s", stage.name, ctx.timings[stage.name])
             ctx.payloads[type(result.payload)] = result.payload
+            if opened.done():
+                opened.result()  # a tracking store that failed to open stops the run here, not at the end
+        opened.result()
         metrics = {k: v for r in results.values() for k, v in r.metrics.items()}
         metrics.update({f"llm_{k}": float(v) for k, v in client.stats().items()})
         metrics.update({f"time_{k}_s": v for k, v in ctx.timings.items()})
@@ -101,6 +108,8 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
         tracker.log_artifacts(run_dir)
         tracker.end("FINISHED")
     except BaseException:
+        if opened.exception() is not None:
+            raise  # no run was opened: nothing to record it in
         try:
             tracker.log_artifacts(run_dir)  # every attempt made so far stays inspectable
         finally:

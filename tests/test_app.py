@@ -171,7 +171,7 @@ def test_repair_a_move_that_jumps_anywhere_served_by_a_real_server(tmp_path: Pat
     import subprocess
     import sys
 
-    from grail.faults import drill_env
+    from grail.tools.faults import drill_env
     from grail.tools.repairs import MutatingServer, domain_of, first_domain_request
     from grail.tools.mutations import fenced
 

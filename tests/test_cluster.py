@@ -3,7 +3,7 @@ through hydra-ray-launcher (``hydra/launcher=ray_cluster``), every job logs to o
 (``tracking=mlflow_server``), and the response store is one redis-server (``llm.store=redis``).
 
 The LLM is a real provider as far as GRAIL knows: ``llm=openai_compatible`` against the loopback
-server of :mod:`grail.faults`, which counts every request. Its API key reaches the jobs the way it
+server of :mod:`grail.tools.faults`, which counts every request. Its API key reaches the jobs the way it
 must on a real cluster: in the environment of ``ray start`` on every node, never in the config.
 """
 
@@ -20,7 +20,7 @@ import yaml
 from conftest import REPO
 
 from grail.callbacks import JOB_RETURN_FILE
-from grail.faults import API_KEY_ENV, DRILL_KEY, FaultServer, drill_env, grail_command
+from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultServer, drill_env, grail_command
 from grail.local_cluster import RayCluster, free_port, mlflow_server, redis_server
 from grail.tracking import PARENT_TAG, ROLE_TAG, SWEEP_TAG
 

@@ -2,7 +2,7 @@
 whole, and every prompt paid for once (one process asks, the others wait for its answer).
 
 The LLM is reached as a real provider: ``llm=openai_compatible`` against the loopback server of
-:mod:`grail.faults`, which records every request it receives. The response store is tested on
+:mod:`grail.tools.faults`, which records every request it receives. The response store is tested on
 both backends (``disk``, and ``redis`` on a real redis-server on loopback).
 """
 
@@ -23,7 +23,7 @@ import yaml
 from conftest import REPO
 
 from grail.errors import ConfigError
-from grail.faults import FaultServer, drill_env, grail_command, mlflow_runs
+from grail.tools.faults import FaultServer, drill_env, grail_command, mlflow_runs
 from grail.llm.cache import answer_once, open_store
 from grail.local_cluster import redis_server
 from grail.owner import OWNER_FILE

@@ -2,7 +2,7 @@
 
 The fast tests drive the LLM client against the server (litellm → HTTP → offline responder);
 the slow ones run the ``grail`` command with ``llm=openai_compatible`` as a user would, through
-the drills of :mod:`grail.faults` (the same drills ``make faults`` prints).
+the drills of :mod:`grail.tools.faults` (the same drills ``make faults`` prints).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import pytest
 from conftest import run_grail
 
 from grail.errors import ConfigError, LLMError
-from grail.faults import (API_KEY_ENV, DRILL_KEY, FAULTS, FaultPlan, FaultServer, bad_stored_replies, drill_fault,
+from grail.tools.faults import (API_KEY_ENV, DRILL_KEY, FAULTS, FaultPlan, FaultServer, bad_stored_replies, drill_fault,
                           drill_kill, drill_missing_key, drill_parallel, drill_unreachable_tracking, mlflow_runs,
                           stored_replies)
 from grail.llm.client import LLMClient

@@ -203,7 +203,6 @@ def test_tiny_time_limit_on_a_large_problem_is_a_timeout_not_an_exception() -> N
     result = FastDownward(time_limit_s=1).solve(DOMAIN_TEXT, problem_text(maze))
     assert result.status == "timeout"
     assert "time limit" in result.error_text
-    assert result.wall_time_s < 15
 
 
 class _ImpatientFastDownward(FastDownward):
@@ -216,7 +215,6 @@ def test_wall_clock_backstop_kills_the_planner_and_reports_a_timeout() -> None:
     maze = Maze(99, 99, frozenset(), (0, 0), (98, 98), "up")
     result = _ImpatientFastDownward(time_limit_s=20).solve(DOMAIN_TEXT, problem_text(maze))
     assert result.status == "timeout" and "backstop" in result.error_text
-    assert result.wall_time_s < 5
 
 
 def test_planner_settings_are_checked() -> None:

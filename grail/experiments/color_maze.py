@@ -32,12 +32,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from matplotlib.figure import Figure
 import pandas as pd
 from tqdm.auto import tqdm
 
 from grail.domain_generation import check_domain, domain_prompt, extract_pddl, generate_domain
 from grail.errors import PlanningError
 from grail.experiments import qlearning
+from grail.report.figures import save_figure
 from grail.pddl.fast_downward import PlanResult
 from grail.pddl.validate import (ValidationResult, declared_constants, parse_domain_text, parse_problem_text,
                                  successors, validate_plan)
@@ -391,26 +393,21 @@ def experiment_metrics(white: GrailPhase, black: GrailPhase, q_runs: QLearningRu
 def paths_figure(maze: ColorMaze, grail_white: Sequence[Cell], grail_black: Sequence[Cell], q_white: Sequence[Cell],
                  q_black: Sequence[Cell], path: Path) -> Path:
     """Fig. 11 A-D: GRAIL's plans and the Q-learning greedy paths, keeping to white and then to black cells."""
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(2, 2, figsize=(8, 8.4))
+    fig = Figure(figsize=(8, 8.4))
+    axes = fig.subplots(2, 2)
     panels = ((grail_white, "A. GRAIL plan: keep to white"), (grail_black, "B. GRAIL after the inversion prompt: black"),
               (q_white, "C. Q-learning greedy path: white"), (q_black, "D. Q-learning after retraining: black"))
     for ax, (cells, title) in zip(axes.flat, panels):
         draw_color_maze(ax, maze, cells, title + ("" if cells else " (no path)"))
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return save_figure(fig, path)
 
 
 def learning_figure(q_runs: QLearningRuns, path: Path, window: int = 25) -> Path:
     """Fig. 11 E: maze 0's learning curves (return per episode, moving mean) and episodes/steps to success over mazes."""
     styles = {"first": ("first training (white)", "tab:blue"), "retrain": ("retraining from it (black)", "tab:red"),
               "scratch": ("from scratch (black)", "tab:gray")}
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), gridspec_kw={"width_ratios": [2, 1, 1]})
+    fig = Figure(figsize=(14, 4.2))
+    axes = fig.subplots(1, 3, gridspec_kw={"width_ratios": [2, 1, 1]})
     for case, (_, trainings) in q_runs.cases().items():
         label, colour = styles[case]
         curve = trainings[0].curve
@@ -433,7 +430,4 @@ def learning_figure(q_runs: QLearningRuns, path: Path, window: int = 25) -> Path
         ax.set_xticks(range(3), ["white", "black\nretrain", "black\nscratch"], fontsize=8)
         ax.set_title(f"{name}\n({len(q_runs.first)} mazes: mean, sd, each maze)", fontsize=9)
         ax.grid(alpha=0.3, axis="y")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return save_figure(fig, path)

@@ -51,13 +51,19 @@ def _drive(args: tuple) -> maze_world.ExecutionResult:
 
 def run_execution_stage(domain_text: str, mazes: Sequence[Maze], plans: Sequence[Sequence[str] | None],
                         symbols: Sequence[GroundedSymbol], action_map: dict[str, str], exec_cfg: Any,
-                        sim_kwargs: dict[str, Any], run_dir: Path, progress: bool = False) -> ExecutionStageResult:
-    """Semantic check, then drive up to ``exec_cfg.mazes`` plans; writes tables and figures."""
+                        sim_kwargs: dict[str, Any], run_dir: Path, progress: bool = False,
+                        semantic: pd.DataFrame | None = None) -> ExecutionStageResult:
+    """Semantic check, then drive up to ``exec_cfg.mazes`` plans; writes tables and figures.
+
+    ``semantic`` is the accepted domain's check when the domain loop already ran it (as a gate):
+    it is reported, not driven again.
+    """
     primitives = primitives_by_action(symbols, action_map)
     files: dict[str, Path] = {}
-    semantic, agreement = None, {}
+    agreement = {}
     if exec_cfg.semantic_check:
-        semantic = maze_world.semantic_check(domain_text, primitives, sorted(primitives), **sim_kwargs)
+        if semantic is None:
+            semantic = maze_world.semantic_check(domain_text, primitives, sorted(primitives), **sim_kwargs)
         agreement = maze_world.agreement(semantic)
         files["semantic"] = run_dir / "semantic_check.csv"
         semantic.to_csv(files["semantic"], index=False)

@@ -10,8 +10,10 @@ stage's.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Sequence
+
+import pandas as pd
 
 from grail.domain_generation import DomainResult, domain_prompt, generate_domain
 from grail.pddl.fast_downward import PlanResult
@@ -34,6 +36,7 @@ class DomainOutcome:
     problems: list[str]
     reference: list[PlanResult]  # the validator's results on ``problems`` (optimal lengths)
     validations: list[ValidationResult | None]
+    semantic: pd.DataFrame | None = None  # the semantic check of the accepted domain, when it was a gate
 
     @property
     def instances(self) -> list[Any]:
@@ -62,12 +65,14 @@ class SemanticGate:
     """The simulator's semantic check as a gate of the domain loop: a domain whose actions do not do
     what the robot's primitives do is rejected, with each disagreement in words.
 
-    The execution stage runs the same check again on the accepted domain, as its report.
+    The table of each domain checked is kept (``tables``): the execution stage reports the accepted
+    domain's instead of driving the same primitives again.
     """
 
     primitives: dict[str, MotorPrimitive]  # PDDL action (the symbol's identifier) -> its motor primitive
     labels: dict[str, str]  # PDDL action -> symbol name
     sim_kwargs: dict[str, Any]
+    tables: dict[str, pd.DataFrame] = field(default_factory=dict)  # domain text -> its semantic check
 
     @classmethod
     def for_run(cls, ctx: RunContext, symbols: Sequence[GroundedSymbol]) -> "SemanticGate":
@@ -75,13 +80,14 @@ class SemanticGate:
         moving = [s for s in symbols if not s.is_null and s.primitive]
         return cls({s.identifier: s.primitive for s in moving}, {s.identifier: s.name for s in moving},
                    {"cell_size_m": cfg.symbols.grounding.cell_size_m, "rate_hz": cfg.simulator.rate_hz,
-                    "robot": cfg.simulator.robot, "physics_hz": cfg.simulator.physics_hz,
+                    "robot": cfg.simulator.robot, "physics_hz": cfg.execution.physics_hz,
                     "world_factory": ctx.part("simulator").world_factory})
 
     def __call__(self, domain_text: str) -> str | None:
         actions = {a.name.lower() for a in parse_domain_text(domain_text).actions}
         named = sorted(a for a in self.primitives if a.lower() in actions)
         table = maze_world.semantic_check(domain_text, self.primitives, named, **self.sim_kwargs)
+        self.tables[domain_text] = table
         lines = maze_world.disagreements(table, self.labels)
         if not lines:
             return None
@@ -107,7 +113,8 @@ class DomainStage:
                                  task, ctx.part("validator"), cfg.max_repairs, ctx.run_dir / "domain_attempts",
                                  ctx.progress, gates)
         problems = task.problems(result.domain_text)
-        outcome = DomainOutcome(result, task, problems, result.plans, check_plans(result.domain_text, problems, result.plans))
+        outcome = DomainOutcome(result, task, problems, result.plans, check_plans(result.domain_text, problems, result.plans),
+                                gates[0].tables.get(result.domain_text) if gates else None)
         files = {"domain": ctx.run_dir / "domain.pddl", "action_map": ctx.run_dir / "action_map.json"}
         files["domain"].write_text(result.domain_text)
         files["action_map"].write_text(json.dumps(result.action_map, indent=2))

@@ -219,11 +219,14 @@ def draw_color_maze(ax, maze: ColorMaze, cells: Sequence[Cell], title: str, line
 def mazes_figure(mazes: Sequence[ColorMaze], white_cells: Sequence[Sequence[Cell]], black_cells: Sequence[Sequence[Cell]],
                  path: Path, ncols: int = 5) -> Path:
     """Every colour maze with GRAIL's white plan (orange) and its inverted black plan (magenta)."""
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
+
+    from grail.report.figures import save_figure
 
     ncols = min(ncols, len(mazes))
     nrows = -(-len(mazes) // ncols)
-    fig, axes = plt.subplots(nrows, ncols, figsize=(2.8 * ncols, 2.9 * nrows), squeeze=False)
+    fig = Figure(figsize=(2.8 * ncols, 2.9 * nrows))
+    axes = fig.subplots(nrows, ncols, squeeze=False)
     for ax in axes.flat[len(mazes):]:
         ax.set_axis_off()
     for i, (ax, maze) in enumerate(zip(axes.flat, mazes)):
@@ -232,7 +235,4 @@ def mazes_figure(mazes: Sequence[ColorMaze], white_cells: Sequence[Sequence[Cell
             ax.plot([c for _, c in black_cells[i]], [r for r, _ in black_cells[i]], color="magenta", lw=2.2,
                     marker="o", ms=3)
         ax.title.set_fontsize(7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return save_figure(fig, path)

@@ -270,6 +270,8 @@ def paths_grid_figure(mazes: Sequence[Maze], plans_cells: Sequence[Sequence[Cell
     """
     from matplotlib.figure import Figure
 
+    from grail.report.figures import save_figure
+
     if len(mazes) != len(plans_cells):
         raise InputError(f"{len(mazes)} mazes but {len(plans_cells)} cell sequences")
     if ncols < 1:
@@ -288,6 +290,4 @@ def paths_grid_figure(mazes: Sequence[Maze], plans_cells: Sequence[Sequence[Cell
             xs, ys = zip(*(cell_center(cell) for cell in cells))
             ax.plot(xs, ys, color="tab:red", lw=1.2)
         ax.set_title(f"maze {index + 1}" + ("" if cells else " (no plan)"), fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    return Path(path)
+    return save_figure(fig, path)

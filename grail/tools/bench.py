@@ -45,7 +45,7 @@ def _worker(outputs: str, *overrides: str) -> None:
 
 def _measure(outputs: Path, *overrides: str) -> dict:
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg"}
-    out = subprocess.run([sys.executable, "-m", "grail.bench", "--worker", str(outputs), *overrides],
+    out = subprocess.run([sys.executable, "-m", "grail.tools.bench", "--worker", str(outputs), *overrides],
                          capture_output=True, text=True, env=env, check=False)
     if out.returncode != 0:
         raise SystemExit(f"bench worker failed:\n{out.stderr[-3000:]}")
@@ -287,10 +287,10 @@ def genplan_bench(symbols_json: Path, tmp: Path) -> None:
 
 def cluster_bench(symbols_json: Path, tmp: Path) -> None:
     """An 8-job sweep (symbol stage, sampled candidates, ``llm=openai_compatible`` on the loopback
-    server of :mod:`grail.faults`): wall time with the joblib launcher (2 processes) vs a local Ray
+    server of :mod:`grail.tools.faults`): wall time with the joblib launcher (2 processes) vs a local Ray
     cluster (head + 1 worker node, 1 CPU each, hydra-ray-launcher), and the requests paid with no
     store vs one shared Redis store (then a rerun). Needs the ``cluster`` extra and redis-server."""
-    from grail.faults import API_KEY_ENV, DRILL_KEY, FaultServer, drill_env, grail_command
+    from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultServer, drill_env, grail_command
     from grail.local_cluster import RayCluster, redis_server
 
     grid = ("transform.k=3,10,30,100", "symbols.grounding.cell_size_m=1.0,0.5")
@@ -320,12 +320,18 @@ def cluster_bench(symbols_json: Path, tmp: Path) -> None:
         print(f"  {name:<42}{wall:>10.1f}{paid:>15d}")
 
 
-SECTIONS = {"validation": validation_bench, "analysis": analysis_bench, "genplan": genplan_bench,
-            "cluster": cluster_bench}
+def speed_bench(symbols_json: Path, tmp: Path) -> None:
+    from grail.tools.speed import speed_bench as side_by_side
+
+    side_by_side(symbols_json, tmp)
+
+
+SECTIONS = {"speed": speed_bench, "validation": validation_bench, "analysis": analysis_bench,
+            "genplan": genplan_bench, "cluster": cluster_bench}
 
 
 def main() -> None:
-    """``python -m grail.bench [validation] [analysis] [genplan]``: the symbol stage, then the sections
+    """``python -m grail.tools.bench [validation] [analysis] [genplan]``: the symbol stage, then the sections
     named (all by default)."""
     if len(sys.argv) > 2 and sys.argv[1] == "--worker":
         _worker(*sys.argv[2:])
@@ -333,7 +339,7 @@ def main() -> None:
     chosen = sys.argv[1:] or [name for name in SECTIONS if name != "cluster"]  # cluster: on request (extras)
     unknown = [name for name in chosen if name not in SECTIONS]
     if unknown:
-        raise SystemExit(f"grail.bench: unknown section {unknown[0]!r}; choose from: {', '.join(SECTIONS)}")
+        raise SystemExit(f"grail.tools.bench: unknown section {unknown[0]!r}; choose from: {', '.join(SECTIONS)}")
     with tempfile.TemporaryDirectory() as tmp:
         symbols_json = symbol_stage_bench(Path(tmp))
         for name in chosen:

@@ -6,7 +6,7 @@ do: 429 with Retry-After, 500, 503, a reset connection, a reply slower than the 
 time-out, malformed JSON, an empty message, a reply cut off mid-way. GRAIL reaches it exactly as
 it reaches any OpenAI-compatible server: ``llm=openai_compatible llm.api_base=<server.url>``.
 
-``python -m grail.faults`` (``make faults``) runs every drill against the real ``grail`` command
+``python -m grail.tools.faults`` (``make faults``) runs every drill against the real ``grail`` command
 and prints a table of outcomes: each fault once (the run must complete through retries) and for
 good (the run must stop with one line naming the provider and the cause); kill -9 during the
 candidate labelling, then a rerun (no prompt answered before the kill may be asked again); four
@@ -576,8 +576,8 @@ def render(outcomes: Sequence[Outcome]) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    """``python -m grail.faults``: run the drills, print the table; exit 1 when one fails."""
-    parser = argparse.ArgumentParser(prog="python -m grail.faults", description=__doc__.split("\n\n")[0])
+    """``python -m grail.tools.faults``: run the drills, print the table; exit 1 when one fails."""
+    parser = argparse.ArgumentParser(prog="python -m grail.tools.faults", description=__doc__.split("\n\n")[0])
     names = ", ".join((*FAULTS, "embeddings", "kill", "parallel", "key", "tracking", "sandbox"))
     parser.add_argument("only", nargs="*", help=f"drills to run (default all): {names}")
     parser.add_argument("--workdir", type=Path, help="where the drills' outputs go (default: a temporary folder)")

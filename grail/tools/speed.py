@@ -1,0 +1,150 @@
+"""``make bench`` section ``speed``: issue 14's table, the code before the speed work and today's, side by side.
+
+The code before is a git worktree of :data:`BASELINE` (the last commit before the speed work)
+made next to this checkout for the duration of the bench; both run with the same Python, on the
+same machine, in the same minutes, each from its own folder (``python -m grail`` imports the
+``grail`` of the working folder). Every figure is measured here, none is quoted, except the
+``make test`` row, which no bench can measure inside itself: it says so and where it comes from.
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+BASELINE = "46dabe8"  # "Simulator worlds share WorldBase ...": the code the issue measured
+REPO = Path(__file__).resolve().parents[2]
+ENV = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg"}
+
+# Run in each version's folder: 25 (sensitivity) or 200 (validation) random 10x10 mazes, the
+# domain the offline responder wrote, and the same steps the stage takes. Both versions have
+# these functions under these names.
+_MAZES = """
+import sys, time
+try:
+    from grail.tasks.maze import generate_mazes, to_problem_pddl
+except ImportError:
+    from grail.pddl.maze import generate_mazes, to_problem_pddl
+from grail.pddl.fast_downward import FastDownward
+from grail.pddl.validate import declared_constants, parse_domain_text, parse_problem_text, validate_plan
+domain = open(sys.argv[1]).read()
+def problems(n):
+    mazes = generate_mazes(n=n, rows=10, cols=10, seed=0, min_distance=18)
+    typed, constants = "(:types" in domain, declared_constants(domain)
+    return [to_problem_pddl(m, "grail_maze", f"maze{i:03d}", typed, constants) for i, m in enumerate(mazes)]
+"""
+SENSITIVITY = _MAZES + """
+from grail.analysis.rules import domain_rules
+from grail.analysis.sensitivity import sensitivity_analysis
+tasks = problems(25)
+planner = FastDownward()
+baseline = planner.solve_many(domain, tasks, progress=False)  # the domain stage's plans, as in a run
+rules = domain_rules(domain)
+start = time.perf_counter()
+sensitivity_analysis(domain, tasks, [f"maze{i:03d}" for i in range(25)], rules, rules, baseline, planner, 500.0)
+print(time.perf_counter() - start)
+"""
+VALIDATION = _MAZES + """
+start = time.perf_counter()
+tasks = problems(200)
+results = FastDownward().solve_many(domain, tasks, progress=False)
+parsed = parse_domain_text(domain)
+valid = sum(validate_plan(parsed, parse_problem_text(p), r.plan).valid for p, r in zip(tasks, results) if r.solved)
+print(valid / (time.perf_counter() - start))
+"""
+ONE_CALL = _MAZES + """
+task = problems(1)[0]
+start = time.perf_counter()
+assert FastDownward(workers=1).solve(domain, task).solved
+print(time.perf_counter() - start)
+"""
+
+
+def _timed(cmd: list[str], cwd: Path, env: dict | None = None) -> tuple[float, float, str]:
+    """Wall seconds, the largest finished child's peak memory so far (MiB), and stdout."""
+    start = time.perf_counter()
+    process = subprocess.Popen(cmd, cwd=cwd, env=env or ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True)
+    stdout, stderr = process.communicate()
+    wall = time.perf_counter() - start
+    if process.returncode != 0:
+        raise SystemExit(f"bench: {' '.join(cmd[:4])} ... in {cwd} failed:\n{stderr[-3000:]}")
+    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    return wall, peak, stdout
+
+
+def _grail(folder: Path, outputs: Path, *overrides: str) -> float:
+    wall, _, _ = _timed([sys.executable, "-m", "grail", f"paths.outputs={outputs}", "progress=false", *overrides],
+                        folder)
+    return wall
+
+
+def _peak_of_one(folder: Path, outputs: Path) -> float:
+    """Peak memory of one default run, in a process of its own (RUSAGE_CHILDREN is the largest child so far)."""
+    script = ("import resource, subprocess, sys; subprocess.run(sys.argv[1:], check=True, capture_output=True); "
+              "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024)")
+    _, _, out = _timed([sys.executable, "-c", script, sys.executable, "-m", "grail", f"paths.outputs={outputs}",
+                        "progress=false", "tracking.enabled=false"], folder)
+    return float(out.strip().splitlines()[-1])
+
+
+def _script(folder: Path, source: str, domain: Path) -> float:
+    _, _, out = _timed([sys.executable, "-c", source, str(domain)], folder)
+    return float(out.strip().splitlines()[-1])
+
+
+def speed_bench(symbols_json: Path, tmp: Path) -> None:
+    """Every row of issue 14's table: the code before the speed work and today's, in one run."""
+    before = tmp / "baseline"
+    made = subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach", "-q", str(before), BASELINE],
+                          capture_output=True, text=True)
+    if made.returncode != 0:
+        print(f"\nspeed: no git worktree of {BASELINE} ({made.stderr.strip()[:200]}): this section needs the git checkout")
+        return
+    try:
+        _speed_rows(before, tmp)
+    finally:
+        subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force", str(before)], capture_output=True)
+
+
+def _speed_rows(before: Path, tmp: Path) -> None:
+    versions = {"before": before, "now": REPO}
+    rows: dict[str, dict[str, float]] = {}
+    for name, folder in versions.items():
+        outputs = tmp / f"speed_{name}"
+        cold = _grail(folder, outputs)
+        warm = _grail(folder, outputs)
+        symbols = _grail(folder, outputs, "experiment=symbols_only")
+        help_s, _, _ = _timed([sys.executable, "-m", "grail", "--help"], folder)
+        completion, _, _ = _timed([sys.executable, "-m", "grail", "-sc", "query=bash"], folder,
+                                  {**ENV, "COMP_LINE": "grail tra"})
+        domain = next((outputs / "runs").glob("*/*/domain.pddl"))
+        rows[name] = {"cold": cold, "warm": warm, "symbols": symbols, "help": help_s, "completion": completion,
+                      "sensitivity": _script(folder, SENSITIVITY, domain),
+                      "validation": _script(folder, VALIDATION, domain),
+                      "one_call": _script(before, ONE_CALL, domain),  # the issue's unit: one driver call
+                      "peak": _peak_of_one(folder, outputs)}
+    table = [("default run, every LLM answer cached (warm) [s]", "warm", "<= 8 s", lambda v: v <= 8),
+             ("default run, empty response store (cold) [s]", "cold", "<= 20 s", lambda v: v <= 20),
+             ("experiment=symbols_only, warm [s]", "symbols", "<= 2.5 s", lambda v: v <= 2.5),
+             ("grail --help [s]", "help", "<= 1 s", lambda v: v <= 1),
+             ("a tab completion [s]", "completion", "<= 0.5 s", lambda v: v <= 0.5),
+             ("sensitivity analysis, 25 mazes x 3 rules [s]", "sensitivity", "<= 2 s", lambda v: v <= 2),
+             ("validated 10x10 mazes per second (200 mazes)", "validation", ">= 60/s", lambda v: v >= 60),
+             ("peak memory, default run, largest process [MiB]", "peak", "<= 1024", lambda v: v <= 1024)]
+    print(f"\nIssue 14 side by side: the code of {BASELINE} (before) and this checkout (now), one run, "
+          f"{os.cpu_count()} cores")
+    print(f"  {'figure':<50}{'before':>9}{'now':>9}{'target':>10}   met")
+    for label, key, target, ok in table:
+        print(f"  {label:<50}{rows['before'][key]:>9.2f}{rows['now'][key]:>9.2f}{target:>10}   "
+              f"{'yes' if ok(rows['now'][key]) else 'NO'}")
+    ratio = {name: rows[name]["warm"] / rows["now"]["one_call"] for name in rows}
+    print(f"  {'warm default run / one Fast Downward call (driver)':<50}{ratio['before']:>8.0f}x{ratio['now']:>8.0f}x"
+          f"{'<= 52x':>10}   {'yes' if ratio['now'] <= 52 else 'NO'}")
+    print(f"  (one Fast Downward call through its driver on one 10x10 maze: {rows['now']['one_call']:.3f} s now)")
+    print("  fresh clone `make test`: not measurable inside the bench; CI's log gives it (.ci/run)")
+
