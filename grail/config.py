@@ -81,8 +81,7 @@ class ReplayConfig:
     path: str = MISSING
     format: str = bounded("auto", choices=("auto", "csv", "parquet", "rosbag1", "rosbag2", "mcap"))
     rate_hz: float = bounded(20.0, gt=0, le=1000)  # the table GRAIL analyses
-    log_rate_hz: Optional[float] = bounded(None, gt=0)  # the log's own rate; null = rate_hz
-    rate_tolerance: float = bounded(0.25, gt=0, lt=1)
+    max_jitter: float = bounded(0.25, gt=0)  # the log's rate is measured; irregular intervals are refused
     max_gap_s: float = bounded(0.5, gt=0)
     columns: Any = field(default_factory=ReplayColumnsConfig)  # GRAIL name -> column (CSV/Parquet)
     units: ReplayUnitsConfig = field(default_factory=ReplayUnitsConfig)
@@ -90,6 +89,8 @@ class ReplayConfig:
     label_column: Optional[str] = None
     odometry_topic: str = "/odom"
     imu_topic: Optional[str] = None
+    cmd_vel_topic: Optional[str] = None  # geometry_msgs/Twist(Stamped): the commanded actions, for the ARI
+    cmd_vel_timeout_s: Optional[float] = bounded(0.5, gt=0)  # an older command counts as none (still)
     stamps: str = bounded("header", choices=("header", "log"))
     robot: str = bounded("diffdrive", choices=("diffdrive",))  # for plan execution in a simulated maze
     physics_hz: int = bounded(240, gt=0, le=10000)

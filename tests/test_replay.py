@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 from rosbags.rosbag1 import Writer as Ros1Writer
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Ros2Writer
@@ -105,11 +106,55 @@ def test_a_faster_log_is_resampled_with_yaw_unwrapped(tmp_path: Path) -> None:
     frame = pd.DataFrame({"t": t, "x": np.zeros_like(t), "y": np.zeros_like(t), "yaw": yaw, "wz": np.ones_like(t)})
     path = tmp_path / "turn.csv"
     frame.to_csv(path, index=False)
-    got = ReplaySimulator(str(path), rate_hz=20.0, log_rate_hz=100.0).run(None)
+    got = ReplaySimulator(str(path), rate_hz=20.0).run(None)
     assert len(got) == 201 and got["t"].iloc[-1] == pytest.approx(10.0)
     expected = np.arctan2(np.sin(got["t"] + 2.5), np.cos(got["t"] + 2.5))
     assert np.abs(np.angle(np.exp(1j * (got["yaw"] - expected)))).max() < 1e-9
     assert np.allclose(got["wz"], 1.0)
+
+
+def circle_log(rate_hz: float, u: float = 0.3, wz: float = 0.5, seconds: float = 10.0) -> pd.DataFrame:
+    """Driving a circle at a constant twist, sampled at ``rate_hz`` from a recorder clock at 1000 s."""
+    t = np.arange(0, seconds + 1e-9, 1.0 / rate_hz)
+    yaw = wz * t
+    return pd.DataFrame({"t": 1000.0 + t, "x": u / wz * np.sin(yaw), "y": u / wz * (1 - np.cos(yaw)),
+                         "yaw": np.arctan2(np.sin(yaw), np.cos(yaw)), "u": u, "wz": wz})
+
+
+@pytest.mark.parametrize("log_hz,method", [(50.0, "averaged into bins"), (10.0, "interpolated")])
+def test_a_log_at_another_rate_is_measured_and_resampled(tmp_path: Path, log_hz: float, method: str) -> None:
+    path = _csv(tmp_path, circle_log(log_hz), f"circle_{log_hz:g}hz.csv")
+    simulator = ReplaySimulator(str(path), rate_hz=20.0)
+    got = simulator.run(None)
+    assert len(got) == 201 and np.allclose(np.diff(got["t"]), 0.05) and got["t"].iloc[-1] == pytest.approx(10.0)
+    assert np.allclose(got["u"], 0.3, atol=1e-9) and np.allclose(got["wz"], 0.5, atol=1e-9)  # constant stays constant
+    assert np.allclose(np.unwrap(got["yaw"]), 0.5 * got["t"], atol=1e-9)
+    assert np.hypot(got["x"] - 0.6 * np.sin(0.5 * got["t"]), got["y"] - 0.6 * (1 - np.cos(0.5 * got["t"]))).max() < 1e-3
+    report = simulator.log_report
+    odometry = report.streams["odometry"]
+    assert odometry.rate_hz == pytest.approx(log_hz) and odometry.jitter < 1e-6 and report.velocities["odometry"] == method
+    assert report.metrics()["log_rate_hz"] == pytest.approx(log_hz)
+    assert f"at {log_hz:g} Hz" in report.line() and "resampled to 20 Hz" in report.line()
+
+
+def test_a_fast_noisy_log_is_averaged_not_decimated(tmp_path: Path) -> None:
+    """100 Hz wheel speeds with noise: each 20 Hz sample is the mean of its 50 ms, so the noise drops by about sqrt(5)."""
+    log = circle_log(100.0)
+    noise = np.random.default_rng(3).normal(0.0, 0.02, len(log))
+    path = _csv(tmp_path, log.assign(u=0.3 + noise), "noisy.csv")
+    got = ReplaySimulator(str(path)).run(None)
+    assert got["u"].mean() == pytest.approx(0.3, abs=0.002)
+    assert got["u"].std() < 0.6 * noise.std()  # picking every 5th sample would keep all of it
+
+
+def test_dropped_messages_and_timing_noise_are_accepted(tmp_path: Path) -> None:
+    log = circle_log(50.0)
+    rng = np.random.default_rng(7)
+    log = log.drop(index=rng.choice(np.arange(1, len(log) - 1), size=len(log) // 10, replace=False))  # 10 % dropped
+    log["t"] += rng.uniform(-0.002, 0.002, len(log))  # +-2 ms of stamp noise
+    simulator = ReplaySimulator(str(_csv(tmp_path, log, "lossy.csv")))
+    assert simulator.log_report.streams["odometry"].rate_hz == pytest.approx(50.0, rel=0.1)
+    assert np.allclose(simulator.run(None)["u"], 0.3)
 
 
 # -- ROS bags and MCAP ---------------------------------------------------------------------
@@ -193,7 +238,9 @@ def test_imu_gives_body_rates_and_tilt(truth: pd.DataFrame, tmp_path: Path, has_
            for t, g in zip(imu_t, gyro_z)]
     path = write_bag(tmp_path / "with_imu", "mcap", {"/odom": (ODOMETRY, odometry), "/imu": (IMU, imu)})
     got = ReplaySimulator(str(path), imu_topic="/imu").run(None)
-    assert np.abs(got["wz"] - truth["wz"]).max() < 1e-6
+    label = truth[EVAL_COLUMN]
+    settled = (label.shift(1) == label) & (label.shift(-2) == label)  # the 100 Hz gyro is averaged into 50 ms bins
+    assert np.abs(got["wz"] - truth["wz"])[settled].max() < 2e-3  # of 0.6 rad/s
     assert np.allclose(got["wx"], 0.001) and np.allclose(got["wy"], 0.002)
     roll, pitch = (0.02, -0.01) if has_orientation else (truth["roll"], truth["pitch"])  # else the odometry's
     assert np.abs(got["roll"] - roll).max() < 1e-6 and np.abs(got["pitch"] - pitch).max() < 1e-6
@@ -206,6 +253,75 @@ def test_receive_times_can_replace_broken_header_stamps(truth: pd.DataFrame, tmp
     with pytest.raises(InputError, match="timestamps repeat"):
         ReplaySimulator(str(path))
     assert_same(ReplaySimulator(str(path), stamps="log").run(None), truth)
+
+
+# -- commanded actions from /cmd_vel ---------------------------------------------------------
+
+TWIST, TWIST_STAMPED = "geometry_msgs/msg/Twist", "geometry_msgs/msg/TwistStamped"
+TWISTS = {"forward": (0.2, 0.0, 0.0), "left": (0.0, 0.0, 0.6), "right": (0.0, 0.0, -0.6), "still": (0.0, 0.0, 0.0)}
+
+
+def twist_message(store, t: float, twist: tuple[float, float, float], msgtype: str, ros1: bool):
+    types = store.types
+    vector = types["geometry_msgs/msg/Vector3"]
+    message = types[TWIST](linear=vector(x=twist[0], y=twist[1], z=0.0), angular=vector(x=0.0, y=0.0, z=twist[2]))
+    if msgtype == TWIST:
+        return message
+    stamp = types["builtin_interfaces/msg/Time"](sec=int(t), nanosec=int(round((t - int(t)) * 1e9)))
+    header = types["std_msgs/msg/Header"](**({"seq": 0} if ros1 else {}), stamp=stamp, frame_id="base_link")
+    return types[TWIST_STAMPED](header=header, twist=message)
+
+
+def bag_with_commands(path: Path, kind: str, table: pd.DataFrame, msgtype: str = TWIST, twists: dict = TWISTS,
+                      drop: tuple[float, float] | None = None, shift_s: float = 0.0) -> Path:
+    """Odometry of ``table`` plus /cmd_vel at 10 Hz: the commands that produced its commanded actions."""
+    store, ros1 = (ROS1, True) if kind == "rosbag1" else (ROS2, False)
+    stamps = EPOCH + table["t"].to_numpy()
+    odometry = [(s, odometry_message(store, s, row, ros1)) for s, (_, row) in zip(stamps, table.iterrows())]
+    labels = table[EVAL_COLUMN].to_numpy()  # a sample's label is the command sent at the sample before it
+    sent = [(stamps[j] + 0.01 + shift_s, twists[labels[min(j + 1, len(labels) - 1)]]) for j in range(0, len(labels), 2)
+            if drop is None or not drop[0] <= table["t"].iloc[j] < drop[1]]  # 10 ms after each other sample
+    commands = [(stamp, twist_message(store, stamp, twist, msgtype, ros1)) for stamp, twist in sent]
+    return write_bag(path, kind, {"/odom": (ODOMETRY, odometry), "/cmd_vel": (msgtype, commands)})
+
+
+@pytest.mark.parametrize("kind,msgtype", [("rosbag1", TWIST), ("rosbag1", TWIST_STAMPED), ("rosbag2", TWIST_STAMPED),
+                                          ("mcap", TWIST)])
+def test_cmd_vel_gives_the_commanded_action_of_each_sample(truth: pd.DataFrame, tmp_path: Path, kind: str,
+                                                           msgtype: str) -> None:
+    path = bag_with_commands(tmp_path / ("log.bag" if kind == "rosbag1" else "log"), kind, truth, msgtype)
+    simulator = ReplaySimulator(str(path), cmd_vel_topic="/cmd_vel")
+    got = simulator.run(None)
+    assert list(got[EVAL_COLUMN]) == list(truth[EVAL_COLUMN])  # the simulator's own labels, sample for sample
+    assert simulator.log_report.labels == "commanded actions on /cmd_vel"
+    assert simulator.log_report.label_counts == truth[EVAL_COLUMN].value_counts().sort_index().to_dict()
+
+
+def test_a_command_older_than_the_timeout_is_standing_still(truth: pd.DataFrame, tmp_path: Path) -> None:
+    path = bag_with_commands(tmp_path / "quiet", "mcap", truth, drop=(1.5, 3.0))  # the teleop went quiet while forward
+    t = truth["t"]
+    quiet = (t > 1.41 + 0.5) & (t < 3.01)  # the last command was sent at 1.41 s, the next at 3.01 s
+    got = ReplaySimulator(str(path), cmd_vel_topic="/cmd_vel").run(None)
+    assert (got[EVAL_COLUMN][quiet] == "still").all()
+    assert (got[EVAL_COLUMN][~quiet] == truth[EVAL_COLUMN][~quiet]).all()
+    held = ReplaySimulator(str(path), cmd_vel_topic="/cmd_vel", cmd_vel_timeout_s=None).run(None)
+    assert list(held[EVAL_COLUMN]) == list(truth[EVAL_COLUMN])  # no timeout: the last command holds
+
+
+def test_commands_are_named_like_the_actuations_actions() -> None:
+    """A bag's labels and a simulation's name the same twist alike, so their ARIs compare."""
+    from grail.sim.rosbag_log import command_names
+
+    for config in sorted(REPO.glob("conf/actuation/*.yaml")):
+        loaded = yaml.safe_load(config.read_text())
+        commands = loaded.get("commands") or loaded["actuation"]["commands"]
+        for name, twist in commands.items():
+            twist = twist or {}
+            got = command_names(*(np.array([float(twist.get(k, 0.0))]) for k in ("u", "v", "wz")))
+            assert list(got) == [name], (config.name, name)
+    others = {"backward+left": (-0.2, 0, 0.5), "forward+strafe_left": (0.1, 0.1, 0), "still": (0.004, -0.003, 0.002)}
+    u, v, wz = (np.array(c, dtype=float) for c in zip(*others.values()))
+    assert list(command_names(u, v, wz)) == list(others)  # other mixes join their parts; joystick rest noise is still
 
 
 # -- bad input: one line naming the file and what is wrong ----------------------------------
@@ -228,7 +344,8 @@ def _bad_inputs(truth: pd.DataFrame, tmp_path: Path) -> dict[str, tuple[Path, di
     backwards.loc[30, "t"] = backwards.loc[28, "t"]
     repeated = poses.copy()
     repeated.loc[30, "t"] = repeated.loc[29, "t"]
-    slow = poses.iloc[::4]  # 5 Hz where 20 Hz is expected
+    slow = poses.iloc[::20]  # 1 Hz: slower than one sample per max_gap_s
+    bursty = poses.iloc[:-1].assign(t=poses["t"] + np.where(np.arange(len(poses)) % 2, -0.045, 0.0))  # pairs
     gap = poses.drop(index=range(40, 60))
     empty = tmp_path / "empty.csv"
     empty.write_text("")
@@ -239,6 +356,11 @@ def _bad_inputs(truth: pd.DataFrame, tmp_path: Path) -> dict[str, tuple[Path, di
     other_topic = odometry_bag(tmp_path / "other_topic.bag", "rosbag1", truth.iloc[:5], topic="/wheel_odom")
     empty_mcap = tmp_path / "empty.mcap"
     empty_mcap.write_bytes(b"")
+    short = truth.iloc[:10]
+    odometry_items = [(EPOCH + t, odometry_message(ROS1, EPOCH + t, row, True)) for t, (_, row) in zip(short["t"], short.iterrows())]
+    odometry_on_cmd_vel = write_bag(tmp_path / "odometry_on_cmd_vel.bag", "rosbag1",
+                                    {"/odom": (ODOMETRY, odometry_items), "/cmd_vel": (ODOMETRY, odometry_items)})
+    other_clock = bag_with_commands(tmp_path / "other_clock.bag", "rosbag1", short, shift_s=-EPOCH + 5)
     not_a_bag = tmp_path / "garbage.bag"
     not_a_bag.write_bytes(b"#ROSBAG V9.9\n" + bytes(64))
     return {
@@ -253,7 +375,10 @@ def _bad_inputs(truth: pd.DataFrame, tmp_path: Path) -> dict[str, tuple[Path, di
         "infinite": (_csv(tmp_path, inf, "inf.csv"), {}, r"inf\.csv: yaw from column 'yaw' is infinite in row 6"),
         "backwards": (_csv(tmp_path, backwards, "backwards.csv"), {}, r"backwards\.csv: timestamps go backwards at row 31"),
         "repeat": (_csv(tmp_path, repeated, "repeat.csv"), {}, r"repeat\.csv: timestamps repeat at row 31"),
-        "rate": (_csv(tmp_path, slow, "slow.csv"), {}, r"slow\.csv: the log is sampled at 5 Hz, far from the expected 20 Hz"),
+        "too slow": (_csv(tmp_path, slow, "slow.csv"), {}, r"slow\.csv: the log is sampled at 1 Hz \(every 1 s\), slower "
+                                                           r"than one sample per simulator\.max_gap_s=0\.5 s"),
+        "irregular": (_csv(tmp_path, bursty, "bursty.csv"), {}, r"bursty\.csv: the log's sample intervals are irregular: "
+                      r"50 ms on average \(20 Hz\), typically 45 ms off it \(jitter 90%\), more than simulator\.max_jitter=0\.25"),
         "gap": (_csv(tmp_path, gap, "gap.csv"), {}, r"gap\.csv: a 1\.05 s gap in the log after t=1\.950 s"),
         "empty file": (empty, {}, r"empty\.csv: the file is empty"),
         "header only": (header_only, {}, r"header\.csv: no samples"),
@@ -263,6 +388,14 @@ def _bad_inputs(truth: pd.DataFrame, tmp_path: Path) -> dict[str, tuple[Path, di
         "no messages": (no_odometry, {}, r"no_odometry\.bag: topic '/odom' has no messages"),
         "empty MCAP": (empty_mcap, {}, r"empty\.mcap: the file is empty"),
         "not a bag": (not_a_bag, {}, r"garbage\.bag: not a readable ROS 1 bag"),
+        "no command topic": (other_topic, {"odometry_topic": "/wheel_odom", "cmd_vel_topic": "/cmd_vel"},
+                             r"other_topic\.bag: no topic '/cmd_vel' \(simulator\.cmd_vel_topic\)"),
+        "commands of another type": (odometry_on_cmd_vel, {"cmd_vel_topic": "/cmd_vel"},
+                                     r"odometry_on_cmd_vel\.bag: topic '/cmd_vel' carries nav_msgs/msg/Odometry, expected "
+                                     r"geometry_msgs/msg/Twist or geometry_msgs/msg/TwistStamped \(simulator\.cmd_vel_topic\)"),
+        "commands on another clock": (other_clock, {"cmd_vel_topic": "/cmd_vel", "stamps": "header"},
+                                      r"other_clock\.bag: the commands on '/cmd_vel' \(t=5\.010-5\.410 s\) do not overlap "
+                                      r"the odometry"),
     }
 
 
@@ -280,9 +413,17 @@ def test_bad_settings_are_config_errors(tmp_path: Path, truth: pd.DataFrame) -> 
                               ({"columns": {"heading": "yaw"}}, r"columns\.heading: unknown name"),
                               ({"rate_hz": 0}, r"rate_hz=0: must be a number > 0"),
                               ({"velocity_frame": "odom"}, r"velocity_frame='odom'"),
-                              ({"format": "xls"}, r"format='xls'")]:
+                              ({"format": "xls"}, r"format='xls'"),
+                              ({"max_jitter": -1}, r"max_jitter=-1: must be a number > 0"),
+                              ({"cmd_vel_topic": "/cmd_vel"}, r"cmd_vel_topic='/cmd_vel': applies to ROS bags and MCAP "
+                                                              r"files; .* simulator\.label_column=<column>")]:
         with pytest.raises(ConfigError, match=pattern):
             ReplaySimulator(str(path), **settings)
+    bag = odometry_bag(tmp_path / "log.bag", "rosbag1", truth.iloc[:10])
+    with pytest.raises(ConfigError, match=r"label_column='action': applies to CSV/Parquet logs; .*cmd_vel_topic=<topic>"):
+        ReplaySimulator(str(bag), label_column="action")
+    with pytest.raises(ConfigError, match=r"cmd_vel_timeout_s=0: must be a number > 0"):
+        ReplaySimulator(str(bag), cmd_vel_timeout_s=0)
     with pytest.raises(ConfigError, match=r"cannot tell the format from the name"):
         ReplaySimulator(str(_csv(tmp_path, truth[["t", "x", "y", "yaw"]], name="log.txt")))
 
@@ -318,3 +459,30 @@ def test_grail_runs_on_the_example_log(tmp_path: Path) -> None:
     symbols = json.loads(symbols_file.read_text())["symbols"]
     assert sorted(s["name"] for s in symbols) == ["move forward", "stand still", "turn left", "turn right"]
     assert "clusters: 4" in result.stdout
+
+
+@pytest.mark.slow
+def test_grail_reports_an_ari_for_a_bag_with_cmd_vel(tmp_path: Path) -> None:
+    """The example log as a robot would have recorded it: /odom plus the teleop's /cmd_vel at 10 Hz, in MCAP."""
+    table = ReplaySimulator(str(EXAMPLE), columns={"t": "time_ms", "x": "pos_x", "y": "pos_y", "yaw": "heading_deg",
+                                                   "u": "speed", "wz": "yaw_rate_dps"},
+                            units={"time": "ms", "angle": "deg", "angular_velocity": "deg/s"}, label_column="action").run(None)
+    twists = {"forward": (0.15, 0.0, 0.0), "left": (0.0, 0.0, math.pi / 4), "right": (0.0, 0.0, -math.pi / 4),
+              "still": (0.0, 0.0, 0.0)}
+    bag = bag_with_commands(tmp_path / "robot", "mcap", table, twists=twists)
+    outputs = tmp_path / "outputs"
+    result = run_grail("simulator=replay", f"simulator.path={bag}", "simulator.cmd_vel_topic=/cmd_vel",
+                       "experiment=symbols_only", outputs=outputs)
+    assert result.returncode == 0, result.stderr[-3000:]
+    ari = float(result.stdout.split("ARI vs commanded actions: ")[1].split()[0])  # a number, not "n/a"
+    assert ari > 0.8, result.stdout
+    assert f"log {bag} (mcap): odometry 640 samples over 32.0 s at 20 Hz" in result.stdout
+    (report_file,) = outputs.glob("runs/*/*/log_report.json")
+    report = json.loads(report_file.read_text())
+    assert report["labels"] == "commanded actions on /cmd_vel" and report["streams"]["odometry"]["rate_hz"] == pytest.approx(20.0)
+    assert set(report["label_counts"]) == {"forward", "left", "right", "still"}
+    from mlflow.tracking import MlflowClient
+
+    client = MlflowClient(f"sqlite:///{outputs}/mlflow.db")
+    (run,) = client.search_runs([client.get_experiment_by_name("grail").experiment_id])
+    assert run.data.metrics["log_rate_hz"] == pytest.approx(20.0) and run.data.metrics["ari"] == pytest.approx(ari, abs=1e-3)

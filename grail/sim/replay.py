@@ -1,33 +1,36 @@
 """Real robot logs as input: a recorded trajectory stands in for the simulator (``simulator=replay``).
 
-:class:`ReplaySimulator` reads a log once, when it is built, checks it, resamples it to
-``rate_hz`` and converts it to the 13 body-frame values of :data:`grail.trajectory.COLUMNS`;
-``run`` then hands that table to the pipeline like a simulator would. Readable logs:
+:class:`ReplaySimulator` reads a log once, when it is built, measures its rate, checks it,
+resamples it to ``rate_hz`` and converts it to the 13 body-frame values of
+:data:`grail.trajectory.COLUMNS` (:mod:`grail.sim.log_stream`); ``run`` then hands that table to
+the pipeline like a simulator would, and :attr:`ReplaySimulator.log_report` says what was
+measured. Readable logs:
 
-* CSV and Parquet tables, with a column mapping (``columns``: GRAIL name -> column in the file;
-  unmapped names are looked up as they are) and units (``units``). Required: ``t``, ``x``, ``y``
-  and an orientation, as ``yaw`` (``roll``, ``pitch`` optional) or as a quaternion ``qx, qy, qz,
-  qw``. ``z`` defaults to 0. A velocity without a column is computed from the poses. Velocities
-  are body-frame unless ``velocity_frame=world``.
+* CSV and Parquet tables (read here), with a column mapping (``columns``: GRAIL name -> column in
+  the file; unmapped names are looked up as they are) and units (``units``). Required: ``t``,
+  ``x``, ``y`` and an orientation, as ``yaw`` (``roll``, ``pitch`` optional) or as a quaternion
+  ``qx, qy, qz, qw``. ``z`` defaults to 0. A velocity without a column is computed from the
+  poses. Velocities are body-frame unless ``velocity_frame=world``. ``label_column`` may name a
+  column of known actions, kept for evaluation.
 * ROS 1 bags (``.bag``), ROS 2 bags (a folder with ``metadata.yaml``, sqlite3 or MCAP storage, or
-  a bare ``.db3``) and MCAP files (``.mcap``), read with the pure-Python ``rosbags`` library:
-  ``nav_msgs/msg/Odometry`` on ``odometry_topic`` (its twist is in the body frame, REP 105) and,
-  optionally, ``sensor_msgs/msg/Imu`` on ``imu_topic``, whose gyro gives wx, wy, wz and whose
-  orientation (when given) gives roll and pitch. ROS messages are in SI units (REP 103).
+  a bare ``.db3``) and MCAP files (``.mcap``), read by :mod:`grail.sim.rosbag_log`: odometry,
+  optionally an IMU, and optionally the velocity commands (``cmd_vel_topic``) as evaluation labels.
 
 Every problem with the log (missing file, column or topic, wrong message type, NaN or infinite
-values, timestamps that go backwards or repeat, a rate far from the expected one, a gap, an
-empty file) is an :class:`~grail.errors.InputError` naming the file and what is wrong; a bad
-setting is a :class:`~grail.errors.ConfigError`. Both are raised by the constructor, before the
-pipeline writes anything.
+values, timestamps that go backwards or repeat, a gap, irregular intervals, an empty file) is an
+:class:`~grail.errors.InputError` naming the file and what is wrong; a bad setting is a
+:class:`~grail.errors.ConfigError`. Both are raised by the constructor, before the pipeline
+writes anything.
 """
 
 from __future__ import annotations
 
+import json
 import logging
 import math
+from collections import Counter
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -36,12 +39,12 @@ import pandas as pd
 
 from grail.errors import ConfigError, InputError
 from grail.sim.actuation import ActuationSequence, _plain
+from grail.sim.log_stream import ANGLES, Stream, Timing, check_finite, check_stream, euler, resampling, to_table, world_to_body
 from grail.sim.units import MAPPABLE, QUATERNION, UNIT_FACTORS
-from grail.trajectory import COLUMNS, EVAL_COLUMN, VELOCITY_CHANNELS
+from grail.trajectory import EVAL_COLUMN, VELOCITY_CHANNELS
 
 log = logging.getLogger(__name__)
 
-ANGLES: tuple[str, ...] = ("roll", "pitch", "yaw")
 QUANTITY: dict[str, str] = {
     "t": "time", "x": "length", "y": "length", "z": "length",
     "u": "linear_velocity", "v": "linear_velocity", "w": "linear_velocity",
@@ -51,23 +54,6 @@ QUANTITY: dict[str, str] = {
 FORMATS: dict[str, str] = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet", ".bag": "rosbag1",
                            ".mcap": "mcap", ".db3": "rosbag2"}
 BAG_FORMATS = ("rosbag1", "rosbag2", "mcap")
-ODOMETRY = "nav_msgs/msg/Odometry"
-IMU = "sensor_msgs/msg/Imu"
-
-
-@dataclass
-class Stream:
-    """Samples of one source before resampling: stamps (s), SI values by channel, optional labels.
-
-    ``where`` says, per channel, where the values came from (for error messages), ``unit`` what
-    one sample is called in the file ("row", "message").
-    """
-
-    t: np.ndarray
-    values: dict[str, np.ndarray]
-    where: dict[str, str]
-    unit: str
-    labels: np.ndarray | None = None
 
 
 # -- reading --------------------------------------------------------------------------------
@@ -194,13 +180,13 @@ def read_table(path: Path, fmt: str, columns: Mapping[str, str], units: Mapping[
         values[key] = _column(path, frame, name(key), key) * factor
         where[key] = f"column {name(key)!r}"
     if "qx" in values:
-        _check_finite(path, Stream(values["t"], values, where, "row"), list(QUATERNION))
+        check_finite(path, Stream(values["t"], values, where, "row"), list(QUATERNION))
         quaternions = np.column_stack([values.pop(q) for q in QUATERNION])
         norms = np.linalg.norm(quaternions, axis=1)
         if (norms < 1e-6).any():
             row = int(np.flatnonzero(norms < 1e-6)[0])
             raise InputError(f"{path}: the quaternion in row {row + 1} is zero; it cannot be an orientation")
-        values.update(_euler(quaternions, "the quaternion columns", ", ".join(map(repr, map(name, QUATERNION))), where))
+        values.update(euler(quaternions, "the quaternion columns", ", ".join(map(repr, map(name, QUATERNION))), where))
     labels = None
     if label_column is not None:
         if label_column not in frame.columns:
@@ -209,232 +195,44 @@ def read_table(path: Path, fmt: str, columns: Mapping[str, str], units: Mapping[
         labels = frame[label_column].astype(str).to_numpy()
     stream = Stream(values.pop("t"), values, where, "row", labels)
     if velocity_frame == "world":
-        stream.values.update(_world_to_body(stream.values))
+        stream.values.update(world_to_body(stream.values))
     return stream
 
 
-def _stamp(message: Any, timestamp_ns: int, stamps: str) -> float:
-    if stamps == "log":
-        return timestamp_ns * 1e-9
-    stamp = message.header.stamp
-    return stamp.sec + stamp.nanosec * 1e-9
-
-
-def _connections(path: Path, reader: Any, topic: str, msgtype: str, key: str) -> list[Any]:
-    """The bag's connections on ``topic``, checked to carry ``msgtype``."""
-    found = [c for c in reader.connections if c.topic == topic]
-    if not found:
-        topics = ", ".join(sorted(f"{c.topic} ({c.msgtype})" for c in reader.connections)) or "none"
-        raise InputError(f"{path}: no topic {topic!r} (simulator.{key}); the log has {topics}")
-    wrong = [c.msgtype for c in found if c.msgtype != msgtype]
-    if wrong:
-        raise InputError(f"{path}: topic {topic!r} carries {wrong[0]}, expected {msgtype} (simulator.{key})")
-    return found
-
-
-def read_bag(path: Path, fmt: str, odometry_topic: str, imu_topic: str | None = None,
-             stamps: str = "header") -> tuple[Stream, Stream | None]:
-    """Odometry (and IMU) messages of a ROS 1/ROS 2 bag or MCAP file as Streams."""
-    from rosbags.highlevel import AnyReader
-    from rosbags.typesys import Stores, get_typestore
-
-    if path.is_file() and path.stat().st_size == 0:
-        raise InputError(f"{path}: the file is empty")
-    kind = {"rosbag1": "ROS 1 bag", "rosbag2": "ROS 2 bag", "mcap": "MCAP file"}[fmt]
-    if fmt == "rosbag1" and path.suffix != ".bag":
-        raise ConfigError(f"simulator.path={str(path)!r}: a ROS 1 bag must be named *.bag (rosbags reads it by its suffix)")
-    odometry: list[tuple[float, Any]] = []
-    imu: list[tuple[float, Any]] = []
-    try:
-        with AnyReader([path], default_typestore=get_typestore(Stores.ROS2_HUMBLE)) as reader:
-            wanted = _connections(path, reader, odometry_topic, ODOMETRY, "odometry_topic")
-            if imu_topic is not None:
-                wanted += _connections(path, reader, imu_topic, IMU, "imu_topic")
-            for connection, timestamp, raw in reader.messages(connections=wanted):
-                message = reader.deserialize(raw, connection.msgtype)
-                target = odometry if connection.topic == odometry_topic else imu
-                target.append((_stamp(message, timestamp, stamps), message))
-    except InputError:
-        raise
-    except Exception as exc:  # rosbags' reader, storage and serde errors: the first line says what
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise InputError(f"{path}: not a readable {kind} ({first})") from None
-    if not odometry:
-        raise InputError(f"{path}: topic {odometry_topic!r} has no messages")
-    if imu_topic is not None and not imu:
-        raise InputError(f"{path}: topic {imu_topic!r} has no messages")
-    return _odometry_stream(odometry_topic, odometry), _imu_stream(imu_topic, imu) if imu_topic else None
-
-
-def _odometry_stream(topic: str, messages: list[tuple[float, Any]]) -> Stream:
-    fields = {
-        "x": lambda m: m.pose.pose.position.x, "y": lambda m: m.pose.pose.position.y,
-        "z": lambda m: m.pose.pose.position.z,
-        "u": lambda m: m.twist.twist.linear.x, "v": lambda m: m.twist.twist.linear.y,
-        "w": lambda m: m.twist.twist.linear.z,
-        "wx": lambda m: m.twist.twist.angular.x, "wy": lambda m: m.twist.twist.angular.y,
-        "wz": lambda m: m.twist.twist.angular.z,
-    }  # fmt: skip
-    values = {key: np.array([get(m) for _, m in messages], dtype=float) for key, get in fields.items()}
-    quaternions = np.array([[m.pose.pose.orientation.x, m.pose.pose.orientation.y, m.pose.pose.orientation.z,
-                             m.pose.pose.orientation.w] for _, m in messages], dtype=float)
-    where = {key: f"{topic} {'pose.pose.position' if key in ('x', 'y', 'z') else 'twist.twist'} {key}" for key in values}
-    values.update(_euler(quaternions, topic, "pose.pose.orientation", where))
-    return Stream(np.array([t for t, _ in messages]), values, where, "message")
-
-
-def _imu_stream(topic: str, messages: list[tuple[float, Any]]) -> Stream:
-    values = {key: np.array([getattr(m.angular_velocity, axis) for _, m in messages], dtype=float)
-              for key, axis in (("wx", "x"), ("wy", "y"), ("wz", "z"))}
-    where = {key: f"{topic} angular_velocity" for key in values}
-    # orientation_covariance[0] == -1 means "no orientation estimate" (sensor_msgs/Imu)
-    if all(float(m.orientation_covariance[0]) != -1.0 for _, m in messages):
-        quaternions = np.array([[m.orientation.x, m.orientation.y, m.orientation.z, m.orientation.w]
-                                for _, m in messages], dtype=float)
-        angles = _euler(quaternions, topic, "orientation", where)
-        values.update({"roll": angles["roll"], "pitch": angles["pitch"]})
-    return Stream(np.array([t for t, _ in messages]), values, where, "message")
-
-
-def _euler(quaternions: np.ndarray, topic: str, field: str, where: dict[str, str]) -> dict[str, np.ndarray]:
-    """Roll, pitch, yaw (PyBullet's and Drake's convention: extrinsic x-y-z) of quaternion rows."""
-    from scipy.spatial.transform import Rotation
-
-    norms = np.linalg.norm(quaternions, axis=1)
-    ok = np.isfinite(norms) & (norms > 1e-6)
-    angles = np.full((len(quaternions), 3), np.nan)  # a bad quaternion becomes NaN, reported by the checks
-    if ok.any():
-        angles[ok] = Rotation.from_quat(quaternions[ok]).as_euler("xyz")
-    for key in ANGLES:
-        where[key] = f"{topic} {field}"
-    return {key: angles[:, i] for i, key in enumerate(ANGLES)}
-
-
-# -- checking -------------------------------------------------------------------------------
-
-
-def _check_finite(path: Path, stream: Stream, keys: list[str] | None = None) -> None:
-    if not np.isfinite(stream.t).all():
-        i = int(np.flatnonzero(~np.isfinite(stream.t))[0])
-        raise InputError(f"{path}: the timestamp of {stream.unit} {i + 1} is {stream.t[i]!r}; timestamps must be finite")
-    for key in keys or list(stream.values):
-        column = stream.values[key]
-        bad = ~np.isfinite(column)
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            value = "NaN" if np.isnan(column[i]) else ("infinite" if np.isinf(column[i]) else repr(column[i]))
-            raise InputError(f"{path}: {key} from {stream.where[key]} is {value} in {stream.unit} {i + 1} "
-                             f"(t={stream.t[i] - stream.t[0]:.3f} s); every value must be a finite number")
-
-
-def check_stream(path: Path, stream: Stream, expected_hz: float | None, tolerance: float, max_gap_s: float,
-                 what: str = "log") -> None:
-    """Reject a stream GRAIL cannot resample honestly: too short, non-finite, unordered, off-rate or gappy.
-
-    ``expected_hz`` None skips the rate check (e.g. for the IMU, resampled onto the odometry's grid).
-    """
-    if len(stream.t) < 2:
-        raise InputError(f"{path}: only {len(stream.t)} {stream.unit}(s) in the {what}; at least 2 are needed")
-    _check_finite(path, stream)
-    steps = np.diff(stream.t)
-    if (steps <= 0).any():
-        i = int(np.flatnonzero(steps <= 0)[0]) + 1
-        how = "repeat" if steps[i - 1] == 0 else "go backwards"
-        raise InputError(f"{path}: timestamps {how} at {stream.unit} {i + 1} of the {what} "
-                         f"(t={stream.t[i] - stream.t[0]:.6f} s after {stream.t[i - 1] - stream.t[0]:.6f} s)")
-    if expected_hz is not None:
-        rate = 1.0 / float(np.median(steps))
-        if abs(rate - expected_hz) > tolerance * expected_hz:
-            raise InputError(f"{path}: the {what} is sampled at {rate:.3g} Hz, far from the expected {expected_hz:g} Hz "
-                             f"(+/-{tolerance:.0%}); if that is its rate, set simulator.log_rate_hz={rate:.3g} "
-                             f"(it is then resampled to simulator.rate_hz)")
-    if steps.max() > max_gap_s:
-        i = int(np.argmax(steps))
-        raise InputError(f"{path}: a {steps[i]:.3g} s gap in the {what} after t={stream.t[i] - stream.t[0]:.3f} s "
-                         f"(simulator.max_gap_s={max_gap_s:g}); cut the log or raise max_gap_s")
-
-
-# -- converting -----------------------------------------------------------------------------
-
-
-def _rotations(values: Mapping[str, np.ndarray]) -> Any:
-    """scipy Rotations of the roll/pitch/yaw rows (imported here: config.py imports this module)."""
-    from scipy.spatial.transform import Rotation
-
-    n = len(values["yaw"])
-    roll = values.get("roll", np.zeros(n))
-    pitch = values.get("pitch", np.zeros(n))
-    return Rotation.from_euler("xyz", np.column_stack([roll, pitch, values["yaw"]]))
-
-
-def _world_to_body(values: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """World-frame velocity channels rotated into the body frame (those present)."""
-    inverse = _rotations(values).inv()
-    out: dict[str, np.ndarray] = {}
-    for triple in (("u", "v", "w"), ("wx", "wy", "wz")):
-        if any(k in values for k in triple):
-            n = len(values["yaw"])
-            vectors = np.column_stack([values.get(k, np.zeros(n)) for k in triple])
-            body = inverse.apply(vectors)
-            out.update({k: body[:, i] for i, k in enumerate(triple) if k in values})
-    return out
-
-
-def _interp(grid: np.ndarray, t: np.ndarray, values: np.ndarray, angle: bool = False) -> np.ndarray:
-    if angle:  # unwrap, interpolate, wrap back to (-pi, pi]
-        resampled = np.interp(grid, t, np.unwrap(values))
-        return np.arctan2(np.sin(resampled), np.cos(resampled))
-    return np.interp(grid, t, values)
-
-
-def _derived_velocities(grid: np.ndarray, table: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """Body-frame velocities from the resampled poses: differentiated positions and orientations."""
-    rotations = _rotations(table)
-    world = np.column_stack([np.gradient(table[k], grid) for k in ("x", "y", "z")])
-    u, v, w = rotations.inv().apply(world).T
-    # body rate: the relative rotation between neighbouring samples (central where possible)
-    before = np.r_[0, np.arange(len(grid) - 1)]
-    after = np.r_[np.arange(1, len(grid)), len(grid) - 1]
-    relative = (rotations[before].inv() * rotations[after]).as_rotvec()
-    rates = relative / (grid[after] - grid[before])[:, None]
-    return {"u": u, "v": v, "w": w, "wx": rates[:, 0], "wy": rates[:, 1], "wz": rates[:, 2]}
-
-
-def to_table(odometry: Stream, rate_hz: float, imu: Stream | None = None) -> pd.DataFrame:
-    """Resample onto t = 0, 1/rate_hz, ... (linear, angles unwrapped) and fill the 13 columns.
-
-    The IMU (when given) overrides wx, wy, wz and, when it has an orientation, roll and pitch;
-    a velocity channel neither source has is computed from the poses.
-    """
-    start = odometry.t[0]
-    if imu is not None:
-        start = max(start, imu.t[0])
-    end = min(odometry.t[-1], imu.t[-1]) if imu is not None else odometry.t[-1]
-    grid = start + np.arange(int(math.floor((end - start) * rate_hz + 1e-6)) + 1) / rate_hz
-    table: dict[str, np.ndarray] = {}
-    for stream in (odometry, imu):
-        if stream is None:
-            continue
-        for key, values in stream.values.items():
-            table[key] = _interp(grid, stream.t, values, angle=key in ANGLES)
-    n = len(grid)
-    table.setdefault("z", np.zeros(n))
-    for key in ("roll", "pitch"):
-        table.setdefault(key, np.zeros(n))
-    missing = [k for k in VELOCITY_CHANNELS if k not in table]
-    if missing:
-        derived = _derived_velocities(grid, table)
-        table.update({k: derived[k] for k in missing})
-    frame = pd.DataFrame({"t": grid - grid[0], **{k: table[k] for k in COLUMNS[1:]}}, columns=list(COLUMNS))
-    if odometry.labels is not None:  # the label of the last sample at or before each grid time
-        index = np.searchsorted(odometry.t, grid, side="right") - 1
-        frame[EVAL_COLUMN] = odometry.labels[np.clip(index, 0, len(odometry.labels) - 1)]
-    else:
-        frame[EVAL_COLUMN] = None  # a real log has no commanded actions: no ARI
-    return frame
-
-
 # -- the simulator stand-in -----------------------------------------------------------------
+
+
+@dataclass
+class LogReport:
+    """What was measured in the log and how it became the table: logged, written and tracked with the run."""
+
+    path: str
+    format: str
+    rate_hz: float  # the table's rate
+    streams: dict[str, Timing]  # "odometry" (the log) and "imu": their measured timing
+    velocities: dict[str, str]  # stream -> "averaged into bins" | "interpolated"
+    labels: str  # where the evaluation column comes from
+    label_counts: dict[str, int] = field(default_factory=dict)
+
+    def line(self) -> str:
+        """One line for the log and the end-of-run summary."""
+        parts = [f"{name} {timing.describe('sample')}, velocities {self.velocities[name]}"
+                 for name, timing in self.streams.items()]
+        return f"log {self.path} ({self.format}): {'; '.join(parts)}; resampled to {self.rate_hz:g} Hz; labels: {self.labels}"
+
+    def metrics(self) -> dict[str, float]:
+        """Flat numbers for MLflow: the log's measured rate, jitter, longest gap, length (and the IMU's rate)."""
+        odometry = self.streams["odometry"]
+        metrics = {"log_rate_hz": odometry.rate_hz, "log_jitter": odometry.jitter, "log_max_gap_s": odometry.max_gap_s,
+                   "log_duration_s": odometry.duration_s, "log_samples": float(odometry.samples)}
+        if "imu" in self.streams:
+            metrics.update({"log_imu_rate_hz": self.streams["imu"].rate_hz, "log_imu_jitter": self.streams["imu"].jitter})
+        return metrics
+
+    def write(self, path: Path) -> Path:
+        """The report as JSON (``log_report.json`` in the run folder)."""
+        path.write_text(json.dumps(asdict(self), indent=2) + "\n")
+        return path
 
 
 def _positive(name: str, value: Any, upper: float | None = None) -> float:
@@ -446,13 +244,15 @@ def _positive(name: str, value: Any, upper: float | None = None) -> float:
 
 
 class ReplaySimulator:
-    """A recorded trajectory in place of the simulator: read, checked and resampled when built.
+    """A recorded trajectory in place of the simulator: read, measured, checked and resampled when built.
 
     ``columns`` and ``units`` apply to CSV/Parquet; ``odometry_topic``, ``imu_topic`` and
     ``stamps`` ("header": message header stamps, "log": the recorder's receive times) to bags.
-    ``log_rate_hz`` is the rate the log was recorded at (None = ``rate_hz``): a log sampled
-    farther than ``rate_tolerance`` from it is rejected, and so is a gap longer than ``max_gap_s``.
-    ``label_column`` optionally names a column of known actions, kept as the evaluation column.
+    Any steady rate is accepted and resampled to ``rate_hz``; a gap longer than ``max_gap_s``
+    or sample intervals with a jitter above ``max_jitter`` are refused (:func:`check_stream`).
+    ``label_column`` (CSV/Parquet) or ``cmd_vel_topic`` (bags: ``geometry_msgs/Twist`` or
+    ``TwistStamped``) gives the evaluation column; a command older than ``cmd_vel_timeout_s``
+    counts as none (the robot stands still, as a base controller's command timeout makes it).
     ``robot`` and ``physics_hz`` are used when plans are later driven in a simulated maze.
     ``max_table_mb`` caps a CSV/Parquet log, which is read whole (bags are read message by message).
     """
@@ -462,8 +262,7 @@ class ReplaySimulator:
         path: str,
         format: str = "auto",
         rate_hz: float = 20.0,
-        log_rate_hz: float | None = None,
-        rate_tolerance: float = 0.25,
+        max_jitter: float = 0.25,
         max_gap_s: float = 0.5,
         columns: Mapping[str, str] | None = None,
         units: Mapping[str, str] | None = None,
@@ -471,6 +270,8 @@ class ReplaySimulator:
         label_column: str | None = None,
         odometry_topic: str = "/odom",
         imu_topic: str | None = None,
+        cmd_vel_topic: str | None = None,
+        cmd_vel_timeout_s: float | None = 0.5,
         stamps: str = "header",
         robot: str = "diffdrive",
         physics_hz: int = 240,
@@ -478,9 +279,9 @@ class ReplaySimulator:
         max_table_mb: float = 512.0,
     ) -> None:
         self.rate_hz = _positive("rate_hz", rate_hz)
-        self.log_rate_hz = self.rate_hz if log_rate_hz is None else _positive("log_rate_hz", log_rate_hz)
-        self.rate_tolerance = _positive("rate_tolerance", rate_tolerance, upper=1.0)
+        self.max_jitter = _positive("max_jitter", max_jitter)
         self.max_gap_s = _positive("max_gap_s", max_gap_s)
+        timeout = None if cmd_vel_timeout_s is None else _positive("cmd_vel_timeout_s", cmd_vel_timeout_s)
         columns = {k: v for k, v in dict(_plain(columns) or {}).items() if v is not None}  # None: same name
         unknown = [k for k in columns if k not in MAPPABLE]
         if unknown:
@@ -503,22 +304,40 @@ class ReplaySimulator:
         if not self.path.exists():
             raise InputError(f"{self.path}: no such file or folder (simulator.path)")
         self.format = detect_format(self.path, format)
-        imu = None
-        if self.format in BAG_FORMATS:
-            odometry, imu = read_bag(self.path, self.format, odometry_topic, imu_topic, stamps)
+        bag = self.format in BAG_FORMATS
+        if bag and label_column is not None:
+            raise ConfigError(f"simulator.label_column={label_column!r}: applies to CSV/Parquet logs; a bag's "
+                              "commanded actions come from simulator.cmd_vel_topic=<topic>")
+        if not bag and cmd_vel_topic is not None:
+            raise ConfigError(f"simulator.cmd_vel_topic={cmd_vel_topic!r}: applies to ROS bags and MCAP files; a "
+                              "CSV/Parquet log's actions come from simulator.label_column=<column>")
+        imu = commands = None
+        if bag:
+            from grail.sim.rosbag_log import read_bag  # rosbags is imported only for a bag
+
+            odometry, imu, commands = read_bag(self.path, self.format, odometry_topic, imu_topic, stamps, cmd_vel_topic)
         else:
             odometry = read_table(self.path, self.format, columns, units, velocity_frame, label_column,
                                   _positive("max_table_mb", max_table_mb))
-        check_stream(self.path, odometry, self.log_rate_hz, self.rate_tolerance, self.max_gap_s,
-                     what="odometry" if self.format in BAG_FORMATS else "log")
+        streams = {"odometry": check_stream(self.path, odometry, self.max_jitter, self.max_gap_s,
+                                            what="odometry" if bag else "log")}
         if imu is not None:
-            check_stream(self.path, imu, None, self.rate_tolerance, self.max_gap_s, what=f"IMU topic {imu_topic!r}")
+            streams["imu"] = check_stream(self.path, imu, self.max_jitter, self.max_gap_s, what=f"IMU topic {imu_topic!r}")
             overlap = min(odometry.t[-1], imu.t[-1]) - max(odometry.t[0], imu.t[0])
             if overlap < 2.0 / self.rate_hz:
                 raise InputError(f"{self.path}: the IMU topic {imu_topic!r} and the odometry do not overlap in time")
-        self.table = to_table(odometry, self.rate_hz, imu)
-        log.info("read %s (%s): %d samples over %.1f s, resampled to %g Hz", self.path, self.format,
-                 len(odometry.t), odometry.t[-1] - odometry.t[0], self.rate_hz)
+        if commands is not None and (commands.t[0] >= odometry.t[-1] or commands.t[-1] < odometry.t[0] - (timeout or 0)):
+            raise InputError(f"{self.path}: the commands on {cmd_vel_topic!r} (t={commands.t[0]:.3f}-{commands.t[-1]:.3f} s) "
+                             f"do not overlap the odometry (t={odometry.t[0]:.3f}-{odometry.t[-1]:.3f} s); with "
+                             "header stamps both must use one clock (simulator.stamps=log uses the recorder's)")
+        self.table = to_table(odometry, self.rate_hz, imu, commands, timeout)
+        labels = (f"column {label_column!r}" if label_column is not None else
+                  f"commanded actions on {cmd_vel_topic}" if cmd_vel_topic is not None else "none (no ARI)")
+        counts = Counter(self.table[EVAL_COLUMN].dropna()) if label_column or cmd_vel_topic else Counter()
+        self.log_report = LogReport(str(self.path), self.format, self.rate_hz, streams,
+                                    {name: resampling(timing.rate_hz, self.rate_hz) for name, timing in streams.items()},
+                                    labels, {str(k): int(n) for k, n in sorted(counts.items())})
+        log.info("read %s", self.log_report.line())
 
     @property
     def world_factory(self) -> Any:

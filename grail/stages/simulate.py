@@ -24,9 +24,14 @@ class SimulateStage:
     makes = Trajectory
 
     def run(self, ctx: RunContext) -> StageResult:
-        table = ctx.part("simulator").run(ctx.part("actuation"))
+        simulator = ctx.part("simulator")
+        table = simulator.run(ctx.part("actuation"))
         files = {"trajectory": trajectory.save(table, ctx.run_dir / "trajectory.parquet")}
-        return StageResult(Trajectory(table), files)
+        report = getattr(simulator, "log_report", None)  # a replayed log: its measured rate, jitter, labels
+        if report is None:
+            return StageResult(Trajectory(table), files)
+        files["log_report"] = report.write(ctx.run_dir / "log_report.json")
+        return StageResult(Trajectory(table), files, report.metrics(), [report.line()])
 
 
 STAGE = SimulateStage
