@@ -117,6 +117,9 @@ def precheck(overrides: Sequence[str], config_name: str = "config") -> None:
     except Exception as exc:  # the override syntax itself
         raise ConfigError(f"bad override: {str(exc).splitlines()[0]}") from None
     _refuse_slips(overrides)
+    from grail.launchers import check_launcher
+
+    check_launcher(overrides)  # Slurm or a Ray head must be there before the sweep's folder is made
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         for i, point in enumerate(points):

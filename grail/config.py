@@ -4,6 +4,9 @@ Every YAML file under ``conf/<group>/`` starts from one of these schemas, so typ
 by OmegaConf when the config is composed, and the bounds declared here (``field(metadata=...)``)
 are checked by :func:`check_bounds` before any work starts. A bound is written once, next to the
 value it constrains, and the error names the full key, the bad value and the valid range.
+
+One module on purpose (over 400 lines): every schema and bound of the app in one place, read
+top to bottom in the order of ``conf/config.yaml``, is what a user checking a value looks for.
 """
 
 from __future__ import annotations

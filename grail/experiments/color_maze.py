@@ -18,6 +18,9 @@ asked first to keep to white cells, then to keep to black cells instead:
 
 Everything is written under ``<run_dir>/color_maze/``: mazes, problems, both domains and the
 inversion's diff, plans, per-seed results, learning curves, the comparison table and the figures.
+
+One module on purpose (over 400 lines): one experiment, both sides and their comparison; the
+colour mazes themselves are the task family :mod:`grail.tasks.color_maze`.
 """
 
 from __future__ import annotations

@@ -17,6 +17,10 @@ Models named ``grail-offline/...`` reach the scripted responder of :mod:`grail.o
 language model) through litellm's custom-provider mechanism, exactly like a real provider. This
 module imports nothing of it: the client is handed a :class:`CustomProvider` (``llm.offline``,
 built from its ``_target_``) that registers itself with litellm and names its per-call settings.
+
+One module on purpose (over 400 lines): retries, concurrency bounds, the response store, the
+leases and the accounting all act on the same request; split, each part would need the others'
+state.
 """
 
 from __future__ import annotations

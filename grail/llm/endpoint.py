@@ -24,12 +24,18 @@ def check_reachable(api_base: str, timeout_s: float = 1.5, key: str = "llm.api_b
         port = parts.port or DEFAULT_PORTS[parts.scheme]
     except ValueError as exc:
         raise ConfigError(f"{key}={api_base}: {exc}") from None
-    try:
-        with socket.create_connection((parts.hostname, port), timeout=timeout_s):
-            pass
-    except OSError as exc:
-        reason = exc.strerror or type(exc).__name__
-        if isinstance(exc, TimeoutError) or "timed out" in str(exc):
-            reason = f"no answer within {timeout_s:g} s"
+    reason = connect_error(parts.hostname, port, timeout_s)
+    if reason:
         raise ConfigError(f"{key}={api_base}: nothing answers there ({reason}); start the server "
-                          f"(e.g. `ollama serve`, `vllm serve ...`) or point {key} at it") from None
+                          f"(e.g. `ollama serve`, `vllm serve ...`) or point {key} at it")
+
+
+def connect_error(host: str, port: int, timeout_s: float = 1.5) -> str | None:
+    """Why no TCP connection to ``host:port`` opens (e.g. "Connection refused"), or None when one does."""
+    try:
+        with socket.create_connection((host, port), timeout=timeout_s):
+            return None
+    except OSError as exc:
+        if isinstance(exc, TimeoutError) or "timed out" in str(exc):
+            return f"no answer within {timeout_s:g} s"
+        return exc.strerror or type(exc).__name__

@@ -32,7 +32,7 @@ from litellm.llms.custom_llm import CustomLLM, CustomLLMError
 
 from grail.offline.candidate_skill import CandidateSkill
 from grail.offline.color_skill import InversionSkill
-from grail.offline.domain_skill import DomainSkill
+from grail.offline.domain_dialogue import DomainSkill
 from grail.offline.genplan_skill import GenplanSkill
 from grail.offline.settings import DEFAULT_MODEL, PROVIDER, SETTINGS_PARAM, OfflineSettings, Skill, message_text  # noqa: F401
 

@@ -21,25 +21,22 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
-import math
 import os
 import re
 import signal
-import sys
 import tempfile
 import time
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from tqdm import tqdm
 
 from grail import temp_folders
 from grail.pddl import fd_components
-from grail.errors import ConfigError, PlanningError
-from grail.pddl.planner import PlannerSession, PlanResult, Preparation
+from grail.errors import ConfigError
+from grail.pddl.planner import PlannerSession, PlanResult, Preparation, failure_reason  # noqa: F401 (re-exported)
 
 STATUSES: tuple[str, ...] = ("solved", "unsolvable", "timeout", "error")
 
@@ -301,40 +298,6 @@ def _error_text(code: int, stdout: str, stderr: str, plan_text: str | None) -> s
     if len(text) > _MAX_ERROR_CHARS:
         text = text[:_MAX_ERROR_CHARS] + "\n... (truncated)"
     return text
-
-
-_STATUS_REASONS = {"unsolvable": "Fast Downward proved that no plan exists",
-                   "timeout": "Fast Downward hit a resource limit", "error": "Fast Downward failed"}
-_HEADER = re.compile(r"^Fast Downward \w+ failed with exit code")
-# What the component was doing when it failed: the translator's "-> Parsing ..." chain, the
-# search's "Traceback:" of its option parser.
-_CONTEXT = re.compile(r"^(->|Parsing\b|Traceback:$|Start semantic analysis)")
-_DETAIL = ("Got:", "Reason:", "Expected:")
-_MAX_REASON_CHARS = 400
-
-
-def failure_reason(error_text: str) -> str:
-    """The first meaningful line of :attr:`PlanResult.error_text`, with the detail lines after it.
-
-    The exit-code header and the translator's "Parsing ..." chain are skipped; "Got: ..." and
-    "Reason: ..." lines that follow the message are joined to it; of a Python traceback the
-    last line (the exception) is taken.
-    """
-    lines = [line.strip() for line in error_text.splitlines()
-             if line.strip() and not _HEADER.match(line.strip()) and not _CONTEXT.match(line.strip())
-             and line.strip() != "..."]
-    if not lines:
-        return error_text.strip().splitlines()[0] if error_text.strip() else ""
-    if lines[0].startswith("Traceback (most recent call last)"):  # a Python traceback: its exception
-        return lines[-1][:_MAX_REASON_CHARS]
-    picked = [lines[0]]
-    for line in lines[1:]:
-        if not line.startswith(_DETAIL) or len(picked) == 3:
-            break
-        picked.append(line)
-    text = " ".join(part if part.endswith((".", ":", "!", "?")) or i == len(picked) - 1 else part + "."
-                    for i, part in enumerate(picked))
-    return text if len(text) <= _MAX_REASON_CHARS else text[:_MAX_REASON_CHARS - 3] + "..."
 
 
 def _translator_lines(stdout: str) -> list[str]:

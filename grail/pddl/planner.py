@@ -8,6 +8,7 @@ domain. The validator that checks LLM-written domains and replans ablations is a
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -50,8 +51,6 @@ class PlanResult:
         """
         if self.solved:
             return ""
-        from grail.pddl.fast_downward import _STATUS_REASONS, failure_reason  # how its error texts read
-
         return failure_reason(self.error_text) or _STATUS_REASONS.get(self.status, self.status)
 
 
@@ -87,3 +86,39 @@ class Planner(Protocol):
     def solve_many(self, domain_text: str, problems: Sequence[str], progress: bool = False) -> list[PlanResult]:
         """One result per problem, order preserved; never raises for what a problem does."""
         ...
+
+
+# How a planner's error text reads to a user: Fast Downward's messages, which every planner here
+# produces or imitates (the generalized planner leads its text with the failure category).
+_STATUS_REASONS = {"unsolvable": "Fast Downward proved that no plan exists",
+                   "timeout": "Fast Downward hit a resource limit", "error": "Fast Downward failed"}
+_HEADER = re.compile(r"^Fast Downward \w+ failed with exit code")
+# What the component was doing when it failed: the translator's "-> Parsing ..." chain, the
+# search's "Traceback:" of its option parser.
+_CONTEXT = re.compile(r"^(->|Parsing\b|Traceback:$|Start semantic analysis)")
+_DETAIL = ("Got:", "Reason:", "Expected:")
+_MAX_REASON_CHARS = 400
+
+
+def failure_reason(error_text: str) -> str:
+    """The first meaningful line of :attr:`PlanResult.error_text`, with the detail lines after it.
+
+    The exit-code header and the translator's "Parsing ..." chain are skipped; "Got: ..." and
+    "Reason: ..." lines that follow the message are joined to it; of a Python traceback the
+    last line (the exception) is taken.
+    """
+    lines = [line.strip() for line in error_text.splitlines()
+             if line.strip() and not _HEADER.match(line.strip()) and not _CONTEXT.match(line.strip())
+             and line.strip() != "..."]
+    if not lines:
+        return error_text.strip().splitlines()[0] if error_text.strip() else ""
+    if lines[0].startswith("Traceback (most recent call last)"):  # a Python traceback: its exception
+        return lines[-1][:_MAX_REASON_CHARS]
+    picked = [lines[0]]
+    for line in lines[1:]:
+        if not line.startswith(_DETAIL) or len(picked) == 3:
+            break
+        picked.append(line)
+    text = " ".join(part if part.endswith((".", ":", "!", "?")) or i == len(picked) - 1 else part + "."
+                    for i, part in enumerate(picked))
+    return text if len(text) <= _MAX_REASON_CHARS else text[:_MAX_REASON_CHARS - 3] + "..."

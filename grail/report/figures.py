@@ -22,12 +22,13 @@ NOISE_COLOR = "#b0b0b0"
 DPI = 110  # every saved figure of a run
 
 
-def save_figure(fig: Figure, path: str | Path) -> Path:
-    """Lay the figure out, write it to ``path`` (the format from its suffix) and release it.
+def save_figure(fig: Figure, path: str | Path, rect: tuple[float, float, float, float] | None = None) -> Path:
+    """Lay the figure out (within ``rect``, e.g. to leave room for a figure legend), write it to
+    ``path`` (the format from its suffix) and release it.
 
     A figure made with pyplot is closed too, so a long run does not keep every figure open.
     """
-    fig.tight_layout()
+    fig.tight_layout(rect=rect)
     fig.savefig(path, dpi=DPI)
     if fig.canvas.manager is not None:  # made by pyplot: registered there until closed
         import matplotlib.pyplot as plt

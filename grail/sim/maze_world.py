@@ -14,6 +14,9 @@ with that constructor and the :class:`MazeWorld` methods will do.
 Grid and world frames: cell ``(r, c)`` (0-based, as in :mod:`grail.tasks.grid`) has its centre at
 ``x = c * cell_size_m``, ``y = -r * cell_size_m``. So "up" (row - 1) is +y (yaw pi/2), "right"
 is +x (yaw 0), "down" is -y (yaw -pi/2) and "left" is -x (yaw pi).
+
+One module on purpose (over 400 lines): plan execution and the semantic check drive the robot
+with the same driver, correction and cell bookkeeping.
 """
 
 from __future__ import annotations
@@ -25,12 +28,11 @@ from pathlib import Path
 from typing import Protocol
 
 import pandas as pd
-from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from pddl.core import Domain
 
 from grail.report.figures import save_figure
-from grail.errors import ConfigError, InputError, PlanningError
+from grail.errors import ConfigError, InputError
 from grail.tasks.grid import DIRECTIONS, Cell, cell_name, cells_visited
 from grail.tasks.maze import Maze, cell_center, draw_maze, to_problem_pddl
 from grail.pddl.validate import declared_constants, parse_domain_text, plan_steps, replay, successors

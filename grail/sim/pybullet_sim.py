@@ -44,7 +44,7 @@ with _quiet_stdout():
     from pybullet_utils.bullet_client import BulletClient
 
 from grail.sim.actuation import ActuationSequence
-from grail.sim.world import MODELS_DIR, WorldBase, check_twist, robot_model, substeps_per_sample
+from grail.sim.world import MODELS_DIR, WorldBase, check_twist, substeps_per_sample
 from grail.trajectory import COLUMNS, EVAL_COLUMN
 
 log = logging.getLogger(__name__)

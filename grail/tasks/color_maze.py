@@ -88,15 +88,6 @@ def color_maze_from_json(text: str) -> ColorMaze:
         raise InputError(f"colour maze JSON is malformed: {error}") from error
 
 
-def color_maze_from_json(text: str) -> ColorMaze:
-    """A colour maze from :meth:`ColorMaze.to_json` text."""
-    try:
-        data = json.loads(text)
-        return ColorMaze(data["colours"], data["start_facing"])
-    except (json.JSONDecodeError, KeyError, TypeError) as error:
-        raise InputError(f"colour maze JSON is malformed: {error}") from error
-
-
 def generate_color_mazes(n: int, rows: int = 10, cols: int = 10, white_fraction: float = 0.5, seed: int = 0,
                          min_distance: int | None = None, max_attempts: int = 1000) -> list[ColorMaze]:
     """``n`` seeded colour mazes, each with a white and a black start-goal path (checked by search).

@@ -269,6 +269,7 @@ def paths_grid_figure(mazes: Sequence[Maze], plans_cells: Sequence[Sequence[Cell
     maze is drawn).
     """
     from matplotlib.figure import Figure
+    from matplotlib.patches import Patch
 
     from grail.report.figures import save_figure
 
@@ -288,6 +289,9 @@ def paths_grid_figure(mazes: Sequence[Maze], plans_cells: Sequence[Sequence[Cell
         cells = list(plans_cells[index])
         if cells:
             xs, ys = zip(*(cell_center(cell) for cell in cells))
-            ax.plot(xs, ys, color="tab:red", lw=1.2)
+            ax.plot(xs, ys, color="tab:red", lw=1.2, label="plan (cell centres)")
         ax.set_title(f"maze {index + 1}" + ("" if cells else " (no plan)"), fontsize=8)
-    return save_figure(fig, path)
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    handles += [Patch(facecolor="#333333", label="blocked cell")]
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, frameon=False)
+    return save_figure(fig, path, rect=(0, 0.06, 1, 1))

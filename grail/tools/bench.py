@@ -226,7 +226,7 @@ def genplan_bench(symbols_json: Path, tmp: Path) -> None:
     from grail.llm.client import LLMClient
     from grail.offline.provider import OfflineProvider
     from grail.pddl.fast_downward import FastDownward, clear_memo
-    from grail.pddl.genplan import FUNCTION, GeneralizedPlanner, judge, problem_data
+    from grail.pddl.genplan import FUNCTION, judge, problem_data
     from grail.tasks.maze import generate_mazes
     from grail.pddl.validate import parse_domain_text, parse_problem_text, validate_plan
 

@@ -13,6 +13,9 @@ candidate labelling, then a rerun (no prompt answered before the kill may be ask
 runs at once sharing one response store and one MLflow SQLite store; and the bad-input cases.
 In every drill the response store must hold only replies the server really delivered. The
 ``sandbox`` drills (:mod:`grail.sandbox_drills`) run hostile programs against the sandbox itself.
+
+One module on purpose (over 400 lines): the loopback server, the drills and their table are one
+tool that ``make faults`` runs; most of its length is the table of cases.
 """
 
 from __future__ import annotations
