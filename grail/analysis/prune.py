@@ -17,16 +17,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import matplotlib
+import pandas as pd
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from grail.analysis.rules import without_rules  # noqa: E402
-from grail.analysis.sensitivity import SensitivityResult, total_cost  # noqa: E402
-from grail.pddl.fast_downward import PlanResult  # noqa: E402
-from grail.pddl.validate import ValidationResult  # noqa: E402
+from grail.analysis.rules import without_rules
+from grail.analysis.sensitivity import SensitivityResult, total_cost
+from grail.pddl.fast_downward import PlanResult
+from grail.pddl.validate import ValidationResult
+from grail.report.figures import save_figure
 
 COMPARED: tuple[tuple[str, str], ...] = (
     ("translate_time_s", "translate (grounding) time [s]"),
@@ -139,7 +137,8 @@ def before_after_summary(per_task: pd.DataFrame) -> pd.DataFrame:
 
 def before_after_figure(per_task: pd.DataFrame, pruned: Sequence[str], path: Path) -> Path:
     """Four panels (translate time, ground actions, search time, plan length): mean and spread, before vs after."""
-    fig, axes = plt.subplots(1, len(COMPARED), figsize=(3.2 * len(COMPARED), 3.4))
+    fig = Figure(figsize=(3.2 * len(COMPARED), 3.4))
+    axes = fig.subplots(1, len(COMPARED))
     for ax, (key, label) in zip(axes, COMPARED):
         values = [pd.to_numeric(per_task[f"{key}_{when}"], errors="coerce").dropna() for when in ("before", "after")]
         means = [v.mean() if len(v) else 0.0 for v in values]
@@ -149,7 +148,4 @@ def before_after_figure(per_task: pd.DataFrame, pruned: Sequence[str], path: Pat
         ax.grid(axis="y", alpha=0.3)
     removed = ", ".join(pruned) if pruned else "nothing"
     fig.suptitle(f"What pruning bought ({len(per_task)} tasks; removed: {removed})", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return save_figure(fig, path)

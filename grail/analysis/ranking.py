@@ -72,23 +72,26 @@ def rank_rules(frequency: pd.DataFrame, scenarios: pd.DataFrame, n_tasks: int, f
     return table
 
 
-def ranking_figure(ranking: pd.DataFrame, frequency_weight: float, sensitivity_weight: float, path: Path) -> Path:
+def ranking_figure(ranking: pd.DataFrame, frequency_weight: float, sensitivity_weight: float, path: Path,
+                   sensitivity_scale: str) -> Path:
     """Fig. 10B: frequency and sensitivity side by side, each on its own linear axis with its value
     written at the bar, and the importance they add up to in the labels (stacked bars on one log
-    axis misstate the parts: the paper's 18 + 1900 would look like halves)."""
-    import matplotlib
+    axis misstate the parts: the paper's 18 + 1900 would look like halves). ``sensitivity_scale``
+    (``percent`` or ``delta``) names the sensitivity's unit on its axis."""
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from grail.report.figures import save_figure
 
     shown = ranking.iloc[::-1]
     labels = [f"{rank}. {rule} ({cls})\nimportance {imp:.4g}" for rank, rule, cls, imp
               in zip(shown["rank"], shown["rule"], shown["class"], shown["importance"])]
-    fig, (left, right) = plt.subplots(1, 2, sharey=True, figsize=(10, 0.7 * len(ranking) + 1.8))
+    fig = Figure(figsize=(10, 0.7 * len(ranking) + 1.8))
+    left, right = fig.subplots(1, 2, sharey=True)
+    unit = "% increase of the total cost" if sensitivity_scale == "percent" else "extra actions in all tasks"
     parts = ((left, frequency_weight * shown["frequency"], "#2ca02c",
               f"frequency part: {frequency_weight:g} × uses per task"),
              (right, sensitivity_weight * shown["sensitivity"], "#d62728",
-              f"sensitivity part: {sensitivity_weight:g} × sensitivity"))
+              f"sensitivity part: {sensitivity_weight:g} × sensitivity ({unit})"))
     for ax, values, color, title in parts:
         ax.barh(labels, values.fillna(0.0), color=color)
         top = float(values.max()) if values.notna().any() else 1.0
@@ -99,7 +102,4 @@ def ranking_figure(ranking: pd.DataFrame, frequency_weight: float, sensitivity_w
         ax.set_xlabel(title, fontsize=9)
         ax.grid(axis="x", alpha=0.3)
     fig.suptitle("Rule ranking: importance = frequency part + sensitivity part", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return save_figure(fig, path)

@@ -249,7 +249,8 @@ def _write(folder: Path, result: AnalysisStageResult, objective_cfg: Any, analys
     result.summary.to_csv(files["summary"])
     write_notes(folder, result.notes)
     files["ranking_figure"] = ranking_figure(result.ranking, analysis_cfg.frequency_weight,
-                                             analysis_cfg.sensitivity_weight, folder / "fig10b_ranking.png")
+                                             analysis_cfg.sensitivity_weight, folder / "fig10b_ranking.png",
+                                             analysis_cfg.sensitivity_scale)
     files["before_after_figure"] = before_after_figure(result.before_after, result.pruning.pruned,
                                                        folder / "before_after.png")
     return files

@@ -1,0 +1,489 @@
+"""README.md's commands, run as the README shows them: every README claim and example is a test that runs it.
+
+The commands are read from the README's fenced code blocks (and a few from its prose, PROSE), and
+EXAMPLES says how each one is run here: as written, plus the speed overrides named in SPEED (each
+with why it leaves the example's point alone), or, where it needs what this machine lacks (an API
+key, a Slurm or Ray cluster, the user's own log), what it does here instead and why. A command the
+README gains or loses fails ``test_every_readme_command_is_covered`` until EXAMPLES says how to run
+it. Where the README shows output, every line shown must appear in what the command prints
+(``...`` elides; durations, absolute paths and run ids are not compared: no wall-clock asserts).
+
+The full runs share two cores through a pool (``ran``): the ``make run`` example runs first on a
+fresh response store, and the examples that send its prompts again read them from that store.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import re
+import shlex
+import subprocess
+import sys
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Iterator
+
+import pandas as pd
+import pytest
+
+from conftest import REPO
+
+README = REPO / "README.md"
+COMMAND = re.compile(r"^(?:\$ )?(?:cd \S+ && )?(?:grail|grail-compare|grail-analyze|make)(?: |$)")
+MODULES = {"grail": "grail", "grail-compare": "grail.compare", "grail-analyze": "grail.analyze"}
+ECHO_EXIT = '; echo "exit $?"'
+FOUR_SYMBOLS = ("[0] 'stand still'", "[1] 'move forward'", "[2] 'turn left'", "[3] 'turn right'")
+STORE = "llm.cache_dir=<store>"  # stands for the response store the make-run example filled
+
+# Why each speed override leaves the example's point alone.
+SPEED = {
+    "task.n=3": "3 random mazes instead of 25: every stage still runs on real mazes",
+    "execution.mazes=1": "1 plan driven in PyBullet instead of 2; the semantic check still drives every primitive "
+                         "from every heading",
+    "symbols.candidates.policy=sample": "25 phrases per cluster instead of one per observation, which the README "
+                                        "says gives the same four symbols (its own example checks that)",
+    "tracking.enabled=false": "no MLflow record (tests/test_tracking.py checks it); kept where the example is "
+                              "about MLflow (the Optuna sweep that grail-compare reads)",
+    "experiment=symbols_only": "stop after the grounded symbols, where the example's point is (VSMA)",
+    "hydra.sweeper.n_trials=2": "2 Optuna trials instead of 24: the sweep, its MLflow parent run and "
+                                "grail-compare's table are the same machinery",
+    STORE: "the prompts an earlier example asked are answered from its response store, not asked again; "
+           "examples whose settings change the answers (a planted mistake, another log) ask their own",
+}
+FULL = ("task.n=3", "execution.mazes=1", "tracking.enabled=false")
+
+
+@dataclass(frozen=True)
+class Example:
+    """How one README command runs here.
+
+    kind: ``run`` (the pipeline runs: slow, through the pool), ``refused`` (stops before any work
+    with one ``grail: error:`` line: fast), ``make`` (the target must exist: ``make -n``), or
+    ``same`` (the same run as the command ``same_as``, whose output the README shows elsewhere).
+    """
+
+    kind: str
+    why: str = ""  # for anything not run exactly as written: why, and what is checked instead
+    extra: tuple[str, ...] = ()  # speed overrides appended, each in SPEED
+    replace: tuple[tuple[str, str], ...] = ()  # placeholders and grid reductions, old -> new
+    expect: tuple[str, ...] = ()  # what the README says it prints (in prose or the comment), besides shown output
+    exit: int = 0
+    env: tuple[tuple[str, str], ...] = ()
+    elsewhere: bool = False  # run from a folder outside the checkout (``cd ~/somewhere && ...``)
+    reads: str = ""  # the example whose outputs folder it reads (grail-compare after its sweep)
+    same_as: str = ""
+    check: Callable[["Done"], None] | None = None  # a claim the README makes about what the run leaves
+
+
+@dataclass
+class Done:
+    """A finished command: what it printed and where it wrote."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+    outputs: Path
+    cwd: Path
+
+    @property
+    def lines(self) -> list[str]:
+        return [line.strip() for line in (self.stdout + "\n" + self.stderr).splitlines()]
+
+    def run_folder(self) -> Path:
+        (line,) = [line for line in self.stdout.splitlines() if line.strip().startswith("run folder:")]
+        return Path(line.split("run folder:")[1].split()[0])
+
+    def job_folders(self) -> list[Path]:
+        return sorted((p for p in self.outputs.glob("multirun/*/*/*") if p.name.isdigit()), key=lambda p: int(p.name))
+
+
+# --- claims about what a run leaves ------------------------------------------------------------------
+
+def readme_file_table() -> list[tuple[str, str]]:
+    """(file, what it is) rows of the README's table of the run folder."""
+    rows = re.findall(r"^\| (`[^|]+`) \| ([^|]+) \|$", README.read_text(), re.MULTILINE)
+    return [(name, what) for names, what in rows for name in re.findall(r"`([^`]+)`", names)]
+
+
+def check_make_run(done: Done) -> None:
+    dry = subprocess.run(["make", "-n", "run"], cwd=REPO, capture_output=True, text=True)
+    assert dry.returncode == 0 and ".venv/bin/grail" in dry.stdout  # the command `make run` runs
+    folder = done.run_folder()
+    for name, what in readme_file_table():
+        if "planner=generalized" in what or "experiment=color_maze" in what:
+            continue  # written by those runs only (the generalized planner's example checks genplan/)
+        assert (folder / name.rstrip("/")).exists(), f"the README lists {name} ({what}) in the run folder"
+
+
+def check_genplan_folder(done: Done) -> None:
+    assert any((done.run_folder() / "genplan").iterdir())  # the dialogue, every program, results, feedback
+
+
+def check_symbols_only(done: Done) -> None:
+    folder = done.run_folder()
+    assert (folder / "symbols.json").is_file() and not (folder / "domain.pddl").exists()
+
+
+def check_sample(done: Done) -> None:
+    candidates = pd.read_csv(done.run_folder() / "candidates.csv")
+    assert candidates.groupby("cluster").size().tolist() == [25, 25, 25, 25]  # 100 calls, not 1,500
+
+
+def check_identity(done: Done) -> None:
+    (ari,) = re.findall(r"ARI vs commanded actions: ([0-9.]+)", done.stdout)
+    assert round(float(ari), 2) == 0.66  # the README: 3 clusters, ARI 0.66
+
+
+def check_jobs(count: int) -> Callable[[Done], None]:
+    def check(done: Done) -> None:  # outputs/multirun/<date>/<time>/<n>, each a run of its own
+        jobs = done.job_folders()
+        assert [p.name for p in jobs] == [str(n) for n in range(count)]
+        assert all((job / "symbols.json").is_file() for job in jobs)
+    return check
+
+
+def check_optuna(done: Done) -> None:
+    check_jobs(2)(done)
+    assert list(done.outputs.glob("multirun/*/*/optimization_results.yaml"))  # the best parameters
+
+
+def check_compare(done: Done) -> None:
+    table = pd.read_csv(done.cwd / "sweep.csv")
+    assert len(table) == 2 and {"dbcv", "ari", "n_clusters"} <= set(table.columns)
+    assert table["dbcv"].is_monotonic_decreasing and set(table["status"]) == {"FINISHED"}
+
+
+def check_analyze(done: Done) -> None:
+    assert (done.outputs / "analyze").is_dir() and list(done.outputs.glob("analyze/*/*/analysis/domain_pruned.pddl"))
+
+
+# --- how each README command runs here ---------------------------------------------------------------
+
+MAKE_RUN = "make run"
+ARITY = "grail llm.offline.domain_mistake=arity"
+OPTUNA = "grail -m hydra/sweeper=symbols_dbcv experiment=symbols_only sweep_metric=dbcv"
+NO_TRACKING = ("tracking.enabled=false",)
+CLUSTER_SWEEP = ("grail -m hydra/launcher=ray_cluster hydra.launcher.ray.init.address=127.0.0.2:6380 "
+                 "tracking=mlflow_server tracking.tracking_uri=http://127.0.0.1:5000 llm.store=redis "
+                 "llm.redis_url=redis://127.0.0.1:6379/0 experiment=symbols_only transform.k=3,10,30,100 "
+                 "symbols.grounding.cell_size_m=1.0,0.5")
+REPLAY_CSV = ('grail simulator=replay simulator.path=tests/data/example_odometry.csv "simulator.columns={t: '
+              'time_ms, x: pos_x, y: pos_y, yaw: heading_deg, u: speed, wz: yaw_rate_dps}" simulator.units.time=ms '
+              'simulator.units.angle=deg simulator.units.angular_velocity=deg/s simulator.label_column=action '
+              'experiment=symbols_only')
+
+EXAMPLES: dict[str, Example] = {
+    MAKE_RUN: Example("run", replace=((MAKE_RUN, "grail"),), why="runs what `make run` runs (`make -n run` shows .venv/bin/grail) with this "
+                                 "Python, outputs in a temporary folder, on a fresh response store; the "
+                                 "progress bars (timings) are off", check=check_make_run),
+    "make test": Example("make", why="the suite itself: running it inside a test would recurse"),
+    "cd ~/somewhere && grail experiment=symbols_only symbols.candidates.policy=sample": Example(
+        "run", extra=(*NO_TRACKING, STORE), elsewhere=True, expect=FOUR_SYMBOLS, check=check_symbols_only,
+        why="from a temporary folder outside the checkout (tests/test_packaging.py does it from an installed wheel)"),
+    'grail transform.k=-1; echo "exit $?"': Example("refused", exit=2),
+    "grail simulator=nosuch": Example("refused", exit=2),
+    "grail transform.kk=3": Example("refused", exit=2),
+    "grail transform=identity": Example("run", extra=(*FULL, STORE), check=check_identity,
+                                        expect=("clusters: 3", "(raw data: 3 clusters, 0% noise)")),
+    "grail symbols.candidates.policy=sample": Example("run", extra=(*FULL, STORE), expect=FOUR_SYMBOLS,
+                                                      check=check_sample),
+    "grail symbols/vsma=embedding": Example("run", extra=("experiment=symbols_only", *NO_TRACKING, STORE),
+                                            expect=FOUR_SYMBOLS),
+    ARITY: Example("run", extra=(*FULL, "symbols.candidates.policy=sample"),
+                   expect=("PDDL domain: actions move_forward, turn_left, turn_right; accepted after 1 repair "
+                           "round(s)",)),
+    "grail llm.offline.domain_mistake=arity ...": Example("same", same_as=ARITY),
+    "make repairs": Example("make", why="about a minute of feedback loops; tests/test_repairs.py checks every row "
+                                        "of its table"),
+    "grail experiment=symbols_only": Example("run", extra=(*NO_TRACKING, STORE), expect=FOUR_SYMBOLS,
+                                             check=check_symbols_only),
+    "grail llm=openai": Example(
+        "refused", exit=2, expect=("grail: error: llm.api_key_env: the environment variable OPENAI_API_KEY is not "
+                                   "set; export it with the API key of openai/gpt-4o",),
+        why="a real provider: no key and no network here (every *_API_KEY variable is removed, so it can never "
+            "send a paid request); the OpenAI API itself is tested against a loopback server in "
+            "tests/test_faults.py and tests/test_llm.py"),
+    "grail llm=openai_compatible llm.api_base=http://127.0.0.1:8000/v1": Example(
+        "refused", exit=2, expect=("grail: error: llm.api_base=http://127.0.0.1:8000/v1: nothing answers there "
+                                   "(Connection refused)",),
+        why="no server listens on :8000 here; with OPENAI_COMPATIBLE_API_KEY unset the one line is about the "
+            "server, not a key (no key needed); tests/test_faults.py runs grail through a loopback server"),
+    "grail llm=ollama": Example("refused", exit=2, why="no Ollama here: the README shows this refusal"),
+    "grail planner=generalized llm.offline.genplan_mistake=goal": Example(
+        "run", extra=(*FULL, "symbols.candidates.policy=sample"), check=check_genplan_folder),
+    REPLAY_CSV: Example("run", extra=("symbols.candidates.policy=sample", *NO_TRACKING),
+                        expect=("log tests/data/example_odometry.csv (csv): odometry 640 samples",
+                                "ARI vs commanded actions: 0.")),
+    "grail simulator=replay simulator.path=my_run.mcap simulator.odometry_topic=/odom simulator.imu_topic=/imu "
+    "simulator.cmd_vel_topic=/cmd_vel experiment=symbols_only": Example("refused", exit=2, elsewhere=True,
+                expect=("grail: error: my_run.mcap: no such file or folder (simulator.path)",),
+                why="my_run.mcap is the user's own log and the README ships none; tests/test_replay.py reads "
+                    "real MCAP files with /odom, /imu and /cmd_vel"),
+    "grail -m transform.k=1,3,10,30 clustering.min_cluster_size=10,30 experiment=symbols_only": Example(
+        "run", replace=(("transform.k=1,3,10,30", "transform.k=3,10"),), extra=(*NO_TRACKING, STORE),
+        check=check_jobs(4), why="grid reduced to k=3,10 (4 jobs)"),
+    "grail -m hydra/launcher=joblib hydra.launcher.n_jobs=4 transform.k=1,3,10,30 clustering.min_cluster_size=10,30 "
+    "experiment=symbols_only": Example(
+        "run", replace=(("n_jobs=4", "n_jobs=2"), ("transform.k=1,3,10,30", "transform.k=3,10"),
+                        ("clustering.min_cluster_size=10,30", "clustering.min_cluster_size=30")),
+        extra=(*NO_TRACKING, STORE), check=check_jobs(2), why="grid reduced to 2 jobs on the machine's 2 cores"),
+    "grail -m hydra/launcher=slurm hydra.launcher.partition=<partition> transform.k=1,3,10,30 ...": Example(
+        "refused", exit=2, replace=(("<partition>", "debug"), ("...", "experiment=symbols_only")),
+        expect=("grail: error: hydra/launcher=slurm: this machine is not a Slurm node (no srun on PATH)",),
+        why="no Slurm here; hydra-submitit-launcher runs the same jobs in the submitit_local example"),
+    "grail -m hydra/launcher=submitit_local transform.k=3,10 experiment=symbols_only": Example(
+        "run", extra=(*NO_TRACKING, STORE), check=check_jobs(2)),
+    "grail -m hydra/launcher=ray_cluster hydra.launcher.ray.init.address=HEAD:PORT transform.k=1,3,10,30 ...":
+        Example("refused", exit=2, replace=(("...", "experiment=symbols_only"),),
+                expect=("grail: error: hydra.launcher.ray.init.address=HEAD:PORT: not HOST:PORT with a port number",),
+                why="HEAD:PORT is a placeholder and no Ray cluster runs here; tests/test_cluster.py runs a sweep on a "
+                    "two-node loopback cluster"),
+    OPTUNA: Example("run", extra=("hydra.sweeper.n_trials=2", STORE), check=check_optuna),
+    "grail-compare --sweep latest --metrics dbcv,ari,n_clusters --sort dbcv --csv sweep.csv": Example(
+        "run", reads=OPTUNA, elsewhere=True, check=check_compare, why="on the Optuna example's sweep"),
+    "make faults": Example("make", why="about 7 minutes; tests/test_faults.py runs its drills"),
+    CLUSTER_SWEEP: Example(
+        "refused", exit=2, env=(("RAY_AUTH_TOKEN", "0" * 64),),
+        expect=("grail: error: hydra.launcher.ray.init.address=127.0.0.2:6380: no Ray head node answers there",),
+        why="needs the Ray nodes, Redis and MLflow server the block starts first; tests/test_cluster.py starts them "
+            "on loopback and runs this sweep"),
+}
+
+# Commands the README's prose names (in backticks), run or checked as well.
+PROSE: dict[str, Example] = {
+    "grail-analyze DOMAIN.pddl PROBLEMS_DIR": Example(
+        "run", replace=(("DOMAIN.pddl", "tests/data/gripper/domain.pddl"), ("PROBLEMS_DIR", "tests/data/gripper")),
+        extra=NO_TRACKING, check=check_analyze, expect=("GRAIL analysis: 3 rule(s), 3 task(s)",),
+        why="on the gripper domain of tests/data (tests/test_analysis.py checks its ranking against one worked out "
+            "by hand)"),
+    "stages=[simulate,symbols,execution]": Example(
+        "refused", exit=2, expect=("'execution' needs a DomainOutcome (made by stage domain)",)),
+    "make ui PORT=5001": Example("make", expect=("--port 5001",), why="a server that runs until stopped"),
+    'make bench SECTIONS="validation"': Example("make", expect=("grail.tools.bench validation",),
+                                                why="minutes of timings; not run in tests"),
+}
+
+
+# --- reading the README --------------------------------------------------------------------------------
+
+@dataclass
+class Shown:
+    command: str
+    output: list[str]
+
+
+def fenced_blocks(text: str) -> list[list[str]]:
+    blocks, current = [], None
+    for line in text.splitlines():
+        if line.startswith("```"):
+            if current is None:
+                current = []
+            else:
+                blocks.append(current)
+                current = None
+        elif current is not None:
+            if current and current[-1].endswith("\\"):  # a continued command line
+                current[-1] = current[-1][:-1].rstrip() + " " + line.strip()
+            else:
+                current.append(line)
+    return blocks
+
+
+def readme_commands() -> dict[str, list[str]]:
+    """Every command in the README's fenced blocks (comment dropped) -> the output lines shown after it."""
+    commands: dict[str, list[str]] = {}
+    for block in fenced_blocks(README.read_text()):
+        current = None
+        for line in block:
+            if COMMAND.match(line):
+                command = " ".join(re.sub(r"\s+#\s.*$", "", line.removeprefix("$ ")).split())
+                current = commands.setdefault(command, [])
+            elif current is not None and line.strip() and not line.lstrip().startswith("#"):
+                current.append(line.strip())
+    return commands
+
+
+WILDCARDS = {  # what a shown line may differ in: name -> (as shown, as matched)
+    "elided": (r"\.\.\.", ".*"),
+    "duration": (r"(?<=in )\d+(?:\.\d+)? s\b", r"[0-9.]+ s"),
+    "path": (r"(?<![\w.])/+work/main\S*", r"\S*"),  # where the README's runs were made
+    "run_id": (r"\b[0-9a-f]{32}\b", "[0-9a-f]{32}"),
+}
+
+
+def shown_pattern(shown: str) -> re.Pattern:
+    """A shown line as a pattern: ``...`` elides; durations, absolute paths and run ids may differ."""
+    combined = "|".join(f"(?P<{name}>{shown_as})" for name, (shown_as, _) in WILDCARDS.items())
+    parts, end = [], 0
+    for match in re.finditer(combined, shown):
+        parts += [re.escape(shown[end:match.start()]), WILDCARDS[match.lastgroup][1]]
+        end = match.end()
+    return re.compile("".join(parts) + re.escape(shown[end:]))
+
+
+UNCHECKED = {  # lines of the make-run output not compared, and why
+    r"^\.\.\. .*first time only": "make's own first-time install (make -n run shows it)",
+    r"^\.venv/bin/grail$": "the command make runs (check_make_run asserts make -n run prints it)",
+    r"\d+%\|": "progress bars carry timings; the tests run with progress=false",
+}
+
+
+def assert_shown(command: str, done: Done) -> None:
+    """Every output line the README shows for ``command`` is among what it printed."""
+    lines = done.lines
+    missing = []
+    for shown in readme_commands().get(command, []):
+        if shown.startswith("exit ") and command.endswith(ECHO_EXIT):
+            assert done.returncode == int(shown.split()[1])
+            continue
+        if any(re.search(rule, shown) for rule in UNCHECKED):
+            continue
+        pattern = shown_pattern(shown)
+        if not any(pattern.search(line) for line in lines):
+            missing.append(shown)
+    assert not missing, f"{command}: the README shows lines it did not print:\n" + "\n".join(missing) + \
+        "\n--- it printed:\n" + "\n".join(lines[-60:])
+
+
+# --- running a command as the README writes it -----------------------------------------------------------
+
+def user_env(extra: tuple[tuple[str, str], ...] = ()) -> dict[str, str]:
+    """This environment without any API key (no example may send a paid request), plus the example's own."""
+    env = {k: v for k, v in os.environ.items() if not k.endswith("_API_KEY")}
+    return {**env, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg", **dict(extra)}
+
+
+def argv(command: str, example: Example, outputs: Path, store: Path | None) -> list[str]:
+    for old, new in example.replace:
+        assert old in command, (command, old)
+        command = command.replace(old, new)
+    command = command.removesuffix(ECHO_EXIT).split(" && ")[-1]
+    program, *words = shlex.split(command)
+    if program == "make":
+        return ["make", "-n", *words]
+    flags = [w for w in words if w == "-m"]
+    overrides = [w for w in words if w != "-m"]
+    extra = [e.replace("<store>", str(store)) for e in example.extra]
+    assert all(e in SPEED or e.startswith("llm.cache_dir=") for e in example.extra), example.extra
+    keys = {o.split("=")[0] for o in overrides}
+    assert not keys & {e.split("=")[0] for e in extra}, f"{command}: an override would be given twice"
+    if program == "grail":
+        base = [f"paths.outputs={outputs}", "progress=false"]
+    else:  # grail-compare and grail-analyze take the app's overrides after their own arguments
+        base = [f"paths.outputs={outputs}"]
+    return [sys.executable, "-m", MODULES[program], *flags, *overrides, *base, *extra]
+
+
+def run_command(command: str, example: Example, workdir: Path, store: Path | None = None,
+                outputs: Path | None = None) -> Done:
+    workdir.mkdir(parents=True, exist_ok=True)
+    outputs = outputs or workdir / "outputs"
+    cwd = workdir if example.elsewhere else REPO
+    done = subprocess.run(argv(command, example, outputs, store), cwd=cwd, env=user_env(example.env),
+                          capture_output=True, text=True, timeout=600)
+    return Done(done.returncode, done.stdout, done.stderr, outputs, cwd)
+
+
+def example_of(command: str) -> Example:
+    return EXAMPLES.get(command) or PROSE[command]
+
+
+# --- the tests -------------------------------------------------------------------------------------------
+
+def test_every_readme_command_is_covered() -> None:
+    found = set(readme_commands())
+    assert not found - set(EXAMPLES), f"README commands EXAMPLES does not say how to run: {found - set(EXAMPLES)}"
+    assert not set(EXAMPLES) - found, f"EXAMPLES lists commands no longer in the README: {set(EXAMPLES) - found}"
+    text = README.read_text()
+    assert all(f"`{command}" in text for command in PROSE), [c for c in PROSE if f"`{c}" not in text]
+    for command, example in {**EXAMPLES, **PROSE}.items():  # nothing is changed without a reason
+        assert example.why or not (example.replace or example.elsewhere or example.kind == "make"), command
+        assert example.kind != "same" or example.same_as in EXAMPLES
+
+
+def make_commands() -> list[str]:
+    return [c for c, e in {**EXAMPLES, **PROSE}.items() if e.kind == "make"]
+
+
+@pytest.mark.parametrize("command", make_commands())
+def test_make_targets_exist(command: str, tmp_path: Path) -> None:
+    example = example_of(command)
+    done = run_command(command, example, tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert all(text in done.stdout for text in example.expect), done.stdout
+
+
+def test_make_help_lists_the_targets_the_readme_names() -> None:
+    done = subprocess.run(["make", "help"], cwd=REPO, capture_output=True, text=True)
+    named = set(re.findall(r"`make (\w+)", README.read_text()))
+    assert done.returncode == 0 and named, done.stderr
+    listed = set(re.findall(r"^  make (\w+)", done.stdout, re.MULTILINE))
+    assert named <= listed, f"named in the README but not in make help: {named - listed}"
+
+
+def refused_commands() -> list[str]:
+    return [c for c, e in {**EXAMPLES, **PROSE}.items() if e.kind == "refused"]
+
+
+@pytest.mark.parametrize("command", refused_commands())
+def test_refused_examples_print_one_line_and_write_nothing(command: str, tmp_path: Path) -> None:
+    example = example_of(command)
+    if command in PROSE:  # an override the prose quotes: given to grail
+        command = f"grail {command}"
+    done = run_command(command, example, tmp_path)
+    errors = [line for line in done.stderr.splitlines() if line.startswith("grail: error:")]
+    assert done.returncode == example.exit and len(errors) == 1, done.stderr[-3000:]
+    assert "Traceback" not in done.stderr
+    assert all(text in errors[0] for text in example.expect), errors[0]
+    assert_shown(command, done)
+    assert not done.outputs.exists() or not any(done.outputs.rglob("*")), "written before refusing"
+
+
+def run_commands() -> list[str]:
+    return [c for c, e in {**EXAMPLES, **PROSE}.items() if e.kind == "run"]
+
+
+@pytest.fixture(scope="module")
+def ran(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Future]]:
+    """Every ``run`` example through a pool of two: the make-run example first, on a fresh store."""
+    root = tmp_path_factory.mktemp("readme")
+    store = root / "0" / "outputs" / "llm_cache"  # the make-run example's store (llm.cache_dir's default)
+    futures: dict[str, Future] = {}
+
+    def job(number: int, command: str) -> Done:
+        example = example_of(command)
+        outputs = None
+        if STORE in example.extra:
+            futures[MAKE_RUN].result()  # its store is filled
+        if example.reads:
+            outputs = futures[example.reads].result().outputs
+        return run_command(command, example, root / str(number), store, outputs)
+
+    commands = run_commands()
+    # the make-run example first; then those that need no other example's results, so the pool is busy
+    order = sorted(commands, key=lambda c: (c != MAKE_RUN, STORE in example_of(c).extra, bool(example_of(c).reads)))
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        for number, command in enumerate(order):
+            futures[command] = pool.submit(job, number, command)
+        yield futures
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command", run_commands())
+def test_run_examples_do_what_the_readme_says(command: str, ran: dict[str, Future]) -> None:
+    example = example_of(command)
+    if command == "grail symbols/vsma=embedding" and importlib.util.find_spec("sentence_transformers") is None:
+        pytest.fail("sentence-transformers is not installed: `make test` installs the embeddings extra")
+    done = ran[command].result()
+    assert done.returncode == 0, f"{command}\n{done.stderr[-4000:]}"
+    assert "Traceback" not in done.stderr
+    for text in example.expect:
+        assert any(text in line for line in done.lines), f"{command}: no line with {text!r}\n{done.stdout[-3000:]}"
+    assert_shown(command, done)
+    for other, shown_by in EXAMPLES.items():  # output the README shows under another spelling of this command
+        if shown_by.same_as == command:
+            assert_shown(other, done)
+    if example.check is not None:
+        example.check(done)
