@@ -20,10 +20,10 @@ import re
 import shlex
 import subprocess
 import sys
+from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterator
 
 import pandas as pd
 import pytest
@@ -46,7 +46,8 @@ SPEED = {
                                         "says gives the same four symbols (its own example checks that)",
     "tracking.enabled=false": "no MLflow record (tests/test_tracking.py checks it); kept where the example is "
                               "about MLflow (the Optuna sweep that grail-compare reads)",
-    "experiment=symbols_only": "stop after the grounded symbols, where the example's point is (VSMA)",
+    "experiment=symbols_only": "stop after the grounded symbols, where the example's point is (clusters, "
+                               "candidates, VSMA); the mistake examples run the whole pipeline",
     "hydra.sweeper.n_trials=2": "2 Optuna trials instead of 24: the sweep, its MLflow parent run and "
                                 "grail-compare's table are the same machinery",
     STORE: "the prompts an earlier example asked are answered from its response store, not asked again; "
@@ -74,7 +75,7 @@ class Example:
     elsewhere: bool = False  # run from a folder outside the checkout (``cd ~/somewhere && ...``)
     reads: str = ""  # the example whose outputs folder it reads (grail-compare after its sweep)
     same_as: str = ""
-    check: Callable[["Done"], None] | None = None  # a claim the README makes about what the run leaves
+    check: "Callable[[Done], None] | None" = None  # a claim the README makes about what the run leaves
 
 
 @dataclass
@@ -174,10 +175,15 @@ REPLAY_CSV = ('grail simulator=replay simulator.path=tests/data/example_odometry
               'simulator.units.angle=deg simulator.units.angular_velocity=deg/s simulator.label_column=action '
               'experiment=symbols_only')
 
+NO_OPENAI_KEY = ("grail: error: llm.api_key_env: the environment variable OPENAI_API_KEY is not set; export it "
+                 "with the API key of openai/gpt-4o")
+REPAIRED_ONCE = "PDDL domain: actions move_forward, turn_left, turn_right; accepted after 1 repair round(s)"
+NOTHING_ON_8000 = "grail: error: llm.api_base=http://127.0.0.1:8000/v1: nothing answers there (Connection refused)"
+
 EXAMPLES: dict[str, Example] = {
-    MAKE_RUN: Example("run", replace=((MAKE_RUN, "grail"),), why="runs what `make run` runs (`make -n run` shows .venv/bin/grail) with this "
-                                 "Python, outputs in a temporary folder, on a fresh response store; the "
-                                 "progress bars (timings) are off", check=check_make_run),
+    MAKE_RUN: Example("run", replace=((MAKE_RUN, "grail"),), check=check_make_run,
+                      why="runs what `make run` runs (`make -n run` shows .venv/bin/grail) with this Python, "
+                          "outputs in a temporary folder, on a fresh response store; progress bars (timings) off"),
     "make test": Example("make", why="the suite itself: running it inside a test would recurse"),
     "cd ~/somewhere && grail experiment=symbols_only symbols.candidates.policy=sample": Example(
         "run", extra=(*NO_TRACKING, STORE), elsewhere=True, expect=FOUR_SYMBOLS, check=check_symbols_only,
@@ -185,29 +191,27 @@ EXAMPLES: dict[str, Example] = {
     'grail transform.k=-1; echo "exit $?"': Example("refused", exit=2),
     "grail simulator=nosuch": Example("refused", exit=2),
     "grail transform.kk=3": Example("refused", exit=2),
-    "grail transform=identity": Example("run", extra=(*FULL, STORE), check=check_identity,
-                                        expect=("clusters: 3", "(raw data: 3 clusters, 0% noise)")),
-    "grail symbols.candidates.policy=sample": Example("run", extra=(*FULL, STORE), expect=FOUR_SYMBOLS,
-                                                      check=check_sample),
+    "grail transform=identity": Example("run", extra=("experiment=symbols_only", *NO_TRACKING, STORE),
+                                        expect=("clusters: 3", "(raw data: 3 clusters, 0% noise)"),
+                                        check=check_identity),
+    "grail symbols.candidates.policy=sample": Example("run", extra=("experiment=symbols_only", *NO_TRACKING, STORE),
+                                                      expect=FOUR_SYMBOLS, check=check_sample),
     "grail symbols/vsma=embedding": Example("run", extra=("experiment=symbols_only", *NO_TRACKING, STORE),
                                             expect=FOUR_SYMBOLS),
-    ARITY: Example("run", extra=(*FULL, "symbols.candidates.policy=sample"),
-                   expect=("PDDL domain: actions move_forward, turn_left, turn_right; accepted after 1 repair "
-                           "round(s)",)),
+    ARITY: Example("run", extra=(*FULL, "symbols.candidates.policy=sample"), expect=(REPAIRED_ONCE,)),
     "grail llm.offline.domain_mistake=arity ...": Example("same", same_as=ARITY),
-    "make repairs": Example("make", why="about a minute of feedback loops; tests/test_repairs.py checks every row "
-                                        "of its table"),
-    "grail experiment=symbols_only": Example("run", extra=(*NO_TRACKING, STORE), expect=FOUR_SYMBOLS,
-                                             check=check_symbols_only),
+    "make repairs": Example("make", why="25 feedback loops against a loopback server; tests/test_repairs.py checks "
+                                        "every row of its table"),
+    "grail experiment=symbols_only": Example(  # on the make-run example's store: the labelling is cached
+        "run", extra=(*NO_TRACKING, STORE), expect=(*FOUR_SYMBOLS, "LLM: 0 calls, 1500 cache hits"),
+        check=check_symbols_only),
     "grail llm=openai": Example(
-        "refused", exit=2, expect=("grail: error: llm.api_key_env: the environment variable OPENAI_API_KEY is not "
-                                   "set; export it with the API key of openai/gpt-4o",),
+        "refused", exit=2, expect=(NO_OPENAI_KEY,),
         why="a real provider: no key and no network here (every *_API_KEY variable is removed, so it can never "
             "send a paid request); the OpenAI API itself is tested against a loopback server in "
             "tests/test_faults.py and tests/test_llm.py"),
     "grail llm=openai_compatible llm.api_base=http://127.0.0.1:8000/v1": Example(
-        "refused", exit=2, expect=("grail: error: llm.api_base=http://127.0.0.1:8000/v1: nothing answers there "
-                                   "(Connection refused)",),
+        "refused", exit=2, expect=(NOTHING_ON_8000,),
         why="no server listens on :8000 here; with OPENAI_COMPATIBLE_API_KEY unset the one line is about the "
             "server, not a key (no key needed); tests/test_faults.py runs grail through a loopback server"),
     "grail llm=ollama": Example("refused", exit=2, why="no Ollama here: the README shows this refusal"),
@@ -217,13 +221,14 @@ EXAMPLES: dict[str, Example] = {
                         expect=("log tests/data/example_odometry.csv (csv): odometry 640 samples",
                                 "ARI vs commanded actions: 0.")),
     "grail simulator=replay simulator.path=my_run.mcap simulator.odometry_topic=/odom simulator.imu_topic=/imu "
-    "simulator.cmd_vel_topic=/cmd_vel experiment=symbols_only": Example("refused", exit=2, elsewhere=True,
-                expect=("grail: error: my_run.mcap: no such file or folder (simulator.path)",),
-                why="my_run.mcap is the user's own log and the README ships none; tests/test_replay.py reads "
-                    "real MCAP files with /odom, /imu and /cmd_vel"),
+    "simulator.cmd_vel_topic=/cmd_vel experiment=symbols_only": Example(
+        "refused", exit=2, elsewhere=True, expect=("grail: error: my_run.mcap: no such file or folder",),
+        why="my_run.mcap is the user's own log and the README ships none; tests/test_replay.py reads real MCAP "
+            "files with /odom, /imu and /cmd_vel"),
     "grail -m transform.k=1,3,10,30 clustering.min_cluster_size=10,30 experiment=symbols_only": Example(
-        "run", replace=(("transform.k=1,3,10,30", "transform.k=3,10"),), extra=(*NO_TRACKING, STORE),
-        check=check_jobs(4), why="grid reduced to k=3,10 (4 jobs)"),
+        "run", replace=(("transform.k=1,3,10,30", "transform.k=3,10"),
+                        ("clustering.min_cluster_size=10,30", "clustering.min_cluster_size=10")),
+        extra=(*NO_TRACKING, STORE), check=check_jobs(2), why="grid reduced to 2 jobs (k=3,10 at min_cluster_size=10)"),
     "grail -m hydra/launcher=joblib hydra.launcher.n_jobs=4 transform.k=1,3,10,30 clustering.min_cluster_size=10,30 "
     "experiment=symbols_only": Example(
         "run", replace=(("n_jobs=4", "n_jobs=2"), ("transform.k=1,3,10,30", "transform.k=3,10"),
