@@ -225,7 +225,8 @@ def test_eight_grail_processes_at_once_on_one_fresh_outputs_folder(tmp_path: Pat
         assert (artifacts / "symbols.json").read_text() == (Path(run.data.tags["run_dir"]) / "symbols.json").read_text()
     assert set(digests.values()) == {1}  # each distinct prompt requested exactly once
     assert sum(r.data.metrics["llm_calls"] for r in runs) == sum(digests.values())
-    assert sum(r.data.metrics["llm_cache_hits"] for r in runs) > 0  # the runs did share prompts
+    shared = sum(r.data.metrics["llm_cache_hits"] + r.data.metrics["llm_answered_elsewhere"] for r in runs)
+    assert shared > 0  # the runs did share prompts: from the store, or from another run while it asked
 
 
 KILL_SCRIPT = """

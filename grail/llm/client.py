@@ -198,7 +198,7 @@ class LLMClient:
         self._lock = threading.Lock()
         self._stats: dict[str, float] = {
             "calls": 0, "cache_hits": 0, "cache_misses": 0, "prompt_tokens": 0,
-            "completion_tokens": 0, "cost_usd": 0.0, "retries": 0, "errors": 0,
+            "completion_tokens": 0, "cost_usd": 0.0, "answered_elsewhere": 0, "retries": 0, "errors": 0,
         }
         self._jitter = random.Random()
         self._connected = False
@@ -272,6 +272,7 @@ class LLMClient:
                 elsewhere += cached
                 for pos in positions:
                     results[pos] = _as_response(value, cached=cached)
+            self._count("answered_elsewhere", elsewhere)  # not paid here: another process asked while this one waited
             log.info(
                 "%s: %d requests, %d from cache, %d answered by another process, %d sent to %s in %.2f s",
                 desc, len(conversations), len(conversations) - sum(len(p) for p in pending.values()),
