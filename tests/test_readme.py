@@ -266,7 +266,7 @@ PROSE: dict[str, Example] = {
     "stages=[simulate,symbols,execution]": Example(
         "refused", exit=2, expect=("'execution' needs a DomainOutcome (made by stage domain)",)),
     "make ui PORT=5001": Example("make", expect=("--port 5001",), why="a server that runs until stopped"),
-    'make bench SECTIONS="validation"': Example("make", expect=("grail.tools.bench validation",),
+    'make bench SECTIONS="speed validation analysis"': Example("make", expect=("grail.tools.bench speed validation analysis",),
                                                 why="minutes of timings; not run in tests"),
 }
 
