@@ -57,7 +57,9 @@ class PlanStage:
                                  ctx.progress)
         preparation = planner.prepare(text, training, session)
         results = planner.solve_many(text, outcome.problems, progress=ctx.progress)
-        validations = check_plans(text, outcome.problems, results)
+        # the same plans the domain stage checked (the validator planned them) are not replayed again
+        validations = outcome.validations if results == outcome.reference else check_plans(text, outcome.problems,
+                                                                                          results)
         valid = [r.plan for r, v in zip(results, validations) if v is not None and v.valid]
         actions = sorted(str(a.name) for a in parse_domain_text(text).actions)
         usage = rule_usage(valid, actions) if valid else None
