@@ -52,6 +52,15 @@ def wait_until(ready: Callable[[], bool], timeout_s: float, what: str, proc: sub
         time.sleep(0.3)
 
 
+def answers_health(uri: str) -> bool:
+    """Whether an MLflow server (``mlflow server``, ``mlflow ui``) at ``uri`` answers its health check."""
+    try:
+        with urllib.request.urlopen(f"{uri}/health", timeout=2) as reply:
+            return reply.status == 200
+    except OSError:
+        return False
+
+
 def stop_group(proc: subprocess.Popen, grace_s: float = 30) -> None:
     """SIGTERM the process group started for ``proc`` (its own session), SIGKILL what is left."""
     for sig in (signal.SIGTERM, signal.SIGKILL):
@@ -109,16 +118,8 @@ def mlflow_server(folder: Path) -> Iterator[str]:
                             env=service_env(MLFLOW_SERVER_ENABLE_JOB_EXECUTION="false"),  # no job consumers
                             start_new_session=True)
     uri = f"http://127.0.0.1:{port}"
-
-    def ready() -> bool:
-        try:
-            with urllib.request.urlopen(f"{uri}/health", timeout=2) as reply:
-                return reply.status == 200
-        except OSError:
-            return False
-
     try:
-        wait_until(ready, 240, "mlflow server", proc)
+        wait_until(lambda: answers_health(uri), 240, "mlflow server", proc)
         yield uri
     finally:
         stop_group(proc)

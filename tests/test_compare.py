@@ -8,7 +8,6 @@ import signal
 import socket
 import subprocess
 import sys
-import time
 import urllib.request
 from pathlib import Path
 
@@ -106,6 +105,16 @@ def test_unreachable_tracking_server_is_one_line() -> None:
 # --------------------------------------------------------------------------------- a real server
 
 
+def _wait_healthy(uri: str, proc: subprocess.Popen, log: Path, what: str) -> None:
+    """Wait until the server answers its health check; if it never does, fail with its log's tail."""
+    from grail.local_cluster import answers_health, wait_until
+
+    try:
+        wait_until(lambda: answers_health(uri), SERVER_START_S, what, proc)
+    except (RuntimeError, TimeoutError) as error:
+        raise RuntimeError(f"{error}: {log.read_text()[-2000:]}") from None
+
+
 @pytest.fixture(scope="module")
 def mlflow_server(tmp_path_factory: pytest.TempPathFactory):
     """``mlflow server`` on loopback with its own SQLite backend and artifact root; yields (uri, root)."""
@@ -121,18 +130,8 @@ def mlflow_server(tmp_path_factory: pytest.TempPathFactory):
                             env={**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}, stdout=log,
                             stderr=subprocess.STDOUT, start_new_session=True)
     uri = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + SERVER_START_S
     try:
-        while True:
-            try:
-                with urllib.request.urlopen(f"{uri}/health", timeout=5) as answer:
-                    if answer.read() == b"OK":
-                        break
-            except OSError:
-                pass
-            if proc.poll() is not None or time.monotonic() > deadline:
-                raise RuntimeError(f"mlflow server did not start: {(root / 'server.log').read_text()[-2000:]}")
-            time.sleep(1)
+        _wait_healthy(uri, proc, root / "server.log", "mlflow server")
         yield uri, root
     finally:
         proc.terminate()
@@ -186,17 +185,7 @@ def test_make_ui_serves_the_store_on_the_chosen_port_and_names_the_runs_page(tmp
                             stderr=subprocess.STDOUT, start_new_session=True)
     base = f"http://127.0.0.1:{port}"
     try:
-        deadline = time.monotonic() + SERVER_START_S
-        while True:
-            try:
-                with urllib.request.urlopen(f"{base}/health", timeout=5) as answer:
-                    if answer.read() == b"OK":
-                        break
-            except OSError:
-                pass
-            if proc.poll() is not None or time.monotonic() > deadline:
-                raise RuntimeError(f"make ui did not start: {(tmp_path / 'ui.log').read_text()[-2000:]}")
-            time.sleep(1)
+        _wait_healthy(base, proc, tmp_path / "ui.log", "make ui")
         cmdline = Path(f"/proc/{proc.pid}/cmdline").read_bytes().split(b"\0")
         assert b"--workers" in cmdline and cmdline[cmdline.index(b"--workers") + 1] == b"1"
         search = urllib.request.Request(f"{base}/api/2.0/mlflow/runs/search", method="POST",
