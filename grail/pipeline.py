@@ -17,6 +17,7 @@ from typing import Any, TypeVar
 from omegaconf import DictConfig, OmegaConf
 
 from grail.config import build, validate
+from grail.report.drawer import FigureDrawer
 from grail.stages.base import RunContext, StageResult, check_order, enabled, load_stage
 from grail.timing import timed
 from grail.tracking import flatten
@@ -72,12 +73,13 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
     stages = [stage() for stage in stage_classes(cfg)]
     parts = build_parts(cfg)
     tracker, client = parts["tracker"], parts["client"]
-    ctx = RunContext(cfg, run_dir, parts)
+    ctx = RunContext(cfg, run_dir, parts, figures=FigureDrawer(background=True))
     for stage in stages:
         if hasattr(stage, "check"):
             stage.check(ctx)  # parts a stage cannot work with stop the run before any work
 
     run_dir.mkdir(parents=True, exist_ok=True)
+    ctx.figures.start()  # the figure worker imports matplotlib on the other core while the stages run
     resolved = OmegaConf.to_container(cfg, resolve=True)
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(resolved))
     # MLflow's import and its store take seconds: the run is opened beside the first stages
@@ -102,12 +104,15 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
         result = RunResult(run_dir, results, metrics, files, tracker.link, metrics.get(cfg.sweep_metric, float("nan")))
         from grail.report.html import write_report
 
-        files["report"] = write_report(run_dir, (run_dir / "config.yaml").read_text(), metrics, tracker.link,
-                                       summary(result))
+        with timed(ctx.timings, "report"):
+            ctx.figures.finish()  # the report embeds every figure
+            files["report"] = write_report(run_dir, (run_dir / "config.yaml").read_text(), metrics, tracker.link,
+                                           summary(result))
         tracker.log_metrics(metrics)
         tracker.log_artifacts(run_dir)
         tracker.end("FINISHED")
     except BaseException:
+        ctx.figures.close()  # a figure being drawn is finished, the ones waiting are dropped
         if opened.exception() is not None:
             raise  # no run was opened: nothing to record it in
         try:
@@ -115,6 +120,8 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
         finally:
             tracker.end("FAILED")
         raise
+    finally:
+        ctx.figures.close()
     return result
 
 

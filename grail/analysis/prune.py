@@ -18,7 +18,6 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
-from matplotlib.figure import Figure
 
 from grail.analysis.rules import without_rules
 from grail.analysis.sensitivity import SensitivityResult, total_cost
@@ -137,6 +136,8 @@ def before_after_summary(per_task: pd.DataFrame) -> pd.DataFrame:
 
 def before_after_figure(per_task: pd.DataFrame, pruned: Sequence[str], path: Path) -> Path:
     """Four panels (translate time, ground actions, search time, plan length): mean and spread, before vs after."""
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(3.2 * len(COMPARED), 3.4))
     axes = fig.subplots(1, len(COMPARED))
     for ax, (key, label) in zip(axes, COMPARED):

@@ -31,6 +31,7 @@ from grail.errors import GrailError, InputError, PlanningError
 from grail.pddl.fast_downward import PlanResult
 from grail.pddl.usage import rule_usage
 from grail.pddl.validate import ValidationResult, parse_domain_text, parse_problem_text, validate_plan
+from grail.report.drawer import INLINE, FigureDrawer
 from grail.timing import timed
 
 log = logging.getLogger(__name__)
@@ -62,7 +63,7 @@ class AnalysisStageResult:
 
 def run_analysis_stage(domain_text: str, problems: Sequence[str], baseline_plans: Sequence[PlanResult] | None,
                        planner: Any, analysis_cfg: Any, objective_cfg: Any, run_dir: Path, progress: bool = False,
-                       task_names: Sequence[str] | None = None) -> AnalysisStageResult:
+                       task_names: Sequence[str] | None = None, figures: FigureDrawer = INLINE) -> AnalysisStageResult:
     """Run the whole analysis on a domain and its tasks and write its files under ``run_dir/analysis``.
 
     ``baseline_plans`` are the full domain's results for ``problems`` (same order), or None to
@@ -120,7 +121,7 @@ def run_analysis_stage(domain_text: str, problems: Sequence[str], baseline_plans
         log.warning("analysis: %s", note)
     result = AnalysisStageResult(rules, tasks, baseline, usage, frequency, sensitivity, ranking, pruning, per_task,
                                  summary, validations, notes)
-    result.files = _write(Path(run_dir) / "analysis", result, objective_cfg, analysis_cfg)
+    result.files = _write(Path(run_dir) / "analysis", result, objective_cfg, analysis_cfg, figures)
     result.metrics = _metrics(result, timings, len(problems))
     (result.files["metrics"]).write_text(json.dumps(result.metrics, indent=2))
     return result
@@ -229,7 +230,8 @@ def write_notes(folder: Path, notes: Sequence[str]) -> Path:
     return path
 
 
-def _write(folder: Path, result: AnalysisStageResult, objective_cfg: Any, analysis_cfg: Any) -> dict[str, Path]:
+def _write(folder: Path, result: AnalysisStageResult, objective_cfg: Any, analysis_cfg: Any,
+           figures: FigureDrawer) -> dict[str, Path]:
     folder.mkdir(parents=True, exist_ok=True)
     files = {"usage": folder / "rule_usage.csv", "frequency": folder / "frequency.csv",
              "sensitivity": folder / "fig10a_sensitivity.csv", "sensitivity_tasks": folder / "sensitivity_tasks.csv",
@@ -248,11 +250,11 @@ def _write(folder: Path, result: AnalysisStageResult, objective_cfg: Any, analys
     result.before_after.to_csv(files["before_after"], index=False)
     result.summary.to_csv(files["summary"])
     write_notes(folder, result.notes)
-    files["ranking_figure"] = ranking_figure(result.ranking, analysis_cfg.frequency_weight,
-                                             analysis_cfg.sensitivity_weight, folder / "fig10b_ranking.png",
-                                             analysis_cfg.sensitivity_scale)
-    files["before_after_figure"] = before_after_figure(result.before_after, result.pruning.pruned,
-                                                       folder / "before_after.png")
+    files["ranking_figure"] = figures.draw(ranking_figure, result.ranking, analysis_cfg.frequency_weight,
+                                           analysis_cfg.sensitivity_weight, path=folder / "fig10b_ranking.png",
+                                           sensitivity_scale=analysis_cfg.sensitivity_scale)
+    files["before_after_figure"] = figures.draw(before_after_figure, result.before_after, result.pruning.pruned,
+                                                path=folder / "before_after.png")
     return files
 
 

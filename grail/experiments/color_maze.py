@@ -35,7 +35,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from matplotlib.figure import Figure
 import pandas as pd
 from tqdm.auto import tqdm
 
@@ -43,6 +42,7 @@ from grail.domain_generation import check_domain, domain_prompt, extract_pddl, g
 from grail.errors import PlanningError
 from grail.experiments import qlearning
 from grail.report.figures import save_figure
+from grail.report.drawer import INLINE, FigureDrawer
 from grail.pddl.fast_downward import PlanResult
 from grail.pddl.validate import (ValidationResult, declared_constants, parse_domain_text, parse_problem_text,
                                  successors, validate_plan)
@@ -279,7 +279,7 @@ class ColorMazeResult:
 
 def run_color_maze_experiment(symbols: Sequence[GroundedSymbol], client: Any, validator: Any, task: ColorMazeTask,
                               domain_cfg: Any, cm_cfg: Any, prompts_dir: str | Path, run_dir: Path,
-                              progress: bool = False) -> ColorMazeResult:
+                              progress: bool = False, figures: FigureDrawer = INLINE) -> ColorMazeResult:
     """The whole Fig. 11 experiment on the task's colour mazes; files under ``run_dir/color_maze``."""
     qlearning.check_settings(cm_cfg.qlearning)
     mazes = task.instances
@@ -299,10 +299,11 @@ def run_color_maze_experiment(symbols: Sequence[GroundedSymbol], client: Any, va
     curves_table(q_runs).to_csv(files["color_learning_curves"], index=False)
     comparison.to_csv(files["color_comparison"], index=False)
     files["color_comparison_text"].write_text(comparison.round(3).to_string(index=False) + "\n")
-    files["fig11ad"] = paths_figure(mazes[0], white.cells[0], black.cells[0], q_runs.first[0].greedy_cells,
-                                    q_runs.retrain[0].greedy_cells, out_dir / "fig11ad_paths.png")
-    files["fig11e"] = learning_figure(q_runs, out_dir / "fig11e_learning_curves.png")
-    files["color_mazes"] = mazes_figure(mazes, white.cells, black.cells, out_dir / "color_mazes.png")
+    files["fig11ad"] = figures.draw(paths_figure, mazes[0], white.cells[0], black.cells[0],
+                                    q_runs.first[0].greedy_cells, q_runs.retrain[0].greedy_cells,
+                                    path=out_dir / "fig11ad_paths.png")
+    files["fig11e"] = figures.draw(learning_figure, q_runs, path=out_dir / "fig11e_learning_curves.png")
+    files["color_mazes"] = figures.draw(mazes_figure, mazes, white.cells, black.cells, path=out_dir / "color_mazes.png")
     metrics = experiment_metrics(white, black, q_runs)
     log.info("colour maze: GRAIL adapted with %d LLM request(s); Q-learning retraining took %.0f episodes on "
              "average (first training %.0f, black from scratch %.0f)", black.llm_requests,
@@ -396,6 +397,8 @@ def experiment_metrics(white: GrailPhase, black: GrailPhase, q_runs: QLearningRu
 def paths_figure(maze: ColorMaze, grail_white: Sequence[Cell], grail_black: Sequence[Cell], q_white: Sequence[Cell],
                  q_black: Sequence[Cell], path: Path) -> Path:
     """Fig. 11 A-D: GRAIL's plans and the Q-learning greedy paths, keeping to white and then to black cells."""
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(8, 8.4))
     axes = fig.subplots(2, 2)
     panels = ((grail_white, "A. GRAIL plan: keep to white"), (grail_black, "B. GRAIL after the inversion prompt: black"),
@@ -409,6 +412,8 @@ def learning_figure(q_runs: QLearningRuns, path: Path, window: int = 25) -> Path
     """Fig. 11 E: maze 0's learning curves (return per episode, moving mean) and episodes/steps to success over mazes."""
     styles = {"first": ("first training (white)", "tab:blue"), "retrain": ("retraining from it (black)", "tab:red"),
               "scratch": ("from scratch (black)", "tab:gray")}
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(14, 4.2))
     axes = fig.subplots(1, 3, gridspec_kw={"width_ratios": [2, 1, 1]})
     for case, (_, trainings) in q_runs.cases().items():

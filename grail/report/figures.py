@@ -1,25 +1,28 @@
 """The paper's figures, drawn from a run's own data, and :func:`save_figure`, the one way a figure is saved.
 
 Figures are built as :class:`matplotlib.figure.Figure` objects, not through pyplot, so drawing
-needs no display and no backend: nothing selects one at import time.
+needs no display and no backend: nothing selects one at import time. matplotlib is imported
+inside the functions: a run draws its figures in a worker process (:mod:`grail.report.drawer`),
+so the run's own process, which imports this module for the functions' names, never loads it.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
-import matplotlib
-import matplotlib.lines
 import numpy as np
 import pandas as pd
-from matplotlib.axes import Axes
-from matplotlib.figure import Figure
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 from grail.trajectory import CHANNELS
 
 NOISE_COLOR = "#b0b0b0"
 DPI = 110  # every saved figure of a run
+PNG_OPTIONS = {"compress_level": 1}  # zlib's fastest level: files ~10% larger than at the default 6, written faster
 
 
 def save_figure(fig: Figure, path: str | Path, rect: tuple[float, float, float, float] | None = None) -> Path:
@@ -29,7 +32,7 @@ def save_figure(fig: Figure, path: str | Path, rect: tuple[float, float, float, 
     A figure made with pyplot is closed too, so a long run does not keep every figure open.
     """
     fig.tight_layout(rect=rect)
-    fig.savefig(path, dpi=DPI)
+    fig.savefig(path, dpi=DPI, **({"pil_kwargs": PNG_OPTIONS} if Path(path).suffix.lower() == ".png" else {}))
     if fig.canvas.manager is not None:  # made by pyplot: registered there until closed
         import matplotlib.pyplot as plt
 
@@ -39,6 +42,8 @@ def save_figure(fig: Figure, path: str | Path, rect: tuple[float, float, float, 
 
 def _cluster_colors(labels: np.ndarray, palette_of: dict[int, int] | None = None) -> list:
     """A colour per point: cluster ``c`` gets palette entry ``palette_of[c]`` (default ``c``), noise grey."""
+    import matplotlib
+
     palette = matplotlib.colormaps["tab10"]
     mapping = palette_of or {}
     return [NOISE_COLOR if label < 0 else palette(mapping.get(int(label), int(label)) % 10) for label in labels]
@@ -62,6 +67,8 @@ def matched_palette(raw_labels: np.ndarray, labels: np.ndarray) -> dict[int, int
 
 def trajectory_figure(table: pd.DataFrame, channels: Sequence[str], path: Path) -> Path:
     """Fig. 3A: the velocity channels that move, against time."""
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(9, 2.2 * len(channels)))
     axes = fig.subplots(len(channels), 1, sharex=True, squeeze=False)
     for ax, channel in zip(axes[:, 0], channels):
@@ -81,6 +88,9 @@ def _scatter(ax: Axes, points: np.ndarray, labels: np.ndarray, title: str, axis_
     ax.set_xlabel(axis_names[0])
     ax.set_ylabel(axis_names[1])
     ax.grid(alpha=0.3)
+    import matplotlib
+    import matplotlib.lines
+
     palette = matplotlib.colormaps["tab10"]
     handles = [matplotlib.lines.Line2D([], [], ls="", marker="o", color=palette((palette_of or {}).get(c, c) % 10),
                                        label=f"{c}: {names[c]}" if names and c in names else f"cluster {c}")
@@ -103,6 +113,8 @@ def clustering_figure(raw: np.ndarray, raw_labels: np.ndarray, transformed: np.n
                       names: dict[int, str] | None = None) -> Path:
     """Figs. 3B–D: raw data clustered, the transform, and the transformed data clustered. Each
     final cluster has one colour in B and D, its legend names the symbol VSMA chose for it."""
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(14, 4.6))
     axes = fig.subplots(1, 3)
     raw_palette = matched_palette(np.asarray(raw_labels), np.asarray(labels))
@@ -127,6 +139,8 @@ def clustering_figure(raw: np.ndarray, raw_labels: np.ndarray, transformed: np.n
 def candidates_figure(counts: pd.DataFrame, symbols: dict[int, str], path: Path, top: int = 6) -> Path:
     """Fig. 5A: each cluster's most frequent candidates, the chosen symbol highlighted."""
     clusters = sorted(counts["cluster"].unique())
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(3.6 * max(len(clusters), 1), 3.4))
     axes = fig.subplots(1, max(len(clusters), 1), squeeze=False)
     for ax, cluster in zip(axes[0], clusters):

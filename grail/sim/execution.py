@@ -19,6 +19,7 @@ from tqdm import tqdm
 
 from grail.tasks.maze import Maze
 from grail.sim import maze_world
+from grail.report.drawer import INLINE, FigureDrawer
 from grail.symbols.grounding import GroundedSymbol, MotorPrimitive
 
 log = logging.getLogger(__name__)
@@ -52,7 +53,7 @@ def _drive(args: tuple) -> maze_world.ExecutionResult:
 def run_execution_stage(domain_text: str, mazes: Sequence[Maze], plans: Sequence[Sequence[str] | None],
                         symbols: Sequence[GroundedSymbol], action_map: dict[str, str], exec_cfg: Any,
                         sim_kwargs: dict[str, Any], run_dir: Path, progress: bool = False,
-                        semantic: pd.DataFrame | None = None) -> ExecutionStageResult:
+                        semantic: pd.DataFrame | None = None, figures: FigureDrawer = INLINE) -> ExecutionStageResult:
     """Semantic check, then drive up to ``exec_cfg.mazes`` plans; writes tables and figures.
 
     ``semantic`` is the accepted domain's check when the domain loop already ran it (as a gate):
@@ -86,5 +87,6 @@ def run_execution_stage(domain_text: str, mazes: Sequence[Maze], plans: Sequence
     table.to_csv(files["execution"], index=False)
     if chosen:
         first = chosen[0]
-        files["fig6c"] = maze_world.path_figure(mazes[first], results[first], run_dir / "fig6c_driven_path.png")
+        files["fig6c"] = figures.draw(maze_world.path_figure, mazes[first], results[first],
+                                      path=run_dir / "fig6c_driven_path.png")
     return ExecutionStageResult(agreement, semantic, results, table, files)

@@ -28,7 +28,6 @@ from pathlib import Path
 from typing import Protocol
 
 import pandas as pd
-from matplotlib.figure import Figure
 from pddl.core import Domain
 
 from grail.report.figures import save_figure
@@ -461,6 +460,8 @@ def plan_cells(domain_text: str, maze: Maze, plan: Sequence[str]) -> list[Cell]:
 
 def path_figure(maze: Maze, result: ExecutionResult, path: Path) -> Path:
     """Fig. 6C as a top view: the maze and the trajectory the robot drove through it."""
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(5.5, 5.5 * maze.rows / maze.cols + 0.6))
     ax = fig.add_subplot()
     draw_maze(ax, maze, result.cell_size_m)

@@ -22,7 +22,8 @@ class AnalysisStage:
         outcome = ctx.get(DomainOutcome)
         result: AnalysisStageResult = run_analysis_stage(
             outcome.domain.domain_text, outcome.problems, outcome.reference, ctx.part("validator"), ctx.cfg.analysis,
-            ctx.cfg.objective, ctx.run_dir, ctx.progress, task_names=outcome.task.task_names())
+            ctx.cfg.objective, ctx.run_dir, ctx.progress, task_names=outcome.task.task_names(),
+            figures=ctx.figures)
         lines = ["rule ranking (Fig. 10B):"]
         lines += ["  " + line for line in result.ranking.round(1).to_string(index=False).splitlines()]
         lines.append(f"pruning: removed {', '.join(result.pruning.pruned) or 'nothing'}")

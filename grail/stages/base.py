@@ -21,6 +21,7 @@ from typing import Any, ClassVar, Protocol, TypeVar
 from omegaconf import DictConfig
 
 from grail.errors import ConfigError
+from grail.report.drawer import INLINE, FigureDrawer
 
 T = TypeVar("T")
 
@@ -44,6 +45,7 @@ class RunContext:
     parts: dict[str, Any]
     timings: dict[str, float] = field(default_factory=dict)
     payloads: dict[type, Any] = field(default_factory=dict)
+    figures: FigureDrawer = INLINE  # the pipeline's draws in a worker process beside the run
 
     @property
     def prompts_dir(self) -> Path:

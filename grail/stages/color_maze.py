@@ -26,7 +26,7 @@ class ColorMazeStage:
         task = ctx.part("task")
         result: ColorMazeResult = run_color_maze_experiment(
             ctx.get(SymbolStageResult).symbols, ctx.part("client"), ctx.part("validator"), task, ctx.cfg.domain,
-            ctx.cfg.color_maze, ctx.prompts_dir, ctx.run_dir, ctx.progress)
+            ctx.cfg.color_maze, ctx.prompts_dir, ctx.run_dir, ctx.progress, ctx.figures)
         lines = ["colour maze (Fig. 11): the cost of learning and of adapting to 'keep to black'"]
         table = result.comparison[["side", "phase", "llm_requests", "planning_time_s", "episodes_mean",
                                    "env_steps_mean", "success_rate"]]

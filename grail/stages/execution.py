@@ -31,7 +31,7 @@ class ExecutionStage:
         result: ExecutionStageResult = run_execution_stage(
             outcome.domain.domain_text, outcome.instances, ctx.get(PlanOutcome).plans,
             ctx.get(SymbolStageResult).symbols, outcome.domain.action_map, cfg.execution, sim_kwargs, ctx.run_dir,
-            ctx.progress, outcome.semantic)
+            ctx.progress, outcome.semantic, ctx.figures)
         metrics = {"execution_success_rate": result.success_rate, "execution_mazes": float(len(result.table))}
         metrics.update({f"semantic_agreement_{a}": v for a, v in result.agreement.items()})
         agree = ", ".join(f"{a} {v:.0%}" for a, v in sorted(result.agreement.items()))

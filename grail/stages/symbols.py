@@ -20,7 +20,8 @@ class SymbolStage:
     def run(self, ctx: RunContext) -> StageResult:
         table = ctx.get(Trajectory).table
         stage = run_symbol_stage(table, ctx.part("transform"), ctx.part("clustering"), ctx.part("client"),
-                                 ctx.cfg.symbols, ctx.prompts_dir, ctx.run_dir, ctx.cfg.seed, ctx.timings)
+                                 ctx.cfg.symbols, ctx.prompts_dir, ctx.run_dir, ctx.cfg.seed, ctx.timings,
+                                 ctx.figures)
         metrics = symbol_metrics(table, stage)
         return StageResult(stage, stage.files, metrics, summary_lines(stage, metrics))
 

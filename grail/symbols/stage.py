@@ -20,7 +20,8 @@ from grail.symbols.cluster import Clustering, check_clusterable, check_clusters
 from grail.symbols.grounding import GroundedSymbol, ground_symbols, save_symbols, symbols_table
 from grail.templates import load_template
 from grail.trajectory import method_view
-from grail.report import figures
+from grail.report import figures as fig
+from grail.report.drawer import INLINE, FigureDrawer
 
 log = logging.getLogger(__name__)
 
@@ -39,7 +40,7 @@ class SymbolStageResult:
 
 def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callable, client: Any,
                      symbols_cfg: Any, prompts_dir: str | Path, run_dir: Path, seed: int,
-                     timings: dict[str, float] | None = None) -> SymbolStageResult:
+                     timings: dict[str, float] | None = None, figures: FigureDrawer = INLINE) -> SymbolStageResult:
     """Cluster, label, choose and ground; writes tables, figures and ``symbols.json`` to ``run_dir``."""
     from hydra.utils import instantiate
 
@@ -88,11 +89,11 @@ def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callab
         plot_channels = channels or list(transform.channels[:2])
         axes = _two_axes(plot_channels, transform.channels)
         idx = [transform.channels.index(c) for c in axes]
-        files["fig3a"] = figures.trajectory_figure(data, plot_channels, run_dir / "fig3a_trajectory.png")
-        files["fig3bd"] = figures.clustering_figure(raw[:, idx], raw_clustering.labels, features[:, idx],
-                                                    clustering.labels, axes, getattr(transform, "k", None),
-                                                    run_dir / "fig3bd_clustering.png", names)
-        files["fig5a"] = figures.candidates_figure(counts, names, run_dir / "fig5a_candidates.png")
+        files["fig3a"] = figures.draw(fig.trajectory_figure, data, plot_channels, path=run_dir / "fig3a_trajectory.png")
+        files["fig3bd"] = figures.draw(fig.clustering_figure, raw[:, idx], raw_clustering.labels, features[:, idx],
+                                       clustering.labels, axes, getattr(transform, "k", None),
+                                       path=run_dir / "fig3bd_clustering.png", names=names)
+        files["fig5a"] = figures.draw(fig.candidates_figure, counts, names, path=run_dir / "fig5a_candidates.png")
     return SymbolStageResult(clustering, raw_clustering, channels, candidates, counts, names, symbols, files)
 
 

@@ -1,0 +1,78 @@
+"""A run draws its figures in a worker process: the files are the same, errors still reach the run,
+and the run's own process never loads matplotlib."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from grail.report import figures
+from grail.report.drawer import FigureDrawer
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def _table() -> pd.DataFrame:
+    t = np.arange(0.0, 5.0, 0.05)
+    return pd.DataFrame({"t": t, "u": np.sin(t), "wz": np.cos(t)})
+
+
+def test_worker_draws_the_same_figure_as_a_plain_call(tmp_path: Path) -> None:
+    inline = figures.trajectory_figure(_table(), ["u", "wz"], tmp_path / "inline.png")
+    drawer = FigureDrawer(background=True)
+    try:
+        returned = drawer.draw(figures.trajectory_figure, _table(), ["u", "wz"], path=tmp_path / "worker.png")
+        drawer.finish()
+    finally:
+        drawer.close()
+    assert returned == tmp_path / "worker.png"
+    assert returned.read_bytes() == inline.read_bytes()  # same function, same data, same pixels
+
+
+def test_a_figure_that_fails_in_the_worker_raises_when_the_run_collects_it(tmp_path: Path) -> None:
+    drawer = FigureDrawer(background=True)
+    try:
+        drawer.draw(figures.trajectory_figure, _table(), ["no_such_channel"], path=tmp_path / "bad.png")
+        with pytest.raises(KeyError, match="no_such_channel"):
+            drawer.finish()
+    finally:
+        drawer.close()
+    assert not (tmp_path / "bad.png").exists()
+
+
+RUN_AND_REPORT = """
+import json, sys
+from pathlib import Path
+from hydra import compose, initialize_config_dir
+from grail import pipeline
+from grail.config import CONF_DIR, register_configs
+register_configs()
+out = Path(sys.argv[1])
+with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+    cfg = compose("config", overrides=[f"paths.outputs={out}", "progress=false", "tracking.enabled=false",
+                                       "experiment=symbols_only"])
+result = pipeline.run(cfg, out / "run")
+print(json.dumps({"loaded": sorted(m for m in sys.modules if m.split(".")[0] == "matplotlib"),
+                  "figures": sorted(str(p) for k, p in result.files.items() if str(p).endswith(".png"))}))
+"""
+
+
+def test_a_run_writes_every_figure_without_loading_matplotlib_itself(tmp_path: Path) -> None:
+    env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
+    done = subprocess.run([sys.executable, "-c", RUN_AND_REPORT, str(tmp_path)], capture_output=True, text=True,
+                          env=env, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    report = json.loads(done.stdout.strip().splitlines()[-1])
+    assert report["loaded"] == []
+    names = {Path(p).name for p in report["figures"]}
+    assert names == {"fig3a_trajectory.png", "fig3bd_clustering.png", "fig5a_candidates.png"}
+    for path in report["figures"]:
+        assert Path(path).read_bytes()[:8] == PNG_MAGIC
+    assert (tmp_path / "run" / "report.html").read_text().count("data:image/png;base64,") == 3
