@@ -200,7 +200,9 @@ class CandidatesConfig:
     policy: str = bounded("all", choices=("all", "sample"))
     sample_per_cluster: int = bounded(25, ge=1)
     prompt: str = "candidate.txt"
-    max_tokens: int = bounded(32, gt=0)  # a 1-3 word phrase: the answer budget of a candidate prompt
+    max_tokens: int = bounded(32, gt=0)  # a 1-3 word phrase: the answer budget of one observation's answer
+    rows_per_request: int = bounded(25, ge=1, le=500)  # observations one request labels (1: a prompt each)
+    rows_prompt: str = "candidate_rows.txt"  # the template of a request that labels several observations
     min_magnitude: float = bounded(0.05, ge=0)  # a velocity below this is "not moving" (prompt, meaning)
     active_fraction: float = bounded(0.05, gt=0, le=1)  # a channel moving this often appears in prompts
 

@@ -65,7 +65,7 @@ def test_clustering_bar_and_mlflow_record(default_run: tuple[Path, Path, str]) -
     assert metrics["n_clusters"] == 4
     assert metrics["ari"] >= 0.9
     assert metrics["noise_fraction"] <= 0.05
-    assert metrics["llm_calls"] == 1501 and metrics["llm_cache_hits"] == 0  # 1,500 candidates + 1 domain
+    assert metrics["llm_calls"] == 61 and metrics["llm_cache_hits"] == 0  # 1,500 candidates, 25 a request; 1 domain
     assert run.data.params["transform.k"] == "10.0"
     assert run.info.status == "FINISHED"
     artifacts = {a.path for a in client.list_artifacts(run.info.run_id)}
@@ -81,7 +81,7 @@ def test_warm_rerun_makes_no_provider_call(default_run: tuple[Path, Path, str]) 
     second_dir = [d for d in _run_dirs(outputs) if d != first_dir][0]
     _, run = _mlflow_run(outputs, second_dir)
     assert run.data.metrics["llm_calls"] == 0
-    assert run.data.metrics["llm_cache_hits"] == 1501
+    assert run.data.metrics["llm_cache_hits"] == 61
     first = json.loads((first_dir / "symbols.json").read_text())
     assert json.loads((second_dir / "symbols.json").read_text()) == first
 

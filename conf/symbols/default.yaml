@@ -4,9 +4,11 @@ defaults:
   - vsma: tfidf
   - _self_
 candidates:
-  policy: all              # all: one call per observation (the paper); sample: per cluster
+  policy: all              # all: every observation is labelled (the paper); sample: a sample per cluster
   sample_per_cluster: 25
-  prompt: candidate.txt    # template in prompts/
+  prompt: candidate.txt    # template in prompts/: one observation per request
+  rows_per_request: 25     # observations labelled by one request (rows_prompt); 1: a request each, as in the paper
+  rows_prompt: candidate_rows.txt
   min_magnitude: 0.05      # |velocity| below this is "not moving"
   active_fraction: 0.05    # channels moving in >= 5% of observations appear in the prompt
 grounding:

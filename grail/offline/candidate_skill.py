@@ -4,6 +4,8 @@ It reads the velocities written in the prompt (sign and size of each body-axis c
 right-hand rule for rotations), names the motion they describe, and draws, seeded by the
 prompt text, a phrase from a vocabulary of synonyms for that motion; with probability
 ``wrong_rate`` it answers a plausible wrong phrase instead, the noise clustering and VSMA remove.
+A prompt with several ``Row <n>, Time <t>:`` blocks that asks for one line per row gets one
+``Row <n>: <phrase>`` line per block, each read from that block's velocities alone.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ _CHANNEL_PATTERNS: dict[str, re.Pattern[str]] = {
     name: re.compile(re.escape(channel.description) + r"\s*[:=]\s*(" + _NUMBER + r")" + _UNIT, re.IGNORECASE)
     for name, channel in CHANNELS.items()
 }
+_ROW_BLOCK = re.compile(r"^Row (\d+), Time [^:\n]*:", re.MULTILINE)  # a several-row prompt's block header
 _ANY_LINE = re.compile(r"^\s*\d+\)\s*([^:=\n]+?)\s*[:=]\s*" + _NUMBER, re.MULTILINE)
 # A unit the prompt writes after a value -> the factor to the channel's SI unit (m/s, rad/s).
 UNITS = {"m/s": 1.0, "cm/s": 0.01, "mm/s": 0.001, "rad/s": 1.0, "deg/s": 3.141592653589793 / 180,
@@ -83,8 +86,10 @@ CONFUSIONS: dict[str, tuple[tuple[str, float], ...]] = {
 }
 
 
-def parse_channels(prompt_text: str) -> dict[str, float]:
+def parse_channels(prompt_text: str, frame_text: str | None = None) -> dict[str, float]:
     """The channel readings written in the prompt, by channel name ("u", "wz", ...), in SI units.
+
+    ``frame_text`` states the frame when ``prompt_text`` is one block of a longer prompt.
 
     Refused (:class:`CandidatePromptError`): a unit it does not know, a channel line in other
     words than the body-axis descriptions, a frame other than a right-handed one with z up. A
@@ -108,7 +113,7 @@ def parse_channels(prompt_text: str) -> dict[str, float]:
                 raise CandidatePromptError(f"the prompt gives {CHANNELS[name].description} in {unit!r}, which is not "
                                            "a unit of that kind of velocity")
             readings[name] = float(found.group(1)) * (UNITS[unit.lower()] if unit else 1.0)
-    return _in_right_handed_frame(prompt_text, readings)
+    return _in_right_handed_frame(prompt_text if frame_text is None else frame_text, readings)
 
 
 def _in_right_handed_frame(prompt_text: str, readings: dict[str, float]) -> dict[str, float]:
@@ -205,7 +210,15 @@ class CandidateSkill:
             bool(_ANY_LINE.search(prompt_text))
 
     def answer(self, prompt_text: str, rng: np.random.Generator, conversation: list[dict]) -> str:
-        motion = classify_motion(parse_channels(prompt_text))
+        starts = list(_ROW_BLOCK.finditer(prompt_text))
+        if not starts or "one line per row" not in prompt_text.lower():
+            return self._phrase(parse_channels(prompt_text), rng)
+        ends = [m.start() for m in starts[1:]] + [len(prompt_text)]
+        return "\n".join(f"Row {m.group(1)}: {self._phrase(parse_channels(prompt_text[m.start():end], prompt_text), rng)}"
+                         for m, end in zip(starts, ends))
+
+    def _phrase(self, readings: dict[str, float], rng: np.random.Generator) -> str:
+        motion = classify_motion(readings)
         if rng.random() < self.wrong_rate:
             motion = _weighted_choice(CONFUSIONS[motion], rng)
         return _style(_weighted_choice(VOCABULARY[motion], rng), rng)

@@ -62,8 +62,10 @@ def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callab
     template = load_template(prompts_dir, cand_cfg.prompt)
     rows = select_rows(clustering.labels, cand_cfg.policy, cand_cfg.sample_per_cluster, seed)
     with timed(timings, "candidates"):
+        rows_template = load_template(prompts_dir, cand_cfg.rows_prompt) if cand_cfg.rows_per_request > 1 else None
         candidates = generate_candidates(data, clustering.labels, client, template, channels, rows,
-                                         max_tokens=cand_cfg.max_tokens).table
+                                         max_tokens=cand_cfg.max_tokens, rows_per_request=cand_cfg.rows_per_request,
+                                         rows_template=rows_template).table
     with timed(timings, "vsma"):
         names = vsma.choose_symbols(candidates, instantiate(symbols_cfg.vsma).vectorizer(client))
         counts = vsma.candidate_counts(candidates)
