@@ -302,10 +302,11 @@ def _handler_for(server: FaultServer) -> type[BaseHTTPRequestHandler]:
 
 # --------------------------------------------------------------------------------- drills
 
+# One observation per request (rows_per_request=1): every fault meets 20 requests, not one.
 DRILL_OVERRIDES = (
     "experiment=symbols_only", "llm=openai_compatible", "llm.timeout_s=4", "llm.max_retries=2", "llm.backoff_s=0.2",
     "llm.concurrency=4", "symbols.candidates.policy=sample", "symbols.candidates.sample_per_cluster=5",
-    "progress=false",
+    "symbols.candidates.rows_per_request=1", "progress=false",
 )
 
 
