@@ -29,6 +29,7 @@ import time
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 from tqdm import tqdm
@@ -178,13 +179,17 @@ class FastDownward:
             workdir = Path(tmp)
             translated = _TASKS.get(key)
             translate_out = ""
+            searched: fd_components.Outcome | None = fd_components.NOT_SEARCHED
             if translated is None:
                 (workdir / "domain.pddl").write_text(domain_text)
                 (workdir / "problem.pddl").write_text(problem_text)
-                pool = fd_components.translator_pool(driver_path().parent / "builds" / "release" / "bin",
-                                                     self.memory_limit_mb)
-                outcome = pool.translate(workdir / "domain.pddl", workdir / "problem.pddl", workdir / "output.sas",
-                                         self.time_limit_s, self.backstop_s)
+                pool = fd_components.translator_pool(_bin_folder(), self.memory_limit_mb)
+                # The full task is searched by the worker right away; a reduced one (without) here, below.
+                then = None if without else fd_components.SearchCall(_bin_folder() / "downward", self.search,
+                                                                       self.time_limit_s, self.memory_limit_mb,
+                                                                       self.backstop_s)
+                outcome, searched = pool.translate(workdir / "domain.pddl", workdir / "problem.pddl",
+                                                   workdir / "output.sas", self.time_limit_s, self.backstop_s, then)
                 if outcome is None:
                     return self._killed(started)
                 if outcome.code != 0:
@@ -199,9 +204,11 @@ class FastDownward:
                                        flags=re.MULTILINE)
             elif not translate_out:  # a remembered translation costs nothing now
                 translate_log = _TRANSLATE_DONE.sub("Done! [0.000s CPU, 0.000s wall-clock]", translate_log)
-            outcome = fd_components.search(driver_path().parent / "builds" / "release" / "bin" / "downward",
-                                           self.search, sas_text, workdir, self.time_limit_s, self.memory_limit_mb,
-                                           self.backstop_s)
+            outcome = searched
+            if searched is fd_components.NOT_SEARCHED:
+                (workdir / "output.sas").write_text(sas_text)
+                outcome = fd_components.search(_bin_folder() / "downward", self.search, workdir / "output.sas",
+                                               self.time_limit_s, self.memory_limit_mb, self.backstop_s)
             if outcome is None:
                 return self._killed(started)
             plan_text = _read_plan(workdir)
@@ -214,14 +221,23 @@ class FastDownward:
                           f"of its {self.time_limit_s:g} s time limit)")
 
 
+@lru_cache(maxsize=1)
+def _bin_folder() -> Path:
+    """The folder of Fast Downward's translator package and search binary (looked up once)."""
+    return driver_path().parent / "builds" / "release" / "bin"
+
+
 _MEMO: dict[tuple, dict[str, PlanResult]] = {}
 _TASKS: dict[str, tuple[str, str]] = {}  # domain and problem -> (translated task, translator output)
 
 
-def clear_memo() -> None:
-    """Forget every remembered result and translation (benchmarks that time the planner itself call this)."""
+def clear_memo(translations: bool = True) -> None:
+    """Forget every remembered result and, unless ``translations`` is False, every translation
+    (benchmarks that time the planner itself call this; with translations kept, the next call
+    only searches, in this process)."""
     _MEMO.clear()
-    _TASKS.clear()
+    if translations:
+        _TASKS.clear()
 
 
 def _memo_key(domain_text: str, problem_text: str) -> str:

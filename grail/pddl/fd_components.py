@@ -3,8 +3,10 @@
 The driver script (``fast-downward.py``) starts a fresh Python for the translator on every call,
 which costs more than translating and searching a 10x10 maze. Here each planner thread borrows a
 translator worker (:mod:`grail.pddl.translate_worker`, a separate process with the memory limit
-as its address-space limit) and then runs the search binary on the SAS file, with CPU-time and
-memory limits set on it by the operating system. Exit codes are the driver's, so
+as its address-space limit), which translates and then runs the search binary on the SAS file
+(:func:`search`, with CPU-time and memory limits set on it by the operating system): one round
+trip per problem, and the search is forked from the small worker, not from GRAIL's large process.
+A remembered or reduced task (:func:`without_operators`) is searched from GRAIL's process. Exit codes are the driver's, so
 :func:`grail.pddl.fast_downward._result` reads them as before.
 
 :func:`without_operators` removes a rule's ground operators from a translated task: planning that
@@ -37,29 +39,70 @@ class Outcome:
     stderr: str = ""
 
 
+@dataclass(frozen=True)
+class SearchCall:
+    """What the worker needs to run the search binary right after translating (one round trip per problem)."""
+
+    binary: Path
+    search_string: str
+    time_limit_s: float
+    memory_mb: int
+    backstop_s: float
+
+
+NOT_SEARCHED = Outcome(-1, "")  # the translator failed or was killed: nothing was searched
+
+
 class _Worker:
     def __init__(self, bin_folder: Path, memory_mb: int) -> None:
         self.process = subprocess.Popen([sys.executable, "-I", str(_WORKER), str(bin_folder), str(memory_mb)],
                                         stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
                                         start_new_session=True)
+        # One reader for the worker's life: each answer is a line, waited for with a time-out.
+        self._lines: queue.SimpleQueue[str] = queue.SimpleQueue()
+        threading.Thread(target=self._read, daemon=True).start()
 
-    def translate(self, domain: Path, problem: Path, sas: Path, time_limit_s: float,
-                  timeout_s: float) -> Outcome | None:
-        """The translator's outcome, or None when it did not answer in time (the worker is then dead)."""
-        assert self.process.stdin is not None and self.process.stdout is not None
-        request = {"cwd": str(domain.parent), "domain": domain.name, "problem": problem.name, "sas": sas.name,
-                   "time_limit_s": time_limit_s}
-        self.process.stdin.write(json.dumps(request) + "\n")
-        self.process.stdin.flush()
-        answer: list[str] = []
-        reader = threading.Thread(target=lambda: answer.append(self.process.stdout.readline()), daemon=True)
-        reader.start()
-        reader.join(timeout_s)
-        if not answer or not answer[0]:
+    def _read(self) -> None:
+        assert self.process.stdout is not None
+        for line in self.process.stdout:
+            self._lines.put(line)
+        self._lines.put("")  # end of output: the worker died
+
+    def _answer(self, timeout_s: float) -> dict | None:
+        """The next answer, or None when there was none in time or the worker died (it is then killed)."""
+        try:
+            line = self._lines.get(timeout=timeout_s)
+        except queue.Empty:
+            line = ""
+        if not line:
             self.kill()
             return None
-        reply = json.loads(answer[0])
-        return Outcome(int(reply["code"]), reply["output"])
+        return json.loads(line)
+
+    def translate(self, domain: Path, problem: Path, sas: Path, time_limit_s: float, timeout_s: float,
+                  then: SearchCall | None = None) -> tuple[Outcome | None, Outcome | None]:
+        """The translator's outcome (None when it did not answer in time: the worker is then dead) and,
+        when ``then`` asks for it and the task was translated, the search's (None: killed by its backstop)."""
+        assert self.process.stdin is not None
+        request: dict = {"cwd": str(domain.parent), "domain": domain.name, "problem": problem.name, "sas": sas.name,
+                         "time_limit_s": time_limit_s}
+        if then is not None:
+            request["search"] = {"binary": str(then.binary), "search_string": then.search_string,
+                                 "time_limit_s": then.time_limit_s, "memory_mb": then.memory_mb,
+                                 "backstop_s": then.backstop_s}
+        self.process.stdin.write(json.dumps(request) + "\n")
+        self.process.stdin.flush()
+        reply = self._answer(timeout_s)
+        if reply is None:
+            return None, NOT_SEARCHED
+        translated = Outcome(int(reply["code"]), reply["output"])
+        if then is None or translated.code != 0:
+            return translated, NOT_SEARCHED
+        searched = self._answer(then.backstop_s + 10)  # the worker kills the search at its backstop itself
+        if searched is None:
+            return translated, None
+        return translated, None if searched.get("killed") else Outcome(int(searched["code"]), searched["stdout"],
+                                                                        searched["stderr"])
 
     def kill(self) -> None:
         if self.process.poll() is None:
@@ -76,22 +119,23 @@ class TranslatorPool:
         self._all: list[_Worker] = []
         self._lock = threading.Lock()
 
-    def translate(self, domain: Path, problem: Path, sas: Path, time_limit_s: float,
-                  timeout_s: float) -> Outcome | None:
-        """Translate with an idle worker (a new one if none is idle) within ``time_limit_s`` CPU seconds;
-        None when it did not answer within ``timeout_s`` of wall clock."""
+    def translate(self, domain: Path, problem: Path, sas: Path, time_limit_s: float, timeout_s: float,
+                  then: SearchCall | None = None) -> tuple[Outcome | None, Outcome | None]:
+        """Translate with an idle worker (a new one if none is idle) within ``time_limit_s`` CPU seconds,
+        then search if ``then`` says how (see :meth:`_Worker.translate`); None when it did not answer
+        within ``timeout_s`` of wall clock."""
         try:
             worker = self._idle.get_nowait()
         except queue.Empty:
             worker = _Worker(self.bin_folder, self.memory_mb)
             with self._lock:
                 self._all.append(worker)
-        outcome = worker.translate(domain, problem, sas, time_limit_s, timeout_s)
-        if outcome is None or outcome.code in (20, 21):  # timed out (killed) or out of memory: do not reuse it
-            worker.kill()
+        outcome, searched = worker.translate(domain, problem, sas, time_limit_s, timeout_s, then)
+        if outcome is None or outcome.code in (20, 21) or worker.process.poll() is not None:
+            worker.kill()  # timed out (killed), out of memory or dead: do not reuse it
         else:
             self._idle.put(worker)
-        return outcome
+        return outcome, searched
 
     def close(self) -> None:
         with self._lock:
@@ -118,9 +162,12 @@ def _close_pools() -> None:
         pool.close()
 
 
-def search(binary: Path, search_string: str, sas_text: str, workdir: Path, time_limit_s: float, memory_mb: int,
+def search(binary: Path, search_string: str, sas: Path, time_limit_s: float, memory_mb: int,
            backstop_s: float) -> Outcome | None:
-    """The search binary on a translated task (``sas_text``); the plan is written to ``workdir/plan``.
+    """The search binary on a translated task (the file ``sas``); the plan is written next to it (``plan``).
+
+    Run by the translator worker right after translating (:class:`SearchCall`), and by GRAIL
+    itself on a remembered or reduced task.
 
     CPU time and address space are limited by the operating system, as the driver does; None when
     the wall-clock backstop had to kill it.
@@ -132,10 +179,9 @@ def search(binary: Path, search_string: str, sas_text: str, workdir: Path, time_
         resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 1))
         resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
 
-    (workdir / "output.sas").write_text(sas_text)
-    with (workdir / "output.sas").open() as sas:
+    with sas.open() as sas_file:
         process = subprocess.Popen([str(binary), "--search", search_string, "--internal-plan-file", "plan"],
-                                   cwd=workdir, stdin=sas, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                   cwd=sas.parent, stdin=sas_file, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                    preexec_fn=limits, start_new_session=True)
         try:
             stdout, stderr = process.communicate(timeout=backstop_s)

@@ -35,6 +35,7 @@ from pddl.parser.problem import ProblemTransformer
 from pddl.requirements import Requirements, _extend_domain_requirements
 
 from grail.errors import InputError, PlanningError
+from grail.pddl.problem_reader import read_plain_problem
 
 # What each requirement allows, for warnings ("uses forall but does not declare ...").
 REQUIREMENT_FEATURES: dict[str, str] = {
@@ -108,6 +109,13 @@ def parse_problem_text(text: str, requirements: Iterable[str] | None = None) -> 
 @lru_cache(maxsize=4096)
 def _parse_problem(text: str, requirements: tuple[str, ...] | None) -> Problem:
     allowed = None if requirements is None else [_requirement(name) for name in requirements]
+    plain = read_plain_problem(text.lower())  # the same Problem, ~20x faster, for what it reads
+    return plain if plain is not None else _parse(lambda: _read_problem(text.lower(), allowed), text, "problem")
+
+
+def parse_problem_with_lark(text: str, requirements: Iterable[str] | None = None) -> Problem:
+    """:func:`parse_problem_text` with the lark parser on every text (what the fast reader is proven equal to)."""
+    allowed = None if requirements is None else [_requirement(name) for name in sorted(requirements)]
     return _parse(lambda: _read_problem(text.lower(), allowed), text, "problem")
 
 

@@ -6,6 +6,11 @@ imported by GRAIL. It reads one JSON request per line on stdin (``{"cwd": folder
 JSON line (``{"code": exit code, "output": what the translator printed}``) with the exit codes of
 Fast Downward's driver (30 critical error, 31 input error, 20 out of memory). The translator's
 start-up (Python, its modules) is most of a small task's cost, which is why it is paid once here.
+A request with ``"search"`` (the fields of :class:`fd_components.SearchCall`) also runs the search
+binary on the translated task, from this small process, with
+:func:`grail.pddl.fd_components.search` (imported from this folder), and answers a second line
+(``{"code", "stdout", "stderr"}``, or ``{"killed": true}`` at its wall-clock backstop): one
+round trip per problem, and no fork of GRAIL's large process per search.
 Each request gets its own CPU-time limit (a SIGXCPU ends it with code 21, as the driver's
 limit would); the parent's wall-clock backstop kills the whole process.
 """
@@ -19,6 +24,7 @@ import resource
 import signal
 import sys
 import traceback
+from pathlib import Path
 
 
 class OutOfTime(BaseException):
@@ -41,6 +47,9 @@ def main() -> None:
     resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
     from fast_downward.translate import options, pddl_parser
     from fast_downward.translate.main import main as translate
+
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import fd_components  # stdlib only; its search() is the one GRAIL calls
 
     signal.signal(signal.SIGXCPU, _out_of_time)
     reply = sys.stdout
@@ -72,6 +81,14 @@ def main() -> None:
         resource.setrlimit(resource.RLIMIT_CPU, (resource.RLIM_INFINITY, resource.RLIM_INFINITY))
         reply.write(json.dumps({"code": code, "output": printed.getvalue()}) + "\n")
         reply.flush()
+        if code == 0 and "search" in request:
+            call = request["search"]
+            outcome = fd_components.search(Path(call["binary"]), call["search_string"], Path(request["sas"]).absolute(),
+                                           call["time_limit_s"], call["memory_mb"], call["backstop_s"])
+            answer = {"killed": True} if outcome is None else {"code": outcome.code, "stdout": outcome.stdout,
+                                                               "stderr": outcome.stderr}
+            reply.write(json.dumps(answer) + "\n")
+            reply.flush()
 
 
 if __name__ == "__main__":

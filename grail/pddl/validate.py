@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Set as AbstractSet
 from dataclasses import dataclass
 
 from pddl.action import Action
@@ -34,6 +35,7 @@ from pddl.logic.terms import Term, Variable
 from grail.errors import InputError, PlanningError
 # Parsing lives in grail.pddl.parse; these names are re-exported for the modules that import them here.
 from grail.pddl.parse import _blank_comments, declared_constants, parse_domain_text, parse_problem_text  # noqa: F401
+from grail.pddl.problem_reader import PlainProblem
 
 Atom = tuple[str, ...]  # ("adjacent", "cell0101", "cell0102", "right")
 Binding = Mapping[str, str]  # variable name (without "?") -> object name
@@ -167,9 +169,20 @@ class _World:
             for child, parent in domain.types.items()
         }
         self.object_types: dict[str, frozenset[str]] = {}
-        for constant in list(domain.constants) + list(problem.objects):
+        for constant in domain.constants:
             self.object_types[str(constant.name).lower()] = self._with_ancestors(constant.type_tags)
-        self.init = problem.init
+        if isinstance(problem, PlainProblem):  # read as plain data: no pddl objects needed
+            of_type: dict[str | None, frozenset[str]] = {}
+            for name, type_ in problem.object_types.items():
+                if type_ not in of_type:
+                    of_type[type_] = self._with_ancestors(() if type_ is None else (type_,))
+                self.object_types[name] = of_type[type_]
+            self.init_atoms = [atom for positive, atom in problem.init_atoms if positive]
+        else:
+            for constant in problem.objects:
+                self.object_types[str(constant.name).lower()] = self._with_ancestors(constant.type_tags)
+            # (= (f) 3) numeric facts and negative literals add nothing to a closed-world state
+            self.init_atoms = [self.ground(fact, {}) for fact in problem.init if isinstance(fact, Predicate)]
         self.goal = problem.goal
         self.derived_names = frozenset(str(rule.predicate.name).lower() for rule in domain.derived_predicates)
         self.strata = _strata(domain.derived_predicates, self.derived_names)
@@ -196,15 +209,12 @@ class _World:
     # -- states ----------------------------------------------------------------------------
 
     def initial_state(self) -> frozenset[Atom]:
-        atoms = set()
-        for fact in self.init:
-            if isinstance(fact, Predicate):
-                atoms.add(self.ground(fact, {}))
-            # (= (f) 3) numeric facts and negative literals add nothing to a closed-world state
-        return self.with_derived(atoms)
+        return self.with_derived(set(self.init_atoms))
 
-    def with_derived(self, basic: set[Atom]) -> frozenset[Atom]:
+    def with_derived(self, basic: AbstractSet[Atom]) -> frozenset[Atom]:
         """The state with its derived atoms: each stratum's rules applied until nothing changes."""
+        if not self.strata:
+            return frozenset(basic)
         state = set(basic)
         for stratum in self.strata:
             changed = True
@@ -262,7 +272,7 @@ class _World:
         deletes: set[Atom] = set()
         if action.effect is not None and not _is_empty(action.effect):
             self._collect(action.effect, state, dict(binding), adds, deletes)
-        basic = {atom for atom in state if atom[0] not in self.derived_names}
+        basic = {atom for atom in state if atom[0] not in self.derived_names} if self.derived_names else state
         return self.with_derived((basic - deletes) | adds)
 
     def _collect(self, effect: object, state: frozenset[Atom], binding: dict[str, str],

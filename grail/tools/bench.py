@@ -131,9 +131,8 @@ def _solve_rate(domain: str, problems: list[str], workers: int) -> tuple[float, 
 
 
 def validation_bench(symbols_json: Path, tmp: Path) -> None:
-    """Fast Downward on random mazes: mazes/s sequential vs parallel, a 50x50 maze, the 25-maze stage."""
+    """Fast Downward on random mazes: mazes/s sequential vs parallel, a 50x50 maze; validated mazes/s (issue 14)."""
     from grail.tasks.maze import generate_mazes
-    from grail.pddl.validate import parse_domain_text, parse_problem_text, validate_plan
 
     domain = _offline_domain(symbols_json, tmp)
     cores = os.cpu_count() or 1
@@ -149,15 +148,42 @@ def validation_bench(symbols_json: Path, tmp: Path) -> None:
     _, (result,) = _solve_rate(domain, big, workers=1)
     print(f"  one 50x50 maze: {result.wall_time_s:.2f} s wall (translate {result.translate_time_s:.2f} s, "
           f"search {result.search_time_s:.2f} s, {result.ground_actions} ground actions, plan {len(result.plan)} steps)")
-    mazes = generate_mazes(n=25, rows=10, cols=10, seed=0, min_distance=18)
-    start = time.perf_counter()
-    problems = _maze_problems(mazes, domain)
+    print("  validated 10x10 mazes per second, the domain stage's steps (write the problems, plan in parallel, read "
+          "each problem, replay its plan);\n  problems read by the pddl library's lark parser (as before) or by the "
+          "plain reader (grail/pddl/problem_reader.py), side by side:")
+    print(f"  {'mazes':<7}{'reader':<8}{'write':>8}{'plan':>8}{'read':>8}{'replay':>8}  [ms per maze]{'valid':>8}"
+          f"{'mazes/s':>9}")
+    for n, seed in ((200, 0), (25, 1)):  # 25: the domain stage's validation in a default run (other mazes: none
+        rates, stage = {}, 0.0              # of them read before)
+        for reader in ("lark", "plain"):
+            parts, valid = _validation_steps(domain, generate_mazes(n=n, rows=10, cols=10, seed=seed, min_distance=18),
+                                             reader)
+            rates[reader], stage = valid / sum(parts.values()), sum(parts.values())
+            print(f"  {n:<7}{reader:<8}" + "".join(f"{1000 * parts[k] / n:>8.1f}" for k in parts)
+                  + f"{'':13}{valid:>8}{rates[reader]:>9.1f}")
+        print(f"  {'':<7}{'plain / lark':<29}{'':31}{rates['plain'] / rates['lark']:>9.2f}x"
+              + ("   target >= 60/s: " + ("met" if rates["plain"] >= 60 else "MISSED") if n == 200 else
+                 f"   whole stage {stage:.2f} s; target <= 10 s: {'met' if stage <= 10 else 'MISSED'}"))
+
+
+def _validation_steps(domain: str, mazes: list, reader: str) -> tuple[dict[str, float], int]:
+    """Seconds of each step of validating these mazes' plans (the planner's memo cleared), and how many are valid."""
+    from grail.pddl.parse import parse_problem_text, parse_problem_with_lark
+    from grail.pddl.validate import parse_domain_text, validate_plan
+
+    read = parse_problem_text if reader == "plain" else parse_problem_with_lark
+    task = _part("task")  # built once, as a run builds it (composing the config is not a step of the stage)
+    started = time.perf_counter()
+    problems = task.problems(domain, mazes)
+    written = time.perf_counter()
     _, results = _solve_rate(domain, problems, workers=0)
-    parsed = parse_domain_text(domain)
-    valid = sum(validate_plan(parsed, parse_problem_text(p), r.plan).valid for p, r in zip(problems, results) if r.solved)
-    stage = time.perf_counter() - start
-    print(f"  whole validation stage, 25 mazes (write problems, plan in parallel, validate every plan): "
-          f"{stage:.2f} s, {valid}/25 valid; target <= 10 s: {'met' if stage <= 10 else 'MISSED'}")
+    planned = time.perf_counter()
+    parsed = [read(p) for p in problems]
+    done_reading = time.perf_counter()
+    domain_parsed = parse_domain_text(domain)
+    valid = sum(validate_plan(domain_parsed, p, r.plan).valid for p, r in zip(parsed, results) if r.solved)
+    return {"write": written - started, "plan": planned - written, "read": done_reading - planned,
+            "replay": time.perf_counter() - done_reading}, valid
 
 
 def analysis_bench(symbols_json: Path, tmp: Path) -> None:
