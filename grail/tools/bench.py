@@ -61,6 +61,7 @@ def symbol_stage_bench(tmp: Path) -> Path:
     cold = _measure(shared)
     warm = _measure(shared)
     sample = _measure(tmp / "sample", "symbols.candidates.policy=sample")
+    one_each = _measure(tmp / "one_each", "symbols.candidates.rows_per_request=1")  # the paper's prompt per row
     print("\nSymbol stage (simulate → transform → HDBSCAN → candidates → VSMA → grounding), llm=offline")
     stages = list(cold["stages"])
     print(f"  {'stage':<20}{'cold [s]':>10}{'warm [s]':>10}")
@@ -83,6 +84,11 @@ def symbol_stage_bench(tmp: Path) -> Path:
     print(f"\n  candidate policy: all = {cold['calls']:.0f} calls, sample = {sample['calls']:.0f} calls "
           f"({sample['calls'] / cold['calls']:.1%}); symbols agree: {'yes' if agree else 'no'}")
     print(f"    all:    {cold['symbols']}\n    sample: {sample['symbols']}")
+    agree = one_each["symbols"] == cold["symbols"]
+    print(f"\n  cold candidates (the first request imports litellm): 25 rows a request {cold['calls']:.0f} calls in "
+          f"{cold['stages']['candidates']:.2f} s; 1 row a request {one_each['calls']:.0f} calls in "
+          f"{one_each['stages']['candidates']:.2f} s ({one_each['stages']['candidates'] / cold['stages']['candidates']:.1f}x); "
+          f"symbols agree: {'yes' if agree else 'no'}")
     return shared / "run" / "symbols.json"
 
 
