@@ -75,6 +75,24 @@ def stop_group(proc: subprocess.Popen, grace_s: float = 30) -> None:
         os.killpg(proc.pid, signal.SIGKILL)
 
 
+def session_pids(session: int) -> list[int]:
+    """The processes of one session (``start_new_session=True`` makes the child's pid its id)."""
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            with contextlib.suppress(OSError):
+                if os.getsid(int(entry.name)) == session:
+                    pids.append(int(entry.name))
+    return pids
+
+
+def signal_session(session: int, sig: int) -> None:
+    """Send ``sig`` to every process of a session, whatever process group each one made for itself."""
+    for pid in session_pids(session):
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, sig)
+
+
 def service_env(**extra: str) -> dict[str, str]:
     return {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg", **extra}
 
@@ -166,13 +184,36 @@ class RayCluster:
                              timeout=120)
         return int(out.stdout.strip().splitlines()[-1]) if out.returncode == 0 and out.stdout.strip() else -1
 
+    def add_worker(self) -> None:
+        """Start one more worker node (e.g. in place of a killed one) and wait until the head counts it."""
+        self._start([f"--address={self.address}"])
+        alive = sum(node.poll() is None for node in self.nodes)
+        wait_until(lambda: self.alive_nodes() == alive, 120, "Ray worker node")
+
+    def worker_tasks(self) -> list[int]:
+        """Pids of the processes on the last worker node that run a task now (Ray titles them
+        ``ray::<function>``; an idle worker process is ``ray::IDLE``)."""
+        busy = []
+        for pid in session_pids(self.nodes[-1].pid):
+            with contextlib.suppress(OSError):
+                title = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")[0].decode(errors="replace")
+                if title.startswith("ray::") and not title.startswith(("ray::IDLE", "ray::DashboardAgent",
+                                                                       "ray::RuntimeEnvAgent")):
+                    busy.append(pid)
+        return busy
+
+    def freeze_worker(self) -> None:
+        """SIGSTOP every process of the last worker node: it holds what it held, and does nothing more."""
+        signal_session(self.nodes[-1].pid, signal.SIGSTOP)
+
     def kill_worker(self) -> None:
-        """SIGKILL every process of the last worker node (its raylet and the jobs running there)."""
-        with contextlib.suppress(ProcessLookupError):
-            os.killpg(self.nodes[-1].pid, signal.SIGKILL)
+        """SIGKILL every process of the last worker node: its raylet and the jobs running there (Ray
+        gives each worker process a process group of its own, so the node's session is killed)."""
+        signal_session(self.nodes[-1].pid, signal.SIGKILL)
         self.nodes[-1].wait(timeout=30)
 
     def stop(self) -> None:
         for node in reversed(self.nodes):
             stop_group(node)
+            signal_session(node.pid, signal.SIGKILL)  # worker processes in groups of their own
         shutil.rmtree(self.temp, ignore_errors=True)

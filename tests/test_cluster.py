@@ -12,6 +12,7 @@ from __future__ import annotations
 import collections
 import json
 import subprocess
+import time
 from pathlib import Path
 from typing import Iterator
 
@@ -21,7 +22,7 @@ from conftest import REPO
 
 from grail.callbacks import JOB_RETURN_FILE
 from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultServer, drill_env, grail_command
-from grail.local_cluster import RayCluster, free_port, mlflow_server, redis_server
+from grail.local_cluster import RayCluster, free_port, mlflow_server, redis_server, wait_until
 from grail.tracking import PARENT_TAG, ROLE_TAG, SWEEP_TAG
 
 GRID = ("transform.k=3,10,30,100", "symbols.grounding.cell_size_m=1.0,0.5")  # 8 jobs; pairs share prompts
@@ -39,14 +40,17 @@ def services(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict]:
             cluster.stop()
 
 
-def _sweep(services: dict, outputs: Path, *extra: str) -> subprocess.CompletedProcess:
+def _sweep_command(services: dict, outputs: Path, *extra: str, store: str | None = None) -> list[str]:
     """``grail -m`` over the Ray cluster, one MLflow server and the Redis store, as a user types it."""
-    cmd = grail_command(services["llm"].url, outputs, "hydra/launcher=ray_cluster",
-                        f"hydra.launcher.ray.init.address={services['ray'].address}",
-                        "tracking=mlflow_server", f"tracking.tracking_uri={services['mlflow_uri']}",
-                        "llm.store=redis", f"llm.redis_url={services['redis_url']}", *extra, multirun=True)
-    return subprocess.run(cmd, cwd=REPO, env={**drill_env(), **services["ray"].env}, capture_output=True,
-                          text=True, timeout=1800)
+    return grail_command(services["llm"].url, outputs, "hydra/launcher=ray_cluster",
+                         f"hydra.launcher.ray.init.address={services['ray'].address}",
+                         "tracking=mlflow_server", f"tracking.tracking_uri={services['mlflow_uri']}",
+                         "llm.store=redis", f"llm.redis_url={store or services['redis_url']}", *extra, multirun=True)
+
+
+def _sweep(services: dict, outputs: Path, *extra: str, store: str | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run(_sweep_command(services, outputs, *extra, store=store), cwd=REPO,
+                          env={**drill_env(), **services["ray"].env}, capture_output=True, text=True, timeout=1800)
 
 
 def _sweep_runs(mlflow_uri: str, sweep: Path) -> tuple:
@@ -117,3 +121,90 @@ def test_redis_unreachable_at_start_is_one_line_and_exit_2(tmp_path: Path) -> No
     (line,) = [x for x in run.stderr.splitlines() if x.strip()]
     assert line.startswith(f"grail: error: llm.redis_url=redis://127.0.0.1:{port}/0: no Redis server answers there")
     assert not outputs.exists()  # nothing written
+
+
+class SlowProvider(FaultServer):
+    """The loopback LLM server answering each chat request after ``latency_s``, as a real provider
+    takes its time: a job is then seen asking (its leases in the store) for long enough to be killed."""
+
+    latency_s = 0.3
+
+    def chat_reply(self, body: dict) -> tuple[dict, str]:
+        time.sleep(self.latency_s)
+        return super().chat_reply(body)
+
+
+def _lease_holders(redis_url: str) -> collections.Counter:
+    """How many prompts each process (by pid) holds a lease on in the store: the prompts it is asking now."""
+    import redis
+
+    client = redis.Redis.from_url(redis_url)
+    records = [client.get(key) for key in client.scan_iter(match="grail:lease:*")]
+    return collections.Counter(json.loads(r)["pid"] for r in records if r)
+
+
+SEEDS = ("seed=0,1,2,3,4,5,6,7",)  # 8 jobs, each asking prompts of its own
+
+
+@pytest.mark.slow
+def test_a_worker_node_killed_mid_sweep_its_job_runs_again_and_nothing_paid_is_lost(services: dict,
+                                                                                  tmp_path: Path) -> None:
+    """The worker node dies (SIGKILL of its raylet and its jobs) while its job asks the LLM, after a
+    first job has finished: Ray runs that job again on the head (``max_retries: 2``), every job ends
+    recorded, and the only prompts paid twice are the ones the dead job was asking at that moment."""
+    cluster = services["ray"]
+    store = services["redis_url"].rsplit("/", 1)[0] + "/1"  # a store of its own: the other sweep's answers are not in it
+    outputs = tmp_path / "outputs"
+    log = tmp_path / "sweep.stderr"
+    with SlowProvider() as llm, open(log, "w") as stderr:
+        command = _sweep_command({**services, "llm": llm}, outputs, *SEEDS, store=store)
+        sweep = subprocess.Popen(command, cwd=REPO, env={**drill_env(), **cluster.env}, stdout=subprocess.DEVNULL,
+                                 stderr=stderr)
+        try:
+            def worker_job_asking() -> bool:
+                if sweep.poll() is not None:
+                    raise AssertionError(f"the sweep ended before the kill:\n{log.read_text()[-3000:]}")
+                finished = list(outputs.glob(f"multirun/*/*/*/{JOB_RETURN_FILE}"))
+                return bool(finished) and bool(set(cluster.worker_tasks()) & set(_lease_holders(store)))
+
+            wait_until(worker_job_asking, 1500, "a finished job and the worker node's job asking the LLM")
+            cluster.freeze_worker()  # what it holds now is what it was asking when it died
+            killed = cluster.worker_tasks()
+            in_flight = sum(n for pid, n in _lease_holders(store).items() if pid in killed)
+            finished_before = sorted(p.parent.name for p in outputs.glob(f"multirun/*/*/*/{JOB_RETURN_FILE}"))
+            cluster.kill_worker()
+            sweep.wait(timeout=1800)
+        finally:
+            if sweep.poll() is None:
+                sweep.kill()
+        first_requests = collections.Counter(r.digest for r in llm.requests if r.endpoint == "chat")
+        stderr_text = log.read_text()
+        assert in_flight >= 1 and finished_before  # the kill hit a job mid-way, after another job had finished
+        assert sweep.returncode == 0 and "Traceback" not in stderr_text, stderr_text[-3000:]
+        (folder,) = (outputs / "multirun").glob("*/*")
+        _, parent, runs = _sweep_runs(services["mlflow_uri"], folder)
+        attempts = collections.defaultdict(list)  # job number -> its MLflow runs, oldest first
+        for run in sorted(runs, key=lambda r: r.info.start_time):
+            attempts[int(run.data.tags["grail.sweep_job"])].append(run.info.status)
+        (killed_job,) = [n for n, statuses in attempts.items() if len(statuses) > 1]
+        assert attempts[killed_job] == ["KILLED", "FINISHED"]  # the dead attempt closed, the one on the head done
+        assert str(killed_job) not in finished_before
+        assert sorted(attempts) == list(range(8)) and all(s[-1] == "FINISHED" for s in attempts.values())
+        assert parent.data.metrics["jobs_finished"] == 8
+        for number in range(8):  # every job's folder holds its result, the killed job's from its second attempt
+            returned = json.loads((folder / str(number) / JOB_RETURN_FILE).read_text())
+            assert returned["status"] == "COMPLETED" and returned["return_value"] is not None, (number, returned)
+
+        # the store: every answer the server delivered is in it, and only the dead job's open requests were paid twice
+        import redis
+
+        stored = sum(1 for _ in redis.Redis.from_url(store).scan_iter(match="grail:answer:*"))
+        assert stored == len(llm.answered("chat"))
+        assert sum(n - 1 for n in first_requests.values()) <= in_flight
+        rerun = _sweep({**services, "llm": llm}, tmp_path / "rerun", *SEEDS, store=store)
+        assert rerun.returncode == 0, rerun.stderr[-3000:]
+        assert sum(1 for r in llm.requests if r.endpoint == "chat") == sum(first_requests.values())  # it paid nothing
+        (folder2,) = (tmp_path / "rerun" / "multirun").glob("*/*")
+        _, parent2, runs2 = _sweep_runs(services["mlflow_uri"], folder2)
+        assert parent2.info.status == "FINISHED" and len(runs2) == 8
+    cluster.add_worker()  # the cluster as the other tests expect it

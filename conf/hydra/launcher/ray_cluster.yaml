@@ -18,4 +18,5 @@ ray:
       env_vars: {LITELLM_LOCAL_MODEL_COST_MAP: "True", MPLBACKEND: Agg}
   remote:
     num_cpus: 1               # one job per core
-    max_retries: 2            # a job whose node died runs again on another node
+    max_retries: 2            # a job whose node died runs again on another node, in the same folder; a job
+                              # lost 3 times stops the sweep with Ray's NodeDiedError (README, "On a cluster")
