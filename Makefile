@@ -18,14 +18,22 @@ help: ## list the targets
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
+
+# $(call install,SPEC): uv (parallel downloads, one shared cache: several times faster than pip), or
+# pip when uv cannot be had or fails. uv reads no pip configuration, so it is given the wheel folders
+# pip is set to look in (on this machine the CPU build of torch lies there).
+find_links = $(foreach dir,$(sort $(shell $(PY) -m pip config list 2>/dev/null | \
+  sed -n "s/.*find-links='\(.*\)'/\1/p")),--find-links $(dir))
+install = { $(PY) -m pip install --quiet uv && \
+  $(VENV)/bin/uv pip install --quiet --python $(PY) $(find_links) $(1); } || \
+  { echo "uv did not install $(1); installing with pip"; $(PY) -m pip install --quiet $(1); }
 
 $(RUN_STAMP): pyproject.toml | $(PY)
-	$(PY) -m pip install --quiet -e .
+	$(call install,-e .)
 	touch $@
 
 $(TEST_STAMP): pyproject.toml | $(PY)
-	$(PY) -m pip install --quiet -e '.[$(TEST_EXTRAS)]'
+	$(call install,-e '.[$(TEST_EXTRAS)]')
 	touch $@ $(RUN_STAMP)
 
 run: $(RUN_STAMP) ## the whole pipeline, offline, on the embedded defaults
