@@ -358,8 +358,14 @@ def speed_bench(symbols_json: Path, tmp: Path) -> None:
     side_by_side(symbols_json, tmp)
 
 
+def fresh_test_bench(symbols_json: Path, tmp: Path) -> None:
+    from grail.tools.fresh_test import fresh_test_bench as clone_and_test
+
+    clone_and_test(symbols_json, tmp)
+
+
 SECTIONS = {"speed": speed_bench, "validation": validation_bench, "analysis": analysis_bench,
-            "genplan": genplan_bench, "cluster": cluster_bench}
+            "genplan": genplan_bench, "cluster": cluster_bench, "fresh_test": fresh_test_bench}
 
 
 def main() -> None:
@@ -368,7 +374,8 @@ def main() -> None:
     if len(sys.argv) > 2 and sys.argv[1] == "--worker":
         _worker(*sys.argv[2:])
         return
-    chosen = sys.argv[1:] or [name for name in SECTIONS if name != "cluster"]  # cluster: on request (extras)
+    # cluster (extras) and fresh_test (a whole make test) only on request
+    chosen = sys.argv[1:] or [name for name in SECTIONS if name not in ("cluster", "fresh_test")]
     unknown = [name for name in chosen if name not in SECTIONS]
     if unknown:
         raise SystemExit(f"grail.tools.bench: unknown section {unknown[0]!r}; choose from: {', '.join(SECTIONS)}")
