@@ -10,6 +10,9 @@ from conftest import REPO, run_grail
 
 pytestmark = pytest.mark.slow
 FAST = ("execution.mazes=2",)  # the robot drives two of the 25 mazes (all 25 are planned and validated)
+# Where a test is about a later stage: 25 phrases a cluster name the same four symbols (the README's
+# sample example checks that) with 4 batched requests instead of 60.
+SAMPLE = ("symbols.candidates.policy=sample",)
 
 
 def _run_dirs(outputs: Path) -> list[Path]:
@@ -88,7 +91,8 @@ def test_warm_rerun_makes_no_provider_call(default_run: tuple[Path, Path, str]) 
 
 def test_identity_transform_shows_the_papers_failure(tmp_path: Path) -> None:
     outputs = tmp_path / "outputs"
-    result = run_grail("transform=identity", "tracking.enabled=false", "experiment=symbols_only", outputs=outputs)
+    result = run_grail("transform=identity", "tracking.enabled=false", "experiment=symbols_only", *SAMPLE,
+                       outputs=outputs)
     assert result.returncode == 0, result.stderr[-3000:]
     (run_dir,) = _run_dirs(outputs)
     assert (run_dir / "fig3bd_clustering.png").is_file()
@@ -125,8 +129,8 @@ def test_domain_validated_on_25_mazes_and_driven(default_run: tuple[Path, Path, 
 
 def test_repair_loop_fixes_a_broken_first_domain(tmp_path: Path) -> None:
     outputs = tmp_path / "outputs"
-    result = run_grail("llm.offline.domain_mistake=arity", "execution.enabled=false", "tracking.enabled=false",
-                       outputs=outputs)
+    result = run_grail("llm.offline.domain_mistake=arity", "execution.enabled=false", "tracking.enabled=false", *SAMPLE,
+                       "task.n=3", outputs=outputs)
     assert result.returncode == 0, result.stderr[-3000:]
     (run_dir,) = _run_dirs(outputs)
     attempts = run_dir / "domain_attempts"
@@ -138,7 +142,7 @@ def test_repair_loop_fixes_a_broken_first_domain(tmp_path: Path) -> None:
 def test_no_valid_domain_stops_with_the_last_error(tmp_path: Path) -> None:
     outputs = tmp_path / "outputs"
     result = run_grail("llm.offline.domain_mistake=paren", "domain.max_repairs=0", "execution.enabled=false",
-                       "tracking.enabled=false", outputs=outputs)
+                       *SAMPLE, "task.n=3", "tracking.enabled=false", outputs=outputs)
     assert result.returncode == 2
     lines = [line for line in result.stderr.splitlines() if line.startswith("grail: error:")]
     assert len(lines) == 1 and "no valid domain after 0 repair round(s)" in lines[0] and "does not parse" in lines[0]
@@ -149,7 +153,7 @@ def test_no_valid_domain_stops_with_the_last_error(tmp_path: Path) -> None:
 def test_generalized_planner_is_debugged_from_the_feedback(tmp_path: Path) -> None:
     outputs = tmp_path / "outputs"
     result = run_grail("planner=generalized", "llm.offline.genplan_mistake=goal", "planner.max_debug=2",
-                       "analysis.enabled=false", "execution.mazes=1", "tracking.enabled=false", outputs=outputs)
+                       "analysis.enabled=false", "execution.mazes=1", "tracking.enabled=false", *SAMPLE, outputs=outputs)
     assert result.returncode == 0, result.stderr[-3000:]
     (run_dir,) = _run_dirs(outputs)
     summary = json.loads((run_dir / "genplan" / "summary.json").read_text())

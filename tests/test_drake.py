@@ -171,7 +171,8 @@ def test_semantic_check_in_drake_agrees_and_catches_a_swap() -> None:
 def test_both_backends_give_the_same_four_symbols(tmp_path: Path) -> None:
     def symbols(simulator: str) -> tuple[list[dict], str]:
         outputs = tmp_path / simulator
-        result = run_grail(f"simulator={simulator}", "experiment=symbols_only", outputs=outputs)
+        result = run_grail(f"simulator={simulator}", "experiment=symbols_only", "symbols.candidates.policy=sample",
+                           "tracking.enabled=false", outputs=outputs)
         assert result.returncode == 0, result.stderr[-3000:]
         (path,) = outputs.glob("runs/*/*/symbols.json")
         return json.loads(path.read_text())["symbols"], result.stdout

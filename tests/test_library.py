@@ -12,7 +12,7 @@ from conftest import run_grail
 from grail.pddl.validate import parse_domain_text
 
 pytestmark = pytest.mark.slow
-QUICK = ("task.n=10", "execution.mazes=1", "tracking.enabled=false")
+QUICK = ("task.n=10", "execution.mazes=1", "tracking.enabled=false", "symbols.candidates.policy=sample")
 
 
 def _run(tmp_path: Path, *overrides: str) -> Path:

@@ -9,8 +9,9 @@ import pytest
 from conftest import REPO, run_grail
 
 pytestmark = pytest.mark.slow
-# Small but whole: every stage the preset lists runs; fewer mazes and one driven plan keep it short.
-QUICK = ("task.n=4", "execution.mazes=1", "tracking.enabled=false")
+# Small but whole: every stage the preset lists runs; fewer mazes, one driven plan and 25 phrases a
+# cluster (the same symbols) keep it short.
+QUICK = ("task.n=4", "execution.mazes=1", "tracking.enabled=false", "symbols.candidates.policy=sample")
 PRESETS = sorted(p.stem for p in (REPO / "conf" / "experiment").glob("*.yaml"))
 
 

@@ -453,7 +453,7 @@ def test_example_log_is_small_and_reads_with_its_mapping() -> None:
 @pytest.mark.slow
 def test_grail_runs_on_the_example_log(tmp_path: Path) -> None:
     outputs = tmp_path / "outputs"
-    result = run_grail(*EXAMPLE_ARGS, "experiment=symbols_only", outputs=outputs)
+    result = run_grail(*EXAMPLE_ARGS, "experiment=symbols_only", "symbols.candidates.policy=sample", "tracking.enabled=false", outputs=outputs)
     assert result.returncode == 0, result.stderr[-3000:]
     (symbols_file,) = outputs.glob("runs/*/*/symbols.json")
     symbols = json.loads(symbols_file.read_text())["symbols"]
@@ -472,7 +472,7 @@ def test_grail_reports_an_ari_for_a_bag_with_cmd_vel(tmp_path: Path) -> None:
     bag = bag_with_commands(tmp_path / "robot", "mcap", table, twists=twists)
     outputs = tmp_path / "outputs"
     result = run_grail("simulator=replay", f"simulator.path={bag}", "simulator.cmd_vel_topic=/cmd_vel",
-                       "experiment=symbols_only", outputs=outputs)
+                       "experiment=symbols_only", "symbols.candidates.policy=sample", outputs=outputs)
     assert result.returncode == 0, result.stderr[-3000:]
     ari = float(result.stdout.split("ARI vs commanded actions: ")[1].split()[0])  # a number, not "n/a"
     assert ari > 0.8, result.stdout

@@ -166,7 +166,7 @@ def test_clusters_keep_their_colour_and_name_in_every_panel() -> None:
 @pytest.mark.slow
 @pytest.mark.chromium
 def test_report_of_a_default_run_reads_well_in_chromium(outputs: Path, tmp_path: Path) -> None:
-    result = run_grail("execution.mazes=1", outputs=outputs)
+    result = run_grail("execution.mazes=1", "symbols.candidates.policy=sample", outputs=outputs)
     assert result.returncode == 0, result.stderr[-3000:]
     (run,) = (p for p in (outputs / "runs").glob("*/*") if p.is_dir())
     assert "report.html" in result.stdout
