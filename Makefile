@@ -40,9 +40,10 @@ run: $(RUN_STAMP) ## the whole pipeline, offline, on the embedded defaults
 	$(VENV)/bin/grail $(ARGS)
 
 # Two test processes (the machine's two cores), a test file each at a time, so a file's shared
-# end-to-end run is made once; PYTEST_ARGS="-m 'not slow'" leaves the end-to-end runs out.
+# end-to-end run is made once, handed out longest first (tests/conftest.py LONGEST_FIRST);
+# PYTEST_ARGS="-m 'not slow'" leaves the end-to-end runs out.
 test: $(TEST_STAMP) ## install (with the dev extra) and run the tests
-	$(PY) -m pytest -n 2 --dist loadfile $(PYTEST_ARGS)
+	$(PY) -m pytest -n 2 --dist loadfile --no-loadscope-reorder $(PYTEST_ARGS)
 
 test: chromium  # the report test opens report.html in headless Chromium
 test: redis  # the concurrency and cluster tests start their own redis-server on loopback

@@ -33,6 +33,20 @@ REQUIRED = {
 }
 
 
+# The test files with the longest end-to-end runs, longest first. `make test` hands whole files to
+# its two processes in collection order (pytest-xdist --dist loadfile --no-loadscope-reorder), so
+# these start first and the short files fill in around them: both processes finish together
+# instead of one waiting while the other runs a long file it took last.
+LONGEST_FIRST = ("test_readme.py", "test_app.py", "test_presets.py", "test_concurrency.py", "test_faults.py",
+                 "test_library.py", "test_drake.py", "test_cli_slips.py", "test_sweeps.py", "test_compare.py",
+                 "test_tracking.py", "test_cluster.py", "test_packaging.py", "test_report.py", "test_replay.py")
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: a file's tests keep their order
+
+
 @pytest.fixture(autouse=True)
 def _required_components(request: pytest.FixtureRequest) -> None:
     for marker, (present, missing) in REQUIRED.items():
