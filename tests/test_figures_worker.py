@@ -76,3 +76,31 @@ def test_a_run_writes_every_figure_without_loading_matplotlib_itself(tmp_path: P
     for path in report["figures"]:
         assert Path(path).read_bytes()[:8] == PNG_MAGIC
     assert (tmp_path / "run" / "report.html").read_text().count("data:image/png;base64,") == 3
+
+
+def _draw_in_a_worker(folder: str) -> bytes:
+    drawer = FigureDrawer(background=True)
+    try:
+        path = drawer.draw(figures.trajectory_figure, _table(), ["u", "wz"], path=Path(folder) / "job.png")
+        drawer.finish()
+    finally:
+        drawer.close()
+    return path.read_bytes()[:8]
+
+
+def test_figures_are_drawn_from_a_joblib_worker(tmp_path: Path) -> None:
+    """A joblib sweep job runs in a loky worker process, whose start method a spawned child cannot take over."""
+    from joblib import Parallel, delayed
+
+    heads = Parallel(n_jobs=2)(delayed(_draw_in_a_worker)(str(tmp_path / str(i))) for i in range(2)
+                               if (tmp_path / str(i)).mkdir() is None)
+    assert heads == [PNG_MAGIC, PNG_MAGIC]
+
+
+def test_a_failed_run_leaves_no_half_written_figure(tmp_path: Path) -> None:
+    drawer = FigureDrawer(background=True)
+    drawer.draw(figures.trajectory_figure, _table(), ["u", "wz"], path=tmp_path / "a.png")
+    drawer.close()  # the run failed before collecting: the figure is drawn whole or not at all
+    assert [p.name for p in tmp_path.iterdir() if p.name != "a.png"] == []
+    if (tmp_path / "a.png").exists():
+        assert (tmp_path / "a.png").read_bytes()[:8] == PNG_MAGIC

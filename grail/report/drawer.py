@@ -2,72 +2,154 @@
 
 A run's figures cost seconds of matplotlib work (laying out, rasterizing, PNG encoding) that no
 stage waits for: only the report and the tracker read the files, at the end. The pipeline
-therefore hands each figure to a :class:`FigureDrawer` with ``background=True``: a worker
-process (spawned, so it shares no threads or simulator state with the run) draws it on the other
-core while the stages go on, and :meth:`FigureDrawer.finish` waits for all of them before the
-report is written. The run's own process never imports matplotlib. Library code that calls a
-stage function directly gets the inline drawer, which draws at once, as a plain call would.
+therefore hands each figure to a :class:`FigureDrawer` with ``background=True``: a child Python
+process (``python -I``, this module's :func:`serve`, with the run's ``sys.path``) draws it on the
+other core while the stages go on, and :meth:`FigureDrawer.finish` waits for all of them before
+the report is written. The run's own process never imports matplotlib. The child is a plain
+subprocess, not a ``multiprocessing`` pool: a sweep job of the joblib launcher runs in a loky
+worker, whose start method a spawned child could not take over.
+
+Jobs travel as length-prefixed pickles of ``(function, args, kwargs)`` on the child's stdin; a
+sender thread writes them, so a large argument never blocks the stage that draws. The child
+answers each with ``("ok", path)`` or ``("error", exception)`` on its stdout, in order. Library
+code that calls a stage function directly gets :data:`INLINE`, which draws at once.
 
 A figure function takes its output file as the keyword ``path`` and returns it; it must be a
-module-level function (or a method of a picklable object) so that it can be sent to the worker.
+module-level function (or a method of a picklable object) so that it can be sent to the child.
 """
 
 from __future__ import annotations
 
-import multiprocessing
-from concurrent.futures import Future, ProcessPoolExecutor
-from concurrent.futures.process import BrokenProcessPool
+import json
+import pickle
+import queue
+import struct
+import subprocess
+import sys
+import tempfile
+import threading
 from pathlib import Path
-from typing import Any, Callable
+from typing import IO, Any, Callable
 
 from grail.errors import GrailError
 
 FigureFunction = Callable[..., Path]
+_LENGTH = struct.Struct(">I")
+# the child imports the same grail as this process: it gets this process's sys.path
+_BOOT = "import json, sys; sys.path[:] = json.loads(sys.argv[1]); from grail.report.drawer import serve; serve()"
 
 
-def _warm_up() -> None:
-    """Run in the worker first: import matplotlib and the figure helpers while the run computes."""
-    import grail.report.figures  # noqa: F401
+def _write_frame(stream: IO[bytes], payload: bytes) -> None:
+    stream.write(_LENGTH.pack(len(payload)) + payload)
+    stream.flush()
+
+
+def _read_frame(stream: IO[bytes]) -> bytes | None:
+    """One frame, or None at the end of the stream."""
+    head = stream.read(_LENGTH.size)
+    if len(head) < _LENGTH.size:
+        return None
+    (length,) = _LENGTH.unpack(head)
+    body = stream.read(length)
+    return body if len(body) == length else None
 
 
 class FigureDrawer:
-    """Draws figures at once (``background=False``) or in one worker process, collected by :meth:`finish`."""
+    """Draws figures at once (``background=False``) or in one child process, collected by :meth:`finish`."""
 
     def __init__(self, background: bool = False) -> None:
         self.background = background
-        self._pool: ProcessPoolExecutor | None = None
-        self._pending: list[tuple[Path, Future]] = []
+        self._child: subprocess.Popen | None = None
+        self._stderr: IO[bytes] | None = None
+        self._jobs: queue.SimpleQueue[bytes | None] = queue.SimpleQueue()
+        self._pending: list[Path] = []
 
     def start(self) -> None:
-        """Start the worker now (it imports matplotlib meanwhile); a no-op for the inline drawer."""
-        if self.background and self._pool is None:
-            self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
-            self._pool.submit(_warm_up)
+        """Start the child now (it imports matplotlib meanwhile); a no-op for the inline drawer."""
+        if not self.background or self._child is not None:
+            return
+        self._stderr = tempfile.TemporaryFile()  # the child's last words, if it dies
+        self._child = subprocess.Popen([sys.executable, "-I", "-c", _BOOT, json.dumps(sys.path)],
+                                       stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._stderr)
+        threading.Thread(target=self._send, args=(self._child.stdin,), name="figures", daemon=True).start()
 
     def draw(self, function: FigureFunction, *args: Any, path: Path, **kwargs: Any) -> Path:
         """Draw ``function(*args, path=path, **kwargs)``; returns ``path`` (written by :meth:`finish` at the latest)."""
         if not self.background:
             return Path(function(*args, path=path, **kwargs))
         self.start()
-        assert self._pool is not None
-        self._pending.append((Path(path), self._pool.submit(function, *args, path=path, **kwargs)))
+        self._jobs.put(pickle.dumps((function, args, {**kwargs, "path": path}), protocol=pickle.HIGHEST_PROTOCOL))
+        self._pending.append(Path(path))
         return Path(path)
 
     def finish(self) -> None:
-        """Wait for every figure handed over so far; a figure that failed raises here."""
+        """Wait for every figure handed over so far; a figure that failed raises its error here."""
         pending, self._pending = self._pending, []
-        for path, future in pending:
-            try:
-                future.result()
-            except BrokenProcessPool:
-                raise GrailError(f"the figure worker process died while drawing {path.name}") from None
+        for path in pending:
+            assert self._child is not None and self._child.stdout is not None
+            reply = _read_frame(self._child.stdout)
+            if reply is None:
+                raise GrailError(f"the figure process died while drawing {path.name}: {self._last_words()}")
+            status, value = pickle.loads(reply)
+            if status == "error":
+                raise value
 
     def close(self) -> None:
-        """Stop the worker; figures not yet drawn are dropped (call :meth:`finish` first to keep them)."""
-        if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
-            self._pool = None
+        """Stop the child: after the figures handed over (:meth:`finish` called), or at once (a run that failed)."""
+        child, self._child = self._child, None
+        if child is None:
+            return
+        self._jobs.put(None)  # the sender closes the child's stdin: the child ends when it has read everything
+        if self._pending:
+            child.kill()  # figures not yet drawn are dropped; a file is never half written (save_figure renames)
+        try:
+            child.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            child.kill()
+            child.wait()
+        assert child.stdout is not None
+        child.stdout.close()
+        if self._stderr is not None:
+            self._stderr.close()
         self._pending = []
+
+    def _send(self, stdin: IO[bytes]) -> None:
+        """The sender thread: write each job to the child, close its stdin at the end (or when it died)."""
+        try:
+            while (job := self._jobs.get()) is not None:
+                _write_frame(stdin, job)
+        except (BrokenPipeError, OSError):
+            pass  # the child died: finish() says so, with its last words
+        finally:
+            try:
+                stdin.close()
+            except OSError:
+                pass
+
+    def _last_words(self) -> str:
+        if self._stderr is None:
+            return "no output"
+        self._stderr.seek(0)
+        lines = self._stderr.read().decode(errors="replace").strip().splitlines()
+        return lines[-1] if lines else "no output"
+
+
+def serve() -> None:
+    """The child: draw each job read from stdin, answer each on stdout, end at the end of stdin."""
+    import grail.report.figures  # noqa: F401  # matplotlib, while the first job is on its way
+
+    stdin, stdout = sys.stdin.buffer, sys.stdout.buffer
+    while (job := _read_frame(stdin)) is not None:
+        try:
+            function, args, kwargs = pickle.loads(job)
+            reply = ("ok", function(*args, **kwargs))
+        except Exception as exc:  # noqa: BLE001  # any figure's error goes back to the run, which raises it
+            reply = ("error", exc)
+        try:
+            payload = pickle.dumps(reply)
+        except Exception:  # noqa: BLE001  # an exception that cannot be pickled: its text still travels
+            payload = pickle.dumps(("error", RuntimeError(f"{type(reply[1]).__name__}: {reply[1]}")))
+        _write_frame(stdout, payload)
 
 
 INLINE = FigureDrawer()

@@ -8,6 +8,7 @@ so the run's own process, which imports this module for the functions' names, ne
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Sequence
 
@@ -31,13 +32,16 @@ def save_figure(fig: Figure, path: str | Path, rect: tuple[float, float, float, 
 
     A figure made with pyplot is closed too, so a long run does not keep every figure open.
     """
+    path = Path(path)
     fig.tight_layout(rect=rect)
-    fig.savefig(path, dpi=DPI, **({"pil_kwargs": PNG_OPTIONS} if Path(path).suffix.lower() == ".png" else {}))
+    partial = path.with_name(f".{path.stem}.partial{path.suffix}")  # renamed when whole: never a half-written figure
+    fig.savefig(partial, dpi=DPI, **({"pil_kwargs": PNG_OPTIONS} if path.suffix.lower() == ".png" else {}))
+    os.replace(partial, path)
     if fig.canvas.manager is not None:  # made by pyplot: registered there until closed
         import matplotlib.pyplot as plt
 
         plt.close(fig)
-    return Path(path)
+    return path
 
 
 def _cluster_colors(labels: np.ndarray, palette_of: dict[int, int] | None = None) -> list:
