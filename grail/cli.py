@@ -27,6 +27,7 @@ from grail.errors import ConfigError, GrailError
 
 log = logging.getLogger("grail")
 EXIT_BAD_INPUT = 2
+EXIT_LOST = 1  # a sweep job lost with its cluster node: not bad input, but no traceback either
 
 register_configs()
 
@@ -239,3 +240,23 @@ def main() -> None:
         print("grail: error: every trial of the sweep failed (each one's reason is above), so there is no best "
               "value", file=sys.stderr)
         sys.exit(EXIT_BAD_INPUT)
+    except Exception as exc:
+        if not lost_on_ray(exc):
+            raise
+        print(f"grail: error: {lost_on_ray(exc)}", file=sys.stderr)
+        sys.exit(EXIT_LOST)
+
+
+_RAY_LOSSES = ("NodeDiedError", "WorkerCrashedError", "ObjectLostError", "OwnerDiedError", "LocalRayletDiedError")
+
+
+def lost_on_ray(exc: BaseException) -> str | None:
+    """The one line for a sweep job that Ray gave up on (its node or worker died more often than
+    ``max_retries``), or None for any other error (a job's own exception reaches Ray as RayTaskError)."""
+    kind = type(exc)
+    if kind.__module__ != "ray.exceptions" or kind.__name__ not in _RAY_LOSSES:
+        return None
+    first = (str(exc).strip().splitlines() or [""])[0][:200]
+    return (f"a sweep job was lost on the Ray cluster after hydra.launcher.ray.remote.max_retries retries "
+            f"({kind.__name__}: {first}); the finished jobs are recorded; rerun the same sweep: it asks only the "
+            "prompts never answered")

@@ -208,3 +208,18 @@ def test_a_worker_node_killed_mid_sweep_its_job_runs_again_and_nothing_paid_is_l
         _, parent2, runs2 = _sweep_runs(services["mlflow_uri"], folder2)
         assert parent2.info.status == "FINISHED" and len(runs2) == 8
     cluster.add_worker()  # the cluster as the other tests expect it
+
+
+def test_a_job_ray_gave_up_on_is_one_line_and_a_jobs_own_error_is_not_mistaken_for_it() -> None:
+    """What ``grail -m`` prints when a node died more often than ``max_retries`` (the sweep above
+    shows the retried case): Ray's own exception class, turned into the command's one line."""
+    from ray.exceptions import NodeDiedError, RayTaskError
+
+    from grail.cli import lost_on_ray
+
+    line = lost_on_ray(NodeDiedError("node 7f3a died\nmore lines"))
+    assert line is not None and line.startswith("a sweep job was lost on the Ray cluster after "
+                                                "hydra.launcher.ray.remote.max_retries retries (NodeDiedError: node 7f3a died)")
+    assert "rerun the same sweep" in line and "\n" not in line
+    assert lost_on_ray(RayTaskError("grail_job", "Traceback ...", ValueError("bad"))) is None
+    assert lost_on_ray(ValueError("no")) is None
