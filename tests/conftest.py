@@ -37,9 +37,11 @@ REQUIRED = {
 # its two processes in collection order (pytest-xdist --dist loadfile --no-loadscope-reorder), so
 # these start first and the short files fill in around them: both processes finish together
 # instead of one waiting while the other runs a long file it took last.
-LONGEST_FIRST = ("test_readme.py", "test_app.py", "test_presets.py", "test_concurrency.py", "test_faults.py",
-                 "test_library.py", "test_drake.py", "test_cli_slips.py", "test_sweeps.py", "test_compare.py",
-                 "test_tracking.py", "test_cluster.py", "test_packaging.py", "test_report.py", "test_replay.py")
+# Order read off `make test PYTEST_ARGS=--durations=80` (2026-12-16).
+LONGEST_FIRST = ("test_app.py", "test_readme.py", "test_faults.py", "test_concurrency.py", "test_pddl_inputs.py",
+                 "test_presets.py", "test_compare.py", "test_analysis.py", "test_replay.py", "test_color_maze.py",
+                 "test_sweeps.py", "test_drake.py", "test_cluster.py", "test_cli_slips.py", "test_llm.py",
+                 "test_report.py", "test_library.py", "test_packaging.py", "test_tracking.py")
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
