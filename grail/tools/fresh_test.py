@@ -42,10 +42,17 @@ def fresh_test_bench(symbols_json: Path, tmp: Path) -> None:
         if install.returncode != 0:
             raise SystemExit(f"bench fresh_test: the install failed:\n{install.stdout[-2000:]}{install.stderr[-3000:]}")
         tests_s, tests = _timed_make(clone, "test")
-    summary = [line.strip("= ") for line in tests.stdout.splitlines() if re.search(r"\d+ (passed|failed)", line)]
+    lines = tests.stdout.splitlines()
+    summary = [line.strip("= ") for line in lines if re.search(r"\d+ (passed|failed)", line)]
+    slowest = [line for line in lines if re.match(r"[\d.]+s (call|setup|teardown) ", line)]
+    failed = [line for line in lines if line.startswith(("FAILED ", "ERROR "))]
     total = install_s + tests_s
     print(f"\nFresh clone `make test` ({head[:60]}), {os.cpu_count()} cores, this machine's package caches")
     print(f"  {'install (venv, uv, test extras, chromium, redis-server) [s]':<62}{install_s:>8.0f}")
     print(f"  {'tests (pytest -n 2) [s]':<62}{tests_s:>8.0f}   {summary[-1] if summary else 'no pytest summary'}")
     print(f"  {'= make test from nothing [s]':<62}{total:>8.0f}   target <= {TARGET_S:.0f} s: "
           f"{'met' if total <= TARGET_S else 'MISSED'}{'' if tests.returncode == 0 else '; make test FAILED'}")
+    for line in failed:
+        print(f"  {line}")
+    if slowest:  # PYTEST_ARGS=--durations=N in the environment reaches the clone's make test
+        print("  slowest tests:\n" + "\n".join(f"    {line}" for line in slowest))
