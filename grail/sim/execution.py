@@ -76,8 +76,8 @@ def run_execution_stage(domain_text: str, mazes: Sequence[Maze], plans: Sequence
 
         workers = exec_cfg.workers or os.cpu_count() or 1
         with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
-            for i, result in zip(chosen, tqdm(pool.map(_drive, jobs), total=len(jobs), desc="drive mazes",
-                                              unit="maze", disable=not progress)):
+            driven = tqdm(pool.map(_drive, jobs), total=len(jobs), desc="drive mazes", unit="maze", disable=not progress)
+            for result, i in zip(driven, chosen):  # the bar first: zip exhausts it, so it ends at 100%
                 results[i] = result
     rows = [{"maze": i + 1, "success": r.success, "final_cell": r.final_cell, "goal_cell": mazes[i].goal,
              "entered_blocked": r.entered_blocked, "touched_wall": r.touched_wall, "steps": len(r.steps)}
