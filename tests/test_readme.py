@@ -203,7 +203,7 @@ EXAMPLES: dict[str, Example] = {
     "make repairs": Example("make", why="25 feedback loops against a loopback server; tests/test_repairs.py checks "
                                         "every row of its table"),
     "grail experiment=symbols_only": Example(  # on the make-run example's store: the labelling is cached
-        "run", extra=(*NO_TRACKING, STORE), expect=(*FOUR_SYMBOLS, "LLM: 0 calls, 1500 cache hits"),
+        "run", extra=(*NO_TRACKING, STORE), expect=(*FOUR_SYMBOLS, "LLM: 0 calls, 60 cache hits"),
         check=check_symbols_only),
     "grail llm=openai": Example(
         "refused", exit=2, expect=(NO_OPENAI_KEY,),
