@@ -17,23 +17,30 @@ import json
 import os
 import re
 import subprocess
-import sys
 from pathlib import Path
 from typing import Any, Mapping
 
 from grail.config import REPO_ROOT
 
 MAX_LIST_ITEMS = 8  # a config list longer than this becomes an artifact
+MAX_RUN_NAME = 250
+SWEEP_TAG = "grail.sweep"  # the sweep folder: on the parent run and on every job's run
+SWEEP_JOB_TAG = "grail.sweep_job"  # the job number within the sweep
+ROLE_TAG = "grail.role"  # "sweep" on a parent run
+PARENT_TAG = "mlflow.parentRunId"  # MLflow's own nesting tag (the UI shows children under the parent)
+KIND_TAG, KIND = "mlflow.experimentKind", "custom_model_development"  # MLflow 3's UI: the runs table, not traces
+HOST_TAG, PID_TAG = "grail.host", "grail.pid"  # the tracked process: a run whose process died is closed as KILLED
 NOISE_OVERRIDES = ("paths.", "progress=", "hydra.", "hydra/")  # where outputs go, not what ran
 DOMAIN_START = re.compile(r"^\s*(;[^\n]*\n\s*)*\(\s*define\s*\(\s*domain\b", re.IGNORECASE)
 _ITEM_KEY = re.compile(r"^(?P<prefix>.+?)\.(?P<index>\d+)\.(?P<field>.+)$")
 
 
-def system_tags() -> dict[str, str]:
-    """``mlflow.source.*`` and ``mlflow.user``, and ``grail.git_dirty`` / ``grail.version``."""
+def system_tags(argv0: str) -> dict[str, str]:
+    """``mlflow.source.*`` and ``mlflow.user``, and ``grail.git_dirty`` / ``grail.version``, for the
+    tracked process whose ``sys.argv[0]`` is ``argv0`` (it may be another process than this one)."""
     from grail import __version__
 
-    entry = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else "grail"
+    entry = Path(argv0).name if argv0 else "grail"
     tags = {"mlflow.source.name": "grail" if entry in ("__main__.py", "-c", "") else entry,
             "mlflow.source.type": "LOCAL", "mlflow.user": _user(), "grail.version": __version__}
     commit = _git("rev-parse", "HEAD")

@@ -9,7 +9,6 @@ times them, collects their files, metrics and summary lines, and tracks the run 
 from __future__ import annotations
 
 import logging
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
@@ -82,10 +81,8 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
     ctx.figures.start()  # the figure worker imports matplotlib on the other core while the stages run
     resolved = OmegaConf.to_container(cfg, resolve=True)
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(resolved))
-    # MLflow's import and its store take seconds: the run is opened beside the first stages
-    opening = ThreadPoolExecutor(1, thread_name_prefix="tracking")
-    opened = opening.submit(tracker.start, flatten(resolved), {"run_dir": str(run_dir)})
-    opening.shutdown(wait=False)
+    # returns at once: a child process imports MLflow and opens the run beside the first stages
+    tracker.start(flatten(resolved), {"run_dir": str(run_dir)})
     results: dict[str, StageResult] = {}
     try:
         for stage in stages:
@@ -94,9 +91,8 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
             results[stage.name] = result
             log.info("stage %s done in %.2f s", stage.name, ctx.timings[stage.name])
             ctx.payloads[type(result.payload)] = result.payload
-            if opened.done():
-                opened.result()  # a tracking store that failed to open stops the run here, not at the end
-        opened.result()
+            tracker.poll()  # a tracking store that failed to open stops the run here, not at the end
+        tracker.poll(wait=True)
         metrics = {k: v for r in results.values() for k, v in r.metrics.items()}
         metrics.update({f"llm_{k}": float(v) for k, v in client.stats().items()})
         metrics.update({f"time_{k}_s": v for k, v in ctx.timings.items()})
@@ -113,9 +109,7 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
         tracker.end("FINISHED")
     except BaseException:
         ctx.figures.close()  # a figure being drawn is finished, the ones waiting are dropped
-        if opened.exception() is not None:
-            raise  # no run was opened: nothing to record it in
-        try:
+        try:  # when no run was opened (its error raised already) these record nothing
             tracker.log_artifacts(run_dir)  # every attempt made so far stays inspectable
         finally:
             tracker.end("FAILED")

@@ -1,9 +1,18 @@
-"""MLflow tracking: the one place that talks to MLflow.
+"""MLflow tracking for a run, from the run's own process, which never imports mlflow.
 
 Each run logs the resolved config as flat parameters (long lists as one artifact each), the
 stage metrics, and the run folder's files as artifacts (PDDL domains also as ``.txt``, which the UI
-previews), with MLflow's system tags and a name from the command's overrides (:mod:`grail.mlflow_record`). The default store is a SQLite file under ``outputs/``; any tracking URI
-(a server, a file store) is a config value.
+previews), with MLflow's system tags and a name from the command's overrides (:mod:`grail.mlflow_record`).
+The default store is a SQLite file under ``outputs/``; any tracking URI (a server, a file store) is a
+config value.
+
+Importing mlflow and opening its store cost seconds of CPU, so :class:`MLflowTracker` leaves them to a
+child process (:mod:`grail.tracking_worker`) that :meth:`~MLflowTracker.start` starts and returns:
+the child opens the run on the other core while the pipeline computes. Only ``run_id``/``link``,
+``poll(wait=True)`` and ``end`` wait for it (``end`` until it has exited); every call raises, once,
+the first error it reported (a store that cannot be opened: one ConfigError line, as ever). The
+run's ``grail.pid`` tag is this process's pid. (Just over 400 lines: the pipe's end, :class:`TrackingProcess`,
+stays beside the API it serves; the MLflow side is the worker's.)
 
 Sweeps: :class:`grail.callbacks.MLflowSweepCallback` opens one *parent* run per Hydra multirun
 (:meth:`MLflowTracker.start_sweep`) and leaves its id in the sweep folder; every job's run then
@@ -14,39 +23,35 @@ works for launchers that run jobs in other processes or on other machines (jobli
 
 from __future__ import annotations
 
-import contextlib
-import fcntl
 import json
 import logging
 import math
 import os
+import select
 import shutil
-import socket
+import subprocess
+import sys
 import tempfile
 import time
 import urllib.error
 import urllib.parse
 import urllib.request
 from pathlib import Path
-from typing import Any, Iterator, Mapping
+from typing import Any, Mapping
 
-from grail.errors import ConfigError
-from grail.mlflow_record import collapse_lists, domain_text_copies, run_name, system_tags, write_lists
-from grail.owner import pid_alive
+from grail import errors
+from grail.errors import ConfigError, GrailError
+from grail.mlflow_record import (HOST_TAG, KIND, KIND_TAG, MAX_RUN_NAME, PARENT_TAG, PID_TAG, ROLE_TAG,  # noqa: F401
+                                 SWEEP_JOB_TAG, SWEEP_TAG, run_name)
 
 log = logging.getLogger(__name__)
 
 MAX_PARAM_LENGTH = 500  # MLflow's limit on a parameter value
-MAX_RUN_NAME = 250
-SWEEP_TAG = "grail.sweep"  # the sweep folder: on the parent run and on every job's run
-SWEEP_JOB_TAG = "grail.sweep_job"  # the job number within the sweep
-ROLE_TAG = "grail.role"  # "sweep" on a parent run
-PARENT_TAG = "mlflow.parentRunId"  # MLflow's own nesting tag (the UI shows children under the parent)
-KIND_TAG, KIND = "mlflow.experimentKind", "custom_model_development"  # MLflow 3's UI: the runs table, not traces
 PARENT_FILE = "mlflow_parent.json"  # in the sweep folder: the parent run the jobs attach to
-HOST_TAG, PID_TAG = "grail.host", "grail.pid"  # who runs it: a run whose process died is closed as KILLED
 SERVER_CHECK_TIMEOUT_S = 5.0
 MIN_FREE_MB = 64  # a full run writes about 10 MB (run folder + artifact copy); this leaves room for several
+# the child imports the same grail as this process: it gets this process's sys.path
+WORKER_BOOT = "import json, sys; sys.path[:] = json.loads(sys.argv[1]); from grail.tracking_worker import main; main()"
 
 
 def flatten(node: Any, prefix: str = "") -> dict[str, str]:
@@ -64,7 +69,7 @@ def flatten(node: Any, prefix: str = "") -> dict[str, str]:
 
 
 class MLflowTracker:
-    """Start, log to and end one MLflow run; ``enabled=false`` makes every call a no-op."""
+    """Start, log to and end one MLflow run; ``enabled=false`` makes every call a no-op (and starts no process)."""
 
     def __init__(self, enabled: bool = True, tracking_uri: str = "", experiment: str = "grail",
                  run_name: str | None = None):
@@ -72,76 +77,82 @@ class MLflowTracker:
         self.tracking_uri = tracking_uri
         self.experiment = experiment
         self.run_name = run_name
-        self.run_id: str | None = None
-        self.experiment_id: str | None = None
-        self._client = None
-
-    # ----------------------------------------------------------------------------- checks
+        self._worker: TrackingProcess | None = None
+        self._opening = ""  # the command that opened the run: "start", or "attach" (a sweep's parent)
 
     def check(self) -> None:
-        """Raise ConfigError now (one line) when the run store cannot be reached or written.
-
-        Meant for the command's pre-check, before Hydra creates a run folder: a server URI must
-        accept connections; a SQLite or file store's folder must be writable with room left.
-        """
-        if not self.enabled:
-            return
-        uri = self.tracking_uri
-        scheme = urllib.parse.urlparse(uri).scheme
-        if scheme in ("http", "https"):
-            _check_server(uri)
-        elif scheme == "sqlite":
-            check_writable(_sqlite_path(uri).parent, "tracking.tracking_uri")
-        elif scheme in ("", "file"):
-            check_writable(Path(urllib.parse.urlparse(uri).path if scheme else uri), "tracking.tracking_uri")
-        # other schemes (databricks, ...) are reached through their own auth: nothing cheap to check
+        """Raise ConfigError now (one line) when the run store cannot be reached or written (the
+        command's pre-check, before Hydra creates a run folder)."""
+        if self.enabled:
+            check_store(self.tracking_uri)
 
     # ----------------------------------------------------------------------------- one run
 
     def start(self, params: Mapping[str, str], tags: Mapping[str, str] | None = None) -> None:
-        """Open the run; inside a Hydra multirun it is tagged with the sweep and nested under its parent."""
+        """Open the run in a child process and return at once; inside a Hydra multirun the run is
+        tagged with the sweep and nested under its parent."""
         if not self.enabled:
             return
         all_tags = {**dict(tags or {}), **self._job_tags()}
         if self.run_name is None:
             self.run_name = run_name(_hydra_overrides())[:MAX_RUN_NAME]
-        params, lists = collapse_lists(params)
-        self._create_run(params, all_tags)
-        if lists:
-            with tempfile.TemporaryDirectory(prefix="grail-mlflow-") as tmp:
-                write_lists(lists, Path(tmp))
-                self._client.log_artifacts(self.run_id, tmp)
+        self._open("start", run_name=self.run_name, params={k: str(v) for k, v in params.items()}, tags=all_tags,
+                   pid=os.getpid(), entry=sys.argv[0] if sys.argv else "")
+
+    def poll(self, wait: bool = False) -> None:
+        """Raise now (one line) an error the MLflow process reported, e.g. a store that cannot be
+        opened; ``wait=True`` first waits until the run is open. Never waits otherwise."""
+        if self._worker is not None:
+            self._worker.poll(until=self._opening if wait else None)
 
     def log_metrics(self, metrics: Mapping[str, float], step: int | None = None) -> None:
-        if not self.run_id:
+        if self._worker is None:
             return
-        from mlflow.entities import Metric
-
-        now = int(time.time() * 1000)
-        batch = [Metric(k, float(v), now, step or 0) for k, v in metrics.items()
-                 if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(float(v))]
-        for i in range(0, len(batch), 1000):  # MLflow takes at most 1000 metrics per batch
-            self._client.log_batch(self.run_id, metrics=batch[i:i + 1000])
+        numbers = {k: float(v) for k, v in metrics.items()
+                   if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(float(v))}
+        self._worker.send("log_metrics", metrics=numbers, step=step or 0, time_ms=int(time.time() * 1000))
 
     def log_artifacts(self, folder: Path) -> None:
-        if self.run_id:
-            self._client.log_artifacts(self.run_id, str(folder))
-            with tempfile.TemporaryDirectory(prefix="grail-mlflow-") as tmp:
-                if domain_text_copies(Path(folder), Path(tmp)):
-                    self._client.log_artifacts(self.run_id, tmp)
+        """The folder's files (read by the MLflow process: keep them until :meth:`end`)."""
+        if self._worker is not None:
+            self._worker.send("log_artifacts", folder=str(Path(folder).resolve()))
 
     def end(self, status: str = "FINISHED") -> None:
-        if self.run_id:
-            self._client.set_terminated(self.run_id, status=status)
+        """Close the run with ``status`` and wait until the MLflow process has done everything and exited."""
+        self._finish("end", status=status)
+
+    def _finish(self, command: str, **args: Any) -> None:
+        if self._worker is not None:
+            try:
+                self._worker.send(command, **args)
+            finally:  # an error raised by the send still waits for the child: no orphan
+                self._worker.close()
+
+    @property
+    def run_id(self) -> str | None:
+        """The run's id (waits until the run is open; raises, once, why it could not be); None when
+        tracking is off or opening failed."""
+        return self._opened().get("run_id")
+
+    @property
+    def experiment_id(self) -> str | None:
+        return self._opened().get("experiment_id")
 
     @property
     def link(self) -> str:
         """Where to find the run: a UI address for a server, else the store and the run id."""
         if not self.run_id:
-            return "(tracking disabled)"
+            return "(tracking disabled)" if not self.enabled else "(no MLflow run)"
         if self.tracking_uri.startswith(("http://", "https://")):
             return f"{self.tracking_uri.rstrip('/')}/#/experiments/{self.experiment_id}/runs/{self.run_id}"
         return f"{self.tracking_uri} run {self.run_id}"
+
+    def _open(self, command: str, **args: Any) -> None:
+        self._worker, self._opening = TrackingProcess(self.tracking_uri), command
+        self._worker.send(command, tracking_uri=self.tracking_uri, experiment=self.experiment, **args)
+
+    def _opened(self) -> dict:
+        return self._worker.answer(self._opening) if self._worker is not None else {}
 
     # ----------------------------------------------------------------------------- sweeps
 
@@ -152,9 +163,12 @@ class MLflowTracker:
         sweep_dir = Path(sweep_dir).resolve()
         if self.run_name is None:
             self.run_name = f"sweep {sweep_dir.parent.name}/{sweep_dir.name}"
-        self._create_run(params, {SWEEP_TAG: str(sweep_dir), ROLE_TAG: "sweep"})
+        self._open("start", run_name=self.run_name, params=dict(params), pid=os.getpid(),
+                   tags={SWEEP_TAG: str(sweep_dir), ROLE_TAG: "sweep"}, entry=sys.argv[0] if sys.argv else "")
+        run_id = self.run_id
+        self._finish("leave")  # the run stays open for end_sweep; its pid tag is this process
         sweep_dir.mkdir(parents=True, exist_ok=True)
-        record = {"run_id": self.run_id, "tracking_uri": self.tracking_uri, "experiment": self.experiment,
+        record = {"run_id": run_id, "tracking_uri": self.tracking_uri, "experiment": self.experiment,
                   "swept_keys": list(swept_keys)}
         _atomic_write(sweep_dir / PARENT_FILE, json.dumps(record, indent=2))
 
@@ -166,20 +180,25 @@ class MLflowTracker:
         record = read_parent(Path(sweep_dir))
         if not self.enabled or record is None:
             return
-        self._connect()
-        self.run_id = record["run_id"]
-        children = sweep_runs(self._client, self.experiment_id, str(Path(sweep_dir).resolve()))
-        finished = [r for r in children if r.info.status == "FINISHED"]
-        values = [r.data.metrics[sweep_metric] for r in finished if sweep_metric in r.data.metrics]
-        metrics: dict[str, float] = {"jobs": len(children), "jobs_finished": len(finished),
-                                     "jobs_failed": sum(1 for r in children if r.info.status == "FAILED")}
-        if values:
-            metrics.update({f"{sweep_metric}_max": max(values), f"{sweep_metric}_min": min(values)})
-        self.log_metrics(metrics)
-        for path in sorted(Path(sweep_dir).iterdir()):
-            if path.is_file():  # multirun.yaml, optimization_results.yaml; job folders belong to the children
-                self._client.log_artifact(self.run_id, str(path))
-        self.end("FINISHED" if children and len(finished) == len(children) else "FAILED")
+        self._open("attach", run_id=record["run_id"])
+        status = "FAILED"
+        try:
+            assert self._worker is not None
+            self._worker.send("sweep_jobs", sweep=str(Path(sweep_dir).resolve()), metric=sweep_metric)
+            jobs = self._worker.answer("sweep_jobs").get("jobs", [])
+            finished = [job for job in jobs if job["status"] == "FINISHED"]
+            values = [job["metric"] for job in finished if job["metric"] is not None]
+            metrics: dict[str, float] = {"jobs": len(jobs), "jobs_finished": len(finished),
+                                         "jobs_failed": sum(1 for job in jobs if job["status"] == "FAILED")}
+            if values:
+                metrics.update({f"{sweep_metric}_max": max(values), f"{sweep_metric}_min": min(values)})
+            self.log_metrics(metrics)
+            for path in sorted(Path(sweep_dir).iterdir()):
+                if path.is_file():  # multirun.yaml, optimization_results.yaml; job folders belong to the children
+                    self._worker.send("log_artifact", path=str(path.resolve()))
+            status = "FINISHED" if jobs and len(finished) == len(jobs) else "FAILED"
+        finally:
+            self.end(status)
 
     def _job_tags(self) -> dict[str, str]:
         """Sweep tags and the parent link of a multirun job (empty outside a multirun); an unnamed
@@ -198,71 +217,104 @@ class MLflowTracker:
             self.run_name = (f"job {number}: " + " ".join(chosen) if chosen else f"job {number}")[:MAX_RUN_NAME]
         return tags
 
-    # ----------------------------------------------------------------------------- MLflow
 
-    def _connect(self) -> None:
-        """The client and the experiment id (created on first use; safe when processes race)."""
-        import mlflow
-        from mlflow.exceptions import MlflowException
-        from mlflow.tracking import MlflowClient
+class TrackingProcess:
+    """This end of the pipe to :mod:`grail.tracking_worker`: commands out, answers read when asked.
 
-        self.check()
-        with _store_lock(self.tracking_uri):  # first use creates the SQLite schema: one process at a time
-            if self.tracking_uri.startswith("sqlite:///"):
-                _create_sqlite_store(_sqlite_path(self.tracking_uri))
-            mlflow.set_tracking_uri(self.tracking_uri)
-            self._client = MlflowClient(self.tracking_uri)
-            experiment = self._get_experiment()
-            if experiment is None:
-                try:
-                    self.experiment_id = self._client.create_experiment(
-                        self.experiment, artifact_location=_artifact_location(self.tracking_uri, self.experiment))
-                except MlflowException:  # another process (on a server) created it meanwhile
-                    experiment = self._client.get_experiment_by_name(self.experiment)
-                    if experiment is None:
-                        raise
-            if experiment is not None:
-                self.experiment_id = experiment.experiment_id
-            if experiment is None or KIND_TAG not in experiment.tags:
-                self._client.set_experiment_tag(self.experiment_id, KIND_TAG, KIND)
+    The child answers every command in order. Answers are read without waiting on every call,
+    and waited for only by :meth:`answer` and :meth:`close`. The first error (the child's, or its
+    death) is raised once, by whichever call reads it.
+    """
 
-    def _get_experiment(self) -> Any:
-        """The experiment, or None; a SQLite store that cannot be opened is one line, not a traceback."""
+    def __init__(self, tracking_uri: str) -> None:
+        self.tracking_uri = tracking_uri
+        self._stderr = tempfile.TemporaryFile()  # the child's last words, if it dies
+        self.proc = subprocess.Popen([sys.executable, "-I", "-c", WORKER_BOOT, json.dumps(sys.path)], bufsize=0,
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._stderr)
+        self.answers: dict[str, dict] = {}  # command -> its last answer
+        self._buffer = b""
+        self._error: GrailError | None = None
+        self._raised = False
+        self._gone = False  # the child closed its end: it ended or died
+
+    def send(self, command: str, **args: Any) -> None:
+        """Send one command without waiting (a full pipe aside); raise an error that came back meanwhile."""
+        if not self._gone:
+            assert self.proc.stdin is not None
+            try:
+                self.proc.stdin.write((json.dumps({"op": command, **args}) + "\n").encode())
+            except (BrokenPipeError, ValueError):  # the child is gone (or this end is closed)
+                self._read(block=True)
+        self.poll()
+
+    def poll(self, until: str | None = None) -> None:
+        """Read the answers there are (and, with ``until``, wait for that command's); raise a new error."""
+        while self._read(block=False) or (until is not None and until not in self.answers and self._read(block=True)):
+            pass
+        if self._error is not None and not self._raised:
+            self._raised = True
+            raise self._error
+
+    def answer(self, command: str) -> dict:
+        """The answer to ``command`` (waited for); {} when it failed or the child is gone."""
+        self.poll(until=command)
+        answer = self.answers.get(command, {})
+        return answer if answer.get("ok") else {}
+
+    def close(self) -> None:
+        """Wait for every answer and for the child to exit (it exits after ``end``/``leave``)."""
         try:
-            return self._client.get_experiment_by_name(self.experiment)
-        except Exception as exc:  # noqa: BLE001  # SQLAlchemy and MLflow errors of a broken file
-            if not self.tracking_uri.startswith("sqlite:///"):
-                raise
-            first = (str(exc).strip().splitlines() or [type(exc).__name__])[0][:200]
-            raise ConfigError(f"tracking.tracking_uri={self.tracking_uri}: the MLflow store cannot be opened ({first}); "
-                              "move the file away (an older GRAIL killed while creating it leaves it half-made)") from None
+            assert self.proc.stdin is not None
+            if not self.proc.stdin.closed:
+                self.proc.stdin.close()
+            while self._read(block=True):
+                pass
+            self.proc.wait()
+        finally:
+            if self.proc.poll() is None:  # interrupted while waiting: no orphan is left behind
+                self.proc.kill()
+                self.proc.wait()
+            self._stderr.close()
+        self.poll()
 
-    def _create_run(self, params: Mapping[str, str], tags: Mapping[str, str]) -> None:
-        from mlflow.entities import Param
+    def _read(self, block: bool) -> bool:
+        """Read one chunk of answers (waiting for it when ``block``); False when nothing was read."""
+        assert self.proc.stdout is not None
+        fd = self.proc.stdout.fileno()
+        if self._gone or not (block or select.select([fd], [], [], 0)[0]):
+            return False
+        chunk = os.read(fd, 1 << 16)
+        if not chunk:
+            self._gone = True
+            if "end" not in self.answers and "leave" not in self.answers:
+                self._fail(GrailError(self._death()))
+            return False
+        *lines, self._buffer = (self._buffer + chunk).split(b"\n")
+        for line in lines:
+            self._take(json.loads(line))
+        return True
 
-        self._connect()
-        self._close_orphans()
-        tags = {**system_tags(), **dict(tags), HOST_TAG: socket.gethostname(), PID_TAG: str(os.getpid())}
-        run = self._client.create_run(self.experiment_id, run_name=self.run_name, tags=tags)
-        self.run_id = run.info.run_id
-        items = [Param(k, v) for k, v in params.items()]
-        for i in range(0, len(items), 100):  # MLflow takes at most 100 params per batch
-            self._client.log_batch(self.run_id, params=items[i:i + 100])
+    def _take(self, message: dict) -> None:
+        if "log" in message:  # a warning of the child, for this run's log
+            logging.getLogger(message["name"]).log(int(message["log"]), "%s", message["message"])
+            return
+        self.answers[message["op"]] = message
+        if "error" in message:
+            self._fail(getattr(errors, message.get("kind", ""), GrailError)(message["error"]))
 
+    def _fail(self, error: GrailError) -> None:
+        if self._error is None:
+            self._error = error
 
-    def _close_orphans(self) -> None:
-        """Mark KILLED the RUNNING runs of this host whose process is gone (kill -9, power loss),
-        so a crash never leaves a run that looks as if it were still going."""
-        host = socket.gethostname()
-        running = self._client.search_runs(
-            [self.experiment_id], filter_string=f"attributes.status = 'RUNNING' and tags.`{HOST_TAG}` = '{host}'",
-            max_results=1000)
-        for run in running:
-            pid = int(run.data.tags.get(PID_TAG, "0") or 0)
-            if pid > 0 and not pid_alive(pid):
-                log.warning("MLflow run %s (pid %d) was left RUNNING by a process that died; marking it KILLED",
-                            run.info.run_id, pid)
-                self._client.set_terminated(run.info.run_id, status="KILLED")
+    def _death(self) -> str:
+        """One line: how the child ended, and its last stderr line."""
+        code = self.proc.wait()
+        how = f"was killed by signal {-code}" if code < 0 else f"exited with code {code}"
+        self._stderr.seek(0)
+        last = [line for line in self._stderr.read().decode(errors="replace").splitlines() if line.strip()]
+        said = f" ({last[-1].strip()[:200]})" if last else ""
+        return (f"tracking.tracking_uri={self.tracking_uri}: the MLflow process (pid {self.proc.pid}) {how}{said} "
+                "before the run was recorded in full")
 
 
 # --------------------------------------------------------------------------------- sweeps
@@ -304,6 +356,19 @@ def sweep_runs(client: Any, experiment_id: str, sweep: str) -> list:
 # --------------------------------------------------------------------------------- store checks
 
 
+def check_store(uri: str) -> None:
+    """Raise ConfigError (one line) unless the store can be used: a server URI must accept
+    connections; a SQLite or file store's folder must be writable with room left."""
+    scheme = urllib.parse.urlparse(uri).scheme
+    if scheme in ("http", "https"):
+        _check_server(uri)
+    elif scheme == "sqlite":
+        check_writable(sqlite_path(uri).parent, "tracking.tracking_uri")
+    elif scheme in ("", "file"):
+        check_writable(Path(urllib.parse.urlparse(uri).path if scheme else uri), "tracking.tracking_uri")
+    # other schemes (databricks, ...) are reached through their own auth: nothing cheap to check
+
+
 def check_writable(folder: Path, key: str, min_free_mb: float = MIN_FREE_MB) -> None:
     """Raise ConfigError (one line, naming ``key``) unless files can be written under ``folder``.
 
@@ -340,45 +405,8 @@ def _check_server(uri: str) -> None:
                           "start one (mlflow server ...), use a sqlite:/// URI, or set tracking.enabled=false") from None
 
 
-def _sqlite_path(uri: str) -> Path:
+def sqlite_path(uri: str) -> Path:
     return Path(uri[len("sqlite:///"):])
-
-
-@contextlib.contextmanager
-def _store_lock(uri: str) -> Iterator[None]:
-    """An exclusive lock beside a SQLite store (a no-op for other stores)."""
-    if not uri.startswith("sqlite:///"):
-        yield
-        return
-    lock_path = _sqlite_path(uri).with_suffix(".lock")
-    lock_path.parent.mkdir(parents=True, exist_ok=True)
-    with open(lock_path, "a") as handle:
-        fcntl.flock(handle, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(handle, fcntl.LOCK_UN)
-
-
-def _create_sqlite_store(db: Path) -> None:
-    """Create a missing SQLite store whole, or not at all (call under :func:`_store_lock`).
-
-    MLflow builds the schema in place over dozens of migrations; a process killed meanwhile would
-    leave a half-made file that every later run fails on. Here the schema is built in
-    ``<name>.partial-<pid>`` and renamed into place once complete; partial files of killed
-    processes are removed.
-    """
-    for stale in db.parent.glob(f"{db.name}.partial-*"):
-        stale.unlink(missing_ok=True)  # we hold the lock: whoever wrote it was killed
-    if db.exists():
-        return
-    from mlflow.store.tracking.sqlalchemy_store import SqlAlchemyStore
-
-    partial = db.with_name(f"{db.name}.partial-{os.getpid()}")
-    store = SqlAlchemyStore(f"sqlite:///{partial}", str(db.parent / "mlartifacts"))  # runs every migration
-    store.engine.dispose()
-    getattr(SqlAlchemyStore, "_engine_map", {}).pop(f"sqlite:///{partial}", None)  # a cached engine of the old path
-    os.replace(partial, db)
 
 
 def _atomic_write(path: Path, text: str) -> None:
@@ -386,10 +414,3 @@ def _atomic_write(path: Path, text: str) -> None:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     tmp.write_text(text)
     tmp.replace(path)
-
-
-def _artifact_location(uri: str, experiment: str) -> str | None:
-    """Keep a SQLite store's artifacts next to it (``outputs/mlartifacts``), not in the cwd."""
-    if uri.startswith("sqlite:///"):
-        return (_sqlite_path(uri).parent / "mlartifacts" / experiment).resolve().as_uri()
-    return None

@@ -26,9 +26,11 @@ def _compare(*args: str) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=120)
 
 
-@pytest.fixture
-def store(tmp_path: Path) -> tuple[str, str]:
-    """A SQLite store with two plain runs and a sweep (parent + three jobs), written by GRAIL's tracker."""
+@pytest.fixture(scope="module")
+def store(tmp_path_factory: pytest.TempPathFactory) -> tuple[str, str]:
+    """A SQLite store with two plain runs and a sweep (parent + three jobs), written by GRAIL's tracker
+    (each run through its own MLflow process: made once, the tests only read it)."""
+    tmp_path = tmp_path_factory.mktemp("store")
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     for k, ari in (("10.0", 0.95), ("30.0", 0.90)):
         tracker = MLflowTracker(tracking_uri=uri, experiment="cmp", run_name=f"plain k={k}")

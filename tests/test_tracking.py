@@ -3,14 +3,19 @@
 from __future__ import annotations
 
 import json
+import os
+import signal
 import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
 from conftest import REPO, compose, run_grail
 from omegaconf import OmegaConf
 
-from grail.tracking import KIND, KIND_TAG, MLflowTracker, flatten
+from grail.errors import GrailError
+from grail.tracking import KIND, KIND_TAG, PID_TAG, MLflowTracker, flatten
 
 DOMAIN = "; written by the LLM\n(define (domain grail_maze)\n  (:predicates (at ?c))\n)\n"
 
@@ -84,3 +89,140 @@ def test_app_run_is_named_after_its_overrides(outputs: Path) -> None:
     assert run.data.tags["mlflow.source.name"] == "grail"
     (run_dir,) = (p for p in (outputs / "runs").glob("*/*") if p.is_dir())
     assert (run_dir / "grail.log").is_file() and not (run_dir / "cli.log").exists()
+
+
+# --------------------------------------------------------------------------------- the MLflow process
+
+RUN_SCRIPT = """
+import json, os, sys
+popens = []
+sys.addaudithook(lambda event, args: popens.append(" ".join(map(str, args[1]))) if event == "subprocess.Popen" else None)
+sys.path.insert(0, "tests")
+from conftest import compose
+from test_tracking import tracking_children
+from grail.pipeline import run
+result = run(compose(*sys.argv[2:]), sys.argv[1])
+print(json.dumps({"mlflow_imported": "mlflow" in sys.modules, "link": result.tracking_link, "pid": os.getpid(),
+                  "tracking_processes": sum("grail.tracking_worker" in p for p in popens),
+                  "children_left": tracking_children(os.getpid())}))
+"""
+SMALL = ("experiment=symbols_only", "symbols.candidates.policy=sample", "progress=false")
+
+
+def _pipeline_run(outputs: Path, *overrides: str) -> dict:
+    """``pipeline.run`` in a fresh interpreter: what it returned, and what its process imported and started."""
+    env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg"}
+    proc = subprocess.run([sys.executable, "-c", RUN_SCRIPT, str(outputs / "run"), f"paths.outputs={outputs}", *SMALL,
+                           *overrides], cwd=REPO, env=env, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def tracking_children(pid: int) -> list[int]:
+    """The MLflow processes (grail.tracking_worker) among the children of ``pid``."""
+    found = []
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        for child in (task / "children").read_text().split():
+            try:
+                if b"grail.tracking_worker" in Path(f"/proc/{child}/cmdline").read_bytes():
+                    found.append(int(child))
+            except OSError:  # it just ended
+                pass
+    return found
+
+
+def _running(pid: int) -> bool:
+    """Whether the process runs (a zombie does not)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.slow
+def test_a_run_is_recorded_in_full_by_a_child_and_its_own_process_never_imports_mlflow(outputs: Path) -> None:
+    seen = _pipeline_run(outputs)
+    assert seen["mlflow_imported"] is False
+    assert seen["tracking_processes"] == 1 and seen["children_left"] == []
+    client, run = _record(f"sqlite:///{outputs}/mlflow.db", seen["link"].split(" run ")[-1])
+    assert run.info.status == "FINISHED"
+    assert run.data.tags[PID_TAG] == str(seen["pid"])  # the run's process, not the MLflow process
+    assert run.data.tags["run_dir"] == str(outputs / "run")
+    assert run.data.params["stages"] == "['simulate', 'symbols']" and "transform.k" in run.data.params
+    assert {"ari", "llm_calls", "time_symbols_s"} <= set(run.data.metrics)
+    artifacts = _artifacts(client, run.info.run_id)
+    assert {"config.yaml", "symbols.json", "report.html", "params/actuation.segments.json"} <= artifacts
+
+
+@pytest.mark.slow
+def test_tracking_disabled_starts_no_mlflow_process(outputs: Path) -> None:
+    seen = _pipeline_run(outputs, "tracking.enabled=false")
+    assert seen["tracking_processes"] == 0 and seen["mlflow_imported"] is False
+    assert seen["link"] == "(tracking disabled)" and not (outputs / "mlflow.db").exists()
+
+
+@pytest.mark.slow
+def test_a_store_that_cannot_be_opened_stops_the_run_in_one_line(outputs: Path) -> None:
+    db = outputs / "mlflow.db"
+    db.write_bytes(b"this is not an SQLite file\n" * 40)
+    result = run_grail(*SMALL, outputs=outputs)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    (line,) = [line for line in result.stderr.splitlines() if line.startswith("grail: error:")]
+    assert line.startswith(f"grail: error: tracking.tracking_uri=sqlite:///{db}: the MLflow store cannot be opened")
+    assert db.read_bytes() == b"this is not an SQLite file\n" * 40  # left as it was, nothing added
+    assert sorted(p.name for p in outputs.glob("mlflow*")) == ["mlflow.db", "mlflow.lock"]
+    assert not list((outputs / "runs").rglob("report.html"))  # the run stopped
+
+
+@pytest.mark.slow
+def test_a_run_killed_with_sigkill_is_closed_as_killed_by_its_mlflow_process(outputs: Path) -> None:
+    """kill -9 of the run's process: its MLflow process sees the pipe close, marks the run KILLED and exits."""
+    from mlflow.tracking import MlflowClient
+
+    from grail.tools.faults import FaultPlan, FaultServer, drill_env, grail_command
+
+    client = MlflowClient(f"sqlite:///{outputs}/mlflow.db")
+    with FaultServer(FaultPlan(always="slow"), slow_s=600) as server:  # every LLM request is held: the run waits
+        proc = subprocess.Popen(grail_command(server.url, outputs), cwd=REPO, env=drill_env(),
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            runs = _wait_for(lambda: _runs(client, outputs, "RUNNING"), proc)
+            assert runs[0].data.tags[PID_TAG] == str(proc.pid)
+            (worker,) = tracking_children(proc.pid)
+            os.kill(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=30)
+            (killed,) = _wait_for(lambda: _runs(client, outputs, "KILLED"))
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+    assert killed.info.run_id == runs[0].info.run_id and killed.info.end_time
+    _wait_for(lambda: not _running(worker))  # and the MLflow process is gone
+
+
+def test_an_mlflow_process_that_dies_is_one_line_in_the_run(tmp_path: Path) -> None:
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    tracker = MLflowTracker(tracking_uri=uri)
+    tracker.start({"a": "1"})
+    (worker,) = tracking_children(os.getpid())
+    os.kill(worker, signal.SIGKILL)
+    with pytest.raises(GrailError) as died:
+        tracker.end()
+    assert str(died.value) == (f"tracking.tracking_uri={uri}: the MLflow process (pid {worker}) was killed by signal 9 "
+                               "before the run was recorded in full")
+    assert not _running(worker)
+    tracker.end()  # said once: the run is over
+
+
+def _runs(client, outputs: Path, status: str) -> list:
+    """The runs with that status; none before the store exists (it appears whole, never half-made)."""
+    experiment = client.get_experiment_by_name("grail") if (outputs / "mlflow.db").exists() else None
+    return client.search_runs([experiment.experiment_id], f"attributes.status = '{status}'") if experiment else []
+
+
+def _wait_for(found, proc: subprocess.Popen | None = None, timeout_s: float = 300):
+    deadline = time.monotonic() + timeout_s
+    while not (value := found()):
+        assert proc is None or proc.poll() is None, f"the run ended early (exit {proc.returncode})"
+        assert time.monotonic() < deadline, "gave up waiting"
+        time.sleep(0.2)
+    return value

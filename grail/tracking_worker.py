@@ -1,0 +1,332 @@
+"""The MLflow process: the only code that imports mlflow, run as a child of the process it tracks.
+
+Importing mlflow and opening its store take seconds of CPU; done in the run's process (even in a
+thread) they hold the GIL against the pipeline. :class:`grail.tracking.MLflowTracker` therefore
+starts ``python -I -c ... main()`` (this module) when a run starts and sends it one JSON line per
+call on its stdin; this process makes the MLflow calls and answers each line on its stdout, in order:
+``{"op": ..., "ok": true, ...}`` or ``{"op": ..., "error": "<one line>", "kind": "ConfigError"}``.
+Warnings of its loggers travel the same way (``{"log": level, "name": ..., "message": ...}``) and
+land in the run's log (MLflow's own logger writes to this process's stderr, which the parent keeps
+for the one line it prints if this process dies). It ends after the ``end`` line, or after
+``leave``, which keeps the run open for another process (a sweep's parent run is opened by one
+tracker and closed by another).
+
+Its parent is the run: the run's tags name the parent's pid (``grail.pid``), so a run whose
+process died is closed as KILLED by the next run. When the parent dies (``kill -9``: its stdin
+reaches EOF, or the process is re-parented) this process closes the open run as KILLED and exits;
+before the run is open it exits at once, as an in-process thread would have died.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import json
+import logging
+import math
+import os
+import queue
+import signal
+import socket
+import sys
+import tempfile
+import threading
+from pathlib import Path
+from typing import IO, Any, Iterator, Mapping
+
+from grail.errors import ConfigError, GrailError
+from grail.mlflow_record import (HOST_TAG, KIND, KIND_TAG, MAX_RUN_NAME, PID_TAG, ROLE_TAG, SWEEP_TAG, collapse_lists,
+                                 domain_text_copies, system_tags, write_lists)
+from grail.owner import pid_alive
+from grail.tracking import check_store, sqlite_path
+
+log = logging.getLogger(__name__)
+
+PARENT_CHECK_S = 0.5  # how often an idle worker checks that its parent still runs
+METRIC_BATCH, PARAM_BATCH = 1000, 100  # MLflow's limits per log_batch call
+
+
+class MLflowStore:
+    """One run in one MLflow store, through ``MlflowClient``."""
+
+    def __init__(self, tracking_uri: str, experiment: str) -> None:
+        self.tracking_uri, self.experiment = tracking_uri, experiment
+        self.experiment_id: str | None = None
+        self.run_id: str | None = None
+        self.client: Any = None
+
+    def connect(self) -> None:
+        """The client and the experiment id (created on first use; safe when processes race)."""
+        import mlflow
+        from mlflow.exceptions import MlflowException
+
+        check_store(self.tracking_uri)
+        with store_lock(self.tracking_uri):  # first use creates the SQLite schema: one process at a time
+            if self.tracking_uri.startswith("sqlite:///"):
+                _create_sqlite_store(sqlite_path(self.tracking_uri))
+            mlflow.set_tracking_uri(self.tracking_uri)
+            experiment = self._open_client()
+            if experiment is None:
+                try:
+                    self.experiment_id = self.client.create_experiment(
+                        self.experiment, artifact_location=artifact_location(self.tracking_uri, self.experiment))
+                except MlflowException:  # another process (on a server) created it meanwhile
+                    experiment = self.client.get_experiment_by_name(self.experiment)
+                    if experiment is None:
+                        raise
+            if experiment is not None:
+                self.experiment_id = experiment.experiment_id
+            if experiment is None or KIND_TAG not in experiment.tags:
+                self.client.set_experiment_tag(self.experiment_id, KIND_TAG, KIND)
+
+    def _open_client(self) -> Any:
+        """The client and the experiment (None if missing); a SQLite store that cannot be opened
+        (not a database, a half-made schema) is one line, not a traceback."""
+        from mlflow.tracking import MlflowClient
+
+        try:
+            self.client = MlflowClient(self.tracking_uri)
+            return self.client.get_experiment_by_name(self.experiment)
+        except Exception as exc:  # SQLAlchemy and MLflow errors of a broken file
+            if not self.tracking_uri.startswith("sqlite:///"):
+                raise
+            first = (str(exc).strip().splitlines() or [type(exc).__name__])[0][:200]
+            raise ConfigError(f"tracking.tracking_uri={self.tracking_uri}: the MLflow store cannot be opened ({first}); "
+                              "move the file away (an older GRAIL killed while creating it leaves it half-made)") from None
+
+    def open_run(self, run_name: str, params: Mapping[str, str], tags: Mapping[str, str], pid: int,
+                 entry: str) -> None:
+        """Create the run (after closing orphans) tagged with the tracked process's pid; long config
+        lists become one artifact each."""
+        from mlflow.entities import Param
+
+        self.connect()
+        self._close_orphans()
+        params, lists = collapse_lists(params)
+        tags = {**system_tags(entry), **dict(tags), HOST_TAG: socket.gethostname(), PID_TAG: str(pid)}
+        run = self.client.create_run(self.experiment_id, run_name=run_name[:MAX_RUN_NAME], tags=tags)
+        self.run_id = run.info.run_id
+        items = [Param(k, v) for k, v in params.items()]
+        for i in range(0, len(items), PARAM_BATCH):
+            self.client.log_batch(self.run_id, params=items[i:i + PARAM_BATCH])
+        if lists:
+            with tempfile.TemporaryDirectory(prefix="grail-mlflow-") as tmp:
+                write_lists(lists, Path(tmp))
+                self.client.log_artifacts(self.run_id, tmp)
+
+    def attach(self, run_id: str) -> None:
+        """Log to a run that exists already (a sweep's parent, closed by the process that opened it)."""
+        self.connect()
+        self.run_id = run_id
+
+    def log_metrics(self, metrics: Mapping[str, float], step: int, time_ms: int) -> None:
+        from mlflow.entities import Metric
+
+        batch = [Metric(k, float(v), time_ms, step) for k, v in metrics.items() if math.isfinite(float(v))]
+        for i in range(0, len(batch), METRIC_BATCH):
+            self.client.log_batch(self.run_id, metrics=batch[i:i + METRIC_BATCH])
+
+    def log_artifacts(self, folder: str) -> None:
+        """The folder's files, and a ``.txt`` copy of each PDDL domain (MLflow's UI previews those)."""
+        self.client.log_artifacts(self.run_id, folder)
+        with tempfile.TemporaryDirectory(prefix="grail-mlflow-") as tmp:
+            if domain_text_copies(Path(folder), Path(tmp)):
+                self.client.log_artifacts(self.run_id, tmp)
+
+    def log_artifact(self, path: str) -> None:
+        self.client.log_artifact(self.run_id, path)
+
+    def end(self, status: str) -> None:
+        self.client.set_terminated(self.run_id, status=status)
+
+    def sweep_jobs(self, sweep: str, metric: str) -> list[dict]:
+        """Status and ``metric`` (None when absent) of each job run of a sweep (its parent excluded)."""
+        runs = self.client.search_runs([self.experiment_id], filter_string=f"tags.`{SWEEP_TAG}` = '{sweep}'",
+                                       max_results=10000)
+        return [{"status": r.info.status, "metric": r.data.metrics.get(metric)} for r in runs
+                if r.data.tags.get(ROLE_TAG) != "sweep"]
+
+    def _close_orphans(self) -> None:
+        """Mark KILLED the RUNNING runs of this host whose process is gone (kill -9, power loss),
+        so a crash never leaves a run that looks as if it were still going."""
+        host = socket.gethostname()
+        running = self.client.search_runs(
+            [self.experiment_id], filter_string=f"attributes.status = 'RUNNING' and tags.`{HOST_TAG}` = '{host}'",
+            max_results=1000)
+        for run in running:
+            pid = int(run.data.tags.get(PID_TAG, "0") or 0)
+            if pid > 0 and not pid_alive(pid):
+                log.warning("MLflow run %s (pid %d) was left RUNNING by a process that died; marking it KILLED",
+                            run.info.run_id, pid)
+                self.client.set_terminated(run.info.run_id, status="KILLED")
+
+
+def _create_sqlite_store(db: Path) -> None:
+    """Create a missing SQLite store whole, or not at all (call under :func:`store_lock`).
+
+    MLflow builds the schema in place over dozens of migrations; a process killed meanwhile would
+    leave a half-made file that every later run fails on. Here the schema is built in
+    ``<name>.partial-<pid>`` and renamed into place once complete; partial files of killed
+    processes are removed.
+    """
+    for stale in db.parent.glob(f"{db.name}.partial-*"):
+        stale.unlink(missing_ok=True)  # we hold the lock: whoever wrote it was killed
+    if db.exists():
+        return
+    from mlflow.store.tracking.sqlalchemy_store import SqlAlchemyStore
+
+    partial = db.with_name(f"{db.name}.partial-{os.getpid()}")
+    store = SqlAlchemyStore(f"sqlite:///{partial}", str(db.parent / "mlartifacts"))  # runs every migration
+    store.engine.dispose()
+    getattr(SqlAlchemyStore, "_engine_map", {}).pop(f"sqlite:///{partial}", None)  # a cached engine of the old path
+    os.replace(partial, db)
+
+
+@contextlib.contextmanager
+def store_lock(uri: str) -> Iterator[None]:
+    """An exclusive lock beside a SQLite store (a no-op for other stores)."""
+    if not uri.startswith("sqlite:///"):
+        yield
+        return
+    lock_path = sqlite_path(uri).with_suffix(".lock")
+    lock_path.parent.mkdir(parents=True, exist_ok=True)
+    with open(lock_path, "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def artifact_location(uri: str, experiment: str) -> str | None:
+    """Keep a SQLite store's artifacts next to it (``outputs/mlartifacts``), not in the cwd."""
+    if uri.startswith("sqlite:///"):
+        return (sqlite_path(uri).parent / "mlartifacts" / experiment).resolve().as_uri()
+    return None
+
+
+# --------------------------------------------------------------------------------- the process
+
+
+class _Replies:
+    """Answer lines on the protocol stream; a parent that is gone is not an error."""
+
+    def __init__(self, stream: IO[str]) -> None:
+        self.stream, self.lock = stream, threading.Lock()
+
+    def send(self, message: dict) -> None:
+        with self.lock:
+            try:
+                self.stream.write(json.dumps(message) + "\n")
+                self.stream.flush()
+            except (OSError, ValueError):
+                pass
+
+
+class _ForwardLogs(logging.Handler):
+    """Warnings of this process's loggers as protocol lines, for the run's own log."""
+
+    def __init__(self, replies: _Replies) -> None:
+        super().__init__(logging.WARNING)
+        self.replies = replies
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.replies.send({"log": record.levelno, "name": record.name, "message": record.getMessage()})
+
+
+def serve(commands: queue.Queue, replies: _Replies, parent: int, opened: threading.Event) -> None:
+    """Run the commands in order and answer each; close the open run as KILLED when the parent goes."""
+    store: MLflowStore | None = None
+    while True:
+        try:
+            command = commands.get(timeout=PARENT_CHECK_S)
+        except queue.Empty:
+            command = None if os.getppid() != parent else {}  # re-parented: the parent died
+        if command is None:  # the parent died (or closed the pipe without ``end``)
+            if store is not None and store.run_id is not None:
+                log.warning("the run's process (pid %d) is gone; marking MLflow run %s KILLED", parent, store.run_id)
+                store.end("KILLED")
+            return
+        if not command:
+            continue
+        op = command.pop("op")
+        if op in ("start", "attach"):
+            store = MLflowStore(command["tracking_uri"], command["experiment"])
+        try:
+            replies.send({"op": op, "ok": True, **_do(op, command, store)})
+        except Exception as exc:  # noqa: BLE001  # every failure goes back to the run as one line
+            replies.send({"op": op, **error_reply(exc, op, store.tracking_uri if store is not None else "")})
+        finally:
+            if store is not None and store.run_id is not None:
+                opened.set()
+        if op in ("end", "leave"):
+            return
+
+
+def _do(op: str, args: dict, store: MLflowStore | None) -> dict:
+    """One command (``start`` or ``attach`` first, then ``log_*``, ``sweep_jobs``, ``end`` or ``leave``); its answer."""
+    if op == "start" and store is not None:
+        store.open_run(args["run_name"], args["params"], args["tags"], args["pid"], args["entry"])
+        return {"run_id": store.run_id, "experiment_id": store.experiment_id}
+    if op == "attach" and store is not None:
+        store.attach(args["run_id"])
+        return {"run_id": store.run_id, "experiment_id": store.experiment_id}
+    if op == "leave":
+        return {}
+    if store is None or store.run_id is None:
+        return {"skipped": "no run is open"}  # opening failed: that error was answered already
+    if op == "log_metrics":
+        store.log_metrics(args["metrics"], args["step"], args["time_ms"])
+    elif op == "log_artifacts":
+        store.log_artifacts(args["folder"])
+    elif op == "log_artifact":
+        store.log_artifact(args["path"])
+    elif op == "sweep_jobs":
+        return {"jobs": store.sweep_jobs(args["sweep"], args["metric"])}
+    elif op == "end":
+        store.end(args["status"])
+    else:
+        raise ValueError(f"unknown command {op!r}")
+    return {}
+
+
+def error_reply(exc: BaseException, op: str, uri: str) -> dict:
+    """A GRAIL error as it is; anything else as one GrailError line naming the store and the call."""
+    if isinstance(exc, GrailError):
+        return {"error": str(exc), "kind": type(exc).__name__}
+    first = (str(exc).strip().splitlines() or [""])[0][:300]
+    return {"error": f"tracking.tracking_uri={uri}: MLflow failed in {op} ({type(exc).__name__}: {first})",
+            "kind": "GrailError"}
+
+
+def _read_commands(commands: queue.Queue, opened: threading.Event) -> None:
+    """Queue each stdin line; at EOF without ``end`` exit at once if no run is open yet."""
+    ended = False
+    for line in sys.stdin:
+        try:
+            command = json.loads(line)
+        except ValueError:  # half a line: the parent was killed while writing it
+            break
+        ended = ended or command.get("op") in ("end", "leave")
+        commands.put(command)
+    if not ended and not opened.is_set():
+        os._exit(0)  # the parent is gone before its run was created: there is nothing to close
+    commands.put(None)
+
+
+def main() -> None:
+    """The MLflow process's entry point (started by :class:`grail.tracking.MLflowTracker`)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle: it ends the run FAILED
+    parent = os.getppid()
+    replies = _Replies(os.fdopen(os.dup(1), "w"))
+    os.dup2(2, 1)  # a library's print() must not corrupt the answers
+    logging.basicConfig(level=logging.WARNING, handlers=[_ForwardLogs(replies)])
+    commands: queue.Queue = queue.Queue()
+    opened = threading.Event()
+    threading.Thread(target=_read_commands, args=(commands, opened), daemon=True).start()
+    serve(commands, replies, parent, opened)
+    os._exit(0)  # all is answered and stored: skip the teardown of mlflow's modules and threads (seconds)
+
+
+if __name__ == "__main__":
+    main()
