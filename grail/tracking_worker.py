@@ -35,8 +35,8 @@ from pathlib import Path
 from typing import IO, Any, Iterator, Mapping
 
 from grail.errors import ConfigError, GrailError
-from grail.mlflow_record import (HOST_TAG, KIND, KIND_TAG, MAX_RUN_NAME, PID_TAG, ROLE_TAG, SWEEP_TAG, collapse_lists,
-                                 domain_text_copies, system_tags, write_lists)
+from grail.mlflow_record import (HOST_TAG, KIND, KIND_TAG, MAX_RUN_NAME, PID_TAG, ROLE_TAG, SWEEP_JOB_TAG, SWEEP_TAG,
+                                 collapse_lists, domain_text_copies, system_tags, write_lists)
 from grail.owner import pid_alive
 from grail.tracking import check_store, sqlite_path
 
@@ -140,11 +140,12 @@ class MLflowStore:
         self.client.set_terminated(self.run_id, status=status)
 
     def sweep_jobs(self, sweep: str, metric: str) -> list[dict]:
-        """Status and ``metric`` (None when absent) of each job run of a sweep (its parent excluded)."""
+        """Status and ``metric`` (None when absent) of each job of a sweep (its parent excluded): a job
+        that ran again (Ray re-ran it after its node died) counts once, by its last attempt."""
         runs = self.client.search_runs([self.experiment_id], filter_string=f"tags.`{SWEEP_TAG}` = '{sweep}'",
-                                       max_results=10000)
-        return [{"status": r.info.status, "metric": r.data.metrics.get(metric)} for r in runs
-                if r.data.tags.get(ROLE_TAG) != "sweep"]
+                                       order_by=["attributes.start_time ASC"], max_results=10000)
+        last = {r.data.tags.get(SWEEP_JOB_TAG, r.info.run_id): r for r in runs if r.data.tags.get(ROLE_TAG) != "sweep"}
+        return [{"status": r.info.status, "metric": r.data.metrics.get(metric)} for r in last.values()]
 
     def _close_orphans(self) -> None:
         """Mark KILLED the RUNNING runs of this host whose process is gone (kill -9, power loss),

@@ -190,7 +190,8 @@ def test_a_worker_node_killed_mid_sweep_its_job_runs_again_and_nothing_paid_is_l
         assert attempts[killed_job] == ["KILLED", "FINISHED"]  # the dead attempt closed, the one on the head done
         assert str(killed_job) not in finished_before
         assert sorted(attempts) == list(range(8)) and all(s[-1] == "FINISHED" for s in attempts.values())
-        assert parent.data.metrics["jobs_finished"] == 8
+        assert parent.info.status == "FINISHED"  # a job Ray ran again counts once, by its last attempt
+        assert parent.data.metrics["jobs"] == 8 and parent.data.metrics["jobs_finished"] == 8
         for number in range(8):  # every job's folder holds its result, the killed job's from its second attempt
             returned = json.loads((folder / str(number) / JOB_RETURN_FILE).read_text())
             assert returned["status"] == "COMPLETED" and returned["return_value"] is not None, (number, returned)
