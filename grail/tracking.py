@@ -29,7 +29,6 @@ import math
 import os
 import select
 import shutil
-import subprocess
 import sys
 import tempfile
 import time
@@ -40,6 +39,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from grail import errors
+from grail.child_python import start_python_child
 from grail.errors import ConfigError, GrailError
 from grail.mlflow_record import (HOST_TAG, KIND, KIND_TAG, MAX_RUN_NAME, PARENT_TAG, PID_TAG, ROLE_TAG,  # noqa: F401
                                  SWEEP_JOB_TAG, SWEEP_TAG, run_name)
@@ -50,8 +50,6 @@ MAX_PARAM_LENGTH = 500  # MLflow's limit on a parameter value
 PARENT_FILE = "mlflow_parent.json"  # in the sweep folder: the parent run the jobs attach to
 SERVER_CHECK_TIMEOUT_S = 5.0
 MIN_FREE_MB = 64  # a full run writes about 10 MB (run folder + artifact copy); this leaves room for several
-# the child imports the same grail as this process: it gets this process's sys.path
-WORKER_BOOT = "import json, sys; sys.path[:] = json.loads(sys.argv[1]); from grail.tracking_worker import main; main()"
 
 
 def flatten(node: Any, prefix: str = "") -> dict[str, str]:
@@ -229,8 +227,7 @@ class TrackingProcess:
     def __init__(self, tracking_uri: str) -> None:
         self.tracking_uri = tracking_uri
         self._stderr = tempfile.TemporaryFile()  # the child's last words, if it dies
-        self.proc = subprocess.Popen([sys.executable, "-I", "-c", WORKER_BOOT, json.dumps(sys.path)], bufsize=0,
-                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._stderr)
+        self.proc = start_python_child("grail.tracking_worker:main", self._stderr, bufsize=0)
         self.answers: dict[str, dict] = {}  # command -> its last answer
         self._buffer = b""
         self._error: GrailError | None = None

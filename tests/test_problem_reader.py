@@ -15,7 +15,6 @@ Three things changed for speed, each checked here against the path it replaces, 
 from __future__ import annotations
 
 import enum
-from pathlib import Path
 
 import pytest
 from pddl.core import Problem

@@ -3,11 +3,9 @@
 A run's figures cost seconds of matplotlib work (laying out, rasterizing, PNG encoding) that no
 stage waits for: only the report and the tracker read the files, at the end. The pipeline
 therefore hands each figure to a :class:`FigureDrawer` with ``background=True``: a child Python
-process (``python -I``, this module's :func:`serve`, with the run's ``sys.path``) draws it on the
-other core while the stages go on, and :meth:`FigureDrawer.finish` waits for all of them before
-the report is written. The run's own process never imports matplotlib. The child is a plain
-subprocess, not a ``multiprocessing`` pool: a sweep job of the joblib launcher runs in a loky
-worker, whose start method a spawned child could not take over.
+process (:mod:`grail.child_python`, running this module's :func:`serve`) draws it on the other
+core while the stages go on, and :meth:`FigureDrawer.finish` waits for all of them before the
+report is written. The run's own process never imports matplotlib.
 
 Jobs travel as length-prefixed pickles of ``(function, args, kwargs)`` on the child's stdin; a
 sender thread writes them, so a large argument never blocks the stage that draws. The child
@@ -20,7 +18,6 @@ module-level function (or a method of a picklable object) so that it can be sent
 
 from __future__ import annotations
 
-import json
 import pickle
 import queue
 import struct
@@ -31,12 +28,11 @@ import threading
 from pathlib import Path
 from typing import IO, Any, Callable
 
+from grail.child_python import start_python_child
 from grail.errors import GrailError
 
 FigureFunction = Callable[..., Path]
 _LENGTH = struct.Struct(">I")
-# the child imports the same grail as this process: it gets this process's sys.path
-_BOOT = "import json, sys; sys.path[:] = json.loads(sys.argv[1]); from grail.report.drawer import serve; serve()"
 
 
 def _write_frame(stream: IO[bytes], payload: bytes) -> None:
@@ -69,8 +65,7 @@ class FigureDrawer:
         if not self.background or self._child is not None:
             return
         self._stderr = tempfile.TemporaryFile()  # the child's last words, if it dies
-        self._child = subprocess.Popen([sys.executable, "-I", "-c", _BOOT, json.dumps(sys.path)],
-                                       stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._stderr)
+        self._child = start_python_child("grail.report.drawer:serve", self._stderr)
         threading.Thread(target=self._send, args=(self._child.stdin,), name="figures", daemon=True).start()
 
     def draw(self, function: FigureFunction, *args: Any, path: Path, **kwargs: Any) -> Path:
