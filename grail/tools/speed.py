@@ -146,5 +146,5 @@ def _speed_rows(before: Path, tmp: Path) -> None:
     print(f"  {'warm default run / one Fast Downward call (driver)':<50}{ratio['before']:>8.0f}x{ratio['now']:>8.0f}x"
           f"{'<= 52x':>10}   {'yes' if ratio['now'] <= 52 else 'NO'}")
     print(f"  (one Fast Downward call through its driver on one 10x10 maze: {rows['now']['one_call']:.3f} s now)")
-    print("  fresh clone `make test`: not measurable inside the bench; CI's log gives it (.ci/run)")
+    print("  fresh clone `make test` (<= 10 min): a section of its own, `make bench SECTIONS=fresh_test`")
 
