@@ -145,6 +145,11 @@ class MLflowTracker:
             return f"{self.tracking_uri.rstrip('/')}/#/experiments/{self.experiment_id}/runs/{self.run_id}"
         return f"{self.tracking_uri} run {self.run_id}"
 
+    @property
+    def child_pid(self) -> int | None:
+        """The pid of this tracker's MLflow process, once started (for tools and tests that watch it)."""
+        return self._worker.proc.pid if self._worker is not None else None
+
     def _open(self, command: str, **args: Any) -> None:
         self._worker, self._opening = TrackingProcess(self.tracking_uri), command
         self._worker.send(command, tracking_uri=self.tracking_uri, experiment=self.experiment, **args)

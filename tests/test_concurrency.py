@@ -281,4 +281,7 @@ def test_the_grail_command_runs_after_a_kill_during_store_creation(tmp_path: Pat
                           "experiment=symbols_only", "symbols.candidates.policy=sample"],
                          cwd=REPO, env=env, capture_output=True, text=True, timeout=900)
     assert run.returncode == 0, run.stderr[-3000:]
-    assert [r.info.status for r in mlflow_runs(outputs)] == ["FINISHED"]
+    runs = mlflow_runs(outputs)
+    assert [r.info.status for r in runs if "run_dir" in r.data.tags] == ["FINISHED"]  # the grail run
+    # the killed process had sent start and end: its MLflow child may have recorded that run, never left RUNNING
+    assert all(r.info.status in ("FINISHED", "KILLED") for r in runs) and len(runs) <= 2

@@ -203,7 +203,8 @@ def test_an_mlflow_process_that_dies_is_one_line_in_the_run(tmp_path: Path) -> N
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     tracker = MLflowTracker(tracking_uri=uri)
     tracker.start({"a": "1"})
-    (worker,) = tracking_children(os.getpid())
+    worker = tracker.child_pid
+    assert worker in tracking_children(os.getpid()) or _running(worker)  # /proc's children list can miss one
     os.kill(worker, signal.SIGKILL)
     with pytest.raises(GrailError) as died:
         tracker.end()
