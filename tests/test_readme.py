@@ -266,8 +266,10 @@ PROSE: dict[str, Example] = {
     "stages=[simulate,symbols,execution]": Example(
         "refused", exit=2, expect=("'execution' needs a DomainOutcome (made by stage domain)",)),
     "make ui PORT=5001": Example("make", expect=("--port 5001",), why="a server that runs until stopped"),
-    'make bench SECTIONS="speed validation analysis"': Example("make", expect=("grail.tools.bench speed validation analysis",),
-                                                why="minutes of timings; not run in tests"),
+    "make bench SECTIONS=speed": Example("make", expect=("grail.tools.bench speed",),
+                                         why="minutes of timings; not run in tests"),
+    "make bench SECTIONS=fresh_test": Example("make", expect=("grail.tools.bench fresh_test",),
+                                              why="a whole make test in a fresh clone; not run in tests"),
 }
 
 
