@@ -12,7 +12,7 @@ import math
 import os
 import re
 import sys
-from typing import Any, Sequence
+from typing import Any, NoReturn, Sequence
 
 import hydra
 from hydra.core.global_hydra import GlobalHydra
@@ -113,6 +113,21 @@ def precheck(overrides: Sequence[str], config_name: str = "config") -> None:
     """Compose and validate the config for these overrides; raise ConfigError on the first problem."""
     from hydra import compose, initialize_config_dir
 
+    points = _check_overrides(overrides)
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        for i, point in enumerate(points):
+            try:
+                cfg = compose(config_name=config_name, overrides=point)
+            except Exception as exc:
+                raise ConfigError(_explain(exc, point)) from None
+            check_config(cfg, environment=i == 0)
+    GlobalHydra.instance().clear()
+
+
+def _check_overrides(overrides: Sequence[str]) -> list[list[str]]:
+    """What can be checked without composing: the override syntax, slips, the launcher's cluster.
+    Returns the override lists to compose and check (see :func:`_sweep_points`)."""
     try:
         points = _sweep_points(overrides)
     except Exception as exc:  # the override syntax itself
@@ -121,18 +136,16 @@ def precheck(overrides: Sequence[str], config_name: str = "config") -> None:
     from grail.launchers import check_launcher
 
     check_launcher(overrides)  # Slurm or a Ray head must be there before the sweep's folder is made
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        for i, point in enumerate(points):
-            try:
-                cfg = compose(config_name=config_name, overrides=point)
-            except Exception as exc:
-                raise ConfigError(_explain(exc, point)) from None
-            validate(cfg)
-            _check_parts(cfg)
-            if i == 0:
-                _check_environment(cfg)
-    GlobalHydra.instance().clear()
+    return points
+
+
+def check_config(cfg: DictConfig, environment: bool = True) -> None:
+    """Check a composed config (without its ``hydra`` node): values, the parts' constructors and,
+    with ``environment``, what the machine must offer; raise ConfigError on the first problem."""
+    validate(cfg)
+    _check_parts(cfg)
+    if environment:
+        _check_environment(cfg)
 
 
 def _check_environment(cfg: DictConfig) -> None:
@@ -219,6 +232,9 @@ def main() -> None:
         print(complete_from_environment())
         return
     informational = args.help or args.hydra_help or args.cfg or args.info or args.shell_completion
+    if not informational and not args.multirun and _one_composition_will_do(args):
+        _run_once(args.overrides, args.config_name or "config")
+        _exit_now()
     if not informational:
         try:
             precheck(args.overrides, args.config_name or "config")
@@ -245,6 +261,73 @@ def main() -> None:
             raise
         print(f"grail: error: {lost_on_ray(exc)}", file=sys.stderr)
         sys.exit(EXIT_LOST)
+
+
+def _exit_now(code: int = 0) -> NoReturn:
+    """End a finished run without the interpreter's teardown of every module (~0.5 s): the exit
+    handlers run (the planner's workers are stopped), the logs and the streams are flushed.
+    Everything the run makes is written and closed before :func:`_run_once` returns."""
+    import atexit
+
+    atexit._run_exitfuncs()
+    logging.shutdown()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+def _one_composition_will_do(args: Any) -> bool:
+    """A plain single run (no other config folder, no rerun, no mode set by hand), which
+    :func:`_run_once` runs as Hydra's ``run`` would; anything else goes through Hydra's own main."""
+    return (args.config_path is None and args.config_dir is None and args.experimental_rerun is None
+            and not any(o.lstrip("+~").startswith("hydra.mode") for o in args.overrides))
+
+
+def _run_once(overrides: Sequence[str], config_name: str) -> None:
+    """One run, its config composed once and checked before anything is written.
+
+    Hydra's own main composes the config twice for a run (to learn the mode, then to run), and a
+    separate check would compose it a third time (~0.3 s each). The steps below are those of
+    Hydra's ``Hydra.run``: the config is composed, the callbacks start (the run's folder is
+    claimed), ``run_job`` makes the folder, writes ``.hydra/`` and calls the task.
+    """
+    from hydra._internal.callbacks import Callbacks
+    from hydra._internal.hydra import Hydra
+    from hydra._internal.utils import create_automatic_config_search_path, run_and_report
+    from hydra.core.utils import run_job
+    from hydra.types import HydraContext
+    from omegaconf import open_dict, read_write
+
+    overrides = [*overrides, "hydra.mode=RUN"]  # what Hydra's main adds when the config sets no mode
+    try:
+        _check_overrides(overrides)
+        app = Hydra.create_main_hydra2(task_name="grail",
+                                       config_search_path=create_automatic_config_search_path(None, None,
+                                                                                              str(CONF_DIR)))
+        try:
+            cfg = app.compose_config(config_name=config_name, overrides=overrides, with_log_configuration=True,
+                                     run_mode=RunMode.RUN)
+        except Exception as exc:
+            raise ConfigError(_explain(exc, overrides)) from None
+        task_cfg = cfg.copy()
+        with read_write(task_cfg), open_dict(task_cfg):
+            del task_cfg["hydra"]
+        check_config(task_cfg)
+    except GrailError as exc:
+        print(f"grail: error: {exc}", file=sys.stderr)
+        sys.exit(EXIT_BAD_INPUT)
+
+    def run() -> None:
+        HydraConfig.instance().set_config(cfg)
+        callbacks = Callbacks(cfg)
+        callbacks.on_run_start(config=cfg, config_name=config_name)
+        ret = run_job(hydra_context=HydraContext(config_loader=app.config_loader, callbacks=callbacks),
+                      task_function=_task, config=cfg, job_dir_key="hydra.run.dir", job_subdir_key=None,
+                      configure_logging=True)
+        callbacks.on_run_end(config=cfg, config_name=config_name, job_return=ret)
+        _ = ret.return_value  # raises the task's own exception, as Hydra's run does
+
+    run_and_report(run)
 
 
 _RAY_LOSSES = ("NodeDiedError", "WorkerCrashedError", "ObjectLostError", "OwnerDiedError", "LocalRayletDiedError")

@@ -235,8 +235,11 @@ class _ForwardLogs(logging.Handler):
         self.replies.send({"log": record.levelno, "name": record.name, "message": record.getMessage()})
 
 
-def serve(commands: queue.Queue, replies: _Replies, parent: int, opened: threading.Event) -> None:
-    """Run the commands in order and answer each; close the open run as KILLED when the parent goes."""
+def serve(commands: queue.Queue, replies: _Replies, parent: int, parent_gone: threading.Event) -> None:
+    """Run the commands in order and answer each; close the open run as KILLED when the parent goes.
+
+    A run being opened when the parent dies is opened in full, then closed KILLED: it is never
+    left RUNNING. A run not yet begun when the parent is known dead is not opened at all."""
     store: MLflowStore | None = None
     while True:
         try:
@@ -251,15 +254,14 @@ def serve(commands: queue.Queue, replies: _Replies, parent: int, opened: threadi
         if not command:
             continue
         op = command.pop("op")
+        if op in ("start", "attach") and parent_gone.is_set():
+            return  # the parent died before its run was opened: there is nothing to record or close
         if op in ("start", "attach"):
             store = MLflowStore(command["tracking_uri"], command["experiment"])
         try:
             replies.send({"op": op, "ok": True, **_do(op, command, store)})
         except Exception as exc:  # noqa: BLE001  # every failure goes back to the run as one line
             replies.send({"op": op, **error_reply(exc, op, store.tracking_uri if store is not None else "")})
-        finally:
-            if store is not None and store.run_id is not None:
-                opened.set()
         if op in ("end", "leave"):
             return
 
@@ -300,18 +302,15 @@ def error_reply(exc: BaseException, op: str, uri: str) -> dict:
             "kind": "GrailError"}
 
 
-def _read_commands(commands: queue.Queue, opened: threading.Event) -> None:
-    """Queue each stdin line; at EOF without ``end`` exit at once if no run is open yet."""
-    ended = False
+def _read_commands(commands: queue.Queue, parent_gone: threading.Event) -> None:
+    """Queue each stdin line; at EOF say that the parent is gone (a ``None`` command after the rest)."""
     for line in sys.stdin:
         try:
             command = json.loads(line)
         except ValueError:  # half a line: the parent was killed while writing it
             break
-        ended = ended or command.get("op") in ("end", "leave")
         commands.put(command)
-    if not ended and not opened.is_set():
-        os._exit(0)  # the parent is gone before its run was created: there is nothing to close
+    parent_gone.set()
     commands.put(None)
 
 
@@ -323,9 +322,9 @@ def main() -> None:
     os.dup2(2, 1)  # a library's print() must not corrupt the answers
     logging.basicConfig(level=logging.WARNING, handlers=[_ForwardLogs(replies)])
     commands: queue.Queue = queue.Queue()
-    opened = threading.Event()
-    threading.Thread(target=_read_commands, args=(commands, opened), daemon=True).start()
-    serve(commands, replies, parent, opened)
+    parent_gone = threading.Event()
+    threading.Thread(target=_read_commands, args=(commands, parent_gone), daemon=True).start()
+    serve(commands, replies, parent, parent_gone)
     os._exit(0)  # all is answered and stored: skip the teardown of mlflow's modules and threads (seconds)
 
 

@@ -77,6 +77,21 @@ def test_clustering_bar_and_mlflow_record(default_run: tuple[Path, Path, str]) -
         assert name in artifacts
 
 
+def test_run_folder_keeps_hydras_record(default_run: tuple[Path, Path, str]) -> None:
+    """A single run composes its config once (grail.cli._run_once), and still leaves what Hydra's
+    own run leaves: .hydra/ with the config, the task's overrides and Hydra's settings, and the log."""
+    from omegaconf import OmegaConf
+
+    _, run_dir, _ = default_run
+    hydra = OmegaConf.load(run_dir / ".hydra" / "hydra.yaml").hydra
+    overrides = list(OmegaConf.load(run_dir / ".hydra" / "overrides.yaml"))
+    assert hydra.mode == "RUN" and hydra.job.name == "grail"
+    assert "execution.mazes=2" in overrides and list(hydra.overrides.task) == overrides
+    assert OmegaConf.load(run_dir / ".hydra" / "config.yaml").execution.mazes == 2
+    assert hydra.runtime.output_dir == str(run_dir)
+    assert "stage execution done" in (run_dir / "grail.log").read_text()
+
+
 def test_warm_rerun_makes_no_provider_call(default_run: tuple[Path, Path, str]) -> None:
     outputs, first_dir, _ = default_run
     result = run_grail(*FAST, outputs=outputs)

@@ -18,6 +18,7 @@ module-level function (or a method of a picklable object) so that it can be sent
 
 from __future__ import annotations
 
+import os
 import pickle
 import queue
 import struct
@@ -145,6 +146,8 @@ def serve() -> None:
         except Exception:  # noqa: BLE001  # an exception that cannot be pickled: its text still travels
             payload = pickle.dumps(("error", RuntimeError(f"{type(reply[1]).__name__}: {reply[1]}")))
         _write_frame(stdout, payload)
+    stdout.flush()
+    os._exit(0)  # every figure is written and answered: skip the teardown of matplotlib (most of a second)
 
 
 INLINE = FigureDrawer()

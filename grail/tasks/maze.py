@@ -249,10 +249,9 @@ def draw_maze(ax, maze: Maze, cell_size_m: float = 1.0) -> None:
     half = cell_size_m / 2
     extent = (-half, (maze.cols - 0.5) * cell_size_m, -(maze.rows - 0.5) * cell_size_m, half)
     ax.imshow(grid, cmap=ListedColormap(["white", "#333333"]), vmin=0, vmax=1, extent=extent, origin="upper")
-    for c in range(maze.cols + 1):
-        ax.axvline((c - 0.5) * cell_size_m, color="#bbbbbb", lw=0.5)
-    for r in range(maze.rows + 1):
-        ax.axhline(-(r - 0.5) * cell_size_m, color="#bbbbbb", lw=0.5)
+    # the grid lines as two collections, not a line each: a figure of 25 mazes draws ~10x faster
+    ax.vlines([(c - 0.5) * cell_size_m for c in range(maze.cols + 1)], extent[2], extent[3], color="#bbbbbb", lw=0.5)
+    ax.hlines([-(r - 0.5) * cell_size_m for r in range(maze.rows + 1)], extent[0], extent[1], color="#bbbbbb", lw=0.5)
     ax.plot(*cell_center(maze.start, cell_size_m), "s", color="tab:green", ms=8, label="start")
     ax.plot(*cell_center(maze.goal, cell_size_m), "*", color="tab:blue", ms=12, label="goal")
     ax.set_xlim(extent[0], extent[1])
