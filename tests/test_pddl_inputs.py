@@ -103,13 +103,37 @@ def write_case(folder: Path, domain: str | bytes, problems: dict[str, str | byte
     return domain_file
 
 
-def analyze(domain_file: Path, *args: str) -> subprocess.CompletedProcess:
+def analyze_argv(domain_file: Path, *args: str) -> list[str]:
+    """``grail-analyze``'s arguments for a case written by :func:`write_case` (output in its ``out``)."""
+    return [str(domain_file), str(domain_file.parent / "problems"), "-o", str(domain_file.parent / "out"),
+            "tracking.enabled=false", "progress=false", f"paths.outputs={domain_file.parent / 'outputs'}", *args]
+
+
+def analyze_command(domain_file: Path, *args: str) -> subprocess.CompletedProcess:
+    """``python -m grail.analyze`` as a user runs it: the exit code and the lines a terminal shows."""
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg"}
-    out = domain_file.parent / "out"
-    return subprocess.run([sys.executable, "-m", "grail.analyze", str(domain_file), str(domain_file.parent / "problems"),
-                           "-o", str(out), "tracking.enabled=false", "progress=false",
-                           f"paths.outputs={domain_file.parent / 'outputs'}", *args],
+    return subprocess.run([sys.executable, "-m", "grail.analyze", *analyze_argv(domain_file, *args)],
                           cwd=REPO, env=env, capture_output=True, text=True, timeout=300)
+
+
+def analyze(domain_file: Path, *args: str) -> subprocess.CompletedProcess:
+    """The same ``grail.analyze.main`` the command runs, in this process (no interpreter start and
+    imports per case); what it prints and its exit code as :func:`analyze_command` returns them.
+    An exception other than the exit is not caught: a traceback fails the test."""
+    import contextlib
+    import io
+
+    from grail.analyze import main
+
+    stdout, stderr = io.StringIO(), io.StringIO()
+    argv = analyze_argv(domain_file, *args)
+    code = 0
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+        try:
+            main(argv)
+        except SystemExit as exit_:
+            code = exit_.code if isinstance(exit_.code, int) else 1
+    return subprocess.CompletedProcess(argv, code, stdout.getvalue(), stderr.getvalue())
 
 
 def error_lines(run: subprocess.CompletedProcess) -> list[str]:
@@ -146,10 +170,16 @@ MALFORMED = {
 }
 
 
+# Cases run as the command itself (a fresh interpreter: exit code and stderr as a terminal shows
+# them); the others through the same main() in this process.
+THROUGH_THE_COMMAND = ("binary problem", "undeclared requirement under --strict")
+
+
 @pytest.mark.parametrize("case", list(MALFORMED))
 def test_malformed_input_stops_with_one_line_naming_the_cause(tmp_path: Path, case: str) -> None:
     domain, problems, extra, message = MALFORMED[case]
-    run = analyze(write_case(tmp_path / "case", domain, problems), *extra)
+    run = (analyze_command if case in THROUGH_THE_COMMAND else analyze)(write_case(tmp_path / "case", domain, problems),
+                                                                        *extra)
     assert run.returncode == 2, run.stderr[-2000:]
     assert "Traceback" not in run.stderr
     lines = error_lines(run)
@@ -161,8 +191,8 @@ def test_fast_downward_failures_keep_the_planners_reason_in_the_notes_written_be
     problems = {"p1": GRIPPER_PROBLEM.replace("(at-robby rooma)", "(at-robby rooma roomb)"),
                 "p2": GRIPPER_PROBLEM.replace("(at ball1 roomb)", "(at ball2 roomb)")}
     domain_file = write_case(tmp_path / "case", GRIPPER, problems)
-    run = analyze(domain_file)
-    assert run.returncode == 2
+    run = analyze_command(domain_file)
+    assert run.returncode == 2 and "Traceback" not in run.stderr
     (line,) = error_lines(run)
     assert "no task is solved with the full domain (2 error of 2)" in line
     assert "and 1 more note(s)" in line and str(domain_file.parent / "out" / "analysis" / "notes.txt") in line
@@ -177,7 +207,7 @@ def test_fast_downward_failures_keep_the_planners_reason_in_the_notes_written_be
 
 def test_a_latin1_byte_in_a_comment_does_not_stop_the_run(tmp_path: Path) -> None:
     problem = b"; caf\xe9, written in Latin-1\n" + GRIPPER_PROBLEM.encode()
-    run = analyze(write_case(tmp_path / "case", GRIPPER, {"p1": problem}))
+    run = analyze_command(write_case(tmp_path / "case", GRIPPER, {"p1": problem}))
     assert run.returncode == 0, run.stderr[-2000:]
     assert "GRAIL analysis: 3 rule(s), 1 task(s)" in run.stdout
 
