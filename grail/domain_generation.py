@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import logging
 import re
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
@@ -118,8 +119,8 @@ def check_domain(domain_text: str, problems: Sequence[str], validator: Any, symb
     """Parse, plan every problem, validate every plan, run the gates. Returns (error text for the LLM or None, plans).
 
     The feedback names each mistake (see :mod:`grail.domain_feedback`). ``gates`` (the semantic
-    check, for tasks the simulator can drive) run on a domain that Fast Downward accepts, before
-    "no plan" is judged: a domain can plan and still mean something the robot does not do.
+    check, for tasks the simulator can drive) run while Fast Downward plans; their verdict counts
+    for a domain it accepts, before "no plan" is judged: a domain can plan and still mean something the robot does not do.
     ``left_out`` maps the identifiers of symbols the reply explicitly left out to its reason.
     The task family words the feedback when no problem has a plan (what a solution would need).
     """
@@ -135,17 +136,22 @@ def check_domain(domain_text: str, problems: Sequence[str], validator: Any, symb
             message += (f"\nThe domain has the action(s) {', '.join(extra)}, which are none of the robot's actions "
                         "(no motor primitive drives them).")
         return message, []
-    results = validator.solve_many(domain_text, list(problems), progress=progress)
+    # The planner's threads only wait on its worker processes: the gates (the simulator) run meanwhile.
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="validator") as pool:
+        planned = pool.submit(validator.solve_many, domain_text, list(problems), progress=progress)
+        gated = [_run_gate(gate, domain_text) for gate in gates] if not extra else []
+        results = planned.result()
     names = task.task_names(len(problems))
     for name, result in zip(names, results):
-        if result.status == "error":
+        if result.status == "error":  # the planner's verdict comes first; a gate's error on such a domain is moot
             diagnosis = "\n".join(declaration_errors(domain_text))
             return ((diagnosis + "\n" if diagnosis else "")
                     + f"Fast Downward rejected the domain on problem {name}:\n{result.error_text}"), results
     if extra:
         return _extra_feedback(extra, names, results), results
-    for gate in gates:
-        feedback = gate(domain_text)
+    for feedback, error in gated:
+        if error is not None:
+            raise error
         if feedback:
             return feedback, results
     if not any(r.solved for r in results):
@@ -156,6 +162,14 @@ def check_domain(domain_text: str, problems: Sequence[str], validator: Any, symb
             if not check.valid:
                 return f"A plan for problem {name} is not valid under the domain: {check.first_failure}", results
     return None, results
+
+
+def _run_gate(gate: Gate, domain_text: str) -> tuple[str | None, Exception | None]:
+    """A gate's feedback, or the error it raised (raised by :func:`check_domain` only if the planner accepts the domain)."""
+    try:
+        return gate(domain_text), None
+    except Exception as exc:  # noqa: BLE001  # kept for its turn: the planner's own verdict comes first
+        return None, exc
 
 
 _LEFT_OUT = re.compile(r"^Left out: \[?([A-Za-z][\w-]*)\]?\s*[:-]\s*(.+)$", re.MULTILINE)

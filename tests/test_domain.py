@@ -149,3 +149,31 @@ def test_a_symbol_left_out_with_a_reason_is_named_in_the_result(tmp_path: Path) 
                              MAZES, FastDownward(), 3, tmp_path / "attempts")
     assert result.repairs == 0 and "sweep left" not in result.action_map
     assert result.left_out["sweep left"].startswith("it ends neither in its own cell nor in the cell ahead")
+
+
+def test_the_semantic_gate_runs_beside_the_planner_whose_verdict_comes_first(client: LLMClient) -> None:
+    """check_domain runs the gates while Fast Downward plans: a gate's complaint or crash counts only
+    for a domain the planner accepts; for one it rejects, the LLM hears the planner's error."""
+    from grail.domain_generation import check_domain
+
+    domain = ask(client, [FORWARD, LEFT, RIGHT, STILL])
+    problems = MAZES.problems(domain)
+    symbols = [FORWARD, LEFT, RIGHT, STILL]
+    seen: list[str] = []
+
+    def complains(text: str) -> str:
+        seen.append(text)
+        return "the robot turns the other way"
+
+    def crashes(text: str) -> str:
+        raise RuntimeError("the simulator fell over")
+
+    planner = FastDownward(workers=1)
+    feedback, results = check_domain(domain, problems, planner, symbols, MAZES, gates=[complains])
+    assert feedback == "the robot turns the other way" and seen == [domain]
+    assert len(results) == len(problems) and all(r.solved for r in results)
+    with pytest.raises(RuntimeError, match="the simulator fell over"):
+        check_domain(domain, problems, planner, symbols, MAZES, gates=[crashes])
+    broken = [problems[0].replace("(:init", "(:init (at nowhere)", 1), *problems[1:]]  # an undeclared object
+    feedback, _ = check_domain(domain, broken, planner, symbols, MAZES, gates=[crashes, complains])
+    assert feedback.startswith("Fast Downward rejected the domain on problem") and "nowhere" in feedback

@@ -175,6 +175,9 @@ class FastDownward:
         temp_folders.remove_stale("grail-fd-")  # left by a run killed with SIGKILL (once per process)
         key = _memo_key(domain_text, problem_text)
         started = time.perf_counter()
+        pool = fd_components.translator_pool(_bin_folder(), self.memory_limit_mb)
+        call = fd_components.SearchCall(_bin_folder() / "downward", self.search, self.time_limit_s,
+                                        self.memory_limit_mb, self.backstop_s)
         with tempfile.TemporaryDirectory(prefix=f"grail-fd-{os.getpid()}-") as tmp:
             workdir = Path(tmp)
             translated = _TASKS.get(key)
@@ -183,13 +186,10 @@ class FastDownward:
             if translated is None:
                 (workdir / "domain.pddl").write_text(domain_text)
                 (workdir / "problem.pddl").write_text(problem_text)
-                pool = fd_components.translator_pool(_bin_folder(), self.memory_limit_mb)
-                # The full task is searched by the worker right away; a reduced one (without) here, below.
-                then = None if without else fd_components.SearchCall(_bin_folder() / "downward", self.search,
-                                                                       self.time_limit_s, self.memory_limit_mb,
-                                                                       self.backstop_s)
+                # The full task is searched by the worker right away; a reduced one (without) below.
                 outcome, searched = pool.translate(workdir / "domain.pddl", workdir / "problem.pddl",
-                                                   workdir / "output.sas", self.time_limit_s, self.backstop_s, then)
+                                                   workdir / "output.sas", self.time_limit_s, self.backstop_s,
+                                                   None if without else call)
                 if outcome is None:
                     return self._killed(started)
                 if outcome.code != 0:
@@ -207,8 +207,7 @@ class FastDownward:
             outcome = searched
             if searched is fd_components.NOT_SEARCHED:
                 (workdir / "output.sas").write_text(sas_text)
-                outcome = fd_components.search(_bin_folder() / "downward", self.search, workdir / "output.sas",
-                                               self.time_limit_s, self.memory_limit_mb, self.backstop_s)
+                outcome = pool.search(workdir / "output.sas", call)
             if outcome is None:
                 return self._killed(started)
             plan_text = _read_plan(workdir)

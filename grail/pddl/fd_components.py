@@ -6,7 +6,8 @@ translator worker (:mod:`grail.pddl.translate_worker`, a separate process with t
 as its address-space limit), which translates and then runs the search binary on the SAS file
 (:func:`search`, with CPU-time and memory limits set on it by the operating system): one round
 trip per problem, and the search is forked from the small worker, not from GRAIL's large process.
-A remembered or reduced task (:func:`without_operators`) is searched from GRAIL's process. Exit codes are the driver's, so
+A remembered or reduced task (:func:`without_operators`) is written by GRAIL and searched by a
+worker too (:meth:`TranslatorPool.search`). Exit codes are the driver's, so
 :func:`grail.pddl.fast_downward._result` reads them as before.
 
 :func:`without_operators` removes a rule's ground operators from a translated task: planning that
@@ -53,6 +54,11 @@ class SearchCall:
 NOT_SEARCHED = Outcome(-1, "")  # the translator failed or was killed: nothing was searched
 
 
+def _search_fields(call: SearchCall) -> dict:
+    return {"binary": str(call.binary), "search_string": call.search_string, "time_limit_s": call.time_limit_s,
+            "memory_mb": call.memory_mb, "backstop_s": call.backstop_s}
+
+
 class _Worker:
     def __init__(self, bin_folder: Path, memory_mb: int) -> None:
         self.process = subprocess.Popen([sys.executable, "-I", str(_WORKER), str(bin_folder), str(memory_mb)],
@@ -83,26 +89,34 @@ class _Worker:
                   then: SearchCall | None = None) -> tuple[Outcome | None, Outcome | None]:
         """The translator's outcome (None when it did not answer in time: the worker is then dead) and,
         when ``then`` asks for it and the task was translated, the search's (None: killed by its backstop)."""
-        assert self.process.stdin is not None
         request: dict = {"cwd": str(domain.parent), "domain": domain.name, "problem": problem.name, "sas": sas.name,
                          "time_limit_s": time_limit_s}
         if then is not None:
-            request["search"] = {"binary": str(then.binary), "search_string": then.search_string,
-                                 "time_limit_s": then.time_limit_s, "memory_mb": then.memory_mb,
-                                 "backstop_s": then.backstop_s}
-        self.process.stdin.write(json.dumps(request) + "\n")
-        self.process.stdin.flush()
+            request["search"] = _search_fields(then)
+        self._send(request)
         reply = self._answer(timeout_s)
         if reply is None:
             return None, NOT_SEARCHED
         translated = Outcome(int(reply["code"]), reply["output"])
         if then is None or translated.code != 0:
             return translated, NOT_SEARCHED
-        searched = self._answer(then.backstop_s + 10)  # the worker kills the search at its backstop itself
-        if searched is None:
-            return translated, None
-        return translated, None if searched.get("killed") else Outcome(int(searched["code"]), searched["stdout"],
-                                                                        searched["stderr"])
+        return translated, self._searched(then)
+
+    def search(self, sas: Path, call: SearchCall) -> Outcome | None:
+        """Search a translated task (the file ``sas``) from this worker; None when killed by its backstop."""
+        self._send({"cwd": str(sas.parent), "sas": sas.name, "search": _search_fields(call)})
+        return self._searched(call)
+
+    def _send(self, request: dict) -> None:
+        assert self.process.stdin is not None
+        self.process.stdin.write(json.dumps(request) + "\n")
+        self.process.stdin.flush()
+
+    def _searched(self, call: SearchCall) -> Outcome | None:
+        searched = self._answer(call.backstop_s + 10)  # the worker kills the search at its backstop itself
+        if searched is None or searched.get("killed"):
+            return None
+        return Outcome(int(searched["code"]), searched["stdout"], searched["stderr"])
 
     def kill(self) -> None:
         if self.process.poll() is None:
@@ -124,18 +138,33 @@ class TranslatorPool:
         """Translate with an idle worker (a new one if none is idle) within ``time_limit_s`` CPU seconds,
         then search if ``then`` says how (see :meth:`_Worker.translate`); None when it did not answer
         within ``timeout_s`` of wall clock."""
+        worker = self._borrow()
+        outcome, searched = worker.translate(domain, problem, sas, time_limit_s, timeout_s, then)
+        self._give_back(worker, outcome is None or outcome.code in (20, 21))  # timed out or out of memory
+        return outcome, searched
+
+    def search(self, sas: Path, call: SearchCall) -> Outcome | None:
+        """Search a translated task with an idle worker: the search is forked from the small worker,
+        not from GRAIL's large process. None when its backstop killed it."""
+        worker = self._borrow()
+        outcome = worker.search(sas, call)
+        self._give_back(worker, False)
+        return outcome
+
+    def _borrow(self) -> _Worker:
         try:
-            worker = self._idle.get_nowait()
+            return self._idle.get_nowait()
         except queue.Empty:
             worker = _Worker(self.bin_folder, self.memory_mb)
             with self._lock:
                 self._all.append(worker)
-        outcome, searched = worker.translate(domain, problem, sas, time_limit_s, timeout_s, then)
-        if outcome is None or outcome.code in (20, 21) or worker.process.poll() is not None:
-            worker.kill()  # timed out (killed), out of memory or dead: do not reuse it
+            return worker
+
+    def _give_back(self, worker: _Worker, spoilt: bool) -> None:
+        if spoilt or worker.process.poll() is not None:
+            worker.kill()  # do not reuse it
         else:
             self._idle.put(worker)
-        return outcome, searched
 
     def close(self) -> None:
         with self._lock:
@@ -166,8 +195,8 @@ def search(binary: Path, search_string: str, sas: Path, time_limit_s: float, mem
            backstop_s: float) -> Outcome | None:
     """The search binary on a translated task (the file ``sas``); the plan is written next to it (``plan``).
 
-    Run by the translator worker right after translating (:class:`SearchCall`), and by GRAIL
-    itself on a remembered or reduced task.
+    Run by the translator worker, right after translating (:class:`SearchCall`) or on a task
+    GRAIL wrote (a remembered or reduced one).
 
     CPU time and address space are limited by the operating system, as the driver does; None when
     the wall-clock backstop had to kill it.

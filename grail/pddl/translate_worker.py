@@ -6,7 +6,8 @@ imported by GRAIL. It reads one JSON request per line on stdin (``{"cwd": folder
 JSON line (``{"code": exit code, "output": what the translator printed}``) with the exit codes of
 Fast Downward's driver (30 critical error, 31 input error, 20 out of memory). The translator's
 start-up (Python, its modules) is most of a small task's cost, which is why it is paid once here.
-A request with ``"search"`` (the fields of :class:`fd_components.SearchCall`) also runs the search
+A request without ``"domain"`` only searches its ``"sas"`` file (a task translated before, or
+reduced by GRAIL). A request with ``"search"`` (the fields of :class:`fd_components.SearchCall`) also runs the search
 binary on the translated task, from this small process, with
 :func:`grail.pddl.fd_components.search` (imported from this folder), and answers a second line
 (``{"code", "stdout", "stderr"}``, or ``{"killed": true}`` at its wall-clock backstop): one
@@ -48,14 +49,16 @@ def main() -> None:
     from fast_downward.translate import options, pddl_parser
     from fast_downward.translate.main import main as translate
 
-    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    import fd_components  # stdlib only; its search() is the one GRAIL calls
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # for fd_components (stdlib only), see _search
 
     signal.signal(signal.SIGXCPU, _out_of_time)
     reply = sys.stdout
     for line in sys.stdin:
         request = json.loads(line)
         os.chdir(request["cwd"])  # the translator's messages name the files as given: relative, not /tmp/...
+        if "domain" not in request:  # a task translated before (or reduced): search it only
+            _search(request, reply)
+            continue
         printed = io.StringIO()
         code = 0
         soft = math.ceil(_cpu_used() + float(request["time_limit_s"]))
@@ -82,13 +85,20 @@ def main() -> None:
         reply.write(json.dumps({"code": code, "output": printed.getvalue()}) + "\n")
         reply.flush()
         if code == 0 and "search" in request:
-            call = request["search"]
-            outcome = fd_components.search(Path(call["binary"]), call["search_string"], Path(request["sas"]).absolute(),
-                                           call["time_limit_s"], call["memory_mb"], call["backstop_s"])
-            answer = {"killed": True} if outcome is None else {"code": outcome.code, "stdout": outcome.stdout,
-                                                               "stderr": outcome.stderr}
-            reply.write(json.dumps(answer) + "\n")
-            reply.flush()
+            _search(request, reply)
+
+
+def _search(request: dict, reply) -> None:
+    """Run the search binary on the request's SAS file and answer one line (its search() is the one GRAIL wrote)."""
+    import fd_components
+
+    call = request["search"]
+    outcome = fd_components.search(Path(call["binary"]), call["search_string"], Path(request["sas"]).absolute(),
+                                   call["time_limit_s"], call["memory_mb"], call["backstop_s"])
+    answer = {"killed": True} if outcome is None else {"code": outcome.code, "stdout": outcome.stdout,
+                                                       "stderr": outcome.stderr}
+    reply.write(json.dumps(answer) + "\n")
+    reply.flush()
 
 
 if __name__ == "__main__":

@@ -225,8 +225,8 @@ class PyBulletWorld(WorldBase):
 
     def in_collision_with(self, body_ids: Iterable[int]) -> bool:
         """Whether the robot touched any of ``body_ids`` in the last physics step (e.g. a maze wall)."""
-        p = self.client
-        return any(p.getContactPoints(bodyA=self.robot_id, bodyB=body) for body in body_ids)
+        bodies = set(body_ids)  # one query for all the robot's contacts (the floor's too), not one per body
+        return any(point[2] in bodies for point in self.client.getContactPoints(bodyA=self.robot_id))
 
 class PyBulletSimulator:
     """Runs an actuation sequence on a PyBullet robot and returns the odometry table.
