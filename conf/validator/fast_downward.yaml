@@ -6,4 +6,4 @@ defaults:
 search: astar(hmax())   # admissible and supports conditional effects (lmcut does not)
 time_limit_s: 20.0      # per problem; a time-out counts as unsolved
 memory_limit_mb: 2048
-workers: 0              # 0 = one per core
+workers: 0              # 0 = one more than the cores (one waits while its search starts)

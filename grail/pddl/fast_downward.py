@@ -87,7 +87,8 @@ class FastDownward:
     Downward enforces it, rounded up to whole seconds because its driver only takes integers;
     a wall-clock backstop kills the whole process group after ``backstop_s = 2 * time_limit_s + 10`` s.
     ``memory_limit_mb`` is the overall address-space limit; ``workers`` is the number of
-    parallel planner processes in :meth:`solve_many` (0 = all cores this process may use).
+    parallel planner processes in :meth:`solve_many` (0 = one more than the cores this process may
+    use: a worker waits while its search process starts, and the extra one keeps the cores busy).
     """
 
     search: str = "astar(hmax())"
@@ -103,7 +104,7 @@ class FastDownward:
         if self.memory_limit_mb <= 0:
             raise ConfigError(f"memory_limit_mb must be > 0, got {self.memory_limit_mb}")
         if self.workers < 0:
-            raise ConfigError(f"workers must be >= 0 (0 = all cores), got {self.workers}")
+            raise ConfigError(f"workers must be >= 0 (0 = one more than the cores), got {self.workers}")
 
     name = "Fast Downward"
     n_training = 0  # nothing to learn: :meth:`prepare` does nothing
@@ -117,9 +118,8 @@ class FastDownward:
         """The number of parallel planner processes :meth:`solve_many` uses."""
         if self.workers > 0:
             return self.workers
-        if hasattr(os, "sched_getaffinity"):
-            return max(1, len(os.sched_getaffinity(0)))
-        return max(1, os.cpu_count() or 1)
+        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+        return max(1, cores) + 1
 
     @property
     def backstop_s(self) -> float:
