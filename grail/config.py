@@ -44,7 +44,7 @@ def bounded(default: Any, *, gt: float | None = None, ge: float | None = None, l
 class PyBulletSimulatorConfig:
     _target_: str = "grail.sim.pybullet_sim.PyBulletSimulator"
     rate_hz: float = bounded(20.0, gt=0, le=1000)
-    physics_hz: int = bounded(240, gt=0, le=10000)
+    physics_hz: int = bounded(60, gt=0, le=10000)  # a whole multiple of rate_hz
     noise_std: float = bounded(0.02, ge=0, le=1.0)
     max_linear_accel: float = bounded(0.0, ge=0)  # m/s^2 of the base controller, 0 = no limit
     max_angular_accel: float = bounded(0.0, ge=0)  # rad/s^2, 0 = no limit

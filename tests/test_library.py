@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from conftest import run_grail
+from conftest import on_warm_store, run_grail
 
 from grail.pddl.validate import parse_domain_text
 
@@ -15,8 +15,7 @@ pytestmark = pytest.mark.slow
 QUICK = ("task.n=10", "execution.mazes=1", "tracking.enabled=false", "symbols.candidates.policy=sample")
 
 
-def _run(tmp_path: Path, *overrides: str) -> Path:
-    outputs = tmp_path / "outputs"
+def _run(outputs: Path, *overrides: str) -> Path:
     result = run_grail(*overrides, *QUICK, outputs=outputs, timeout=900)
     assert result.returncode == 0, result.stderr[-3000:]
     (run_dir,) = [p for p in (outputs / "runs").glob("*/*") if p.is_dir()]
@@ -24,10 +23,10 @@ def _run(tmp_path: Path, *overrides: str) -> Path:
 
 
 @pytest.fixture(scope="module")
-def library_runs(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
-    forward = _run(tmp_path_factory.mktemp("forward"), "experiment=library_forward")
-    facing = _run(tmp_path_factory.mktemp("facing"), "experiment=library_facing")
-    return forward, facing
+def library_runs(tmp_path_factory: pytest.TempPathFactory, warm_store: Path) -> tuple[Path, Path]:
+    """Both presets, their holonomic robot's answers read from the warm store (nothing here is about LLM calls)."""
+    forward, facing = (on_warm_store(warm_store, tmp_path_factory.mktemp(name)) for name in ("forward", "facing"))
+    return _run(forward, "experiment=library_forward"), _run(facing, "experiment=library_facing")
 
 
 def test_holonomic_robot_grounds_seven_symbols(library_runs: tuple[Path, Path]) -> None:
@@ -47,7 +46,10 @@ def test_holonomic_robot_grounds_seven_symbols(library_runs: tuple[Path, Path]) 
 def test_library_domain_has_strafe_and_backward_and_solves_every_maze(library_runs: tuple[Path, Path]) -> None:
     run_dir, _ = library_runs
     actions = {a.name for a in parse_domain_text((run_dir / "domain.pddl").read_text()).actions}
-    assert actions == {"move_forward", "move_backward", "strafe_left", "strafe_right", "turn_left", "turn_right"}
+    symbols = json.loads((run_dir / "symbols.json").read_text())["symbols"]
+    assert actions == {s["identifier"] for s in symbols if not s["is_null"]}  # an action per moving symbol
+    # six actions; the phrase for +x ("move forward", "go forward", ...) is the one the observations' labels agree on
+    assert len(actions) == 6 and {"move_backward", "strafe_left", "strafe_right", "turn_left", "turn_right"} < actions
     plans = pd.read_csv(run_dir / "plans.csv")
     assert len(plans) == 10 and plans["valid"].all()
     assert pd.read_csv(run_dir / "semantic_check.csv")["agree"].all()

@@ -229,4 +229,7 @@ class DrakeSimulator(PyBulletSimulator):
 
     def __init__(self, **settings: Any) -> None:
         import_drake()  # fail at construction, before any file is written
+        # Drake's SAP contact needs finer steps than PyBullet's 60 Hz (at 60 Hz its yaw drifts ~16 mrad
+        # from PyBullet's over the 75 s sequence; at 240 Hz ~4 mrad), as conf/simulator/drake.yaml says
+        settings.setdefault("physics_hz", 240)
         super().__init__(**settings)

@@ -242,7 +242,7 @@ class PyBulletSimulator:
     def __init__(
         self,
         rate_hz: float = 20.0,
-        physics_hz: int = 240,
+        physics_hz: int = 60,
         noise_std: float = 0.02,
         seed: int = 0,
         robot: str = "diffdrive",
