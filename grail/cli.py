@@ -298,6 +298,8 @@ def _run_once(overrides: Sequence[str], config_name: str) -> None:
     from hydra.types import HydraContext
     from omegaconf import open_dict, read_write
 
+    from grail import tracking
+
     overrides = [*overrides, "hydra.mode=RUN"]  # what Hydra's main adds when the config sets no mode
     try:
         _check_overrides(overrides)
@@ -312,8 +314,11 @@ def _run_once(overrides: Sequence[str], config_name: str) -> None:
         task_cfg = cfg.copy()
         with read_write(task_cfg), open_dict(task_cfg):
             del task_cfg["hydra"]
+        if task_cfg.tracking.get("enabled") and str(task_cfg.tracking.get("_target_", "")).endswith(".MLflowTracker"):
+            tracking.start_child_early()  # mlflow is imported beside the check's imports of the stages
         check_config(task_cfg)
     except GrailError as exc:
+        tracking.drop_early_child()
         print(f"grail: error: {exc}", file=sys.stderr)
         sys.exit(EXIT_BAD_INPUT)
 

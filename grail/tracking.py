@@ -29,6 +29,7 @@ import math
 import os
 import select
 import shutil
+import subprocess
 import sys
 import tempfile
 import time
@@ -36,7 +37,7 @@ import urllib.error
 import urllib.parse
 import urllib.request
 from pathlib import Path
-from typing import Any, Mapping
+from typing import IO, Any, Mapping
 
 from grail import errors
 from grail.child_python import start_python_child
@@ -231,8 +232,7 @@ class TrackingProcess:
 
     def __init__(self, tracking_uri: str) -> None:
         self.tracking_uri = tracking_uri
-        self._stderr = tempfile.TemporaryFile()  # the child's last words, if it dies
-        self.proc = start_python_child("grail.tracking_worker:main", self._stderr, bufsize=0)
+        self.proc, self._stderr = _take_early_child() or _start_child()  # stderr: the child's last words
         self.answers: dict[str, dict] = {}  # command -> its last answer
         self._buffer = b""
         self._error: GrailError | None = None
@@ -320,6 +320,40 @@ class TrackingProcess:
 
 
 # --------------------------------------------------------------------------------- sweeps
+
+
+_EARLY: list[tuple[subprocess.Popen, IO[bytes]]] = []  # at most one MLflow process started before its run
+
+
+def _start_child() -> tuple[subprocess.Popen, IO[bytes]]:
+    stderr = tempfile.TemporaryFile()
+    return start_python_child("grail.tracking_worker:main", stderr, bufsize=0), stderr
+
+
+def start_child_early() -> None:
+    """Start the MLflow process of the run this process is about to make: it imports mlflow (~2 s of
+    CPU) on the other core while the run starts up, and the run's tracker takes it over. A run that
+    stops before it tracks anything calls :func:`drop_early_child` (the child also ends with this process)."""
+    if not _EARLY:
+        _EARLY.append(_start_child())
+
+
+def drop_early_child() -> None:
+    """Stop an MLflow process started early that no run took over."""
+    while _EARLY:
+        proc, stderr = _EARLY.pop()
+        proc.kill()
+        proc.wait()
+        stderr.close()
+
+
+def _take_early_child() -> tuple[subprocess.Popen, IO[bytes]] | None:
+    while _EARLY:
+        proc, stderr = _EARLY.pop()
+        if proc.poll() is None:
+            return proc, stderr
+        stderr.close()  # it died before it was needed: a fresh one is started
+    return None
 
 
 def hydra_sweep_job() -> tuple[Path, int, list[str]] | None:

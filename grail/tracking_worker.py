@@ -303,14 +303,18 @@ def error_reply(exc: BaseException, op: str, uri: str) -> dict:
 
 
 def _read_commands(commands: queue.Queue, parent_gone: threading.Event) -> None:
-    """Queue each stdin line; at EOF say that the parent is gone (a ``None`` command after the rest)."""
+    """Queue each stdin line; at EOF a ``None`` command after the rest, and, when the parent closed
+    the pipe without ``end`` (it died), say that it is gone."""
+    ended = False
     for line in sys.stdin:
         try:
             command = json.loads(line)
         except ValueError:  # half a line: the parent was killed while writing it
             break
+        ended = ended or command.get("op") in ("end", "leave")
         commands.put(command)
-    parent_gone.set()
+    if not ended:
+        parent_gone.set()
     commands.put(None)
 
 
@@ -324,6 +328,8 @@ def main() -> None:
     commands: queue.Queue = queue.Queue()
     parent_gone = threading.Event()
     threading.Thread(target=_read_commands, args=(commands, parent_gone), daemon=True).start()
+    import mlflow  # noqa: F401  # now, before the first command: a child started early has it imported when its run starts
+
     serve(commands, replies, parent, parent_gone)
     os._exit(0)  # all is answered and stored: skip the teardown of mlflow's modules and threads (seconds)
 

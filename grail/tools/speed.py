@@ -49,12 +49,21 @@ sensitivity_analysis(domain, tasks, [f"maze{i:03d}" for i in range(25)], rules, 
 print(time.perf_counter() - start)
 """
 VALIDATION = _MAZES + """
+import resource
 start = time.perf_counter()
 tasks = problems(200)
 results = FastDownward().solve_many(domain, tasks, progress=False)
 parsed = parse_domain_text(domain)
 valid = sum(validate_plan(parsed, parse_problem_text(p), r.plan).valid for p, r in zip(tasks, results) if r.solved)
-print(valid / (time.perf_counter() - start))
+rate = valid / (time.perf_counter() - start)
+try:  # the translator workers, when there are any: reaped, their CPU (and their searches') is counted below
+    from grail.pddl.fd_components import _close_pools
+    _close_pools()
+except ImportError:
+    pass
+cpu = sum(u.ru_utime + u.ru_stime for u in map(resource.getrusage, (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)))
+print(cpu / 200 * 1000)
+print(rate)
 """
 ONE_CALL = _MAZES + """
 task = problems(1)[0]
@@ -93,8 +102,12 @@ def _peak_of_one(folder: Path, outputs: Path) -> float:
 
 
 def _script(folder: Path, source: str, domain: Path) -> float:
+    return _script_lines(folder, source, domain)[-1]
+
+
+def _script_lines(folder: Path, source: str, domain: Path) -> list[float]:
     _, _, out = _timed([sys.executable, "-c", source, str(domain)], folder)
-    return float(out.strip().splitlines()[-1])
+    return [float(line) for line in out.strip().splitlines()[-2:]]
 
 
 def speed_bench(symbols_json: Path, tmp: Path) -> None:
@@ -125,7 +138,7 @@ def _speed_rows(before: Path, tmp: Path) -> None:
         domain = next((outputs / "runs").glob("*/*/domain.pddl"))
         rows[name] = {"cold": cold, "warm": warm, "symbols": symbols, "help": help_s, "completion": completion,
                       "sensitivity": _script(folder, SENSITIVITY, domain),
-                      "validation": _script(folder, VALIDATION, domain),
+                      **dict(zip(("maze_cpu_ms", "validation"), _script_lines(folder, VALIDATION, domain))),
                       "one_call": _script(before, ONE_CALL, domain),  # the issue's unit: one driver call
                       "peak": _peak_of_one(folder, outputs)}
     table = [("default run, every LLM answer cached (warm) [s]", "warm", "<= 8 s", lambda v: v <= 8),
@@ -146,5 +159,9 @@ def _speed_rows(before: Path, tmp: Path) -> None:
     print(f"  {'warm default run / one Fast Downward call (driver)':<50}{ratio['before']:>8.0f}x{ratio['now']:>8.0f}x"
           f"{'<= 52x':>10}   {'yes' if ratio['now'] <= 52 else 'NO'}")
     print(f"  (one Fast Downward call through its driver on one 10x10 maze: {rows['now']['one_call']:.3f} s now)")
+    cpu = {name: rows[name]["maze_cpu_ms"] for name in rows}
+    cores = os.cpu_count() or 1
+    print(f"  CPU per validated maze (all processes: translate, search, replay): {cpu['before']:.1f} ms before, "
+          f"{cpu['now']:.1f} ms now; on {cores} cores no schedule validates more than {cores * 1000 / cpu['now']:.0f}/s")
     print("  fresh clone `make test` (<= 10 min): a section of its own, `make bench SECTIONS=fresh_test`")
 
