@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -88,3 +91,46 @@ def outputs(tmp_path: Path) -> Path:
     path = tmp_path / "outputs"
     path.mkdir()
     return path
+
+
+# The runs whose answers the warm store holds, each the whole pipeline with 25 phrases a cluster:
+# the default robot (4 candidate requests, 1 domain request; experiment=symbols_only, task=goal_facing
+# and any task.n or execution.mazes ask the same prompts) and the holonomic one (the library presets).
+WARM_RUNS = tuple((*robot, "symbols.candidates.policy=sample", "task.n=1", "execution.enabled=false",
+                   "tracking.enabled=false") for robot in ((), ("actuation=holonomic",)))
+
+
+@pytest.fixture(scope="session")
+def warm_store(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A response store made once per session by the cold runs of WARM_RUNS, shared by the xdist
+    processes (the first to need it makes it under a file lock, the other waits for it). A test
+    whose assertions are not about LLM calls, cache hits or faults runs on a copy of it (warm_outputs):
+    its run finds every answer, so it never imports litellm (~6 s of CPU a run)."""
+    import fcntl
+
+    base = tmp_path_factory.getbasetemp()
+    shared = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base  # this session's, not an older one's
+    store = shared / "warm_store"
+    with open(shared / "warm_store.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not store.is_dir():
+            work = Path(tempfile.mkdtemp(prefix="warm-run-", dir=shared))
+            with ThreadPoolExecutor(len(WARM_RUNS)) as pool:  # both cores, one store (runs may share one)
+                done = pool.map(lambda overrides: run_grail(*overrides, f"llm.cache_dir={work / 'store'}",
+                                                            outputs=work / "outputs"), WARM_RUNS)
+                for result in done:
+                    assert result.returncode == 0, result.stderr[-3000:]
+            (work / "store").rename(store)  # whole or not there
+    return store
+
+
+def on_warm_store(warm_store: Path, outputs: Path) -> Path:
+    """``outputs`` with a copy of the warm store as its response store (llm.cache_dir's default)."""
+    shutil.copytree(warm_store, outputs / "llm_cache")
+    return outputs
+
+
+@pytest.fixture
+def warm_outputs(outputs: Path, warm_store: Path) -> Path:
+    """The test's outputs folder, on a copy of the warm store."""
+    return on_warm_store(warm_store, outputs)

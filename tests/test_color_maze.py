@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import build_part, compose, offline_client, run_grail
+from conftest import build_part, compose, offline_client, on_warm_store, run_grail
 
 from grail.cli import precheck
 from grail.config import QLearningConfig
@@ -197,8 +197,8 @@ def test_experiment_config_composes_and_is_checked() -> None:
 
 
 @pytest.mark.slow
-def test_with_the_symbols_of_a_whole_run(tmp_path: Path) -> None:
-    outputs = tmp_path / "outputs"
+def test_with_the_symbols_of_a_whole_run(tmp_path: Path, warm_store: Path) -> None:
+    outputs = on_warm_store(warm_store, tmp_path / "outputs")  # the run's answers from the warm store
     done = run_grail("experiment=symbols_only", "symbols.candidates.policy=sample", "tracking.enabled=false", outputs=outputs)
     assert done.returncode == 0, done.stderr[-3000:]
     (run_dir,) = sorted(p for p in (outputs / "runs").glob("*/*") if p.is_dir())

@@ -146,10 +146,11 @@ def mlflow_server(tmp_path_factory: pytest.TempPathFactory):
 
 @pytest.mark.slow
 @pytest.mark.mlflow_server
-def test_run_recorded_by_a_real_tracking_server(mlflow_server: tuple[str, Path], outputs: Path) -> None:
+def test_run_recorded_by_a_real_tracking_server(mlflow_server: tuple[str, Path], warm_outputs: Path) -> None:
     from mlflow.tracking import MlflowClient
 
     uri, root = mlflow_server
+    outputs = warm_outputs  # the answers from the warm store: the test is about the record, not the LLM
     result = run_grail(f"tracking.tracking_uri={uri}", "task.n=3", "execution.mazes=1",
                        "symbols.candidates.policy=sample", outputs=outputs)
     assert result.returncode == 0, result.stderr[-3000:]

@@ -10,24 +10,25 @@ from conftest import REPO, run_grail
 
 pytestmark = pytest.mark.slow
 # Small but whole: every stage the preset lists runs; fewer mazes, one driven plan and 25 phrases a
-# cluster (the same symbols) keep it short.
+# cluster (the same symbols) keep it short. Each run starts on a copy of the warm store (conftest):
+# the prompts of the default maze are answered from it, a preset's own prompts are asked.
 QUICK = ("task.n=4", "execution.mazes=1", "tracking.enabled=false", "symbols.candidates.policy=sample")
 PRESETS = sorted(p.stem for p in (REPO / "conf" / "experiment").glob("*.yaml"))
 
 
 @pytest.mark.parametrize("preset", PRESETS)
-def test_every_experiment_preset_runs(tmp_path: Path, preset: str) -> None:
+def test_every_experiment_preset_runs(warm_outputs: Path, preset: str) -> None:
     overrides = ("task.n=2",) if preset == "color_maze" else QUICK
-    result = run_grail(f"experiment={preset}", *overrides, outputs=tmp_path / "outputs", timeout=900)
+    result = run_grail(f"experiment={preset}", *overrides, outputs=warm_outputs, timeout=900)
     assert result.returncode == 0, result.stderr[-3000:]
     assert "GRAIL run finished" in result.stdout and "grounded action symbols" in result.stdout
-    (run_dir,) = [p for p in (tmp_path / "outputs" / "runs").glob("*/*") if p.is_dir()]
+    (run_dir,) = [p for p in (warm_outputs / "runs").glob("*/*") if p.is_dir()]
     assert (run_dir / "report.html").is_file() and (run_dir / "symbols.json").is_file()
 
 
 @pytest.mark.parametrize("actuation", ["holonomic", "arcs"])
-def test_every_actuation_runs_the_whole_pipeline(tmp_path: Path, actuation: str) -> None:
-    result = run_grail(f"actuation={actuation}", *QUICK, outputs=tmp_path / "outputs", timeout=900)
+def test_every_actuation_runs_the_whole_pipeline(warm_outputs: Path, actuation: str) -> None:
+    result = run_grail(f"actuation={actuation}", *QUICK, outputs=warm_outputs, timeout=900)
     assert result.returncode == 0, result.stderr[-3000:]
     assert "simulation: semantic agreement" in result.stdout
     # every moving symbol is in the domain, or named in the summary as left out and why
@@ -38,11 +39,11 @@ def test_every_actuation_runs_the_whole_pipeline(tmp_path: Path, actuation: str)
         assert name == "stand still" or name.replace(" ", "_") in actions or f"left out: '{name}':" in result.stdout
 
 
-def test_the_goal_facing_task_family_runs_the_whole_pipeline(tmp_path: Path) -> None:
+def test_the_goal_facing_task_family_runs_the_whole_pipeline(warm_outputs: Path) -> None:
     """The README's worked example of a task family: one YAML file on the maze module."""
-    result = run_grail("task=goal_facing", *QUICK, outputs=tmp_path / "outputs", timeout=900)
+    result = run_grail("task=goal_facing", *QUICK, outputs=warm_outputs, timeout=900)
     assert result.returncode == 0, result.stderr[-3000:]
-    (run_dir,) = [p for p in (tmp_path / "outputs" / "runs").glob("*/*") if p.is_dir()]
+    (run_dir,) = [p for p in (warm_outputs / "runs").glob("*/*") if p.is_dir()]
     problem = (run_dir / "problems" / "maze001.pddl").read_text()
     assert "(:goal (and (at cell" in problem and "(facing " in problem.split("(:goal")[1]
     assert "4/4 solved by Fast Downward with validated plans" in result.stdout

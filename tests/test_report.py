@@ -117,8 +117,10 @@ def test_figure_labels_follow_the_paper() -> None:
 
 @pytest.mark.slow
 @pytest.mark.chromium
-def test_report_of_a_real_run_renders_its_figures(outputs: Path, tmp_path: Path) -> None:
-    result = run_grail("experiment=symbols_only", "symbols.candidates.policy=sample", outputs=outputs)
+def test_report_of_a_real_run_renders_its_figures(warm_outputs: Path, tmp_path: Path) -> None:
+    outputs = warm_outputs  # the answers from the warm store; the report is about the run's files, not MLflow
+    result = run_grail("experiment=symbols_only", "symbols.candidates.policy=sample", "tracking.enabled=false",
+                       outputs=outputs)
     assert result.returncode == 0, result.stderr[-3000:]
     (run,) = (p for p in (outputs / "runs").glob("*/*") if p.is_dir())
     path = write_report(run, (run / "config.yaml").read_text(), {"llm_calls": 20.0}, "sqlite:///x run y", result.stdout)
@@ -165,8 +167,10 @@ def test_clusters_keep_their_colour_and_name_in_every_panel() -> None:
 
 @pytest.mark.slow
 @pytest.mark.chromium
-def test_report_of_a_default_run_reads_well_in_chromium(outputs: Path, tmp_path: Path) -> None:
-    result = run_grail("execution.mazes=1", "symbols.candidates.policy=sample", outputs=outputs)
+def test_report_of_a_default_run_reads_well_in_chromium(warm_outputs: Path, tmp_path: Path) -> None:
+    outputs = warm_outputs  # the answers from the warm store; the report is about the run's files, not MLflow
+    result = run_grail("execution.mazes=1", "symbols.candidates.policy=sample", "tracking.enabled=false",
+                       outputs=outputs)
     assert result.returncode == 0, result.stderr[-3000:]
     (run,) = (p for p in (outputs / "runs").glob("*/*") if p.is_dir())
     assert "report.html" in result.stdout
