@@ -121,8 +121,11 @@ def parse_problem_with_lark(text: str, requirements: Iterable[str] | None = None
 
 @lru_cache(maxsize=2)
 def _grammar(start: str) -> lark.Lark:
-    """The ``pddl`` library's grammar for one start symbol, built once (building it costs ~0.1 s)."""
-    return lark.Lark(GRAMMAR_FILE.read_text(), parser="lalr", import_paths=[PARSERS_DIRECTORY], start=start)
+    """The ``pddl`` library's grammar for one start symbol, built once per process, and from lark's own
+    cache of its tables (a file in the temp folder, keyed by the grammar and lark's version) after the
+    first process: building it costs ~0.1 s, loading it ~0.01 s."""
+    return lark.Lark(GRAMMAR_FILE.read_text(), parser="lalr", import_paths=[PARSERS_DIRECTORY], start=start,
+                     cache=True)
 
 
 def _transform(start: str, transformer: Any, text: str) -> Any:
