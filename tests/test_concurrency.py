@@ -20,7 +20,7 @@ from typing import Iterator
 
 import pytest
 import yaml
-from conftest import REPO
+from conftest import REPO, on_warm_store
 
 from grail.errors import ConfigError
 from grail.tools.faults import FaultServer, drill_env, grail_command, mlflow_runs
@@ -267,9 +267,8 @@ def test_kill_9_while_the_mlflow_store_is_first_created_leaves_it_usable(delay_s
 
 
 @pytest.mark.slow
-def test_the_grail_command_runs_after_a_kill_during_store_creation(tmp_path: Path) -> None:
-    outputs = tmp_path / "outputs"
-    outputs.mkdir()
+def test_the_grail_command_runs_after_a_kill_during_store_creation(tmp_path: Path, warm_store: Path) -> None:
+    outputs = on_warm_store(warm_store, tmp_path / "outputs")  # the answers from it: the test is about MLflow's store
     proc = _python(KILL_SCRIPT, f"sqlite:///{outputs}/mlflow.db")
     while not list(outputs.glob("mlflow.db*")):
         assert proc.poll() is None

@@ -140,7 +140,8 @@ def _running(pid: int) -> bool:
 
 
 @pytest.mark.slow
-def test_a_run_is_recorded_in_full_by_a_child_and_its_own_process_never_imports_mlflow(outputs: Path) -> None:
+def test_a_run_is_recorded_in_full_by_a_child_and_its_own_process_never_imports_mlflow(warm_outputs: Path) -> None:
+    outputs = warm_outputs  # the answers from the warm store: the test is about the record
     seen = _pipeline_run(outputs)
     assert seen["mlflow_imported"] is False
     assert seen["tracking_processes"] == 1 and seen["children_left"] == []
@@ -155,7 +156,8 @@ def test_a_run_is_recorded_in_full_by_a_child_and_its_own_process_never_imports_
 
 
 @pytest.mark.slow
-def test_tracking_disabled_starts_no_mlflow_process(outputs: Path) -> None:
+def test_tracking_disabled_starts_no_mlflow_process(warm_outputs: Path) -> None:
+    outputs = warm_outputs
     seen = _pipeline_run(outputs, "tracking.enabled=false")
     assert seen["tracking_processes"] == 0 and seen["mlflow_imported"] is False
     assert seen["link"] == "(tracking disabled)" and not (outputs / "mlflow.db").exists()
