@@ -132,11 +132,13 @@ def _speed_rows(before: Path, tmp: Path) -> None:
         cold = _grail(folder, outputs)
         warm = _grail(folder, outputs)
         symbols = _grail(folder, outputs, "experiment=symbols_only")
+        untracked = _grail(folder, outputs, "experiment=symbols_only", "tracking.enabled=false")
         help_s, _, _ = _timed([sys.executable, "-m", "grail", "--help"], folder)
         completion, _, _ = _timed([sys.executable, "-m", "grail", "-sc", "query=bash"], folder,
                                   {**ENV, "COMP_LINE": "grail tra"})
         domain = next((outputs / "runs").glob("*/*/domain.pddl"))
-        rows[name] = {"cold": cold, "warm": warm, "symbols": symbols, "help": help_s, "completion": completion,
+        rows[name] = {"cold": cold, "warm": warm, "symbols": symbols, "untracked": untracked, "help": help_s,
+                      "completion": completion,
                       "sensitivity": _script(folder, SENSITIVITY, domain),
                       **dict(zip(("maze_cpu_ms", "validation"), _script_lines(folder, VALIDATION, domain))),
                       "one_call": _script(before, ONE_CALL, domain),  # the unit: one driver call
@@ -159,6 +161,8 @@ def _speed_rows(before: Path, tmp: Path) -> None:
     print(f"  {'warm default run / one Fast Downward call (driver)':<50}{ratio['before']:>8.0f}x{ratio['now']:>8.0f}x"
           f"{'<= 52x':>10}   {'yes' if ratio['now'] <= 52 else 'NO'}")
     print(f"  (one Fast Downward call through its driver on one 10x10 maze: {rows['now']['one_call']:.3f} s now)")
+    print(f"  (experiment=symbols_only, warm, tracking.enabled=false, i.e. without MLflow's process: "
+          f"{rows['before']['untracked']:.2f} s before, {rows['now']['untracked']:.2f} s now)")
     cpu = {name: rows[name]["maze_cpu_ms"] for name in rows}
     cores = os.cpu_count() or 1
     print(f"  CPU per validated maze (all processes: translate, search, replay): {cpu['before']:.1f} ms before, "
