@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import shutil
 import subprocess
@@ -9,6 +11,7 @@ import sys
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+from typing import Callable
 
 import pytest
 
@@ -22,6 +25,21 @@ def run_grail(*overrides: str, outputs: Path, timeout: float = 300) -> subproces
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
     return subprocess.run([sys.executable, "-m", "grail", f"paths.outputs={outputs}", "progress=false", *overrides],
                           cwd=REPO, env=env, capture_output=True, text=True, timeout=timeout)
+
+
+def run_main(main: Callable[[list[str]], None], argv: list[str]) -> subprocess.CompletedProcess:
+    """A command's ``main(argv)`` in this process (no interpreter start, no imports per case): its
+    exit code and what it printed, as a subprocess's. Any exception but the exit is not caught: a
+    traceback fails the test. What logging writes to the real stderr is not in ``stderr``: keep a
+    case of each kind through the command itself."""
+    stdout, stderr = io.StringIO(), io.StringIO()
+    code = 0
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+        try:
+            main(argv)
+        except SystemExit as exit_:
+            code = exit_.code if isinstance(exit_.code, int) else 1
+    return subprocess.CompletedProcess(argv, code, stdout.getvalue(), stderr.getvalue())
 
 
 # marker -> (is the component there?, what to do when it is not). A missing component fails the

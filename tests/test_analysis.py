@@ -22,7 +22,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from conftest import REPO, on_warm_store, run_grail
+from conftest import REPO, on_warm_store, run_grail, run_main
 
 from grail.analysis.frequency import class_rule, frequency_table
 from grail.analysis.prune import choose_pruning
@@ -59,6 +59,13 @@ def _analyze(*args: str, outputs: Path) -> subprocess.CompletedProcess:
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg"}
     return subprocess.run([sys.executable, "-m", "grail.analyze", *args, f"paths.outputs={outputs}", "progress=false"],
                           cwd=REPO, env=env, capture_output=True, text=True, timeout=300)
+
+
+def _analyze_here(*args: str, outputs: Path) -> subprocess.CompletedProcess:
+    """The same ``grail.analyze.main`` in this process (conftest.run_main): what it prints, its exit code."""
+    from grail.analyze import main
+
+    return run_main(main, [*args, f"paths.outputs={outputs}", "progress=false"])
 
 
 # --- the paper's numbers -------------------------------------------------------------------------
@@ -174,8 +181,8 @@ def test_maze_planning_efficiency_keeps_every_rule_whose_removal_raises_cost(maz
 
 def test_gripper_ranking_by_hand_and_nothing_pruned(tmp_path: Path) -> None:
     out = tmp_path / "gripper"
-    run = _analyze(str(DATA / "gripper" / "domain.pddl"), str(DATA / "gripper"), "tracking.enabled=false",
-                   "analysis.ablate=all", "-o", str(out), outputs=tmp_path)  # by hand: every rule removed in turn
+    run = _analyze_here(str(DATA / "gripper" / "domain.pddl"), str(DATA / "gripper"), "tracking.enabled=false",
+                        "analysis.ablate=all", "-o", str(out), outputs=tmp_path)  # by hand: every rule removed in turn
     assert run.returncode == 0, run.stderr[-2000:]
     ranking = pd.read_csv(out / "analysis" / "fig10b_ranking.csv").set_index("rule")
     assert list(ranking.index) == ["drop", "move", "pick"]
@@ -279,7 +286,7 @@ def test_bad_input_stops_with_one_line_and_exit_code_2(tmp_path: Path, case: str
         domain = tmp_path / "domain.pddl"
         domain.write_text(text[:drop] + text[pick:drop] + text[drop:])
         (folder / "p.pddl").write_text((DATA / "gripper" / "p02-already-held.pddl").read_text())
-    run = _analyze(str(domain), str(folder), "tracking.enabled=false", "-o", str(tmp_path / "out"), outputs=tmp_path)
+    run = _analyze_here(str(domain), str(folder), "tracking.enabled=false", "-o", str(tmp_path / "out"), outputs=tmp_path)
     assert run.returncode == 2
     lines = run.stderr.strip().splitlines()
     assert re.search(message, lines[-1]) and lines[-1].startswith("grail-analyze: error: ")

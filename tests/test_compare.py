@@ -12,7 +12,7 @@ import urllib.request
 from pathlib import Path
 
 import pytest
-from conftest import REPO, run_grail
+from conftest import REPO, run_grail, run_main
 
 from grail.errors import ConfigError
 from grail.tracking import PARENT_TAG, SWEEP_TAG, MLflowTracker
@@ -24,6 +24,13 @@ def _compare(*args: str) -> subprocess.CompletedProcess:
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
     return subprocess.run([sys.executable, "-m", "grail.compare", *args], cwd=REPO, env=env,
                           capture_output=True, text=True, timeout=120)
+
+
+def _compare_here(*args: str) -> subprocess.CompletedProcess:
+    """The same ``grail.compare.main`` in this process (conftest.run_main): no interpreter and mlflow import a call."""
+    from grail.compare import main
+
+    return run_main(main, list(args))
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +72,7 @@ def test_latest_sweep_table_shows_the_varied_parameter_and_writes_csv(store: tup
 
 def test_experiment_table_leaves_sweep_parents_out(store: tuple[str, str]) -> None:
     uri, experiment = store
-    result = _compare("--tracking-uri", uri, "--experiment", experiment, "--metrics", "ari")
+    result = _compare_here("--tracking-uri", uri, "--experiment", experiment, "--metrics", "ari")
     assert result.returncode == 0, result.stderr
     body = result.stdout.splitlines()[1:]
     assert len(body) == 5 and not any(line.startswith("sweep") for line in body)
@@ -80,7 +87,8 @@ def test_experiment_table_leaves_sweep_parents_out(store: tuple[str, str]) -> No
 ])
 def test_bad_arguments_are_one_line(store: tuple[str, str], args: tuple[str, ...], message: str) -> None:
     uri, experiment = store
-    result = _compare("--tracking-uri", uri, "--experiment", experiment, *args)
+    command = _compare if args[0] == "--metrics" else _compare_here  # one case as the command itself
+    result = command("--tracking-uri", uri, "--experiment", experiment, *args)
     assert result.returncode == 2
     (line,) = result.stderr.strip().splitlines()
     assert line.startswith("grail-compare: error: " + message)

@@ -15,7 +15,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from conftest import REPO
+from conftest import REPO, run_main
 from grail.errors import PlanningError
 from grail.pddl.fast_downward import FastDownward
 from grail.pddl.parse import declare_requirements, parse_problem_text, undeclared_requirements
@@ -117,23 +117,10 @@ def analyze_command(domain_file: Path, *args: str) -> subprocess.CompletedProces
 
 
 def analyze(domain_file: Path, *args: str) -> subprocess.CompletedProcess:
-    """The same ``grail.analyze.main`` the command runs, in this process (no interpreter start and
-    imports per case); what it prints and its exit code as :func:`analyze_command` returns them.
-    An exception other than the exit is not caught: a traceback fails the test."""
-    import contextlib
-    import io
-
+    """The same ``grail.analyze.main`` the command runs, in this process (conftest.run_main)."""
     from grail.analyze import main
 
-    stdout, stderr = io.StringIO(), io.StringIO()
-    argv = analyze_argv(domain_file, *args)
-    code = 0
-    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
-        try:
-            main(argv)
-        except SystemExit as exit_:
-            code = exit_.code if isinstance(exit_.code, int) else 1
-    return subprocess.CompletedProcess(argv, code, stdout.getvalue(), stderr.getvalue())
+    return run_main(main, analyze_argv(domain_file, *args))
 
 
 def error_lines(run: subprocess.CompletedProcess) -> list[str]:
