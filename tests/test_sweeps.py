@@ -84,7 +84,8 @@ def test_grid_in_parallel_with_joblib_is_one_parent_run_and_compares(outputs: Pa
 
 
 @pytest.mark.slow
-def test_submitit_local_launcher_keeps_jobs_under_the_sweep_folder(outputs: Path) -> None:
+def test_submitit_local_launcher_keeps_jobs_under_the_sweep_folder(warm_outputs: Path) -> None:
+    outputs = warm_outputs  # job 1 (transform.k=10) is the warm store's run: its answers are there, it asks none
     result = _multirun("hydra/launcher=submitit_local", "transform.k=3,10", outputs=outputs)
     assert result.returncode == 0, result.stderr[-3000:]
     sweep, parent, children = _check_nesting(outputs, 2)
