@@ -58,11 +58,13 @@ REQUIRED = {
 # its two processes in collection order (pytest-xdist --dist loadfile --no-loadscope-reorder), so
 # these start first and the short files fill in around them: both processes finish together
 # instead of one waiting while the other runs a long file it took last.
-# Order read off `make test PYTEST_ARGS=--durations=80` (2026-12-16).
-LONGEST_FIRST = ("test_app.py", "test_readme.py", "test_faults.py", "test_concurrency.py", "test_pddl_inputs.py",
-                 "test_presets.py", "test_compare.py", "test_analysis.py", "test_replay.py", "test_color_maze.py",
-                 "test_sweeps.py", "test_drake.py", "test_cluster.py", "test_cli_slips.py", "test_llm.py",
-                 "test_report.py", "test_library.py", "test_packaging.py", "test_tracking.py")
+# Order: each file's summed test durations in a fresh-clone `make test` (2026-12-16), less what the
+# warm store, the in-process command cases and the MLflow child's race fix took off them since.
+LONGEST_FIRST = ("test_cluster.py", "test_faults.py", "test_readme.py", "test_concurrency.py", "test_app.py",
+                 "test_sweeps.py", "test_compare.py", "test_presets.py", "test_tracking.py", "test_analysis.py",
+                 "test_llm.py", "test_replay.py", "test_cli_slips.py", "test_repairs.py", "test_drake.py",
+                 "test_library.py", "test_pddl_inputs.py", "test_problem_reader.py", "test_packaging.py",
+                 "test_color_maze.py", "test_report.py")
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
