@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import REPO, run_grail
+from conftest import REPO, on_warm_store, run_grail
 from test_maze_world import DOMAIN_TEXT, PRIMITIVES
 from test_sim import default_actuation
 
@@ -168,7 +168,9 @@ def test_semantic_check_in_drake_agrees_and_catches_a_swap() -> None:
 
 @pytest.mark.slow
 @needs_drake
-def test_both_backends_give_the_same_four_symbols(tmp_path: Path) -> None:
+def test_both_backends_give_the_same_four_symbols(tmp_path: Path, warm_store: Path) -> None:
+    on_warm_store(warm_store, tmp_path / "pybullet")  # PyBullet's answers are there (the test is about the symbols)
+
     def symbols(simulator: str) -> tuple[list[dict], str]:
         outputs = tmp_path / simulator
         result = run_grail(f"simulator={simulator}", "experiment=symbols_only", "symbols.candidates.policy=sample",
