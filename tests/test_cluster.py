@@ -143,7 +143,8 @@ def _lease_holders(redis_url: str) -> collections.Counter:
     return collections.Counter(json.loads(r)["pid"] for r in records if r)
 
 
-SEEDS = ("seed=0,1,2,3,4,5,6,7",)  # 8 jobs, each asking prompts of its own
+JOBS = 4  # two rounds on the two nodes: the kill lands in the second, after a job of the first has finished
+SEEDS = (f"seed={','.join(map(str, range(JOBS)))}",)  # each job asks prompts of its own
 
 
 @pytest.mark.slow
@@ -189,10 +190,10 @@ def test_a_worker_node_killed_mid_sweep_its_job_runs_again_and_nothing_paid_is_l
         (killed_job,) = [n for n, statuses in attempts.items() if len(statuses) > 1]
         assert attempts[killed_job] == ["KILLED", "FINISHED"]  # the dead attempt closed, the one on the head done
         assert str(killed_job) not in finished_before
-        assert sorted(attempts) == list(range(8)) and all(s[-1] == "FINISHED" for s in attempts.values())
+        assert sorted(attempts) == list(range(JOBS)) and all(s[-1] == "FINISHED" for s in attempts.values())
         assert parent.info.status == "FINISHED"  # a job Ray ran again counts once, by its last attempt
-        assert parent.data.metrics["jobs"] == 8 and parent.data.metrics["jobs_finished"] == 8
-        for number in range(8):  # every job's folder holds its result, the killed job's from its second attempt
+        assert parent.data.metrics["jobs"] == JOBS and parent.data.metrics["jobs_finished"] == JOBS
+        for number in range(JOBS):  # every job's folder holds its result, the killed job's from its second attempt
             returned = json.loads((folder / str(number) / JOB_RETURN_FILE).read_text())
             assert returned["status"] == "COMPLETED" and returned["return_value"] is not None, (number, returned)
 
@@ -207,7 +208,7 @@ def test_a_worker_node_killed_mid_sweep_its_job_runs_again_and_nothing_paid_is_l
         assert sum(1 for r in llm.requests if r.endpoint == "chat") == sum(first_requests.values())  # it paid nothing
         (folder2,) = (tmp_path / "rerun" / "multirun").glob("*/*")
         _, parent2, runs2 = _sweep_runs(services["mlflow_uri"], folder2)
-        assert parent2.info.status == "FINISHED" and len(runs2) == 8
+        assert parent2.info.status == "FINISHED" and len(runs2) == JOBS
     cluster.add_worker()  # the cluster as the other tests expect it
 
 
