@@ -219,3 +219,33 @@ def test_repair_a_move_that_jumps_anywhere_served_by_a_real_server(tmp_path: Pat
 
     assert pd.read_csv(run_dir / "semantic_check.csv")["agree"].all()
     assert pd.read_csv(run_dir / "execution.csv")["success"].all()
+
+
+COUNT_COMPOSITIONS = """
+import atexit, sys
+from hydra._internal.config_loader_impl import ConfigLoaderImpl
+calls = []
+load = ConfigLoaderImpl.load_configuration
+ConfigLoaderImpl.load_configuration = lambda self, *a, **k: calls.append(1) or load(self, *a, **k)
+atexit.register(lambda: print(f"compositions: {len(calls)}"))
+sys.argv = ["grail", *sys.argv[1:]]
+from grail.cli import main
+main()
+"""
+
+
+def test_a_single_run_composes_its_config_once_and_exits_cleanly(warm_outputs: Path) -> None:
+    """What the README says of a single run: one composition serves the check and the run (Hydra's own
+    main composed it twice more), and the quick exit still runs the exit handlers (this one prints)."""
+    import subprocess
+    import sys
+
+    result = subprocess.run([sys.executable, "-c", COUNT_COMPOSITIONS, f"paths.outputs={warm_outputs}", "progress=false",
+                             "experiment=symbols_only", "symbols.candidates.policy=sample"],
+                            cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert result.stdout.strip().splitlines()[-1] == "compositions: 1"
+    assert "GRAIL run finished" in result.stdout and "MLflow: sqlite:///" in result.stdout
+    bad = subprocess.run([sys.executable, "-c", COUNT_COMPOSITIONS, f"paths.outputs={warm_outputs}", "transform.k=-1"],
+                         cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert bad.returncode == 2 and bad.stderr.strip().splitlines()[-1] == "grail: error: transform.k=-1.0: must be > 0"
