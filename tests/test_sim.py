@@ -66,6 +66,17 @@ def steady(table: pd.DataFrame) -> pd.DataFrame:
 # -- the default sequence -------------------------------------------------------------------
 
 
+def test_physics_at_60_hz_drives_as_240_hz_does(actuation: ActuationSequence, clean_table: pd.DataFrame) -> None:
+    """The default 60 Hz (3 physics steps per 20 Hz sample) against 4x the steps: the commanded
+    velocities agree within a sixth of the default sensor noise (0.02), the poses within millimetres."""
+    fine = PyBulletSimulator(noise_std=0.0, progress=False, physics_hz=240).run(actuation)
+    assert PyBulletSimulator().physics_hz == 60
+    for column in ("u", "wz"):
+        assert np.abs(fine[column] - clean_table[column]).max() < 0.02 / 6, column
+    for column in ("x", "y"):
+        assert np.abs(fine[column] - clean_table[column]).max() < 0.005, column
+
+
 def test_default_sequence_is_75_s_with_the_paper_mix(actuation: ActuationSequence) -> None:
     assert actuation.total_duration_s == pytest.approx(75.0)
     shares = {a: s / actuation.total_duration_s for a, s in actuation.time_per_action().items()}
