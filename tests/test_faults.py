@@ -39,8 +39,9 @@ def key(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv(API_KEY_ENV, DRILL_KEY)
 
 
-def _client(server: FaultServer, cache_dir: Path) -> LLMClient:
-    return LLMClient("openai/local-model", api_base=server.url, api_key_env=API_KEY_ENV, timeout_s=2.0,
+def _client(server: FaultServer, cache_dir: Path, timeout_s: float = 2.0) -> LLMClient:
+    """timeout_s: below the server's slow_s=3.0, so a "slow" fault is a timeout."""
+    return LLMClient("openai/local-model", api_base=server.url, api_key_env=API_KEY_ENV, timeout_s=timeout_s,
                      max_retries=2, backoff_s=0.05, cache_dir=str(cache_dir), progress=False,
                      embedding_model="openai/hash-embed")
 
@@ -78,7 +79,7 @@ def test_a_fault_for_good_fails_in_one_line_naming_provider_and_cause(fault: str
 def test_embeddings_endpoint_recovers_from_a_503(tmp_path: Path, key: None) -> None:
     texts = ["move forward", "turn left", "move forward"]
     with FaultServer(FaultPlan(embedding_first_attempts=("503",))) as server:
-        vectors = _client(server, tmp_path).embed(texts)
+        vectors = _client(server, tmp_path, timeout_s=30.0).embed(texts)  # no slow fault: a loaded machine is no timeout
         assert server.count("embeddings") == 2
     assert vectors.shape == (3, 256)
     assert np.allclose(np.linalg.norm(vectors, axis=1), 1.0)
