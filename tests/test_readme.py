@@ -18,6 +18,7 @@ import importlib.util
 import os
 import re
 import shlex
+import shutil
 import subprocess
 import sys
 from collections.abc import Callable, Iterator
@@ -36,6 +37,7 @@ MODULES = {"grail": "grail", "grail-compare": "grail.compare", "grail-analyze": 
 ECHO_EXIT = '; echo "exit $?"'
 FOUR_SYMBOLS = ("[0] 'stand still'", "[1] 'move forward'", "[2] 'turn left'", "[3] 'turn right'")
 STORE = "llm.cache_dir=<store>"  # stands for the response store the make-run example filled
+WARM = "llm.cache_dir=<warm store>"  # stands for a copy of the session's warm store (tests/conftest.py)
 
 # Why each speed override leaves the example's point alone.
 SPEED = {
@@ -52,6 +54,9 @@ SPEED = {
                                 "grail-compare's table are the same machinery",
     STORE: "the prompts an earlier example asked are answered from its response store, not asked again; "
            "examples whose settings change the answers (a planted mistake, another log) ask their own",
+    WARM: "25 phrases a cluster ask prompts the make-run example never asks (it labels all 1,500); they are "
+          "answered from a copy of the warm store, made once per test session by a default run with "
+          "symbols.candidates.policy=sample (tests/conftest.py warm_store)",
 }
 FULL = ("task.n=3", "execution.mazes=1", "tracking.enabled=false")
 
@@ -186,7 +191,7 @@ EXAMPLES: dict[str, Example] = {
                           "outputs in a temporary folder, on a fresh response store; progress bars (timings) off"),
     "make test": Example("make", why="the suite itself: running it inside a test would recurse"),
     "cd ~/somewhere && grail experiment=symbols_only symbols.candidates.policy=sample": Example(
-        "run", extra=(*NO_TRACKING, STORE), elsewhere=True, expect=FOUR_SYMBOLS, check=check_symbols_only,
+        "run", extra=(*NO_TRACKING, WARM), elsewhere=True, expect=FOUR_SYMBOLS, check=check_symbols_only,
         why="from a temporary folder outside the checkout (tests/test_packaging.py does it from an installed wheel)"),
     'grail transform.k=-1; echo "exit $?"': Example("refused", exit=2),
     "grail simulator=nosuch": Example("refused", exit=2),
@@ -194,7 +199,7 @@ EXAMPLES: dict[str, Example] = {
     "grail transform=identity": Example("run", extra=("experiment=symbols_only", *NO_TRACKING, STORE),
                                         expect=("clusters: 3", "(raw data: 3 clusters, 0% noise)"),
                                         check=check_identity),
-    "grail symbols.candidates.policy=sample": Example("run", extra=("experiment=symbols_only", *NO_TRACKING, STORE),
+    "grail symbols.candidates.policy=sample": Example("run", extra=("experiment=symbols_only", *NO_TRACKING, WARM),
                                                       expect=FOUR_SYMBOLS, check=check_sample),
     "grail symbols/vsma=embedding": Example("run", extra=("experiment=symbols_only", *NO_TRACKING, STORE),
                                             expect=FOUR_SYMBOLS),
@@ -362,7 +367,7 @@ def user_env(extra: tuple[tuple[str, str], ...] = ()) -> dict[str, str]:
     return {**env, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg", **dict(extra)}
 
 
-def argv(command: str, example: Example, outputs: Path, store: Path | None) -> list[str]:
+def argv(command: str, example: Example, outputs: Path, store: Path | None, warm: Path | None = None) -> list[str]:
     for old, new in example.replace:
         assert old in command, (command, old)
         command = command.replace(old, new)
@@ -372,7 +377,7 @@ def argv(command: str, example: Example, outputs: Path, store: Path | None) -> l
         return ["make", "-n", *words]
     flags = [w for w in words if w == "-m"]
     overrides = [w for w in words if w != "-m"]
-    extra = [e.replace("<store>", str(store)) for e in example.extra]
+    extra = [e.replace("<store>", str(store)).replace("<warm store>", str(warm)) for e in example.extra]
     assert all(e in SPEED or e.startswith("llm.cache_dir=") for e in example.extra), example.extra
     keys = {o.split("=")[0] for o in overrides}
     assert not keys & {e.split("=")[0] for e in extra}, f"{command}: an override would be given twice"
@@ -384,11 +389,11 @@ def argv(command: str, example: Example, outputs: Path, store: Path | None) -> l
 
 
 def run_command(command: str, example: Example, workdir: Path, store: Path | None = None,
-                outputs: Path | None = None) -> Done:
+                outputs: Path | None = None, warm: Path | None = None) -> Done:
     workdir.mkdir(parents=True, exist_ok=True)
     outputs = outputs or workdir / "outputs"
     cwd = workdir if example.elsewhere else REPO
-    done = subprocess.run(argv(command, example, outputs, store), cwd=cwd, env=user_env(example.env),
+    done = subprocess.run(argv(command, example, outputs, store, warm), cwd=cwd, env=user_env(example.env),
                           capture_output=True, text=True, timeout=600)
     return Done(done.returncode, done.stdout, done.stderr, outputs, cwd)
 
@@ -453,7 +458,7 @@ def run_commands() -> list[str]:
 
 
 @pytest.fixture(scope="module")
-def ran(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Future]]:
+def ran(tmp_path_factory: pytest.TempPathFactory, warm_store: Path) -> Iterator[dict[str, Future]]:
     """Every ``run`` example through a pool of two: the make-run example first, on a fresh store."""
     root = tmp_path_factory.mktemp("readme")
     store = root / "0" / "outputs" / "llm_cache"  # the make-run example's store (llm.cache_dir's default)
@@ -466,7 +471,10 @@ def ran(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Future]]
             futures[MAKE_RUN].result()  # its store is filled
         if example.reads:
             outputs = futures[example.reads].result().outputs
-        return run_command(command, example, root / str(number), store, outputs)
+        warm = root / str(number) / "warm_store" if WARM in example.extra else None
+        if warm is not None:
+            shutil.copytree(warm_store, warm)
+        return run_command(command, example, root / str(number), store, outputs, warm)
 
     commands = run_commands()
     # the make-run example first; then those that need no other example's results, so the pool is busy
