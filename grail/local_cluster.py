@@ -212,8 +212,14 @@ class RayCluster:
         signal_session(self.nodes[-1].pid, signal.SIGKILL)
         self.nodes[-1].wait(timeout=30)
 
-    def stop(self) -> None:
+    def stop(self, grace_s: float = 10) -> None:
+        """SIGTERM every node at once, give them ``grace_s`` together, then SIGKILL what is left
+        (a node that a kill or a freeze left half-alive may never exit on SIGTERM)."""
+        for node in self.nodes:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(node.pid, signal.SIGTERM)
+        deadline = time.monotonic() + grace_s
         for node in reversed(self.nodes):
-            stop_group(node)
+            stop_group(node, grace_s=max(0.1, deadline - time.monotonic()))
             signal_session(node.pid, signal.SIGKILL)  # worker processes in groups of their own
         shutil.rmtree(self.temp, ignore_errors=True)

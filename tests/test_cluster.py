@@ -143,6 +143,19 @@ def _lease_holders(redis_url: str) -> collections.Counter:
     return collections.Counter(json.loads(r)["pid"] for r in records if r)
 
 
+def _recorded_running(mlflow_uri: str, pids: set[int]) -> bool:
+    """Whether one of these processes' MLflow runs is open (its MLflow child opens it beside the first
+    stages: a kill before that leaves no attempt to close)."""
+    from mlflow.tracking import MlflowClient
+
+    from grail.mlflow_record import PID_TAG
+
+    client = MlflowClient(mlflow_uri)
+    experiment = client.get_experiment_by_name("grail")
+    running = client.search_runs([experiment.experiment_id], "attributes.status = 'RUNNING'") if experiment else []
+    return any(run.data.tags.get(PID_TAG) in {str(pid) for pid in pids} for run in running)
+
+
 JOBS = 4  # two rounds on the two nodes: the kill lands in the second, after a job of the first has finished
 SEEDS = (f"seed={','.join(map(str, range(JOBS)))}",)  # each job asks prompts of its own
 
@@ -166,9 +179,12 @@ def test_a_worker_node_killed_mid_sweep_its_job_runs_again_and_nothing_paid_is_l
                 if sweep.poll() is not None:
                     raise AssertionError(f"the sweep ended before the kill:\n{log.read_text()[-3000:]}")
                 finished = list(outputs.glob(f"multirun/*/*/*/{JOB_RETURN_FILE}"))
-                return bool(finished) and bool(set(cluster.worker_tasks()) & set(_lease_holders(store)))
+                if not finished or not _recorded_running(services["mlflow_uri"], set(cluster.worker_tasks())):
+                    return False
+                return bool(set(cluster.worker_tasks()) & set(_lease_holders(store)))  # last: the freeze follows
 
-            wait_until(worker_job_asking, 1500, "a finished job and the worker node's job asking the LLM")
+            wait_until(worker_job_asking, 1500, "a finished job and the worker node's job asking the LLM, its MLflow "
+                       "run open")
             cluster.freeze_worker()  # what it holds now is what it was asking when it died
             killed = cluster.worker_tasks()
             in_flight = sum(n for pid, n in _lease_holders(store).items() if pid in killed)
