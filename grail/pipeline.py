@@ -19,7 +19,7 @@ from grail.config import build, validate
 from grail.report.drawer import FigureDrawer
 from grail.stages.base import RunContext, StageResult, check_order, enabled, load_stage
 from grail.timing import timed
-from grail.tracking import flatten
+from grail.tracking import flatten, hydra_sweep_job
 
 log = logging.getLogger(__name__)
 T = TypeVar("T")
@@ -115,7 +115,7 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
             tracker.end("FAILED")
         raise
     finally:
-        ctx.figures.close()
+        ctx.figures.close(keep=hydra_sweep_job() is not None)  # a sweep job's process may run the next job
     return result
 
 

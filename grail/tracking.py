@@ -116,16 +116,21 @@ class MLflowTracker:
         if self._worker is not None:
             self._worker.send("log_artifacts", folder=str(Path(folder).resolve()))
 
-    def end(self, status: str = "FINISHED") -> None:
-        """Close the run with ``status`` and wait until the MLflow process has done everything and exited."""
-        self._finish("end", status=status)
+    def end(self, status: str = "FINISHED", keep_process: bool | None = None) -> None:
+        """Close the run with ``status`` and wait until the MLflow process has done everything.
 
-    def _finish(self, command: str, **args: Any) -> None:
+        The process then exits, or, inside a multirun job (``keep_process`` None: asked of Hydra),
+        stays for this process's next run (:func:`_take_idle_child`): a sweep's jobs run in turn
+        in one process pay mlflow's import and the store's opening once."""
+        self._finish("end", keep_process, status=status)
+
+    def _finish(self, command: str, keep_process: bool | None, **args: Any) -> None:
         if self._worker is not None:
+            keep = hydra_sweep_job() is not None if keep_process is None else keep_process
             try:
-                self._worker.send(command, **args)
+                self._worker.send(command, stay=keep, **args)
             finally:  # an error raised by the send still waits for the child: no orphan
-                self._worker.close()
+                self._worker.close(keep=keep, until=command)
 
     @property
     def run_id(self) -> str | None:
@@ -170,7 +175,7 @@ class MLflowTracker:
         self._open("start", run_name=self.run_name, params=dict(params), pid=os.getpid(),
                    tags={SWEEP_TAG: str(sweep_dir), ROLE_TAG: "sweep"}, entry=sys.argv[0] if sys.argv else "")
         run_id = self.run_id
-        self._finish("leave")  # the run stays open for end_sweep; its pid tag is this process
+        self._finish("leave", True)  # the run stays open for end_sweep; its process serves the jobs run here
         sweep_dir.mkdir(parents=True, exist_ok=True)
         record = {"run_id": run_id, "tracking_uri": self.tracking_uri, "experiment": self.experiment,
                   "swept_keys": list(swept_keys)}
@@ -202,7 +207,7 @@ class MLflowTracker:
                     self._worker.send("log_artifact", path=str(path.resolve()))
             status = "FINISHED" if jobs and len(finished) == len(jobs) else "FAILED"
         finally:
-            self.end(status)
+            self.end(status, keep_process=False)
 
     def _job_tags(self) -> dict[str, str]:
         """Sweep tags and the parent link of a multirun job (empty outside a multirun); an unnamed
@@ -232,7 +237,7 @@ class TrackingProcess:
 
     def __init__(self, tracking_uri: str) -> None:
         self.tracking_uri = tracking_uri
-        self.proc, self._stderr = _take_early_child() or _start_child()  # stderr: the child's last words
+        self.proc, self._stderr = _take_idle_child() or _start_child()  # stderr: the child's last words
         self.answers: dict[str, dict] = {}  # command -> its last answer
         self._buffer = b""
         self._error: GrailError | None = None
@@ -263,8 +268,16 @@ class TrackingProcess:
         answer = self.answers.get(command, {})
         return answer if answer.get("ok") else {}
 
-    def close(self) -> None:
-        """Wait for every answer and for the child to exit (it exits after ``end``/``leave``)."""
+    def close(self, keep: bool = False, until: str = "end") -> None:
+        """Wait for every answer and for the child to exit (it exits after ``end``/``leave``); with
+        ``keep`` (the child was told to stay), wait for the answer to ``until`` and leave the child,
+        healthy and idle, to this process's next run."""
+        if keep and not self._gone:
+            self.poll(until=until)
+            if self._error is None and self.answers.get(until, {}).get("ok") and not self._buffer:
+                _IDLE.append((self.proc, self._stderr))
+                self._gone = True  # this end is done with it
+                return
         try:
             assert self.proc.stdin is not None
             if not self.proc.stdin.closed:
@@ -322,7 +335,7 @@ class TrackingProcess:
 # --------------------------------------------------------------------------------- sweeps
 
 
-_EARLY: list[tuple[subprocess.Popen, IO[bytes]]] = []  # at most one MLflow process started before its run
+_IDLE: list[tuple[subprocess.Popen, IO[bytes]]] = []  # MLflow processes waiting for this process's next run
 
 
 def _start_child() -> tuple[subprocess.Popen, IO[bytes]]:
@@ -334,22 +347,23 @@ def start_child_early() -> None:
     """Start the MLflow process of the run this process is about to make: it imports mlflow (~2 s of
     CPU) on the other core while the run starts up, and the run's tracker takes it over. A run that
     stops before it tracks anything calls :func:`drop_early_child` (the child also ends with this process)."""
-    if not _EARLY:
-        _EARLY.append(_start_child())
+    if not _IDLE:
+        _IDLE.append(_start_child())
 
 
 def drop_early_child() -> None:
-    """Stop an MLflow process started early that no run took over."""
-    while _EARLY:
-        proc, stderr = _EARLY.pop()
+    """Stop an MLflow process started early (or kept by a run) that no run took over."""
+    while _IDLE:
+        proc, stderr = _IDLE.pop()
         proc.kill()
         proc.wait()
         stderr.close()
 
 
-def _take_early_child() -> tuple[subprocess.Popen, IO[bytes]] | None:
-    while _EARLY:
-        proc, stderr = _EARLY.pop()
+def _take_idle_child() -> tuple[subprocess.Popen, IO[bytes]] | None:
+    """An MLflow process started early, or kept by this process's last run (a multirun job), if alive."""
+    while _IDLE:
+        proc, stderr = _IDLE.pop()
         if proc.poll() is None:
             return proc, stderr
         stderr.close()  # it died before it was needed: a fresh one is started

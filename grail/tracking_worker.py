@@ -9,7 +9,9 @@ Warnings of its loggers travel the same way (``{"log": level, "name": ..., "mess
 land in the run's log (MLflow's own logger writes to this process's stderr, which the parent keeps
 for the one line it prints if this process dies). It ends after the ``end`` line, or after
 ``leave``, which keeps the run open for another process (a sweep's parent run is opened by one
-tracker and closed by another).
+tracker and closed by another); with ``"stay": true`` it waits for the next run of the same parent
+instead (the jobs of a sweep that one process runs in turn: basic and Optuna launchers, a joblib or
+Ray worker), its stores still open.
 
 Its parent is the run: the run's tags name the parent's pid (``grail.pid``), so a run whose
 process died is closed as KILLED by the next run. When the parent dies (``kill -9``: its stdin
@@ -239,7 +241,11 @@ def serve(commands: queue.Queue, replies: _Replies, parent: int, parent_gone: th
     """Run the commands in order and answer each; close the open run as KILLED when the parent goes.
 
     A run being opened when the parent dies is opened in full, then closed KILLED: it is never
-    left RUNNING. A run not yet begun when the parent is known dead is not opened at all."""
+    left RUNNING. A run not yet begun when the parent is known dead is not opened at all. After
+    ``end``/``leave`` with ``"stay": true`` (a multirun job whose process may run another job) this
+    process waits for the next run, its stores still open: a sweep pays mlflow's import and the
+    store's opening once per job process, not once per job."""
+    stores: dict[tuple[str, str], MLflowStore] = {}
     store: MLflowStore | None = None
     while True:
         try:
@@ -257,13 +263,18 @@ def serve(commands: queue.Queue, replies: _Replies, parent: int, parent_gone: th
         if op in ("start", "attach") and parent_gone.is_set():
             return  # the parent died before its run was opened: there is nothing to record or close
         if op in ("start", "attach"):
-            store = MLflowStore(command["tracking_uri"], command["experiment"])
+            key = (command["tracking_uri"], command["experiment"])
+            store = stores.setdefault(key, MLflowStore(*key))
+            store.run_id = None
         try:
             replies.send({"op": op, "ok": True, **_do(op, command, store)})
         except Exception as exc:  # noqa: BLE001  # every failure goes back to the run as one line
             replies.send({"op": op, **error_reply(exc, op, store.tracking_uri if store is not None else "")})
         if op in ("end", "leave"):
-            return
+            if not command.get("stay"):
+                return
+            if store is not None:
+                store.run_id = None  # closed (or left to the process that opened it): not this process's to close
 
 
 def _do(op: str, args: dict, store: MLflowStore | None) -> dict:
@@ -304,14 +315,15 @@ def error_reply(exc: BaseException, op: str, uri: str) -> dict:
 
 def _read_commands(commands: queue.Queue, parent_gone: threading.Event) -> None:
     """Queue each stdin line; at EOF a ``None`` command after the rest, and, when the parent closed
-    the pipe without ``end`` (it died), say that it is gone."""
+    the pipe with a run open (no ``end`` after its last ``start``: it died), say that it is gone."""
     ended = False
     for line in sys.stdin:
         try:
             command = json.loads(line)
         except ValueError:  # half a line: the parent was killed while writing it
+            ended = False
             break
-        ended = ended or command.get("op") in ("end", "leave")
+        ended = command.get("op") in ("end", "leave")
         commands.put(command)
     if not ended:
         parent_gone.set()

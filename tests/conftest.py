@@ -155,3 +155,41 @@ def on_warm_store(warm_store: Path, outputs: Path) -> Path:
 def warm_outputs(outputs: Path, warm_store: Path) -> Path:
     """The test's outputs folder, on a copy of the warm store."""
     return on_warm_store(warm_store, outputs)
+
+
+# --- sweeps: what one multirun leaves -------------------------------------------------------------
+
+def sweep_folder(outputs: Path) -> Path:
+    """The one sweep folder under ``outputs``."""
+    (folder,) = [p for p in (outputs / "multirun").glob("*/*") if p.is_dir()]
+    return folder
+
+
+def sweep_runs(outputs: Path) -> tuple:
+    """(parent run, child runs sorted by job number) from the sweep's MLflow store."""
+    from mlflow.tracking import MlflowClient
+
+    from grail.tracking import ROLE_TAG
+
+    client = MlflowClient(f"sqlite:///{outputs}/mlflow.db")
+    runs = client.search_runs([client.get_experiment_by_name("grail").experiment_id])
+    (parent,) = [r for r in runs if r.data.tags.get(ROLE_TAG) == "sweep"]
+    children = sorted((r for r in runs if r is not parent), key=lambda r: int(r.data.tags["grail.sweep_job"]))
+    return parent, children
+
+
+def check_sweep_record(outputs: Path, jobs: int) -> tuple:
+    """(sweep folder, parent run, job runs) of the one sweep under ``outputs``, checked: one MLflow parent run
+    FINISHED with a child run per job, each job's folder under the sweep folder with its symbols."""
+    from grail.tracking import PARENT_TAG, SWEEP_TAG
+
+    sweep = sweep_folder(outputs)
+    parent, children = sweep_runs(outputs)
+    assert len(children) == jobs
+    assert parent.data.tags[SWEEP_TAG] == str(sweep) and parent.info.status == "FINISHED"
+    assert parent.data.metrics["jobs"] == jobs and parent.data.metrics["jobs_finished"] == jobs
+    for number, child in enumerate(children):
+        assert child.data.tags[PARENT_TAG] == parent.info.run_id and child.data.tags[SWEEP_TAG] == str(sweep)
+        assert child.data.tags["run_dir"] == str(sweep / str(number)) and child.info.status == "FINISHED"
+        assert (sweep / str(number) / "symbols.json").is_file()
+    return sweep, parent, children

@@ -1,4 +1,7 @@
-"""End to end through the Hydra app, as a user runs it: four grounded symbols, logged to MLflow."""
+"""End to end through the Hydra app, as a user runs it: four grounded symbols, logged to MLflow.
+
+The README's own examples of the identity transform's failure, the arity repair and the generalized
+planner's debugging run, with what they must show checked, in tests/test_readme.py (one run each)."""
 
 from __future__ import annotations
 
@@ -104,19 +107,6 @@ def test_warm_rerun_makes_no_provider_call(default_run: tuple[Path, Path, str]) 
     assert json.loads((second_dir / "symbols.json").read_text()) == first
 
 
-def test_identity_transform_shows_the_papers_failure(tmp_path: Path) -> None:
-    outputs = tmp_path / "outputs"
-    result = run_grail("transform=identity", "tracking.enabled=false", "experiment=symbols_only", *SAMPLE,
-                       outputs=outputs)
-    assert result.returncode == 0, result.stderr[-3000:]
-    (run_dir,) = _run_dirs(outputs)
-    assert (run_dir / "fig3bd_clustering.png").is_file()
-    clusters = __import__("pandas").read_csv(run_dir / "clusters.csv")
-    noise = (clusters["cluster"] < 0).mean()
-    n = clusters.loc[clusters["cluster"] >= 0, "cluster"].nunique()
-    assert noise > 0.5 or n != 4, (noise, n)
-
-
 def test_domain_validated_on_25_mazes_and_driven(default_run: tuple[Path, Path, str]) -> None:
     outputs, run_dir, stdout = default_run
     import pandas as pd
@@ -142,18 +132,6 @@ def test_domain_validated_on_25_mazes_and_driven(default_run: tuple[Path, Path, 
     assert "domain.pddl" in {a.path for a in client.list_artifacts(run.info.run_id)}
 
 
-def test_repair_loop_fixes_a_broken_first_domain(tmp_path: Path) -> None:
-    outputs = tmp_path / "outputs"
-    result = run_grail("llm.offline.domain_mistake=arity", "execution.enabled=false", "tracking.enabled=false", *SAMPLE,
-                       "task.n=3", outputs=outputs)
-    assert result.returncode == 0, result.stderr[-3000:]
-    (run_dir,) = _run_dirs(outputs)
-    attempts = run_dir / "domain_attempts"
-    assert "arity 3 used with 2 arguments" in (attempts / "round0_errors.txt").read_text()
-    assert (attempts / "round1_domain.pddl").read_text() == (run_dir / "domain.pddl").read_text()
-    assert "accepted after 1 repair round(s)" in result.stdout
-
-
 def test_no_valid_domain_stops_with_the_last_error(tmp_path: Path) -> None:
     outputs = tmp_path / "outputs"
     result = run_grail("llm.offline.domain_mistake=paren", "domain.max_repairs=0", "execution.enabled=false",
@@ -163,25 +141,6 @@ def test_no_valid_domain_stops_with_the_last_error(tmp_path: Path) -> None:
     assert len(lines) == 1 and "no valid domain after 0 repair round(s)" in lines[0] and "does not parse" in lines[0]
     (run_dir,) = _run_dirs(outputs)
     assert (run_dir / "domain_attempts" / "round0_reply.txt").is_file()  # every attempt is kept
-
-
-def test_generalized_planner_is_debugged_from_the_feedback(tmp_path: Path) -> None:
-    outputs = tmp_path / "outputs"
-    result = run_grail("planner=generalized", "llm.offline.genplan_mistake=goal", "planner.max_debug=2",
-                       "analysis.enabled=false", "execution.mazes=1", "tracking.enabled=false", *SAMPLE, outputs=outputs)
-    assert result.returncode == 0, result.stderr[-3000:]
-    (run_dir,) = _run_dirs(outputs)
-    summary = json.loads((run_dir / "genplan" / "summary.json").read_text())
-    assert summary["categories_fed_back"] == ["goal_not_reached"]
-    assert "Failure category: goal not reached." in (run_dir / "genplan" / "round0_feedback.txt").read_text()
-    assert "Changed: rewrote extract_plan" in (run_dir / "genplan" / "round1_reply.txt").read_text()
-    import pandas as pd
-
-    evaluation = pd.read_csv(run_dir / "plans.csv")  # the generalized planner's plans, with Fast Downward's lengths
-    assert len(evaluation) == 25 and evaluation["valid"].all()
-    assert (evaluation["plan_length"] >= evaluation["optimal_length"]).all()
-    assert "25/25 solved by generalized planner with validated plans" in result.stdout
-    assert "accepted after 1 debug round(s)" in result.stdout
 
 
 def test_repair_a_move_that_jumps_anywhere_served_by_a_real_server(tmp_path: Path) -> None:

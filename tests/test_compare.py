@@ -127,29 +127,13 @@ def _wait_healthy(uri: str, proc: subprocess.Popen, log: Path, what: str) -> Non
 
 @pytest.fixture(scope="module")
 def mlflow_server(tmp_path_factory: pytest.TempPathFactory):
-    """``mlflow server`` on loopback with its own SQLite backend and artifact root; yields (uri, root)."""
+    """``mlflow server`` on loopback with its own SQLite backend and artifact root (the cluster tests'
+    server, :func:`grail.local_cluster.mlflow_server`); yields (uri, root)."""
+    from grail.local_cluster import mlflow_server as serve
+
     root = tmp_path_factory.mktemp("mlflow_server")
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        port = probe.getsockname()[1]
-    mlflow = Path(sys.executable).with_name("mlflow")
-    log = (root / "server.log").open("w")
-    proc = subprocess.Popen([str(mlflow), "server", "--host", "127.0.0.1", "--port", str(port), "--workers", "1",
-                             "--backend-store-uri", f"sqlite:///{root}/backend.db",
-                             "--artifacts-destination", str(root / "artifacts")],
-                            env={**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}, stdout=log,
-                            stderr=subprocess.STDOUT, start_new_session=True)
-    uri = f"http://127.0.0.1:{port}"
-    try:
-        _wait_healthy(uri, proc, root / "server.log", "mlflow server")
+    with serve(root) as uri:
         yield uri, root
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)  # the server's own process group (it has workers)
-        log.close()
 
 
 @pytest.mark.slow

@@ -104,3 +104,22 @@ def test_a_failed_run_leaves_no_half_written_figure(tmp_path: Path) -> None:
     assert [p.name for p in tmp_path.iterdir() if p.name != "a.png"] == []
     if (tmp_path / "a.png").exists():
         assert (tmp_path / "a.png").read_bytes()[:8] == PNG_MAGIC
+
+
+def test_a_kept_figure_process_draws_the_next_runs_figures(tmp_path: Path) -> None:
+    """A sweep job's drawer keeps its process for the next job of the same process (matplotlib imported once)."""
+    first = FigureDrawer(background=True)
+    first.draw(figures.trajectory_figure, _table(), ["u", "wz"], path=tmp_path / "job0.png")
+    first.finish()
+    worker = first.child_pid
+    first.close(keep=True)
+    second = FigureDrawer(background=True)
+    try:
+        second.draw(figures.trajectory_figure, _table(), ["u"], path=tmp_path / "job1.png")
+        second.finish()
+        assert second.child_pid == worker
+    finally:
+        second.close()
+    assert (tmp_path / "job0.png").read_bytes().startswith(PNG_MAGIC)
+    assert (tmp_path / "job1.png").read_bytes().startswith(PNG_MAGIC)
+    assert not Path(f"/proc/{worker}").exists()  # the last drawer closed it (and reaped it)

@@ -15,6 +15,7 @@ fresh response store, and the examples that send its prompts again read them fro
 from __future__ import annotations
 
 import importlib.util
+import json
 import os
 import re
 import shlex
@@ -28,8 +29,9 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+import yaml
 
-from conftest import REPO
+from conftest import REPO, check_sweep_record
 
 README = REPO / "README.md"
 COMMAND = re.compile(r"^(?:\$ )?(?:cd \S+ && )?(?:grail|grail-compare|grail-analyze|make)(?: |$)")
@@ -47,7 +49,8 @@ SPEED = {
     "symbols.candidates.policy=sample": "25 phrases per cluster instead of one per observation, which the README "
                                         "says gives the same four symbols (its own example checks that)",
     "tracking.enabled=false": "no MLflow record (tests/test_tracking.py checks it); kept where the example is "
-                              "about MLflow (the Optuna sweep that grail-compare reads)",
+                              "about MLflow (the Optuna sweep that grail-compare reads) and for the submitit sweep, "
+                              "whose record is checked here (tests/test_sweeps.py checks the other launchers')",
     "experiment=symbols_only": "stop after the grounded symbols, where the example's point is (clusters, "
                                "candidates, VSMA); the mistake examples run the whole pipeline",
     "hydra.sweeper.n_trials=2": "2 Optuna trials instead of 24: the sweep, its MLflow parent run and "
@@ -124,7 +127,26 @@ def check_make_run(done: Done) -> None:
 
 
 def check_genplan_folder(done: Done) -> None:
-    assert any((done.run_folder() / "genplan").iterdir())  # the dialogue, every program, results, feedback
+    """The planted mistake is debugged from the feedback; the dialogue and every program are kept."""
+    folder = done.run_folder()
+    assert any((folder / "genplan").iterdir())  # the dialogue, every program, results, feedback
+    summary = json.loads((folder / "genplan" / "summary.json").read_text())
+    assert summary["categories_fed_back"] == ["goal_not_reached"]
+    assert "Failure category: goal not reached." in (folder / "genplan" / "round0_feedback.txt").read_text()
+    assert "Changed: rewrote extract_plan" in (folder / "genplan" / "round1_reply.txt").read_text()
+    evaluation = pd.read_csv(folder / "plans.csv")  # the generalized planner's plans, with Fast Downward's lengths
+    assert len(evaluation) == 3 and evaluation["valid"].all()
+    assert (evaluation["plan_length"] >= evaluation["optimal_length"]).all()
+    assert "3/3 solved by generalized planner with validated plans" in done.stdout
+    assert "accepted after 1 debug round(s)" in done.stdout
+
+
+def check_arity_repair(done: Done) -> None:
+    """The feedback names the planted arity mistake and the repaired domain is the one accepted."""
+    folder = done.run_folder()
+    attempts = folder / "domain_attempts"
+    assert "arity 3 used with 2 arguments" in (attempts / "round0_errors.txt").read_text()
+    assert (attempts / "round1_domain.pddl").read_text() == (folder / "domain.pddl").read_text()
 
 
 def check_symbols_only(done: Done) -> None:
@@ -140,6 +162,10 @@ def check_sample(done: Done) -> None:
 def check_identity(done: Done) -> None:
     (ari,) = re.findall(r"ARI vs commanded actions: ([0-9.]+)", done.stdout)
     assert round(float(ari), 2) == 0.66  # the README: 3 clusters, ARI 0.66
+    folder = done.run_folder()
+    assert (folder / "fig3bd_clustering.png").is_file()
+    clusters = pd.read_csv(folder / "clusters.csv")
+    assert clusters.loc[clusters["cluster"] >= 0, "cluster"].nunique() == 3  # moving forward merged with standing still
 
 
 def check_jobs(count: int) -> Callable[[Done], None]:
@@ -151,8 +177,29 @@ def check_jobs(count: int) -> Callable[[Done], None]:
 
 
 def check_optuna(done: Done) -> None:
+    """The search's result, and the sweep's MLflow record: a parent run with the search result, a child per trial."""
+    from mlflow.tracking import MlflowClient
+
+    from grail.tracking import PARENT_FILE
+
     check_jobs(2)(done)
-    assert list(done.outputs.glob("multirun/*/*/optimization_results.yaml"))  # the best parameters
+    sweep, parent, children = check_sweep_record(done.outputs, 2)
+    best = yaml.safe_load((sweep / "optimization_results.yaml").read_text())  # the best parameters
+    assert set(best["best_params"]) == {"transform.k", "clustering.min_cluster_size"}
+    dbcv = [c.data.metrics["dbcv"] for c in children]
+    assert best["best_value"] == pytest.approx(max(dbcv))  # the app returned dbcv to the sweeper
+    assert parent.data.metrics["dbcv_max"] == pytest.approx(max(dbcv))
+    logged = {a.path for a in MlflowClient(f"sqlite:///{done.outputs}/mlflow.db").list_artifacts(parent.info.run_id)}
+    assert {"optimization_results.yaml", PARENT_FILE} <= logged  # the search result, on the parent run
+
+
+def check_submitit(done: Done) -> None:
+    """Each job a submitit job, its folder and its submitit log under the sweep folder, one MLflow parent run."""
+    check_jobs(2)(done)
+    sweep, parent, children = check_sweep_record(done.outputs, 2)
+    assert parent.data.params["launcher"].endswith("LocalLauncher")
+    assert list((sweep / ".submitit").glob("*/*_log.out"))  # submitit's own job logs, inside the sweep folder
+    assert [c.data.params["transform.k"] for c in children] == ["3.0", "10.0"]
 
 
 def check_compare(done: Done) -> None:
@@ -196,14 +243,16 @@ EXAMPLES: dict[str, Example] = {
     'grail transform.k=-1; echo "exit $?"': Example("refused", exit=2),
     "grail simulator=nosuch": Example("refused", exit=2),
     "grail transform.kk=3": Example("refused", exit=2),
-    "grail transform=identity": Example("run", extra=("experiment=symbols_only", *NO_TRACKING, STORE),
+    "grail transform=identity": Example("run", extra=("experiment=symbols_only", "symbols.candidates.policy=sample",
+                                                      *NO_TRACKING, STORE),
                                         expect=("clusters: 3", "(raw data: 3 clusters, 0% noise)"),
                                         check=check_identity),
     "grail symbols.candidates.policy=sample": Example("run", extra=("experiment=symbols_only", *NO_TRACKING, WARM),
                                                       expect=FOUR_SYMBOLS, check=check_sample),
     "grail symbols/vsma=embedding": Example("run", extra=("experiment=symbols_only", *NO_TRACKING, STORE),
                                             expect=FOUR_SYMBOLS),
-    ARITY: Example("run", extra=(*FULL, "symbols.candidates.policy=sample"), expect=(REPAIRED_ONCE,)),
+    ARITY: Example("run", extra=(*FULL, "symbols.candidates.policy=sample"), expect=(REPAIRED_ONCE,),
+                   check=check_arity_repair),
     "grail llm.offline.domain_mistake=arity ...": Example("same", same_as=ARITY),
     "make repairs": Example("make", why="25 feedback loops against a loopback server; tests/test_repairs.py checks "
                                         "every row of its table"),
@@ -244,7 +293,7 @@ EXAMPLES: dict[str, Example] = {
         expect=("grail: error: hydra/launcher=slurm: this machine is not a Slurm node (no srun on PATH)",),
         why="no Slurm here; hydra-submitit-launcher runs the same jobs in the submitit_local example"),
     "grail -m hydra/launcher=submitit_local transform.k=3,10 experiment=symbols_only": Example(
-        "run", extra=(*NO_TRACKING, STORE), check=check_jobs(2)),
+        "run", extra=(STORE,), check=check_submitit),
     "grail -m hydra/launcher=ray_cluster hydra.launcher.ray.init.address=HEAD:PORT transform.k=1,3,10,30 ...":
         Example("refused", exit=2, replace=(("...", "experiment=symbols_only"),),
                 expect=("grail: error: hydra.launcher.ray.init.address=HEAD:PORT: not HOST:PORT with a port number",),

@@ -1,4 +1,5 @@
-"""Sweeps from the command line: Hydra multirun with the joblib, submitit and Optuna plugins.
+"""Sweeps from the command line: Hydra multirun with the basic and joblib launchers (the README's
+submitit and Optuna examples are run, and their records checked the same way, by tests/test_readme.py).
 
 Every sweep must become one MLflow parent run with a child run per job, and every job's run
 folder must stay under ``outputs/multirun/<date>/<time>/<job>``.
@@ -9,13 +10,13 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
-import yaml
-from conftest import REPO
+from conftest import REPO, check_sweep_record
 
-from grail.tracking import PARENT_FILE, PARENT_TAG, ROLE_TAG, SWEEP_TAG
 
 SMALL = ("experiment=symbols_only", "symbols.candidates.policy=sample")  # 20 LLM prompts a job, no planning
 
@@ -27,41 +28,13 @@ def _multirun(*overrides: str, outputs: Path) -> subprocess.CompletedProcess:
                            *overrides], cwd=REPO, env=env, capture_output=True, text=True, timeout=600)
 
 
-def _sweep_dir(outputs: Path) -> Path:
-    (folder,) = [p for p in (outputs / "multirun").glob("*/*") if p.is_dir()]
-    return folder
-
-
-def _runs(outputs: Path) -> tuple:
-    """(parent run, child runs sorted by job number) from the sweep's MLflow store."""
-    from mlflow.tracking import MlflowClient
-
-    client = MlflowClient(f"sqlite:///{outputs}/mlflow.db")
-    runs = client.search_runs([client.get_experiment_by_name("grail").experiment_id])
-    (parent,) = [r for r in runs if r.data.tags.get(ROLE_TAG) == "sweep"]
-    children = sorted((r for r in runs if r is not parent), key=lambda r: int(r.data.tags["grail.sweep_job"]))
-    return parent, children
-
-
-def _check_nesting(outputs: Path, jobs: int) -> tuple:
-    sweep = _sweep_dir(outputs)
-    parent, children = _runs(outputs)
-    assert len(children) == jobs
-    assert parent.data.tags[SWEEP_TAG] == str(sweep) and parent.info.status == "FINISHED"
-    assert parent.data.metrics["jobs"] == jobs and parent.data.metrics["jobs_finished"] == jobs
-    for number, child in enumerate(children):
-        assert child.data.tags[PARENT_TAG] == parent.info.run_id and child.data.tags[SWEEP_TAG] == str(sweep)
-        assert child.data.tags["run_dir"] == str(sweep / str(number)) and child.info.status == "FINISHED"
-        assert (sweep / str(number) / "symbols.json").is_file()
-    return sweep, parent, children
-
-
 @pytest.mark.slow
-def test_grid_in_parallel_with_joblib_is_one_parent_run_and_compares(outputs: Path) -> None:
+def test_grid_in_parallel_with_joblib_is_one_parent_run_and_compares(warm_outputs: Path) -> None:
+    outputs = warm_outputs  # the k=10 jobs' answers are in the warm store: the test is about the sweep's record
     result = _multirun("hydra/launcher=joblib", "hydra.launcher.n_jobs=2",
                        "transform.k=1,10", "clustering.min_cluster_size=10,30", outputs=outputs)
     assert result.returncode == 0, result.stderr[-3000:]
-    sweep, parent, children = _check_nesting(outputs, 4)
+    sweep, parent, children = check_sweep_record(outputs, 4)
     grid = {(c.data.params["transform.k"], c.data.params["clustering.min_cluster_size"]) for c in children}
     assert grid == {("1.0", "10"), ("1.0", "30"), ("10.0", "10"), ("10.0", "30")}
     assert parent.data.params["launcher"].endswith("JoblibLauncher")
@@ -83,32 +56,44 @@ def test_grid_in_parallel_with_joblib_is_one_parent_run_and_compares(outputs: Pa
     assert f"sweep summary ({sweep}; grail-compare --sweep latest):" in result.stdout
 
 
-@pytest.mark.slow
-def test_submitit_local_launcher_keeps_jobs_under_the_sweep_folder(warm_outputs: Path) -> None:
-    outputs = warm_outputs  # job 1 (transform.k=10) is the warm store's run: its answers are there, it asks none
-    result = _multirun("hydra/launcher=submitit_local", "transform.k=3,10", outputs=outputs)
-    assert result.returncode == 0, result.stderr[-3000:]
-    sweep, parent, children = _check_nesting(outputs, 2)
-    assert parent.data.params["launcher"].endswith("LocalLauncher")
-    assert list((sweep / ".submitit").glob("*/*_log.out"))  # submitit's own job logs, inside the sweep folder
-    assert [c.data.params["transform.k"] for c in children] == ["3.0", "10.0"]
+def _children_with(pid: int, marker: bytes) -> set[int]:
+    """The children of ``pid`` whose command line holds ``marker``."""
+    found = set()
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        try:
+            children = (task / "children").read_text().split()
+        except OSError:  # the thread (or the process) just ended
+            continue
+        for child in children:
+            try:
+                if marker in Path(f"/proc/{child}/cmdline").read_bytes():
+                    found.add(int(child))
+            except OSError:
+                pass
+    return found
 
 
 @pytest.mark.slow
-def test_optuna_searches_k_and_min_cluster_size_on_dbcv(outputs: Path) -> None:
-    result = _multirun("hydra/sweeper=symbols_dbcv", "hydra.sweeper.n_trials=2", "sweep_metric=dbcv",
-                       outputs=outputs)
-    assert result.returncode == 0, result.stderr[-3000:]
-    sweep, parent, children = _check_nesting(outputs, 2)
-    best = yaml.safe_load((sweep / "optimization_results.yaml").read_text())
-    assert set(best["best_params"]) == {"transform.k", "clustering.min_cluster_size"}
-    dbcv = [c.data.metrics["dbcv"] for c in children]
-    assert best["best_value"] == pytest.approx(max(dbcv))  # the app returned dbcv to the sweeper
-    assert parent.data.metrics["dbcv_max"] == pytest.approx(max(dbcv))
-    from mlflow.tracking import MlflowClient
-
-    logged = {a.path for a in MlflowClient(f"sqlite:///{outputs}/mlflow.db").list_artifacts(parent.info.run_id)}
-    assert {"optimization_results.yaml", PARENT_FILE} <= logged  # the search result, on the parent run
+def test_jobs_run_in_turn_by_one_process_share_one_mlflow_and_one_figure_process(warm_outputs: Path) -> None:
+    """The basic launcher runs the jobs in the sweep's own process: one MLflow process (opened for the
+    parent run) records every job and closes the sweep, one figure process draws every job's figures."""
+    env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
+    command = [sys.executable, "-m", "grail", "-m", f"paths.outputs={warm_outputs}", "progress=false", *SMALL,
+               "transform.k=3,10,30"]
+    proc = subprocess.Popen(command, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    seen: dict[bytes, set[int]] = {b"grail.tracking_worker": set(), b"grail.report.drawer": set()}
+    with ThreadPoolExecutor(1) as pool:
+        output = pool.submit(proc.communicate, timeout=600)
+        while proc.poll() is None:  # each of these processes lives for seconds: a sample every 50 ms sees each
+            for marker, pids in seen.items():
+                pids |= _children_with(proc.pid, marker)
+            time.sleep(0.05)
+        stdout, stderr = output.result()
+    assert proc.returncode == 0, stderr[-3000:]
+    sweep, parent, children = check_sweep_record(warm_outputs, 3)
+    assert [c.data.params["transform.k"] for c in children] == ["3.0", "10.0", "30.0"]
+    assert all((sweep / str(n) / "fig3bd_clustering.png").is_file() for n in range(3))
+    assert len(seen[b"grail.tracking_worker"]) == 1 and len(seen[b"grail.report.drawer"]) == 1
 
 
 def test_slurm_launcher_config_composes() -> None:

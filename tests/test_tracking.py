@@ -229,3 +229,54 @@ def _wait_for(found, proc: subprocess.Popen | None = None, timeout_s: float = 30
         assert time.monotonic() < deadline, "gave up waiting"
         time.sleep(0.2)
     return value
+
+
+def test_runs_made_in_turn_by_one_sweep_process_share_its_mlflow_process(tmp_path: Path) -> None:
+    """A multirun job's tracker keeps its MLflow process for the next job of the same process; both
+    records are whole, and the last tracker's process exits."""
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    first = MLflowTracker(tracking_uri=uri)
+    first.start({"job": "0"})
+    first.log_metrics({"ari": 0.5})
+    worker = first.child_pid
+    first.end(keep_process=True)
+    assert _running(worker)
+    second = MLflowTracker(tracking_uri=uri)
+    second.start({"job": "1"})
+    assert second.child_pid == worker
+    second.log_metrics({"ari": 0.25})
+    second.end("FAILED")  # outside a multirun: the process is not kept
+    assert not _running(worker)
+    for tracker, status, ari in ((first, "FINISHED", 0.5), (second, "FAILED", 0.25)):
+        _, run = _record(uri, tracker.run_id)
+        assert run.info.status == status and run.data.metrics["ari"] == ari
+        assert run.data.params["job"] == ("0" if tracker is first else "1")
+
+
+KEEP_THEN_WAIT = """
+import sys, time
+from grail.tracking import MLflowTracker
+first = MLflowTracker(tracking_uri=sys.argv[1])
+first.start({"job": "0"})
+first.end(keep_process=True)
+second = MLflowTracker(tracking_uri=sys.argv[1])
+second.start({"job": "1"})
+print(first.run_id, second.run_id, second.child_pid, flush=True)
+time.sleep(600)
+"""
+
+
+@pytest.mark.slow
+def test_a_kept_mlflow_process_closes_the_open_run_killed_when_its_process_is_killed(tmp_path: Path) -> None:
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    proc = subprocess.Popen([sys.executable, "-c", KEEP_THEN_WAIT, uri], cwd=REPO, stdout=subprocess.PIPE, text=True)
+    try:
+        first_id, second_id, worker = proc.stdout.readline().split()
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
+        _wait_for(lambda: not _running(int(worker)))
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert _record(uri, first_id)[1].info.status == "FINISHED"  # ended before: left as it was
+    assert _record(uri, second_id)[1].info.status == "KILLED"  # open when its process died

@@ -34,6 +34,7 @@ from grail.errors import GrailError
 
 FigureFunction = Callable[..., Path]
 _LENGTH = struct.Struct(">I")
+_IDLE: list[tuple[subprocess.Popen, "IO[bytes] | None", "queue.SimpleQueue[bytes | None]"]] = []  # kept by a run
 
 
 def _write_frame(stream: IO[bytes], payload: bytes) -> None:
@@ -62,12 +63,24 @@ class FigureDrawer:
         self._pending: list[Path] = []
 
     def start(self) -> None:
-        """Start the child now (it imports matplotlib meanwhile); a no-op for the inline drawer."""
+        """Start the child now (it imports matplotlib meanwhile), or take the one the last run of
+        this process kept (:meth:`close` with ``keep``); a no-op for the inline drawer."""
         if not self.background or self._child is not None:
             return
+        while _IDLE:
+            child, stderr, jobs = _IDLE.pop()
+            if child.poll() is None:
+                self._child, self._stderr, self._jobs = child, stderr, jobs
+                return
+            stderr.close()
         self._stderr = tempfile.TemporaryFile()  # the child's last words, if it dies
         self._child = start_python_child("grail.report.drawer:serve", self._stderr)
-        threading.Thread(target=self._send, args=(self._child.stdin,), name="figures", daemon=True).start()
+        threading.Thread(target=_send, args=(self._jobs, self._child.stdin), name="figures", daemon=True).start()
+
+    @property
+    def child_pid(self) -> int | None:
+        """The pid of the process drawing this drawer's figures, once started (for tools and tests)."""
+        return self._child.pid if self._child is not None else None
 
     def draw(self, function: FigureFunction, *args: Any, path: Path, **kwargs: Any) -> Path:
         """Draw ``function(*args, path=path, **kwargs)``; returns ``path`` (written by :meth:`finish` at the latest)."""
@@ -90,10 +103,16 @@ class FigureDrawer:
             if status == "error":
                 raise value
 
-    def close(self) -> None:
-        """Stop the child: after the figures handed over (:meth:`finish` called), or at once (a run that failed)."""
+    def close(self, keep: bool = False) -> None:
+        """Stop the child: after the figures handed over (:meth:`finish` called), or at once (a run that
+        failed). With ``keep`` (a multirun job: this process may run another) a child with nothing
+        pending is left for this process's next drawer, its matplotlib imported."""
         child, self._child = self._child, None
         if child is None:
+            return
+        if keep and not self._pending and child.poll() is None:
+            _IDLE.append((child, self._stderr, self._jobs))
+            self._stderr, self._jobs = None, queue.SimpleQueue()
             return
         self._jobs.put(None)  # the sender closes the child's stdin: the child ends when it has read everything
         if self._pending:
@@ -109,25 +128,26 @@ class FigureDrawer:
             self._stderr.close()
         self._pending = []
 
-    def _send(self, stdin: IO[bytes]) -> None:
-        """The sender thread: write each job to the child, close its stdin at the end (or when it died)."""
-        try:
-            while (job := self._jobs.get()) is not None:
-                _write_frame(stdin, job)
-        except (BrokenPipeError, OSError):
-            pass  # the child died: finish() says so, with its last words
-        finally:
-            try:
-                stdin.close()
-            except OSError:
-                pass
-
     def _last_words(self) -> str:
         if self._stderr is None:
             return "no output"
         self._stderr.seek(0)
         lines = self._stderr.read().decode(errors="replace").strip().splitlines()
         return lines[-1] if lines else "no output"
+
+
+def _send(jobs: "queue.SimpleQueue[bytes | None]", stdin: IO[bytes]) -> None:
+    """The sender thread of one child: write each job to it, close its stdin at the end (or when it died)."""
+    try:
+        while (job := jobs.get()) is not None:
+            _write_frame(stdin, job)
+    except (BrokenPipeError, OSError):
+        pass  # the child died: finish() says so, with its last words
+    finally:
+        try:
+            stdin.close()
+        except OSError:
+            pass
 
 
 def serve() -> None:

@@ -73,6 +73,10 @@ print(time.perf_counter() - start)
 """
 
 
+SWEEP_K = ("3", "10", "30", "100")  # transform.k of the sweep row: every job finds its answers in the store
+SYMBOL_IMPORTS = "import pandas, sklearn.metrics, hdbscan, pybullet, hydra"  # a fresh interpreter's floor
+
+
 def _timed(cmd: list[str], cwd: Path, env: dict | None = None) -> tuple[float, float, str]:
     """Wall seconds, the largest finished child's peak memory so far (MiB), and stdout."""
     start = time.perf_counter()
@@ -133,11 +137,14 @@ def _speed_rows(before: Path, tmp: Path) -> None:
         warm = _grail(folder, outputs)
         symbols = _grail(folder, outputs, "experiment=symbols_only")
         untracked = _grail(folder, outputs, "experiment=symbols_only", "tracking.enabled=false")
+        sweep = _grail(folder, outputs, "-m", "experiment=symbols_only", f"transform.k={','.join(SWEEP_K)}")
+        imports, _, _ = _timed([sys.executable, "-c", SYMBOL_IMPORTS], folder)
         help_s, _, _ = _timed([sys.executable, "-m", "grail", "--help"], folder)
         completion, _, _ = _timed([sys.executable, "-m", "grail", "-sc", "query=bash"], folder,
                                   {**ENV, "COMP_LINE": "grail tra"})
         domain = next((outputs / "runs").glob("*/*/domain.pddl"))
         rows[name] = {"cold": cold, "warm": warm, "symbols": symbols, "untracked": untracked, "help": help_s,
+                      "sweep_job": sweep / len(SWEEP_K), "imports": imports,
                       "completion": completion,
                       "sensitivity": _script(folder, SENSITIVITY, domain),
                       **dict(zip(("maze_cpu_ms", "validation"), _script_lines(folder, VALIDATION, domain))),
@@ -163,6 +170,10 @@ def _speed_rows(before: Path, tmp: Path) -> None:
     print(f"  (one Fast Downward call through its driver on one 10x10 maze: {rows['now']['one_call']:.3f} s now)")
     print(f"  (experiment=symbols_only, warm, tracking.enabled=false, i.e. without MLflow's process: "
           f"{rows['before']['untracked']:.2f} s before, {rows['now']['untracked']:.2f} s now)")
+    print(f"  (the imports a symbols_only run cannot do without, {SYMBOL_IMPORTS[7:]}: "
+          f"{rows['now']['imports']:.2f} s)")
+    print(f"  a sweep of {len(SWEEP_K)} symbols_only jobs in one process (basic launcher), warm, per job [s]: "
+          f"{rows['before']['sweep_job']:.2f} before, {rows['now']['sweep_job']:.2f} now")
     cpu = {name: rows[name]["maze_cpu_ms"] for name in rows}
     cores = os.cpu_count() or 1
     print(f"  CPU per validated maze (all processes: translate, search, replay): {cpu['before']:.1f} ms before, "
