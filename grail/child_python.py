@@ -5,7 +5,8 @@ A child runs the same interpreter with this process's ``sys.path``, so it import
 its parent runs (a checkout, a worktree, an installed wheel), and ``-I``, so neither the current
 folder nor ``PYTHONPATH`` can put another one first. It is a plain subprocess talking over its
 stdin and stdout, not a ``multiprocessing`` child: that works the same from a joblib (loky)
-worker, whose start method a spawned child could not take over.
+worker, whose start method a spawned child could not take over. It starts with the garbage
+collector off; its entry function calls :func:`grail.startup.start_up_over` once its imports are done.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import subprocess
 import sys
 from typing import IO
 
-_BOOT = ("import importlib, json, sys; sys.path[:] = json.loads(sys.argv[1]); "
+_BOOT = ("import gc, importlib, json, sys; gc.disable(); sys.path[:] = json.loads(sys.argv[1]); "
          "module, function = sys.argv[2].split(':'); getattr(importlib.import_module(module), function)()")
 
 

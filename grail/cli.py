@@ -7,6 +7,7 @@ stderr, exit code 2, and nothing on disk or in MLflow. Each value of a sweep is 
 
 from __future__ import annotations
 
+import gc
 import logging
 import math
 import os
@@ -24,6 +25,7 @@ from omegaconf import DictConfig
 
 from grail.config import CONF_DIR, build, register_configs, validate
 from grail.errors import ConfigError, GrailError
+from grail.startup import start_up_over
 
 log = logging.getLogger("grail")
 EXIT_BAD_INPUT = 2
@@ -183,6 +185,7 @@ def _check_parts(cfg: DictConfig) -> None:
 def _task(cfg: DictConfig) -> float:
     from grail import pipeline
 
+    start_up_over()
     hydra_cfg = HydraConfig.get()
     try:
         result = pipeline.run(cfg, hydra_cfg.runtime.output_dir)
@@ -218,6 +221,14 @@ _hydra_main: Any = hydra.main(config_path=str(CONF_DIR), config_name="config", v
 
 def main() -> None:
     """Entry point of ``grail`` and ``python -m grail``."""
+    gc.disable()  # start-up allocates what lives as long as the process (grail.startup)
+    try:
+        _main()
+    finally:
+        start_up_over()
+
+
+def _main() -> None:
     from hydra._internal.utils import get_args_parser
 
     args, _ = get_args_parser().parse_known_args()

@@ -40,6 +40,7 @@ from grail.errors import ConfigError, GrailError
 from grail.mlflow_record import (HOST_TAG, KIND, KIND_TAG, MAX_RUN_NAME, PID_TAG, ROLE_TAG, SWEEP_JOB_TAG, SWEEP_TAG,
                                  collapse_lists, domain_text_copies, system_tags, write_lists)
 from grail.owner import pid_alive
+from grail.startup import start_up_over
 from grail.tracking import check_store, sqlite_path
 
 log = logging.getLogger(__name__)
@@ -270,6 +271,8 @@ def serve(commands: queue.Queue, replies: _Replies, parent: int, parent_gone: th
             replies.send({"op": op, "ok": True, **_do(op, command, store)})
         except Exception as exc:  # noqa: BLE001  # every failure goes back to the run as one line
             replies.send({"op": op, **error_reply(exc, op, store.tracking_uri if store is not None else "")})
+        if op in ("start", "attach"):
+            start_up_over()  # mlflow and its store's modules are imported: collect garbage from now on
         if op in ("end", "leave"):
             if not command.get("stay"):
                 return

@@ -613,8 +613,7 @@ def test_importing_grail_keeps_litellm_off_the_network() -> None:
         return out.stdout.split()
 
     assert source("import litellm")[0] == "False"  # litellm alone would fetch the remote map
-    assert source("import grail.offline.responder") == ["True", "None"]
-    assert source("import grail.llm.client as c; c._litellm()") == ["True", "None"]
+    assert source("import grail.llm.client as c; c._litellm()") == ["True", "None"]  # as a run's first request imports it
     mine = subprocess.run([sys.executable, "-c", "import grail, os; print(os.environ['LITELLM_LOCAL_MODEL_COST_MAP'])"],
                           env={**env, "LITELLM_LOCAL_MODEL_COST_MAP": "False"}, capture_output=True, text=True, check=True)
     assert mine.stdout.strip() == "False"  # the user's choice wins

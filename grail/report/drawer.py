@@ -153,6 +153,9 @@ def _send(jobs: "queue.SimpleQueue[bytes | None]", stdin: IO[bytes]) -> None:
 def serve() -> None:
     """The child: draw each job read from stdin, answer each on stdout, end at the end of stdin."""
     import grail.report.figures  # noqa: F401  # matplotlib, while the first job is on its way
+    from grail.startup import start_up_over
+
+    start_up_over()
 
     stdin, stdout = sys.stdin.buffer, sys.stdout.buffer
     while (job := _read_frame(stdin)) is not None:

@@ -108,8 +108,9 @@ def generate_candidates(table: pd.DataFrame, labels: np.ndarray, client: Complet
     domains). With ``rows_per_request > 1``, ``rows_template`` labels that many observations per
     request; the rows its answers miss are asked one by one with ``template``.
     """
-    observations = [(int(r) + 1, float(table["t"].iloc[r]), {c: float(table[c].iloc[r]) for c in channels})
-                    for r in rows]
+    times = table["t"].to_numpy(dtype=float)
+    values = {c: table[c].to_numpy(dtype=float) for c in channels}  # one column lookup each, not one per row
+    observations = [(int(r) + 1, float(times[r]), {c: float(values[c][r]) for c in channels}) for r in rows]
     answers: dict[int, tuple[str, bool]] = {}  # row number -> (phrase, from the store)
     batched = rows_per_request > 1 and len(observations) > 1
     if batched:
