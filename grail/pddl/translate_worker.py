@@ -17,6 +17,7 @@ limit would); the parent's wall-clock backstop kills the whole process.
 """
 
 import contextlib
+import gc
 import io
 import json
 import os
@@ -46,8 +47,12 @@ def main() -> None:
     sys.path.insert(0, bin_folder)
     limit = memory_mb * 1024 * 1024
     resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    gc.disable()  # the translator's modules live as long as this process: frozen below, never scanned again
     from fast_downward.translate import options, pddl_parser
     from fast_downward.translate.main import main as translate
+
+    gc.freeze()  # (as grail.startup does; this file imports nothing of GRAIL's): ~7% less CPU a translation
+    gc.enable()
 
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # for fd_components (stdlib only), see _search
 
