@@ -58,11 +58,10 @@ REQUIRED = {
 # its two processes in collection order (pytest-xdist --dist loadfile --no-loadscope-reorder), so
 # these start first and the short files fill in around them: both processes finish together
 # instead of one waiting while the other runs a long file it took last.
-# Order: each file's summed test durations (2026-12-16: test_faults, test_concurrency and test_cluster
-# measured after this session's test changes, the others from a fresh-clone `make test` less what
-# the warm store and the in-process command cases took off them).
-LONGEST_FIRST = ("test_readme.py", "test_app.py", "test_cluster.py", "test_faults.py", "test_sweeps.py",
-                 "test_concurrency.py", "test_compare.py", "test_presets.py", "test_tracking.py", "test_analysis.py",
+# Order: each file's summed test durations in a fresh-clone `make test` (2026-12-16, session 5), less
+# what moved since: test_app's and test_sweeps' duplicates of README examples went to test_readme.
+LONGEST_FIRST = ("test_readme.py", "test_cluster.py", "test_faults.py", "test_concurrency.py", "test_compare.py",
+                 "test_sweeps.py", "test_app.py", "test_presets.py", "test_tracking.py", "test_analysis.py",
                  "test_llm.py", "test_replay.py", "test_cli_slips.py", "test_repairs.py", "test_drake.py",
                  "test_library.py", "test_pddl_inputs.py", "test_problem_reader.py", "test_packaging.py",
                  "test_color_maze.py", "test_report.py")
