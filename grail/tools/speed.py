@@ -137,7 +137,8 @@ def _speed_rows(before: Path, tmp: Path) -> None:
         warm = _grail(folder, outputs)
         symbols = _grail(folder, outputs, "experiment=symbols_only")
         untracked = _grail(folder, outputs, "experiment=symbols_only", "tracking.enabled=false")
-        sweep = _grail(folder, outputs, "-m", "experiment=symbols_only", f"transform.k={','.join(SWEEP_K)}")
+        sweep, _, _ = _timed([sys.executable, "-m", "grail", "-m", f"paths.outputs={outputs}", "progress=false",
+                              "experiment=symbols_only", f"transform.k={','.join(SWEEP_K)}"], folder)
         imports, _, _ = _timed([sys.executable, "-c", SYMBOL_IMPORTS], folder)
         help_s, _, _ = _timed([sys.executable, "-m", "grail", "--help"], folder)
         completion, _, _ = _timed([sys.executable, "-m", "grail", "-sc", "query=bash"], folder,
