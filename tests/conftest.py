@@ -156,6 +156,23 @@ def warm_outputs(outputs: Path, warm_store: Path) -> Path:
     return on_warm_store(warm_store, outputs)
 
 
+def children_with(pid: int, marker: bytes) -> list[int]:
+    """The children of ``pid`` whose command line holds ``marker`` (e.g. ``b"grail.tracking_worker"``)."""
+    found = []
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        try:
+            children = (task / "children").read_text().split()
+        except OSError:  # the thread (or the process) just ended
+            continue
+        for child in children:
+            try:
+                if marker in Path(f"/proc/{child}/cmdline").read_bytes():
+                    found.append(int(child))
+            except OSError:  # it just ended
+                pass
+    return sorted(found)
+
+
 # --- sweeps: what one multirun leaves -------------------------------------------------------------
 
 def sweep_folder(outputs: Path) -> Path:

@@ -15,7 +15,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
-from conftest import REPO, check_sweep_record
+from conftest import REPO, check_sweep_record, children_with
 
 
 SMALL = ("experiment=symbols_only", "symbols.candidates.policy=sample")  # 20 LLM prompts a job, no planning
@@ -56,23 +56,6 @@ def test_grid_in_parallel_with_joblib_is_one_parent_run_and_compares(warm_output
     assert f"sweep summary ({sweep}; grail-compare --sweep latest):" in result.stdout
 
 
-def _children_with(pid: int, marker: bytes) -> set[int]:
-    """The children of ``pid`` whose command line holds ``marker``."""
-    found = set()
-    for task in Path(f"/proc/{pid}/task").glob("*"):
-        try:
-            children = (task / "children").read_text().split()
-        except OSError:  # the thread (or the process) just ended
-            continue
-        for child in children:
-            try:
-                if marker in Path(f"/proc/{child}/cmdline").read_bytes():
-                    found.add(int(child))
-            except OSError:
-                pass
-    return found
-
-
 @pytest.mark.slow
 def test_jobs_run_in_turn_by_one_process_share_one_mlflow_and_one_figure_process(warm_outputs: Path) -> None:
     """The basic launcher runs the jobs in the sweep's own process: one MLflow process (opened for the
@@ -86,7 +69,7 @@ def test_jobs_run_in_turn_by_one_process_share_one_mlflow_and_one_figure_process
         output = pool.submit(proc.communicate, timeout=600)
         while proc.poll() is None:  # each of these processes lives for seconds: a sample every 50 ms sees each
             for marker, pids in seen.items():
-                pids |= _children_with(proc.pid, marker)
+                pids.update(children_with(proc.pid, marker))
             time.sleep(0.05)
         stdout, stderr = output.result()
     assert proc.returncode == 0, stderr[-3000:]

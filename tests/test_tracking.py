@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import REPO, compose, run_grail
+from conftest import REPO, children_with, compose, run_grail
 from omegaconf import OmegaConf
 
 from grail.errors import GrailError
@@ -120,15 +120,7 @@ def _pipeline_run(outputs: Path, *overrides: str) -> dict:
 
 def tracking_children(pid: int) -> list[int]:
     """The MLflow processes (grail.tracking_worker) among the children of ``pid``."""
-    found = []
-    for task in Path(f"/proc/{pid}/task").iterdir():
-        for child in (task / "children").read_text().split():
-            try:
-                if b"grail.tracking_worker" in Path(f"/proc/{child}/cmdline").read_bytes():
-                    found.append(int(child))
-            except OSError:  # it just ended
-                pass
-    return found
+    return children_with(pid, b"grail.tracking_worker")
 
 
 def _running(pid: int) -> bool:

@@ -34,7 +34,7 @@ from grail.errors import GrailError
 
 FigureFunction = Callable[..., Path]
 _LENGTH = struct.Struct(">I")
-_IDLE: list[tuple[subprocess.Popen, "IO[bytes] | None", "queue.SimpleQueue[bytes | None]"]] = []  # kept by a run
+_IDLE: list[tuple[subprocess.Popen, IO[bytes], "queue.SimpleQueue[bytes | None]"]] = []  # children kept by a run
 
 
 def _write_frame(stream: IO[bytes], payload: bytes) -> None:
@@ -110,7 +110,7 @@ class FigureDrawer:
         child, self._child = self._child, None
         if child is None:
             return
-        if keep and not self._pending and child.poll() is None:
+        if keep and not self._pending and child.poll() is None and self._stderr is not None:
             _IDLE.append((child, self._stderr, self._jobs))
             self._stderr, self._jobs = None, queue.SimpleQueue()
             return

@@ -74,7 +74,7 @@ print(time.perf_counter() - start)
 
 
 SWEEP_K = ("3", "10", "30", "100")  # transform.k of the sweep row: every job finds its answers in the store
-SYMBOL_IMPORTS = "import pandas, sklearn.metrics, hdbscan, pybullet, hydra"  # a fresh interpreter's floor
+SYMBOL_MODULES = ("pandas", "sklearn.metrics", "hdbscan", "pybullet", "hydra")  # imported in a fresh interpreter
 
 
 def _timed(cmd: list[str], cwd: Path, env: dict | None = None) -> tuple[float, float, str]:
@@ -139,7 +139,7 @@ def _speed_rows(before: Path, tmp: Path) -> None:
         untracked = _grail(folder, outputs, "experiment=symbols_only", "tracking.enabled=false")
         sweep, _, _ = _timed([sys.executable, "-m", "grail", "-m", f"paths.outputs={outputs}", "progress=false",
                               "experiment=symbols_only", f"transform.k={','.join(SWEEP_K)}"], folder)
-        imports, _, _ = _timed([sys.executable, "-c", SYMBOL_IMPORTS], folder)
+        imports, _, _ = _timed([sys.executable, "-c", "import " + ", ".join(SYMBOL_MODULES)], folder)
         help_s, _, _ = _timed([sys.executable, "-m", "grail", "--help"], folder)
         completion, _, _ = _timed([sys.executable, "-m", "grail", "-sc", "query=bash"], folder,
                                   {**ENV, "COMP_LINE": "grail tra"})
@@ -171,7 +171,7 @@ def _speed_rows(before: Path, tmp: Path) -> None:
     print(f"  (one Fast Downward call through its driver on one 10x10 maze: {rows['now']['one_call']:.3f} s now)")
     print(f"  (experiment=symbols_only, warm, tracking.enabled=false, i.e. without MLflow's process: "
           f"{rows['before']['untracked']:.2f} s before, {rows['now']['untracked']:.2f} s now)")
-    print(f"  (the imports a symbols_only run cannot do without, {SYMBOL_IMPORTS[7:]}: "
+    print(f"  (the imports a symbols_only run cannot do without, {', '.join(SYMBOL_MODULES)}: "
           f"{rows['now']['imports']:.2f} s)")
     print(f"  a sweep of {len(SWEEP_K)} symbols_only jobs in one process (basic launcher), warm, per job [s]: "
           f"{rows['before']['sweep_job']:.2f} before, {rows['now']['sweep_job']:.2f} now")
