@@ -21,11 +21,14 @@ $(PY):
 
 # $(call install,SPEC): uv (parallel downloads, one shared cache: several times faster than pip), or
 # pip when uv cannot be had or fails. uv reads no pip configuration, so it is given the wheel folders
-# pip is set to look in (on this machine the CPU build of torch lies there).
+# pip is set to look in (on this machine the CPU build of torch lies there). --compile-bytecode: uv,
+# unlike pip, writes no .pyc files, and where PYTHONDONTWRITEBYTECODE is set (as on this machine) Python
+# writes none either, so every process would compile every module it imports from source, again and
+# again (litellm alone: ~5 s of CPU a process); compiled once here instead.
 find_links = $(foreach dir,$(sort $(shell $(PY) -m pip config list 2>/dev/null | \
   sed -n "s/.*find-links='\(.*\)'/\1/p")),--find-links $(dir))
 install = { $(PY) -m pip install --quiet uv && \
-  $(VENV)/bin/uv pip install --quiet --python $(PY) $(find_links) $(1); } || \
+  $(VENV)/bin/uv pip install --quiet --compile-bytecode --python $(PY) $(find_links) $(1); } || \
   { echo "uv did not install $(1); installing with pip"; $(PY) -m pip install --quiet $(1); }
 
 $(RUN_STAMP): pyproject.toml | $(PY)
