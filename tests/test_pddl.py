@@ -205,6 +205,33 @@ def test_tiny_time_limit_on_a_large_problem_is_a_timeout_not_an_exception() -> N
     assert "time limit" in result.error_text
 
 
+def test_a_search_past_its_cpu_time_limit_is_stopped_and_reported_as_a_timeout(tmp_path: Path) -> None:
+    # A 30x30 grid translates in a blink, but A* with h^2 takes it many CPU seconds: the operating
+    # system's limit, set on the running search binary, must end it at one.
+    from grail.pddl import fd_components
+    from grail.pddl.fast_downward import _bin_folder, _result
+
+    cells = [(r, c) for r in range(30) for c in range(30)]
+    adjacent = " ".join(f"(adj c{r}_{c} c{r + dr}_{c + dc})" for r, c in cells
+                        for dr, dc in ((0, 1), (1, 0), (0, -1), (-1, 0)) if (r + dr, c + dc) in set(cells))
+    (tmp_path / "domain.pddl").write_text(
+        "(define (domain grid) (:requirements :strips) (:predicates (at ?c) (adj ?a ?b))"
+        " (:action move :parameters (?a ?b) :precondition (and (at ?a) (adj ?a ?b))"
+        " :effect (and (at ?b) (not (at ?a)))))")
+    (tmp_path / "problem.pddl").write_text(
+        f"(define (problem far) (:domain grid) (:objects {' '.join(f'c{r}_{c}' for r, c in cells)})"
+        f" (:init (at c0_0) {adjacent}) (:goal (at c29_29)))")
+    pool = fd_components.translator_pool(_bin_folder(), 2048)
+    translated, _ = pool.translate(tmp_path / "domain.pddl", tmp_path / "problem.pddl", tmp_path / "output.sas",
+                                   60, 120)
+    assert translated is not None and translated.code == 0, translated
+    searched = fd_components.search(_bin_folder() / "downward", "astar(hm(m=2))", tmp_path / "output.sas",
+                                    time_limit_s=1, memory_mb=2048, backstop_s=60)
+    assert searched is not None, "the wall-clock backstop had to kill it: the CPU-time limit did not hold"
+    result = _result(searched.code, searched.stdout, searched.stderr, None, 0.0)
+    assert result.status == "timeout", (searched.code, searched.stdout[-500:])
+
+
 class _ImpatientFastDownward(FastDownward):
     @property
     def backstop_s(self) -> float:

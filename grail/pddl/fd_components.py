@@ -199,20 +199,19 @@ def search(binary: Path, search_string: str, sas: Path, time_limit_s: float, mem
     GRAIL wrote (a remembered or reduced one).
 
     CPU time and address space are limited by the operating system, as the driver does; None when
-    the wall-clock backstop had to kill it.
+    the wall-clock backstop had to kill it. The limits are set on the started process (``prlimit``),
+    not in a ``preexec_fn``: that would make Python fork the whole caller instead of vfork-ing
+    (~3 ms of CPU a search, a tenth of a 10x10 maze's cost). The process inherits the address-space
+    limit of its translator worker meanwhile, and its CPU time before ``prlimit`` is microseconds.
     """
     cpu = max(1, int(time_limit_s + 0.999))
     memory = memory_mb * 1024 * 1024
-
-    def limits() -> None:
-        resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 1))
-        resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
-
     with sas.open() as sas_file:
         process = subprocess.Popen([str(binary), "--search", search_string, "--internal-plan-file", "plan"],
                                    cwd=sas.parent, stdin=sas_file, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                   preexec_fn=limits, start_new_session=True)
+                                   start_new_session=True)
         try:
+            _limit(process.pid, cpu, memory)
             stdout, stderr = process.communicate(timeout=backstop_s)
         except subprocess.TimeoutExpired:
             os.killpg(process.pid, 9)
@@ -225,6 +224,14 @@ def search(binary: Path, search_string: str, sas: Path, time_limit_s: float, mem
     if code < 0:  # killed by a signal: the driver reports it as 256 - signal
         code = 256 + code
     return Outcome(code, stdout, stderr)
+
+
+def _limit(pid: int, cpu_s: int, memory: int) -> None:
+    try:
+        resource.prlimit(pid, resource.RLIMIT_CPU, (cpu_s, cpu_s + 1))
+        resource.prlimit(pid, resource.RLIMIT_AS, (memory, memory))
+    except ProcessLookupError:  # it has already ended: there is nothing left to limit
+        pass
 
 
 def without_operators(sas_text: str, actions: set[str]) -> tuple[str, int]:
