@@ -16,11 +16,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
+from pddl.core import Domain
+
 from grail.domain_feedback import declaration_errors, parse_feedback
 from grail.errors import PlanningError
 from grail.pddl.fast_downward import PlanResult
 from grail.tasks.base import TaskFamily
-from grail.pddl.validate import parse_domain_text, parse_problem_text, validate_plan
+from grail.pddl.validate import ValidationResult, parse_domain_text, parse_problem_text, validate_plan
 from grail.symbols.grounding import GroundedSymbol
 
 log = logging.getLogger(__name__)
@@ -138,9 +140,9 @@ def check_domain(domain_text: str, problems: Sequence[str], validator: Any, symb
         return message, []
     # The planner's threads only wait on its worker processes: the gates (the simulator) run meanwhile.
     with ThreadPoolExecutor(max_workers=1, thread_name_prefix="validator") as pool:
-        planned = pool.submit(validator.solve_many, domain_text, list(problems), progress=progress)
+        planned = pool.submit(plan_and_validate, domain, domain_text, problems, validator, progress)
         gated = [_run_gate(gate, domain_text) for gate in gates] if not extra else []
-        results = planned.result()
+        results, checks = planned.result()
     names = task.task_names(len(problems))
     for name, result in zip(names, results):
         if result.status == "error":  # the planner's verdict comes first; a gate's error on such a domain is moot
@@ -156,12 +158,32 @@ def check_domain(domain_text: str, problems: Sequence[str], validator: Any, symb
             return feedback, results
     if not any(r.solved for r in results):
         return task.no_plan_feedback(), results
-    for name, problem, result in zip(names, problems, results):
+    for name, result, check in zip(names, results, checks):
         if result.solved:
-            check = validate_plan(domain, parse_problem_text(problem), result.plan)
+            if isinstance(check, Exception):
+                raise check
             if not check.valid:
                 return f"A plan for problem {name} is not valid under the domain: {check.first_failure}", results
     return None, results
+
+
+def plan_and_validate(domain: Domain, domain_text: str, problems: Sequence[str], validator: Any, progress: bool = False
+                      ) -> tuple[list[PlanResult], list[ValidationResult | PlanningError | None]]:
+    """Plan every problem and replay each plan found with the independent validator as it comes in
+    (while the planner works on the others); a problem without a plan gets None, a plan the
+    validator cannot replay (an unsupported feature) the PlanningError it raised, for the caller
+    to raise in its turn."""
+    checks: list[ValidationResult | PlanningError | None] = [None] * len(problems)
+
+    def check(index: int, result: PlanResult) -> None:
+        if result.solved:
+            try:
+                checks[index] = validate_plan(domain, parse_problem_text(problems[index]), result.plan)
+            except PlanningError as error:
+                checks[index] = error
+
+    results = validator.solve_many(domain_text, list(problems), progress=progress, on_result=check)
+    return results, checks
 
 
 def _run_gate(gate: Gate, domain_text: str) -> tuple[str | None, Exception | None]:

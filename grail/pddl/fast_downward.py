@@ -26,7 +26,7 @@ import re
 import signal
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
 from functools import lru_cache
@@ -131,16 +131,23 @@ class FastDownward:
         return self._solve(domain_text, problem_text)
 
     def solve_many(self, domain_text: str, problems: Sequence[str], progress: bool = True,
-                   without: Sequence[str] = ()) -> list[PlanResult]:
+                   without: Sequence[str] = (), on_result: Callable[[int, PlanResult], None] | None = None
+                   ) -> list[PlanResult]:
         """Plan for many problems with one domain in parallel (``n_workers``), order preserved.
 
         Threads suffice: each one only waits on its translator worker and its search process.
         ``without`` removes these actions' operators from each translated task (see :meth:`_solve`).
+        ``on_result(index, result)`` is called in the calling thread as each result comes in (in
+        no particular order), so the caller's own work on a plan overlaps the planning of the others.
         """
         removed = frozenset(a.lower() for a in without)
         keys = [_memo_key(domain_text, p) + ("-without:" + ",".join(sorted(removed)) if removed else "") for p in problems]
         results: list[PlanResult | None] = [self._memo.get(k) for k in keys]
         todo = [i for i, result in enumerate(results) if result is None]
+        if on_result is not None:
+            for i, result in enumerate(results):
+                if result is not None:
+                    on_result(i, result)
         with ThreadPoolExecutor(max_workers=self.n_workers) as pool:
             futures = {pool.submit(self._solve, domain_text, problems[i], removed): i for i in todo}
             try:
@@ -151,6 +158,8 @@ class FastDownward:
                         results[i] = future.result()
                         if results[i].status != "timeout":  # a time-out may not recur: ask again next time
                             self._memo[keys[i]] = results[i]
+                        if on_result is not None:
+                            on_result(i, results[i])
                         bar.update(1)
             except BaseException:  # interrupted: pending problems are dropped, running searches end at their limits
                 pool.shutdown(wait=False, cancel_futures=True)

@@ -108,11 +108,15 @@ def draw_layouts(kind: str, n: int, seed: int, cells: Sequence[Cell], min_distan
     ``fill(rng, start, goal)`` build the rest; None means "no good layout, draw again".
     """
     layouts = []
+    cells = list(cells)
+    far_from: dict[Cell, list[Cell]] = {}  # a start's far cells, worked out once (attempts repeat starts)
     for index in range(n):
         rng = random.Random(f"{kind}:{seed}:{index}")
         for _ in range(max_attempts):
-            start = rng.choice(list(cells))
-            far = [c for c in cells if abs(c[0] - start[0]) + abs(c[1] - start[1]) >= min_distance]
+            start = rng.choice(cells)
+            if start not in far_from:
+                far_from[start] = [c for c in cells if abs(c[0] - start[0]) + abs(c[1] - start[1]) >= min_distance]
+            far = far_from[start]
             if not far:
                 continue
             layout = fill(rng, start, rng.choice(far))
@@ -139,13 +143,14 @@ def grid_problem(name: str, domain_name: str, rows: int, cols: int, cell_facts: 
             raise InputError(f"{label} {value!r} is not a PDDL name (a letter, then letters, digits, - or _)")
     skip = {constant.lower() for constant in domain_constants}
     all_cells = [(r, c) for r in range(rows) for c in range(cols)]
+    named = {cell: cell_name(cell) for cell in all_cells}
     objects = []
-    for names, type_name in (([cell_name(c) for c in all_cells if cell_name(c) not in skip], "cell"),
+    for names, type_name in (([named[c] for c in all_cells if named[c] not in skip], "cell"),
                              ([d for d in DIRECTIONS if d not in skip], "direction")):
         if names:
             objects.append(" ".join(names) + (f" - {type_name}" if typed else ""))
     init = [cell_facts(cell) for cell in all_cells]
-    init += [f"(adjacent {cell_name(cell)} {cell_name(other)} {direction})"
+    init += [f"(adjacent {named[cell]} {named[other]} {direction})"
              for cell in all_cells for direction, other in neighbours(cell, rows, cols)]
     init += [f"(at {cell_name(start)})", f"(facing {start_facing})"]
     lines = [f"(define (problem {name})", f"  (:domain {domain_name})", "  (:objects"]

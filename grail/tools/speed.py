@@ -50,11 +50,19 @@ print(time.perf_counter() - start)
 """
 VALIDATION = _MAZES + """
 import resource
+try:  # the domain check's own step, where the version has it: each plan replayed as it comes in
+    from grail.domain_generation import plan_and_validate
+except ImportError:
+    plan_and_validate = None
 start = time.perf_counter()
 tasks = problems(200)
-results = FastDownward().solve_many(domain, tasks, progress=False)
 parsed = parse_domain_text(domain)
-valid = sum(validate_plan(parsed, parse_problem_text(p), r.plan).valid for p, r in zip(tasks, results) if r.solved)
+if plan_and_validate is not None:
+    results, checks = plan_and_validate(parsed, domain, tasks, FastDownward())
+    valid = sum(1 for check in checks if check is not None and check.valid)
+else:
+    results = FastDownward().solve_many(domain, tasks, progress=False)
+    valid = sum(validate_plan(parsed, parse_problem_text(p), r.plan).valid for p, r in zip(tasks, results) if r.solved)
 rate = valid / (time.perf_counter() - start)
 try:  # the translator workers, when there are any: reaped, their CPU (and their searches') is counted below
     from grail.pddl.fd_components import _close_pools
