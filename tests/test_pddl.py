@@ -198,6 +198,20 @@ def test_unsolvable_problem_when_the_goal_is_walled_off(planner: FastDownward) -
     assert result.status == "unsolvable" and result.plan == ()
 
 
+def test_plans_are_replayed_as_they_come_in_each_against_its_own_problem(planner: FastDownward) -> None:
+    from grail.domain_generation import plan_and_validate
+
+    walled = Maze(5, 5, frozenset({(3, 4), (4, 3)}), (0, 0), (4, 4), "up")
+    mazes = [*generate_mazes(5, 6, 6, 0.3, seed=3), walled, *generate_mazes(2, 8, 8, 0.2, seed=4)]
+    problems = [problem_text(maze, f"m{i}") for i, maze in enumerate(mazes)]
+    results, checks = plan_and_validate(parse_domain_text(DOMAIN_TEXT), DOMAIN_TEXT, problems, planner)
+    assert [r.solved for r in results] == [True] * 5 + [False] + [True] * 2
+    assert checks[5] is None
+    for problem, result, check in zip(problems, results, checks):
+        if result.solved:  # the replay of this problem's own plan (another maze's plan would not reach its goal)
+            assert check == validate_plan(DOMAIN_TEXT, problem, result.plan) and check.valid
+
+
 def test_tiny_time_limit_on_a_large_problem_is_a_timeout_not_an_exception() -> None:
     maze = Maze(99, 99, frozenset(), (0, 0), (98, 98), "up")
     result = FastDownward(time_limit_s=1).solve(DOMAIN_TEXT, problem_text(maze))
