@@ -9,6 +9,12 @@ TEST_STAMP := $(VENV)/.installed-test
 TEST_EXTRAS := dev,embeddings,drake,cluster
 export LITELLM_LOCAL_MODEL_COST_MAP := True
 export MPLBACKEND := Agg
+# uv, unlike pip, installs no .pyc files; where PYTHONDONTWRITEBYTECODE is set (as on this machine)
+# Python writes none either, and every process compiled every module it imported from source, every
+# time (import litellm: 9.0 s instead of 5.7 s). Here Python writes each module's .pyc the first time
+# it is imported (make run from a fresh clone 35 s; uv's --compile-bytecode, which compiles all
+# 29,000 files of the test extras at install, made it 48 s and the install 40 s longer).
+unexport PYTHONDONTWRITEBYTECODE
 
 .PHONY: help run test bench ui clean
 .PHONY: chromium redis faults repairs
@@ -21,14 +27,11 @@ $(PY):
 
 # $(call install,SPEC): uv (parallel downloads, one shared cache: several times faster than pip), or
 # pip when uv cannot be had or fails. uv reads no pip configuration, so it is given the wheel folders
-# pip is set to look in (on this machine the CPU build of torch lies there). --compile-bytecode: uv,
-# unlike pip, writes no .pyc files, and where PYTHONDONTWRITEBYTECODE is set (as on this machine) Python
-# writes none either, so every process would compile every module it imports from source, again and
-# again (litellm alone: ~5 s of CPU a process); compiled once here instead.
+# pip is set to look in (on this machine the CPU build of torch lies there).
 find_links = $(foreach dir,$(sort $(shell $(PY) -m pip config list 2>/dev/null | \
   sed -n "s/.*find-links='\(.*\)'/\1/p")),--find-links $(dir))
 install = { $(PY) -m pip install --quiet uv && \
-  $(VENV)/bin/uv pip install --quiet --compile-bytecode --python $(PY) $(find_links) $(1); } || \
+  $(VENV)/bin/uv pip install --quiet --python $(PY) $(find_links) $(1); } || \
   { echo "uv did not install $(1); installing with pip"; $(PY) -m pip install --quiet $(1); }
 
 $(RUN_STAMP): pyproject.toml | $(PY)
