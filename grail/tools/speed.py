@@ -50,14 +50,15 @@ print(time.perf_counter() - start)
 """
 VALIDATION = _MAZES + """
 import resource
-try:  # the domain check's own step, where the version has it: each plan replayed as it comes in
+import inspect
+overlapped = "on_result" in inspect.signature(FastDownward.solve_many).parameters
+if overlapped:  # the domain check's own step, where the version has it: each plan replayed as it comes in
+    # (not an ImportError test: the editable install's finder would find the module in this checkout)
     from grail.domain_generation import plan_and_validate
-except ImportError:
-    plan_and_validate = None
 start = time.perf_counter()
 tasks = problems(200)
 parsed = parse_domain_text(domain)
-if plan_and_validate is not None:
+if overlapped:
     results, checks = plan_and_validate(parsed, domain, tasks, FastDownward())
     valid = sum(1 for check in checks if check is not None and check.valid)
 else:
