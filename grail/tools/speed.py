@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import resource
+import statistics
 import subprocess
 import sys
 import time
@@ -137,29 +138,41 @@ def speed_bench(symbols_json: Path, tmp: Path) -> None:
         subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force", str(before)], capture_output=True)
 
 
+NOW_ROUNDS = 3  # today's rows are each the median of this many rounds (the code before: one round, minutes long)
+
+
 def _speed_rows(before: Path, tmp: Path) -> None:
-    versions = {"before": before, "now": REPO}
-    rows: dict[str, dict[str, float]] = {}
-    for name, folder in versions.items():
-        outputs = tmp / f"speed_{name}"
-        cold = _grail(folder, outputs)
-        warm = _grail(folder, outputs)
-        symbols = _grail(folder, outputs, "experiment=symbols_only")
-        untracked = _grail(folder, outputs, "experiment=symbols_only", "tracking.enabled=false")
-        sweep, _, _ = _timed([sys.executable, "-m", "grail", "-m", f"paths.outputs={outputs}", "progress=false",
-                              "experiment=symbols_only", f"transform.k={','.join(SWEEP_K)}"], folder)
-        imports, _, _ = _timed([sys.executable, "-c", "import " + ", ".join(SYMBOL_MODULES)], folder)
-        help_s, _, _ = _timed([sys.executable, "-m", "grail", "--help"], folder)
-        completion, _, _ = _timed([sys.executable, "-m", "grail", "-sc", "query=bash"], folder,
-                                  {**ENV, "COMP_LINE": "grail tra"})
-        domain = next((outputs / "runs").glob("*/*/domain.pddl"))
-        rows[name] = {"cold": cold, "warm": warm, "symbols": symbols, "untracked": untracked, "help": help_s,
-                      "sweep_job": sweep / len(SWEEP_K), "imports": imports,
-                      "completion": completion,
-                      "sensitivity": _script(folder, SENSITIVITY, domain),
-                      **dict(zip(("maze_cpu_ms", "validation"), _script_lines(folder, VALIDATION, domain))),
-                      "one_call": _script(before, ONE_CALL, domain),  # the issue's unit: one driver call
-                      "peak": _peak_of_one(folder, outputs)}
+    rounds = {"before": [_one_round(before, before, tmp / "speed_before")],
+              "now": [_one_round(REPO, before, tmp / f"speed_now_{i}") for i in range(NOW_ROUNDS)]}
+    rows = {name: {key: statistics.median(r[key] for r in measured) for key in measured[0]}
+            for name, measured in rounds.items()}
+    spread = {key: (min(r[key] for r in rounds["now"]), max(r[key] for r in rounds["now"])) for key in rows["now"]}
+    _print_rows(rows, spread)
+
+
+def _one_round(folder: Path, before: Path, outputs: Path) -> dict[str, float]:
+    """Every figure of one version, measured once; ``outputs`` starts empty (the cold run's store)."""
+    cold = _grail(folder, outputs)
+    warm = _grail(folder, outputs)
+    symbols = _grail(folder, outputs, "experiment=symbols_only")
+    untracked = _grail(folder, outputs, "experiment=symbols_only", "tracking.enabled=false")
+    sweep, _, _ = _timed([sys.executable, "-m", "grail", "-m", f"paths.outputs={outputs}", "progress=false",
+                          "experiment=symbols_only", f"transform.k={','.join(SWEEP_K)}"], folder)
+    imports, _, _ = _timed([sys.executable, "-c", "import " + ", ".join(SYMBOL_MODULES)], folder)
+    help_s, _, _ = _timed([sys.executable, "-m", "grail", "--help"], folder)
+    completion, _, _ = _timed([sys.executable, "-m", "grail", "-sc", "query=bash"], folder,
+                              {**ENV, "COMP_LINE": "grail tra"})
+    domain = next((outputs / "runs").glob("*/*/domain.pddl"))
+    return {"cold": cold, "warm": warm, "symbols": symbols, "untracked": untracked, "help": help_s,
+            "sweep_job": sweep / len(SWEEP_K), "imports": imports,
+            "completion": completion,
+            "sensitivity": _script(folder, SENSITIVITY, domain),
+            **dict(zip(("maze_cpu_ms", "validation"), _script_lines(folder, VALIDATION, domain))),
+            "one_call": _script(before, ONE_CALL, domain),  # the issue's unit: one driver call
+            "peak": _peak_of_one(folder, outputs)}
+
+
+def _print_rows(rows: dict[str, dict[str, float]], spread: dict[str, tuple[float, float]]) -> None:
     table = [("default run, every LLM answer cached (warm) [s]", "warm", "<= 8 s", lambda v: v <= 8),
              ("default run, empty response store (cold) [s]", "cold", "<= 20 s", lambda v: v <= 20),
              ("experiment=symbols_only, warm [s]", "symbols", "<= 2.5 s", lambda v: v <= 2.5),
@@ -169,11 +182,12 @@ def _speed_rows(before: Path, tmp: Path) -> None:
              ("validated 10x10 mazes per second (200 mazes)", "validation", ">= 60/s", lambda v: v >= 60),
              ("peak memory, default run, largest process [MiB]", "peak", "<= 1024", lambda v: v <= 1024)]
     print(f"\nIssue 14 side by side: the code of {BASELINE} (before) and this checkout (now), one run, "
-          f"{os.cpu_count()} cores")
-    print(f"  {'figure':<50}{'before':>9}{'now':>9}{'target':>10}   met")
+          f"{os.cpu_count()} cores; now = the median of {NOW_ROUNDS} rounds (their range after it)")
+    print(f"  {'figure':<50}{'before':>9}{'now':>9}{'target':>10}   met   {'now: range':>14}")
     for label, key, target, ok in table:
+        low, high = spread[key]
         print(f"  {label:<50}{rows['before'][key]:>9.2f}{rows['now'][key]:>9.2f}{target:>10}   "
-              f"{'yes' if ok(rows['now'][key]) else 'NO'}")
+              f"{'yes' if ok(rows['now'][key]) else 'NO ':<3}   {low:>6.2f}-{high:<6.2f}")
     ratio = {name: rows[name]["warm"] / rows["now"]["one_call"] for name in rows}
     print(f"  {'warm default run / one Fast Downward call (driver)':<50}{ratio['before']:>8.0f}x{ratio['now']:>8.0f}x"
           f"{'<= 52x':>10}   {'yes' if ratio['now'] <= 52 else 'NO'}")
