@@ -55,16 +55,15 @@ REQUIRED = {
 
 
 # The test files with the longest end-to-end runs, longest first. `make test` hands whole files to
-# its two processes in collection order (pytest-xdist --dist loadfile --no-loadscope-reorder), so
-# these start first and the short files fill in around them: both processes finish together
-# instead of one waiting while the other runs a long file it took last.
-# Order: each file's summed test durations in a fresh-clone `make test` (2026-12-16, session 5), less
-# what moved since: test_app's and test_sweeps' duplicates of README examples went to test_readme.
-LONGEST_FIRST = ("test_readme.py", "test_cluster.py", "test_faults.py", "test_concurrency.py", "test_compare.py",
-                 "test_sweeps.py", "test_app.py", "test_presets.py", "test_tracking.py", "test_analysis.py",
-                 "test_llm.py", "test_replay.py", "test_cli_slips.py", "test_repairs.py", "test_drake.py",
-                 "test_library.py", "test_pddl_inputs.py", "test_problem_reader.py", "test_packaging.py",
-                 "test_color_maze.py", "test_report.py")
+# its three processes in collection order (pytest-xdist --dist loadfile --no-loadscope-reorder), so
+# these start first and the short files fill in around them: the processes finish together
+# instead of one waiting while another runs a long file it took last.
+# Order: each file's summed test durations in one whole `make test` (2026-12-16, session 6).
+LONGEST_FIRST = ("test_readme.py", "test_cluster.py", "test_faults.py", "test_concurrency.py", "test_sweeps.py",
+                 "test_compare.py", "test_presets.py", "test_app.py", "test_repairs.py", "test_tracking.py",
+                 "test_drake.py", "test_analysis.py", "test_pddl_inputs.py", "test_llm.py", "test_problem_reader.py",
+                 "test_replay.py", "test_report.py", "test_cli_slips.py", "test_library.py",
+                 "test_figures_worker.py", "test_packaging.py", "test_sandbox_hostile.py", "test_color_maze.py")
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:

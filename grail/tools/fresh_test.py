@@ -49,7 +49,7 @@ def fresh_test_bench(symbols_json: Path, tmp: Path) -> None:
     total = install_s + tests_s
     print(f"\nFresh clone `make test` ({head[:60]}), {os.cpu_count()} cores, this machine's package caches")
     print(f"  {'install (venv, uv, test extras, chromium, redis-server) [s]':<62}{install_s:>8.0f}")
-    print(f"  {'tests (pytest -n 2) [s]':<62}{tests_s:>8.0f}   {summary[-1] if summary else 'no pytest summary'}")
+    print(f"  {'tests (pytest, as make test runs it) [s]':<62}{tests_s:>8.0f}   {summary[-1] if summary else 'no pytest summary'}")
     print(f"  {'= make test from nothing [s]':<62}{total:>8.0f}   target <= {TARGET_S:.0f} s: "
           f"{'met' if total <= TARGET_S else 'MISSED'}{'' if tests.returncode == 0 else '; make test FAILED'}")
     for line in failed:
