@@ -45,13 +45,12 @@ $(TEST_STAMP): pyproject.toml | $(PY)
 run: $(RUN_STAMP) ## the whole pipeline, offline, on the embedded defaults
 	$(VENV)/bin/grail $(ARGS)
 
-# Three test processes on the machine's two cores (with two, the cores were idle 18% of the time:
-# the runs wait on their children, servers and pipes; the whole suite took 733 s with three, 798 s
-# with two, the two runs an hour apart in this checkout), a test file each at a time, so a file's
-# shared end-to-end run is made once, handed out longest first (tests/conftest.py LONGEST_FIRST);
-# PYTEST_ARGS="-m 'not slow'" leaves the end-to-end runs out.
+# Two test processes (the machine's two cores), a test file each at a time, so a file's shared
+# end-to-end run is made once, handed out longest first (tests/conftest.py LONGEST_FIRST);
+# PYTEST_ARGS="-m 'not slow'" leaves the end-to-end runs out. (Three were tried: a fresh clone's
+# make test took 808 s, against 800 s with two, and the joblib sweep test three times as long.)
 test: $(TEST_STAMP) ## install (with the dev extra) and run the tests
-	$(PY) -m pytest -n 3 --dist loadfile --no-loadscope-reorder $(PYTEST_ARGS)
+	$(PY) -m pytest -n 2 --dist loadfile --no-loadscope-reorder $(PYTEST_ARGS)
 
 test: chromium  # the report test opens report.html in headless Chromium
 test: redis  # the concurrency and cluster tests start their own redis-server on loopback

@@ -55,9 +55,9 @@ REQUIRED = {
 
 
 # The test files with the longest end-to-end runs, longest first. `make test` hands whole files to
-# its three processes in collection order (pytest-xdist --dist loadfile --no-loadscope-reorder), so
-# these start first and the short files fill in around them: the processes finish together
-# instead of one waiting while another runs a long file it took last.
+# its two processes in collection order (pytest-xdist --dist loadfile --no-loadscope-reorder), so
+# these start first and the short files fill in around them: both processes finish together
+# instead of one waiting while the other runs a long file it took last.
 # Order: each file's summed test durations in one whole `make test` (2026-12-16, session 6).
 LONGEST_FIRST = ("test_readme.py", "test_cluster.py", "test_faults.py", "test_concurrency.py", "test_sweeps.py",
                  "test_compare.py", "test_presets.py", "test_app.py", "test_repairs.py", "test_tracking.py",
