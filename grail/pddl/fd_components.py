@@ -201,7 +201,7 @@ def search(binary: Path, search_string: str, sas: Path, time_limit_s: float, mem
     CPU time and address space are limited by the operating system, as the driver does; None when
     the wall-clock backstop had to kill it. The limits are set on the started process (``prlimit``),
     not in a ``preexec_fn``: that would make Python fork the whole caller instead of vfork-ing
-    (~3 ms of CPU a search, a tenth of a 10x10 maze's cost). The process inherits the address-space
+    (~2 ms of CPU a search, measured: 9.3 -> 7.1 ms). The process inherits the address-space
     limit of its translator worker meanwhile, and its CPU time before ``prlimit`` is microseconds.
     """
     cpu = max(1, int(time_limit_s + 0.999))
