@@ -28,11 +28,14 @@ import logging
 import math
 import os
 import queue
+import shutil
 import signal
 import socket
+import sqlite3
 import sys
 import tempfile
 import threading
+import time
 from pathlib import Path
 from typing import IO, Any, Iterator, Mapping
 
@@ -168,22 +171,71 @@ class MLflowStore:
 def _create_sqlite_store(db: Path) -> None:
     """Create a missing SQLite store whole, or not at all (call under :func:`store_lock`).
 
-    MLflow builds the schema in place over dozens of migrations; a process killed meanwhile would
-    leave a half-made file that every later run fails on. Here the schema is built in
-    ``<name>.partial-<pid>`` and renamed into place once complete; partial files of killed
-    processes are removed.
+    MLflow builds the schema in place over dozens of migrations (~1 s of CPU); a process killed
+    meanwhile would leave a half-made file that every later run fails on. The store is therefore
+    made in ``<name>.partial-<pid>`` and renamed into place once complete; partial files of killed
+    processes are removed. It is a copy of an empty store that MLflow built once for this MLflow
+    version (:func:`empty_store_template`), its default experiment pointed at this store's artifact
+    folder: the same file MLflow would have built here.
     """
     for stale in db.parent.glob(f"{db.name}.partial-*"):
         stale.unlink(missing_ok=True)  # we hold the lock: whoever wrote it was killed
     if db.exists():
         return
+    partial = db.with_name(f"{db.name}.partial-{os.getpid()}")
+    template = empty_store_template()
+    if template is None:  # no cache folder to keep it in: MLflow builds this store itself
+        _build_empty_store(partial, db.parent / "mlartifacts")
+    else:
+        shutil.copyfile(template, partial)
+        _point_default_experiment(partial, db.parent / "mlartifacts")
+    os.replace(partial, db)
+
+
+def _build_empty_store(db: Path, artifact_root: Path) -> None:
+    """MLflow's own empty store at ``db``: the schema by every migration, and the default experiment."""
     from mlflow.store.tracking.sqlalchemy_store import SqlAlchemyStore
 
-    partial = db.with_name(f"{db.name}.partial-{os.getpid()}")
-    store = SqlAlchemyStore(f"sqlite:///{partial}", str(db.parent / "mlartifacts"))  # runs every migration
+    store = SqlAlchemyStore(f"sqlite:///{db}", str(artifact_root))  # runs every migration
     store.engine.dispose()
-    getattr(SqlAlchemyStore, "_engine_map", {}).pop(f"sqlite:///{partial}", None)  # a cached engine of the old path
-    os.replace(partial, db)
+    getattr(SqlAlchemyStore, "_engine_map", {}).pop(f"sqlite:///{db}", None)  # a cached engine of that path
+
+
+def _point_default_experiment(db: Path, artifact_root: Path) -> None:
+    """Give a copied store's default experiment (id 0) this store's artifact folder and the time now,
+    as MLflow does when it creates a store (its artifact location is the one path a store holds)."""
+    now_ms = int(time.time() * 1000)
+    with contextlib.closing(sqlite3.connect(db)) as connection, connection:
+        changed = connection.execute(
+            "UPDATE experiments SET artifact_location = ?, creation_time = ?, last_update_time = ? "
+            "WHERE experiment_id = 0", ((artifact_root / "0").as_posix(), now_ms, now_ms)).rowcount
+    if changed != 1:
+        raise GrailError(f"the empty MLflow store {db} has no default experiment: remove it and run again")
+
+
+def empty_store_template() -> Path | None:
+    """An empty SQLite store built once by this MLflow version (``<cache>/grail/mlflow-<version>-empty.db``,
+    ``<cache>`` = ``$XDG_CACHE_HOME`` or ``~/.cache``), made whole or not at all under a lock; None
+    when that folder cannot be written."""
+    import mlflow
+
+    folder = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "grail"
+    template = folder / f"mlflow-{mlflow.__version__}-empty.db"
+    if template.is_file():
+        return template
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with store_lock(f"sqlite:///{template}"):
+            for stale in folder.glob(f"{template.name}.partial-*"):
+                stale.unlink(missing_ok=True)  # we hold the lock: whoever wrote it was killed
+            if not template.is_file():
+                partial = template.with_name(f"{template.name}.partial-{os.getpid()}")
+                _build_empty_store(partial, folder / "mlartifacts")
+                os.replace(partial, template)
+    except OSError as exc:
+        log.debug("no empty-store template in %s (%s): MLflow builds each store itself", folder, exc)
+        return None
+    return template
 
 
 @contextlib.contextmanager

@@ -272,3 +272,61 @@ def test_a_kept_mlflow_process_closes_the_open_run_killed_when_its_process_is_ki
             proc.kill()
     assert _record(uri, first_id)[1].info.status == "FINISHED"  # ended before: left as it was
     assert _record(uri, second_id)[1].info.status == "KILLED"  # open when its process died
+
+
+def _store_facts(db: Path) -> tuple:
+    """A SQLite store's schema (each statement's lines sorted: MLflow's migrations write a table's
+    constraints in no fixed order), migration revision and experiments, as sqlite3 reads them."""
+    import sqlite3
+
+    with sqlite3.connect(db) as connection:
+        schema = sorted((kind, name, tuple(sorted(line.strip().rstrip(",") for line in (sql or "").splitlines())))
+                        for kind, name, sql in connection.execute("SELECT type, name, sql FROM sqlite_master"))
+        revision = connection.execute("SELECT version_num FROM alembic_version").fetchall()
+        experiments = connection.execute("SELECT experiment_id, name, artifact_location, lifecycle_stage "
+                                         "FROM experiments").fetchall()
+    return schema, revision, experiments
+
+
+def test_a_new_store_is_the_empty_store_mlflow_builds_copied_from_one_built_once(tmp_path: Path,
+                                                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    from mlflow.tracking import MlflowClient
+
+    from grail.tracking_worker import _build_empty_store, _create_sqlite_store, empty_store_template
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    built = tmp_path / "built"
+    built.mkdir()
+    _build_empty_store(built / "mlflow.db", built / "mlartifacts")  # what MLflow makes in a folder of its own
+    schema, revision, experiments = _store_facts(built / "mlflow.db")
+    assert experiments == [(0, "Default", f"{built}/mlartifacts/0", "active")]
+
+    made = []
+    for name in ("first", "second"):
+        folder = tmp_path / name
+        folder.mkdir()
+        _create_sqlite_store(folder / "mlflow.db")
+        made.append(_store_facts(folder / "mlflow.db"))
+        assert made[-1] == (schema, revision, [(0, "Default", f"{folder}/mlartifacts/0", "active")])
+        if name == "first":
+            template = empty_store_template()
+            assert template is not None and template.parent == tmp_path / "cache" / "grail"
+            first_build = template.stat().st_mtime_ns
+    assert empty_store_template().stat().st_mtime_ns == first_build  # built once, copied since
+
+    client = MlflowClient(f"sqlite:///{tmp_path / 'second'}/mlflow.db")  # MLflow uses the copy as its own
+    experiment = client.create_experiment("grail")
+    run = client.create_run(experiment)
+    client.log_metric(run.info.run_id, "ari", 0.9)
+    assert client.get_run(run.info.run_id).data.metrics == {"ari": 0.9}
+
+
+def test_without_a_writable_cache_folder_mlflow_builds_each_new_store(tmp_path: Path,
+                                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    from grail.tracking_worker import _create_sqlite_store, empty_store_template
+
+    (tmp_path / "not_a_folder").write_text("")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "not_a_folder"))
+    assert empty_store_template() is None
+    _create_sqlite_store(tmp_path / "mlflow.db")
+    assert _store_facts(tmp_path / "mlflow.db")[2] == [(0, "Default", f"{tmp_path}/mlartifacts/0", "active")]
