@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import secrets
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -446,6 +447,15 @@ PROMPTS_DIR = package_folder("grail.prompts")
 
 
 RUN_TOKEN = secrets.token_hex(3)  # ${grail:token}: one per process, makes run folder names unique
+
+
+def _new_run_token() -> None:
+    """A forked child is another process: it gets a token of its own (two runs never share a folder name)."""
+    global RUN_TOKEN
+    RUN_TOKEN = secrets.token_hex(3)
+
+
+os.register_at_fork(after_in_child=_new_run_token)
 
 
 def _grail_path(which: str) -> str:

@@ -14,17 +14,22 @@ from pathlib import Path
 from typing import Callable
 
 import pytest
+import warm_python
 
 os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 os.environ.setdefault("MPLBACKEND", "Agg")
 REPO = Path(__file__).resolve().parents[1]
 
+from grail.tools import faults  # noqa: E402 - after the environment above
+
+faults.start_grail = warm_python.popen  # the drills' grail commands are forked from the warm Python too
+
 
 def run_grail(*overrides: str, outputs: Path, timeout: float = 300) -> subprocess.CompletedProcess:
     """Run ``python -m grail`` as a user would, with all outputs under ``outputs``."""
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
-    return subprocess.run([sys.executable, "-m", "grail", f"paths.outputs={outputs}", "progress=false", *overrides],
-                          cwd=REPO, env=env, capture_output=True, text=True, timeout=timeout)
+    return warm_python.run([sys.executable, "-m", "grail", f"paths.outputs={outputs}", "progress=false", *overrides],
+                           cwd=REPO, env=env, timeout=timeout)
 
 
 def run_main(main: Callable[[list[str]], None], argv: list[str]) -> subprocess.CompletedProcess:

@@ -23,6 +23,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 from conftest import REPO, on_warm_store, run_grail, run_main
+import warm_python
 
 from grail.analysis.frequency import class_rule, frequency_table
 from grail.analysis.prune import choose_pruning
@@ -57,8 +58,8 @@ def _configs(*overrides: str):
 def _analyze(*args: str, outputs: Path) -> subprocess.CompletedProcess:
     """``grail-analyze`` as a user runs it, outputs under ``outputs``."""
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg"}
-    return subprocess.run([sys.executable, "-m", "grail.analyze", *args, f"paths.outputs={outputs}", "progress=false"],
-                          cwd=REPO, env=env, capture_output=True, text=True, timeout=300)
+    return warm_python.run([sys.executable, "-m", "grail.analyze", *args, f"paths.outputs={outputs}", "progress=false"],
+                          cwd=REPO, env=env, timeout=300)
 
 
 def _analyze_here(*args: str, outputs: Path) -> subprocess.CompletedProcess:

@@ -17,13 +17,14 @@ import pandas as pd
 import pytest
 
 from conftest import REPO, run_grail
+import warm_python
 
 
 def run_sweep(*overrides: str, outputs: Path) -> subprocess.CompletedProcess:
     """``grail -m ...`` as a user types it (Hydra takes its flags before the overrides)."""
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
-    return subprocess.run([sys.executable, "-m", "grail", "-m", f"paths.outputs={outputs}", "progress=false",
-                           *overrides], cwd=REPO, env=env, capture_output=True, text=True, timeout=600)
+    return warm_python.run([sys.executable, "-m", "grail", "-m", f"paths.outputs={outputs}", "progress=false",
+                           *overrides], cwd=REPO, env=env, timeout=600)
 
 
 def error_lines(stderr: str) -> list[str]:

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 from conftest import REPO, run_grail, run_main
+import warm_python
 
 from grail.errors import ConfigError
 from grail.tracking import PARENT_TAG, SWEEP_TAG, MLflowTracker
@@ -22,8 +23,8 @@ SERVER_START_S = 400  # a loaded 2-core machine needs minutes to import and star
 
 def _compare(*args: str) -> subprocess.CompletedProcess:
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
-    return subprocess.run([sys.executable, "-m", "grail.compare", *args], cwd=REPO, env=env,
-                          capture_output=True, text=True, timeout=120)
+    return warm_python.run([sys.executable, "-m", "grail.compare", *args], cwd=REPO, env=env,
+                          timeout=120)
 
 
 def _compare_here(*args: str) -> subprocess.CompletedProcess:

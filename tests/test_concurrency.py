@@ -20,7 +20,8 @@ from typing import Iterator
 
 import pytest
 import yaml
-from conftest import REPO, on_warm_store
+from conftest import REPO, children_with, on_warm_store
+import warm_python
 
 from grail.errors import ConfigError
 from grail.tools.faults import FaultServer, drill_env, grail_command, mlflow_runs
@@ -177,9 +178,9 @@ def test_a_run_folder_owned_by_a_live_run_is_refused(tmp_path: Path) -> None:
     (folder / OWNER_FILE).write_text(json.dumps({**this_process(), "pid": other.pid, "started": None}))
     try:
         env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
-        run = subprocess.run([sys.executable, "-m", "grail", f"paths.outputs={tmp_path / 'outputs'}",
+        run = warm_python.run([sys.executable, "-m", "grail", f"paths.outputs={tmp_path / 'outputs'}",
                               f"hydra.run.dir={folder}", "experiment=symbols_only"], cwd=REPO, env=env,
-                             capture_output=True, text=True, timeout=300)
+                             timeout=300)
     finally:
         other.kill()
         other.wait()
@@ -199,9 +200,8 @@ def test_eight_grail_processes_at_once_on_one_fresh_outputs_folder(tmp_path: Pat
     outputs = tmp_path / "outputs"
     settings = [(k, cell) for k in (3.0, 10.0, 30.0, 100.0) for cell in (1.0, 0.5)]  # pairs ask the same prompts
     with FaultServer() as server:
-        procs = [subprocess.Popen(grail_command(server.url, outputs, f"transform.k={k}",
-                                                f"symbols.grounding.cell_size_m={cell}"),
-                                  cwd=REPO, env=drill_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        procs = [warm_python.popen(grail_command(server.url, outputs, f"transform.k={k}",
+                                                 f"symbols.grounding.cell_size_m={cell}"), cwd=REPO, env=drill_env())
                  for k, cell in settings]
         outs = [proc.communicate(timeout=1200) for proc in procs]
         digests = collections.Counter(r.digest for r in server.requests if r.endpoint == "chat")
@@ -267,6 +267,39 @@ def test_kill_9_while_the_mlflow_store_is_first_created_leaves_it_usable(delay_s
 
 
 @pytest.mark.slow
+def test_kill_9_while_the_empty_store_template_is_built_leaves_it_usable(tmp_path: Path,
+                                                                        monkeypatch: pytest.MonkeyPatch) -> None:
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("XDG_CACHE_HOME", str(cache))  # no template yet: the first store builds it
+    outputs = tmp_path / "outputs"
+    outputs.mkdir()
+    uri = f"sqlite:///{outputs}/mlflow.db"
+    proc = _python(KILL_SCRIPT, uri)
+    deadline = time.monotonic() + 120
+    while not list((cache / "grail").glob("mlflow-*-empty.db.partial-*")):  # MLflow is building it
+        assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()[-2000:]
+        time.sleep(0.005)
+    for pid in (*children_with(proc.pid, b"grail.tracking_worker"), proc.pid):  # the builder is the MLflow child
+        os.kill(pid, signal.SIGKILL)
+    out, _ = proc.communicate()
+    assert "created" not in out and not (outputs / "mlflow.db").exists()
+    assert not (cache / "grail" / f"mlflow-{_mlflow_version()}-empty.db").exists()  # killed half-way
+    from grail.tracking import MLflowTracker
+
+    tracker = MLflowTracker(tracking_uri=uri)  # the next run builds the template whole, and the store from it
+    tracker.start({"a": "2"})
+    tracker.end()
+    assert [p.name for p in (cache / "grail").glob("mlflow-*-empty.db*")] == [f"mlflow-{_mlflow_version()}-empty.db"]
+    assert [r.info.status for r in mlflow_runs(outputs)] == ["FINISHED"]
+
+
+def _mlflow_version() -> str:
+    from importlib.metadata import version
+
+    return version("mlflow")
+
+
+@pytest.mark.slow
 def test_the_grail_command_runs_after_a_kill_during_store_creation(tmp_path: Path, warm_store: Path) -> None:
     outputs = on_warm_store(warm_store, tmp_path / "outputs")  # the answers from it: the test is about MLflow's store
     proc = _python(KILL_SCRIPT, f"sqlite:///{outputs}/mlflow.db")
@@ -276,9 +309,9 @@ def test_the_grail_command_runs_after_a_kill_during_store_creation(tmp_path: Pat
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
-    run = subprocess.run([sys.executable, "-m", "grail", f"paths.outputs={outputs}", "progress=false",
+    run = warm_python.run([sys.executable, "-m", "grail", f"paths.outputs={outputs}", "progress=false",
                           "experiment=symbols_only", "symbols.candidates.policy=sample"],
-                         cwd=REPO, env=env, capture_output=True, text=True, timeout=900)
+                         cwd=REPO, env=env, timeout=900)
     assert run.returncode == 0, run.stderr[-3000:]
     runs = mlflow_runs(outputs)
     assert [r.info.status for r in runs if "run_dir" in r.data.tags] == ["FINISHED"]  # the grail run

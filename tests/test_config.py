@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import importlib
 import inspect
+import os
 from pathlib import Path
 from typing import Any
 
@@ -163,3 +164,17 @@ def test_robot_choices_are_the_robot_models() -> None:
 
     field = next(f for f in dataclasses.fields(config.PyBulletSimulatorConfig) if f.name == "robot")
     assert set(field.metadata["choices"]) == set(ROBOTS)
+
+
+def test_a_forked_process_names_its_run_folders_with_a_token_of_its_own() -> None:
+    import grail.config
+
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: report its token, then leave without running anything of pytest's
+        os.write(write, grail.config._grail_path("token").encode())
+        os._exit(0)
+    os.close(write)
+    child_token = os.read(read, 64).decode()
+    os.waitpid(pid, 0)
+    assert len(child_token) == 6 and child_token != grail.config._grail_path("token")

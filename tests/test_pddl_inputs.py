@@ -16,6 +16,7 @@ import pandas as pd
 import pytest
 
 from conftest import REPO, run_main
+import warm_python
 from grail.errors import PlanningError
 from grail.pddl.fast_downward import FastDownward
 from grail.pddl.parse import declare_requirements, parse_problem_text, undeclared_requirements
@@ -112,8 +113,8 @@ def analyze_argv(domain_file: Path, *args: str) -> list[str]:
 def analyze_command(domain_file: Path, *args: str) -> subprocess.CompletedProcess:
     """``python -m grail.analyze`` as a user runs it: the exit code and the lines a terminal shows."""
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg"}
-    return subprocess.run([sys.executable, "-m", "grail.analyze", *analyze_argv(domain_file, *args)],
-                          cwd=REPO, env=env, capture_output=True, text=True, timeout=300)
+    return warm_python.run([sys.executable, "-m", "grail.analyze", *analyze_argv(domain_file, *args)],
+                          cwd=REPO, env=env, timeout=300)
 
 
 def analyze(domain_file: Path, *args: str) -> subprocess.CompletedProcess:

@@ -7,11 +7,12 @@ import subprocess
 import sys
 
 from conftest import REPO
+import warm_python
 
 
 def grail(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "grail", *args], cwd=REPO, capture_output=True, text=True,
-                          env={**os.environ, **(env or {})}, timeout=120)
+    return warm_python.run([sys.executable, "-m", "grail", *args], cwd=REPO, env={**os.environ, **(env or {})},
+                           timeout=120)
 
 
 def complete(line: str) -> list[str]:

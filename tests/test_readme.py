@@ -29,6 +29,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+import warm_python
 import yaml
 
 from conftest import REPO, check_sweep_record
@@ -442,8 +443,8 @@ def run_command(command: str, example: Example, workdir: Path, store: Path | Non
     workdir.mkdir(parents=True, exist_ok=True)
     outputs = outputs or workdir / "outputs"
     cwd = workdir if example.elsewhere else REPO
-    done = subprocess.run(argv(command, example, outputs, store, warm), cwd=cwd, env=user_env(example.env),
-                          capture_output=True, text=True, timeout=600)
+    done = warm_python.run(argv(command, example, outputs, store, warm), cwd=cwd, env=user_env(example.env),
+                           timeout=600)
     return Done(done.returncode, done.stdout, done.stderr, outputs, cwd)
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import pytest
 from conftest import REPO, check_sweep_record, children_with
+import warm_python
 
 
 SMALL = ("experiment=symbols_only", "symbols.candidates.policy=sample")  # 20 LLM prompts a job, no planning
@@ -24,8 +25,8 @@ SMALL = ("experiment=symbols_only", "symbols.candidates.policy=sample")  # 20 LL
 def _multirun(*overrides: str, outputs: Path) -> subprocess.CompletedProcess:
     """``grail -m ...`` as a user types it, with every output under ``outputs``."""
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
-    return subprocess.run([sys.executable, "-m", "grail", "-m", f"paths.outputs={outputs}", "progress=false", *SMALL,
-                           *overrides], cwd=REPO, env=env, capture_output=True, text=True, timeout=600)
+    return warm_python.run([sys.executable, "-m", "grail", "-m", f"paths.outputs={outputs}", "progress=false", *SMALL,
+                           *overrides], cwd=REPO, env=env, timeout=600)
 
 
 @pytest.mark.slow
@@ -43,15 +44,15 @@ def test_grid_in_parallel_with_joblib_is_one_parent_run_and_compares(warm_output
     assert parent.data.metrics["ari_max"] == max(c.data.metrics["ari"] for c in children)
 
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
-    table = subprocess.run([sys.executable, "-m", "grail.compare", f"paths.outputs={outputs}", "--sweep", "latest",
+    table = warm_python.run([sys.executable, "-m", "grail.compare", f"paths.outputs={outputs}", "--sweep", "latest",
                             "--metrics", "n_clusters,ari", "--csv", str(outputs / "sweep.csv")],
-                           cwd=REPO, env=env, capture_output=True, text=True, timeout=120)
+                           cwd=REPO, env=env, timeout=120)
     assert table.returncode == 0, table.stderr
     header, *rows = table.stdout.splitlines()[:5]
     assert header.split()[3:] == ["clustering.min_cluster_size", "transform.k", "n_clusters", "ari"]
     assert len(rows) == 4 and (outputs / "sweep.csv").read_text().count("\n") == 5
-    same = subprocess.run([sys.executable, "-m", "grail.compare", f"paths.outputs={outputs}", "--sweep", "latest"],
-                          cwd=REPO, env=env, capture_output=True, text=True, timeout=120)
+    same = warm_python.run([sys.executable, "-m", "grail.compare", f"paths.outputs={outputs}", "--sweep", "latest"],
+                          cwd=REPO, env=env, timeout=120)
     assert same.stdout.strip() in result.stdout  # the sweep ended with that very table
     assert f"sweep summary ({sweep}; grail-compare --sweep latest):" in result.stdout
 

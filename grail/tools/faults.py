@@ -346,13 +346,31 @@ def drill_env(with_key: bool = True) -> dict[str, str]:
     return env
 
 
+def _start_fresh(command: list[str], *, cwd: Path, env: dict[str, str], capture: bool) -> subprocess.Popen:
+    where = subprocess.PIPE if capture else subprocess.DEVNULL
+    return subprocess.Popen(command, cwd=cwd, env=env, stdin=subprocess.DEVNULL, stdout=where, stderr=where, text=True)
+
+
+# How a drill starts its ``python -m grail`` command (stdout and stderr as text pipes, or /dev/null):
+# a fresh interpreter. The test suite points it at its warm Python (tests/warm_python.py), which forks
+# the command from a process that has GRAIL's modules imported; what is returned has the pid, poll,
+# wait, communicate and kill of a Popen.
+start_grail: Callable[..., subprocess.Popen] = _start_fresh
+
+
 def run_grail(server_url: str, outputs: Path, *overrides: str, multirun: bool = False, with_key: bool = True,
               timeout_s: float = 600) -> DrillRun:
     """Run ``grail`` once against the server, as a user would."""
     started = time.monotonic()
-    proc = subprocess.run(grail_command(server_url, outputs, *overrides, multirun=multirun), cwd=REPO_ROOT,
-                          env=drill_env(with_key), capture_output=True, text=True, timeout=timeout_s)
-    return DrillRun(proc.returncode, proc.stdout, proc.stderr, outputs, time.monotonic() - started)
+    proc = start_grail(grail_command(server_url, outputs, *overrides, multirun=multirun), cwd=REPO_ROOT,
+                       env=drill_env(with_key), capture=True)
+    try:
+        stdout, stderr = proc.communicate(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.communicate()
+        raise
+    return DrillRun(proc.returncode, stdout, stderr, outputs, time.monotonic() - started)
 
 
 def stored_replies(folder: Path) -> list[dict]:
@@ -463,8 +481,8 @@ def drill_kill(workdir: Path, answered_before_kill: int = 10) -> Outcome:
     overrides = ("symbols.candidates.sample_per_cluster=10",)
     started = time.monotonic()
     with FaultServer(FaultPlan(always="slow", always_after=answered_before_kill), slow_s=600) as server:
-        proc = subprocess.Popen(grail_command(server.url, outputs, *overrides), cwd=REPO_ROOT, env=drill_env(),
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        proc = start_grail(grail_command(server.url, outputs, *overrides), cwd=REPO_ROOT, env=drill_env(),
+                           capture=False)
         try:
             _wait_for(lambda: server.count("chat", fault="slow") >= 1 or proc.poll() is not None, 600)
             time.sleep(1.0)  # the answers that arrived are stored the moment they arrive

@@ -1,0 +1,277 @@
+"""A Python with GRAIL's heavy modules imported once, forking one child per ``python -m <module>`` command.
+
+Why: ``make test`` runs ``python -m grail`` about a hundred times, and each fresh interpreter spends
+~2 s of CPU importing Hydra, pandas, scikit-learn, HDBSCAN and PyBullet (and ~4 s more for litellm
+on a run that asks the LLM) before it does anything: on two cores, a fifth of the suite. Each
+pytest process starts this server once (``python tests/warm_python.py <socket>``); :func:`run`
+sends it a command, and a forked child runs the module exactly as ``python -m`` does
+(``runpy``, a fresh ``__main__``), in the command's folder, with its environment, arguments and
+stdio, and exits as that interpreter would (``atexit``, exit code, or the signal that killed it).
+
+What differs from a fresh interpreter, and why these tests do not mind:
+- the modules below are imported before the command's environment is set: of those that read the
+  environment on import, only litellm's ``LITELLM_LOCAL_MODEL_COST_MAP`` matters, and every
+  command of the suite sets it to ``True``, as the server's own environment does;
+- they are in ``sys.modules`` even where the run would not have imported them (litellm on a warm
+  run): the tests about what a run imports start their interpreters themselves (test_llm,
+  test_figures_worker; ``make bench`` measures fresh ones), and so do the tests that signal a run
+  (they need its process, not a client's);
+- the children share the server's hash seed;
+- state GRAIL makes at import is per process across a fork (``grail.config.RUN_TOKEN`` is renewed in
+  a forked child, as for any fork).
+``GRAIL_TESTS_FRESH_PYTHON=1`` runs every command in a fresh interpreter instead, to check that
+nothing depends on this server.
+"""
+
+from __future__ import annotations
+
+import atexit
+import json
+import os
+import select
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+from pathlib import Path
+
+# What any pipeline run imports (and litellm, which a run imports when it asks the LLM).
+PRELOAD = ("grail.cli", "grail.pipeline", "grail.stages.simulate", "grail.stages.symbols", "grail.stages.domain",
+           "grail.stages.plan", "grail.stages.analysis", "grail.stages.execution", "grail.llm.client", "litellm",
+           "hydra._internal.utils", "hydra.core.utils")
+MODULES = ("grail", "grail.compare", "grail.analyze")  # the ``python -m`` modules served; others start as usual
+MAX_REQUEST = 1 << 20
+
+
+# --- the server --------------------------------------------------------------------------------------------
+
+def serve(path: str) -> None:
+    """Import PRELOAD, then fork a child per request until stdin closes (the pytest process ended)."""
+    import importlib
+
+    for name in PRELOAD:
+        importlib.import_module(name)
+    listener = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+    listener.bind(path)
+    listener.listen(64)
+    wake_read, wake_write = os.pipe()
+    os.set_blocking(wake_write, False)
+    signal.set_wakeup_fd(wake_write)
+    signal.signal(signal.SIGCHLD, lambda *_: None)  # wakes select through the pipe
+    children: dict[int, socket.socket] = {}
+    print("ready", flush=True)
+    while True:
+        readable, _, _ = select.select([listener, wake_read, sys.stdin], [], [])
+        if sys.stdin in readable and not os.read(sys.stdin.fileno(), 1024):
+            for pid in children:
+                _signal(pid, signal.SIGKILL)
+            return
+        if wake_read in readable:
+            os.read(wake_read, 4096)
+            _reap(children)
+        if listener in readable:
+            connection, _ = listener.accept()
+            message, fds, _, _ = socket.recv_fds(connection, MAX_REQUEST, 3)
+            sys.stdout.flush()
+            sys.stderr.flush()
+            pid = os.fork()
+            if pid == 0:
+                for fd in (listener.fileno(), wake_read, wake_write, connection.fileno()):
+                    os.close(fd)
+                for other in children.values():
+                    other.close()
+                _become(json.loads(message), fds)  # raises SystemExit: the child never comes back here
+            for fd in fds:
+                os.close(fd)
+            connection.sendall(json.dumps({"pid": pid}).encode())
+            children[pid] = connection
+
+
+def _reap(children: dict[int, socket.socket]) -> None:
+    while children:
+        try:
+            pid, status = os.waitpid(-1, os.WNOHANG)
+        except ChildProcessError:
+            return
+        if pid == 0:
+            return
+        connection = children.pop(pid, None)
+        if connection is not None:
+            try:
+                connection.sendall(json.dumps({"returncode": os.waitstatus_to_exitcode(status)}).encode())
+            except OSError:  # the client went away
+                pass
+            connection.close()
+
+
+def _signal(pid: int, signum: int) -> None:
+    try:
+        os.kill(pid, signum)
+    except ProcessLookupError:
+        pass
+
+
+def _become(request: dict, fds: list[int]) -> None:
+    """Turn this forked child into ``python -m <module> <args>`` run in ``cwd`` with ``env`` (never returns)."""
+    import runpy
+    import types
+
+    signal.set_wakeup_fd(-1)
+    signal.signal(signal.SIGCHLD, signal.SIG_DFL)
+    for target, fd in enumerate(fds):
+        os.dup2(fd, target)
+        os.close(fd)
+    if request.get("new_session"):
+        os.setsid()
+    os.chdir(request["cwd"])
+    os.environ.clear()
+    os.environ.update(request["env"])
+    sys.path[0] = os.getcwd()  # as ``python -m`` puts it
+    sys.argv = ["-m", *request["args"]]
+    sys.modules["__main__"] = types.ModuleType("__main__")
+    runpy._run_module_as_main(request["module"], alter_argv=True)  # what ``python -m`` runs
+    sys.exit(0)
+
+
+# --- the client --------------------------------------------------------------------------------------------
+
+_SERVER: dict[str, object] = {}
+_LOCK = threading.Lock()
+
+
+def _server_path() -> str | None:
+    """The socket of this process's server, started on first use; None when it cannot start."""
+    with _LOCK:
+        if "path" not in _SERVER:
+            folder = tempfile.mkdtemp(prefix="grail-warm-")
+            path = os.path.join(folder, "socket")
+            env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg"}
+            process = subprocess.Popen([sys.executable, __file__, path], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                       env=env, cwd=folder, text=True)
+            ready = process.stdout.readline().strip() == "ready"
+            _SERVER.update(path=path if ready else None, process=process)
+            atexit.register(_stop_server)
+        return _SERVER["path"]  # type: ignore[return-value]
+
+
+def _stop_server() -> None:
+    process = _SERVER.get("process")
+    if isinstance(process, subprocess.Popen) and process.poll() is None:
+        process.stdin.close()
+        process.wait(timeout=30)
+
+
+def _served(command: list[str]) -> str | None:
+    """The module of a ``python -m <module> ...`` command the server runs, else None."""
+    if os.environ.get("GRAIL_TESTS_FRESH_PYTHON") or len(command) < 3:
+        return None
+    if command[0] != sys.executable or command[1] != "-m" or command[2] not in MODULES:
+        return None
+    return command[2]
+
+
+class WarmProcess:
+    """What the tests use of :class:`subprocess.Popen` (``pid``, ``returncode``, ``poll``, ``wait``,
+    ``communicate``, ``kill``) for a command the server forked: ``pid`` is the command's own process."""
+
+    def __init__(self, command: list[str], module: str, path: str, cwd: Path | str, env: dict[str, str] | None,
+                 capture: bool, new_session: bool) -> None:
+        self.args, self.returncode = command, None
+        request = {"module": module, "args": command[3:], "cwd": str(Path(cwd).resolve()),
+                   "env": dict(os.environ if env is None else env), "new_session": new_session}
+        ends = [os.open(os.devnull, os.O_RDONLY)]
+        self._pipes: list[int] = []
+        for _ in ("stdout", "stderr"):
+            if capture:
+                read, write = os.pipe()
+                self._pipes.append(read)
+                ends.append(write)
+            else:
+                ends.append(os.open(os.devnull, os.O_WRONLY))
+        self._connection = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+        try:
+            self._connection.connect(path)
+            socket.send_fds(self._connection, [json.dumps(request).encode()], ends)
+        finally:
+            for fd in ends:
+                os.close(fd)
+        self._outputs: dict[int, bytes] = {}
+        self._readers = [threading.Thread(target=_drain, args=(fd, self._outputs), daemon=True) for fd in self._pipes]
+        for reader in self._readers:
+            reader.start()
+        self.pid = json.loads(self._connection.recv(MAX_REQUEST))["pid"]
+
+    def wait(self, timeout: float | None = None) -> int:
+        if self.returncode is None:
+            self._connection.settimeout(timeout)
+            try:
+                answer = self._connection.recv(MAX_REQUEST)
+            except (TimeoutError, BlockingIOError):  # (BlockingIOError: poll's timeout of 0)
+                raise subprocess.TimeoutExpired(self.args, timeout) from None
+            self._connection.close()
+            self.returncode = json.loads(answer)["returncode"] if answer else -signal.SIGKILL  # the server died
+        return self.returncode
+
+    def poll(self) -> int | None:
+        try:
+            return self.wait(0.0)
+        except subprocess.TimeoutExpired:
+            return None
+
+    def communicate(self, timeout: float | None = None) -> tuple[str | None, str | None]:
+        self.wait(timeout)
+        for reader in self._readers:
+            reader.join()
+        if not self._pipes:
+            return None, None
+        return _text(self._outputs, self._pipes[0]), _text(self._outputs, self._pipes[1])
+
+    def kill(self) -> None:
+        if self.returncode is None:
+            _signal(self.pid, signal.SIGKILL)
+
+
+def popen(command: list[str], *, cwd: Path | str, env: dict[str, str] | None = None, capture: bool = True,
+          new_session: bool = False) -> subprocess.Popen | WarmProcess:
+    """``subprocess.Popen(command, cwd=..., env=..., stdin=DEVNULL, text=True)`` with stdout and stderr
+    as pipes (``capture``) or /dev/null; a ``python -m grail`` command is forked from the server."""
+    module = _served(command)
+    path = _server_path() if module else None
+    if path is None:
+        where = subprocess.PIPE if capture else subprocess.DEVNULL
+        return subprocess.Popen(command, cwd=cwd, env=env, stdin=subprocess.DEVNULL, stdout=where, stderr=where,
+                                text=True, start_new_session=new_session)
+    return WarmProcess(command, module, path, cwd, env, capture, new_session)
+
+
+def run(command: list[str], *, cwd: Path | str, env: dict[str, str] | None = None, timeout: float | None = None,
+        new_session: bool = False) -> subprocess.CompletedProcess:
+    """``subprocess.run(command, cwd=..., env=..., capture_output=True, text=True, timeout=...)``, with stdin
+    from /dev/null; a ``python -m grail`` command is forked from the server."""
+    process = popen(command, cwd=cwd, env=env, new_session=new_session)
+    try:
+        out, err = process.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        out, err = process.communicate()
+        raise subprocess.TimeoutExpired(command, timeout, out, err) from None
+    return subprocess.CompletedProcess(command, process.returncode, out, err)
+
+
+def _drain(fd: int, into: dict[int, bytes]) -> None:
+    chunks = []
+    with open(fd, "rb", closefd=True) as stream:
+        while chunk := stream.read1(1 << 16):
+            chunks.append(chunk)
+    into[fd] = b"".join(chunks)
+
+
+def _text(outputs: dict[int, bytes], fd: int) -> str:
+    return outputs.get(fd, b"").decode().replace("\r\n", "\n").replace("\r", "\n")  # as text=True reads it
+
+
+if __name__ == "__main__":
+    sys.path[0] = str(Path(__file__).resolve().parents[1])  # the repository (not tests/), as ``python -m`` there
+    serve(sys.argv[1])
