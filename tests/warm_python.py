@@ -3,8 +3,8 @@
 Why: ``make test`` runs ``python -m grail`` about a hundred times, and each fresh interpreter spends
 ~2 s of CPU importing Hydra, pandas, scikit-learn, HDBSCAN and PyBullet (and ~4 s more for litellm
 on a run that asks the LLM) before it does anything: on two cores, a fifth of the suite. Each
-pytest process starts this server once (``python tests/warm_python.py <socket>``); :func:`run`
-sends it a command, and a forked child runs the module exactly as ``python -m`` does
+pytest process starts this server once (``python tests/warm_python.py <socket>``); :func:`run` and
+:func:`popen` send it a command, and a forked child runs the module exactly as ``python -m`` does
 (``runpy``, a fresh ``__main__``), in the command's folder, with its environment, arguments and
 stdio, and exits as that interpreter would (``atexit``, exit code, or the signal that killed it).
 
@@ -14,8 +14,9 @@ What differs from a fresh interpreter, and why these tests do not mind:
   command of the suite sets it to ``True``, as the server's own environment does;
 - they are in ``sys.modules`` even where the run would not have imported them (litellm on a warm
   run): the tests about what a run imports start their interpreters themselves (test_llm,
-  test_figures_worker; ``make bench`` measures fresh ones), and so do the tests that signal a run
-  (they need its process, not a client's);
+  test_figures_worker; ``make bench`` measures fresh ones);
+- the command's process is the server's child, not the test's: :func:`popen` answers its real pid
+  (a test may signal it, or look for its children) and its exit status, which the server reaps;
 - the children share the server's hash seed;
 - state GRAIL makes at import is per process across a fork (``grail.config.RUN_TOKEN`` is renewed in
   a forked child, as for any fork).
@@ -37,10 +38,12 @@ import tempfile
 import threading
 from pathlib import Path
 
-# What any pipeline run imports (and litellm, which a run imports when it asks the LLM).
+# What any pipeline run imports, litellm (which a run imports when it asks the LLM) and mlflow (which
+# a sweep's process imports for its closing table, and grail-compare and grail-analyze for their reading).
 PRELOAD = ("grail.cli", "grail.pipeline", "grail.stages.simulate", "grail.stages.symbols", "grail.stages.domain",
            "grail.stages.plan", "grail.stages.analysis", "grail.stages.execution", "grail.llm.client", "litellm",
-           "hydra._internal.utils", "hydra.core.utils")
+           "hydra._internal.utils", "hydra.core.utils", "mlflow.tracking")
+# (never a served module itself, nor grail.__main__: runpy warns when the module it runs was imported before)
 MODULES = ("grail", "grail.compare", "grail.analyze")  # the ``python -m`` modules served; others start as usual
 MAX_REQUEST = 1 << 20
 
