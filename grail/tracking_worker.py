@@ -176,20 +176,28 @@ def _create_sqlite_store(db: Path) -> None:
     made in ``<name>.partial-<pid>`` and renamed into place once complete; partial files of killed
     processes are removed. It is a copy of an empty store that MLflow built once for this MLflow
     version (:func:`empty_store_template`), its default experiment pointed at this store's artifact
-    folder: the same file MLflow would have built here.
+    folder: the store MLflow would have built here.
     """
-    for stale in db.parent.glob(f"{db.name}.partial-*"):
-        stale.unlink(missing_ok=True)  # we hold the lock: whoever wrote it was killed
+    partial = _partial(db)
     if db.exists():
         return
-    partial = db.with_name(f"{db.name}.partial-{os.getpid()}")
     template = empty_store_template()
     if template is None:  # no cache folder to keep it in: MLflow builds this store itself
         _build_empty_store(partial, db.parent / "mlartifacts")
     else:
         shutil.copyfile(template, partial)
-        _point_default_experiment(partial, db.parent / "mlartifacts")
+        if not _point_default_experiment(partial, db.parent / "mlartifacts"):
+            partial.unlink()
+            raise GrailError(f"the empty MLflow store {template} has no default experiment: remove it and run again")
     os.replace(partial, db)
+
+
+def _partial(path: Path) -> Path:
+    """Where this process makes ``path`` before renaming it into place; the partial files of killed
+    processes are removed first (call under the path's :func:`store_lock`)."""
+    for stale in path.parent.glob(f"{path.name}.partial-*"):
+        stale.unlink(missing_ok=True)  # we hold the lock: whoever wrote it was killed
+    return path.with_name(f"{path.name}.partial-{os.getpid()}")
 
 
 def _build_empty_store(db: Path, artifact_root: Path) -> None:
@@ -201,16 +209,16 @@ def _build_empty_store(db: Path, artifact_root: Path) -> None:
     getattr(SqlAlchemyStore, "_engine_map", {}).pop(f"sqlite:///{db}", None)  # a cached engine of that path
 
 
-def _point_default_experiment(db: Path, artifact_root: Path) -> None:
+def _point_default_experiment(db: Path, artifact_root: Path) -> bool:
     """Give a copied store's default experiment (id 0) this store's artifact folder and the time now,
-    as MLflow does when it creates a store (its artifact location is the one path a store holds)."""
+    as MLflow does when it creates a store (its artifact location is the one path a store holds);
+    False when the copy has no default experiment."""
     now_ms = int(time.time() * 1000)
     with contextlib.closing(sqlite3.connect(db)) as connection, connection:
         changed = connection.execute(
             "UPDATE experiments SET artifact_location = ?, creation_time = ?, last_update_time = ? "
             "WHERE experiment_id = 0", ((artifact_root / "0").as_posix(), now_ms, now_ms)).rowcount
-    if changed != 1:
-        raise GrailError(f"the empty MLflow store {db} has no default experiment: remove it and run again")
+    return changed == 1
 
 
 def empty_store_template() -> Path | None:
@@ -226,10 +234,8 @@ def empty_store_template() -> Path | None:
     try:
         folder.mkdir(parents=True, exist_ok=True)
         with store_lock(f"sqlite:///{template}"):
-            for stale in folder.glob(f"{template.name}.partial-*"):
-                stale.unlink(missing_ok=True)  # we hold the lock: whoever wrote it was killed
+            partial = _partial(template)
             if not template.is_file():
-                partial = template.with_name(f"{template.name}.partial-{os.getpid()}")
                 _build_empty_store(partial, folder / "mlartifacts")
                 os.replace(partial, template)
     except OSError as exc:

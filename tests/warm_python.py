@@ -17,7 +17,8 @@ What differs from a fresh interpreter, and why these tests do not mind:
   test_figures_worker; ``make bench`` measures fresh ones);
 - the command's process is the server's child, not the test's: :func:`popen` answers its real pid
   (a test may signal it, or look for its children) and its exit status, which the server reaps;
-- the children share the server's hash seed;
+- the children share the server's hash seed, and a warning the imports raised was shown by the
+  server (once), not by each command;
 - state GRAIL makes at import is per process across a fork (``grail.config.RUN_TOKEN`` is renewed in
   a forked child, as for any fork).
 ``GRAIL_TESTS_FRESH_PYTHON=1`` runs every command in a fresh interpreter instead, to check that
