@@ -29,7 +29,16 @@ def pid_alive(pid: int) -> bool:
         return False
     except PermissionError:
         return True
-    return True
+    return _state(pid) not in ("Z", "X")  # a zombie has exited: only its exit status waits to be collected
+
+
+def _state(pid: int) -> str | None:
+    """The process's state letter (Linux ``/proc``: R, S, D, Z for a zombie...), or None where unknown."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    return stat.rsplit(")", 1)[1].split()[0]  # field 3; the name in parentheses may hold spaces
 
 
 def _start_ticks(pid: int) -> int | None:

@@ -317,3 +317,18 @@ def test_the_grail_command_runs_after_a_kill_during_store_creation(tmp_path: Pat
     assert [r.info.status for r in runs if "run_dir" in r.data.tags] == ["FINISHED"]  # the grail run
     # the killed process had sent start and end: its MLflow child may have recorded that run, never left RUNNING
     assert all(r.info.status in ("FINISHED", "KILLED") for r in runs) and len(runs) <= 2
+
+
+def test_a_process_that_has_exited_but_is_not_yet_reaped_is_not_alive() -> None:
+    from grail.owner import pid_alive
+
+    child = subprocess.Popen(["true"])  # exits at once; left unreaped, it stays a zombie
+    deadline = time.monotonic() + 30
+    while Path(f"/proc/{child.pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z":
+        assert time.monotonic() < deadline
+        time.sleep(0.01)
+    try:
+        assert not pid_alive(child.pid)  # a run whose process was killed is closed even before it is reaped
+        assert pid_alive(os.getpid())
+    finally:
+        child.wait()
