@@ -55,3 +55,30 @@ def test_fresh_python_on_request(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     assert isinstance(process, subprocess.Popen)
     process.communicate(timeout=120)
     assert process.returncode == 2
+
+
+PROBE = '''
+import atexit, os
+pipes = [os.pipe() for _ in range(8)]  # the lowest free numbers: those the fork left free are among them
+def check():
+    closed = [fd for pair in pipes for fd in pair if not _open(fd)]
+    print("closed before exit:", closed, flush=True)
+def _open(fd):
+    try:
+        os.fstat(fd)
+        return True
+    except OSError:
+        return False
+atexit.register(check)
+'''
+
+
+def test_a_forked_command_keeps_its_files_open_until_it_exits(tmp_path: Path) -> None:
+    """The server's sockets are gone from the child for good: none is closed again while the command
+    exits (a Fast Downward worker's pipe, open at that number, once lost its reader that way)."""
+    (tmp_path / "probe.py").write_text(PROBE)
+    command = [sys.executable, "-m", "probe"]
+    process = warm_python.WarmProcess(command, "probe", warm_python._server_path(), tmp_path, None, True, False)
+    out, err = process.communicate(timeout=60)
+    assert process.returncode == 0, err
+    assert out == "closed before exit: []\n"

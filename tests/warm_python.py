@@ -82,10 +82,12 @@ def serve(path: str) -> None:
             sys.stderr.flush()
             pid = os.fork()
             if pid == 0:
-                for fd in (listener.fileno(), wake_read, wake_write, connection.fileno()):
-                    os.close(fd)
-                for other in children.values():
-                    other.close()
+                # Close the sockets as objects: an fd closed under a live socket object would be closed
+                # again when the object goes (as the command exits), by then someone else's file.
+                for sock in (listener, connection, *children.values()):
+                    sock.close()
+                os.close(wake_read)
+                os.close(wake_write)
                 _become(json.loads(message), fds)  # raises SystemExit: the child never comes back here
             for fd in fds:
                 os.close(fd)
