@@ -82,3 +82,69 @@ def test_a_forked_command_keeps_its_files_open_until_it_exits(tmp_path: Path) ->
     out, err = process.communicate(timeout=60)
     assert process.returncode == 0, err
     assert out == "closed before exit: []\n"
+
+
+CHILD_PROBE = '''
+import os, sys
+from grail.child_python import start_python_child
+import tempfile
+stderr = tempfile.TemporaryFile()
+child = start_python_child("probe_child:main", stderr, bufsize=int(sys.argv[1]))
+child.stdin.write(b"ping\\n")
+child.stdin.flush()
+print("child said", child.stdout.readline().decode().strip(), flush=True)
+child.stdin.close()
+print("child exit", child.wait(timeout=60), type(child).__name__, flush=True)
+stderr.seek(0)
+print("child stderr", stderr.read().decode().strip(), flush=True)
+'''
+CHILD = '''
+import os, sys
+def main():
+    line = sys.stdin.readline().strip()
+    print(f"{line} from {os.getcwd()} mlflow={'mlflow' in sys.modules} {os.environ.get('PROBE_MARK')}", flush=True)
+    print("last words", file=sys.stderr, flush=True)
+    assert sys.stdin.read() == ""
+    sys.exit(3)
+'''
+
+
+@pytest.mark.parametrize("bufsize", [0, -1])
+def test_a_forked_commands_child_python_is_forked_too_and_behaves_as_popen(tmp_path: Path, bufsize: int) -> None:
+    """grail.child_python's children of a forked command (its MLflow and figure processes) are forked
+    from the server, which has mlflow imported: pipes, stderr, folder, environment and exit code as a Popen's."""
+    (tmp_path / "probe.py").write_text(CHILD_PROBE)
+    (tmp_path / "probe_child.py").write_text(CHILD)
+    env = {**os.environ, "PROBE_MARK": "marked"}
+    process = warm_python.WarmProcess([sys.executable, "-m", "probe", str(bufsize)], "probe",
+                                      warm_python._server_path(), tmp_path, env, True, False)
+    out, err = process.communicate(timeout=60)
+    assert process.returncode == 0, err
+    assert out == (f"child said ping from {tmp_path} mlflow=True marked\n"
+                   "child exit 3 PythonChild\nchild stderr last words\n")
+
+
+@pytest.mark.slow
+def test_a_forked_run_killed_is_closed_as_killed_by_its_forked_mlflow_process(outputs: Path) -> None:
+    """kill -9 of a forked run: its MLflow process, a sibling forked from the server, sees its stdin
+    close and marks the run KILLED, as the run's own child does (test_tracking)."""
+    from mlflow.tracking import MlflowClient
+    from test_tracking import _running, _runs, _wait_for
+
+    from grail.mlflow_record import PID_TAG
+    from grail.tools.faults import FaultPlan, FaultServer, drill_env, grail_command
+
+    client = MlflowClient(f"sqlite:///{outputs}/mlflow.db")
+    with FaultServer(FaultPlan(always="slow"), slow_s=600) as server:  # every LLM request is held: the run waits
+        proc = warm_python.popen(grail_command(server.url, outputs), cwd=REPO, env=drill_env())
+        try:
+            assert isinstance(proc, warm_python.WarmProcess)
+            runs = _wait_for(lambda: _runs(client, outputs, "RUNNING"), proc)
+            assert runs[0].data.tags[PID_TAG] == str(proc.pid)
+            os.kill(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=30)
+            (killed,) = _wait_for(lambda: _runs(client, outputs, "KILLED"))
+        finally:
+            proc.kill()
+    assert killed.info.run_id == runs[0].info.run_id and killed.info.end_time
+    assert not _running(proc.pid)

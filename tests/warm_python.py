@@ -7,6 +7,10 @@ pytest process starts this server once (``python tests/warm_python.py <socket>``
 :func:`popen` send it a command, and a forked child runs the module exactly as ``python -m`` does
 (``runpy``, a fresh ``__main__``), in the command's folder, with its environment, arguments and
 stdio, and exits as that interpreter would (``atexit``, exit code, or the signal that killed it).
+A command forked from here starts its own child Pythons (:mod:`grail.child_python`: a run's MLflow
+process, ~2 s of CPU importing mlflow and SQLAlchemy, and its figure process, matplotlib) through
+the server too: ``grail.child_python.start_child`` is :func:`python_child` in this process, so they
+are forked with the command's ``sys.path``, folder, environment and pipes (:class:`PythonChild`).
 
 What differs from a fresh interpreter, and why these tests do not mind:
 - the modules below are imported before the command's environment is set: of those that read the
@@ -17,6 +21,10 @@ What differs from a fresh interpreter, and why these tests do not mind:
   test_figures_worker; ``make bench`` measures fresh ones);
 - the command's process is the server's child, not the test's: :func:`popen` answers its real pid
   (a test may signal it, or look for its children) and its exit status, which the server reaps;
+- a command's MLflow and figure processes are its siblings (the server's children), not its own:
+  what the run needs of them, pipes, exit status, and its MLflow process closing the run as KILLED
+  when the run dies (its stdin closes), is as before (test_warm_python); the tests that look at a
+  run's own children start fresh interpreters (test_tracking);
 - the children share the server's hash seed, and a warning the imports raised was shown by the
   server (once), not by each command;
 - state GRAIL makes at import is per process across a fork (``grail.config.RUN_TOKEN`` is renewed in
@@ -28,9 +36,11 @@ nothing depends on this server.
 from __future__ import annotations
 
 import atexit
+import functools
 import json
 import os
 import select
+import shutil
 import signal
 import socket
 import subprocess
@@ -38,12 +48,16 @@ import sys
 import tempfile
 import threading
 from pathlib import Path
+from typing import IO
 
 # What any pipeline run imports, litellm (which a run imports when it asks the LLM) and mlflow (which
 # a sweep's process imports for its closing table, and grail-compare and grail-analyze for their reading).
 PRELOAD = ("grail.cli", "grail.pipeline", "grail.stages.simulate", "grail.stages.symbols", "grail.stages.domain",
            "grail.stages.plan", "grail.stages.analysis", "grail.stages.execution", "grail.llm.client", "litellm",
-           "hydra._internal.utils", "hydra.core.utils", "mlflow.tracking")
+           "hydra._internal.utils", "hydra.core.utils", "mlflow.tracking",
+           # and what a run's child Pythons import (grail.child_python): its MLflow process and its figure process
+           "grail.tracking_worker", "mlflow.store.tracking.sqlalchemy_store", "grail.report.drawer",
+           "grail.report.figures", "matplotlib.figure", "matplotlib.backends.backend_agg", "matplotlib.patches")
 # (never a served module itself, nor grail.__main__: runpy warns when the module it runs was imported before)
 MODULES = ("grail", "grail.compare", "grail.analyze")  # the ``python -m`` modules served; others start as usual
 MAX_REQUEST = 1 << 20
@@ -57,6 +71,9 @@ def serve(path: str) -> None:
 
     for name in PRELOAD:
         importlib.import_module(name)
+    import grail.child_python
+
+    grail.child_python.start_child = functools.partial(python_child, path)  # in the commands forked from here
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
     listener.bind(path)
     listener.listen(64)
@@ -134,6 +151,16 @@ def _become(request: dict, fds: list[int]) -> None:
     os.chdir(request["cwd"])
     os.environ.clear()
     os.environ.update(request["env"])
+    if "entry" in request:  # a run's child Python, as grail.child_python boots one
+        import gc
+        import importlib
+
+        gc.disable()
+        sys.path[:] = request["sys_path"]
+        sys.argv = ["-c", json.dumps(request["sys_path"]), request["entry"]]
+        module, function = request["entry"].split(":")
+        getattr(importlib.import_module(module), function)()
+        sys.exit(0)
     sys.path[0] = os.getcwd()  # as ``python -m`` puts it
     sys.argv = ["-m", *request["args"]]
     sys.modules["__main__"] = types.ModuleType("__main__")
@@ -157,7 +184,7 @@ def _server_path() -> str | None:
             process = subprocess.Popen([sys.executable, __file__, path], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                        env=env, cwd=folder, text=True)
             ready = process.stdout.readline().strip() == "ready"
-            _SERVER.update(path=path if ready else None, process=process)
+            _SERVER.update(path=path if ready else None, process=process, folder=folder)
             atexit.register(_stop_server)
         return _SERVER["path"]  # type: ignore[return-value]
 
@@ -167,6 +194,8 @@ def _stop_server() -> None:
     if isinstance(process, subprocess.Popen) and process.poll() is None:
         process.stdin.close()
         process.wait(timeout=30)
+    if isinstance(_SERVER.get("folder"), str):
+        shutil.rmtree(_SERVER["folder"], ignore_errors=True)
 
 
 def _served(command: list[str]) -> str | None:
@@ -178,35 +207,19 @@ def _served(command: list[str]) -> str | None:
     return command[2]
 
 
-class WarmProcess:
-    """What the tests use of :class:`subprocess.Popen` (``pid``, ``returncode``, ``poll``, ``wait``,
-    ``communicate``, ``kill``) for a command the server forked: ``pid`` is the command's own process."""
+class _Forked:
+    """A process the server forked for ``request``, ``fds`` its stdin, stdout and stderr (closed here
+    once sent): its ``pid`` (its own process), ``returncode``, ``poll``, ``wait`` and ``kill``, as a Popen's."""
 
-    def __init__(self, command: list[str], module: str, path: str, cwd: Path | str, env: dict[str, str] | None,
-                 capture: bool, new_session: bool) -> None:
-        self.args, self.returncode = command, None
-        request = {"module": module, "args": command[3:], "cwd": str(Path(cwd).resolve()),
-                   "env": dict(os.environ if env is None else env), "new_session": new_session}
-        ends = [os.open(os.devnull, os.O_RDONLY)]
-        self._pipes: list[int] = []
-        for _ in ("stdout", "stderr"):
-            if capture:
-                read, write = os.pipe()
-                self._pipes.append(read)
-                ends.append(write)
-            else:
-                ends.append(os.open(os.devnull, os.O_WRONLY))
+    def __init__(self, path: str, request: dict, fds: list[int], args: list[str]) -> None:
+        self.args, self.returncode = args, None
         self._connection = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
         try:
             self._connection.connect(path)
-            socket.send_fds(self._connection, [json.dumps(request).encode()], ends)
+            socket.send_fds(self._connection, [json.dumps(request).encode()], fds)
         finally:
-            for fd in ends:
+            for fd in fds:
                 os.close(fd)
-        self._outputs: dict[int, bytes] = {}
-        self._readers = [threading.Thread(target=_drain, args=(fd, self._outputs), daemon=True) for fd in self._pipes]
-        for reader in self._readers:
-            reader.start()
         self.pid = json.loads(self._connection.recv(MAX_REQUEST))["pid"]
 
     def wait(self, timeout: float | None = None) -> int:
@@ -226,6 +239,34 @@ class WarmProcess:
         except subprocess.TimeoutExpired:
             return None
 
+    def kill(self) -> None:
+        if self.returncode is None:
+            _signal(self.pid, signal.SIGKILL)
+
+
+class WarmProcess(_Forked):
+    """What the tests use of :class:`subprocess.Popen` (``pid``, ``returncode``, ``poll``, ``wait``,
+    ``communicate``, ``kill``) for a command the server forked: ``pid`` is the command's own process."""
+
+    def __init__(self, command: list[str], module: str, path: str, cwd: Path | str, env: dict[str, str] | None,
+                 capture: bool, new_session: bool) -> None:
+        request = {"module": module, "args": command[3:], "cwd": str(Path(cwd).resolve()),
+                   "env": dict(os.environ if env is None else env), "new_session": new_session}
+        ends = [os.open(os.devnull, os.O_RDONLY)]
+        self._pipes: list[int] = []
+        for _ in ("stdout", "stderr"):
+            if capture:
+                read, write = os.pipe()
+                self._pipes.append(read)
+                ends.append(write)
+            else:
+                ends.append(os.open(os.devnull, os.O_WRONLY))
+        self._outputs: dict[int, bytes] = {}
+        self._readers = [threading.Thread(target=_drain, args=(fd, self._outputs), daemon=True) for fd in self._pipes]
+        for reader in self._readers:
+            reader.start()
+        super().__init__(path, request, ends, command)
+
     def communicate(self, timeout: float | None = None) -> tuple[str | None, str | None]:
         self.wait(timeout)
         for reader in self._readers:
@@ -234,9 +275,23 @@ class WarmProcess:
             return None, None
         return _text(self._outputs, self._pipes[0]), _text(self._outputs, self._pipes[1])
 
-    def kill(self) -> None:
-        if self.returncode is None:
-            _signal(self.pid, signal.SIGKILL)
+
+class PythonChild(_Forked):
+    """A run's child Python (:func:`grail.child_python.start_python_child`) forked from the server:
+    ``stdin`` and ``stdout`` are pipes to it (buffered as Popen's ``bufsize`` says), stderr is the
+    caller's file; it runs in this process's folder, with its environment and ``sys.path``."""
+
+    def __init__(self, path: str, entry: str, stderr: IO[bytes], bufsize: int) -> None:
+        child_stdin, self_stdin = os.pipe()
+        self_stdout, child_stdout = os.pipe()
+        request = {"entry": entry, "sys_path": list(sys.path), "cwd": os.getcwd(), "env": dict(os.environ)}
+        super().__init__(path, request, [child_stdin, child_stdout, os.dup(stderr.fileno())], ["python-child", entry])
+        self.stdin, self.stdout = open(self_stdin, "wb", buffering=bufsize), open(self_stdout, "rb", buffering=bufsize)
+
+
+def python_child(path: str, entry: str, stderr: IO[bytes], bufsize: int) -> PythonChild:
+    """What :data:`grail.child_python.start_child` is in a command forked from the server at ``path``."""
+    return PythonChild(path, entry, stderr, bufsize)
 
 
 def popen(command: list[str], *, cwd: Path | str, env: dict[str, str] | None = None, capture: bool = True,
