@@ -32,22 +32,25 @@ def pid_alive(pid: int) -> bool:
     return _state(pid) not in ("Z", "X")  # a zombie has exited: only its exit status waits to be collected
 
 
-def _state(pid: int) -> str | None:
-    """The process's state letter (Linux ``/proc``: R, S, D, Z for a zombie...), or None where unknown."""
+def _stat_fields(pid: int) -> list[str] | None:
+    """The fields of ``/proc/<pid>/stat`` after the name (from field 3 on), or None where unknown (not Linux, gone)."""
     try:
         stat = Path(f"/proc/{pid}/stat").read_text()
     except OSError:
         return None
-    return stat.rsplit(")", 1)[1].split()[0]  # field 3; the name in parentheses may hold spaces
+    return stat.rsplit(")", 1)[1].split()  # the name in parentheses may hold spaces
+
+
+def _state(pid: int) -> str | None:
+    """The process's state letter (R, S, D, Z for a zombie...), or None where unknown."""
+    fields = _stat_fields(pid)
+    return fields[0] if fields else None  # field 3
 
 
 def _start_ticks(pid: int) -> int | None:
-    """The process's start time in clock ticks since boot (Linux ``/proc``), or None where unknown."""
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return None
-    return int(stat.rsplit(")", 1)[1].split()[19])  # field 22; the name in parentheses may hold spaces
+    """The process's start time in clock ticks since boot, or None where unknown."""
+    fields = _stat_fields(pid)
+    return int(fields[19]) if fields else None  # field 22
 
 
 def this_process() -> dict:

@@ -9,6 +9,7 @@ import json
 from pathlib import Path
 
 import pytest
+import warm_python
 from conftest import REPO, run_grail
 
 pytestmark = pytest.mark.slow
@@ -146,7 +147,6 @@ def test_no_valid_domain_stops_with_the_last_error(tmp_path: Path) -> None:
 def test_repair_a_move_that_jumps_anywhere_served_by_a_real_server(tmp_path: Path) -> None:
     """The issue's case: through llm=openai_compatible, a move_forward without the adjacency precondition
     (a jump to any open cell) plans every maze; the semantic gate rejects it and the loop repairs it."""
-    import subprocess
     import sys
 
     from grail.tools.faults import drill_env
@@ -159,11 +159,11 @@ def test_repair_a_move_that_jumps_anywhere_served_by_a_real_server(tmp_path: Pat
         return fenced(domain.replace(" (adjacent ?from ?to ?dir)", "", 1))
 
     with MutatingServer(first_domain_request, jump) as server:
-        result = subprocess.run(
+        result = warm_python.run(
             [sys.executable, "-m", "grail", f"paths.outputs={tmp_path / 'outputs'}", "llm=openai_compatible",
              f"llm.api_base={server.url}", "symbols.candidates.policy=sample", "progress=false", "execution.mazes=1",
              "analysis.enabled=false", "tracking.enabled=false", "task.n=4"],
-            cwd=REPO, env=drill_env(), capture_output=True, text=True, timeout=600)
+            cwd=REPO, env=drill_env(), timeout=600)
     assert server.mutated == 1
     assert result.returncode == 0, result.stderr[-3000:]
     (run_dir,) = _run_dirs(tmp_path / "outputs")
@@ -196,15 +196,14 @@ main()
 def test_a_single_run_composes_its_config_once_and_exits_cleanly(warm_outputs: Path) -> None:
     """What the README says of a single run: one composition serves the check and the run (Hydra's own
     main composed it twice more), and the quick exit still runs the exit handlers (this one prints)."""
-    import subprocess
     import sys
 
-    result = subprocess.run([sys.executable, "-c", COUNT_COMPOSITIONS, f"paths.outputs={warm_outputs}", "progress=false",
-                             "experiment=symbols_only", "symbols.candidates.policy=sample"],
-                            cwd=REPO, capture_output=True, text=True, timeout=300)
+    result = warm_python.run([sys.executable, "-c", COUNT_COMPOSITIONS, f"paths.outputs={warm_outputs}", "progress=false",
+                              "experiment=symbols_only", "symbols.candidates.policy=sample"],
+                             cwd=REPO, timeout=300, code=True)
     assert result.returncode == 0, result.stderr[-3000:]
     assert result.stdout.strip().splitlines()[-1] == "compositions: 1"
     assert "GRAIL run finished" in result.stdout and "MLflow: sqlite:///" in result.stdout
-    bad = subprocess.run([sys.executable, "-c", COUNT_COMPOSITIONS, f"paths.outputs={warm_outputs}", "transform.k=-1"],
-                         cwd=REPO, capture_output=True, text=True, timeout=300)
+    bad = warm_python.run([sys.executable, "-c", COUNT_COMPOSITIONS, f"paths.outputs={warm_outputs}", "transform.k=-1"],
+                          cwd=REPO, timeout=300, code=True)
     assert bad.returncode == 2 and bad.stderr.strip().splitlines()[-1] == "grail: error: transform.k=-1.0: must be > 0"

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Iterator
 
 import pytest
+import warm_python
 import yaml
 from conftest import REPO
 
@@ -37,7 +38,7 @@ def services(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict]:
         try:
             yield {"llm": llm, "redis_url": redis_url, "mlflow_uri": mlflow_uri, "ray": cluster}
         finally:
-            cluster.stop()
+            cluster.stop(grace_s=2)  # thrown away: its nodes need not shut down in order
 
 
 def _sweep_command(services: dict, outputs: Path, *extra: str, store: str | None = None) -> list[str]:
@@ -49,8 +50,8 @@ def _sweep_command(services: dict, outputs: Path, *extra: str, store: str | None
 
 
 def _sweep(services: dict, outputs: Path, *extra: str, store: str | None = None) -> subprocess.CompletedProcess:
-    return subprocess.run(_sweep_command(services, outputs, *extra, store=store), cwd=REPO,
-                          env={**drill_env(), **services["ray"].env}, capture_output=True, text=True, timeout=1800)
+    return warm_python.run(_sweep_command(services, outputs, *extra, store=store), cwd=REPO,
+                           env={**drill_env(), **services["ray"].env}, timeout=1800)
 
 
 def _sweep_runs(mlflow_uri: str, sweep: Path) -> tuple:

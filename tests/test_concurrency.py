@@ -74,8 +74,9 @@ print(json.dumps([r.text for r in replies]))
 def test_processes_asking_the_same_prompts_at_once_pay_for_each_once(store_args: dict, tmp_path: Path) -> None:
     go = tmp_path / "go"
     with FaultServer() as server:
-        procs = [_python(CLIENT_SCRIPT, server.url, store_args["store"], store_args["directory"] or str(tmp_path),
-                         store_args.get("redis_url", ""), str(go), json.dumps(PROMPTS)) for _ in range(4)]
+        procs = [warm_python.popen([sys.executable, "-c", CLIENT_SCRIPT, server.url, store_args["store"],
+                                    store_args["directory"] or str(tmp_path), store_args.get("redis_url", ""), str(go),
+                                    json.dumps(PROMPTS)], cwd=REPO, env=drill_env(), code=True) for _ in range(4)]
         deadline = time.monotonic() + 120
         while len(list(tmp_path.glob("go.*"))) < len(procs):  # every process waits at the start line
             assert time.monotonic() < deadline and all(p.poll() is None for p in procs)

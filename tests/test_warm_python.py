@@ -30,6 +30,18 @@ def test_a_forked_command_prints_and_exits_as_a_fresh_interpreter_does(tmp_path:
     assert forked.stderr.startswith("grail: error: transform.k=-1")
 
 
+def test_python_c_code_forked_on_request_runs_as_a_fresh_interpreter_runs_it(tmp_path: Path) -> None:
+    code = "import os, sys; print(sys.argv, repr(sys.path[0]), __name__, os.getcwd()); raise SystemExit(4)"
+    command = [sys.executable, "-c", code, "one", "two"]
+    fresh = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert isinstance(warm_python.popen(command, cwd=tmp_path), subprocess.Popen)  # not asked for: as usual
+    process = warm_python.popen(command, cwd=tmp_path, code=True)
+    assert isinstance(process, warm_python.WarmProcess)
+    out, err = process.communicate(timeout=120)
+    assert (process.returncode, out, err) == (fresh.returncode, fresh.stdout, fresh.stderr) == (
+        4, f"['-c', 'one', 'two'] '' __main__ {tmp_path}\n", "")
+
+
 def test_a_forked_command_runs_in_its_own_folder(tmp_path: Path) -> None:
     command = [sys.executable, "-m", "grail", "--cfg", "job", "--resolve", "--package", "paths"]
     forked = warm_python.run(command, cwd=tmp_path, timeout=120)  # paths.root is ${grail:cwd}

@@ -161,9 +161,14 @@ def _become(request: dict, fds: list[int]) -> None:
         module, function = request["entry"].split(":")
         getattr(importlib.import_module(module), function)()
         sys.exit(0)
+    sys.modules["__main__"] = types.ModuleType("__main__")
+    if "code" in request:  # ``python -c``: the code in a fresh __main__, the current folder first on sys.path
+        sys.path[0] = ""
+        sys.argv = ["-c", *request["args"]]
+        exec(compile(request["code"], "<string>", "exec"), sys.modules["__main__"].__dict__)
+        sys.exit(0)
     sys.path[0] = os.getcwd()  # as ``python -m`` puts it
     sys.argv = ["-m", *request["args"]]
-    sys.modules["__main__"] = types.ModuleType("__main__")
     runpy._run_module_as_main(request["module"], alter_argv=True)  # what ``python -m`` runs
     sys.exit(0)
 
@@ -198,13 +203,14 @@ def _stop_server() -> None:
         shutil.rmtree(_SERVER["folder"], ignore_errors=True)
 
 
-def _served(command: list[str]) -> str | None:
-    """The module of a ``python -m <module> ...`` command the server runs, else None."""
-    if os.environ.get("GRAIL_TESTS_FRESH_PYTHON") or len(command) < 3:
+def _served(command: list[str], code: bool) -> str | None:
+    """The module of a ``python -m <module> ...`` command the server runs (``-c`` for ``python -c``
+    code, when the caller asks for that), else None."""
+    if os.environ.get("GRAIL_TESTS_FRESH_PYTHON") or len(command) < 3 or command[0] != sys.executable:
         return None
-    if command[0] != sys.executable or command[1] != "-m" or command[2] not in MODULES:
-        return None
-    return command[2]
+    if command[1] == "-c" and code:
+        return "-c"
+    return command[2] if command[1] == "-m" and command[2] in MODULES else None
 
 
 class _Forked:
@@ -250,8 +256,8 @@ class WarmProcess(_Forked):
 
     def __init__(self, command: list[str], module: str, path: str, cwd: Path | str, env: dict[str, str] | None,
                  capture: bool, new_session: bool) -> None:
-        request = {"module": module, "args": command[3:], "cwd": str(Path(cwd).resolve()),
-                   "env": dict(os.environ if env is None else env), "new_session": new_session}
+        request = {"args": command[3:], "cwd": str(Path(cwd).resolve()), "env": dict(os.environ if env is None else env),
+                   "new_session": new_session, **({"code": command[2]} if module == "-c" else {"module": module})}
         ends = [os.open(os.devnull, os.O_RDONLY)]
         self._pipes: list[int] = []
         for _ in ("stdout", "stderr"):
@@ -295,10 +301,11 @@ def python_child(path: str, entry: str, stderr: IO[bytes], bufsize: int) -> Pyth
 
 
 def popen(command: list[str], *, cwd: Path | str, env: dict[str, str] | None = None, capture: bool = True,
-          new_session: bool = False) -> subprocess.Popen | WarmProcess:
+          new_session: bool = False, code: bool = False) -> subprocess.Popen | WarmProcess:
     """``subprocess.Popen(command, cwd=..., env=..., stdin=DEVNULL, text=True)`` with stdout and stderr
-    as pipes (``capture``) or /dev/null; a ``python -m grail`` command is forked from the server."""
-    module = _served(command)
+    as pipes (``capture``) or /dev/null; a ``python -m grail`` command is forked from the server, and
+    with ``code`` a ``python -c`` one too (a test that looks at what its code imports starts it itself)."""
+    module = _served(command, code)
     path = _server_path() if module else None
     if path is None:
         where = subprocess.PIPE if capture else subprocess.DEVNULL
@@ -308,10 +315,10 @@ def popen(command: list[str], *, cwd: Path | str, env: dict[str, str] | None = N
 
 
 def run(command: list[str], *, cwd: Path | str, env: dict[str, str] | None = None, timeout: float | None = None,
-        new_session: bool = False) -> subprocess.CompletedProcess:
+        new_session: bool = False, code: bool = False) -> subprocess.CompletedProcess:
     """``subprocess.run(command, cwd=..., env=..., capture_output=True, text=True, timeout=...)``, with stdin
-    from /dev/null; a ``python -m grail`` command is forked from the server."""
-    process = popen(command, cwd=cwd, env=env, new_session=new_session)
+    from /dev/null; a ``python -m grail`` command is forked from the server (``code``: see :func:`popen`)."""
+    process = popen(command, cwd=cwd, env=env, new_session=new_session, code=code)
     try:
         out, err = process.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
