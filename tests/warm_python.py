@@ -9,8 +9,8 @@ pytest process starts this server once (``python tests/warm_python.py <socket>``
 stdio, and exits as that interpreter would (``atexit``, exit code, or the signal that killed it).
 A command forked from here starts its own child Pythons (:mod:`grail.child_python`: a run's MLflow
 process, ~2 s of CPU importing mlflow and SQLAlchemy, and its figure process, matplotlib) through
-the server too: ``grail.child_python.start_child`` is :func:`python_child` in this process, so they
-are forked with the command's ``sys.path``, folder, environment and pipes (:class:`PythonChild`).
+the server too: ``grail.child_python.start_child`` is :class:`PythonChild` in this process, so they
+are forked with the command's ``sys.path``, folder, environment and pipes.
 
 What differs from a fresh interpreter, and why these tests do not mind:
 - the modules below are imported before the command's environment is set: of those that read the
@@ -73,7 +73,7 @@ def serve(path: str) -> None:
         importlib.import_module(name)
     import grail.child_python
 
-    grail.child_python.start_child = functools.partial(python_child, path)  # in the commands forked from here
+    grail.child_python.start_child = functools.partial(PythonChild, path)  # in the commands forked from here
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
     listener.bind(path)
     listener.listen(64)
@@ -151,16 +151,6 @@ def _become(request: dict, fds: list[int]) -> None:
     os.chdir(request["cwd"])
     os.environ.clear()
     os.environ.update(request["env"])
-    if "entry" in request:  # a run's child Python, as grail.child_python boots one
-        import gc
-        import importlib
-
-        gc.disable()
-        sys.path[:] = request["sys_path"]
-        sys.argv = ["-c", json.dumps(request["sys_path"]), request["entry"]]
-        module, function = request["entry"].split(":")
-        getattr(importlib.import_module(module), function)()
-        sys.exit(0)
     sys.modules["__main__"] = types.ModuleType("__main__")
     if "code" in request:  # ``python -c``: the code in a fresh __main__, the current folder first on sys.path
         sys.path[0] = ""
@@ -288,16 +278,14 @@ class PythonChild(_Forked):
     caller's file; it runs in this process's folder, with its environment and ``sys.path``."""
 
     def __init__(self, path: str, entry: str, stderr: IO[bytes], bufsize: int) -> None:
+        from grail.child_python import _BOOT
+
         child_stdin, self_stdin = os.pipe()
         self_stdout, child_stdout = os.pipe()
-        request = {"entry": entry, "sys_path": list(sys.path), "cwd": os.getcwd(), "env": dict(os.environ)}
+        args = [json.dumps(sys.path), entry]  # the child runs what a fresh one runs: python -I -c _BOOT *args
+        request = {"code": _BOOT, "args": args, "cwd": os.getcwd(), "env": dict(os.environ)}
         super().__init__(path, request, [child_stdin, child_stdout, os.dup(stderr.fileno())], ["python-child", entry])
         self.stdin, self.stdout = open(self_stdin, "wb", buffering=bufsize), open(self_stdout, "rb", buffering=bufsize)
-
-
-def python_child(path: str, entry: str, stderr: IO[bytes], bufsize: int) -> PythonChild:
-    """What :data:`grail.child_python.start_child` is in a command forked from the server at ``path``."""
-    return PythonChild(path, entry, stderr, bufsize)
 
 
 def popen(command: list[str], *, cwd: Path | str, env: dict[str, str] | None = None, capture: bool = True,
