@@ -14,7 +14,7 @@ import re
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Mapping, NamedTuple, Sequence
 
 from pddl.core import Domain
 
@@ -76,6 +76,7 @@ class DomainResult:
     plans: list[PlanResult]
     attempts: list[DomainAttempt] = field(default_factory=list)
     left_out: dict[str, str] = field(default_factory=dict)  # symbol name -> why the reply left it out
+    validations: list[ValidationResult | None] = field(default_factory=list)  # each plan replayed (None: no plan)
 
     @property
     def repairs(self) -> int:
@@ -115,10 +116,20 @@ def _extra_feedback(extra: Sequence[str], names: Sequence[str], results: Sequenc
     return "\n".join(lines)
 
 
+class DomainCheck(NamedTuple):
+    """What :func:`check_domain` found: the error text for the LLM (None: the domain is accepted), the
+    plans, and the replay of each plan by the independent validator (None where there is no plan;
+    empty when the check stopped before planning)."""
+
+    errors: str | None
+    plans: list[PlanResult]
+    validations: list[ValidationResult | PlanningError | None]
+
+
 def check_domain(domain_text: str, problems: Sequence[str], validator: Any, symbols: Sequence[GroundedSymbol],
                  task: TaskFamily, progress: bool = False, gates: Sequence[Gate] = (),
-                 left_out: Mapping[str, str] | None = None) -> tuple[str | None, list[PlanResult]]:
-    """Parse, plan every problem, validate every plan, run the gates. Returns (error text for the LLM or None, plans).
+                 left_out: Mapping[str, str] | None = None) -> DomainCheck:
+    """Parse, plan every problem, validate every plan, run the gates (see :class:`DomainCheck`).
 
     The feedback names each mistake (see :mod:`grail.domain_feedback`). ``gates`` (the semantic
     check, for tasks the simulator can drive) run while Fast Downward plans; their verdict counts
@@ -130,14 +141,14 @@ def check_domain(domain_text: str, problems: Sequence[str], validator: Any, symb
     try:
         domain = parse_domain_text(domain_text)
     except PlanningError as exc:
-        return parse_feedback(domain_text, str(exc)), []
+        return DomainCheck(parse_feedback(domain_text, str(exc)), [], [])
     missing, extra = _action_feedback({a.name.lower() for a in domain.actions}, symbols, left_out)
     if missing:
         message = f"The domain has no action named {', '.join(missing)}; one is needed per moving action."
         if extra:
             message += (f"\nThe domain has the action(s) {', '.join(extra)}, which are none of the robot's actions "
                         "(no motor primitive drives them).")
-        return message, []
+        return DomainCheck(message, [], [])
     # The planner's threads only wait on its worker processes: the gates (the simulator) run meanwhile.
     with ThreadPoolExecutor(max_workers=1, thread_name_prefix="validator") as pool:
         planned = pool.submit(plan_and_validate, domain, domain_text, problems, validator, progress)
@@ -147,24 +158,25 @@ def check_domain(domain_text: str, problems: Sequence[str], validator: Any, symb
     for name, result in zip(names, results):
         if result.status == "error":  # the planner's verdict comes first; a gate's error on such a domain is moot
             diagnosis = "\n".join(declaration_errors(domain_text))
-            return ((diagnosis + "\n" if diagnosis else "")
-                    + f"Fast Downward rejected the domain on problem {name}:\n{result.error_text}"), results
+            return DomainCheck((diagnosis + "\n" if diagnosis else "")
+                               + f"Fast Downward rejected the domain on problem {name}:\n{result.error_text}", results, checks)
     if extra:
-        return _extra_feedback(extra, names, results), results
+        return DomainCheck(_extra_feedback(extra, names, results), results, checks)
     for feedback, error in gated:
         if error is not None:
             raise error
         if feedback:
-            return feedback, results
+            return DomainCheck(feedback, results, checks)
     if not any(r.solved for r in results):
-        return task.no_plan_feedback(), results
+        return DomainCheck(task.no_plan_feedback(), results, checks)
     for name, result, check in zip(names, results, checks):
         if result.solved:
             if isinstance(check, Exception):
                 raise check
             if not check.valid:
-                return f"A plan for problem {name} is not valid under the domain: {check.first_failure}", results
-    return None, results
+                return DomainCheck(f"A plan for problem {name} is not valid under the domain: {check.first_failure}",
+                                   results, checks)
+    return DomainCheck(None, results, checks)
 
 
 def plan_and_validate(domain: Domain, domain_text: str, problems: Sequence[str], validator: Any, progress: bool = False
@@ -222,18 +234,19 @@ def generate_domain(client: Any, prompt: str, repair_template: str, symbols: Seq
         try:
             domain_text: str | None = extract_pddl(reply)
         except PlanningError as exc:
-            domain_text, errors, plans = None, str(exc), []
+            domain_text, checked = None, DomainCheck(str(exc), [], [])
         else:
             (attempts_dir / f"round{round_}_domain.pddl").write_text(domain_text)
-            errors, plans = check_domain(domain_text, task.problems(domain_text), validator, symbols, task, progress,
-                                         gates, left_out_in(reply))
+            checked = check_domain(domain_text, task.problems(domain_text), validator, symbols, task, progress,
+                                   gates, left_out_in(reply))
+        errors = checked.errors
         attempts.append(DomainAttempt(round_, reply, domain_text, errors))
         if errors is None:
             log.info("domain accepted after %d repair round(s)", round_)
             action_map = action_map_for(domain_text, symbols)
             left_out = {s.name: reason for s in symbols for ident, reason in left_out_in(reply).items()
                         if s.identifier.lower() == ident.lower() and s.name not in action_map}
-            return DomainResult(domain_text, action_map, plans, attempts, left_out)
+            return DomainResult(domain_text, action_map, checked.plans, attempts, left_out, checked.validations)
         (attempts_dir / f"round{round_}_errors.txt").write_text(errors)
         log.warning("domain round %d rejected: %s", round_, errors.splitlines()[0])
         repair = repair_template.format(errors=errors)

@@ -149,6 +149,12 @@ def test_a_symbol_left_out_with_a_reason_is_named_in_the_result(tmp_path: Path) 
                              MAZES, FastDownward(), 3, tmp_path / "attempts")
     assert result.repairs == 0 and "sweep left" not in result.action_map
     assert result.left_out["sweep left"].startswith("it ends neither in its own cell nor in the cell ahead")
+    # the accepted domain's plans come with their replays by the validator (the domain stage reports these)
+    from grail.stages.domain import check_plans
+
+    assert len(result.validations) == len(result.plans) == len(MAZES.problems(result.domain_text))
+    assert result.validations == check_plans(result.domain_text, MAZES.problems(result.domain_text), result.plans)
+    assert all(v is not None and v.valid for v in result.validations)
 
 
 def test_the_semantic_gate_runs_beside_the_planner_whose_verdict_comes_first(client: LLMClient) -> None:
@@ -169,11 +175,11 @@ def test_the_semantic_gate_runs_beside_the_planner_whose_verdict_comes_first(cli
         raise RuntimeError("the simulator fell over")
 
     planner = FastDownward(workers=1)
-    feedback, results = check_domain(domain, problems, planner, symbols, MAZES, gates=[complains])
+    feedback, results, _ = check_domain(domain, problems, planner, symbols, MAZES, gates=[complains])
     assert feedback == "the robot turns the other way" and seen == [domain]
     assert len(results) == len(problems) and all(r.solved for r in results)
     with pytest.raises(RuntimeError, match="the simulator fell over"):
         check_domain(domain, problems, planner, symbols, MAZES, gates=[crashes])
     broken = [problems[0].replace("(:init", "(:init (at nowhere)", 1), *problems[1:]]  # an undeclared object
-    feedback, _ = check_domain(domain, broken, planner, symbols, MAZES, gates=[crashes, complains])
+    feedback, _, _ = check_domain(domain, broken, planner, symbols, MAZES, gates=[crashes, complains])
     assert feedback.startswith("Fast Downward rejected the domain on problem") and "nowhere" in feedback

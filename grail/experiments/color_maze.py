@@ -177,7 +177,7 @@ def run_grail_side(symbols: Sequence[GroundedSymbol], client: Any, validator: An
     (out_dir / "inversion_reply.txt").write_text(reply)
     inverted = extract_pddl(reply)
     black_problems = task.problems(inverted)
-    errors, plans = check_domain(inverted, black_problems, validator, symbols, task, progress)
+    errors, plans, _ = check_domain(inverted, black_problems, validator, symbols, task, progress)
     if errors is not None:
         raise PlanningError(f"the domain after the inversion prompt does not work: {errors.splitlines()[0]} "
                             f"(reply in {out_dir / 'inversion_reply.txt'})")

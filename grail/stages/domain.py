@@ -113,7 +113,7 @@ class DomainStage:
                                  task, ctx.part("validator"), cfg.max_repairs, ctx.run_dir / "domain_attempts",
                                  ctx.progress, gates)
         problems = task.problems(result.domain_text)
-        outcome = DomainOutcome(result, task, problems, result.plans, check_plans(result.domain_text, problems, result.plans),
+        outcome = DomainOutcome(result, task, problems, result.plans, result.validations,
                                 gates[0].tables.get(result.domain_text) if gates else None)
         files = {"domain": ctx.run_dir / "domain.pddl", "action_map": ctx.run_dir / "action_map.json"}
         files["domain"].write_text(result.domain_text)
