@@ -1,6 +1,6 @@
-"""``python -m grail``: the same app as the ``grail`` command."""
+"""``python -m grail``: the same app as the ``grail`` command (through a running ``grail-server``, if any)."""
 
-from grail.cli import main
+from grail.server import launch
 
 if __name__ == "__main__":
-    main()
+    launch("grail")

@@ -18,6 +18,7 @@ import warm_python
 
 os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 os.environ.setdefault("MPLBACKEND", "Agg")
+os.environ["GRAIL_SERVER"] = "off"  # a grail-server the developer started is not the code under test (test_server starts its own)
 REPO = Path(__file__).resolve().parents[1]
 
 from grail.tools import faults  # noqa: E402 - after the environment above

@@ -1,34 +1,21 @@
-"""A Python with GRAIL's heavy modules imported once, forking one child per ``python -m <module>`` command.
+"""The suite's GRAIL server (:mod:`grail.server`, the product's ``grail-server``), one per pytest process.
 
 Why: ``make test`` runs ``python -m grail`` about a hundred times, and each fresh interpreter spends
 ~2 s of CPU importing Hydra, pandas, scikit-learn, HDBSCAN and PyBullet (and ~4 s more for litellm
 on a run that asks the LLM) before it does anything: on two cores, a fifth of the suite. Each
-pytest process starts this server once (``python tests/warm_python.py <socket>``); :func:`run` and
-:func:`popen` send it a command, and a forked child runs the module exactly as ``python -m`` does
-(``runpy``, a fresh ``__main__``), in the command's folder, with its environment, arguments and
-stdio, and exits as that interpreter would (``atexit``, exit code, or the signal that killed it).
-A command forked from here starts its own child Pythons (:mod:`grail.child_python`: a run's MLflow
-process, ~2 s of CPU importing mlflow and SQLAlchemy, and its figure process, matplotlib) through
-the server too: ``grail.child_python.start_child`` is :class:`PythonChild` in this process, so they
-are forked with the command's ``sys.path``, folder, environment and pipes.
+pytest process starts a server once (``python tests/warm_python.py <socket>``: it stops when the
+pytest process's pipe to it closes); :func:`run` and :func:`popen` send it a command, and a forked
+child runs the module exactly as ``python -m`` does (``runpy``, a fresh ``__main__``), in the
+command's folder, with its environment, arguments and stdio, and exits as that interpreter would
+(``atexit``, exit code, or the signal that killed it). A command forked from here starts its own
+child Pythons (its MLflow and figure processes) through the server too, as under ``grail-server``.
 
-What differs from a fresh interpreter, and why these tests do not mind:
-- the modules below are imported before the command's environment is set: of those that read the
-  environment on import, only litellm's ``LITELLM_LOCAL_MODEL_COST_MAP`` matters, and every
-  command of the suite sets it to ``True``, as the server's own environment does;
-- they are in ``sys.modules`` even where the run would not have imported them (litellm on a warm
-  run): the tests about what a run imports start their interpreters themselves (test_llm,
-  test_figures_worker; ``make bench`` measures fresh ones);
-- the command's process is the server's child, not the test's: :func:`popen` answers its real pid
-  (a test may signal it, or look for its children) and its exit status, which the server reaps;
-- a command's MLflow and figure processes are its siblings (the server's children), not its own:
-  what the run needs of them, pipes, exit status, and its MLflow process closing the run as KILLED
-  when the run dies (its stdin closes), is as before (test_warm_python); the tests that look at a
-  run's own children start fresh interpreters (test_tracking);
-- the children share the server's hash seed, and a warning the imports raised was shown by the
-  server (once), not by each command;
-- state GRAIL makes at import is per process across a fork (``grail.config.RUN_TOKEN`` is renewed in
-  a forked child, as for any fork).
+What differs from a fresh interpreter is what differs under ``grail-server`` (:mod:`grail.server`),
+and these tests do not mind: of the modules that read the environment on import, only litellm's
+``LITELLM_LOCAL_MODEL_COST_MAP`` matters, and every command of the suite sets it to ``True``, as
+the server's own environment does; the tests about what a run imports, or which children it
+starts, start their interpreters themselves (test_llm, test_figures_worker, test_tracking);
+``popen`` answers the command's own pid (a test may signal it) and its exit status.
 ``GRAIL_TESTS_FRESH_PYTHON=1`` runs every command in a fresh interpreter instead, to check that
 nothing depends on this server.
 """
@@ -36,131 +23,17 @@ nothing depends on this server.
 from __future__ import annotations
 
 import atexit
-import functools
-import json
 import os
-import select
 import shutil
-import signal
-import socket
 import subprocess
 import sys
 import tempfile
 import threading
 from pathlib import Path
-from typing import IO
 
-# What any pipeline run imports, litellm (which a run imports when it asks the LLM) and mlflow (which
-# a sweep's process imports for its closing table, and grail-compare and grail-analyze for their reading).
-PRELOAD = ("grail.cli", "grail.pipeline", "grail.stages.simulate", "grail.stages.symbols", "grail.stages.domain",
-           "grail.stages.plan", "grail.stages.analysis", "grail.stages.execution", "grail.llm.client", "litellm",
-           "hydra._internal.utils", "hydra.core.utils", "mlflow.tracking",
-           # and what a run's child Pythons import (grail.child_python): its MLflow process and its figure process
-           "grail.tracking_worker", "mlflow.store.tracking.sqlalchemy_store", "grail.report.drawer",
-           "grail.report.figures", "matplotlib.figure", "matplotlib.backends.backend_agg", "matplotlib.patches")
-# (never a served module itself, nor grail.__main__: runpy warns when the module it runs was imported before)
+from grail.server import Forked, Refused, serve
+
 MODULES = ("grail", "grail.compare", "grail.analyze")  # the ``python -m`` modules served; others start as usual
-MAX_REQUEST = 1 << 20
-
-
-# --- the server --------------------------------------------------------------------------------------------
-
-def serve(path: str) -> None:
-    """Import PRELOAD, then fork a child per request until stdin closes (the pytest process ended)."""
-    import importlib
-
-    for name in PRELOAD:
-        importlib.import_module(name)
-    import grail.child_python
-
-    grail.child_python.start_child = functools.partial(PythonChild, path)  # in the commands forked from here
-    listener = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
-    listener.bind(path)
-    listener.listen(64)
-    wake_read, wake_write = os.pipe()
-    os.set_blocking(wake_write, False)
-    signal.set_wakeup_fd(wake_write)
-    signal.signal(signal.SIGCHLD, lambda *_: None)  # wakes select through the pipe
-    children: dict[int, socket.socket] = {}
-    print("ready", flush=True)
-    while True:
-        readable, _, _ = select.select([listener, wake_read, sys.stdin], [], [])
-        if sys.stdin in readable and not os.read(sys.stdin.fileno(), 1024):
-            for pid in children:
-                _signal(pid, signal.SIGKILL)
-            return
-        if wake_read in readable:
-            os.read(wake_read, 4096)
-            _reap(children)
-        if listener in readable:
-            connection, _ = listener.accept()
-            message, fds, _, _ = socket.recv_fds(connection, MAX_REQUEST, 3)
-            sys.stdout.flush()
-            sys.stderr.flush()
-            pid = os.fork()
-            if pid == 0:
-                # Close the sockets as objects: an fd closed under a live socket object would be closed
-                # again when the object goes (as the command exits), by then someone else's file.
-                for sock in (listener, connection, *children.values()):
-                    sock.close()
-                os.close(wake_read)
-                os.close(wake_write)
-                _become(json.loads(message), fds)  # raises SystemExit: the child never comes back here
-            for fd in fds:
-                os.close(fd)
-            connection.sendall(json.dumps({"pid": pid}).encode())
-            children[pid] = connection
-
-
-def _reap(children: dict[int, socket.socket]) -> None:
-    while children:
-        try:
-            pid, status = os.waitpid(-1, os.WNOHANG)
-        except ChildProcessError:
-            return
-        if pid == 0:
-            return
-        connection = children.pop(pid, None)
-        if connection is not None:
-            try:
-                connection.sendall(json.dumps({"returncode": os.waitstatus_to_exitcode(status)}).encode())
-            except OSError:  # the client went away
-                pass
-            connection.close()
-
-
-def _signal(pid: int, signum: int) -> None:
-    try:
-        os.kill(pid, signum)
-    except ProcessLookupError:
-        pass
-
-
-def _become(request: dict, fds: list[int]) -> None:
-    """Turn this forked child into ``python -m <module> <args>`` run in ``cwd`` with ``env`` (never returns)."""
-    import runpy
-    import types
-
-    signal.set_wakeup_fd(-1)
-    signal.signal(signal.SIGCHLD, signal.SIG_DFL)
-    for target, fd in enumerate(fds):
-        os.dup2(fd, target)
-        os.close(fd)
-    if request.get("new_session"):
-        os.setsid()
-    os.chdir(request["cwd"])
-    os.environ.clear()
-    os.environ.update(request["env"])
-    sys.modules["__main__"] = types.ModuleType("__main__")
-    if "code" in request:  # ``python -c``: the code in a fresh __main__, the current folder first on sys.path
-        sys.path[0] = ""
-        sys.argv = ["-c", *request["args"]]
-        exec(compile(request["code"], "<string>", "exec"), sys.modules["__main__"].__dict__)
-        sys.exit(0)
-    sys.path[0] = os.getcwd()  # as ``python -m`` puts it
-    sys.argv = ["-m", *request["args"]]
-    runpy._run_module_as_main(request["module"], alter_argv=True)  # what ``python -m`` runs
-    sys.exit(0)
 
 
 # --- the client --------------------------------------------------------------------------------------------
@@ -203,44 +76,7 @@ def _served(command: list[str], code: bool) -> str | None:
     return command[2] if command[1] == "-m" and command[2] in MODULES else None
 
 
-class _Forked:
-    """A process the server forked for ``request``, ``fds`` its stdin, stdout and stderr (closed here
-    once sent): its ``pid`` (its own process), ``returncode``, ``poll``, ``wait`` and ``kill``, as a Popen's."""
-
-    def __init__(self, path: str, request: dict, fds: list[int], args: list[str]) -> None:
-        self.args, self.returncode = args, None
-        self._connection = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
-        try:
-            self._connection.connect(path)
-            socket.send_fds(self._connection, [json.dumps(request).encode()], fds)
-        finally:
-            for fd in fds:
-                os.close(fd)
-        self.pid = json.loads(self._connection.recv(MAX_REQUEST))["pid"]
-
-    def wait(self, timeout: float | None = None) -> int:
-        if self.returncode is None:
-            self._connection.settimeout(timeout)
-            try:
-                answer = self._connection.recv(MAX_REQUEST)
-            except (TimeoutError, BlockingIOError):  # (BlockingIOError: poll's timeout of 0)
-                raise subprocess.TimeoutExpired(self.args, timeout) from None
-            self._connection.close()
-            self.returncode = json.loads(answer)["returncode"] if answer else -signal.SIGKILL  # the server died
-        return self.returncode
-
-    def poll(self) -> int | None:
-        try:
-            return self.wait(0.0)
-        except subprocess.TimeoutExpired:
-            return None
-
-    def kill(self) -> None:
-        if self.returncode is None:
-            _signal(self.pid, signal.SIGKILL)
-
-
-class WarmProcess(_Forked):
+class WarmProcess(Forked):
     """What the tests use of :class:`subprocess.Popen` (``pid``, ``returncode``, ``poll``, ``wait``,
     ``communicate``, ``kill``) for a command the server forked: ``pid`` is the command's own process."""
 
@@ -272,22 +108,6 @@ class WarmProcess(_Forked):
         return _text(self._outputs, self._pipes[0]), _text(self._outputs, self._pipes[1])
 
 
-class PythonChild(_Forked):
-    """A run's child Python (:func:`grail.child_python.start_python_child`) forked from the server:
-    ``stdin`` and ``stdout`` are pipes to it (buffered as Popen's ``bufsize`` says), stderr is the
-    caller's file; it runs in this process's folder, with its environment and ``sys.path``."""
-
-    def __init__(self, path: str, entry: str, stderr: IO[bytes], bufsize: int) -> None:
-        from grail.child_python import _BOOT
-
-        child_stdin, self_stdin = os.pipe()
-        self_stdout, child_stdout = os.pipe()
-        args = [json.dumps(sys.path), entry]  # the child runs what a fresh one runs: python -I -c _BOOT *args
-        request = {"code": _BOOT, "args": args, "cwd": os.getcwd(), "env": dict(os.environ)}
-        super().__init__(path, request, [child_stdin, child_stdout, os.dup(stderr.fileno())], ["python-child", entry])
-        self.stdin, self.stdout = open(self_stdin, "wb", buffering=bufsize), open(self_stdout, "rb", buffering=bufsize)
-
-
 def popen(command: list[str], *, cwd: Path | str, env: dict[str, str] | None = None, capture: bool = True,
           new_session: bool = False, code: bool = False) -> subprocess.Popen | WarmProcess:
     """``subprocess.Popen(command, cwd=..., env=..., stdin=DEVNULL, text=True)`` with stdout and stderr
@@ -295,11 +115,14 @@ def popen(command: list[str], *, cwd: Path | str, env: dict[str, str] | None = N
     with ``code`` a ``python -c`` one too (a test that looks at what its code imports starts it itself)."""
     module = _served(command, code)
     path = _server_path() if module else None
-    if path is None:
-        where = subprocess.PIPE if capture else subprocess.DEVNULL
-        return subprocess.Popen(command, cwd=cwd, env=env, stdin=subprocess.DEVNULL, stdout=where, stderr=where,
-                                text=True, start_new_session=new_session)
-    return WarmProcess(command, module, path, cwd, env, capture, new_session)
+    if path is not None:
+        try:
+            return WarmProcess(command, module, path, cwd, env, capture, new_session)
+        except (Refused, OSError):  # the server stopped (its code changed): as usual
+            pass
+    where = subprocess.PIPE if capture else subprocess.DEVNULL
+    return subprocess.Popen(command, cwd=cwd, env=env, stdin=subprocess.DEVNULL, stdout=where, stderr=where,
+                            text=True, start_new_session=new_session)
 
 
 def run(command: list[str], *, cwd: Path | str, env: dict[str, str] | None = None, timeout: float | None = None,
@@ -330,4 +153,4 @@ def _text(outputs: dict[int, bytes], fd: int) -> str:
 
 if __name__ == "__main__":
     sys.path[0] = str(Path(__file__).resolve().parents[1])  # the repository (not tests/), as ``python -m`` there
-    serve(sys.argv[1])
+    serve(sys.argv[1], watch_stdin=True, idle_s=None)

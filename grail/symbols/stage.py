@@ -59,6 +59,9 @@ def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callab
     check_clusters(clustering, clusterer)
 
     channels = active_channels(data, cand_cfg.min_magnitude, cand_cfg.active_fraction)
+    plot_channels = channels or list(transform.channels[:2])
+    with timed(timings, "figures"):  # handed over now: drawn while the candidates are asked for
+        fig3a = figures.draw(fig.trajectory_figure, data, plot_channels, path=run_dir / "fig3a_trajectory.png")
     template = load_template(prompts_dir, cand_cfg.prompt)
     rows = select_rows(clustering.labels, cand_cfg.policy, cand_cfg.sample_per_cluster, seed)
     with timed(timings, "candidates"):
@@ -87,11 +90,10 @@ def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callab
     pd.DataFrame({"t": data["t"], "cluster": clustering.labels, "raw_cluster": raw_clustering.labels}).to_csv(
         files["labels"], index=False)
 
+    files["fig3a"] = fig3a
     with timed(timings, "figures"):
-        plot_channels = channels or list(transform.channels[:2])
         axes = _two_axes(plot_channels, transform.channels)
         idx = [transform.channels.index(c) for c in axes]
-        files["fig3a"] = figures.draw(fig.trajectory_figure, data, plot_channels, path=run_dir / "fig3a_trajectory.png")
         files["fig3bd"] = figures.draw(fig.clustering_figure, raw[:, idx], raw_clustering.labels, features[:, idx],
                                        clustering.labels, axes, getattr(transform, "k", None),
                                        path=run_dir / "fig3bd_clustering.png", names=names)

@@ -1,0 +1,593 @@
+"""``grail-server``: a resident Python with GRAIL's modules imported that forks a child per command.
+
+A ``grail`` command spends ~1.6 s of CPU importing Hydra, pandas, scikit-learn, HDBSCAN and
+PyBullet before it starts, and its MLflow and figure processes (:mod:`grail.child_python`) ~2 s
+more importing mlflow, SQLAlchemy and matplotlib: on two cores, most of a short run such as
+``experiment=symbols_only``. ``grail-server start`` starts one server for this Python and this
+GRAIL, in the background (it stops after an idle hour, or with ``grail-server stop``). While it
+runs, ``grail``, ``grail-compare``, ``grail-analyze`` and ``python -m grail`` hand their command to
+it over a socket private to the user, with their stdin, stdout and stderr (the terminal itself, so
+progress bars and colours are as usual); a forked child runs the command with its arguments,
+folder, environment and ``sys.path``, and forks the run's MLflow and figure processes from the
+server too. The caller passes SIGINT, SIGTERM, SIGHUP and SIGQUIT on to the command and ends with
+its exit code, or by the signal that ended it; when the caller dies, the command is killed.
+
+It is opt-in because a resident process holds memory (~0.5 GB) and runs what it imported:
+- before each command it checks the files of every module it imported; when one changed (an edit,
+  a ``pip install``) the command runs in a fresh interpreter, as without a server, one line on stderr
+  says so, and the server restarts itself on the new code once its running commands have ended;
+- a command whose ``sys.path`` differs from the server's (another ``PYTHONPATH``, another folder put
+  first), or run with ``GRAIL_SERVER=off``, runs in a fresh interpreter;
+- what a module reads from the environment when it is imported is read from the server's
+  environment (that of ``grail-server start``), e.g. matplotlib's ``MPLCONFIGDIR``; the modules are
+  in ``sys.modules`` even where the command would not have imported them (litellm on a run whose
+  answers are cached); the children share the server's hash seed.
+
+The test suite runs its commands through the same server (``tests/warm_python.py``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import hashlib
+import json
+import os
+import select
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import IO, NoReturn, Sequence
+
+# What any pipeline run imports, litellm (a run imports it when it asks the LLM), mlflow's client
+# (a sweep's closing table, grail-compare, grail-analyze), and what a run's child Pythons import: its
+# MLflow process and its figure process. (Never grail.__main__: runpy warns when the module it runs
+# was imported before.)
+PRELOAD = ("grail.cli", "grail.pipeline", "grail.stages.simulate", "grail.stages.symbols", "grail.stages.domain",
+           "grail.stages.plan", "grail.stages.analysis", "grail.stages.execution", "grail.llm.client", "litellm",
+           "hydra._internal.utils", "hydra.core.utils", "mlflow.tracking", "grail.compare", "grail.analyze",
+           "grail.tracking_worker", "mlflow.store.tracking.sqlalchemy_store", "grail.report.drawer",
+           "grail.report.figures", "matplotlib.figure", "matplotlib.backends.backend_agg", "matplotlib.patches")
+COMMANDS = {"grail": "grail.cli:main", "grail-compare": "grail.compare:main", "grail-analyze": "grail.analyze:main"}
+IDLE_MINUTES = 60.0
+FORWARDED = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)  # from the caller to its command
+MAX_MESSAGE = 1 << 20
+EXIT_BAD_INPUT = 2
+
+
+def _disabled() -> bool:
+    return os.environ.get("GRAIL_SERVER", "").strip().lower() in ("off", "0", "false", "no")
+
+
+# --- where a server listens ----------------------------------------------------------------------------------
+
+def server_folder() -> Path:
+    """The user's folder of servers (mode 0700): ``$XDG_RUNTIME_DIR/grail-<uid>``, else in the temp folder."""
+    base = os.environ.get("XDG_RUNTIME_DIR") or tempfile.gettempdir()
+    return Path(base) / f"grail-{os.getuid()}"
+
+
+def socket_path() -> Path:
+    """The socket of the server for this Python and this GRAIL (one per interpreter and installation)."""
+    grail_folder = Path(__file__).resolve().parent
+    key = hashlib.sha256(f"{sys.executable}\0{grail_folder}".encode()).hexdigest()[:12]
+    return server_folder() / f"server-{key}.sock"
+
+
+def _private_folder() -> Path:
+    folder = server_folder()
+    folder.mkdir(mode=0o700, parents=True, exist_ok=True)
+    info = folder.stat()
+    if info.st_uid != os.getuid() or info.st_mode & 0o077:
+        raise SystemExit(f"grail-server: error: {folder} is not private to this user (owner {info.st_uid}, mode "
+                         f"{info.st_mode & 0o777:o}); it must be yours with mode 700")
+    return folder
+
+
+# --- the server ----------------------------------------------------------------------------------------------
+
+def _module_files() -> dict[str, tuple[int, int]]:
+    """Every imported module's file with its modification time and size: what the server runs."""
+    files: dict[str, tuple[int, int]] = {}
+    for module in list(sys.modules.values()):
+        path = getattr(module, "__file__", None)
+        if isinstance(path, str) and path not in files:
+            try:
+                info = os.stat(path)
+            except OSError:
+                continue
+            files[path] = (info.st_mtime_ns, info.st_size)
+    return files
+
+
+def _first_change(files: dict[str, tuple[int, int]]) -> str | None:
+    for path, seen in files.items():
+        try:
+            info = os.stat(path)
+        except OSError:
+            return path
+        if (info.st_mtime_ns, info.st_size) != seen:
+            return path
+    return None
+
+
+class _Server:
+    """The accept-and-fork loop; ``watch_stdin``: stop when stdin closes (a test process's server)."""
+
+    def __init__(self, path: str, watch_stdin: bool, idle_s: float | None) -> None:
+        self.path, self.watch_stdin, self.idle_s = path, watch_stdin, idle_s
+        self.pid = os.getpid()
+        self.children: dict[int, socket.socket] = {}  # pid -> its caller's connection (answered at its end)
+        self.bound: set[int] = set()  # the commands killed when their caller goes (a terminal's grail)
+        self.watched: dict[socket.socket, int] = {}  # callers still there -> their command's pid
+        self.served, self.children_served, self.started = 0, 0, time.time()  # commands; child Pythons (code)
+        self.stopping, self.stale = False, None
+        self.files = _module_files()
+        self.listener = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+        if os.path.exists(path):
+            os.unlink(path)  # a server that died left it: nothing answers there
+        self.listener.bind(path)
+        self.listener.listen(64)
+        self.wake_read, wake_write = os.pipe()
+        os.set_blocking(wake_write, False)
+        self.wake_write = wake_write
+        signal.set_wakeup_fd(wake_write)
+        signal.signal(signal.SIGCHLD, lambda *_: None)  # wakes select through the pipe
+        signal.signal(signal.SIGTERM, self._stop)
+        signal.signal(signal.SIGINT, self._stop)
+
+    def _stop(self, *_: object) -> None:
+        self.stopping = True
+
+    def loop(self) -> None:
+        """Serve until stopped (stdin closed, SIGTERM, ``stop``, idle, or stale code), then wait for
+        the commands still running; a stale server then restarts itself on the new code."""
+        idle_since = time.monotonic()
+        while True:
+            if self.stopping or self.stale:
+                self._close_listener()
+                if not self.children:
+                    break
+            watched = [self.wake_read, *self.watched]
+            if self.listener.fileno() >= 0:
+                watched.append(self.listener)
+            if self.watch_stdin:
+                watched.append(sys.stdin)
+            timeout = None
+            if self.idle_s is not None and not self.children and not self.stopping:
+                timeout = max(0.0, self.idle_s - (time.monotonic() - idle_since))
+            readable, _, _ = select.select(watched, [], [], timeout)
+            if self.children:
+                idle_since = time.monotonic()  # idle is counted from the last command's end
+            if not readable and timeout is not None:
+                self.stopping = True  # idle for long enough
+                continue
+            if self.watch_stdin and sys.stdin in readable and not os.read(sys.stdin.fileno(), 1024):
+                for pid in self.children:
+                    _signal(pid, signal.SIGKILL)
+                self.stopping = True
+            if self.wake_read in readable:
+                os.read(self.wake_read, 4096)
+                self._reap()
+            for caller in [c for c in readable if c in self.watched]:
+                pid = self.watched.pop(caller)  # a caller says nothing after its request: it has gone
+                if pid in self.bound:
+                    _signal(pid, signal.SIGKILL)  # killed, or ended without waiting: so is its command
+            if self.listener.fileno() >= 0 and self.listener in readable and self._accept():
+                idle_since = time.monotonic()  # (a status request is not a use)
+        self._close_listener()
+        if self.stale and not self.watch_stdin:
+            os.execv(sys.executable, [sys.executable, *sys.orig_argv[1:]])  # the new code
+
+    def _close_listener(self) -> None:
+        if self.listener.fileno() >= 0:
+            self.listener.close()
+            try:
+                os.unlink(self.path)
+            except FileNotFoundError:
+                pass
+
+    def _accept(self) -> bool:
+        """Answer one request: fork its command (True), or answer a control request or a refusal."""
+        connection, _ = self.listener.accept()
+        message, fds, _, _ = socket.recv_fds(connection, MAX_MESSAGE, 3)
+        request = json.loads(message)
+        refusal = self._refusal(request)
+        if refusal is not None or "command" not in request:
+            for fd in fds:
+                os.close(fd)
+            answer = refusal or self._control(request)
+            try:
+                connection.sendall(json.dumps(answer).encode())
+            except OSError:
+                pass
+            connection.close()
+            return False
+        sys.stdout.flush()
+        sys.stderr.flush()
+        pid = os.fork()
+        if pid == 0:
+            # Close the sockets as objects: an fd closed under a live socket object would be closed
+            # again when the object goes (as the command exits), by then someone else's file.
+            for sock in (self.listener, connection, *self.children.values()):
+                sock.close()
+            os.close(self.wake_read)
+            os.close(self.wake_write)
+            become(request["command"], fds)  # raises SystemExit (or the command's error): never returns here
+        for fd in fds:
+            os.close(fd)
+        if "code" in request["command"]:
+            self.children_served += 1
+        else:
+            self.served += 1
+        connection.sendall(json.dumps({"pid": pid}).encode())
+        self.children[pid] = connection
+        self.watched[connection] = pid
+        if request["command"].get("bound"):
+            self.bound.add(pid)
+        return True
+
+    def _refusal(self, request: dict) -> dict | None:
+        """Why this server must not run the command (the caller then runs it itself), or None."""
+        if "command" not in request:
+            return None
+        changed = self.stale or _first_change(self.files)
+        if changed:
+            self.stale = changed
+            return {"refused": f"GRAIL's code changed since the GRAIL server started ({changed})", "stale": True}
+        wanted = request["command"].get("sys_path")
+        if wanted is not None and wanted[1:] != sys.path[1:]:
+            return {"refused": "this command's sys.path is not the GRAIL server's"}
+        if self.stopping:
+            return {"refused": "the GRAIL server is stopping"}
+        return None
+
+    def _control(self, request: dict) -> dict:
+        if request.get("stop"):
+            self.stopping = True
+        return {"pid": self.pid, "served": self.served, "children": self.children_served,
+                "running": len(self.children), "started": self.started,
+                "idle_minutes": None if self.idle_s is None else self.idle_s / 60, "stopping": self.stopping,
+                "python": sys.executable, "modules": len(self.files)}
+
+    def _reap(self) -> None:
+        while self.children:
+            try:
+                pid, status = os.waitpid(-1, os.WNOHANG)
+            except ChildProcessError:
+                return
+            if pid == 0:
+                return
+            caller = self.children.pop(pid, None)
+            self.bound.discard(pid)
+            if caller is not None:
+                self.watched.pop(caller, None)
+                try:
+                    caller.sendall(json.dumps({"returncode": os.waitstatus_to_exitcode(status)}).encode())
+                except OSError:  # the caller went away
+                    pass
+                caller.close()
+
+
+def serve(path: str, watch_stdin: bool = False, idle_s: float | None = IDLE_MINUTES * 60) -> None:
+    """Import :data:`PRELOAD`, then fork a child per command until stopped (see :meth:`_Server.loop`)."""
+    import importlib
+    import threading
+
+    for name in PRELOAD:
+        importlib.import_module(name)
+    if threading.active_count() != 1:  # a thread would not survive the fork, and could hold a lock there
+        raise SystemExit(f"grail-server: error: importing {', '.join(PRELOAD)} started threads "
+                         f"({', '.join(t.name for t in threading.enumerate())}); a server must fork from one thread")
+    import grail.child_python
+    from grail.startup import start_up_over
+
+    grail.child_python.start_child = functools.partial(start_child_here, path)  # in the commands forked from here
+    start_up_over()
+    server = _Server(path, watch_stdin, idle_s)
+    print("ready", flush=True)
+    try:
+        server.loop()
+    finally:
+        if os.getpid() == server.pid:  # (a forked command unwinds through here too: never its business)
+            server._close_listener()
+
+
+def become(command: dict, fds: list[int]) -> NoReturn:
+    """Turn this forked child into the command (never returns): ``entry`` (``"module:function"``, a
+    console script), ``module`` (``python -m``) or ``code`` (``python -c``), with ``args``, in
+    ``cwd``, with ``env``, ``fds`` as its stdin, stdout and stderr, and ``sys_path`` if given."""
+    import runpy
+    import types
+
+    signal.set_wakeup_fd(-1)
+    for signum in (signal.SIGCHLD, signal.SIGTERM, *FORWARDED[2:]):
+        signal.signal(signum, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    for target, fd in enumerate(fds):
+        os.dup2(fd, target)
+        os.close(fd)
+    if command.get("new_session"):
+        os.setsid()
+    os.chdir(command["cwd"])
+    os.environ.clear()
+    os.environ.update(command["env"])
+    sys.modules["__main__"] = types.ModuleType("__main__")
+    if "code" in command:  # ``python -c``: the code in a fresh __main__, the current folder first on sys.path
+        sys.path[0] = ""
+        sys.argv = ["-c", *command["args"]]
+        exec(compile(command["code"], "<string>", "exec"), sys.modules["__main__"].__dict__)
+        sys.exit(0)
+    if "module" in command:
+        sys.path[0] = os.getcwd()  # as ``python -m`` puts it
+        sys.argv = ["-m", *command["args"]]
+        runpy._run_module_as_main(command["module"], alter_argv=True)  # what ``python -m`` runs
+        sys.exit(0)
+    sys.path[:] = command["sys_path"]
+    sys.argv = [command["argv0"], *command["args"]]
+    module, function = command["entry"].split(":")
+    getattr(__import__(module, fromlist=[function]), function)()
+    sys.exit(0)
+
+
+def _signal(pid: int, signum: int) -> None:
+    try:
+        os.kill(pid, signum)
+    except ProcessLookupError:
+        pass
+
+
+# --- a process the server forked, seen from the process that asked for it -----------------------------------
+
+class Refused(Exception):
+    """The server would not run the command (its code changed, another ``sys.path``, stopping): the
+    caller runs it itself."""
+
+
+class Forked:
+    """A process the server forked for ``command``, ``fds`` its stdin, stdout and stderr (closed here
+    once sent): its ``pid`` (its own process), ``returncode``, ``poll``, ``wait`` and ``kill``, as a
+    Popen's. Raises :class:`Refused`, or OSError when no server answers at ``path``."""
+
+    def __init__(self, path: str, command: dict, fds: list[int], args: list[str]) -> None:
+        self.args, self.returncode, self.lost = args, None, False
+        self._connection = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+        try:
+            self._connection.connect(path)
+            socket.send_fds(self._connection, [json.dumps({"command": command}).encode()], fds)
+            answer = json.loads(self._connection.recv(MAX_MESSAGE) or b'{"refused": "the GRAIL server stopped"}')
+        except BaseException:
+            self._connection.close()
+            raise
+        finally:
+            for fd in fds:
+                os.close(fd)
+        if "refused" in answer:
+            self._connection.close()
+            raise Refused(answer["refused"])
+        self.pid: int = answer["pid"]
+
+    def wait(self, timeout: float | None = None) -> int:
+        if self.returncode is None:
+            self._connection.settimeout(timeout)
+            try:
+                answer = self._connection.recv(MAX_MESSAGE)
+            except (TimeoutError, BlockingIOError):  # (BlockingIOError: poll's timeout of 0)
+                raise subprocess.TimeoutExpired(self.args, timeout) from None
+            self._connection.close()
+            self.lost = not answer  # the server died: the command's end is not known
+            self.returncode = json.loads(answer)["returncode"] if answer else -signal.SIGKILL
+        return self.returncode
+
+    def poll(self) -> int | None:
+        try:
+            return self.wait(0.0)
+        except subprocess.TimeoutExpired:
+            return None
+
+    def kill(self) -> None:
+        if self.returncode is None:
+            _signal(self.pid, signal.SIGKILL)
+
+
+class PythonChild(Forked):
+    """A run's child Python (:func:`grail.child_python.start_python_child`) forked from the server:
+    ``stdin`` and ``stdout`` are pipes to it (buffered as Popen's ``bufsize`` says), stderr is the
+    caller's file; it runs in this process's folder, with its environment and ``sys.path``."""
+
+    def __init__(self, path: str, entry: str, stderr: IO[bytes], bufsize: int) -> None:
+        from grail.child_python import _BOOT
+
+        child_stdin, self_stdin = os.pipe()
+        self_stdout, child_stdout = os.pipe()
+        args = [json.dumps(sys.path), entry]  # the child runs what a fresh one runs: python -I -c _BOOT *args
+        command = {"code": _BOOT, "args": args, "cwd": os.getcwd(), "env": dict(os.environ)}
+        try:
+            super().__init__(path, command, [child_stdin, child_stdout, os.dup(stderr.fileno())],
+                             ["python-child", entry])
+        except BaseException:
+            os.close(self_stdin)
+            os.close(self_stdout)
+            raise
+        self.stdin, self.stdout = open(self_stdin, "wb", buffering=bufsize), open(self_stdout, "rb", buffering=bufsize)
+
+
+def start_child_here(path: str, entry: str, stderr: IO[bytes], bufsize: int) -> PythonChild | subprocess.Popen:
+    """``grail.child_python.start_child`` in a command this server forked: the child forked from the
+    server too, or a fresh interpreter when the server cannot (it stopped, or its code changed)."""
+    from grail.child_python import _start_fresh
+
+    try:
+        return PythonChild(path, entry, stderr, bufsize)
+    except (Refused, OSError):
+        return _start_fresh(entry, stderr, bufsize)
+
+
+# --- the callers: grail, grail-compare, grail-analyze, python -m grail ---------------------------------------
+
+def launch(command: str) -> None:
+    """Run ``command`` (a key of :data:`COMMANDS`) through this user's GRAIL server when one runs for
+    this Python and GRAIL, else in this process, as without a server."""
+    entry = COMMANDS[command]
+    if not _disabled():
+        code = _through_server(entry)
+        if code is not None:
+            _end_as(code)
+    module, function = entry.split(":")
+    getattr(__import__(module, fromlist=[function]), function)()
+
+
+def grail() -> None:
+    """The ``grail`` command."""
+    launch("grail")
+
+
+def grail_compare() -> None:
+    """The ``grail-compare`` command."""
+    launch("grail-compare")
+
+
+def grail_analyze() -> None:
+    """The ``grail-analyze`` command."""
+    launch("grail-analyze")
+
+
+def _through_server(entry: str) -> int | None:
+    """The command's exit code (negative: the signal that ended it) when the server ran it, else None."""
+    path = socket_path()
+    if not path.exists():
+        return None
+    command = {"entry": entry, "argv0": sys.argv[0], "args": sys.argv[1:], "cwd": os.getcwd(),
+               "env": dict(os.environ), "sys_path": sys.path, "bound": True}
+    try:
+        process = Forked(str(path), command, [os.dup(fd) for fd in (0, 1, 2)], sys.argv)
+    except Refused as refused:
+        if "changed" in str(refused):
+            print(f"grail-server: {refused}: this command runs in a fresh Python; the server restarts on the "
+                  f"new code", file=sys.stderr)
+        return None
+    except OSError:  # no server answers there (it died), or this process has no stdin, stdout or stderr
+        return None
+    for signum in FORWARDED:
+        signal.signal(signum, lambda received, _frame: _signal(process.pid, received))
+    code = process.wait()
+    if process.lost:
+        print("grail-server: the GRAIL server stopped while it ran this command; its exit code is lost",
+              file=sys.stderr)
+        while Path(f"/proc/{process.pid}").exists():  # still running, adopted by the system: wait for its end
+            time.sleep(0.2)
+        return 1
+    return code
+
+
+def _end_as(code: int) -> NoReturn:
+    """End this process as the command ended: its exit code, or killed by the same signal."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    if code < 0:
+        signal.signal(-code, signal.SIG_DFL)
+        os.kill(os.getpid(), -code)
+        time.sleep(1)
+        os._exit(128 - code)
+    os._exit(code)
+
+
+# --- grail-server start | stop | status ----------------------------------------------------------------------
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:  # one line, not argparse's usage block
+        print(f"grail-server: error: {message}", file=sys.stderr)
+        sys.exit(EXIT_BAD_INPUT)
+
+
+def _ask(control: dict) -> dict | None:
+    """A control request's answer from the running server, or None when none runs."""
+    path = socket_path()
+    connection = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+    try:
+        connection.connect(str(path))
+        connection.sendall(json.dumps(control).encode())
+        answer = connection.recv(MAX_MESSAGE)
+    except OSError:
+        return None
+    finally:
+        connection.close()
+    return json.loads(answer) if answer else None
+
+
+def _start(idle_minutes: float) -> int:
+    running = _ask({"status": True})
+    if running is not None:
+        print(f"grail-server: already running (pid {running['pid']}, {socket_path()})")
+        return 0
+    folder = _private_folder()
+    log = folder / socket_path().with_suffix(".log").name
+    from grail.child_python import _BOOT
+
+    with open(log, "wb") as out:  # the server's own words: its start, or why it could not start
+        server = subprocess.Popen([sys.executable, "-I", "-c", _BOOT, json.dumps(sys.path), "grail.server:_serve_main",
+                                   str(socket_path()), str(idle_minutes)], stdin=subprocess.DEVNULL, stdout=out,
+                                  stderr=subprocess.STDOUT, cwd=folder, start_new_session=True)
+    while server.poll() is None:
+        if (status := _ask({"status": True})) is not None:
+            print(f"grail-server: ready (pid {status['pid']}, {status['modules']} modules imported, stops after "
+                  f"{idle_minutes:g} idle minutes; socket {socket_path()})")
+            return 0
+        time.sleep(0.1)
+    lines = log.read_text(errors="replace").strip().splitlines()
+    print(f"grail-server: error: the server did not start: {lines[-1] if lines else 'no output'} (log: {log})",
+          file=sys.stderr)
+    return 1
+
+
+def _serve_main() -> None:
+    """The server process (started by :func:`_start` as a child Python: ``<sys.path> <entry> <socket> <idle minutes>``)."""
+    path, idle_minutes = sys.argv[3], float(sys.argv[4])
+    serve(path, watch_stdin=False, idle_s=idle_minutes * 60)
+
+
+def _stop() -> int:
+    status = _ask({"stop": True})
+    if status is None:
+        print("grail-server: not running")
+        return 0
+    while Path(f"/proc/{status['pid']}").exists() or socket_path().exists():
+        time.sleep(0.05)
+    print(f"grail-server: stopped (pid {status['pid']}, {status['served']} commands served)")
+    return 0
+
+
+def _status() -> int:
+    status = _ask({"status": True})
+    if status is None:
+        print("grail-server: not running")
+        return 1
+    up = time.time() - status["started"]
+    print(f"grail-server: running (pid {status['pid']}, up {up / 60:.1f} min, {status['served']} commands served "
+          f"and {status['children']} child Pythons, {status['running']} processes running, {status['modules']} modules imported; socket {socket_path()})")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """``grail-server start [--idle-minutes M] | stop | status``."""
+    parser = _Parser(prog="grail-server", description="A resident Python that runs grail commands with GRAIL's "
+                     "modules already imported (opt-in; GRAIL_SERVER=off bypasses it).")
+    actions = parser.add_subparsers(dest="action", required=True, parser_class=_Parser)
+    start = actions.add_parser("start", help="start the server in the background (if none runs)")
+    start.add_argument("--idle-minutes", type=float, default=IDLE_MINUTES,
+                       help=f"stop after this many minutes without a command (default {IDLE_MINUTES:g})")
+    actions.add_parser("stop", help="stop it once its running commands have ended")
+    actions.add_parser("status", help="say whether it runs (exit code 1 when not)")
+    args = parser.parse_args(argv)
+    if args.action == "start" and not args.idle_minutes > 0:
+        parser.error(f"--idle-minutes={args.idle_minutes:g}: give a number of minutes > 0")
+    code = {"start": lambda: _start(args.idle_minutes), "stop": _stop, "status": _status}[args.action]()
+    sys.exit(code)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,204 @@
+"""``grail-server``: commands run through it as without it, and it steps aside when it must."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Iterator
+
+import pytest
+from conftest import REPO
+
+BIN = Path(sys.executable).parent  # the console scripts a user runs
+BAD = ["grail", "transform.k=-1"]
+
+
+def _env(runtime: Path, **extra: str) -> dict[str, str]:
+    """A user's environment: no GRAIL_SERVER=off (the suite's), servers in their own runtime folder."""
+    env = {k: v for k, v in os.environ.items() if k not in ("GRAIL_SERVER", "PYTHONPATH")}
+    return {**env, "XDG_RUNTIME_DIR": str(runtime), "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg",
+            **extra}
+
+
+def _run(*argv: str, env: dict[str, str], cwd: Path = REPO, timeout: float = 300) -> subprocess.CompletedProcess:
+    return subprocess.run([str(BIN / argv[0]), *argv[1:]], env=env, cwd=cwd, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def _served(env: dict[str, str], what: str = "commands served") -> int:
+    """How many commands (or, ``what="child Pythons"``, runs' MLflow and figure processes) the server forked."""
+    status = _run("grail-server", "status", env=env)
+    assert status.returncode == 0, status.stdout + status.stderr
+    return int(re.search(rf"(\d+) {what}", status.stdout).group(1))
+
+
+def _start(env: dict[str, str], *args: str) -> None:
+    started = _run("grail-server", "start", *args, env=env, timeout=180)
+    assert started.returncode == 0 and started.stdout.startswith("grail-server: ready (pid "), started.stderr
+
+
+@pytest.fixture(scope="module")
+def server() -> Iterator[dict[str, str]]:
+    """One server for this file's tests (its start imports everything once: seconds)."""
+    runtime = Path(tempfile.mkdtemp(prefix="gs-", dir="/tmp"))  # short: a socket's path has at most 107 bytes
+    env = _env(runtime)
+    _start(env, "--idle-minutes", "10")
+    yield env
+    stopped = _run("grail-server", "stop", env=env)
+    assert stopped.stdout.startswith("grail-server: stopped (pid "), stopped.stdout + stopped.stderr
+    shutil.rmtree(runtime, ignore_errors=True)
+
+
+def test_a_command_through_the_server_prints_and_exits_as_without_it(server: dict[str, str], tmp_path: Path) -> None:
+    before = _served(server)
+    served = _run(*BAD, env=server, cwd=tmp_path)
+    assert _served(server) == before + 1  # it went through the server
+    fresh = _run(*BAD, env={**server, "GRAIL_SERVER": "off"}, cwd=tmp_path)
+    assert _served(server) == before + 1  # GRAIL_SERVER=off: it did not
+    assert served.returncode == fresh.returncode == 2
+    assert served.stdout == fresh.stdout and served.stderr == fresh.stderr
+    assert served.stderr.startswith("grail: error: transform.k=-1")
+    module = subprocess.run([sys.executable, "-m", "grail", "--help"], env=server, cwd=tmp_path, capture_output=True,
+                            text=True, timeout=120)
+    assert module.returncode == 0 and "grail" in module.stdout
+    assert _served(server) == before + 2  # python -m grail goes through it too
+
+
+@pytest.mark.slow
+def test_a_run_through_the_server_is_the_run_without_it_and_its_children_are_forked_too(
+        server: dict[str, str], tmp_path: Path) -> None:
+    from mlflow.tracking import MlflowClient
+
+    outputs = {"served": tmp_path / "served", "fresh": tmp_path / "fresh"}
+    before = _served(server), _served(server, "child Pythons")
+    for name, env in (("served", server), ("fresh", {**server, "GRAIL_SERVER": "off"})):
+        done = _run("grail", f"paths.outputs={outputs[name]}", "experiment=symbols_only", "progress=false", env=env)
+        assert done.returncode == 0, done.stderr[-2000:]
+        assert "GRAIL run finished" in done.stdout
+    assert (_served(server), _served(server, "child Pythons")) == (before[0] + 1, before[1] + 2)  # MLflow, figures
+
+    def record(outputs: Path) -> tuple:
+        (run_dir,) = (outputs / "runs").glob("*/*")
+        client = MlflowClient(f"sqlite:///{outputs}/mlflow.db")
+        (run,) = client.search_runs([client.get_experiment_by_name("grail").experiment_id])
+        figures = sorted(p.name for p in run_dir.glob("fig*.png"))
+        return json.loads((run_dir / "symbols.json").read_text()), run.info.status, run.data.metrics["ari"], figures
+
+    assert record(outputs["served"]) == record(outputs["fresh"])
+    assert record(outputs["served"])[1] == "FINISHED" and len(record(outputs["served"])[3]) == 3
+
+
+def test_another_sys_path_runs_in_a_fresh_python(server: dict[str, str], tmp_path: Path) -> None:
+    before = _served(server)
+    other = _run(*BAD, env={**server, "PYTHONPATH": str(tmp_path)}, cwd=tmp_path)
+    assert other.returncode == 2 and other.stderr.startswith("grail: error: transform.k=-1")
+    assert _served(server) == before
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_to_the_caller_reaches_the_command(server: dict[str, str], tmp_path: Path, signum: int) -> None:
+    """Ctrl-C (or a SIGTERM) ends a served run as it ends a fresh one, and leaves nothing running."""
+    from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultPlan, FaultServer, grail_command
+
+    codes = {}
+    with FaultServer(FaultPlan(always="slow"), slow_s=600) as llm:  # every LLM request is held: the run waits
+        for name, env in (("served", server), ("fresh", {**server, "GRAIL_SERVER": "off"})):
+            asked = len(llm.requests)
+            proc = subprocess.Popen([str(BIN / "grail"), *grail_command(llm.url, tmp_path / name)[3:]],
+                                    env={**env, API_KEY_ENV: DRILL_KEY}, cwd=REPO, text=True,
+                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            deadline = time.monotonic() + 120
+            while len(llm.requests) == asked and time.monotonic() < deadline:  # until it asks the LLM
+                assert proc.poll() is None, proc.communicate()
+                time.sleep(0.1)
+            proc.send_signal(signum)
+            proc.communicate(timeout=120)
+            codes[name] = proc.returncode
+    assert codes["served"] == codes["fresh"] != 0
+    assert _running(server) == 0
+
+
+def _running(env: dict[str, str]) -> int:
+    deadline = time.monotonic() + 30
+    while (running := int(re.search(r"(\d+) processes running", _run("grail-server", "status", env=env).stdout).group(1))) \
+            and time.monotonic() < deadline:
+        time.sleep(0.2)
+    return running
+
+
+def test_the_caller_killed_kills_its_command(server: dict[str, str], tmp_path: Path) -> None:
+    from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultPlan, FaultServer, grail_command
+
+    with FaultServer(FaultPlan(always="slow"), slow_s=600) as llm:
+        command = grail_command(llm.url, tmp_path)[3:]
+        proc = subprocess.Popen([str(BIN / "grail"), *command], env={**server, API_KEY_ENV: DRILL_KEY}, cwd=REPO,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        deadline = time.monotonic() + 120
+        while not llm.requests and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert llm.requests, "the run never asked the LLM"
+        proc.kill()
+        proc.wait(timeout=30)
+        assert _running(server) == 0  # the run, its MLflow and figure processes: none left
+
+
+def test_code_changed_since_the_server_started_runs_fresh_and_the_server_restarts_on_it(tmp_path: Path) -> None:
+    """An edit to a module the server imported: the command runs in a fresh Python, on the new code."""
+    copy = tmp_path / "copy"  # a GRAIL of its own to edit (its own server: the socket is per installation)
+    copy.mkdir()
+    for name in ("grail", "conf", "prompts"):
+        shutil.copytree(REPO / name, copy / name, ignore=shutil.ignore_patterns("__pycache__"))
+    runtime = Path(tempfile.mkdtemp(prefix="gs-", dir="/tmp"))
+    env = _env(runtime, PYTHONPATH=str(copy))
+    try:
+        _start(env, "--idle-minutes", "5")
+        assert _run("grail", "--help", env=env).returncode == 0 and _served(env) == 1
+        errors = copy / "grail" / "errors.py"
+        errors.write_text(errors.read_text() + "\nEDITED = True\n")
+        probe = [sys.executable, "-c", "import grail.errors, sys; print(grail.errors.EDITED)"]
+        assert subprocess.run(probe, env=env, cwd=tmp_path, capture_output=True, text=True).stdout == "True\n"  # the copy
+        edited = _run(*BAD, env=env)
+        assert edited.returncode == 2
+        assert edited.stderr.startswith(f"grail-server: GRAIL's code changed since the GRAIL server started ({errors}): "
+                                        "this command runs in a fresh Python; the server restarts on the new code\n")
+        assert edited.stderr.splitlines()[1].startswith("grail: error: transform.k=-1")
+        deadline = time.monotonic() + 120
+        while _run("grail-server", "status", env=env).returncode != 0 and time.monotonic() < deadline:
+            time.sleep(0.2)  # restarting: importing everything again
+        assert _served(env) == 0  # a new server, on the new code
+        assert _run(*BAD, env=env).stderr.startswith("grail: error: transform.k=-1") and _served(env) == 1
+    finally:
+        _run("grail-server", "stop", env=env)
+        shutil.rmtree(runtime, ignore_errors=True)
+
+
+def test_bad_input_and_an_idle_server(tmp_path: Path) -> None:
+    runtime = Path(tempfile.mkdtemp(prefix="gs-", dir="/tmp"))
+    env = _env(runtime)
+    try:
+        bad = _run("grail-server", "restart", env=env)
+        assert bad.returncode == 2 and bad.stdout == ""
+        assert bad.stderr == ("grail-server: error: argument action: invalid choice: 'restart' "
+                              "(choose from 'start', 'stop', 'status')\n")
+        idle = _run("grail-server", "start", "--idle-minutes", "0", env=env)
+        assert (idle.returncode, idle.stderr) == (2, "grail-server: error: --idle-minutes=0: give a number of "
+                                                     "minutes > 0\n")
+        status = _run("grail-server", "status", env=env)
+        assert (status.returncode, status.stdout) == (1, "grail-server: not running\n")
+        _start(env, "--idle-minutes", "0.02")  # 1.2 s without a command
+        deadline = time.monotonic() + 60
+        while _run("grail-server", "status", env=env).returncode == 0 and time.monotonic() < deadline:
+            time.sleep(0.3)
+        assert _run("grail-server", "status", env=env).stdout == "grail-server: not running\n"
+        assert not list((runtime / f"grail-{os.getuid()}").glob("*.sock"))  # its socket went with it
+    finally:
+        _run("grail-server", "stop", env=env)
+        shutil.rmtree(runtime, ignore_errors=True)
