@@ -20,8 +20,8 @@ It is opt-in because a resident process holds memory (~0.5 GB) and runs what it 
   first), or run with ``GRAIL_SERVER=off``, runs in a fresh interpreter;
 - what a module reads from the environment when it is imported is read from the server's
   environment (that of ``grail-server start``), e.g. matplotlib's ``MPLCONFIGDIR``; the modules are
-  in ``sys.modules`` even where the command would not have imported them (litellm on a run whose
-  answers are cached); the children share the server's hash seed.
+  in ``sys.modules`` even where the command would not have imported them; the children share the
+  server's hash seed.
 
 The test suite runs its commands through the same server (``tests/warm_python.py``).
 """
@@ -43,13 +43,14 @@ import time
 from pathlib import Path
 from typing import IO, NoReturn, Sequence
 
-# What any pipeline run imports, litellm (a run imports it when it asks the LLM), mlflow's client
-# (a sweep's closing table, grail-compare, grail-analyze), and what a run's child Pythons import: its
-# MLflow process and its figure process. (Never grail.__main__: runpy warns when the module it runs
-# was imported before.)
+# What any pipeline run imports, mlflow's client (a sweep's closing table, grail-compare,
+# grail-analyze), and what a run's child Pythons import: its MLflow process and its figure process.
+# Not litellm: a run whose answers are cached never imports it, it is most of a server's start
+# (~4 s) and memory, and it reads dozens of environment variables as it is imported. (Never grail.__main__, grail.compare or grail.analyze: runpy
+# warns when the module it runs as ``python -m`` was imported before; what they import is here.)
 PRELOAD = ("grail.cli", "grail.pipeline", "grail.stages.simulate", "grail.stages.symbols", "grail.stages.domain",
-           "grail.stages.plan", "grail.stages.analysis", "grail.stages.execution", "grail.llm.client", "litellm",
-           "hydra._internal.utils", "hydra.core.utils", "mlflow.tracking", "grail.compare", "grail.analyze",
+           "grail.stages.plan", "grail.stages.analysis", "grail.stages.execution", "grail.llm.client",
+           "hydra._internal.utils", "hydra.core.utils", "mlflow.tracking",
            "grail.tracking_worker", "mlflow.store.tracking.sqlalchemy_store", "grail.report.drawer",
            "grail.report.figures", "matplotlib.figure", "matplotlib.backends.backend_agg", "matplotlib.patches")
 COMMANDS = {"grail": "grail.cli:main", "grail-compare": "grail.compare:main", "grail-analyze": "grail.analyze:main"}
@@ -220,7 +221,7 @@ class _Server:
             become(request["command"], fds)  # raises SystemExit (or the command's error): never returns here
         for fd in fds:
             os.close(fd)
-        if "code" in request["command"]:
+        if request["command"].get("child"):
             self.children_served += 1
         else:
             self.served += 1
@@ -235,6 +236,8 @@ class _Server:
         """Why this server must not run the command (the caller then runs it itself), or None."""
         if "command" not in request:
             return None
+        if request["command"].get("child"):
+            return None  # a child Python of a command forked from here: the code of that command, whatever changed
         changed = self.stale or _first_change(self.files)
         if changed:
             self.stale = changed
@@ -273,15 +276,16 @@ class _Server:
                 caller.close()
 
 
-def serve(path: str, watch_stdin: bool = False, idle_s: float | None = IDLE_MINUTES * 60) -> None:
-    """Import :data:`PRELOAD`, then fork a child per command until stopped (see :meth:`_Server.loop`)."""
+def serve(path: str, watch_stdin: bool = False, idle_s: float | None = IDLE_MINUTES * 60,
+          preload: Sequence[str] = PRELOAD) -> None:
+    """Import ``preload``, then fork a child per command until stopped (see :meth:`_Server.loop`)."""
     import importlib
     import threading
 
-    for name in PRELOAD:
+    for name in preload:
         importlib.import_module(name)
     if threading.active_count() != 1:  # a thread would not survive the fork, and could hold a lock there
-        raise SystemExit(f"grail-server: error: importing {', '.join(PRELOAD)} started threads "
+        raise SystemExit(f"grail-server: error: importing {', '.join(preload)} started threads "
                          f"({', '.join(t.name for t in threading.enumerate())}); a server must fork from one thread")
     import grail.child_python
     from grail.startup import start_up_over
@@ -405,7 +409,7 @@ class PythonChild(Forked):
         child_stdin, self_stdin = os.pipe()
         self_stdout, child_stdout = os.pipe()
         args = [json.dumps(sys.path), entry]  # the child runs what a fresh one runs: python -I -c _BOOT *args
-        command = {"code": _BOOT, "args": args, "cwd": os.getcwd(), "env": dict(os.environ)}
+        command = {"code": _BOOT, "args": args, "cwd": os.getcwd(), "env": dict(os.environ), "child": True}
         try:
             super().__init__(path, command, [child_stdin, child_stdout, os.dup(stderr.fileno())],
                              ["python-child", entry])
@@ -557,7 +561,7 @@ def _stop() -> int:
         return 0
     while Path(f"/proc/{status['pid']}").exists() or socket_path().exists():
         time.sleep(0.05)
-    print(f"grail-server: stopped (pid {status['pid']}, {status['served']} commands served)")
+    print(f"grail-server: stopped (pid {status['pid']}, {_count(status['served'], 'command')} served)")
     return 0
 
 
@@ -567,8 +571,13 @@ def _status() -> int:
         print("grail-server: not running")
         return 1
     up = time.time() - status["started"]
-    print(f"grail-server: running (pid {status['pid']}, up {up / 60:.1f} min, {status['served']} commands served "
-          f"and {status['children']} child Pythons, {status['running']} processes running, {status['modules']} modules imported; socket {socket_path()})")
+    print(f"grail-server: running (pid {status['pid']}, up {up / 60:.1f} min, {_count(status['served'], 'command')} "
+          f"served and {_count(status['children'], 'child Python')}, {_count(status['running'], 'process')} running, "
+          f"{status['modules']} modules imported; socket {socket_path()})")
+
+
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}{'' if n == 1 else 'es' if noun.endswith('s') else 's'}"
     return 0
 
 

@@ -35,7 +35,7 @@ import yaml
 from conftest import REPO, check_sweep_record
 
 README = REPO / "README.md"
-COMMAND = re.compile(r"^(?:\$ )?(?:cd \S+ && )?(?:grail|grail-compare|grail-analyze|make)(?: |$)")
+COMMAND = re.compile(r"^(?:\$ )?(?:cd \S+ && )?(?:grail|grail-compare|grail-analyze|grail-server|make)(?: |$)")
 MODULES = {"grail": "grail", "grail-compare": "grail.compare", "grail-analyze": "grail.analyze"}
 ECHO_EXIT = '; echo "exit $?"'
 FOUR_SYMBOLS = ("[0] 'stand still'", "[1] 'move forward'", "[2] 'turn left'", "[3] 'turn right'")
@@ -70,8 +70,9 @@ class Example:
     """How one README command runs here.
 
     kind: ``run`` (the pipeline runs: slow, through the pool), ``refused`` (stops before any work
-    with one ``grail: error:`` line: fast), ``make`` (the target must exist: ``make -n``), or
-    ``same`` (the same run as the command ``same_as``, whose output the README shows elsewhere).
+    with one ``grail: error:`` line: fast), ``make`` (the target must exist: ``make -n``),
+    ``same`` (the same run as the command ``same_as``, whose output the README shows elsewhere), or
+    ``server`` (one of the grail-server session's commands, run in order by tests/test_server.py).
     """
 
     kind: str
@@ -233,6 +234,8 @@ NO_OPENAI_KEY = ("grail: error: llm.api_key_env: the environment variable OPENAI
 REPAIRED_ONCE = "PDDL domain: actions move_forward, turn_left, turn_right; accepted after 1 repair round(s)"
 NOTHING_ON_8000 = "grail: error: llm.api_base=http://127.0.0.1:8000/v1: nothing answers there (Connection refused)"
 
+SERVER_SESSION = ("grail-server start", "grail experiment=symbols_only transform.k=3", "grail-server status",
+                  "grail-server stop")
 EXAMPLES: dict[str, Example] = {
     MAKE_RUN: Example("run", replace=((MAKE_RUN, "grail"),), check=check_make_run,
                       why="runs what `make run` runs (`make -n run` shows .venv/bin/grail) with this Python, "
@@ -304,6 +307,9 @@ EXAMPLES: dict[str, Example] = {
     "grail-compare --sweep latest --metrics dbcv,ari,n_clusters --sort dbcv --csv sweep.csv": Example(
         "run", reads=OPTUNA, elsewhere=True, check=check_compare, why="on the Optuna example's sweep"),
     "make faults": Example("make", why="about 7 minutes; tests/test_faults.py runs its drills"),
+    **{command: Example("server", why="the grail-server session, run in its order in a folder of its own by "
+                                      "tests/test_server.py::test_the_readme_session_does_what_it_shows")
+       for command in SERVER_SESSION},
     CLUSTER_SWEEP: Example(
         "refused", exit=2, env=(("RAY_AUTH_TOKEN", "0" * 64),),
         expect=("grail: error: hydra.launcher.ray.init.address=127.0.0.2:6380: no Ray head node answers there",),

@@ -33,7 +33,7 @@ def _run(*argv: str, env: dict[str, str], cwd: Path = REPO, timeout: float = 300
                           timeout=timeout)
 
 
-def _served(env: dict[str, str], what: str = "commands served") -> int:
+def _served(env: dict[str, str], what: str = "commands? served") -> int:
     """How many commands (or, ``what="child Pythons"``, runs' MLflow and figure processes) the server forked."""
     status = _run("grail-server", "status", env=env)
     assert status.returncode == 0, status.stdout + status.stderr
@@ -78,12 +78,13 @@ def test_a_run_through_the_server_is_the_run_without_it_and_its_children_are_for
     from mlflow.tracking import MlflowClient
 
     outputs = {"served": tmp_path / "served", "fresh": tmp_path / "fresh"}
-    before = _served(server), _served(server, "child Pythons")
+    before = _served(server), _served(server, "child Pythons?")
     for name, env in (("served", server), ("fresh", {**server, "GRAIL_SERVER": "off"})):
-        done = _run("grail", f"paths.outputs={outputs[name]}", "experiment=symbols_only", "progress=false", env=env)
+        done = _run("grail", f"paths.outputs={outputs[name]}", "experiment=symbols_only", "progress=false",
+                    f"llm.cache_dir={tmp_path / 'store'}", env=env)  # the fresh run finds the served run's answers
         assert done.returncode == 0, done.stderr[-2000:]
         assert "GRAIL run finished" in done.stdout
-    assert (_served(server), _served(server, "child Pythons")) == (before[0] + 1, before[1] + 2)  # MLflow, figures
+    assert (_served(server), _served(server, "child Pythons?")) == (before[0] + 1, before[1] + 2)  # MLflow, figures
 
     def record(outputs: Path) -> tuple:
         (run_dir,) = (outputs / "runs").glob("*/*")
@@ -106,29 +107,31 @@ def test_another_sys_path_runs_in_a_fresh_python(server: dict[str, str], tmp_pat
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_to_the_caller_reaches_the_command(server: dict[str, str], tmp_path: Path, signum: int) -> None:
     """Ctrl-C (or a SIGTERM) ends a served run as it ends a fresh one, and leaves nothing running."""
+    import contextlib
+
     from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultPlan, FaultServer, grail_command
 
-    codes = {}
-    with FaultServer(FaultPlan(always="slow"), slow_s=600) as llm:  # every LLM request is held: the run waits
-        for name, env in (("served", server), ("fresh", {**server, "GRAIL_SERVER": "off"})):
-            asked = len(llm.requests)
-            proc = subprocess.Popen([str(BIN / "grail"), *grail_command(llm.url, tmp_path / name)[3:]],
-                                    env={**env, API_KEY_ENV: DRILL_KEY}, cwd=REPO, text=True,
-                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-            deadline = time.monotonic() + 120
-            while len(llm.requests) == asked and time.monotonic() < deadline:  # until it asks the LLM
-                assert proc.poll() is None, proc.communicate()
-                time.sleep(0.1)
+    envs = {"served": server, "fresh": {**server, "GRAIL_SERVER": "off"}}
+    with contextlib.ExitStack() as stack:  # every LLM request is held: each run waits at its first
+        llms = {name: stack.enter_context(FaultServer(FaultPlan(always="slow"), slow_s=600)) for name in envs}
+        procs = {name: subprocess.Popen([str(BIN / "grail"), *grail_command(llms[name].url, tmp_path / name)[3:]],
+                                        env={**env, API_KEY_ENV: DRILL_KEY}, cwd=REPO, text=True,
+                                        stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                 for name, env in envs.items()}  # side by side: both wait at the same time
+        deadline = time.monotonic() + 120
+        while not all(llm.requests for llm in llms.values()) and time.monotonic() < deadline:  # both asking
+            assert all(proc.poll() is None for proc in procs.values()), [p.communicate() for p in procs.values()]
+            time.sleep(0.1)
+        for proc in procs.values():
             proc.send_signal(signum)
-            proc.communicate(timeout=120)
-            codes[name] = proc.returncode
+        codes = {name: (proc.communicate(timeout=120), proc.returncode)[1] for name, proc in procs.items()}
     assert codes["served"] == codes["fresh"] != 0
     assert _running(server) == 0
 
 
 def _running(env: dict[str, str]) -> int:
     deadline = time.monotonic() + 30
-    while (running := int(re.search(r"(\d+) processes running", _run("grail-server", "status", env=env).stdout).group(1))) \
+    while (running := int(re.search(r"(\d+) process(?:es)? running", _run("grail-server", "status", env=env).stdout).group(1))) \
             and time.monotonic() < deadline:
         time.sleep(0.2)
     return running
@@ -199,6 +202,27 @@ def test_bad_input_and_an_idle_server(tmp_path: Path) -> None:
             time.sleep(0.3)
         assert _run("grail-server", "status", env=env).stdout == "grail-server: not running\n"
         assert not list((runtime / f"grail-{os.getuid()}").glob("*.sock"))  # its socket went with it
+    finally:
+        _run("grail-server", "stop", env=env)
+        shutil.rmtree(runtime, ignore_errors=True)
+
+
+def test_the_readme_session_does_what_it_shows(tmp_path: Path) -> None:
+    """README's grail-server block, each command in its order from a folder of its own, prints what it shows."""
+    from test_readme import SERVER_SESSION, readme_commands, shown_pattern
+
+    shown = readme_commands()
+    assert [c for c in shown if c in SERVER_SESSION] == list(SERVER_SESSION)
+    runtime = Path(tempfile.mkdtemp(prefix="gs-", dir="/tmp"))
+    env = _env(runtime)
+    try:
+        for command in SERVER_SESSION:
+            done = _run(*command.split(), env=env, cwd=tmp_path)
+            assert done.returncode == 0, done.stderr[-3000:]
+            printed = [line.strip() for line in (done.stdout + done.stderr).splitlines()]
+            missing = [line for line in shown[command] if not any(shown_pattern(line).search(p) for p in printed)]
+            assert not missing, f"{command}: not printed: {missing}\n" + "\n".join(printed[-40:])
+        assert (tmp_path / "outputs" / "mlflow.db").exists()  # the run's stores are the folder's own
     finally:
         _run("grail-server", "stop", env=env)
         shutil.rmtree(runtime, ignore_errors=True)

@@ -11,9 +11,10 @@ command's folder, with its environment, arguments and stdio, and exits as that i
 child Pythons (its MLflow and figure processes) through the server too, as under ``grail-server``.
 
 What differs from a fresh interpreter is what differs under ``grail-server`` (:mod:`grail.server`),
-and these tests do not mind: of the modules that read the environment on import, only litellm's
-``LITELLM_LOCAL_MODEL_COST_MAP`` matters, and every command of the suite sets it to ``True``, as
-the server's own environment does; the tests about what a run imports, or which children it
+and these tests do not mind. This server imports litellm too (most runs of the suite ask the
+offline responder, through litellm): of the modules that read the environment on import, only
+litellm's ``LITELLM_LOCAL_MODEL_COST_MAP`` matters, and every command of the suite sets it to
+``True``, as the server's own environment does; the tests about what a run imports, or which children it
 starts, start their interpreters themselves (test_llm, test_figures_worker, test_tracking);
 ``popen`` answers the command's own pid (a test may signal it) and its exit status.
 ``GRAIL_TESTS_FRESH_PYTHON=1`` runs every command in a fresh interpreter instead, to check that
@@ -31,7 +32,7 @@ import tempfile
 import threading
 from pathlib import Path
 
-from grail.server import Forked, Refused, serve
+from grail.server import PRELOAD, Forked, Refused, serve
 
 MODULES = ("grail", "grail.compare", "grail.analyze")  # the ``python -m`` modules served; others start as usual
 
@@ -153,4 +154,4 @@ def _text(outputs: dict[int, bytes], fd: int) -> str:
 
 if __name__ == "__main__":
     sys.path[0] = str(Path(__file__).resolve().parents[1])  # the repository (not tests/), as ``python -m`` there
-    serve(sys.argv[1], watch_stdin=True, idle_s=None)
+    serve(sys.argv[1], watch_stdin=True, idle_s=None, preload=(*PRELOAD, "litellm"))  # most test runs ask the LLM

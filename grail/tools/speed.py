@@ -19,7 +19,8 @@ from pathlib import Path
 
 BASELINE = "46dabe8"  # "Simulator worlds share WorldBase ...": the code the issue measured
 REPO = Path(__file__).resolve().parents[2]
-ENV = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg"}
+ENV = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg",
+       "GRAIL_SERVER": "off"}  # the plain rows: a fresh interpreter per command, whatever server the user runs
 
 # Run in each version's folder: 25 (sensitivity) or 200 (validation) random 10x10 mazes, the
 # domain the offline responder wrote, and the same steps the stage takes. Both versions have
@@ -100,10 +101,30 @@ def _timed(cmd: list[str], cwd: Path, env: dict | None = None) -> tuple[float, f
     return wall, peak, stdout
 
 
-def _grail(folder: Path, outputs: Path, *overrides: str) -> float:
+def _grail(folder: Path, outputs: Path, *overrides: str, env: dict | None = None) -> float:
     wall, _, _ = _timed([sys.executable, "-m", "grail", f"paths.outputs={outputs}", "progress=false", *overrides],
-                        folder)
+                        folder, env)
     return wall
+
+
+def _served_rows(outputs: Path, runtime: Path) -> dict[str, float]:
+    """Today's commands through a ``grail-server`` of their own (its start, and its memory, measured too)."""
+    env = {**ENV, "XDG_RUNTIME_DIR": str(runtime)}
+    env.pop("GRAIL_SERVER")
+    runtime.mkdir(parents=True, exist_ok=True)
+    server = [sys.executable, "-m", "grail.server"]
+    start, _, out = _timed([*server, "start"], REPO, env)
+    pid = int(out.split("(pid ", 1)[1].split(",", 1)[0])
+    try:
+        rss = int(Path(f"/proc/{pid}/status").read_text().split("VmRSS:", 1)[1].split()[0]) / 1024
+        rows = {"served_warm": _grail(REPO, outputs, env=env),  # every answer is in the store: the plain rows ran
+                "served_symbols": _grail(REPO, outputs, "experiment=symbols_only", env=env),
+                "served_help": _timed([sys.executable, "-m", "grail", "--help"], REPO, env)[0]}
+        served = _timed([*server, "status"], REPO, env)[2]
+        assert " 3 commands served" in served, served  # the rows above went through it
+    finally:
+        _timed([*server, "stop"], REPO, env)
+    return {**rows, "server_start": start, "server_rss": rss}
 
 
 def _peak_of_one(folder: Path, outputs: Path) -> float:
@@ -163,7 +184,8 @@ def _one_round(folder: Path, before: Path, outputs: Path) -> dict[str, float]:
     completion, _, _ = _timed([sys.executable, "-m", "grail", "-sc", "query=bash"], folder,
                               {**ENV, "COMP_LINE": "grail tra"})
     domain = next((outputs / "runs").glob("*/*/domain.pddl"))
-    return {"cold": cold, "warm": warm, "symbols": symbols, "untracked": untracked, "help": help_s,
+    served = _served_rows(outputs, outputs / "server") if folder == REPO else {}
+    return {**served, "cold": cold, "warm": warm, "symbols": symbols, "untracked": untracked, "help": help_s,
             "sweep_job": sweep / len(SWEEP_K), "imports": imports,
             "completion": completion,
             "sensitivity": _script(folder, SENSITIVITY, domain),
@@ -176,6 +198,7 @@ def _print_rows(rows: dict[str, dict[str, float]], spread: dict[str, tuple[float
     table = [("default run, every LLM answer cached (warm) [s]", "warm", "<= 8 s", lambda v: v <= 8),
              ("default run, empty response store (cold) [s]", "cold", "<= 20 s", lambda v: v <= 20),
              ("experiment=symbols_only, warm [s]", "symbols", "<= 2.5 s", lambda v: v <= 2.5),
+             ("  the same through a running grail-server [s]", "served_symbols", "<= 2.5 s", lambda v: v <= 2.5),
              ("grail --help [s]", "help", "<= 1 s", lambda v: v <= 1),
              ("a tab completion [s]", "completion", "<= 0.5 s", lambda v: v <= 0.5),
              ("sensitivity analysis, 25 mazes x 3 rules [s]", "sensitivity", "<= 2 s", lambda v: v <= 2),
@@ -186,12 +209,16 @@ def _print_rows(rows: dict[str, dict[str, float]], spread: dict[str, tuple[float
     print(f"  {'figure':<50}{'before':>9}{'now':>9}{'target':>10}   met   {'now: range':>14}")
     for label, key, target, ok in table:
         low, high = spread[key]
-        print(f"  {label:<50}{rows['before'][key]:>9.2f}{rows['now'][key]:>9.2f}{target:>10}   "
+        before = f"{rows['before'][key]:>9.2f}" if key in rows["before"] else f"{'-':>9}"
+        print(f"  {label:<50}{before}{rows['now'][key]:>9.2f}{target:>10}   "
               f"{'yes' if ok(rows['now'][key]) else 'NO ':<3}   {low:>6.2f}-{high:<6.2f}")
     ratio = {name: rows[name]["warm"] / rows["now"]["one_call"] for name in rows}
     print(f"  {'warm default run / one Fast Downward call (driver)':<50}{ratio['before']:>8.0f}x{ratio['now']:>8.0f}x"
           f"{'<= 52x':>10}   {'yes' if ratio['now'] <= 52 else 'NO'}")
     print(f"  (one Fast Downward call through its driver on one 10x10 maze: {rows['now']['one_call']:.3f} s now)")
+    print(f"  through a running grail-server (opt-in): the warm default run {rows['now']['served_warm']:.2f} s, "
+          f"grail --help {rows['now']['served_help']:.2f} s; the server starts in {rows['now']['server_start']:.1f} s "
+          f"and holds {rows['now']['server_rss']:.0f} MiB")
     print(f"  (experiment=symbols_only, warm, tracking.enabled=false, i.e. without MLflow's process: "
           f"{rows['before']['untracked']:.2f} s before, {rows['now']['untracked']:.2f} s now)")
     print(f"  (the imports a symbols_only run cannot do without, {', '.join(SYMBOL_MODULES)}: "
