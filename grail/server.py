@@ -218,7 +218,7 @@ class _Server:
                 sock.close()
             os.close(self.wake_read)
             os.close(self.wake_write)
-            become(request["command"], fds)  # raises SystemExit (or the command's error): never returns here
+            become(request["command"], fds)  # never returns here
         for fd in fds:
             os.close(fd)
         if request["command"].get("child"):
@@ -305,7 +305,6 @@ def become(command: dict, fds: list[int]) -> NoReturn:
     """Turn this forked child into the command (never returns): ``entry`` (``"module:function"``, a
     console script), ``module`` (``python -m``) or ``code`` (``python -c``), with ``args``, in
     ``cwd``, with ``env``, ``fds`` as its stdin, stdout and stderr, and ``sys_path`` if given."""
-    import runpy
     import types
 
     signal.set_wakeup_fd(-1)
@@ -321,21 +320,66 @@ def become(command: dict, fds: list[int]) -> NoReturn:
     os.environ.clear()
     os.environ.update(command["env"])
     sys.modules["__main__"] = types.ModuleType("__main__")
+    try:
+        _run_command(command)
+        code: int | None = 0
+    except SystemExit as stop:
+        code = _exit_code(stop)
+    except KeyboardInterrupt:
+        sys.excepthook(*sys.exc_info())
+        code = None  # an interpreter ends by SIGINT then, so that its caller sees the interrupt
+    except BaseException:  # noqa: BLE001  # printed as the interpreter prints it; exit code 1
+        sys.excepthook(*sys.exc_info())
+        code = 1
+    _end_as_an_interpreter(code)
+
+
+def _run_command(command: dict) -> None:
+    import runpy
+
     if "code" in command:  # ``python -c``: the code in a fresh __main__, the current folder first on sys.path
         sys.path[0] = ""
         sys.argv = ["-c", *command["args"]]
         exec(compile(command["code"], "<string>", "exec"), sys.modules["__main__"].__dict__)
-        sys.exit(0)
-    if "module" in command:
+    elif "module" in command:
         sys.path[0] = os.getcwd()  # as ``python -m`` puts it
         sys.argv = ["-m", *command["args"]]
         runpy._run_module_as_main(command["module"], alter_argv=True)  # what ``python -m`` runs
-        sys.exit(0)
-    sys.path[:] = command["sys_path"]
-    sys.argv = [command["argv0"], *command["args"]]
-    module, function = command["entry"].split(":")
-    getattr(__import__(module, fromlist=[function]), function)()
-    sys.exit(0)
+    else:
+        sys.path[:] = command["sys_path"]
+        sys.argv = [command["argv0"], *command["args"]]
+        module, function = command["entry"].split(":")
+        getattr(__import__(module, fromlist=[function]), function)()
+
+
+def _exit_code(stop: SystemExit) -> int:
+    """The exit code of an interpreter ended by ``stop``: its number, 0 for None, else 1 (its text printed)."""
+    if stop.code is None:
+        return 0
+    if isinstance(stop.code, int):
+        return stop.code
+    print(stop.code, file=sys.stderr)
+    return 1
+
+
+def _end_as_an_interpreter(code: int | None) -> NoReturn:
+    """End as an interpreter ends (its other threads joined, its exit handlers run, its streams
+    flushed; None: killed by SIGINT), but without tearing down the thousands of modules the server
+    imported, which takes a quarter of a second and writes nothing."""
+    import atexit
+    import threading
+
+    threading._shutdown()  # what the interpreter does first: its thread pools told to stop, other threads joined
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # closed, or its reader has gone
+            pass
+    if code is None:
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+        os.kill(os.getpid(), signal.SIGINT)
+    os._exit(code if code is not None else 130)
 
 
 def _signal(pid: int, signum: int) -> None:

@@ -63,7 +63,7 @@ def symbol_stage_bench(tmp: Path) -> Path:
     sample = _measure(tmp / "sample", "symbols.candidates.policy=sample")
     one_each = _measure(tmp / "one_each", "symbols.candidates.rows_per_request=1")  # the paper's prompt per row
     print("\nSymbol stage (simulate → transform → HDBSCAN → candidates → VSMA → grounding), llm=offline")
-    stages = list(cold["stages"])
+    stages = sorted(cold["stages"], key=lambda name: name == "figures")  # the figures last, as in the run
     print(f"  {'stage':<20}{'cold [s]':>10}{'warm [s]':>10}")
     for name in stages:
         if name == "symbols":
