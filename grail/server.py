@@ -19,7 +19,9 @@ It is opt-in because a resident process holds memory (~0.5 GB) and runs what it 
 - a command whose ``sys.path`` differs from the server's (another ``PYTHONPATH``, another folder put
   first), or run with ``GRAIL_SERVER=off``, runs in a fresh interpreter;
 - what a module reads from the environment when it is imported is read from the server's
-  environment (that of ``grail-server start``), e.g. matplotlib's ``MPLCONFIGDIR``; the modules are
+  environment (that of ``grail-server start``), e.g. matplotlib's ``MPLCONFIGDIR``; so are the
+  resource limits (``ulimit``), and the command has no controlling terminal (it writes to the
+  caller's, whose stdin, stdout and stderr it has; the umask is the caller's); the modules are
   in ``sys.modules`` even where the command would not have imported them; the children share the
   server's hash seed.
 
@@ -317,6 +319,8 @@ def become(command: dict, fds: list[int]) -> NoReturn:
     if command.get("new_session"):
         os.setsid()
     os.chdir(command["cwd"])
+    if "umask" in command:  # the files it writes get the caller's permissions, not the server's
+        os.umask(command["umask"])
     os.environ.clear()
     os.environ.update(command["env"])
     sys.modules["__main__"] = types.ModuleType("__main__")
@@ -509,7 +513,9 @@ def _through_server(entry: str) -> int | None:
     path = socket_path()
     if not path.exists():
         return None
-    command = {"entry": entry, "argv0": sys.argv[0], "args": sys.argv[1:], "cwd": os.getcwd(),
+    mask = os.umask(0o22)
+    os.umask(mask)
+    command = {"entry": entry, "argv0": sys.argv[0], "args": sys.argv[1:], "cwd": os.getcwd(), "umask": mask,
                "env": dict(os.environ), "sys_path": sys.path, "bound": True}
     try:
         process = Forked(str(path), command, [os.dup(fd) for fd in (0, 1, 2)], sys.argv)

@@ -97,6 +97,17 @@ def test_a_run_through_the_server_is_the_run_without_it_and_its_children_are_for
     assert record(outputs["served"])[1] == "FINISHED" and len(record(outputs["served"])[3]) == 3
 
 
+def test_a_served_command_writes_with_the_callers_umask(server: dict[str, str], tmp_path: Path) -> None:
+    before = _served(server)
+    done = subprocess.run(["sh", "-c", f"umask 027 && {BIN / 'grail'} paths.outputs={tmp_path} progress=false "
+                           f"experiment=symbols_only llm.cache_dir={tmp_path / 'store'} tracking.enabled=false"],
+                          env=server, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert _served(server) == before + 1
+    (symbols,) = (tmp_path / "runs").glob("*/*/symbols.json")
+    assert symbols.stat().st_mode & 0o777 == 0o640  # 666 under umask 027 (the server's own is 022)
+
+
 def test_another_sys_path_runs_in_a_fresh_python(server: dict[str, str], tmp_path: Path) -> None:
     before = _served(server)
     other = _run(*BAD, env={**server, "PYTHONPATH": str(tmp_path)}, cwd=tmp_path)
