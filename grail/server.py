@@ -48,8 +48,9 @@ from typing import IO, NoReturn, Sequence
 # What any pipeline run imports, mlflow's client (a sweep's closing table, grail-compare,
 # grail-analyze), and what a run's child Pythons import: its MLflow process and its figure process.
 # Not litellm: a run whose answers are cached never imports it, it is most of a server's start
-# (~4 s) and memory, and it reads dozens of environment variables as it is imported. (Never grail.__main__, grail.compare or grail.analyze: runpy
-# warns when the module it runs as ``python -m`` was imported before; what they import is here.)
+# (~4 s) and memory, and it reads dozens of environment variables as it is imported. Never
+# grail.__main__, grail.compare or grail.analyze: runpy warns when the module it runs as
+# ``python -m`` was imported before (what they import is here).
 PRELOAD = ("grail.cli", "grail.pipeline", "grail.stages.simulate", "grail.stages.symbols", "grail.stages.domain",
            "grail.stages.plan", "grail.stages.analysis", "grail.stages.execution", "grail.llm.client",
            "hydra._internal.utils", "hydra.core.utils", "mlflow.tracking",
@@ -457,7 +458,8 @@ class PythonChild(Forked):
         child_stdin, self_stdin = os.pipe()
         self_stdout, child_stdout = os.pipe()
         args = [json.dumps(sys.path), entry]  # the child runs what a fresh one runs: python -I -c _BOOT *args
-        command = {"code": _BOOT, "args": args, "cwd": os.getcwd(), "env": dict(os.environ), "child": True}
+        command = {"code": _BOOT, "args": args, "cwd": os.getcwd(), "env": dict(os.environ), "umask": _umask(),
+                   "child": True}
         try:
             super().__init__(path, command, [child_stdin, child_stdout, os.dup(stderr.fileno())],
                              ["python-child", entry])
@@ -466,6 +468,13 @@ class PythonChild(Forked):
             os.close(self_stdout)
             raise
         self.stdin, self.stdout = open(self_stdin, "wb", buffering=bufsize), open(self_stdout, "rb", buffering=bufsize)
+
+
+def _umask() -> int:
+    """This process's umask (reading it means setting it: set back at once)."""
+    mask = os.umask(0o22)
+    os.umask(mask)
+    return mask
 
 
 def start_child_here(path: str, entry: str, stderr: IO[bytes], bufsize: int) -> PythonChild | subprocess.Popen:
@@ -513,9 +522,7 @@ def _through_server(entry: str) -> int | None:
     path = socket_path()
     if not path.exists():
         return None
-    mask = os.umask(0o22)
-    os.umask(mask)
-    command = {"entry": entry, "argv0": sys.argv[0], "args": sys.argv[1:], "cwd": os.getcwd(), "umask": mask,
+    command = {"entry": entry, "argv0": sys.argv[0], "args": sys.argv[1:], "cwd": os.getcwd(), "umask": _umask(),
                "env": dict(os.environ), "sys_path": sys.path, "bound": True}
     try:
         process = Forked(str(path), command, [os.dup(fd) for fd in (0, 1, 2)], sys.argv)
@@ -599,7 +606,8 @@ def _start(idle_minutes: float) -> int:
 
 
 def _serve_main() -> None:
-    """The server process (started by :func:`_start` as a child Python: ``<sys.path> <entry> <socket> <idle minutes>``)."""
+    """The server process, started by :func:`_start` as a child Python (its arguments:
+    ``<sys.path> <entry> <socket> <idle minutes>``)."""
     path, idle_minutes = sys.argv[3], float(sys.argv[4])
     serve(path, watch_stdin=False, idle_s=idle_minutes * 60)
 

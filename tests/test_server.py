@@ -97,15 +97,17 @@ def test_a_run_through_the_server_is_the_run_without_it_and_its_children_are_for
     assert record(outputs["served"])[1] == "FINISHED" and len(record(outputs["served"])[3]) == 3
 
 
-def test_a_served_command_writes_with_the_callers_umask(server: dict[str, str], tmp_path: Path) -> None:
+def test_a_served_command_and_its_figure_process_write_with_the_callers_umask(server: dict[str, str],
+                                                                             tmp_path: Path) -> None:
     before = _served(server)
     done = subprocess.run(["sh", "-c", f"umask 027 && {BIN / 'grail'} paths.outputs={tmp_path} progress=false "
                            f"experiment=symbols_only llm.cache_dir={tmp_path / 'store'} tracking.enabled=false"],
                           env=server, cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]
     assert _served(server) == before + 1
-    (symbols,) = (tmp_path / "runs").glob("*/*/symbols.json")
-    assert symbols.stat().st_mode & 0o777 == 0o640  # 666 under umask 027 (the server's own is 022)
+    (run_dir,) = (tmp_path / "runs").glob("*/*")
+    written = {name: (run_dir / name).stat().st_mode & 0o777 for name in ("symbols.json", "fig3a_trajectory.png")}
+    assert written == {"symbols.json": 0o640, "fig3a_trajectory.png": 0o640}  # 666 under 027 (the server's: 022)
 
 
 def test_another_sys_path_runs_in_a_fresh_python(server: dict[str, str], tmp_path: Path) -> None:
@@ -141,11 +143,14 @@ def test_a_signal_to_the_caller_reaches_the_command(server: dict[str, str], tmp_
 
 
 def _running(env: dict[str, str]) -> int:
+    """How many of the server's processes run, once they have ended (or after 30 s)."""
     deadline = time.monotonic() + 30
-    while (running := int(re.search(r"(\d+) process(?:es)? running", _run("grail-server", "status", env=env).stdout).group(1))) \
-            and time.monotonic() < deadline:
+    while True:
+        status = _run("grail-server", "status", env=env).stdout
+        running = int(re.search(r"(\d+) process(?:es)? running", status).group(1))
+        if not running or time.monotonic() > deadline:
+            return running
         time.sleep(0.2)
-    return running
 
 
 def test_the_caller_killed_kills_its_command(server: dict[str, str], tmp_path: Path) -> None:
@@ -178,11 +183,13 @@ def test_code_changed_since_the_server_started_runs_fresh_and_the_server_restart
         errors = copy / "grail" / "errors.py"
         errors.write_text(errors.read_text() + "\nEDITED = True\n")
         probe = [sys.executable, "-c", "import grail.errors, sys; print(grail.errors.EDITED)"]
-        assert subprocess.run(probe, env=env, cwd=tmp_path, capture_output=True, text=True).stdout == "True\n"  # the copy
+        probed = subprocess.run(probe, env=env, cwd=tmp_path, capture_output=True, text=True)
+        assert probed.stdout == "True\n"  # the server's GRAIL is the copy
         edited = _run(*BAD, env=env)
         assert edited.returncode == 2
-        assert edited.stderr.startswith(f"grail-server: GRAIL's code changed since the GRAIL server started ({errors}): "
-                                        "this command runs in a fresh Python; the server restarts on the new code\n")
+        assert edited.stderr.startswith(f"grail-server: GRAIL's code changed since the GRAIL server started "
+                                        f"({errors}): this command runs in a fresh Python; the server restarts on "
+                                        "the new code\n")
         assert edited.stderr.splitlines()[1].startswith("grail: error: transform.k=-1")
         deadline = time.monotonic() + 120
         while _run("grail-server", "status", env=env).returncode != 0 and time.monotonic() < deadline:
