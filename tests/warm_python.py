@@ -32,7 +32,8 @@ import tempfile
 import threading
 from pathlib import Path
 
-from grail.server import PRELOAD, Forked, Refused, serve
+from grail.server import PRELOAD, serve
+from grail.server_client import Forked, Refused
 
 MODULES = ("grail", "grail.compare", "grail.analyze")  # the ``python -m`` modules served; others start as usual
 
