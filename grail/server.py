@@ -45,8 +45,8 @@ import time
 from pathlib import Path
 from typing import NoReturn, Sequence
 
-from grail.server_client import (FORWARDED, MAX_MESSAGE, ask_server, server_folder, signal_process, socket_path,
-                                 start_child_here)
+from grail.server_client import (FORWARDED, MAX_MESSAGE, ask_server, end_as, server_folder, signal_process,
+                                 socket_path, start_child_here)
 
 # What any pipeline run imports, mlflow's client (a sweep's closing table, grail-compare,
 # grail-analyze), and what a run's child Pythons import: its MLflow process and its figure process.
@@ -359,15 +359,7 @@ def _end_as_an_interpreter(code: int | None) -> NoReturn:
 
     threading._shutdown()  # what the interpreter does first: its thread pools told to stop, other threads joined
     atexit._run_exitfuncs()
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            stream.flush()
-        except (OSError, ValueError):  # closed, or its reader has gone
-            pass
-    if code is None:
-        signal.signal(signal.SIGINT, signal.SIG_DFL)
-        os.kill(os.getpid(), signal.SIGINT)
-    os._exit(code if code is not None else 130)
+    end_as(-signal.SIGINT if code is None else code & 0xFF)  # (an exit status is a byte: sys.exit(-1) is 255)
 
 
 # --- grail-server start | stop | status ----------------------------------------------------------------------

@@ -33,7 +33,6 @@ def _disabled() -> bool:
     return os.environ.get("GRAIL_SERVER", "").strip().lower() in ("off", "0", "false", "no")
 
 
-
 # --- where a server listens ----------------------------------------------------------------------------------
 
 def server_folder() -> Path:
@@ -60,7 +59,11 @@ def signal_process(pid: int, signum: int) -> None:
 
 class Refused(Exception):
     """The server would not run the command (its code changed, another ``sys.path``, stopping): the
-    caller runs it itself."""
+    caller runs it itself. ``stale``: because its code changed."""
+
+    def __init__(self, reason: str, stale: bool = False) -> None:
+        super().__init__(reason)
+        self.stale = stale
 
 
 class Forked:
@@ -83,7 +86,7 @@ class Forked:
                 os.close(fd)
         if "refused" in answer:
             self._connection.close()
-            raise Refused(answer["refused"])
+            raise Refused(answer["refused"], bool(answer.get("stale")))
         self.pid: int = answer["pid"]
 
     def wait(self, timeout: float | None = None) -> int:
@@ -159,7 +162,7 @@ def launch(command: str) -> None:
     if not _disabled():
         code = _through_server(entry)
         if code is not None:
-            _end_as(code)
+            end_as(code)
     module, function = entry.split(":")
     getattr(__import__(module, fromlist=[function]), function)()
 
@@ -189,7 +192,7 @@ def _through_server(entry: str) -> int | None:
     try:
         process = Forked(str(path), command, [os.dup(fd) for fd in (0, 1, 2)], sys.argv)
     except Refused as refused:
-        if "changed" in str(refused):
+        if refused.stale:
             print(f"grail-server: {refused}: this command runs in a fresh Python; the server restarts on the "
                   f"new code", file=sys.stderr)
         return None
@@ -207,10 +210,13 @@ def _through_server(entry: str) -> int | None:
     return code
 
 
-def _end_as(code: int) -> NoReturn:
-    """End this process as the command ended: its exit code, or killed by the same signal."""
-    sys.stdout.flush()
-    sys.stderr.flush()
+def end_as(code: int) -> NoReturn:
+    """End this process, streams flushed, with exit code ``code``, or (negative) killed by signal ``-code``."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # closed, or its reader has gone
+            pass
     if code < 0:
         signal.signal(-code, signal.SIG_DFL)
         os.kill(os.getpid(), -code)
