@@ -290,6 +290,7 @@ class FastDownwardConfig:
     time_limit_s: float = bounded(20.0, gt=0)
     memory_limit_mb: int = bounded(2048, ge=64)
     workers: int = bounded(0, ge=0, le=256)  # 0 = one per core
+    grounder: str = bounded("grail", choices=("grail", "fast_downward"))  # GRAIL's STRIPS grounder where it applies
 
 
 @dataclass

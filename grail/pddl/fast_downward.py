@@ -76,6 +76,9 @@ def driver_path() -> Path:
     return path
 
 
+GROUNDERS = ("grail", "fast_downward")  # FastDownward.grounder
+
+
 @dataclass(frozen=True)
 class FastDownward:
     """The Fast Downward planner with one search configuration and resource limits.
@@ -89,12 +92,16 @@ class FastDownward:
     ``memory_limit_mb`` is the overall address-space limit; ``workers`` is the number of
     parallel planner processes in :meth:`solve_many` (0 = one more than the cores this process may
     use: a worker waits while its search process starts, and the extra one keeps the cores busy).
+    ``grounder`` is what turns a problem into the task the search reads: ``"grail"``, GRAIL's
+    STRIPS grounder (:mod:`grail.pddl.strips_grounder`) for the tasks it covers and Fast Downward's
+    translator for the others, or ``"fast_downward"``, the translator always.
     """
 
     search: str = "astar(hmax())"
     time_limit_s: float = 20.0
     memory_limit_mb: int = 2048
     workers: int = 0
+    grounder: str = "grail"
 
     def __post_init__(self) -> None:
         if not self.search.strip():
@@ -105,6 +112,8 @@ class FastDownward:
             raise ConfigError(f"memory_limit_mb must be > 0, got {self.memory_limit_mb}")
         if self.workers < 0:
             raise ConfigError(f"workers must be >= 0 (0 = one more than the cores), got {self.workers}")
+        if self.grounder not in GROUNDERS:
+            raise ConfigError(f"grounder must be one of {', '.join(GROUNDERS)}, got {self.grounder!r}")
 
     name = "Fast Downward"
     n_training = 0  # nothing to learn: :meth:`prepare` does nothing
@@ -173,7 +182,7 @@ class FastDownward:
         The domain stage checks a domain on every task, the plan stage asks for the same plans
         and the analysis replans the full domain: each pair is planned once.
         """
-        return _MEMO.setdefault((self.search, self.time_limit_s, self.memory_limit_mb), {})
+        return _MEMO.setdefault((self.search, self.time_limit_s, self.memory_limit_mb, self.grounder), {})
 
     def _solve(self, domain_text: str, problem_text: str, without: frozenset[str] = frozenset()) -> PlanResult:
         """Translate (once per domain and problem: the task is remembered), then search.
@@ -182,7 +191,7 @@ class FastDownward:
         before the search: the same as planning with those actions removed from the domain.
         """
         temp_folders.remove_stale("grail-fd-")  # left by a run killed with SIGKILL (once per process)
-        key = _memo_key(domain_text, problem_text)
+        key = _memo_key(domain_text, problem_text) + self.grounder
         started = time.perf_counter()
         pool = fd_components.translator_pool(_bin_folder(), self.memory_limit_mb)
         call = fd_components.SearchCall(_bin_folder() / "downward", self.search, self.time_limit_s,
@@ -198,7 +207,7 @@ class FastDownward:
                 # The full task is searched by the worker right away; a reduced one (without) below.
                 outcome, searched = pool.translate(workdir / "domain.pddl", workdir / "problem.pddl",
                                                    workdir / "output.sas", self.time_limit_s, self.backstop_s,
-                                                   None if without else call)
+                                                   self.grounder, None if without else call)
                 if outcome is None:
                     return self._killed(started)
                 if outcome.code != 0:
@@ -236,7 +245,7 @@ def _bin_folder() -> Path:
 
 
 _MEMO: dict[tuple, dict[str, PlanResult]] = {}
-_TASKS: dict[str, tuple[str, str]] = {}  # domain and problem -> (translated task, translator output)
+_TASKS: dict[str, tuple[str, str]] = {}  # domain, problem and grounder -> (translated task, translator output)
 
 
 def clear_memo(translations: bool = True) -> None:

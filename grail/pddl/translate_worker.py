@@ -2,8 +2,10 @@
 
 Run by path (``python -I translate_worker.py <fast-downward bin folder> <memory MB>``), never
 imported by GRAIL. It reads one JSON request per line on stdin (``{"cwd": folder, "domain": name,
-"problem": name, "sas": name, "time_limit_s": CPU seconds}``), runs Fast Downward's own translator on it in this process, and answers one
-JSON line (``{"code": exit code, "output": what the translator printed}``) with the exit codes of
+"problem": name, "sas": name, "time_limit_s": CPU seconds, "grounder": "grail" or "fast_downward"}``),
+runs Fast Downward's own translator on it in this process (with GRAIL's grounder,
+:mod:`grail.pddl.strips_grounder`, in place of the translator's instantiation for the tasks it
+covers, unless ``"grounder"`` is ``"fast_downward"``), and answers one JSON line (``{"code": exit code, "output": what the translator printed}``) with the exit codes of
 Fast Downward's driver (30 critical error, 31 input error, 20 out of memory). The translator's
 start-up (Python, its modules) is most of a small task's cost, which is why it is paid once here.
 A request without ``"domain"`` only searches its ``"sas"`` file (a task translated before, or
@@ -48,8 +50,8 @@ def main() -> None:
     limit = memory_mb * 1024 * 1024
     resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
     gc.disable()  # the translator's modules live as long as this process: frozen below, never scanned again
-    from fast_downward.translate import options, pddl_parser
-    from fast_downward.translate.main import main as translate
+    from fast_downward.translate import normalize, options, pddl_parser, timers  # noqa: F401 (imported once)
+    from fast_downward.translate import main as translator
 
     gc.freeze()  # (as grail.startup does; this file imports nothing of GRAIL's): ~7% less CPU a translation
     gc.enable()
@@ -71,7 +73,10 @@ def main() -> None:
         with contextlib.redirect_stdout(printed), contextlib.redirect_stderr(printed):
             try:
                 options.set_options([request["domain"], request["problem"], "--sas-file", request["sas"]])
-                translate()
+                if request.get("grounder", "grail") == "grail":
+                    _translate(request["domain"], request["problem"], request["sas"])
+                else:
+                    translator.main()
             except pddl_parser.ParseError as error:
                 print(error)
                 code = 31
@@ -91,6 +96,39 @@ def main() -> None:
         reply.flush()
         if code == 0 and "search" in request:
             _search(request, reply)
+
+
+def _translate(domain: str, problem: str, sas: str) -> None:
+    """Fast Downward's translator (the steps of its ``main``), with GRAIL's grounder after the
+    normalization for the tasks it covers; the translator's own instantiation for the others."""
+    from fast_downward.translate import main as translator
+    from fast_downward.translate import normalize, pddl_parser, timers
+
+    import strips_grounder
+
+    timer = timers.Timer()
+    with timers.timing("Parsing", True):
+        task = pddl_parser.open(domain_filename=domain, problem_filename=problem)
+    with timers.timing("Normalizing task"):
+        normalize.normalize(task)
+    with timers.timing("Grounding with GRAIL's STRIPS grounder", block=True):
+        try:
+            grounded = strips_grounder.sas_text(task)
+        except Exception as error:  # noqa: BLE001 - a gap in GRAIL's grounder must not cost the user the task
+            print(f"GRAIL's grounder failed ({type(error).__name__}: {error}); Fast Downward's translator grounds it")
+            grounded = None
+    if grounded is None:
+        sas_task = translator.pddl_to_sas(task)
+        translator.dump_statistics(sas_task)
+        with timers.timing("Writing output"):
+            with open(sas, "w") as output:
+                sas_task.output(output)
+    else:
+        print(f"Translator variables: {grounded.variables}")
+        print(f"Translator operators: {grounded.operators}")
+        with timers.timing("Writing output"):
+            Path(sas).write_text(grounded.text)
+    print("Done! %s" % timer)
 
 
 def _search(request: dict, reply) -> None:

@@ -1,0 +1,361 @@
+"""Ground a normalized STRIPS task (with conditional effects) into Fast Downward's SAS format directly.
+
+Fast Downward's translator spends most of a small task's ~19 ms on its general machinery: a
+Datalog program for relaxed reachability, invariant synthesis for multi-valued variables, and
+its simplifications. A 10x10 maze is ~170 ground operators; grounding it here takes a few ms.
+This module works on the task as Fast Downward's own parser and normalizer left it (so what is
+read is what Fast Downward reads, and GRAIL's validator, which parses with the ``pddl`` library,
+still shares nothing with what made the plan). It covers the fragment GRAIL's domains use:
+typed parameters and constants, positive and negative preconditions, equality, conditional and
+universally quantified (``forall``) effects, unit costs, conjunctive goals of atoms. Anything else
+(derived predicates and what normalization compiles into them, action costs, negative goals) and
+every task it finds unsolvable or trivial is given back (:func:`sas_text` returns None) for Fast
+Downward's translator, which then says what it always says.
+
+The encoding differs from the translator's in one way that matters: every reachable fluent atom
+is a binary variable (no mutex groups), so the same states are searched, but a search may pick
+another of several equally good plans. Semantics are PDDL's: effect conditions are read in the
+state before the step, and an atom both added and deleted is true.
+
+Run inside the translator worker (:mod:`grail.pddl.translate_worker`), with Fast Downward's
+``translate`` package importable; imports nothing of GRAIL's.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections import defaultdict
+from collections.abc import Iterable, Iterator
+from typing import NamedTuple
+
+Atom = tuple  # (predicate, arg, ...): a ground atom
+
+
+class Grounded(NamedTuple):
+    """A task in Fast Downward's SAS format, with the counts the translator prints."""
+
+    text: str
+    variables: int
+    operators: int
+
+
+class OutsideFragment(Exception):
+    """The task uses something this grounder does not cover: Fast Downward's translator takes it."""
+
+
+def sas_text(task) -> Grounded | None:  # noqa: ANN001 - a fast_downward.translate.pddl.Task
+    """The SAS task of a normalized task, or None when Fast Downward's translator must translate
+    it (outside the fragment, or unsolvable or trivial, which the translator reports)."""
+    try:
+        return _Grounding(task).sas()
+    except OutsideFragment:
+        return None
+
+
+def _literals(condition) -> list:  # noqa: ANN001
+    """The literals of a normalized condition (a literal, a conjunction of literals, or true)."""
+    from fast_downward.translate import pddl
+
+    if isinstance(condition, pddl.Truth):
+        return []
+    if isinstance(condition, pddl.Literal):
+        return [condition]
+    if isinstance(condition, pddl.Conjunction) and all(isinstance(p, pddl.Literal) for p in condition.parts):
+        return list(condition.parts)
+    raise OutsideFragment(type(condition).__name__)
+
+
+class _Grounding:
+    def __init__(self, task) -> None:  # noqa: ANN001
+        from fast_downward.translate import pddl
+
+        if task.axioms or task.use_min_cost_metric or task.functions and any(
+                isinstance(fact, pddl.Assign) for fact in task.init):
+            raise OutsideFragment("axioms, costs or numeric fluents")
+        self.task = task
+        supertypes = {t.name: t.supertype_names for t in task.types}
+        self.objects_of: dict[str, list[str]] = defaultdict(list)
+        for obj in task.objects:
+            for type_name in (obj.type_name, *supertypes.get(obj.type_name, ())):
+                self.objects_of[type_name].append(obj.name)
+        self.fluent = {effect.literal.predicate for action in task.actions for effect in action.effects}
+        self.static: dict[str, set[tuple]] = defaultdict(set)
+        self._indexes: dict[tuple, dict[tuple, list[tuple]]] = {}
+        self.init: set[Atom] = set()
+        for fact in task.init:
+            if fact.predicate in self.fluent:
+                self.init.add((fact.predicate, *fact.args))
+            else:
+                self.static[fact.predicate].add(fact.args)
+
+    # -- grounding -----------------------------------------------------------------------------
+
+    def _holds_static(self, literal, binding: dict[str, str]) -> bool:  # noqa: ANN001
+        args = tuple(binding.get(a, a) for a in literal.args)
+        if literal.predicate == "=":
+            true = args[0] == args[1]
+        else:
+            true = args in self.static[literal.predicate]
+        return true != literal.negated
+
+    def _bindings(self, parameters, joined: list) -> Iterator[dict[str, str]]:  # noqa: ANN001
+        """Every binding of ``parameters`` to objects of their types that makes the ``joined``
+        literals (static, positive) true: a join over the static facts, then the unbound parameters."""
+        types = {p.name: p.type_name for p in parameters}
+        everything = len(self.task.objects)
+        checked = [(p, self._typed(t)) for p, t in types.items() if len(self._typed(t)) != everything]
+        for binding in self._join(joined, {}):
+            free = [p for p in types if p not in binding]
+            if any(p in binding and binding[p] not in objects for p, objects in checked):
+                continue
+            if not free:
+                yield binding
+                continue
+            for values in itertools.product(*(self.objects_of[types[p]] for p in free)):
+                yield {**binding, **dict(zip(free, values))}
+
+    def _typed(self, type_name: str) -> set[str]:
+        cache = self.__dict__.setdefault("_typed_sets", {})
+        if type_name not in cache:
+            cache[type_name] = set(self.objects_of[type_name])
+        return cache[type_name]
+
+    def _join(self, literals: list, binding: dict[str, str]) -> Iterator[dict[str, str]]:
+        """The bindings that make every literal (static, positive) true: literals in an order where
+        each shares the most arguments with those before it, each looked up in an index of its
+        predicate's facts on the arguments known by then."""
+        plan, known = [], set(binding)
+        left = list(literals)
+        while left:
+            first = max(left, key=lambda lit: (sum(1 for a in lit.args if not a.startswith("?") or a in known),
+                                               -len(self.static[lit.predicate])))
+            left.remove(first)
+            bound = tuple(i for i, a in enumerate(first.args) if not a.startswith("?") or a in known)
+            plan.append((first, bound, self._index(first.predicate, bound)))
+            known.update(a for a in first.args if a.startswith("?"))
+        yield from self._joined(plan, 0, binding)
+
+    def _index(self, predicate: str, positions: tuple[int, ...]) -> dict[tuple, list[tuple]]:
+        key = (predicate, positions)
+        if key not in self._indexes:
+            index: dict[tuple, list[tuple]] = defaultdict(list)
+            for args in self.static[predicate]:
+                index[tuple(args[i] for i in positions)].append(args)
+            self._indexes[key] = index
+        return self._indexes[key]
+
+    def _joined(self, plan: list, step: int, binding: dict[str, str]) -> Iterator[dict[str, str]]:
+        if step == len(plan):
+            yield binding
+            return
+        literal, bound, index = plan[step]
+        terms = literal.args
+        for args in index.get(tuple(binding.get(terms[i], terms[i]) for i in bound), ()):
+            extended = dict(binding)
+            for term, value in zip(terms, args):
+                if term.startswith("?") and extended.setdefault(term, value) != value:
+                    break
+            else:
+                yield from self._joined(plan, step + 1, extended)
+
+    def ground_actions(self) -> list[dict]:
+        """Every action binding whose static preconditions hold, with its fluent precondition
+        (atom -> required truth) and its ground effects."""
+        found = []
+        for action in self.task.actions:
+            literals = _literals(action.precondition)
+            joined = [lit for lit in literals if not lit.negated and lit.predicate not in self.fluent
+                      and lit.predicate != "="]
+            statics, fluents = self._split([lit for lit in literals if lit not in joined])
+            effects = [self._effect_template(effect) for effect in action.effects]
+            external = [p.name for p in action.parameters[:action.num_external_parameters]]
+            for binding in self._bindings(action.parameters, joined):
+                pre = self._fluent_condition(statics, fluents, binding)
+                if pre is not None:
+                    # named as the translator names it: "turn_left " for an action without parameters
+                    found.append({"name": f"{action.name} {' '.join(binding[p] for p in external)}", "pre": pre,
+                                  "effects": [e for template in effects for e in self._ground_effect(template, binding)]})
+        return found
+
+    def _split(self, literals: list) -> tuple[list, list[tuple[str, tuple, bool]]]:
+        """The static literals, and the fluent ones as (predicate, terms, positive?)."""
+        return ([lit for lit in literals if lit.predicate not in self.fluent],
+                [(lit.predicate, lit.args, not lit.negated) for lit in literals if lit.predicate in self.fluent])
+
+    def _fluent_condition(self, statics: list, fluents: list, binding: dict[str, str]) -> dict[Atom, bool] | None:
+        """A condition's fluent part under ``binding`` (atom -> required truth); None when its
+        static part is false or it asks for p and not p."""
+        if statics and not all(self._holds_static(lit, binding) for lit in statics):
+            return None
+        get = binding.get
+        condition: dict[Atom, bool] = {}
+        for predicate, args, true in fluents:
+            if condition.setdefault((predicate, *map(get, args, args)), true) != true:
+                return None
+        return condition
+
+    def _effect_template(self, effect) -> tuple:  # noqa: ANN001
+        statics, fluents = self._split(_literals(effect.condition))
+        names = [p.name for p in effect.parameters]
+        domains = [self.objects_of[p.type_name] for p in effect.parameters]
+        return names, domains, statics, fluents, effect.literal.predicate, effect.literal.args, not effect.literal.negated
+
+    def _ground_effect(self, template: tuple, binding: dict[str, str]) -> Iterator[tuple[dict, Atom, bool]]:
+        """The ground instances of one effect: (fluent condition, atom, added?)."""
+        names, domains, statics, fluents, predicate, args, add = template
+        inner = (dict(binding, **dict(zip(names, values))) for values in itertools.product(*domains)) if names \
+            else (binding,)
+        for full in inner:
+            condition = self._fluent_condition(statics, fluents, full)
+            if condition is not None:
+                yield condition, (predicate, *map(full.get, args, args)), add
+
+    # -- relaxed reachability --------------------------------------------------------------------
+
+    def reachable(self, actions: list[dict]) -> tuple[set[Atom], list[dict]]:
+        """The fluent atoms and actions reachable when deletes and negative conditions are ignored:
+        each action (then each of its add effects) waits for the count of its atoms not reached yet."""
+        reached = set(self.init)
+        waiting: dict[Atom, list[int]] = defaultdict(list)
+        rules: list[list] = []  # [atoms still missing, action index, effect index or -1 for the action]
+        queue: list[Atom] = []
+        on = [False] * len(actions)
+
+        def wait_or_fire(needs: Iterable[Atom], index: int, effect: int) -> None:
+            missing = [atom for atom in needs if atom not in reached]
+            if not missing:
+                fire(index, effect)
+                return
+            rules.append([len(missing), index, effect])
+            for atom in missing:
+                waiting[atom].append(len(rules) - 1)
+
+        def fire(index: int, effect: int) -> None:
+            effects = actions[index]["effects"]
+            if effect >= 0:
+                atom = effects[effect][1]
+                if atom not in reached:
+                    reached.add(atom)
+                    queue.append(atom)
+                return
+            on[index] = True
+            for e, (condition, _, add) in enumerate(effects):
+                if add:
+                    wait_or_fire((atom for atom, true in condition.items() if true), index, e)
+
+        for index, action in enumerate(actions):
+            wait_or_fire((atom for atom, true in action["pre"].items() if true), index, -1)
+        while queue:
+            for r in waiting.pop(queue.pop(), ()):
+                rule = rules[r]
+                rule[0] -= 1
+                if rule[0] == 0:
+                    fire(rule[1], rule[2])
+        return reached, [action for action, reachable in zip(actions, on) if reachable]
+
+    # -- the SAS task ----------------------------------------------------------------------------
+
+    def sas(self) -> Grounded | None:
+        goal_literals = _literals(self.task.goal)
+        if not goal_literals or any(lit.negated for lit in goal_literals):
+            raise OutsideFragment("an empty or negative goal")
+        actions = self.ground_actions()
+        reached, on = self.reachable(actions)
+        goal = []
+        for lit in goal_literals:
+            if lit.predicate not in self.fluent:
+                if not self._holds_static(lit, {}):
+                    return None  # trivially false goal: the translator says so
+                continue
+            atom = (lit.predicate, *lit.args)
+            if atom not in reached:
+                return None  # no relaxed solution: the translator says so
+            goal.append(atom)
+        if not goal:
+            return None  # the goal holds initially: the translator's trivial task
+        atoms = sorted(reached)
+        var = {atom: i for i, atom in enumerate(atoms)}
+        # sorted by name, as the translator sorts them: the search meets them, and breaks ties, in this order
+        operators = sorted((op for op in (_operator(action, var) for action in on) if op is not None),
+                           key=lambda op: (op[1], op))
+        lines = ["begin_version", "3", "end_version", "begin_metric", "0", "end_metric", str(len(atoms))]
+        for i, atom in enumerate(atoms):
+            shown = f"{atom[0]}({', '.join(atom[1:])})"
+            lines += ["begin_variable", f"var{i}", "-1", "2", f"Atom {shown}", f"NegatedAtom {shown}", "end_variable"]
+        lines += ["0", "begin_state", *("0" if atom in self.init else "1" for atom in atoms), "end_state",
+                  "begin_goal", str(len(goal)), *sorted(f"{var[atom]} 0" for atom in goal), "end_goal",
+                  str(len(operators))]
+        for op in operators:
+            lines += op
+        lines.append("0")
+        return Grounded("\n".join(lines) + "\n", len(atoms), len(operators))
+
+
+def _operator(action: dict, var: dict[Atom, int]) -> list[str] | None:
+    """One operator's lines, or None when it has no effect; atoms outside ``var`` are never true."""
+    pre: dict[int, int] = {}
+    for atom, true in action["pre"].items():
+        v = var.get(atom)
+        if v is not None:
+            pre[v] = 0 if true else 1
+        elif true:
+            return None  # needs an atom that is never true (not for a reachable action: kept for safety)
+    adds: dict[int, list[dict[int, int]]] = {}
+    dels: dict[int, list[dict[int, int]]] = {}
+    for condition, atom, add in action["effects"]:
+        v = var.get(atom)
+        cond = _condition(condition, var, pre) if condition else {}
+        if cond is None or v is None:
+            continue  # never fires, or deletes an atom that is never true
+        (adds if add else dels).setdefault(v, []).append(cond)
+    effects: set[tuple[tuple[tuple[int, int], ...], int, int]] = set()
+    for v, conds in adds.items():
+        effects.update((tuple(sorted(c.items())), v, 0) for c in conds)
+    for v, conds in dels.items():
+        for cond in conds:
+            effects.update((tuple(sorted(c.items())), v, 1) for c in _unless_added(adds.get(v, ()), cond))
+    # an unconditional effect that sets what the precondition already requires changes nothing
+    kept = sorted(e for e in effects if e[0] or pre.get(e[1]) != e[2])
+    if not kept:
+        return None
+    affected = {v for _, v, _ in kept}
+    prevail = sorted((v, val) for v, val in pre.items() if v not in affected)
+    lines = ["begin_operator", action["name"], str(len(prevail)), *(f"{v} {val}" for v, val in prevail),
+             str(len(kept))]
+    for cond, v, post in kept:
+        shown = "".join(f"{cv} {cval} " for cv, cval in cond)
+        lines.append(f"{len(cond)} {shown}{v} {pre.get(v, -1)} {post}")
+    lines += ["1", "end_operator"]
+    return lines
+
+
+def _condition(condition: dict[Atom, bool], var: dict[Atom, int], pre: dict[int, int]) -> dict[int, int] | None:
+    """An effect condition as variable values, without what the precondition implies; None if it
+    can never hold (it needs an atom that is never true, or contradicts the precondition)."""
+    cond: dict[int, int] = {}
+    for atom, true in condition.items():
+        if atom not in var:
+            if true:
+                return None
+            continue  # "not p" for a p that is never true
+        v, val = var[atom], 0 if true else 1
+        if v in pre:
+            if pre[v] != val:
+                return None
+            continue
+        cond[v] = val
+    return cond
+
+
+def _unless_added(add_conditions: Iterable[dict[int, int]], cond: dict[int, int]) -> Iterator[dict[int, int]]:
+    """The conditions under which a delete effect (condition ``cond``) fires and no add effect on the
+    same atom does: ``cond`` and, for each add condition, one of its values negated."""
+    choices = []
+    for added in add_conditions:
+        if not added:
+            return  # added unconditionally: the delete never wins
+        choices.append([(v, 1 - val) for v, val in added.items()])
+    for picked in itertools.product(*choices):
+        merged = dict(cond)
+        if all(merged.setdefault(v, val) == val for v, val in picked):
+            yield merged
