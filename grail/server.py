@@ -3,27 +3,33 @@
 A ``grail`` command spends ~1.6 s of CPU importing Hydra, pandas, scikit-learn, HDBSCAN and
 PyBullet before it starts, and its MLflow and figure processes (:mod:`grail.child_python`) ~2 s
 more importing mlflow, SQLAlchemy and matplotlib: on two cores, most of a short run such as
-``experiment=symbols_only``. ``grail-server start`` starts one server for this Python and this
-GRAIL, in the background (it stops after an idle hour, or with ``grail-server stop``). While it
-runs, ``grail``, ``grail-compare``, ``grail-analyze`` and ``python -m grail`` hand their command to
+``experiment=symbols_only``. One server runs per Python and GRAIL installation. By default
+(``GRAIL_SERVER`` unset or ``auto``) a command that finds none starts one in the background and
+runs itself as usual, with one line on stderr; that server stops after 30 idle minutes. The way
+Gradle's daemon does it, and for its reason: a sweep is many short commands. In CI and in batch jobs
+(``CI``, ``SLURM_JOB_ID``, ``PBS_JOBID``, ``LSB_JOBID`` set) the default is ``manual``: only a
+server that ``grail-server start`` started (it stops after an idle hour, or with ``grail-server
+stop``) is used; ``GRAIL_SERVER=off`` uses none. While one runs, ``grail``, ``grail-compare``, ``grail-analyze`` and ``python -m grail`` hand their command to
 it over a socket private to the user, with their stdin, stdout and stderr (the terminal itself, so
 progress bars and colours are as usual); a forked child runs the command with its arguments,
 folder, environment and ``sys.path``, and forks the run's MLflow and figure processes from the
 server too. The caller passes SIGINT, SIGTERM, SIGHUP and SIGQUIT on to the command and ends with
 its exit code, or by the signal that ended it; when the caller dies, the command is killed.
 
-It is opt-in because a resident process holds memory (~0.5 GB) and runs what it imported:
+A resident process holds memory (~0.35 GB) and runs what it imported, so a command runs in a
+fresh interpreter, as without a server, whenever the server would run it otherwise:
 - before each command it checks the files of every module it imported; when one changed (an edit,
-  a ``pip install``) the command runs in a fresh interpreter, as without a server, one line on stderr
-  says so, and the server restarts itself on the new code once its running commands have ended;
-- a command whose ``sys.path`` differs from the server's (another ``PYTHONPATH``, another folder put
-  first), or run with ``GRAIL_SERVER=off``, runs in a fresh interpreter;
-- what a module reads from the environment when it is imported is read from the server's
-  environment (that of ``grail-server start``), e.g. matplotlib's ``MPLCONFIGDIR``; so are the
-  resource limits (``ulimit``), and the command has no controlling terminal (it writes to the
-  caller's, whose stdin, stdout and stderr it has; the umask is the caller's); the modules are
-  in ``sys.modules`` even where the command would not have imported them; the children share the
-  server's hash seed.
+  a ``pip install``) the command runs in a fresh interpreter, one line on stderr says so, and the
+  server restarts itself on the new code once its running commands have ended;
+- when the command's ``sys.path`` differs from the server's (another ``PYTHONPATH``, another folder
+  put first), or its :func:`~grail.server_client.identity` does: what the interpreter and the
+  imported modules read from the environment as they start (``PYTHON*``, ``OMP_NUM_THREADS`` and
+  the other BLAS thread counts, ``MPL*``, the locale, ``TZ``, ``TMPDIR``, ``LD_*``), its flags
+  (``-O``, ``-X dev``, ``-W``) and its resource limits (``ulimit``).
+What still differs: the command has no controlling terminal (it writes to the caller's, whose
+stdin, stdout and stderr it has; the umask is the caller's, and Ctrl-Z stops the caller, not the
+command); the modules are in ``sys.modules`` even where the command would not have imported them;
+without ``PYTHONHASHSEED`` the commands share the server's random hash seed.
 
 What a caller does (find the socket, hand over the command, pass signals on) is
 :mod:`grail.server_client`. The test suite runs its commands through the same server
@@ -33,6 +39,7 @@ What a caller does (find the socket, hand over the command, pass signals on) is
 from __future__ import annotations
 
 import argparse
+import fcntl
 import functools
 import json
 import os
@@ -43,10 +50,10 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import NoReturn, Sequence
+from typing import IO, NoReturn, Sequence
 
-from grail.server_client import (FORWARDED, MAX_MESSAGE, ask_server, end_as, server_folder, signal_process,
-                                 socket_path, start_child_here)
+from grail.server_client import (FORWARDED, MAX_MESSAGE, ask_server, end_as, identity, identity_difference,
+                                 server_folder, signal_process, socket_path, start_child_here)
 
 # What any pipeline run imports, mlflow's client (a sweep's closing table, grail-compare,
 # grail-analyze), and what a run's child Pythons import: its MLflow process and its figure process.
@@ -59,8 +66,10 @@ PRELOAD = ("grail.cli", "grail.pipeline", "grail.stages.simulate", "grail.stages
            "hydra._internal.utils", "hydra.core.utils", "mlflow.tracking",
            "grail.tracking_worker", "mlflow.store.tracking.sqlalchemy_store", "grail.report.drawer",
            "grail.report.figures", "matplotlib.figure", "matplotlib.backends.backend_agg", "matplotlib.patches")
-IDLE_MINUTES = 60.0
+IDLE_MINUTES = 60.0  # a server ``grail-server start`` started
+AUTO_IDLE_MINUTES = 30.0  # a server a command started (GRAIL_SERVER=auto)
 EXIT_BAD_INPUT = 2
+EXIT_ANOTHER = 3  # a server that found another one starting or running for its socket
 
 
 # --- where a server listens ----------------------------------------------------------------------------------
@@ -105,8 +114,11 @@ def _first_change(files: dict[str, tuple[int, int]]) -> str | None:
 class _Server:
     """The accept-and-fork loop; ``watch_stdin``: stop when stdin closes (a test process's server)."""
 
-    def __init__(self, path: str, watch_stdin: bool, idle_s: float | None) -> None:
-        self.path, self.watch_stdin, self.idle_s = path, watch_stdin, idle_s
+    def __init__(self, path: str, watch_stdin: bool, idle_s: float | None, started_env: dict[str, str],
+                 lock: IO) -> None:
+        self.path, self.watch_stdin, self.idle_s, self.lock = path, watch_stdin, idle_s, lock
+        self.started_env = started_env  # what the interpreter and its imports read: the callers' must be the same
+        self.identity = identity(started_env)
         self.pid = os.getpid()
         self.children: dict[int, socket.socket] = {}  # pid -> its caller's connection (answered at its end)
         self.bound: set[int] = set()  # the commands killed when their caller goes (a terminal's grail)
@@ -168,7 +180,9 @@ class _Server:
                 idle_since = time.monotonic()  # (a status request is not a use)
         self._close_listener()
         if self.stale and not self.watch_stdin:
-            os.execv(sys.executable, [sys.executable, *sys.orig_argv[1:]])  # the new code
+            # the new code, in the environment this server started in (imports set variables, e.g.
+            # scikit-learn's KMP_DUPLICATE_LIB_OK: it would not be the callers' any more)
+            os.execve(sys.executable, [sys.executable, *sys.orig_argv[1:]], self.started_env)
 
     def _close_listener(self) -> None:
         if self.listener.fileno() >= 0:
@@ -202,6 +216,7 @@ class _Server:
             # again when the object goes (as the command exits), by then someone else's file.
             for sock in (self.listener, connection, *self.children.values()):
                 sock.close()
+            self.lock.close()  # (the lock stays the server's: it is its open file, not this descriptor)
             os.close(self.wake_read)
             os.close(self.wake_write)
             become(request["command"], fds)  # never returns here
@@ -231,6 +246,9 @@ class _Server:
         wanted = request["command"].get("sys_path")
         if wanted is not None and wanted[1:] != sys.path[1:]:
             return {"refused": "this command's sys.path is not the GRAIL server's"}
+        caller = request["command"].get("identity")
+        if caller is not None and (differs := identity_difference(caller, self.identity)):
+            return {"refused": f"this command's {differs} differs from the GRAIL server's"}
         if self.stopping:
             return {"refused": "the GRAIL server is stopping"}
         return None
@@ -262,12 +280,26 @@ class _Server:
                 caller.close()
 
 
+def _lock(path: str) -> IO:
+    """The server's lock on ``path`` (held while it lives: one server per socket), or exit
+    :data:`EXIT_ANOTHER` when another server holds it."""
+    lock = open(path + ".lock", "a")
+    try:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        print(f"grail-server: another GRAIL server is starting or running for {path}", flush=True)
+        raise SystemExit(EXIT_ANOTHER) from None
+    return lock
+
+
 def serve(path: str, watch_stdin: bool = False, idle_s: float | None = IDLE_MINUTES * 60,
           preload: Sequence[str] = PRELOAD) -> None:
     """Import ``preload``, then fork a child per command until stopped (see :meth:`_Server.loop`)."""
     import importlib
     import threading
 
+    started_env = dict(os.environ)  # before any import changes it
+    lock = _lock(path)
     for name in preload:
         importlib.import_module(name)
     if threading.active_count() != 1:  # a thread would not survive the fork, and could hold a lock there
@@ -278,7 +310,7 @@ def serve(path: str, watch_stdin: bool = False, idle_s: float | None = IDLE_MINU
 
     grail.child_python.start_child = functools.partial(start_child_here, path)  # in the commands forked from here
     start_up_over()
-    server = _Server(path, watch_stdin, idle_s)
+    server = _Server(path, watch_stdin, idle_s, started_env, lock)
     print("ready", flush=True)
     try:
         server.loop()
@@ -307,6 +339,8 @@ def become(command: dict, fds: list[int]) -> NoReturn:
         os.umask(command["umask"])
     os.environ.clear()
     os.environ.update(command["env"])
+    if "dont_write_bytecode" in command:  # as the caller's interpreter (PYTHONDONTWRITEBYTECODE, -B)
+        sys.dont_write_bytecode = command["dont_write_bytecode"]
     sys.modules["__main__"] = types.ModuleType("__main__")
     try:
         _run_command(command)
@@ -370,23 +404,37 @@ class _Parser(argparse.ArgumentParser):
         sys.exit(EXIT_BAD_INPUT)
 
 
+def spawn_server(idle_minutes: float) -> tuple[subprocess.Popen, Path]:
+    """Start a server process for :func:`socket_path` in its own session (it outlives its starter)
+    and return it with its log. It runs this Python as this process was started (no ``-I``: the
+    ``PYTHON*`` settings apply to it as to its callers) with this process's ``sys.path``, in the
+    private server folder (so no ``grail`` folder of the current one comes first), in this
+    process's environment: its :func:`~grail.server_client.identity` is its starter's."""
+    from grail.child_python import _BOOT
+
+    folder = _private_folder()
+    log = folder / socket_path().with_suffix(".log").name
+    with open(log, "wb") as out:  # the server's own words: its start, or why it could not start
+        server = subprocess.Popen([sys.executable, "-c", _BOOT, json.dumps(sys.path), "grail.server:_serve_main",
+                                   str(socket_path()), str(idle_minutes)], stdin=subprocess.DEVNULL, stdout=out,
+                                  stderr=subprocess.STDOUT, cwd=folder, start_new_session=True)
+    return server, log
+
+
 def _start(idle_minutes: float) -> int:
     running = ask_server({"status": True})
     if running is not None:
         print(f"grail-server: already running (pid {running['pid']}, {socket_path()})")
         return 0
-    folder = _private_folder()
-    log = folder / socket_path().with_suffix(".log").name
-    from grail.child_python import _BOOT
-
-    with open(log, "wb") as out:  # the server's own words: its start, or why it could not start
-        server = subprocess.Popen([sys.executable, "-I", "-c", _BOOT, json.dumps(sys.path), "grail.server:_serve_main",
-                                   str(socket_path()), str(idle_minutes)], stdin=subprocess.DEVNULL, stdout=out,
-                                  stderr=subprocess.STDOUT, cwd=folder, start_new_session=True)
-    while server.poll() is None:
+    server, log = spawn_server(idle_minutes)
+    another_until = time.monotonic() + 300  # (another: one a command started is on its way, if it lives)
+    while server.poll() is None or server.returncode == EXIT_ANOTHER and time.monotonic() < another_until:
         if (status := ask_server({"status": True})) is not None:
-            print(f"grail-server: ready (pid {status['pid']}, {status['modules']} modules imported, stops after "
-                  f"{idle_minutes:g} idle minutes; socket {socket_path()})")
+            if server.returncode == EXIT_ANOTHER:
+                print(f"grail-server: already running (pid {status['pid']}, {socket_path()})")
+            else:
+                print(f"grail-server: ready (pid {status['pid']}, {status['modules']} modules imported, stops "
+                      f"after {idle_minutes:g} idle minutes; socket {socket_path()})")
             return 0
         time.sleep(0.1)
     lines = log.read_text(errors="replace").strip().splitlines()
@@ -422,17 +470,18 @@ def _status() -> int:
     print(f"grail-server: running (pid {status['pid']}, up {up / 60:.1f} min, {_count(status['served'], 'command')} "
           f"served and {_count(status['children'], 'child Python')}, {_count(status['running'], 'process')} running, "
           f"{status['modules']} modules imported; socket {socket_path()})")
+    return 0
 
 
 def _count(n: int, noun: str) -> str:
     return f"{n} {noun}{'' if n == 1 else 'es' if noun.endswith('s') else 's'}"
-    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> None:
     """``grail-server start [--idle-minutes M] | stop | status``."""
     parser = _Parser(prog="grail-server", description="A resident Python that runs grail commands with GRAIL's "
-                     "modules already imported (opt-in; GRAIL_SERVER=off bypasses it).")
+                     "modules already imported (GRAIL_SERVER=auto, the default outside CI and batch jobs: a "
+                     "command starts one; manual: only this command does; off: none is used).")
     actions = parser.add_subparsers(dest="action", required=True, parser_class=_Parser)
     start = actions.add_parser("start", help="start the server in the background (if none runs)")
     start.add_argument("--idle-minutes", type=float, default=IDLE_MINUTES,

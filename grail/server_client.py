@@ -1,7 +1,9 @@
 """What a process does to have the GRAIL server (:mod:`grail.server`) run a command: find its
 socket, hand it the command with this process's stdin, stdout and stderr, pass signals on, and end
-as the command ended; or run the command itself when no server runs, when it runs other code
-(its module files changed, another ``sys.path``), or with ``GRAIL_SERVER=off``.
+as the command ended; or run the command itself when no server runs, when the server would run it
+otherwise than a fresh interpreter (its module files changed, another ``sys.path``, another
+:func:`identity`), or with ``GRAIL_SERVER=off``. ``GRAIL_SERVER`` (:func:`server_mode`) also says
+whether a command that finds no server starts one in the background for the commands after it.
 
 The ``grail``, ``grail-compare`` and ``grail-analyze`` commands and ``python -m grail`` start here
 (:func:`launch`), so this module imports nothing but the standard library: a command that finds no
@@ -29,8 +31,68 @@ FORWARDED = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)  # fr
 MAX_MESSAGE = 1 << 20
 
 
-def _disabled() -> bool:
-    return os.environ.get("GRAIL_SERVER", "").strip().lower() in ("off", "0", "false", "no")
+MODES = ("auto", "manual", "off")
+OFF = ("off", "0", "false", "no")
+# Where a resident process would be out of place, GRAIL_SERVER unset means manual: a CI job, a
+# batch job (Slurm, PBS, LSF), which ends with its script.
+BATCH_JOB_VARIABLES = ("CI", "SLURM_JOB_ID", "PBS_JOBID", "LSB_JOBID")
+# A command asks for what it prints and goes: it starts no server (a tab completion, --help, --cfg).
+INFORMATIONAL = ("-h", "--help", "--hydra-help", "-i", "--info", "-c", "--cfg", "-sc", "--shell-completion",
+                 "--version")
+# What an interpreter and the modules a server imported read from the environment as they start or
+# are imported (thread pools of numpy's BLAS, matplotlib's backend and folder, the locale of stdio,
+# the time zone, the temp folder, the dynamic loader, the interpreter's own PYTHON* settings): a
+# server started under other values would run the command otherwise than a fresh interpreter.
+IMPORT_TIME_ENV = ("PYTHON", "OMP_", "OPENBLAS_", "MKL_", "NUMEXPR_", "VECLIB_", "BLIS_", "GOTO_", "KMP_", "MPL",
+                   "LD_", "LANG", "LC_", "TZ", "TMPDIR", "TEMP", "TMP", "MALLOC_", "CUDA_")
+# Of those, what a server need not share with its callers: PYTHONPATH is sys.path (compared on its
+# own); PYTHONDONTWRITEBYTECODE is the caller's per command (sys.dont_write_bytecode, as is -B:
+# `make` unsets it, a shell may not); MPLBACKEND is only what pyplot would open, and GRAIL draws on matplotlib's Agg
+# canvas, never through pyplot (`make` sets it, a shell may not).
+NOT_IDENTITY = ("PYTHONPATH", "PYTHONDONTWRITEBYTECODE", "MPLBACKEND")
+
+
+def server_mode(command: str = "grail") -> str:
+    """``GRAIL_SERVER``: ``auto`` (unset, outside CI and batch jobs) uses a running server and starts
+    one when none runs; ``manual`` only uses one that ``grail-server start`` started; ``off`` never."""
+    value = os.environ.get("GRAIL_SERVER", "").strip().lower()
+    if value in OFF:
+        return "off"
+    if value in MODES:
+        return value
+    if value:
+        print(f"{command}: error: GRAIL_SERVER={os.environ['GRAIL_SERVER']}: choose one of: {', '.join(MODES)}",
+              file=sys.stderr)
+        raise SystemExit(2)
+    return "manual" if any(os.environ.get(name) for name in BATCH_JOB_VARIABLES) else "auto"
+
+
+def identity(environment: dict[str, str] | None = None) -> dict:
+    """What makes a Python run a command as it does beyond its code and ``sys.path``: the
+    environment it started and imported under (:data:`IMPORT_TIME_ENV` of ``environment``, else of
+    ``os.environ``, but :data:`NOT_IDENTITY`), its interpreter flags and warning
+    options, its resource limits (``ulimit``). A server runs a command only when the caller's
+    identity is the server's, as JSON reads it."""
+    import resource
+
+    environment = os.environ if environment is None else environment
+    env = {k: v for k, v in environment.items() if k.startswith(IMPORT_TIME_ENV) and k not in NOT_IDENTITY}
+    flags = {name: getattr(sys.flags, name) for name in sys.flags.__match_args__ if name != "dont_write_bytecode"}
+    limits = {name: resource.getrlimit(getattr(resource, name)) for name in dir(resource) if name.startswith("RLIMIT_")}
+    return json.loads(json.dumps({"env": env, "flags": flags, "warnoptions": sys.warnoptions,
+                                  "xoptions": sys._xoptions, "limits": limits}))
+
+
+def identity_difference(caller: dict, server: dict) -> str | None:
+    """What differs between a caller's :func:`identity` and the server's, in words, or None."""
+    for name in sorted(set(caller["env"]) | set(server["env"])):
+        if caller["env"].get(name) != server["env"].get(name):
+            return f"{name} (read as modules are imported)"
+    for key, what in (("flags", "interpreter flags"), ("warnoptions", "warning options (-W)"),
+                      ("xoptions", "-X options"), ("limits", "resource limits (ulimit)")):
+        if caller[key] != server[key]:
+            return what
+    return None
 
 
 # --- where a server listens ----------------------------------------------------------------------------------
@@ -157,12 +219,16 @@ def start_child_here(path: str, entry: str, stderr: IO[bytes], bufsize: int) -> 
 
 def launch(command: str) -> None:
     """Run ``command`` (a key of :data:`COMMANDS`) through this user's GRAIL server when one runs for
-    this Python and GRAIL, else in this process, as without a server."""
+    this Python and GRAIL, else in this process, as without a server; in ``auto`` mode, when none
+    runs, start one in the background for the commands after this one."""
     entry = COMMANDS[command]
-    if not _disabled():
+    mode = server_mode(command)
+    if mode != "off":
         code = _through_server(entry)
         if code is not None:
             end_as(code)
+        if mode == "auto" and not any(arg.split("=", 1)[0] in INFORMATIONAL for arg in sys.argv[1:]):
+            _start_in_background()
     module, function = entry.split(":")
     getattr(__import__(module, fromlist=[function]), function)()
 
@@ -182,13 +248,31 @@ def grail_analyze() -> None:
     launch("grail-analyze")
 
 
+def _start_in_background() -> None:
+    """Start a server for the commands after this one, when none answers (this command runs here,
+    now, as it would have without one); one line on stderr says so."""
+    if ask_server({"status": True}) is not None:
+        return  # it runs, and stepped aside for this command
+    from grail.server import AUTO_IDLE_MINUTES, spawn_server
+
+    try:
+        spawn_server(AUTO_IDLE_MINUTES)
+    except (OSError, SystemExit) as failed:  # no private folder to put it in: the command runs as without one
+        print(f"grail-server: not started: {failed}", file=sys.stderr)
+        return
+    print(f"grail-server: starting a GRAIL server in the background: the next commands run in it, without "
+          f"importing (it stops after {AUTO_IDLE_MINUTES:g} idle minutes, or with `grail-server stop`; "
+          f"GRAIL_SERVER=manual or off: none is started)", file=sys.stderr)
+
+
 def _through_server(entry: str) -> int | None:
     """The command's exit code (negative: the signal that ended it) when the server ran it, else None."""
     path = socket_path()
     if not path.exists():
         return None
     command = {"entry": entry, "argv0": sys.argv[0], "args": sys.argv[1:], "cwd": os.getcwd(), "umask": _umask(),
-               "env": dict(os.environ), "sys_path": sys.path, "bound": True}
+               "env": dict(os.environ), "sys_path": sys.path, "identity": identity(),
+               "dont_write_bytecode": sys.dont_write_bytecode, "bound": True}
     try:
         process = Forked(str(path), command, [os.dup(fd) for fd in (0, 1, 2)], sys.argv)
     except Refused as refused:

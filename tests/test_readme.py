@@ -326,6 +326,7 @@ PROSE: dict[str, Example] = {
             "by hand)"),
     "stages=[simulate,symbols,execution]": Example(
         "refused", exit=2, expect=("'execution' needs a DomainOutcome (made by stage domain)",)),
+    "planner.grounder=tree": Example("refused", exit=2, expect=("choose one of: grail, fast_downward",)),
     "make ui PORT=5001": Example("make", expect=("--port 5001",), why="a server that runs until stopped"),
     "make bench SECTIONS=speed": Example("make", expect=("grail.tools.bench speed",),
                                          why="minutes of timings; not run in tests"),

@@ -17,15 +17,19 @@ from typing import Iterator
 import pytest
 from conftest import REPO
 
+from grail.server_client import BATCH_JOB_VARIABLES
+
 BIN = Path(sys.executable).parent  # the console scripts a user runs
 BAD = ["grail", "transform.k=-1"]
 
 
 def _env(runtime: Path, **extra: str) -> dict[str, str]:
-    """A user's environment: no GRAIL_SERVER=off (the suite's), servers in their own runtime folder."""
-    env = {k: v for k, v in os.environ.items() if k not in ("GRAIL_SERVER", "PYTHONPATH")}
-    return {**env, "XDG_RUNTIME_DIR": str(runtime), "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg",
-            **extra}
+    """A user's environment with the servers in their own runtime folder, GRAIL_SERVER=manual (only
+    the server a test starts is used), not the suite's off; ``GRAIL_SERVER=""``: the variable unset."""
+    env = {k: v for k, v in os.environ.items() if k not in ("GRAIL_SERVER", "PYTHONPATH", *BATCH_JOB_VARIABLES)}
+    env = {**env, "XDG_RUNTIME_DIR": str(runtime), "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg",
+           "GRAIL_SERVER": "manual", **extra}
+    return {k: v for k, v in env.items() if v != "" or k != "GRAIL_SERVER"}
 
 
 def _run(*argv: str, env: dict[str, str], cwd: Path = REPO, timeout: float = 300) -> subprocess.CompletedProcess:
@@ -244,3 +248,91 @@ def test_the_readme_session_does_what_it_shows(tmp_path: Path) -> None:
     finally:
         _run("grail-server", "stop", env=env)
         shutil.rmtree(runtime, ignore_errors=True)
+
+
+def _servers_of(runtime: Path) -> list[int]:
+    """The server processes (their pids) listening in ``runtime``'s server folder."""
+    found = []
+    for proc in Path("/proc").glob("[0-9]*"):
+        try:
+            cmdline = (proc / "cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if b"grail.server:_serve_main" in cmdline and any(str(runtime).encode() in part for part in cmdline):
+            found.append(int(proc.name))
+    return found
+
+
+def _wait_for_server(env: dict[str, str]) -> None:
+    deadline = time.monotonic() + 180
+    while _run("grail-server", "status", env=env).returncode != 0:
+        assert time.monotonic() < deadline, "no server started"
+        time.sleep(0.3)
+
+
+STARTING = "grail-server: starting a GRAIL server in the background: the next commands run in it"
+
+
+def test_a_command_that_finds_no_server_starts_one_and_the_next_commands_run_in_it(tmp_path: Path) -> None:
+    """GRAIL_SERVER unset (auto): the first command runs as without a server and starts one; the next is
+    served, unless what its interpreter would have read as it started differs: then it runs fresh."""
+    runtime = Path(tempfile.mkdtemp(prefix="gs-", dir="/tmp"))
+    env = _env(runtime, GRAIL_SERVER="")
+    fresh = _run(*BAD, env={**env, "GRAIL_SERVER": "off"}, cwd=tmp_path)
+    try:
+        informational = _run("grail", "--help", env=env, cwd=tmp_path)
+        assert informational.returncode == 0 and STARTING not in informational.stderr
+        assert not _servers_of(runtime)  # --help (and a tab completion) start none
+        two = [subprocess.Popen([str(BIN / "grail"), *BAD[1:]], env=env, cwd=tmp_path, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True) for _ in range(2)]
+        firsts = [(p.wait(timeout=120), *p.communicate()) for p in two]
+        for code, stdout, stderr in firsts:  # each ran itself, as without a server, after one line
+            assert (code, stdout) == (2, fresh.stdout) and stderr.startswith(STARTING), stderr
+            assert stderr.splitlines()[1:] == fresh.stderr.splitlines()
+            assert f"\n{stderr.splitlines()[0]}\n" in (REPO / "README.md").read_text()  # the line it shows
+        _wait_for_server(env)
+        time.sleep(1.0)
+        assert len(_servers_of(runtime)) == 1  # two commands at once: one server (the other saw its lock)
+        assert _served(env) == 0
+        served = _run(*BAD, env=env, cwd=tmp_path)
+        assert (served.returncode, served.stdout, served.stderr) == (2, fresh.stdout, fresh.stderr)
+        assert _served(env) == 1
+        as_make_runs = {k: v for k, v in env.items() if k not in ("MPLBACKEND", "PYTHONDONTWRITEBYTECODE")}
+        as_a_shell_runs = {**as_make_runs, "PYTHONDONTWRITEBYTECODE": "1"}  # (make sets MPLBACKEND, unsets this)
+        for other in (as_make_runs, as_a_shell_runs):  # neither changes what a command does: both served
+            done = _run(*BAD, env=other, cwd=tmp_path)
+            assert (done.returncode, done.stderr) == (2, fresh.stderr)
+        assert _served(env) == 3
+        for other in ({**env, "OMP_NUM_THREADS": "1"}, {**env, "PYTHONHASHSEED": "0"}, {**env, "TZ": "Asia/Tokyo"}):
+            done = _run(*BAD, env=other, cwd=tmp_path)
+            assert (done.returncode, done.stderr) == (2, fresh.stderr)  # run fresh, and no second server
+        limited = subprocess.run(["/bin/sh", "-c", f'ulimit -n 512 && exec "{BIN / "grail"}" transform.k=-1'],
+                                 env=env, cwd=tmp_path, capture_output=True, text=True, timeout=120)
+        assert (limited.returncode, limited.stderr) == (2, fresh.stderr)
+        module = subprocess.run([sys.executable, "-X", "dev", "-m", "grail", *BAD[1:]], env=env, cwd=tmp_path,
+                                capture_output=True, text=True, timeout=120)
+        assert module.returncode == 2 and STARTING not in module.stderr
+        assert _served(env) == 3 and len(_servers_of(runtime)) == 1  # none of those five went through it
+    finally:
+        _run("grail-server", "stop", env=env)
+        shutil.rmtree(runtime, ignore_errors=True)
+
+
+@pytest.mark.parametrize("setting", [{"GRAIL_SERVER": "manual"}, {"GRAIL_SERVER": "off"}, {"CI": "true"},
+                                     {"SLURM_JOB_ID": "4711"}])
+def test_manual_off_ci_and_batch_jobs_start_no_server(setting: dict[str, str], tmp_path: Path) -> None:
+    runtime = Path(tempfile.mkdtemp(prefix="gs-", dir="/tmp"))
+    env = _env(runtime, **{"GRAIL_SERVER": "", **setting})
+    try:
+        done = _run(*BAD, env=env, cwd=tmp_path)
+        assert done.returncode == 2 and done.stderr.startswith("grail: error: transform.k=-1"), done.stderr
+        time.sleep(0.5)
+        assert not _servers_of(runtime)
+    finally:
+        shutil.rmtree(runtime, ignore_errors=True)
+
+
+def test_a_bad_grail_server_setting_is_one_line() -> None:
+    done = _run(*BAD, env=_env(Path("/tmp"), GRAIL_SERVER="always"))
+    assert (done.returncode, done.stdout) == (2, "")
+    assert done.stderr == "grail: error: GRAIL_SERVER=always: choose one of: auto, manual, off\n"

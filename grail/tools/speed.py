@@ -17,6 +17,8 @@ import sys
 import time
 from pathlib import Path
 
+from grail.server_client import BATCH_JOB_VARIABLES
+
 BASELINE = "46dabe8"  # "Simulator worlds share WorldBase ...": the code the issue measured
 REPO = Path(__file__).resolve().parents[2]
 ENV = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg",
@@ -57,11 +59,12 @@ overlapped = "on_result" in inspect.signature(FastDownward.solve_many).parameter
 if overlapped:  # the domain check's own step, where the version has it: each plan replayed as it comes in
     # (not an ImportError test: the editable install's finder would find the module in this checkout)
     from grail.domain_generation import plan_and_validate
+options = {"grounder": sys.argv[2]} if len(sys.argv) > 2 else {}  # today's code only: which grounder
 start = time.perf_counter()
 tasks = problems(200)
 parsed = parse_domain_text(domain)
 if overlapped:
-    results, checks = plan_and_validate(parsed, domain, tasks, FastDownward())
+    results, checks = plan_and_validate(parsed, domain, tasks, FastDownward(**options))
     valid = sum(1 for check in checks if check is not None and check.valid)
 else:
     results = FastDownward().solve_many(domain, tasks, progress=False)
@@ -108,13 +111,20 @@ def _grail(folder: Path, outputs: Path, *overrides: str, env: dict | None = None
 
 
 def _served_rows(outputs: Path, runtime: Path) -> dict[str, float]:
-    """Today's commands through a ``grail-server`` of their own (its start, and its memory, measured too)."""
-    env = {**ENV, "XDG_RUNTIME_DIR": str(runtime)}
-    env.pop("GRAIL_SERVER")
+    """Today's commands as a user's run by default (``GRAIL_SERVER`` unset): the first starts a
+    ``grail-server`` in the background, the next run in it (its start, and its memory, measured too)."""
+    env = {k: v for k, v in ENV.items() if k not in ("GRAIL_SERVER", *BATCH_JOB_VARIABLES)}
+    env["XDG_RUNTIME_DIR"] = str(runtime)
     runtime.mkdir(parents=True, exist_ok=True)
     server = [sys.executable, "-m", "grail.server"]
-    start, _, out = _timed([*server, "start"], REPO, env)
-    pid = int(out.split("(pid ", 1)[1].split(",", 1)[0])
+    begun = time.perf_counter()
+    _grail(REPO, outputs, "experiment=symbols_only", env=env)  # a fresh interpreter, which starts the server
+    while (status := subprocess.run([*server, "status"], cwd=REPO, env=env, capture_output=True, text=True)).returncode:
+        if time.perf_counter() - begun > 300:
+            raise SystemExit("bench: the server the first command started did not answer within 300 s")
+        time.sleep(0.05)
+    start = time.perf_counter() - begun
+    pid = int(status.stdout.split("(pid ", 1)[1].split(",", 1)[0])
     try:
         rss = int(Path(f"/proc/{pid}/status").read_text().split("VmRSS:", 1)[1].split()[0]) / 1024
         rows = {"served_warm": _grail(REPO, outputs, env=env),  # every answer is in the store: the plain rows ran
@@ -140,8 +150,8 @@ def _script(folder: Path, source: str, domain: Path) -> float:
     return _script_lines(folder, source, domain)[-1]
 
 
-def _script_lines(folder: Path, source: str, domain: Path) -> list[float]:
-    _, _, out = _timed([sys.executable, "-c", source, str(domain)], folder)
+def _script_lines(folder: Path, source: str, domain: Path, *args: str) -> list[float]:
+    _, _, out = _timed([sys.executable, "-c", source, str(domain), *args], folder)
     return [float(line) for line in out.strip().splitlines()[-2:]]
 
 
@@ -185,6 +195,8 @@ def _one_round(folder: Path, before: Path, outputs: Path) -> dict[str, float]:
                               {**ENV, "COMP_LINE": "grail tra"})
     domain = next((outputs / "runs").glob("*/*/domain.pddl"))
     served = _served_rows(outputs, outputs / "server") if folder == REPO else {}
+    if folder == REPO:  # the same validation with Fast Downward's translator grounding every maze
+        served["validation_fd"] = _script_lines(folder, VALIDATION, domain, "fast_downward")[-1]
     return {**served, "cold": cold, "warm": warm, "symbols": symbols, "untracked": untracked, "help": help_s,
             "sweep_job": sweep / len(SWEEP_K), "imports": imports,
             "completion": completion,
@@ -194,31 +206,38 @@ def _one_round(folder: Path, before: Path, outputs: Path) -> dict[str, float]:
             "peak": _peak_of_one(folder, outputs)}
 
 
+BEFORE_KEY = {"served_symbols": "symbols"}  # the rows "as by default": the code before's default
+
+
 def _print_rows(rows: dict[str, dict[str, float]], spread: dict[str, tuple[float, float]]) -> None:
     table = [("default run, every LLM answer cached (warm) [s]", "warm", "<= 8 s", lambda v: v <= 8),
              ("default run, empty response store (cold) [s]", "cold", "<= 20 s", lambda v: v <= 20),
-             ("experiment=symbols_only, warm [s]", "symbols", "<= 2.5 s", lambda v: v <= 2.5),
-             ("  the same through a running grail-server [s]", "served_symbols", "<= 2.5 s", lambda v: v <= 2.5),
+             ("experiment=symbols_only, warm, as by default [s]", "served_symbols", "<= 2.5 s", lambda v: v <= 2.5),
+             ("  the same, GRAIL_SERVER=off [s]", "symbols", "<= 2.5 s", lambda v: v <= 2.5),
              ("grail --help [s]", "help", "<= 1 s", lambda v: v <= 1),
              ("a tab completion [s]", "completion", "<= 0.5 s", lambda v: v <= 0.5),
              ("sensitivity analysis, 25 mazes x 3 rules [s]", "sensitivity", "<= 2 s", lambda v: v <= 2),
              ("validated 10x10 mazes per second (200 mazes)", "validation", ">= 60/s", lambda v: v >= 60),
+             ("  the same, planner.grounder=fast_downward", "validation_fd", ">= 60/s", lambda v: v >= 60),
              ("peak memory, default run, largest process [MiB]", "peak", "<= 1024", lambda v: v <= 1024)]
     print(f"\nIssue 14 side by side: the code of {BASELINE} (before) and this checkout (now), one run, "
           f"{os.cpu_count()} cores; now = the median of {NOW_ROUNDS} rounds (their range after it)")
     print(f"  {'figure':<50}{'before':>9}{'now':>9}{'target':>10}   met   {'now: range':>14}")
     for label, key, target, ok in table:
         low, high = spread[key]
-        before = f"{rows['before'][key]:>9.2f}" if key in rows["before"] else f"{'-':>9}"
+        before_key = BEFORE_KEY.get(key, key)  # (the code before had no server: its default was a fresh interpreter)
+        before = f"{rows['before'][before_key]:>9.2f}" if before_key in rows["before"] else f"{'-':>9}"
         print(f"  {label:<50}{before}{rows['now'][key]:>9.2f}{target:>10}   "
               f"{'yes' if ok(rows['now'][key]) else 'NO ':<3}   {low:>6.2f}-{high:<6.2f}")
     ratio = {name: rows[name]["warm"] / rows["now"]["one_call"] for name in rows}
     print(f"  {'warm default run / one Fast Downward call (driver)':<50}{ratio['before']:>8.0f}x{ratio['now']:>8.0f}x"
           f"{'<= 52x':>10}   {'yes' if ratio['now'] <= 52 else 'NO'}")
     print(f"  (one Fast Downward call through its driver on one 10x10 maze: {rows['now']['one_call']:.3f} s now)")
-    print(f"  through a running grail-server (opt-in): the warm default run {rows['now']['served_warm']:.2f} s, "
-          f"grail --help {rows['now']['served_help']:.2f} s; the server starts in {rows['now']['server_start']:.1f} s "
-          f"and holds {rows['now']['server_rss']:.0f} MiB")
+    print("  (as by default: GRAIL_SERVER unset, the command runs in the grail-server an earlier command started; "
+          "the rows without it: GRAIL_SERVER=off, a fresh interpreter per command, as every command of the code before)")
+    print(f"  in that grail-server: the warm default run {rows['now']['served_warm']:.2f} s, grail --help "
+          f"{rows['now']['served_help']:.2f} s; it answers {rows['now']['server_start']:.1f} s after the command that "
+          f"starts it began, and holds {rows['now']['server_rss']:.0f} MiB")
     print(f"  (experiment=symbols_only, warm, tracking.enabled=false, i.e. without MLflow's process: "
           f"{rows['before']['untracked']:.2f} s before, {rows['now']['untracked']:.2f} s now)")
     print(f"  (the imports a symbols_only run cannot do without, {', '.join(SYMBOL_MODULES)}: "
