@@ -46,14 +46,13 @@ import os
 import select
 import signal
 import socket
-import subprocess
 import sys
 import time
 from pathlib import Path
 from typing import IO, NoReturn, Sequence
 
 from grail.server_client import (FORWARDED, MAX_MESSAGE, ask_server, end_as, identity, identity_difference,
-                                 server_folder, signal_process, socket_path, start_child_here)
+                                 signal_process, socket_path, spawn_server, start_child_here)
 
 # What any pipeline run imports, mlflow's client (a sweep's closing table, grail-compare,
 # grail-analyze), and what a run's child Pythons import: its MLflow process and its figure process.
@@ -67,22 +66,11 @@ PRELOAD = ("grail.cli", "grail.pipeline", "grail.stages.simulate", "grail.stages
            "grail.tracking_worker", "mlflow.store.tracking.sqlalchemy_store", "grail.report.drawer",
            "grail.report.figures", "matplotlib.figure", "matplotlib.backends.backend_agg", "matplotlib.patches")
 IDLE_MINUTES = 60.0  # a server ``grail-server start`` started
-AUTO_IDLE_MINUTES = 30.0  # a server a command started (GRAIL_SERVER=auto)
 EXIT_BAD_INPUT = 2
 EXIT_ANOTHER = 3  # a server that found another one starting or running for its socket
 
 
 # --- where a server listens ----------------------------------------------------------------------------------
-
-def _private_folder() -> Path:
-    folder = server_folder()
-    folder.mkdir(mode=0o700, parents=True, exist_ok=True)
-    info = folder.stat()
-    if info.st_uid != os.getuid() or info.st_mode & 0o077:
-        raise SystemExit(f"grail-server: error: {folder} is not private to this user (owner {info.st_uid}, mode "
-                         f"{info.st_mode & 0o777:o}); it must be yours with mode 700")
-    return folder
-
 
 # --- the server ----------------------------------------------------------------------------------------------
 
@@ -402,23 +390,6 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:  # one line, not argparse's usage block
         print(f"grail-server: error: {message}", file=sys.stderr)
         sys.exit(EXIT_BAD_INPUT)
-
-
-def spawn_server(idle_minutes: float) -> tuple[subprocess.Popen, Path]:
-    """Start a server process for :func:`socket_path` in its own session (it outlives its starter)
-    and return it with its log. It runs this Python as this process was started (no ``-I``: the
-    ``PYTHON*`` settings apply to it as to its callers) with this process's ``sys.path``, in the
-    private server folder (so no ``grail`` folder of the current one comes first), in this
-    process's environment: its :func:`~grail.server_client.identity` is its starter's."""
-    from grail.child_python import _BOOT
-
-    folder = _private_folder()
-    log = folder / socket_path().with_suffix(".log").name
-    with open(log, "wb") as out:  # the server's own words: its start, or why it could not start
-        server = subprocess.Popen([sys.executable, "-c", _BOOT, json.dumps(sys.path), "grail.server:_serve_main",
-                                   str(socket_path()), str(idle_minutes)], stdin=subprocess.DEVNULL, stdout=out,
-                                  stderr=subprocess.STDOUT, cwd=folder, start_new_session=True)
-    return server, log
 
 
 def _start(idle_minutes: float) -> int:

@@ -29,6 +29,7 @@ from typing import IO, NoReturn
 COMMANDS = {"grail": "grail.cli:main", "grail-compare": "grail.compare:main", "grail-analyze": "grail.analyze:main"}
 FORWARDED = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)  # from the caller to its command
 MAX_MESSAGE = 1 << 20
+AUTO_IDLE_MINUTES = 30.0  # a server a command started (GRAIL_SERVER=auto)
 
 
 MODES = ("auto", "manual", "off")
@@ -115,6 +116,34 @@ def signal_process(pid: int, signum: int) -> None:
         os.kill(pid, signum)
     except ProcessLookupError:
         pass
+
+
+def private_server_folder() -> Path:
+    """:func:`server_folder`, made if need be; refused (SystemExit, one line) unless it is the user's, mode 0700."""
+    folder = server_folder()
+    folder.mkdir(mode=0o700, parents=True, exist_ok=True)
+    info = folder.stat()
+    if info.st_uid != os.getuid() or info.st_mode & 0o077:
+        raise SystemExit(f"grail-server: error: {folder} is not private to this user (owner {info.st_uid}, mode "
+                         f"{info.st_mode & 0o777:o}); it must be yours with mode 700")
+    return folder
+
+
+def spawn_server(idle_minutes: float) -> tuple[subprocess.Popen, Path]:
+    """Start a server process for :func:`socket_path` in its own session (it outlives its starter)
+    and return it with its log. It runs this Python with no options (no ``-I``: the
+    ``PYTHON*`` settings apply to it as to its callers) with this process's ``sys.path``, in the
+    private server folder (so no ``grail`` folder of the current one comes first), in this
+    process's environment: its :func:`~grail.server_client.identity` is its starter's."""
+    from grail.child_python import _BOOT
+
+    folder = private_server_folder()
+    log = folder / socket_path().with_suffix(".log").name
+    with open(log, "wb") as out:  # the server's own words: its start, or why it could not start
+        server = subprocess.Popen([sys.executable, "-c", _BOOT, json.dumps(sys.path), "grail.server:_serve_main",
+                                   str(socket_path()), str(idle_minutes)], stdin=subprocess.DEVNULL, stdout=out,
+                                  stderr=subprocess.STDOUT, cwd=folder, start_new_session=True)
+    return server, log
 
 
 # --- a process the server forked, seen from the process that asked for it -----------------------------------
@@ -253,8 +282,6 @@ def _start_in_background() -> None:
     now, as it would have without one); one line on stderr says so."""
     if ask_server({"status": True}) is not None:
         return  # it runs, and stepped aside for this command
-    from grail.server import AUTO_IDLE_MINUTES, spawn_server
-
     try:
         spawn_server(AUTO_IDLE_MINUTES)
     except (OSError, SystemExit) as failed:  # no private folder to put it in: the command runs as without one
