@@ -88,7 +88,8 @@ def test_a_run_through_the_server_is_the_run_without_it_and_its_children_are_for
                     f"llm.cache_dir={tmp_path / 'store'}", env=env)  # the fresh run finds the served run's answers
         assert done.returncode == 0, done.stderr[-2000:]
         assert "GRAIL run finished" in done.stdout
-    assert (_served(server), _served(server, "child Pythons?")) == (before[0] + 1, before[1] + 2)  # MLflow, figures
+    # its MLflow process, and two figure processes: the second as Figs. 3B-D come while Fig. 3A is drawn
+    assert (_served(server), _served(server, "child Pythons?")) == (before[0] + 1, before[1] + 3)
 
     def record(outputs: Path) -> tuple:
         (run_dir,) = (outputs / "runs").glob("*/*")

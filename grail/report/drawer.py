@@ -3,8 +3,8 @@
 A run's figures cost seconds of matplotlib work (laying out, rasterizing, PNG encoding) that no
 stage waits for: only the report and the tracker read the files, at the end. The pipeline
 therefore hands each figure to a :class:`FigureDrawer` with ``background=True``: a child Python
-process (:mod:`grail.child_python`, running this module's :func:`serve`) draws it on the other
-core while the stages go on, and :meth:`FigureDrawer.finish` waits for all of them before the
+process (:mod:`grail.child_python`, running this module's :func:`serve`; two where children are
+forked from a server) draws it on the other core while the stages go on, and :meth:`FigureDrawer.finish` waits for all of them before the
 report is written. The run's own process never imports matplotlib.
 
 Jobs travel as length-prefixed pickles of ``(function, args, kwargs)`` on the child's stdin; a
@@ -34,7 +34,8 @@ from grail.errors import GrailError
 
 FigureFunction = Callable[..., Path]
 _LENGTH = struct.Struct(">I")
-_IDLE: list[tuple[subprocess.Popen, IO[bytes], "queue.SimpleQueue[bytes | None]"]] = []  # children kept by a run
+_IDLE: list["_Worker"] = []  # children kept by a run for the next run of its process
+MAX_WORKERS = min(2, os.cpu_count() or 1)
 
 
 def _write_frame(stream: IO[bytes], payload: bytes) -> None:
@@ -52,88 +53,113 @@ def _read_frame(stream: IO[bytes]) -> bytes | None:
     return body if len(body) == length else None
 
 
+def _children_are_forked() -> bool:
+    """Whether a child Python is forked from a server that has matplotlib imported (milliseconds),
+    not started fresh (an import of matplotlib: about a second of CPU, on a core the run needs)."""
+    from grail import child_python
+
+    return child_python.start_child is not child_python._start_fresh
+
+
+class _Worker:
+    """One figure process: its job queue with the thread that sends it, and how many answers it owes."""
+
+    def __init__(self) -> None:
+        self.stderr = tempfile.TemporaryFile()  # the child's last words, if it dies
+        self.child = start_python_child("grail.report.drawer:serve", self.stderr)
+        self.jobs: queue.SimpleQueue[bytes | None] = queue.SimpleQueue()
+        self.owed = 0
+        threading.Thread(target=_send, args=(self.jobs, self.child.stdin), name="figures", daemon=True).start()
+
+    def stop(self, kill: bool) -> None:
+        self.jobs.put(None)  # the sender closes the child's stdin: the child ends when it has read everything
+        if kill:
+            self.child.kill()  # figures not yet drawn are dropped; a file is never half written (save_figure renames)
+        try:
+            self.child.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            self.child.kill()
+            self.child.wait()
+        assert self.child.stdout is not None
+        self.child.stdout.close()
+        self.stderr.close()
+
+    def last_words(self) -> str:
+        self.stderr.seek(0)
+        lines = self.stderr.read().decode(errors="replace").strip().splitlines()
+        return lines[-1] if lines else "no output"
+
+
 class FigureDrawer:
-    """Draws figures at once (``background=False``) or in one child process, collected by :meth:`finish`."""
+    """Draws figures at once (``background=False``) or in child processes, collected by :meth:`finish`.
+
+    One child, or, where children are forked from a server (:mod:`grail.server`), a second one as
+    soon as a figure is handed over while the first still owes one: the figures that come at the
+    end of a stage are then drawn side by side on the two cores, not one after the other while the
+    run waits for them."""
 
     def __init__(self, background: bool = False) -> None:
         self.background = background
-        self._child: subprocess.Popen | None = None
-        self._stderr: IO[bytes] | None = None
-        self._jobs: queue.SimpleQueue[bytes | None] = queue.SimpleQueue()
-        self._pending: list[Path] = []
+        self._workers: list[_Worker] = []
+        self._pending: list[tuple[Path, _Worker]] = []
 
     def start(self) -> None:
-        """Start the child now (it imports matplotlib meanwhile), or take the one the last run of
-        this process kept (:meth:`close` with ``keep``); a no-op for the inline drawer."""
-        if not self.background or self._child is not None:
+        """Start a child now (it imports matplotlib meanwhile), or take those the last run of this
+        process kept (:meth:`close` with ``keep``); a no-op for the inline drawer."""
+        if not self.background or self._workers:
             return
         while _IDLE:
-            child, stderr, jobs = _IDLE.pop()
-            if child.poll() is None:
-                self._child, self._stderr, self._jobs = child, stderr, jobs
-                return
-            stderr.close()
-        self._stderr = tempfile.TemporaryFile()  # the child's last words, if it dies
-        self._child = start_python_child("grail.report.drawer:serve", self._stderr)
-        threading.Thread(target=_send, args=(self._jobs, self._child.stdin), name="figures", daemon=True).start()
+            worker = _IDLE.pop()
+            if worker.child.poll() is None:
+                self._workers.append(worker)
+            else:
+                worker.stderr.close()
+        if not self._workers:
+            self._workers.append(_Worker())
 
     @property
     def child_pid(self) -> int | None:
-        """The pid of the process drawing this drawer's figures, once started (for tools and tests)."""
-        return self._child.pid if self._child is not None else None
+        """The pid of the (first) process drawing this drawer's figures, once started (for tools and tests)."""
+        return self._workers[0].child.pid if self._workers else None
 
     def draw(self, function: FigureFunction, *args: Any, path: Path, **kwargs: Any) -> Path:
         """Draw ``function(*args, path=path, **kwargs)``; returns ``path`` (written by :meth:`finish` at the latest)."""
         if not self.background:
             return Path(function(*args, path=path, **kwargs))
         self.start()
-        self._jobs.put(pickle.dumps((function, args, {**kwargs, "path": path}), protocol=pickle.HIGHEST_PROTOCOL))
-        self._pending.append(Path(path))
+        worker = min(self._workers, key=lambda w: w.owed)
+        if worker.owed and len(self._workers) < MAX_WORKERS and _children_are_forked():
+            worker = _Worker()
+            self._workers.append(worker)
+        worker.jobs.put(pickle.dumps((function, args, {**kwargs, "path": path}), protocol=pickle.HIGHEST_PROTOCOL))
+        worker.owed += 1
+        self._pending.append((Path(path), worker))
         return Path(path)
 
     def finish(self) -> None:
         """Wait for every figure handed over so far; a figure that failed raises its error here."""
         pending, self._pending = self._pending, []
-        for path in pending:
-            assert self._child is not None and self._child.stdout is not None
-            reply = _read_frame(self._child.stdout)
+        for path, worker in pending:
+            assert worker.child.stdout is not None
+            reply = _read_frame(worker.child.stdout)
             if reply is None:
-                raise GrailError(f"the figure process died while drawing {path.name}: {self._last_words()}")
+                raise GrailError(f"the figure process died while drawing {path.name}: {worker.last_words()}")
+            worker.owed -= 1
             status, value = pickle.loads(reply)
             if status == "error":
                 raise value
 
     def close(self, keep: bool = False) -> None:
-        """Stop the child: after the figures handed over (:meth:`finish` called), or at once (a run that
-        failed). With ``keep`` (a multirun job: this process may run another) a child with nothing
-        pending is left for this process's next drawer, its matplotlib imported."""
-        child, self._child = self._child, None
-        if child is None:
+        """Stop the children: after the figures handed over (:meth:`finish` called), or at once (a
+        run that failed). With ``keep`` (a multirun job: this process may run another) children
+        with nothing pending are left for this process's next drawer, their matplotlib imported."""
+        workers, self._workers = self._workers, []
+        if keep and not self._pending and all(w.child.poll() is None for w in workers):
+            _IDLE.extend(workers)
             return
-        if keep and not self._pending and child.poll() is None and self._stderr is not None:
-            _IDLE.append((child, self._stderr, self._jobs))
-            self._stderr, self._jobs = None, queue.SimpleQueue()
-            return
-        self._jobs.put(None)  # the sender closes the child's stdin: the child ends when it has read everything
-        if self._pending:
-            child.kill()  # figures not yet drawn are dropped; a file is never half written (save_figure renames)
-        try:
-            child.wait(timeout=60)
-        except subprocess.TimeoutExpired:
-            child.kill()
-            child.wait()
-        assert child.stdout is not None
-        child.stdout.close()
-        if self._stderr is not None:
-            self._stderr.close()
+        for worker in workers:
+            worker.stop(kill=bool(self._pending))
         self._pending = []
-
-    def _last_words(self) -> str:
-        if self._stderr is None:
-            return "no output"
-        self._stderr.seek(0)
-        lines = self._stderr.read().decode(errors="replace").strip().splitlines()
-        return lines[-1] if lines else "no output"
 
 
 def _send(jobs: "queue.SimpleQueue[bytes | None]", stdin: IO[bytes]) -> None:
