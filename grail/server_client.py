@@ -30,8 +30,6 @@ COMMANDS = {"grail": "grail.cli:main", "grail-compare": "grail.compare:main", "g
 FORWARDED = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)  # from the caller to its command
 MAX_MESSAGE = 1 << 20
 AUTO_IDLE_MINUTES = 30.0  # a server a command started (GRAIL_SERVER=auto)
-
-
 MODES = ("auto", "manual", "off")
 OFF = ("off", "0", "false", "no")
 # Where a resident process would be out of place, GRAIL_SERVER unset means manual: a CI job, a
@@ -41,15 +39,15 @@ BATCH_JOB_VARIABLES = ("CI", "SLURM_JOB_ID", "PBS_JOBID", "LSB_JOBID")
 INFORMATIONAL = ("-h", "--help", "--hydra-help", "-i", "--info", "-c", "--cfg", "-sc", "--shell-completion",
                  "--version")
 # What an interpreter and the modules a server imported read from the environment as they start or
-# are imported (thread pools of numpy's BLAS, matplotlib's backend and folder, the locale of stdio,
-# the time zone, the temp folder, the dynamic loader, the interpreter's own PYTHON* settings): a
-# server started under other values would run the command otherwise than a fresh interpreter.
+# are imported (thread pools of numpy's BLAS, matplotlib's folder, the locale of stdio, the time
+# zone, the temp folder, the dynamic loader, the interpreter's own PYTHON* settings): a server
+# started under other values would run the command otherwise than a fresh interpreter.
 IMPORT_TIME_ENV = ("PYTHON", "OMP_", "OPENBLAS_", "MKL_", "NUMEXPR_", "VECLIB_", "BLIS_", "GOTO_", "KMP_", "MPL",
                    "LD_", "LANG", "LC_", "TZ", "TMPDIR", "TEMP", "TMP", "MALLOC_", "CUDA_")
 # Of those, what a server need not share with its callers: PYTHONPATH is sys.path (compared on its
 # own); PYTHONDONTWRITEBYTECODE is the caller's per command (sys.dont_write_bytecode, as is -B:
-# `make` unsets it, a shell may not); MPLBACKEND is only what pyplot would open, and GRAIL draws on matplotlib's Agg
-# canvas, never through pyplot (`make` sets it, a shell may not).
+# `make` unsets it, a shell may not); MPLBACKEND is only what pyplot would open, and GRAIL draws
+# on matplotlib's Agg canvas, never through pyplot (`make` sets it, a shell may not).
 NOT_IDENTITY = ("PYTHONPATH", "PYTHONDONTWRITEBYTECODE", "MPLBACKEND")
 
 
