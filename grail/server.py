@@ -5,7 +5,8 @@ PyBullet before it starts, and its MLflow and figure processes (:mod:`grail.chil
 more importing mlflow, SQLAlchemy and matplotlib: on two cores, most of a short run such as
 ``experiment=symbols_only``. One server runs per Python and GRAIL installation. By default
 (``GRAIL_SERVER`` unset or ``auto``) a command that finds none starts one in the background and
-runs itself as usual, with one line on stderr; that server stops after 30 idle minutes. The way
+runs itself as usual, with one line on stderr; that server imports once the command has ended, and
+stops after 30 idle minutes. The way
 Gradle's daemon does it, and for its reason: a sweep is many short commands. In CI and in batch jobs
 (``CI``, ``SLURM_JOB_ID``, ``PBS_JOBID``, ``LSB_JOBID`` set) the default is ``manual``: only a
 server that ``grail-server start`` started (it stops after an idle hour, or with ``grail-server
@@ -281,13 +282,19 @@ def _lock(path: str) -> IO:
 
 
 def serve(path: str, watch_stdin: bool = False, idle_s: float | None = IDLE_MINUTES * 60,
-          preload: Sequence[str] = PRELOAD) -> None:
-    """Import ``preload``, then fork a child per command until stopped (see :meth:`_Server.loop`)."""
+          preload: Sequence[str] = PRELOAD, after: int = 0) -> None:
+    """Import ``preload`` (once process ``after``, if given, has ended: the command that started this
+    server runs on the cores meanwhile), then fork a child per command until stopped (see
+    :meth:`_Server.loop`)."""
     import importlib
     import threading
 
     started_env = dict(os.environ)  # before any import changes it
     lock = _lock(path)
+    if after:
+        print(f"waiting for the command that started this server (pid {after}) to end", flush=True)
+    while after and os.path.exists(f"/proc/{after}"):
+        time.sleep(0.1)
     for name in preload:
         importlib.import_module(name)
     if threading.active_count() != 1:  # a thread would not survive the fork, and could hold a lock there
@@ -415,10 +422,10 @@ def _start(idle_minutes: float) -> int:
 
 
 def _serve_main() -> None:
-    """The server process, started by :func:`_start` as a child Python (its arguments:
-    ``<sys.path> <entry> <socket> <idle minutes>``)."""
-    path, idle_minutes = sys.argv[3], float(sys.argv[4])
-    serve(path, watch_stdin=False, idle_s=idle_minutes * 60)
+    """The server process, started by :func:`~grail.server_client.spawn_server` as a child Python
+    (its arguments: ``<sys.path> <entry> <socket> <idle minutes> <pid to wait for, or 0>``)."""
+    path, idle_minutes, after = sys.argv[3], float(sys.argv[4]), int(sys.argv[5])
+    serve(path, watch_stdin=False, idle_s=idle_minutes * 60, after=after)
 
 
 def _stop() -> int:

@@ -127,20 +127,22 @@ def private_server_folder() -> Path:
     return folder
 
 
-def spawn_server(idle_minutes: float) -> tuple[subprocess.Popen, Path]:
+def spawn_server(idle_minutes: float, after: int | None = None) -> tuple[subprocess.Popen, Path]:
     """Start a server process for :func:`socket_path` in its own session (it outlives its starter)
     and return it with its log. It runs this Python with no options (no ``-I``: the
     ``PYTHON*`` settings apply to it as to its callers) with this process's ``sys.path``, in the
     private server folder (so no ``grail`` folder of the current one comes first), in this
-    process's environment: its :func:`~grail.server_client.identity` is its starter's."""
+    process's environment: its :func:`~grail.server_client.identity` is its starter's. With
+    ``after`` (a pid) it imports nothing until that process has ended."""
     from grail.child_python import _BOOT
 
     folder = private_server_folder()
     log = folder / socket_path().with_suffix(".log").name
     with open(log, "wb") as out:  # the server's own words: its start, or why it could not start
         server = subprocess.Popen([sys.executable, "-c", _BOOT, json.dumps(sys.path), "grail.server:_serve_main",
-                                   str(socket_path()), str(idle_minutes)], stdin=subprocess.DEVNULL, stdout=out,
-                                  stderr=subprocess.STDOUT, cwd=folder, start_new_session=True)
+                                   str(socket_path()), str(idle_minutes), str(after or 0)],
+                                  stdin=subprocess.DEVNULL, stdout=out, stderr=subprocess.STDOUT, cwd=folder,
+                                  start_new_session=True)
     return server, log
 
 
@@ -281,7 +283,7 @@ def _start_in_background() -> None:
     if ask_server({"status": True}) is not None:
         return  # it runs, and stepped aside for this command
     try:
-        spawn_server(AUTO_IDLE_MINUTES)
+        spawn_server(AUTO_IDLE_MINUTES, after=os.getpid())  # its imports wait: this command needs the cores
     except (OSError, SystemExit) as failed:  # no private folder to put it in: the command runs as without one
         print(f"grail-server: not started: {failed}", file=sys.stderr)
         return

@@ -319,6 +319,34 @@ def test_a_command_that_finds_no_server_starts_one_and_the_next_commands_run_in_
         shutil.rmtree(runtime, ignore_errors=True)
 
 
+def test_a_server_a_command_started_imports_once_that_command_has_ended(tmp_path: Path) -> None:
+    """The command that starts a server has the cores to itself: the server waits for its end."""
+    runtime = Path(tempfile.mkdtemp(prefix="gs-", dir="/tmp"))
+    env = _env(runtime, GRAIL_SERVER="")
+    starter = subprocess.Popen([sys.executable, "-c", "import sys; from grail.server_client import _start_in_background; "
+                                "_start_in_background(); sys.stdin.read()"], env=env, cwd=tmp_path,
+                               stdin=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        said = ""  # what the server says, in its log
+        deadline = time.monotonic() + 60
+        while f"(pid {starter.pid}) to end" not in said:
+            assert time.monotonic() < deadline, said
+            time.sleep(0.1)
+            said = "".join(log.read_text() for log in (runtime / f"grail-{os.getuid()}").glob("*.log"))
+        time.sleep(2.0)  # (numpy, its first import, takes a fraction of that)
+        (pid,) = _servers_of(runtime)
+        assert "numpy" not in Path(f"/proc/{pid}/maps").read_text()  # it has imported nothing of GRAIL's yet
+        assert _run("grail-server", "status", env=env).returncode == 1  # nor listens: its starter runs
+        _, said = starter.communicate("", timeout=60)
+        assert said.startswith(STARTING), said
+        _wait_for_server(env)
+        assert _servers_of(runtime) == [pid]
+    finally:
+        starter.kill()
+        _run("grail-server", "stop", env=env)
+        shutil.rmtree(runtime, ignore_errors=True)
+
+
 @pytest.mark.parametrize("setting", [{"GRAIL_SERVER": "manual"}, {"GRAIL_SERVER": "off"}, {"CI": "true"},
                                      {"SLURM_JOB_ID": "4711"}])
 def test_manual_off_ci_and_batch_jobs_start_no_server(setting: dict[str, str], tmp_path: Path) -> None:
