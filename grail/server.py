@@ -6,12 +6,12 @@ more importing mlflow, SQLAlchemy and matplotlib: on two cores, most of a short 
 ``experiment=symbols_only``. One server runs per Python and GRAIL installation. By default
 (``GRAIL_SERVER`` unset or ``auto``) a command that finds none starts one in the background and
 runs itself as usual, with one line on stderr; that server imports once the command has ended, and
-stops after 30 idle minutes. The way
-Gradle's daemon does it, and for its reason: a sweep is many short commands. In CI and in batch jobs
-(``CI``, ``SLURM_JOB_ID``, ``PBS_JOBID``, ``LSB_JOBID`` set) the default is ``manual``: only a
-server that ``grail-server start`` started (it stops after an idle hour, or with ``grail-server
-stop``) is used; ``GRAIL_SERVER=off`` uses none. While one runs, ``grail``, ``grail-compare``,
-``grail-analyze`` and ``python -m grail`` hand their command to it over a socket private to the user, with their stdin, stdout and stderr (the terminal itself, so
+stops after 30 idle minutes. The way Gradle's daemon does it, and for its reason: a sweep is many
+short commands. In CI and in batch jobs (``CI``, ``SLURM_JOB_ID``, ``PBS_JOBID``, ``LSB_JOBID``
+set) the default is ``manual``: only a server that ``grail-server start`` started (it stops after
+an idle hour, or with ``grail-server stop``) is used; ``GRAIL_SERVER=off`` uses none. While one
+runs, ``grail``, ``grail-compare``, ``grail-analyze`` and ``python -m grail`` hand their command
+to it over a socket private to the user, with their stdin, stdout and stderr (the terminal itself, so
 progress bars and colours are as usual); a forked child runs the command with its arguments,
 folder, environment and ``sys.path``, and forks the run's MLflow and figure processes from the
 server too. The caller passes SIGINT, SIGTERM, SIGHUP and SIGQUIT on to the command and ends with
