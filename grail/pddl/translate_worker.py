@@ -5,7 +5,8 @@ imported by GRAIL. It reads one JSON request per line on stdin (``{"cwd": folder
 "problem": name, "sas": name, "time_limit_s": CPU seconds, "grounder": "grail" or "fast_downward"}``),
 runs Fast Downward's own translator on it in this process (with GRAIL's grounder,
 :mod:`grail.pddl.strips_grounder`, in place of the translator's instantiation for the tasks it
-covers, unless ``"grounder"`` is ``"fast_downward"``), and answers one JSON line (``{"code": exit code, "output": what the translator printed}``) with the exit codes of
+covers, unless ``"grounder"`` is ``"fast_downward"``), and answers one JSON line (``{"code": exit
+code, "output": what the translator printed}``) with the exit codes of
 Fast Downward's driver (30 critical error, 31 input error, 20 out of memory). The translator's
 start-up (Python, its modules) is most of a small task's cost, which is why it is paid once here.
 A request without ``"domain"`` only searches its ``"sas"`` file (a task translated before, or

@@ -5,7 +5,8 @@ stage waits for: only the report and the tracker read the files, at the end. The
 therefore hands each figure to a :class:`FigureDrawer` with ``background=True``: a child Python
 process (:mod:`grail.child_python`, running this module's :func:`serve`; two where children are
 forked from a server) draws it on the other core while the stages go on, and
-:meth:`FigureDrawer.finish` waits for all of them before the report is written. The run's own process never imports matplotlib.
+:meth:`FigureDrawer.finish` waits for all of them before the report is written. The run's own
+process never imports matplotlib.
 
 Jobs travel as length-prefixed pickles of ``(function, args, kwargs)`` on the child's stdin; a
 sender thread writes them, so a large argument never blocks the stage that draws. The child
