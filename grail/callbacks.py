@@ -38,15 +38,8 @@ def swept_keys(config: DictConfig) -> list[str]:
     return keys
 
 
-def sweep_summary(tracking_uri: str, experiment: str, sweep_dir: Path) -> str:
-    """The table ``grail-compare --sweep latest`` prints for this sweep, with a heading line."""
-    from grail.compare import compare, render
-    from grail.errors import GrailError
-
-    try:
-        table = render(compare(tracking_uri, experiment, sweep=str(sweep_dir)))
-    except GrailError as exc:  # e.g. no job was recorded
-        return f"sweep summary: {exc}"
+def sweep_summary(sweep_dir: Path, table: str) -> str:
+    """The sweep's table (``grail-compare --sweep latest``, made by its MLflow process) with a heading line."""
     return f"\nsweep summary ({sweep_dir}; grail-compare --sweep latest):\n{table}"
 
 
@@ -71,9 +64,9 @@ class MLflowSweepCallback(Callback):
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         tracker = instantiate(config.tracking)
-        tracker.end_sweep(_sweep_dir(config), str(config.sweep_metric))
-        if tracker.enabled:
-            print(sweep_summary(tracker.tracking_uri, tracker.experiment, _sweep_dir(config)))
+        table = tracker.end_sweep(_sweep_dir(config), str(config.sweep_metric))
+        if table is not None:
+            print(sweep_summary(_sweep_dir(config), table))
 
     def on_job_end(self, config: DictConfig, job_return: Any, **kwargs: Any) -> None:
         """Leave what a sweep job returned to the sweeper in its folder (``job_return.json``): the

@@ -181,19 +181,22 @@ class MLflowTracker:
                   "swept_keys": list(swept_keys)}
         _atomic_write(sweep_dir / PARENT_FILE, json.dumps(record, indent=2))
 
-    def end_sweep(self, sweep_dir: Path, sweep_metric: str) -> None:
+    def end_sweep(self, sweep_dir: Path, sweep_metric: str) -> str | None:
         """Close the parent run: job counts, the sweep metric's range, and the sweep folder's own files.
+        Returns the sweep's table as ``grail-compare --sweep`` prints it (or why there is none); None
+        when nothing is recorded.
 
         The parent ends FINISHED only when every job run did; otherwise FAILED, so a broken sweep shows.
         """
         record = read_parent(Path(sweep_dir))
         if not self.enabled or record is None:
-            return
+            return None
         self._open("attach", run_id=record["run_id"])
-        status = "FAILED"
+        status, sweep, answer = "FAILED", str(Path(sweep_dir).resolve()), {}
         try:
             assert self._worker is not None
-            self._worker.send("sweep_jobs", sweep=str(Path(sweep_dir).resolve()), metric=sweep_metric)
+            self._worker.send("sweep_jobs", sweep=sweep, metric=sweep_metric)
+            self._worker.send("sweep_table", sweep=sweep)  # made while the metrics below are logged
             jobs = self._worker.answer("sweep_jobs").get("jobs", [])
             finished = [job for job in jobs if job["status"] == "FINISHED"]
             values = [job["metric"] for job in finished if job["metric"] is not None]
@@ -206,8 +209,10 @@ class MLflowTracker:
                 if path.is_file():  # multirun.yaml, optimization_results.yaml; job folders belong to the children
                     self._worker.send("log_artifact", path=str(path.resolve()))
             status = "FINISHED" if jobs and len(finished) == len(jobs) else "FAILED"
+            answer = self._worker.answer("sweep_table")
         finally:
             self.end(status, keep_process=False)
+        return answer.get("table") or answer.get("table_error", "the MLflow process made no table")
 
     def _job_tags(self) -> dict[str, str]:
         """Sweep tags and the parent link of a multirun job (empty outside a multirun); an unnamed

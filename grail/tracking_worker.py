@@ -339,7 +339,8 @@ def serve(commands: queue.Queue, replies: _Replies, parent: int, parent_gone: th
 
 
 def _do(op: str, args: dict, store: MLflowStore | None) -> dict:
-    """One command (``start`` or ``attach`` first, then ``log_*``, ``sweep_jobs``, ``end`` or ``leave``); its answer."""
+    """One command (``start`` or ``attach`` first, then ``log_*``, ``sweep_jobs``, ``sweep_table``, ``end`` or
+    ``leave``); its answer."""
     if op == "start" and store is not None:
         store.open_run(args["run_name"], args["params"], args["tags"], args["pid"], args["entry"])
         return {"run_id": store.run_id, "experiment_id": store.experiment_id}
@@ -358,11 +359,24 @@ def _do(op: str, args: dict, store: MLflowStore | None) -> dict:
         store.log_artifact(args["path"])
     elif op == "sweep_jobs":
         return {"jobs": store.sweep_jobs(args["sweep"], args["metric"])}
+    elif op == "sweep_table":
+        return _sweep_table(store, args["sweep"])
     elif op == "end":
         store.end(args["status"])
     else:
         raise ValueError(f"unknown command {op!r}")
     return {}
+
+
+def _sweep_table(store: MLflowStore, sweep: str) -> dict:
+    """The table ``grail-compare --sweep`` prints for this sweep, made here, where mlflow is imported
+    already: the sweep's own process would import it for this alone (~1.5 s of CPU at a sweep's end)."""
+    from grail.compare import compare, render
+
+    try:
+        return {"table": render(compare(store.tracking_uri, store.experiment, sweep=sweep))}
+    except GrailError as exc:  # e.g. no job was recorded: said in the summary's place, not a failure
+        return {"table_error": str(exc)}
 
 
 def error_reply(exc: BaseException, op: str, uri: str) -> dict:

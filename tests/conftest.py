@@ -60,16 +60,21 @@ REQUIRED = {
 }
 
 
-# The test files with the longest end-to-end runs, longest first. `make test` hands whole files to
-# its two processes in collection order (pytest-xdist --dist loadfile --no-loadscope-reorder), so
-# these start first and the short files fill in around them: both processes finish together
-# instead of one waiting while the other runs a long file it took last.
-# Order: each file's summed test durations in one whole `make test` (2026-12-16, session 6).
-LONGEST_FIRST = ("test_readme.py", "test_cluster.py", "test_faults.py", "test_concurrency.py", "test_sweeps.py",
-                 "test_compare.py", "test_presets.py", "test_app.py", "test_repairs.py", "test_tracking.py",
-                 "test_drake.py", "test_analysis.py", "test_pddl_inputs.py", "test_llm.py", "test_problem_reader.py",
-                 "test_replay.py", "test_report.py", "test_cli_slips.py", "test_library.py",
-                 "test_figures_worker.py", "test_packaging.py", "test_sandbox_hostile.py", "test_color_maze.py")
+# Every test file, longest first. `make test` hands whole files to its two processes in this order
+# (pytest-xdist --dist loadfile --no-loadscope-reorder), each taking the next file when it is done
+# with one: the long files start first and the short ones fill in around them, so both processes
+# finish together instead of one waiting while the other runs a long file it took last (a file not
+# listed here comes last).
+# Order: each file's summed test durations (setup to teardown) in two whole `make test` runs
+# (2026-12-20, session 11; test_server.py had come last, and made its process end 103 s after the other).
+LONGEST_FIRST = ("test_cluster.py", "test_readme.py", "test_server.py", "test_faults.py", "test_sweeps.py",
+                 "test_concurrency.py", "test_repairs.py", "test_presets.py", "test_tracking.py", "test_compare.py",
+                 "test_problem_reader.py", "test_app.py", "test_llm.py", "test_drake.py", "test_analysis.py",
+                 "test_library.py", "test_figures_worker.py", "test_pddl_inputs.py", "test_report.py",
+                 "test_packaging.py", "test_sandbox_hostile.py", "test_color_maze.py", "test_replay.py",
+                 "test_symbols.py", "test_config.py", "test_warm_python.py", "test_sandbox.py", "test_cli_slips.py",
+                 "test_genplan.py", "test_pddl.py", "test_strips_grounder.py", "test_maze_world.py", "test_domain.py",
+                 "test_sim.py", "test_candidate_rows.py", "test_quick.py")
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:

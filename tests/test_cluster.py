@@ -26,7 +26,7 @@ from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultServer, drill_env, g
 from grail.local_cluster import RayCluster, free_port, mlflow_server, redis_server, wait_until
 from grail.tracking import PARENT_TAG, ROLE_TAG, SWEEP_TAG
 
-GRID = ("transform.k=3,10,30,100", "symbols.grounding.cell_size_m=1.0,0.5")  # 8 jobs; pairs share prompts
+GRID = ("transform.k=3,30", "symbols.grounding.cell_size_m=1.0,0.5")  # 4 jobs, two rounds; pairs share prompts
 
 
 @pytest.fixture(scope="module")
@@ -71,18 +71,19 @@ def _chat_requests(services: dict) -> collections.Counter:
 
 
 @pytest.mark.slow
-def test_a_sweep_of_8_jobs_on_a_ray_cluster_pays_each_prompt_once_and_a_rerun_nothing(services: dict,
-                                                                                      tmp_path: Path) -> None:
+def test_a_sweep_of_4_jobs_on_a_ray_cluster_pays_each_prompt_once(services: dict, tmp_path: Path) -> None:
+    """(That a rerun on the cluster pays nothing is the last part of the node-killed test below.)"""
+    _two_nodes(services["ray"])
     outputs = tmp_path / "outputs"
     before = sum(_chat_requests(services).values())
     run = _sweep(services, outputs, *GRID)
     assert run.returncode == 0, run.stderr[-3000:]
     (sweep,) = (outputs / "multirun").glob("*/*")
     client, parent, jobs = _sweep_runs(services["mlflow_uri"], sweep)
-    assert parent.info.status == "FINISHED" and parent.data.metrics["jobs_finished"] == 8
+    assert parent.info.status == "FINISHED" and parent.data.metrics["jobs_finished"] == 4
     assert parent.data.params["launcher"].endswith("RayLauncher")
-    assert len(jobs) == 8
-    expected = [(k, c) for k in ("3.0", "10.0", "30.0", "100.0") for c in ("1.0", "0.5")]
+    assert len(jobs) == 4
+    expected = [(k, c) for k in ("3.0", "30.0") for c in ("1.0", "0.5")]
     for number, (job, (k, cell)) in enumerate(zip(jobs, expected)):
         folder = sweep / str(number)
         assert job.info.status == "FINISHED" and job.data.tags[PARENT_TAG] == parent.info.run_id
@@ -103,14 +104,6 @@ def test_a_sweep_of_8_jobs_on_a_ray_cluster_pays_each_prompt_once_and_a_rerun_no
     paid = sum(requests.values()) - before
     assert paid == sum(j.data.metrics["llm_calls"] for j in jobs)
     assert sum(j.data.metrics["llm_cache_hits"] for j in jobs) > 0  # the jobs did ask overlapping prompts
-
-    rerun = _sweep(services, tmp_path / "rerun", *GRID)
-    assert rerun.returncode == 0, rerun.stderr[-3000:]
-    assert sum(_chat_requests(services).values()) - before == paid  # the rerun paid nothing
-    (sweep2,) = (tmp_path / "rerun" / "multirun").glob("*/*")
-    _, parent2, jobs2 = _sweep_runs(services["mlflow_uri"], sweep2)
-    assert parent2.info.status == "FINISHED" and len(jobs2) == 8
-    assert all(j.data.metrics["llm_calls"] == 0 for j in jobs2)
 
 
 def test_redis_unreachable_at_start_is_one_line_and_exit_2(tmp_path: Path) -> None:
@@ -168,6 +161,7 @@ def test_a_worker_node_killed_mid_sweep_its_job_runs_again_and_nothing_paid_is_l
     first job has finished: Ray runs that job again on the head (``max_retries: 2``), every job ends
     recorded, and the only prompts paid twice are the ones the dead job was asking at that moment."""
     cluster = services["ray"]
+    _two_nodes(cluster)
     store = services["redis_url"].rsplit("/", 1)[0] + "/1"  # a store of its own: the other sweep's answers are not in it
     outputs = tmp_path / "outputs"
     log = tmp_path / "sweep.stderr"
@@ -226,7 +220,13 @@ def test_a_worker_node_killed_mid_sweep_its_job_runs_again_and_nothing_paid_is_l
         (folder2,) = (tmp_path / "rerun" / "multirun").glob("*/*")
         _, parent2, runs2 = _sweep_runs(services["mlflow_uri"], folder2)
         assert parent2.info.status == "FINISHED" and len(runs2) == JOBS
-    cluster.add_worker()  # the cluster as the other tests expect it
+        assert all(run.data.metrics["llm_calls"] == 0 for run in runs2)  # no job of the rerun asked the provider
+
+
+def _two_nodes(cluster: RayCluster) -> None:
+    """The head and a live worker node: a test after the node-killed one gets a new worker node."""
+    if cluster.nodes[-1].poll() is not None:
+        cluster.add_worker()
 
 
 def test_a_job_ray_gave_up_on_is_one_line_and_a_jobs_own_error_is_not_mistaken_for_it() -> None:

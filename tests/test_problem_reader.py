@@ -32,20 +32,28 @@ from grail.tasks import color_maze, maze
 N_MAZES = 240
 
 
-def canonical(value: object) -> object:
-    """Everything a problem holds, as nested tuples: objects with their type tags, every term of every atom."""
+def canonical(value: object, seen: dict[int, tuple[object, object]] | None = None) -> object:
+    """Everything a problem holds, as nested tuples: objects with their type tags, every term of every atom.
+    ``seen`` holds what was already made, by object: a constant appears in many atoms, and is made once
+    (with the object itself, which stays alive, so that its id is not reused by another during the call)."""
+    seen = {} if seen is None else seen
+    if id(value) in seen:
+        return seen[id(value)][1]
     if isinstance(value, Problem):
-        return ("problem", *(canonical(getattr(value, field)) for field in
+        made = ("problem", *(canonical(getattr(value, field), seen) for field in
                              ("name", "domain_name", "requirements", "objects", "init", "goal", "metric")))
-    if isinstance(value, (set, frozenset)):
-        return ("set", tuple(sorted((canonical(item) for item in value), key=repr)))
-    if isinstance(value, (list, tuple)):
-        return (type(value).__name__, tuple(canonical(item) for item in value))
-    if isinstance(value, enum.Enum):
-        return ("enum", str(value.value))
-    if isinstance(value, (str, int, float)) or value is None:
-        return (type(value).__name__, value)
-    return (type(value).__name__, tuple((key, canonical(item)) for key, item in sorted(vars(value).items())))
+    elif isinstance(value, (set, frozenset)):
+        made = ("set", tuple(sorted((canonical(item, seen) for item in value), key=repr)))
+    elif isinstance(value, (list, tuple)):
+        made = (type(value).__name__, tuple(canonical(item, seen) for item in value))
+    elif isinstance(value, enum.Enum):
+        made = ("enum", str(value.value))
+    elif isinstance(value, (str, int, float)) or value is None:
+        made = (type(value).__name__, value)
+    else:
+        made = (type(value).__name__, tuple((key, canonical(item, seen)) for key, item in sorted(vars(value).items())))
+    seen[id(value)] = (value, made)
+    return made
 
 
 def outcome(parse, text: str, *args: object) -> tuple:

@@ -20,6 +20,8 @@ import warm_python
 
 
 SMALL = ("experiment=symbols_only", "symbols.candidates.policy=sample")  # 20 LLM prompts a job, no planning
+CELL, TURN = "symbols.grounding.cell_size_m", "symbols.grounding.turn_angle_deg"
+WARM_GRID = (f"{CELL}=1.0,0.5", f"{TURN}=90,45")  # the grounded steps change, not the prompts
 
 
 def _multirun(*overrides: str, outputs: Path) -> subprocess.CompletedProcess:
@@ -31,16 +33,17 @@ def _multirun(*overrides: str, outputs: Path) -> subprocess.CompletedProcess:
 
 @pytest.mark.slow
 def test_grid_in_parallel_with_joblib_is_one_parent_run_and_compares(warm_outputs: Path) -> None:
-    outputs = warm_outputs  # the k=10 jobs' answers are in the warm store: the test is about the sweep's record
+    outputs = warm_outputs  # every job's answers are in the warm store (the grid leaves the prompts as they
+    # are): the test is about the sweep's record, and the joblib workers need not import litellm
     result = _multirun("hydra/launcher=joblib", "hydra.launcher.n_jobs=2",
-                       "transform.k=1,10", "clustering.min_cluster_size=10,30", outputs=outputs)
+                       *WARM_GRID, outputs=outputs)
     assert result.returncode == 0, result.stderr[-3000:]
     sweep, parent, children = check_sweep_record(outputs, 4)
-    grid = {(c.data.params["transform.k"], c.data.params["clustering.min_cluster_size"]) for c in children}
-    assert grid == {("1.0", "10"), ("1.0", "30"), ("10.0", "10"), ("10.0", "30")}
+    grid = {(c.data.params[CELL], c.data.params[TURN]) for c in children}
+    assert grid == {("1.0", "90.0"), ("1.0", "45.0"), ("0.5", "90.0"), ("0.5", "45.0")}
     assert parent.data.params["launcher"].endswith("JoblibLauncher")
-    assert parent.data.params["swept"] == "transform.k,clustering.min_cluster_size"
-    assert children[3].info.run_name == "job 3: transform.k=10 clustering.min_cluster_size=30"
+    assert parent.data.params["swept"] == f"{CELL},{TURN}"
+    assert children[3].info.run_name == f"job 3: {CELL}=0.5 {TURN}=45"
     assert parent.data.metrics["ari_max"] == max(c.data.metrics["ari"] for c in children)
 
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
@@ -49,7 +52,7 @@ def test_grid_in_parallel_with_joblib_is_one_parent_run_and_compares(warm_output
                            cwd=REPO, env=env, timeout=120)
     assert table.returncode == 0, table.stderr
     header, *rows = table.stdout.splitlines()[:5]
-    assert header.split()[3:] == ["clustering.min_cluster_size", "transform.k", "n_clusters", "ari"]
+    assert header.split()[3:] == [CELL, TURN, "n_clusters", "ari"]
     assert len(rows) == 4 and (outputs / "sweep.csv").read_text().count("\n") == 5
     same = warm_python.run([sys.executable, "-m", "grail.compare", f"paths.outputs={outputs}", "--sweep", "latest"],
                           cwd=REPO, env=env, timeout=120)
@@ -60,10 +63,11 @@ def test_grid_in_parallel_with_joblib_is_one_parent_run_and_compares(warm_output
 @pytest.mark.slow
 def test_jobs_run_in_turn_by_one_process_share_one_mlflow_and_one_figure_process(warm_outputs: Path) -> None:
     """The basic launcher runs the jobs in the sweep's own process: one MLflow process (opened for the
-    parent run) records every job and closes the sweep, one figure process draws every job's figures."""
+    parent run) records every job, closes the sweep and makes its closing table (the sweep's process
+    never imports mlflow), one figure process draws every job's figures."""
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
-    command = [sys.executable, "-m", "grail", "-m", f"paths.outputs={warm_outputs}", "progress=false", *SMALL,
-               "transform.k=3,10,30"]
+    command = [sys.executable, "-X", "importtime", "-m", "grail", "-m", f"paths.outputs={warm_outputs}", "progress=false", *SMALL,
+               f"{CELL}=1.0,0.5,2.0"]  # every answer in the warm store
     proc = subprocess.Popen(command, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     seen: dict[bytes, set[int]] = {b"grail.tracking_worker": set(), b"grail.report.drawer": set()}
     with ThreadPoolExecutor(1) as pool:
@@ -75,9 +79,12 @@ def test_jobs_run_in_turn_by_one_process_share_one_mlflow_and_one_figure_process
         stdout, stderr = output.result()
     assert proc.returncode == 0, stderr[-3000:]
     sweep, parent, children = check_sweep_record(warm_outputs, 3)
-    assert [c.data.params["transform.k"] for c in children] == ["3.0", "10.0", "30.0"]
+    assert [c.data.params[CELL] for c in children] == ["1.0", "0.5", "2.0"]
     assert all((sweep / str(n) / "fig3bd_clustering.png").is_file() for n in range(3))
     assert len(seen[b"grail.tracking_worker"]) == 1 and len(seen[b"grail.report.drawer"]) == 1
+    assert "sweep summary (" in stdout and "job 2: symbols.grounding.cell_size_m=2.0" in stdout
+    imported = [line.rsplit("|", 1)[-1].strip() for line in stderr.splitlines() if line.startswith("import time:")]
+    assert "hydra" in imported and not [m for m in imported if m.split(".")[0] == "mlflow"]  # the table too is the child's
 
 
 def test_slurm_launcher_config_composes() -> None:
