@@ -103,15 +103,18 @@ class _Grounding:
         literals (static, positive) true: a join over the static facts, then the unbound parameters."""
         types = {p.name: p.type_name for p in parameters}
         everything = len(self.task.objects)
-        checked = [(p, self._typed(t)) for p, t in types.items() if len(self._typed(t)) != everything]
-        for binding in self._join(joined, {}):
-            free = [p for p in types if p not in binding]
-            if any(p in binding and binding[p] not in objects for p, objects in checked):
+        joins = self._join(joined, {})
+        bound = set(joins[0]) if joins else set()  # every binding of the join binds the same variables
+        checked = [(p, self._typed(t)) for p, t in types.items() if p in bound and len(self._typed(t)) != everything]
+        free = [p for p in types if p not in bound]
+        free_values = [self.objects_of[types[p]] for p in free]
+        for binding in joins:
+            if checked and any(binding[p] not in objects for p, objects in checked):
                 continue
             if not free:
                 yield binding
                 continue
-            for values in itertools.product(*(self.objects_of[types[p]] for p in free)):
+            for values in itertools.product(*free_values):
                 yield {**binding, **dict(zip(free, values))}
 
     def _typed(self, type_name: str) -> set[str]:
@@ -120,7 +123,7 @@ class _Grounding:
             cache[type_name] = set(self.objects_of[type_name])
         return cache[type_name]
 
-    def _join(self, literals: list, binding: dict[str, str]) -> Iterator[dict[str, str]]:
+    def _join(self, literals: list, binding: dict[str, str]) -> list[dict[str, str]]:
         """The bindings that make every literal (static, positive) true: literals in an order where
         each shares the most arguments with those before it, each looked up in an index of its
         predicate's facts on the arguments known by then."""
@@ -133,7 +136,7 @@ class _Grounding:
             bound = tuple(i for i, a in enumerate(first.args) if not a.startswith("?") or a in known)
             plan.append((first, bound, self._index(first.predicate, bound)))
             known.update(a for a in first.args if a.startswith("?"))
-        yield from self._joined(plan, 0, binding)
+        return self._joined(plan, binding)
 
     def _index(self, predicate: str, positions: tuple[int, ...]) -> dict[tuple, list[tuple]]:
         key = (predicate, positions)
@@ -144,19 +147,24 @@ class _Grounding:
             self._indexes[key] = index
         return self._indexes[key]
 
-    def _joined(self, plan: list, step: int, binding: dict[str, str]) -> Iterator[dict[str, str]]:
-        if step == len(plan):
-            yield binding
-            return
-        literal, bound, index = plan[step]
-        terms = literal.args
-        for args in index.get(tuple(binding.get(terms[i], terms[i]) for i in bound), ()):
-            extended = dict(binding)
-            for term, value in zip(terms, args):
-                if term.startswith("?") and extended.setdefault(term, value) != value:
-                    break
-            else:
-                yield from self._joined(plan, step + 1, extended)
+    def _joined(self, plan: list, binding: dict[str, str]) -> list[dict[str, str]]:
+        """The bindings extending ``binding`` that satisfy the plan's literals, one literal at a time
+        (breadth first: a list per step, each no longer than the result, and no generator per binding)."""
+        bindings = [binding]
+        for literal, bound, index in plan:
+            key_terms = [literal.args[i] for i in bound]
+            variables = [(i, term) for i, term in enumerate(literal.args) if term.startswith("?")]
+            extended_all = []
+            for known in bindings:
+                for args in index.get(tuple([known.get(term, term) for term in key_terms]), ()):
+                    extended = dict(known)
+                    for i, term in variables:
+                        if extended.setdefault(term, args[i]) != args[i]:
+                            break
+                    else:
+                        extended_all.append(extended)
+            bindings = extended_all
+        return bindings
 
     def ground_actions(self) -> list[dict]:
         """Every action binding whose static preconditions hold, with its fluent precondition
@@ -172,9 +180,12 @@ class _Grounding:
             for binding in self._bindings(action.parameters, joined):
                 pre = self._fluent_condition(statics, fluents, binding)
                 if pre is not None:
+                    ground: list[tuple[dict, Atom, bool]] = []
+                    for template in effects:
+                        self._ground_effect(template, binding, ground)
                     # named as the translator names it: "turn_left " for an action without parameters
-                    found.append({"name": f"{action.name} {' '.join(binding[p] for p in external)}", "pre": pre,
-                                  "effects": [e for template in effects for e in self._ground_effect(template, binding)]})
+                    found.append({"name": f"{action.name} {' '.join([binding[p] for p in external])}", "pre": pre,
+                                  "effects": ground})
         return found
 
     def _split(self, literals: list) -> tuple[list, list[tuple[str, tuple, bool]]]:
@@ -200,15 +211,19 @@ class _Grounding:
         domains = [self.objects_of[p.type_name] for p in effect.parameters]
         return names, domains, statics, fluents, effect.literal.predicate, effect.literal.args, not effect.literal.negated
 
-    def _ground_effect(self, template: tuple, binding: dict[str, str]) -> Iterator[tuple[dict, Atom, bool]]:
-        """The ground instances of one effect: (fluent condition, atom, added?)."""
+    def _ground_effect(self, template: tuple, binding: dict[str, str], ground: list) -> None:
+        """Append the ground instances of one effect to ``ground``: (fluent condition, atom, added?)."""
         names, domains, statics, fluents, predicate, args, add = template
-        inner = (dict(binding, **dict(zip(names, values))) for values in itertools.product(*domains)) if names \
-            else (binding,)
-        for full in inner:
+        if not names:  # no forall: one instance (most effects)
+            condition = self._fluent_condition(statics, fluents, binding)
+            if condition is not None:
+                ground.append((condition, (predicate, *map(binding.get, args, args)), add))
+            return
+        for values in itertools.product(*domains):
+            full = dict(binding, **dict(zip(names, values)))
             condition = self._fluent_condition(statics, fluents, full)
             if condition is not None:
-                yield condition, (predicate, *map(full.get, args, args)), add
+                ground.append((condition, (predicate, *map(full.get, args, args)), add))
 
     # -- relaxed reachability --------------------------------------------------------------------
 
@@ -293,37 +308,47 @@ class _Grounding:
 
 def _operator(action: dict, var: dict[Atom, int]) -> list[str] | None:
     """One operator's lines, or None when it has no effect; atoms outside ``var`` are never true."""
+    get = var.get
     pre: dict[int, int] = {}
     for atom, true in action["pre"].items():
-        v = var.get(atom)
+        v = get(atom)
         if v is not None:
             pre[v] = 0 if true else 1
         elif true:
             return None  # needs an atom that is never true (not for a reachable action: kept for safety)
-    adds: dict[int, list[dict[int, int]]] = {}
-    dels: dict[int, list[dict[int, int]]] = {}
+    adds: dict[int, list[tuple[tuple[int, int], ...]]] = {}  # variable -> its effects' conditions, sorted
+    dels: dict[int, list[tuple[tuple[int, int], ...]]] = {}
     for condition, atom, add in action["effects"]:
-        v = var.get(atom)
-        cond = _condition(condition, var, pre) if condition else {}
-        if cond is None or v is None:
-            continue  # never fires, or deletes an atom that is never true
-        (adds if add else dels).setdefault(v, []).append(cond)
-    effects: set[tuple[tuple[tuple[int, int], ...], int, int]] = set()
-    for v, conds in adds.items():
-        effects.update((tuple(sorted(c.items())), v, 0) for c in conds)
-    for v, conds in dels.items():
-        for cond in conds:
-            effects.update((tuple(sorted(c.items())), v, 1) for c in _unless_added(adds.get(v, ()), cond))
+        v = get(atom)
+        if v is None:
+            continue  # deletes an atom that is never true (or adds one outside the reachable atoms)
+        if condition:
+            cond = _condition(condition, var, pre)
+            if cond is None:
+                continue  # it never fires
+            key = tuple(sorted(cond.items()))
+        else:
+            key = ()
+        (adds if add else dels).setdefault(v, []).append(key)
+    effects = {(key, v, 0) for v, keys in adds.items() for key in keys}
+    for v, keys in dels.items():
+        added = adds.get(v)
+        for key in keys:
+            if added is None:  # nothing adds it back: the delete fires as it is
+                effects.add((key, v, 1))
+            else:
+                effects.update((tuple(sorted(c.items())), v, 1)
+                               for c in _unless_added([dict(a) for a in added], dict(key)))
     # an unconditional effect that sets what the precondition already requires changes nothing
-    kept = sorted(e for e in effects if e[0] or pre.get(e[1]) != e[2])
+    kept = sorted([e for e in effects if e[0] or pre.get(e[1]) != e[2]])
     if not kept:
         return None
     affected = {v for _, v, _ in kept}
-    prevail = sorted((v, val) for v, val in pre.items() if v not in affected)
-    lines = ["begin_operator", action["name"], str(len(prevail)), *(f"{v} {val}" for v, val in prevail),
+    prevail = sorted([(v, val) for v, val in pre.items() if v not in affected])
+    lines = ["begin_operator", action["name"], str(len(prevail)), *[f"{v} {val}" for v, val in prevail],
              str(len(kept))]
     for cond, v, post in kept:
-        shown = "".join(f"{cv} {cval} " for cv, cval in cond)
+        shown = "".join([f"{cv} {cval} " for cv, cval in cond])
         lines.append(f"{len(cond)} {shown}{v} {pre.get(v, -1)} {post}")
     lines += ["1", "end_operator"]
     return lines

@@ -60,6 +60,7 @@ def main() -> None:
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # for fd_components (stdlib only), see _search
 
     signal.signal(signal.SIGXCPU, _out_of_time)
+    arguments = options.get_arg_parser()  # the translator's own parser of its arguments, built once
     reply = sys.stdout
     for line in sys.stdin:
         request = json.loads(line)
@@ -73,7 +74,9 @@ def main() -> None:
         resource.setrlimit(resource.RLIMIT_CPU, (soft, resource.RLIM_INFINITY))
         with contextlib.redirect_stdout(printed), contextlib.redirect_stderr(printed):
             try:
-                options.set_options([request["domain"], request["problem"], "--sas-file", request["sas"]])
+                # (what options.set_options does, without building its argparse parser per request)
+                options.options = arguments.parse_args([request["domain"], request["problem"], "--sas-file",
+                                                        request["sas"]])
                 if request.get("grounder", "grail") == "grail":
                     _translate(request["domain"], request["problem"], request["sas"])
                 else:
