@@ -38,8 +38,12 @@ $(RUN_STAMP): pyproject.toml | $(PY)
 	$(call install,-e .)
 	touch $@
 
+# The suite imports most of what the test extras install, from two test processes and their servers at
+# once: each would compile the same fresh modules side by side. Compiled here once, on both cores.
 $(TEST_STAMP): pyproject.toml | $(PY)
 	$(call install,-e '.[$(TEST_EXTRAS)]')
+	$(PY) -m compileall -q -j 0 $$($(PY) -c "import sysconfig; print(sysconfig.get_paths()['purelib'])") grail \
+	  > /dev/null 2>&1 || true  # (a few files in some packages are not Python 3: they stay as they are)
 	touch $@ $(RUN_STAMP)
 
 run: $(RUN_STAMP) ## the whole pipeline, offline, on the embedded defaults

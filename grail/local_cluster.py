@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import queue
 import secrets
 import shutil
 import signal
@@ -16,10 +17,11 @@ import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import urllib.request
 from pathlib import Path
-from typing import Callable, Iterator
+from typing import IO, Callable, Iterator
 
 VENV_BIN = Path(sys.executable).parent
 
@@ -144,6 +146,32 @@ def mlflow_server(folder: Path) -> Iterator[str]:
         log.close()
 
 
+# The driver behind RayCluster.alive_nodes: it connects once (retrying while the head's GCS starts) and
+# answers each line on its stdin with "alive <number of alive nodes>"; it ends when its stdin closes.
+_PROBE = """
+import sys, time
+import ray
+while True:
+    try:
+        ray.init(address=sys.argv[1], logging_level="ERROR", log_to_driver=False)
+        break
+    except Exception:  # the head is not up yet
+        time.sleep(0.3)
+for _ in sys.stdin:
+    try:
+        print("alive", sum(node["Alive"] for node in ray.nodes()), flush=True)
+    except Exception:  # the GCS did not answer this time
+        print("alive -1", flush=True)
+"""
+
+
+def _lines_into(stream: IO[str], lines: queue.SimpleQueue) -> None:
+    """Every line of ``stream`` into ``lines``, then "" at its end."""
+    for line in stream:
+        lines.put(line)
+    lines.put("")
+
+
 RAY_NODE_IP = "127.0.0.2"  # loopback; Ray replaces 127.0.0.1 by the machine's own address, not this one
 
 
@@ -164,10 +192,12 @@ class RayCluster:
         self.node_env = service_env(**node_env, **self.env)
         self.cpus = cpus
         self.nodes: list[subprocess.Popen] = []
+        self._probe: subprocess.Popen | None = None
+        self._answers: queue.SimpleQueue[str] = queue.SimpleQueue()
         self._start(["--head", f"--port={self.port}", "--include-dashboard=false", f"--temp-dir={self.temp}"])
         for _ in range(workers):
             self._start([f"--address={self.address}"])
-        wait_until(lambda: self.alive_nodes() == 1 + workers, 120, "Ray cluster")
+        self._wait_for_nodes(1 + workers, "Ray cluster")
 
     def _start(self, args: list[str]) -> None:
         log = open(self.temp / f"node{len(self.nodes)}.log", "w")
@@ -177,18 +207,49 @@ class RayCluster:
             start_new_session=True))
 
     def alive_nodes(self) -> int:
-        """Alive nodes as the head's GCS sees them (asked from a fresh process, as ``ray status`` would)."""
-        code = (f"import ray; ray.init(address={self.address!r}, logging_level='ERROR', log_to_driver=False); "
-                "print(sum(n['Alive'] for n in ray.nodes()))")
-        out = subprocess.run([sys.executable, "-c", code], env=self.node_env, capture_output=True, text=True,
-                             timeout=120)
-        return int(out.stdout.strip().splitlines()[-1]) if out.returncode == 0 and out.stdout.strip() else -1
+        """Alive nodes as the head's GCS sees them, asked of a driver process that stays connected
+        while :meth:`_wait_for_nodes` asks again and again (a fresh ``import ray`` and connection per
+        question cost ~2.5 s of CPU each); -1 when it gives no answer within 120 s."""
+        if self._probe is None or self._probe.poll() is not None:
+            self._probe = subprocess.Popen([sys.executable, "-c", _PROBE, self.address], env=self.node_env,
+                                           stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                                           text=True, start_new_session=True)
+            self._answers = queue.SimpleQueue()
+            threading.Thread(target=_lines_into, args=(self._probe.stdout, self._answers), daemon=True).start()
+        assert self._probe.stdin is not None
+        try:
+            self._probe.stdin.write("\n")
+            self._probe.stdin.flush()
+        except OSError:  # it died: the next question starts another
+            return -1
+        deadline = time.monotonic() + 120
+        while (left := deadline - time.monotonic()) > 0:
+            try:
+                line = self._answers.get(timeout=left)
+            except queue.Empty:
+                break
+            if not line:  # it died
+                return -1
+            if line.startswith("alive "):  # (anything else Ray printed is skipped)
+                return int(line.split()[1])
+        stop_group(self._probe, grace_s=2)
+        return -1
+
+    def _wait_for_nodes(self, count: int, what: str) -> None:
+        """Until the head counts ``count`` alive nodes; then the asking driver disconnects, so that no
+        driver but the tests' own is connected while they run."""
+        try:
+            wait_until(lambda: self.alive_nodes() == count, 120, what)
+        finally:
+            if self._probe is not None:
+                stop_group(self._probe, grace_s=2)
+                self._probe = None
 
     def add_worker(self) -> None:
         """Start one more worker node (e.g. in place of a killed one) and wait until the head counts it."""
         self._start([f"--address={self.address}"])
         alive = sum(node.poll() is None for node in self.nodes)
-        wait_until(lambda: self.alive_nodes() == alive, 120, "Ray worker node")
+        self._wait_for_nodes(alive, "Ray worker node")
 
     def worker_tasks(self) -> list[int]:
         """Pids of the processes on the last worker node that run a task now (Ray titles them
