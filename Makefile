@@ -38,11 +38,15 @@ $(RUN_STAMP): pyproject.toml | $(PY)
 	$(call install,-e .)
 	touch $@
 
-# The suite imports most of what the test extras install, from two test processes and their servers at
-# once: each would compile the same fresh modules side by side. Compiled here once, on both cores.
+# The suite imports much of what the test extras install, from two test processes and their servers at
+# once: each would compile the same fresh modules side by side (a fresh clone's tests: 827 s, 705 s with
+# this). Compiled here once, on both cores; left to compile when imported, if ever: packages' own tests,
+# transformers' per-model modules, sympy, pip, setuptools, pybullet_envs.
+NOT_PRECOMPILED := '/tests?/|/site-packages/(transformers/models|sympy|pip|setuptools|pybullet_envs)/'
 $(TEST_STAMP): pyproject.toml | $(PY)
 	$(call install,-e '.[$(TEST_EXTRAS)]')
-	$(PY) -m compileall -q -j 0 $$($(PY) -c "import sysconfig; print(sysconfig.get_paths()['purelib'])") grail \
+	$(PY) -m compileall -q -j 0 -x $(NOT_PRECOMPILED) \
+	  $$($(PY) -c "import sysconfig; print(sysconfig.get_paths()['purelib'])") grail \
 	  > /dev/null 2>&1 || true  # (a few files in some packages are not Python 3: they stay as they are)
 	touch $@ $(RUN_STAMP)
 
