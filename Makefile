@@ -39,9 +39,9 @@ $(RUN_STAMP): pyproject.toml | $(PY)
 	touch $@
 
 # The suite imports much of what the test extras install, from two test processes and their servers at
-# once: each would compile the same fresh modules side by side (a fresh clone's tests: 827 s, 705 s with
-# this). Compiled here once, on both cores; left to compile when imported, if ever: packages' own tests,
-# transformers' per-model modules, sympy, pip, setuptools, pybullet_envs.
+# once: each would compile the same fresh modules side by side (a fresh clone's tests, in one hour: 827 s
+# without this, 667 s with it). Compiled here once, on both cores; left to compile when imported, if ever:
+# packages' own tests, transformers' per-model modules, sympy, pip, setuptools, pybullet_envs.
 NOT_PRECOMPILED := '/tests?/|/site-packages/(transformers/models|sympy|pip|setuptools|pybullet_envs)/'
 $(TEST_STAMP): pyproject.toml | $(PY)
 	$(call install,-e '.[$(TEST_EXTRAS)]')
