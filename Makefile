@@ -40,12 +40,19 @@ $(RUN_STAMP): pyproject.toml | $(PY)
 
 # The suite imports much of what the test extras install, from two test processes and their servers at
 # once: each would compile the same fresh modules side by side (a fresh clone's tests, in one hour: 827 s
-# without this, 667 s with it). Compiled here once, on both cores; left to compile when imported, if ever:
-# packages' own tests, transformers' per-model modules, sympy, pip, setuptools, pybullet_envs.
-NOT_PRECOMPILED := '/tests?/|/site-packages/(transformers/models|sympy|pip|setuptools|pybullet_envs)/'
+# without this, 667 s with it). Compiled here once, on both cores (tests/precompile.py); left to compile
+# when imported, if ever:
+# packages' own tests, and what a whole suite imported less than 2% of (watched with inotify, 2026-12-20):
+# transformers' per-model modules, sympy, pip, setuptools, pybullet_envs, litellm's proxy server, torch's
+# compiler and test helpers, the Databricks SDK, Ray's libraries (RLlib, Data, Train, Tune, LLM), openai's
+# resources, mosek, networkx, botocore, fontTools: 221 of 300 MB of source (with the split, 55 -> 31 s).
+NOT_PRECOMPILED_PACKAGES := transformers/models|sympy|pip|setuptools|pybullet_envs|litellm/proxy|torch/(_inductor|testing)
+NOT_PRECOMPILED_PACKAGES := $(NOT_PRECOMPILED_PACKAGES)|databricks|ray/(rllib|data|train|tune|llm)|openai/resources|mosek
+NOT_PRECOMPILED_PACKAGES := $(NOT_PRECOMPILED_PACKAGES)|networkx|botocore|fontTools
+NOT_PRECOMPILED := '/tests?/|/site-packages/($(NOT_PRECOMPILED_PACKAGES))/'
 $(TEST_STAMP): pyproject.toml | $(PY)
 	$(call install,-e '.[$(TEST_EXTRAS)]')
-	$(PY) -m compileall -q -j 0 -x $(NOT_PRECOMPILED) \
+	$(PY) tests/precompile.py -x $(NOT_PRECOMPILED) \
 	  $$($(PY) -c "import sysconfig; print(sysconfig.get_paths()['purelib'])") grail \
 	  > /dev/null 2>&1 || true  # (a few files in some packages are not Python 3: they stay as they are)
 	touch $@ $(RUN_STAMP)
