@@ -12,7 +12,8 @@ child Pythons (its MLflow and figure processes) through the server too, as under
 
 What differs from a fresh interpreter is what differs under ``grail-server`` (:mod:`grail.server`),
 and these tests do not mind. This server imports litellm too (most runs of the suite ask the
-offline responder, through litellm): of the modules that read the environment on import, only
+offline responder, through litellm), and what litellm imports on its first request
+(:func:`first_request_modules`): of the modules that read the environment on import, only
 litellm's ``LITELLM_LOCAL_MODEL_COST_MAP`` matters, and every command of the suite sets it to
 ``True``, as the server's own environment does; the tests about what a run imports, or which children it
 starts, start their interpreters themselves (test_llm, test_figures_worker, test_tracking);
@@ -153,6 +154,50 @@ def _text(outputs: dict[int, bytes], fd: int) -> str:
     return outputs.get(fd, b"").decode().replace("\r\n", "\n").replace("\r", "\n")  # as text=True reads it
 
 
+# --- the server ----------------------------------------------------------------------------------------------
+
+# A request the offline responder answers (its candidate skill): the warm-up of the first request below.
+FIRST_PROMPT = ("Row 1, Time 0.0 s: Given:\n1) x body axis linear velocity: 0.5 m/s\n"
+                "2) Give only a short (1-3 word) phrase that describes the action of the robot.")
+
+
+def first_request_modules() -> list[str]:
+    """The modules litellm imports on its first request, not when it is imported (about 30 of its own and
+    tiktoken's: ~0.4 s of CPU in every run forked from here that asks the LLM), named by a forked child
+    that makes one offline request. The child's threads and litellm's state end with it; only the names
+    come back, for this process to import."""
+    import litellm
+
+    from grail.offline.provider import register
+    from grail.offline.settings import DEFAULT_MODEL
+
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: one request, the names of what it imported, gone
+        os.close(read)
+        try:
+            register()
+            before = set(sys.modules)
+            litellm.completion(model=DEFAULT_MODEL, messages=[{"role": "user", "content": FIRST_PROMPT}])
+            with os.fdopen(write, "w") as pipe:
+                pipe.write(" ".join(sorted(set(sys.modules) - before)))
+        except Exception as exc:  # noqa: BLE001  # the runs still work, each importing these itself
+            print(f"warm_python: the first offline request failed, its modules are not preloaded: {exc}",
+                  file=sys.stderr)
+        finally:
+            os._exit(0)
+    os.close(write)
+    with os.fdopen(read) as pipe:
+        names = pipe.read().split()
+    os.waitpid(pid, 0)
+    return names
+
+
 if __name__ == "__main__":
+    import importlib
+
     sys.path[0] = str(Path(__file__).resolve().parents[1])  # the repository (not tests/), as ``python -m`` there
-    serve(sys.argv[1], watch_stdin=True, idle_s=None, preload=(*PRELOAD, "litellm"))  # most test runs ask the LLM
+    preload = (*PRELOAD, "litellm")  # most test runs ask the LLM
+    for name in preload:
+        importlib.import_module(name)
+    serve(sys.argv[1], watch_stdin=True, idle_s=None, preload=(*preload, *first_request_modules()))
