@@ -265,8 +265,13 @@ def paths_grid_figure(mazes: Sequence[Maze], plans_cells: Sequence[Sequence[Cell
     """Fig. 6D: the N mazes side by side, each with its plan's path through the cell centres.
 
     ``plans_cells`` holds one cell sequence per maze (empty for a maze without a plan: only the
-    maze is drawn).
+    maze is drawn). Every maze is drawn in one set of axes, each at its own offset, with one image,
+    one collection of grid lines and one of frames: 25 axes of their own made this figure most of a
+    run's figure work (0.83 s of CPU, against 0.2 s drawn this way).
     """
+    import numpy as np
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import ListedColormap
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch
 
@@ -278,19 +283,51 @@ def paths_grid_figure(mazes: Sequence[Maze], plans_cells: Sequence[Sequence[Cell
         raise ConfigError(f"ncols={ncols!r}: must be >= 1")
     ncols = max(1, min(ncols, len(mazes)))
     nrows = max(1, math.ceil(len(mazes) / ncols))
+    rows, cols = max(m.rows for m in mazes), max(m.cols for m in mazes)
+    gap, title = max(1, cols // 8), max(1, rows // 8)  # whole cells between mazes, and above each for its title
+    slot_w, slot_h = cols + gap, rows + gap + title
+    # one image of every maze: 0 open, 1 blocked, NaN (not drawn) between them; cell (r, c) of maze i
+    # is the unit square centred on (left_i + c, top_i - r), as draw_maze puts it at its own origin
+    grid = np.full((nrows * slot_h, ncols * slot_w), np.nan)
+    grid_lines, frames, starts, goals, plan_x, plan_y = [], [], [], [], [], []
     fig = Figure(figsize=(2.3 * ncols, 2.4 * nrows))
-    axes = fig.subplots(nrows, ncols, squeeze=False)
-    for index, ax in enumerate(axes.flat):
-        if index >= len(mazes):
-            ax.set_axis_off()
-            continue
-        draw_maze(ax, mazes[index])
+    ax = fig.subplots()
+    for index, maze in enumerate(mazes):
+        row, col = divmod(index, ncols)
+        left, top = col * slot_w, -(row * slot_h + title)  # the centre of the maze's cell (0, 0)
+        top_row, left_col = row * slot_h + title, col * slot_w  # where that cell is in the image
+        for r in range(maze.rows):
+            for c in range(maze.cols):
+                grid[top_row + r, left_col + c] = 1.0 if (r, c) in maze.blocked else 0.0
+        x0, x1, y0, y1 = left - 0.5, left + maze.cols - 0.5, top - maze.rows + 0.5, top + 0.5
+        grid_lines += [[(x, y0), (x, y1)] for x in np.arange(x0 + 1, x1)]
+        grid_lines += [[(x0, y), (x1, y)] for y in np.arange(y0 + 1, y1)]
+        frames += [[(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)]]
+        starts.append((left + maze.start[1], top - maze.start[0]))
+        goals.append((left + maze.goal[1], top - maze.goal[0]))
         cells = list(plans_cells[index])
-        if cells:
-            xs, ys = zip(*(cell_center(cell) for cell in cells))
-            ax.plot(xs, ys, color="tab:red", lw=1.2, label="plan (cell centres)")
-        ax.set_title(f"maze {index + 1}" + ("" if cells else " (no plan)"), fontsize=8)
-    handles, labels = axes.flat[0].get_legend_handles_labels()
+        for cell in cells:
+            plan_x.append(left + cell[1])
+            plan_y.append(top - cell[0])
+        plan_x.append(np.nan)  # one line for every plan, broken between mazes
+        plan_y.append(np.nan)
+        ax.text((x0 + x1) / 2, y1 + 0.25, f"maze {index + 1}" + ("" if cells else " (no plan)"), fontsize=8,
+                ha="center", va="bottom")
+    height, width = grid.shape
+    cmap = ListedColormap(["white", "#333333"]).with_extremes(bad=(0, 0, 0, 0))
+    ax.imshow(np.ma.masked_invalid(grid), cmap=cmap, vmin=0, vmax=1, interpolation="nearest",
+              extent=(-0.5, width - 0.5, -(height - 0.5), 0.5), origin="upper")
+    ax.add_collection(LineCollection(grid_lines, colors="#bbbbbb", linewidths=0.5))
+    ax.add_collection(LineCollection(frames, colors="black", linewidths=0.8))
+    ax.plot(*zip(*starts), "s", color="tab:green", ms=8, ls="none", label="start")
+    ax.plot(*zip(*goals), "*", color="tab:blue", ms=12, ls="none", label="goal")
+    if any(plans_cells):
+        ax.plot(plan_x, plan_y, color="tab:red", lw=1.2, label="plan (cell centres)")
+    ax.set_xlim(-0.5 - gap / 2, ncols * slot_w - gap / 2 - 0.5)
+    ax.set_ylim(-(nrows * slot_h) + gap / 2 + 0.5, 0.5)
+    ax.set_aspect("equal")
+    ax.set_axis_off()
+    handles, labels = ax.get_legend_handles_labels()
     handles += [Patch(facecolor="#333333", label="blocked cell")]
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, frameon=False)
     return save_figure(fig, path, rect=(0, 0.06, 1, 1))
