@@ -212,29 +212,35 @@ def test_plans_are_replayed_as_they_come_in_each_against_its_own_problem(planner
             assert check == validate_plan(DOMAIN_TEXT, problem, result.plan) and check.valid
 
 
+def far_grid(side: int = 30) -> tuple[str, str]:
+    """(domain, problem) texts of a side x side grid to cross from corner to corner: it translates in a
+    blink, but A* with h^2 (``astar(hm(m=2))``) takes it many CPU seconds, however fast the grounder gets
+    (an empty 99x99 maze under the default search came within a 1 s limit once the grounder was faster)."""
+    cells = [(r, c) for r in range(side) for c in range(side)]
+    adjacent = " ".join(f"(adj c{r}_{c} c{r + dr}_{c + dc})" for r, c in cells
+                        for dr, dc in ((0, 1), (1, 0), (0, -1), (-1, 0)) if (r + dr, c + dc) in set(cells))
+    domain = ("(define (domain grid) (:requirements :strips) (:predicates (at ?c) (adj ?a ?b))"
+              " (:action move :parameters (?a ?b) :precondition (and (at ?a) (adj ?a ?b))"
+              " :effect (and (at ?b) (not (at ?a)))))")
+    problem = (f"(define (problem far) (:domain grid) (:objects {' '.join(f'c{r}_{c}' for r, c in cells)})"
+               f" (:init (at c0_0) {adjacent}) (:goal (at c{side - 1}_{side - 1})))")
+    return domain, problem
+
+
 def test_tiny_time_limit_on_a_large_problem_is_a_timeout_not_an_exception() -> None:
-    maze = Maze(99, 99, frozenset(), (0, 0), (98, 98), "up")
-    result = FastDownward(time_limit_s=1).solve(DOMAIN_TEXT, problem_text(maze))
+    result = FastDownward(time_limit_s=1, search="astar(hm(m=2))").solve(*far_grid())
     assert result.status == "timeout"
-    assert "time limit" in result.error_text
+    assert "hit its time limit" in result.error_text  # the CPU-time limit, not the wall-clock backstop
 
 
 def test_a_search_past_its_cpu_time_limit_is_stopped_and_reported_as_a_timeout(tmp_path: Path) -> None:
-    # A 30x30 grid translates in a blink, but A* with h^2 takes it many CPU seconds: the operating
-    # system's limit, set on the running search binary, must end it at one.
+    # The operating system's limit, set on the running search binary, must end it at one CPU second.
     from grail.pddl import fd_components
     from grail.pddl.fast_downward import _bin_folder, _result
 
-    cells = [(r, c) for r in range(30) for c in range(30)]
-    adjacent = " ".join(f"(adj c{r}_{c} c{r + dr}_{c + dc})" for r, c in cells
-                        for dr, dc in ((0, 1), (1, 0), (0, -1), (-1, 0)) if (r + dr, c + dc) in set(cells))
-    (tmp_path / "domain.pddl").write_text(
-        "(define (domain grid) (:requirements :strips) (:predicates (at ?c) (adj ?a ?b))"
-        " (:action move :parameters (?a ?b) :precondition (and (at ?a) (adj ?a ?b))"
-        " :effect (and (at ?b) (not (at ?a)))))")
-    (tmp_path / "problem.pddl").write_text(
-        f"(define (problem far) (:domain grid) (:objects {' '.join(f'c{r}_{c}' for r, c in cells)})"
-        f" (:init (at c0_0) {adjacent}) (:goal (at c29_29)))")
+    domain, problem = far_grid()
+    (tmp_path / "domain.pddl").write_text(domain)
+    (tmp_path / "problem.pddl").write_text(problem)
     pool = fd_components.translator_pool(_bin_folder(), 2048)
     translated, _ = pool.translate(tmp_path / "domain.pddl", tmp_path / "problem.pddl", tmp_path / "output.sas",
                                    60, 120, "grail")
@@ -253,8 +259,7 @@ class _ImpatientFastDownward(FastDownward):
 
 
 def test_wall_clock_backstop_kills_the_planner_and_reports_a_timeout() -> None:
-    maze = Maze(99, 99, frozenset(), (0, 0), (98, 98), "up")
-    result = _ImpatientFastDownward(time_limit_s=20).solve(DOMAIN_TEXT, problem_text(maze))
+    result = _ImpatientFastDownward(time_limit_s=20, search="astar(hm(m=2))").solve(*far_grid())
     assert result.status == "timeout" and "backstop" in result.error_text
 
 
