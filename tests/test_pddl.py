@@ -430,6 +430,9 @@ def test_successors_lists_the_applicable_groundings_and_their_states() -> None:
     # replay gives the same states step by step, initial state first
     states = replay(domain, problem, [step, "(turnleft)"])
     assert len(states) == 3 and states[1] == state and "(facing left)" in states[2]
+    robot = replay(domain, problem, [step, "(turnleft)"], predicate="AT")  # only the robot's cell, each step
+    assert robot == [frozenset(a for a in full if a.startswith("(at ")) for full in states]
+    assert robot[1] == {"(at cell0102)"}
     with pytest.raises(PlanningError, match=r"step 1 \(move cell0202 cell0203 right\)"):
         replay(domain, problem, ["(move cell0202 cell0203 right)"])
 

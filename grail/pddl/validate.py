@@ -119,23 +119,31 @@ def successors(domain: str | Domain, problem: str | Problem, action_name: str) -
     return found
 
 
-def replay(domain: str | Domain, problem: str | Problem, plan: Sequence[str]) -> list[frozenset[str]]:
-    """The states a plan passes through (initial state first, one per step), as atom strings.
+def replay(domain: str | Domain, problem: str | Problem, plan: Sequence[str],
+           predicate: str | None = None) -> list[frozenset[str]]:
+    """The states a plan passes through (initial state first, one per step), as atom strings;
+    with ``predicate``, only that predicate's atoms of each state.
 
     For callers that need more than a verdict, e.g. the cell sequence of a plan for a figure,
-    read from its ``(at ...)`` atoms without knowing the domain's action signatures. A step
+    read from its ``(at ...)`` atoms without knowing the domain's action signatures (``predicate="at"``
+    leaves out the hundreds of static atoms a maze's state holds: most of the replay's cost). A step
     that does not apply raises PlanningError naming it and why (see :func:`validate_plan` for
     a report instead of an exception).
     """
     world = _world_of(domain, problem)
+    kept = str.lower(predicate) if predicate is not None else None
+
+    def text(state: frozenset[Atom]) -> frozenset[str]:
+        return _state_text(state if kept is None else frozenset(atom for atom in state if atom[0] == kept))
+
     state = world.initial_state()
-    states = [_state_text(state)]
+    states = [text(state)]
     for number, step in enumerate(plan_steps(plan), start=1):
         checked = world.check_step(step, state)
         if isinstance(checked, str):
             raise PlanningError(f"step {number} {step}: {checked}")
         state = world.apply(*checked, state)
-        states.append(_state_text(state))
+        states.append(text(state))
     return states
 
 

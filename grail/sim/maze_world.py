@@ -32,7 +32,7 @@ from pddl.core import Domain
 
 from grail.report.figures import save_figure
 from grail.errors import ConfigError, InputError
-from grail.tasks.grid import DIRECTIONS, Cell, cell_name, cells_visited
+from grail.tasks.grid import DIRECTIONS, ROBOT_AT, Cell, cell_name, cells_visited
 from grail.tasks.maze import Maze, cell_center, draw_maze, to_problem_pddl
 from grail.pddl.validate import declared_constants, parse_domain_text, plan_steps, replay, successors
 from grail.sim.pybullet_sim import PyBulletWorld
@@ -452,7 +452,8 @@ def agreement(table: pd.DataFrame) -> dict[str, float]:
 def plan_cells(domain_text: str, maze: Maze, plan: Sequence[str]) -> list[Cell]:
     """The cells a plan passes through, start first, by replaying it with the plan validator."""
     domain = parse_domain_text(domain_text)
-    return cells_visited(replay(domain, _maze_problem(domain, domain_text, maze, "plan_cells"), plan))
+    problem = _maze_problem(domain, domain_text, maze, "plan_cells")
+    return cells_visited(replay(domain, problem, plan, predicate=ROBOT_AT))
 
 
 # -- figures ----------------------------------------------------------------------------------

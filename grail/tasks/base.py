@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from grail.pddl.validate import declared_constants, parse_domain_text, replay
-from grail.tasks.grid import Cell, cells_visited
+from grail.tasks.grid import ROBOT_AT, Cell, cells_visited
 
 
 class TaskFamily(ABC):
@@ -80,4 +80,4 @@ class TaskFamily(ABC):
 
     def plan_cells(self, domain_text: str, problem_text: str, plan: Sequence[str]) -> list[Cell]:
         """The cells a plan passes through, by replaying it with the independent validator."""
-        return cells_visited(replay(parse_domain_text(domain_text), problem_text, plan))
+        return cells_visited(replay(parse_domain_text(domain_text), problem_text, plan, predicate=ROBOT_AT))

@@ -161,16 +161,21 @@ def grid_problem(name: str, domain_name: str, rows: int, cols: int, cell_facts: 
     return "\n".join(lines)
 
 
+ROBOT_AT = "at"  # the robot's cell, ``(at cellRRCC)``: the one predicate the grid vocabulary guarantees
+
+
 def cells_visited(states: Iterable[frozenset[str]]) -> list[Cell]:
-    """The cells a replayed plan passes through, start first, read from each state's ``(at ...)`` atom.
+    """The cells a replayed plan passes through, start first, read from each state's ``(at ...)`` atom
+    (a replay may keep only those: ``replay(..., predicate=ROBOT_AT)``).
 
     ``at`` is the one predicate the grid vocabulary guarantees, so this works for any domain in
     that vocabulary whatever its action signatures. A state with no or several robot cells raises
     PlanningError.
     """
     cells: list[Cell] = []
+    prefix = f"({ROBOT_AT} "
     for number, state in enumerate(states):
-        at = [atom[4:-1] for atom in state if atom.startswith("(at ")]
+        at = [atom[len(prefix):-1] for atom in state if atom.startswith(prefix)]
         if len(at) != 1:
             raise PlanningError(f"after step {number} the robot is in {len(at)} cells, not one (check the domain's move)")
         cell = parse_cell_name(at[0])
