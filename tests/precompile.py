@@ -2,8 +2,8 @@
 
 uv installs no .pyc files, and the suite's two test processes and their servers would otherwise compile
 the same fresh modules side by side. ``compileall -j`` keeps its parent busy handing out one file at a
-time (47 s here, on 1.3 of 2 cores); one plain ``compileall`` per core, each over its share of the
-folders and files (balanced by source size), took 31 s for the same 17,000 files.
+time (44-45 s here, on 1.3 of 2 cores); one plain ``compileall`` per core, each over its share of the
+folders and files (balanced by source size), took 29 s for the same 17,000 files, back to back.
 
 Usage: ``python tests/precompile.py -x REGEX PATH...`` (REGEX: what not to compile, as compileall's ``-x``;
 a PATH that is a folder is split into its entries). The exit status is the worst of the compilers'.

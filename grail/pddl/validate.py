@@ -131,7 +131,7 @@ def replay(domain: str | Domain, problem: str | Problem, plan: Sequence[str],
     a report instead of an exception).
     """
     world = _world_of(domain, problem)
-    kept = str.lower(predicate) if predicate is not None else None
+    kept = predicate.lower() if predicate is not None else None
 
     def text(state: frozenset[Atom]) -> frozenset[str]:
         return _state_text(state if kept is None else frozenset(atom for atom in state if atom[0] == kept))

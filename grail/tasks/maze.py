@@ -267,7 +267,7 @@ def paths_grid_figure(mazes: Sequence[Maze], plans_cells: Sequence[Sequence[Cell
     ``plans_cells`` holds one cell sequence per maze (empty for a maze without a plan: only the
     maze is drawn). Every maze is drawn in one set of axes, each at its own offset, with one image,
     one collection of grid lines and one of frames: 25 axes of their own made this figure most of a
-    run's figure work (0.83 s of CPU, against 0.2 s drawn this way).
+    run's figure work (0.83 s of CPU, against 0.3 s drawn this way).
     """
     import numpy as np
     from matplotlib.collections import LineCollection
