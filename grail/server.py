@@ -182,10 +182,21 @@ class _Server:
                 pass
 
     def _accept(self) -> bool:
-        """Answer one request: fork its command (True), or answer a control request or a refusal."""
+        """Answer one request: fork its command (True), or answer a control request or a refusal.
+
+        A caller killed at any moment costs the server nothing: one gone before its request was whole
+        is dropped, and a command whose caller is gone before its pid could be sent runs (and is reaped)
+        as if the caller had gone just after (see :meth:`loop`: a bound command is killed)."""
         connection, _ = self.listener.accept()
-        message, fds, _, _ = socket.recv_fds(connection, MAX_MESSAGE, 3)
-        request = json.loads(message)
+        fds: list[int] = []
+        try:
+            message, fds, _, _ = socket.recv_fds(connection, MAX_MESSAGE, 3)
+            request = json.loads(message)
+        except (OSError, ValueError):  # nothing, or not all of it: the caller went away
+            for fd in fds:
+                os.close(fd)
+            connection.close()
+            return False
         refusal = self._refusal(request)
         if refusal is not None or "command" not in request:
             for fd in fds:
@@ -215,8 +226,13 @@ class _Server:
             self.children_served += 1
         else:
             self.served += 1
-        connection.sendall(json.dumps({"pid": pid}).encode())
         self.children[pid] = connection
+        try:
+            connection.sendall(json.dumps({"pid": pid}).encode())
+        except OSError:  # the caller went away meanwhile
+            if request["command"].get("bound"):
+                signal_process(pid, signal.SIGKILL)
+            return True
         self.watched[connection] = pid
         if request["command"].get("bound"):
             self.bound.add(pid)

@@ -115,6 +115,34 @@ def test_a_served_command_and_its_figure_process_write_with_the_callers_umask(se
     assert written == {"symbols.json": 0o640, "fig3a_trajectory.png": 0o640}  # 666 under 027 (the server's: 022)
 
 
+def test_a_caller_gone_before_its_answer_leaves_the_server_serving(server: dict[str, str],
+                                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    """A caller killed while it connects (nothing sent) or just after its request (its answer has nowhere
+    to go: the server once died of that, a run killed as it asked for its MLflow process) costs the
+    server nothing: the next command still runs in it."""
+    import json
+    import socket
+
+    from grail.server_client import socket_path
+
+    monkeypatch.setenv("XDG_RUNTIME_DIR", server["XDG_RUNTIME_DIR"])
+    path = str(socket_path())
+    with socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET) as silent:
+        silent.connect(path)  # and gone without a word
+    before = _served(server)
+    request = {"command": {"code": "pass", "args": [], "cwd": str(REPO), "env": server}}
+    stdio = [os.open(os.devnull, os.O_RDWR) for _ in range(3)]
+    with socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET) as hasty:
+        hasty.connect(path)
+        socket.send_fds(hasty, [json.dumps(request).encode()], stdio)
+    for fd in stdio:
+        os.close(fd)  # gone before the server forked the command and answered with its pid
+    assert _served(server) == before + 1  # forked all the same, and the server answers
+    done = _run(*BAD, env=server)
+    assert done.returncode == 2 and done.stderr.startswith("grail: error: transform.k=-1")
+    assert _served(server) == before + 2
+
+
 def test_another_sys_path_runs_in_a_fresh_python(server: dict[str, str], tmp_path: Path) -> None:
     before = _served(server)
     other = _run(*BAD, env={**server, "PYTHONPATH": str(tmp_path)}, cwd=tmp_path)
