@@ -45,7 +45,7 @@ $(RUN_STAMP): pyproject.toml | $(PY)
 # packages' own tests, and what a whole suite imported less than 2% of (watched with inotify, 2026-12-20):
 # transformers' per-model modules, sympy, pip, setuptools, pybullet_envs, litellm's proxy server, torch's
 # compiler and test helpers, the Databricks SDK, Ray's libraries (RLlib, Data, Train, Tune, LLM), openai's
-# resources, mosek, networkx, botocore, fontTools: 221 of 300 MB of source (with the split, 55 -> 31 s).
+# resources, mosek, networkx, botocore, fontTools: 221 of 300 MB of source (44-45 s -> 29 s with the split, back to back).
 NOT_PRECOMPILED_PACKAGES := transformers/models|sympy|pip|setuptools|pybullet_envs|litellm/proxy|torch/(_inductor|testing)
 NOT_PRECOMPILED_PACKAGES := $(NOT_PRECOMPILED_PACKAGES)|databricks|ray/(rllib|data|train|tune|llm)|openai/resources|mosek
 NOT_PRECOMPILED_PACKAGES := $(NOT_PRECOMPILED_PACKAGES)|networkx|botocore|fontTools

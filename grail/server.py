@@ -227,14 +227,15 @@ class _Server:
         else:
             self.served += 1
         self.children[pid] = connection
+        bound = bool(request["command"].get("bound"))
         try:
             connection.sendall(json.dumps({"pid": pid}).encode())
         except OSError:  # the caller went away meanwhile
-            if request["command"].get("bound"):
+            if bound:
                 signal_process(pid, signal.SIGKILL)
             return True
         self.watched[connection] = pid
-        if request["command"].get("bound"):
+        if bound:
             self.bound.add(pid)
         return True
 

@@ -241,6 +241,12 @@ def cell_center(cell: Cell, cell_size_m: float = 1.0) -> tuple[float, float]:
     return (cell[1] * cell_size_m, -cell[0] * cell_size_m)
 
 
+# How a maze looks in every figure of one (Fig. 6C's driven path, Fig. 6D's grid of mazes).
+BLOCKED_COLOR, GRID_COLOR = "#333333", "#bbbbbb"
+START_STYLE = {"marker": "s", "color": "tab:green", "ms": 8, "ls": "none", "label": "start"}
+GOAL_STYLE = {"marker": "*", "color": "tab:blue", "ms": 12, "ls": "none", "label": "goal"}
+
+
 def draw_maze(ax, maze: Maze, cell_size_m: float = 1.0) -> None:
     """The grid in world coordinates (row 0 at the top), blocked cells dark, start and goal marked."""
     from matplotlib.colors import ListedColormap
@@ -248,12 +254,12 @@ def draw_maze(ax, maze: Maze, cell_size_m: float = 1.0) -> None:
     grid = [[1 if (r, c) in maze.blocked else 0 for c in range(maze.cols)] for r in range(maze.rows)]
     half = cell_size_m / 2
     extent = (-half, (maze.cols - 0.5) * cell_size_m, -(maze.rows - 0.5) * cell_size_m, half)
-    ax.imshow(grid, cmap=ListedColormap(["white", "#333333"]), vmin=0, vmax=1, extent=extent, origin="upper")
+    ax.imshow(grid, cmap=ListedColormap(["white", BLOCKED_COLOR]), vmin=0, vmax=1, extent=extent, origin="upper")
     # the grid lines as two collections, not a line each: a figure of 25 mazes draws ~10x faster
-    ax.vlines([(c - 0.5) * cell_size_m for c in range(maze.cols + 1)], extent[2], extent[3], color="#bbbbbb", lw=0.5)
-    ax.hlines([-(r - 0.5) * cell_size_m for r in range(maze.rows + 1)], extent[0], extent[1], color="#bbbbbb", lw=0.5)
-    ax.plot(*cell_center(maze.start, cell_size_m), "s", color="tab:green", ms=8, label="start")
-    ax.plot(*cell_center(maze.goal, cell_size_m), "*", color="tab:blue", ms=12, label="goal")
+    ax.vlines([(c - 0.5) * cell_size_m for c in range(maze.cols + 1)], extent[2], extent[3], color=GRID_COLOR, lw=0.5)
+    ax.hlines([-(r - 0.5) * cell_size_m for r in range(maze.rows + 1)], extent[0], extent[1], color=GRID_COLOR, lw=0.5)
+    ax.plot(*cell_center(maze.start, cell_size_m), **START_STYLE)
+    ax.plot(*cell_center(maze.goal, cell_size_m), **GOAL_STYLE)
     ax.set_xlim(extent[0], extent[1])
     ax.set_ylim(extent[2], extent[3])
     ax.set_aspect("equal")
@@ -314,13 +320,13 @@ def paths_grid_figure(mazes: Sequence[Maze], plans_cells: Sequence[Sequence[Cell
         ax.text((x0 + x1) / 2, y1 + 0.25, f"maze {index + 1}" + ("" if cells else " (no plan)"), fontsize=8,
                 ha="center", va="bottom")
     height, width = grid.shape
-    cmap = ListedColormap(["white", "#333333"]).with_extremes(bad=(0, 0, 0, 0))
+    cmap = ListedColormap(["white", BLOCKED_COLOR]).with_extremes(bad=(0, 0, 0, 0))
     ax.imshow(np.ma.masked_invalid(grid), cmap=cmap, vmin=0, vmax=1, interpolation="nearest",
               extent=(-0.5, width - 0.5, -(height - 0.5), 0.5), origin="upper")
-    ax.add_collection(LineCollection(grid_lines, colors="#bbbbbb", linewidths=0.5))
+    ax.add_collection(LineCollection(grid_lines, colors=GRID_COLOR, linewidths=0.5))
     ax.add_collection(LineCollection(frames, colors="black", linewidths=0.8))
-    ax.plot(*zip(*starts), "s", color="tab:green", ms=8, ls="none", label="start")
-    ax.plot(*zip(*goals), "*", color="tab:blue", ms=12, ls="none", label="goal")
+    ax.plot(*zip(*starts), **START_STYLE)
+    ax.plot(*zip(*goals), **GOAL_STYLE)
     if any(plans_cells):
         ax.plot(plan_x, plan_y, color="tab:red", lw=1.2, label="plan (cell centres)")
     ax.set_xlim(-0.5 - gap / 2, ncols * slot_w - gap / 2 - 0.5)
@@ -328,6 +334,6 @@ def paths_grid_figure(mazes: Sequence[Maze], plans_cells: Sequence[Sequence[Cell
     ax.set_aspect("equal")
     ax.set_axis_off()
     handles, labels = ax.get_legend_handles_labels()
-    handles += [Patch(facecolor="#333333", label="blocked cell")]
+    handles += [Patch(facecolor=BLOCKED_COLOR, label="blocked cell")]
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, frameon=False)
     return save_figure(fig, path, rect=(0, 0.06, 1, 1))
