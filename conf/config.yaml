@@ -26,6 +26,9 @@ defaults:
 stages: [simulate, symbols, domain, plan, analysis, execution]
 seed: 0
 progress: true
+# the paper's figures of each run (PNG, embedded in report.html); false for a sweep of many runs whose
+# figures nobody will look at: each run then draws none and starts no figure process
+figures: true
 # what the app returns to a sweeper: "ari" (needs the evaluation column), "dbcv" (HDBSCAN's
 # relative validity, needs no labels) or "n_clusters"
 sweep_metric: ari

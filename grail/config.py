@@ -407,6 +407,7 @@ class GrailConfig:
     stages: list[str] = bounded(["simulate", "symbols"], non_empty=True)  # the pipeline, in order (grail/stages/)
     seed: int = bounded(0, ge=0)
     progress: bool = True
+    figures: bool = True  # false: a run draws no figure (a sweep of many runs: ~1-2 s of CPU less each)
     sweep_metric: str = bounded("ari", choices=("ari", "dbcv", "n_clusters"))  # what the app returns to a sweeper
 
 

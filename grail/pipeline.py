@@ -72,7 +72,7 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
     stages = [stage() for stage in stage_classes(cfg)]
     parts = build_parts(cfg)
     tracker, client = parts["tracker"], parts["client"]
-    ctx = RunContext(cfg, run_dir, parts, figures=FigureDrawer(background=True))
+    ctx = RunContext(cfg, run_dir, parts, figures=FigureDrawer(background=True, enabled=cfg.figures))
     for stage in stages:
         if hasattr(stage, "check"):
             stage.check(ctx)  # parts a stage cannot work with stop the run before any work
@@ -96,7 +96,7 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
         metrics = {k: v for r in results.values() for k, v in r.metrics.items()}
         metrics.update({f"llm_{k}": float(v) for k, v in client.stats().items()})
         metrics.update({f"time_{k}_s": v for k, v in ctx.timings.items()})
-        files = {k: v for r in results.values() for k, v in r.files.items()}
+        files = {k: v for r in results.values() for k, v in r.files.items() if v is not None}  # (figures=false)
         result = RunResult(run_dir, results, metrics, files, tracker.link, metrics.get(cfg.sweep_metric, float("nan")))
         from grail.report.html import write_report
 
@@ -122,6 +122,8 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
 def summary(result: RunResult) -> str:
     """The end-of-run summary printed in the terminal: each stage's lines, then the run's own."""
     m = result.metrics
+    drawn = any(Path(path).suffix == ".png" for path in result.files.values())
+    report = "every figure and table on one page" if drawn else "every table on one page; figures=false: none drawn"
     lines = ["", "GRAIL run finished"]
     for stage in result.stages.values():
         lines += ["  " + line for line in stage.summary]
@@ -129,7 +131,7 @@ def summary(result: RunResult) -> str:
         f"  LLM: {m.get('llm_calls', 0):.0f} calls, {m.get('llm_cache_hits', 0):.0f} cache hits, "
         f"{m.get('llm_prompt_tokens', 0) + m.get('llm_completion_tokens', 0):.0f} tokens, "
         f"${m.get('llm_cost_usd', 0):.4f}",
-        f"  run folder: {result.run_dir}   (report.html: every figure and table on one page)",
+        f"  run folder: {result.run_dir}   (report.html: {report})",
         f"  MLflow: {result.tracking_link}   (make ui)",
     ]
     return "\n".join(lines)

@@ -156,13 +156,42 @@ def test_kill9_during_labelling_then_rerun_asks_nothing_already_answered(tmp_pat
 
 
 @pytest.mark.slow
-def test_four_runs_at_once_share_one_store_and_one_mlflow_db(tmp_path: Path) -> None:
+def test_four_runs_at_once_share_one_store_and_one_mlflow_db_and_are_one_sweep_that_compares(tmp_path: Path) -> None:
+    """The joblib launcher's sweep (tests/test_sweeps.py has the basic launcher's): four jobs at once in
+    loky worker processes, one parent run with a child per job, and the table grail-compare makes of it."""
+    import sys
+
+    import warm_python
+    from conftest import REPO, check_sweep_record
+
     outcome = drill_parallel(tmp_path)
     facts = outcome.facts
     assert facts["run"].returncode == 0, facts["run"].stderr[-2000:]
     assert facts["jobs_recorded"] == 4 and facts["jobs_finished"] == 4 and facts["parents"] == 1
     assert not facts["locked"]
     assert facts["bad_stored"] == []
+
+    outputs = tmp_path / "parallel4"
+    sweep, parent, children = check_sweep_record(outputs, 4)
+    assert not list(sweep.rglob("*.png"))  # a drill leaves the figures out (figures=false)
+    grid = [(c.data.params["seed"], c.data.params["transform.k"]) for c in children]
+    assert grid == [("0", "3.0"), ("0", "30.0"), ("1", "3.0"), ("1", "30.0")]
+    assert parent.data.params["launcher"].endswith("JoblibLauncher")
+    assert parent.data.params["swept"] == "seed,transform.k"
+    assert children[3].info.run_name == "job 3: seed=1 transform.k=30"
+    assert parent.data.metrics["ari_max"] == max(c.data.metrics["ari"] for c in children)
+    env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
+    compare = [sys.executable, "-m", "grail.compare", f"paths.outputs={outputs}", "--sweep", "latest"]
+    table = warm_python.run([*compare, "--metrics", "n_clusters,ari", "--csv", str(outputs / "sweep.csv")],
+                            cwd=REPO, env=env, timeout=120)
+    assert table.returncode == 0, table.stderr
+    header, *rows = table.stdout.splitlines()[:5]
+    assert header.split()[3:] == ["seed", "simulator.seed", "task.seed", "transform.k", "n_clusters", "ari"]  # (seed
+    # sets the simulator's and the task's seeds: each varies with it)
+    assert len(rows) == 4 and (outputs / "sweep.csv").read_text().count("\n") == 5
+    same = warm_python.run(compare, cwd=REPO, env=env, timeout=120)
+    assert same.stdout.strip() in facts["run"].stdout  # the sweep ended with that very table
+    assert f"sweep summary ({sweep}; grail-compare --sweep latest):" in facts["run"].stdout
 
 
 @pytest.mark.slow

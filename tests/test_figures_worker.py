@@ -123,3 +123,23 @@ def test_a_kept_figure_process_draws_the_next_runs_figures(tmp_path: Path) -> No
     assert (tmp_path / "job0.png").read_bytes().startswith(PNG_MAGIC)
     assert (tmp_path / "job1.png").read_bytes().startswith(PNG_MAGIC)
     assert not Path(f"/proc/{worker}").exists()  # the last drawer closed it (and reaped it)
+
+
+def test_figures_false_draws_nothing_and_starts_no_figure_process(tmp_path: Path) -> None:
+    """``figures=false`` (a sweep whose figures nobody will look at): no figure, no figure process, the
+    report and the summary say so; everything else the run writes is there."""
+    from conftest import run_grail
+
+    drawer = FigureDrawer(background=True, enabled=False)
+    drawer.start()
+    assert drawer.draw(figures.trajectory_figure, _table(), ["u", "wz"], path=tmp_path / "a.png") is None
+    drawer.finish()
+    assert drawer.child_pid is None and not (tmp_path / "a.png").exists()
+
+    done = run_grail("figures=false", "experiment=symbols_only", "symbols.candidates.policy=sample",
+                     "tracking.enabled=false", outputs=tmp_path / "outputs")
+    assert done.returncode == 0, done.stderr[-2000:]
+    (run_dir,) = (tmp_path / "outputs" / "runs").glob("*/*")
+    assert not list(run_dir.rglob("*.png")) and (run_dir / "symbols.json").is_file()
+    assert "This run produced no figures." in (run_dir / "report.html").read_text()
+    assert "(report.html: every table on one page; figures=false: none drawn)" in done.stdout

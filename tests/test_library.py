@@ -12,7 +12,8 @@ from conftest import on_warm_store, run_grail
 from grail.pddl.validate import parse_domain_text
 
 pytestmark = pytest.mark.slow
-QUICK = ("task.n=10", "execution.mazes=1", "tracking.enabled=false", "symbols.candidates.policy=sample")
+# (figures=false: tests/test_presets.py runs both presets with their figures)
+QUICK = ("task.n=10", "execution.mazes=1", "tracking.enabled=false", "symbols.candidates.policy=sample", "figures=false")
 
 
 def _run(outputs: Path, *overrides: str) -> Path:

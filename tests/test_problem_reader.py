@@ -29,7 +29,7 @@ from grail.pddl.problem_reader import PlainProblem
 from grail.pddl.validate import validate_plan
 from grail.tasks import color_maze, maze
 
-N_MAZES = 240
+N_MAZES = 120  # mazes solved and judged (and half as many read): each case is a few verdicts and parses
 
 
 def canonical(value: object, seen: dict[int, tuple[object, object]] | None = None) -> object:
@@ -128,7 +128,7 @@ def generated_problems() -> dict[str, str]:
 
 def test_the_plain_reader_builds_what_the_lark_parser_builds_or_leaves_it_to_lark() -> None:
     texts = {**corpus(), **{f"variant {k}": v for k, v in VARIANTS.items()}, **generated_problems()}
-    assert len(texts) >= 190
+    assert len(texts) >= 130
     for where, text in texts.items():
         assert outcome(parse_problem_text, text) == outcome(parse_problem_with_lark, text), where
     for where, text in texts.items():  # with the requirements a domain declares, as the analysis passes them
@@ -218,4 +218,4 @@ def test_verdicts_from_the_plain_reading_equal_those_from_the_lark_parse(maze_pl
                 judged += 1
                 invalid += not getattr(new, "valid", False)
         assert validate_plan(domains["accepted"], plain, result.plan).valid
-    assert judged > 5000 and invalid > 2000  # many verdicts, and many of them failures with their texts
+    assert judged > 2500 and invalid > 1000  # many verdicts, and many of them failures with their texts

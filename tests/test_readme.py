@@ -54,6 +54,8 @@ SPEED = {
                               "whose record is checked here (tests/test_sweeps.py checks the other launchers')",
     "experiment=symbols_only": "stop after the grounded symbols, where the example's point is (clusters, "
                                "candidates, VSMA); the mistake examples run the whole pipeline",
+    "figures=false": "no figures drawn where the example is not about one (the make-run example and the identity "
+                     "transform's keep theirs, and every figure is checked by tests/test_figures_worker.py)",
     "hydra.sweeper.n_trials=2": "2 Optuna trials instead of 24: the sweep, its MLflow parent run and "
                                 "grail-compare's table are the same machinery",
     STORE: "the prompts an earlier example asked are answered from its response store, not asked again; "
@@ -63,6 +65,7 @@ SPEED = {
           "symbols.candidates.policy=sample (tests/conftest.py warm_store)",
 }
 FULL = ("task.n=3", "execution.mazes=1", "tracking.enabled=false")
+NO_FIGURES = ("figures=false",)
 
 
 @dataclass(frozen=True)
@@ -242,7 +245,7 @@ EXAMPLES: dict[str, Example] = {
                           "outputs in a temporary folder, on a fresh response store; progress bars (timings) off"),
     "make test": Example("make", why="the suite itself: running it inside a test would recurse"),
     "cd ~/somewhere && grail experiment=symbols_only symbols.candidates.policy=sample": Example(
-        "run", extra=(*NO_TRACKING, WARM), elsewhere=True, expect=FOUR_SYMBOLS, check=check_symbols_only,
+        "run", extra=(*NO_TRACKING, *NO_FIGURES, WARM), elsewhere=True, expect=FOUR_SYMBOLS, check=check_symbols_only,
         why="from a temporary folder outside the checkout (tests/test_packaging.py does it from an installed wheel)"),
     'grail transform.k=-1; echo "exit $?"': Example("refused", exit=2),
     "grail simulator=nosuch": Example("refused", exit=2),
@@ -251,9 +254,10 @@ EXAMPLES: dict[str, Example] = {
                                                       *NO_TRACKING, STORE),
                                         expect=("clusters: 3", "(raw data: 3 clusters, 0% noise)"),
                                         check=check_identity),
-    "grail symbols.candidates.policy=sample": Example("run", extra=("experiment=symbols_only", *NO_TRACKING, WARM),
+    "grail symbols.candidates.policy=sample": Example("run", extra=("experiment=symbols_only", *NO_TRACKING,
+                                                                     *NO_FIGURES, WARM),
                                                       expect=FOUR_SYMBOLS, check=check_sample),
-    "grail symbols/vsma=embedding": Example("run", extra=("experiment=symbols_only", *NO_TRACKING, STORE),
+    "grail symbols/vsma=embedding": Example("run", extra=("experiment=symbols_only", *NO_TRACKING, *NO_FIGURES, STORE),
                                             expect=FOUR_SYMBOLS),
     ARITY: Example("run", extra=(*FULL, "symbols.candidates.policy=sample"), expect=(REPAIRED_ONCE,),
                    check=check_arity_repair),
@@ -261,7 +265,7 @@ EXAMPLES: dict[str, Example] = {
     "make repairs": Example("make", why="25 feedback loops against a loopback server; tests/test_repairs.py checks "
                                         "every row of its table"),
     "grail experiment=symbols_only": Example(  # on the make-run example's store: the labelling is cached
-        "run", extra=(*NO_TRACKING, STORE), expect=(*FOUR_SYMBOLS, "LLM: 0 calls, 60 cache hits"),
+        "run", extra=(*NO_TRACKING, *NO_FIGURES, STORE), expect=(*FOUR_SYMBOLS, "LLM: 0 calls, 60 cache hits"),
         check=check_symbols_only),
     "grail llm=openai": Example(
         "refused", exit=2, expect=(NO_OPENAI_KEY,),
@@ -275,7 +279,7 @@ EXAMPLES: dict[str, Example] = {
     "grail llm=ollama": Example("refused", exit=2, why="no Ollama here: the README shows this refusal"),
     "grail planner=generalized llm.offline.genplan_mistake=goal": Example(
         "run", extra=(*FULL, "symbols.candidates.policy=sample"), check=check_genplan_folder),
-    REPLAY_CSV: Example("run", extra=("symbols.candidates.policy=sample", *NO_TRACKING),
+    REPLAY_CSV: Example("run", extra=("symbols.candidates.policy=sample", *NO_TRACKING, *NO_FIGURES),
                         expect=("log tests/data/example_odometry.csv (csv): odometry 640 samples",
                                 "ARI vs commanded actions: 0.")),
     "grail simulator=replay simulator.path=my_run.mcap simulator.odometry_topic=/odom simulator.imu_topic=/imu "
@@ -286,24 +290,25 @@ EXAMPLES: dict[str, Example] = {
     "grail -m transform.k=1,3,10,30 clustering.min_cluster_size=10,30 experiment=symbols_only": Example(
         "run", replace=(("transform.k=1,3,10,30", "transform.k=3,10"),
                         ("clustering.min_cluster_size=10,30", "clustering.min_cluster_size=10")),
-        extra=(*NO_TRACKING, STORE), check=check_jobs(2), why="grid reduced to 2 jobs (k=3,10 at min_cluster_size=10)"),
+        extra=(*NO_TRACKING, *NO_FIGURES, STORE), check=check_jobs(2),
+        why="grid reduced to 2 jobs (k=3,10 at min_cluster_size=10)"),
     "grail -m hydra/launcher=joblib hydra.launcher.n_jobs=4 transform.k=1,3,10,30 clustering.min_cluster_size=10,30 "
     "experiment=symbols_only": Example(
         "run", replace=(("n_jobs=4", "n_jobs=2"), ("transform.k=1,3,10,30", "transform.k=3,10"),
                         ("clustering.min_cluster_size=10,30", "clustering.min_cluster_size=30")),
-        extra=(*NO_TRACKING, STORE), check=check_jobs(2), why="grid reduced to 2 jobs on the machine's 2 cores"),
+        extra=(*NO_TRACKING, *NO_FIGURES, STORE), check=check_jobs(2), why="grid reduced to 2 jobs on the machine's 2 cores"),
     "grail -m hydra/launcher=slurm hydra.launcher.partition=<partition> transform.k=1,3,10,30 ...": Example(
         "refused", exit=2, replace=(("<partition>", "debug"), ("...", "experiment=symbols_only")),
         expect=("grail: error: hydra/launcher=slurm: this machine is not a Slurm node (no srun on PATH)",),
         why="no Slurm here; hydra-submitit-launcher runs the same jobs in the submitit_local example"),
     "grail -m hydra/launcher=submitit_local transform.k=3,10 experiment=symbols_only": Example(
-        "run", extra=(STORE,), check=check_submitit),
+        "run", extra=(*NO_FIGURES, STORE), check=check_submitit),
     "grail -m hydra/launcher=ray_cluster hydra.launcher.ray.init.address=HEAD:PORT transform.k=1,3,10,30 ...":
         Example("refused", exit=2, replace=(("...", "experiment=symbols_only"),),
                 expect=("grail: error: hydra.launcher.ray.init.address=HEAD:PORT: not HOST:PORT with a port number",),
                 why="HEAD:PORT is a placeholder and no Ray cluster runs here; tests/test_cluster.py runs a sweep on a "
                     "two-node loopback cluster"),
-    OPTUNA: Example("run", extra=("hydra.sweeper.n_trials=2", STORE), check=check_optuna),
+    OPTUNA: Example("run", extra=("hydra.sweeper.n_trials=2", *NO_FIGURES, STORE), check=check_optuna),
     "grail-compare --sweep latest --metrics dbcv,ari,n_clusters --sort dbcv --csv sweep.csv": Example(
         "run", reads=OPTUNA, elsewhere=True, check=check_compare, why="on the Optuna example's sweep"),
     "make faults": Example("make", why="about 7 minutes; tests/test_faults.py runs its drills"),

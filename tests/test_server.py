@@ -160,7 +160,7 @@ def test_a_signal_to_the_caller_reaches_the_command(server: dict[str, str], tmp_
     envs = {"served": server, "fresh": {**server, "GRAIL_SERVER": "off"}}
     with contextlib.ExitStack() as stack:  # every LLM request is held: each run waits at its first
         llms = {name: stack.enter_context(FaultServer(FaultPlan(always="slow"), slow_s=600)) for name in envs}
-        procs = {name: subprocess.Popen([str(BIN / "grail"), *grail_command(llms[name].url, tmp_path / name)[3:]],
+        procs = {name: subprocess.Popen([str(BIN / "grail"), *grail_command(llms[name].url, tmp_path / name, figures=True)[3:]],
                                         env={**env, API_KEY_ENV: DRILL_KEY}, cwd=REPO, text=True,
                                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
                  for name, env in envs.items()}  # side by side: both wait at the same time
@@ -190,7 +190,7 @@ def test_the_caller_killed_kills_its_command(server: dict[str, str], tmp_path: P
     from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultPlan, FaultServer, grail_command
 
     with FaultServer(FaultPlan(always="slow"), slow_s=600) as llm:
-        command = grail_command(llm.url, tmp_path)[3:]
+        command = grail_command(llm.url, tmp_path, figures=True)[3:]  # its figure process too
         proc = subprocess.Popen([str(BIN / "grail"), *command], env={**server, API_KEY_ENV: DRILL_KEY}, cwd=REPO,
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         deadline = time.monotonic() + 120

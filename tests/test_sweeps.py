@@ -1,5 +1,6 @@
-"""Sweeps from the command line: Hydra multirun with the basic and joblib launchers (the README's
-submitit and Optuna examples are run, and their records checked the same way, by tests/test_readme.py).
+"""Sweeps from the command line: Hydra multirun with the basic launcher (the joblib launcher's four jobs
+at once are tests/test_faults.py's drill, the README's submitit and Optuna examples are run, and their
+records checked the same way, by tests/test_readme.py).
 
 Every sweep must become one MLflow parent run with a child run per job, and every job's run
 folder must stay under ``outputs/multirun/<date>/<time>/<job>``.
@@ -29,35 +30,6 @@ def _multirun(*overrides: str, outputs: Path) -> subprocess.CompletedProcess:
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
     return warm_python.run([sys.executable, "-m", "grail", "-m", f"paths.outputs={outputs}", "progress=false", *SMALL,
                            *overrides], cwd=REPO, env=env, timeout=600)
-
-
-@pytest.mark.slow
-def test_grid_in_parallel_with_joblib_is_one_parent_run_and_compares(warm_outputs: Path) -> None:
-    outputs = warm_outputs  # every job's answers are in the warm store (the grid leaves the prompts as they
-    # are): the test is about the sweep's record, and the joblib workers need not import litellm
-    result = _multirun("hydra/launcher=joblib", "hydra.launcher.n_jobs=2",
-                       *WARM_GRID, outputs=outputs)
-    assert result.returncode == 0, result.stderr[-3000:]
-    sweep, parent, children = check_sweep_record(outputs, 4)
-    grid = {(c.data.params[CELL], c.data.params[TURN]) for c in children}
-    assert grid == {("1.0", "90.0"), ("1.0", "45.0"), ("0.5", "90.0"), ("0.5", "45.0")}
-    assert parent.data.params["launcher"].endswith("JoblibLauncher")
-    assert parent.data.params["swept"] == f"{CELL},{TURN}"
-    assert children[3].info.run_name == f"job 3: {CELL}=0.5 {TURN}=45"
-    assert parent.data.metrics["ari_max"] == max(c.data.metrics["ari"] for c in children)
-
-    env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
-    table = warm_python.run([sys.executable, "-m", "grail.compare", f"paths.outputs={outputs}", "--sweep", "latest",
-                            "--metrics", "n_clusters,ari", "--csv", str(outputs / "sweep.csv")],
-                           cwd=REPO, env=env, timeout=120)
-    assert table.returncode == 0, table.stderr
-    header, *rows = table.stdout.splitlines()[:5]
-    assert header.split()[3:] == [CELL, TURN, "n_clusters", "ari"]
-    assert len(rows) == 4 and (outputs / "sweep.csv").read_text().count("\n") == 5
-    same = warm_python.run([sys.executable, "-m", "grail.compare", f"paths.outputs={outputs}", "--sweep", "latest"],
-                          cwd=REPO, env=env, timeout=120)
-    assert same.stdout.strip() in result.stdout  # the sweep ended with that very table
-    assert f"sweep summary ({sweep}; grail-compare --sweep latest):" in result.stdout
 
 
 @pytest.mark.slow

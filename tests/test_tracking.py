@@ -150,7 +150,7 @@ def test_a_run_is_recorded_in_full_by_a_child_and_its_own_process_never_imports_
 @pytest.mark.slow
 def test_tracking_disabled_starts_no_mlflow_process(warm_outputs: Path) -> None:
     outputs = warm_outputs
-    seen = _pipeline_run(outputs, "tracking.enabled=false")
+    seen = _pipeline_run(outputs, "tracking.enabled=false", "figures=false")  # (no figure process either)
     assert seen["tracking_processes"] == 0 and seen["mlflow_imported"] is False
     assert seen["link"] == "(tracking disabled)" and not (outputs / "mlflow.db").exists()
 

@@ -99,15 +99,16 @@ class FigureDrawer:
     end of a stage are then drawn side by side on the two cores, not one after the other while the
     run waits for them."""
 
-    def __init__(self, background: bool = False) -> None:
+    def __init__(self, background: bool = False, enabled: bool = True) -> None:
         self.background = background
+        self.enabled = enabled  # False (``figures=false``): nothing is drawn, no child is started
         self._workers: list[_Worker] = []
         self._pending: list[tuple[Path, _Worker]] = []
 
     def start(self) -> None:
         """Start a child now (it imports matplotlib meanwhile), or take those the last run of this
         process kept (:meth:`close` with ``keep``); a no-op for the inline drawer."""
-        if not self.background or self._workers:
+        if not self.background or not self.enabled or self._workers:
             return
         while _IDLE:
             worker = _IDLE.pop()
@@ -123,8 +124,11 @@ class FigureDrawer:
         """The pid of the (first) process drawing this drawer's figures, once started (for tools and tests)."""
         return self._workers[0].child.pid if self._workers else None
 
-    def draw(self, function: FigureFunction, *args: Any, path: Path, **kwargs: Any) -> Path:
-        """Draw ``function(*args, path=path, **kwargs)``; returns ``path`` (written by :meth:`finish` at the latest)."""
+    def draw(self, function: FigureFunction, *args: Any, path: Path, **kwargs: Any) -> Path | None:
+        """Draw ``function(*args, path=path, **kwargs)``; returns ``path`` (written by :meth:`finish` at the
+        latest), or None from a drawer that draws nothing."""
+        if not self.enabled:
+            return None
         if not self.background:
             return Path(function(*args, path=path, **kwargs))
         self.start()

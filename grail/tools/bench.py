@@ -330,7 +330,8 @@ def cluster_bench(symbols_json: Path, tmp: Path) -> None:
     with FaultServer() as server, redis_server(tmp / "redis") as redis_url:
         def sweep(name: str, outputs: str, *overrides: str, env: dict | None = None) -> None:
             before, start = server.count("chat"), time.perf_counter()
-            cmd = grail_command(server.url, tmp / outputs, "tracking.enabled=false", *grid, *overrides, multirun=True)
+            cmd = grail_command(server.url, tmp / outputs, "tracking.enabled=false", *grid, *overrides, multirun=True,
+                                figures=True)  # as measured before drills left the figures out
             proc = subprocess.run(cmd, env={**drill_env(), **(env or {})}, capture_output=True, text=True)
             if proc.returncode != 0:
                 raise SystemExit(f"bench sweep {name!r} failed:\n{proc.stderr[-3000:]}")

@@ -39,7 +39,6 @@ from typing import Any, Callable, Sequence
 from grail.config import REPO_ROOT
 from grail.llm.cache import stable_hash
 from grail.sandbox_drills import Drill, drills as sandbox_drills, run_drill as run_sandbox_drill
-from grail.offline.responder import OfflineResponder
 from grail.offline.settings import OfflineSettings, message_text
 
 FAULTS = ("429", "500", "503", "reset", "slow", "malformed", "empty", "cut")
@@ -104,6 +103,8 @@ class FaultServer:
         self.api_key = api_key
         self.requests: list[Request] = []
         self.delivered: set[str] = set()
+        from grail.offline.responder import OfflineResponder  # (litellm: not for a process that only imports the drills)
+
         self._responder = OfflineResponder()
         self._lock = threading.Lock()
         self._seen: dict[str, set[str]] = {"chat": set(), "embeddings": set()}
@@ -332,10 +333,12 @@ class DrillRun:
         return "Traceback (most recent call last)" in self.stderr
 
 
-def grail_command(server_url: str, outputs: Path, *overrides: str, multirun: bool = False) -> list[str]:
-    """The ``python -m grail`` command line of a drill against ``server_url``."""
+def grail_command(server_url: str, outputs: Path, *overrides: str, multirun: bool = False,
+                  figures: bool = False) -> list[str]:
+    """The ``python -m grail`` command line of a drill against ``server_url``. A drill is about the LLM,
+    the stores and the processes, not the figures: they are left out (~2 s of CPU a run) unless asked for."""
     return [sys.executable, "-m", "grail", *(["-m"] if multirun else []), f"paths.outputs={outputs}",
-            f"llm.api_base={server_url}", *DRILL_OVERRIDES, *overrides]
+            f"llm.api_base={server_url}", *DRILL_OVERRIDES, f"figures={str(figures).lower()}", *overrides]
 
 
 def drill_env(with_key: bool = True) -> dict[str, str]:
