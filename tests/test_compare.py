@@ -37,14 +37,15 @@ def _compare_here(*args: str) -> subprocess.CompletedProcess:
 @pytest.fixture(scope="module")
 def store(tmp_path_factory: pytest.TempPathFactory) -> tuple[str, str]:
     """A SQLite store with two plain runs and a sweep (parent + three jobs), written by GRAIL's tracker
-    (each run through its own MLflow process: made once, the tests only read it)."""
+    (made once, the tests only read it). Each run hands its MLflow process on to the next, as the jobs a
+    sweep's process runs in turn do (``keep_process``): two processes in all, not six."""
     tmp_path = tmp_path_factory.mktemp("store")
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     for k, ari in (("10.0", 0.95), ("30.0", 0.90)):
         tracker = MLflowTracker(tracking_uri=uri, experiment="cmp", run_name=f"plain k={k}")
         tracker.start({"transform.k": k, "seed": "0"})
         tracker.log_metrics({"ari": ari, "n_clusters": 4})
-        tracker.end()
+        tracker.end(keep_process=True)
     parent = MLflowTracker(tracking_uri=uri, experiment="cmp")
     parent.start_sweep(tmp_path / "sweep", {"swept": "clustering.min_cluster_size"}, ["clustering.min_cluster_size"])
     for job, (mcs, dbcv) in enumerate((("10", 0.21), ("30", 0.35), ("60", 0.28))):
@@ -52,7 +53,7 @@ def store(tmp_path_factory: pytest.TempPathFactory) -> tuple[str, str]:
         tracker.start({"transform.k": "10.0", "clustering.min_cluster_size": mcs, "seed": "0"},
                       tags={SWEEP_TAG: str((tmp_path / "sweep").resolve()), PARENT_TAG: parent.run_id})
         tracker.log_metrics({"ari": 0.9, "dbcv": dbcv, "n_clusters": 4})
-        tracker.end("FINISHED" if job < 2 else "FAILED")
+        tracker.end("FINISHED" if job < 2 else "FAILED", keep_process=job < 2)
     return uri, "cmp"
 
 
