@@ -163,6 +163,10 @@ class MLflowStore:
         for run in running:
             pid = int(run.data.tags.get(PID_TAG, "0") or 0)
             if pid > 0 and not pid_alive(pid):
+                # Read again now that its process is known gone: a run that ended after the search above
+                # is FINISHED by now (its end is written before its process exits), and must stay so.
+                if self.client.get_run(run.info.run_id).info.status != "RUNNING":
+                    continue
                 log.warning("MLflow run %s (pid %d) was left RUNNING by a process that died; marking it KILLED",
                             run.info.run_id, pid)
                 self.client.set_terminated(run.info.run_id, status="KILLED")

@@ -127,7 +127,7 @@ def outputs(tmp_path: Path) -> Path:
 # the default robot (4 candidate requests, 1 domain request; experiment=symbols_only, task=goal_facing
 # and any task.n or execution.mazes ask the same prompts) and the holonomic one (the library presets).
 WARM_RUNS = tuple((*robot, "symbols.candidates.policy=sample", "task.n=1", "execution.enabled=false",
-                   "tracking.enabled=false") for robot in ((), ("actuation=holonomic",)))
+                   "tracking.enabled=false", "figures=false") for robot in ((), ("actuation=holonomic",)))
 
 
 @pytest.fixture(scope="session")

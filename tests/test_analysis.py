@@ -300,7 +300,8 @@ def test_bad_input_stops_with_one_line_and_exit_code_2(tmp_path: Path, case: str
 @pytest.mark.slow
 def test_end_to_end_the_apps_own_maze_domain_ranks_move_forward_first(tmp_path: Path, warm_store: Path) -> None:
     on_warm_store(warm_store, tmp_path)  # the answers from the warm store: the test is about the analysis
-    app = run_grail("execution.enabled=false", "tracking.enabled=false", "symbols.candidates.policy=sample", outputs=tmp_path)
+    app = run_grail("execution.enabled=false", "tracking.enabled=false", "symbols.candidates.policy=sample", "figures=false",
+                    outputs=tmp_path)
     assert app.returncode == 0, app.stderr[-3000:]
     (run_dir,) = [p for p in (tmp_path / "runs").glob("*/*") if p.is_dir()]
     run = _analyze(str(run_dir / "domain.pddl"), str(run_dir / "problems"), "objective=compute_cost",

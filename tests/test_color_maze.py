@@ -199,7 +199,8 @@ def test_experiment_config_composes_and_is_checked() -> None:
 @pytest.mark.slow
 def test_with_the_symbols_of_a_whole_run(tmp_path: Path, warm_store: Path) -> None:
     outputs = on_warm_store(warm_store, tmp_path / "outputs")  # the run's answers from the warm store
-    done = run_grail("experiment=symbols_only", "symbols.candidates.policy=sample", "tracking.enabled=false", outputs=outputs)
+    done = run_grail("experiment=symbols_only", "symbols.candidates.policy=sample", "tracking.enabled=false", "figures=false",
+                     outputs=outputs)
     assert done.returncode == 0, done.stderr[-3000:]
     (run_dir,) = sorted(p for p in (outputs / "runs").glob("*/*") if p.is_dir())
     symbols = load_symbols(run_dir / "symbols.json")

@@ -174,7 +174,7 @@ def test_both_backends_give_the_same_four_symbols(tmp_path: Path, warm_store: Pa
     def symbols(simulator: str) -> tuple[list[dict], str]:
         outputs = tmp_path / simulator
         result = run_grail(f"simulator={simulator}", "experiment=symbols_only", "symbols.candidates.policy=sample",
-                           "tracking.enabled=false", outputs=outputs)
+                           "tracking.enabled=false", "figures=false", outputs=outputs)
         assert result.returncode == 0, result.stderr[-3000:]
         (path,) = outputs.glob("runs/*/*/symbols.json")
         return json.loads(path.read_text())["symbols"], result.stdout

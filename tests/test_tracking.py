@@ -330,3 +330,35 @@ def test_without_a_writable_cache_folder_mlflow_builds_each_new_store(tmp_path: 
     assert empty_store_template() is None
     _create_sqlite_store(tmp_path / "mlflow.db")
     assert _store_facts(tmp_path / "mlflow.db")[2] == [(0, "Default", f"{tmp_path}/mlartifacts/0", "active")]
+
+
+def test_a_run_that_ends_while_another_run_looks_for_orphans_stays_finished(tmp_path: Path,
+                                                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    """A new run closes the RUNNING runs whose process is gone as KILLED. One that ended between that
+    search and the look at its process (eight runs at once did it) ended before its process exited:
+    it stays FINISHED. A run whose process died without an end is still closed KILLED."""
+    import socket
+
+    from mlflow.tracking import MlflowClient
+
+    from grail import tracking_worker
+    from grail.mlflow_record import HOST_TAG
+
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    store = tracking_worker.MLflowStore(uri, "grail")
+    store.connect()
+    client = MlflowClient(uri)
+    gone = subprocess.Popen(["true"])
+    gone.wait()  # a process that has exited: its pid is not alive
+    tags = {PID_TAG: str(gone.pid), HOST_TAG: socket.gethostname()}
+    ending, orphan = (client.create_run(store.experiment_id, tags=tags).info.run_id for _ in range(2))
+
+    def ends_meanwhile(pid: int) -> bool:  # the run ends just before its process is found gone
+        if client.get_run(ending).info.status == "RUNNING":
+            client.set_terminated(ending, status="FINISHED")
+        return False
+
+    monkeypatch.setattr(tracking_worker, "pid_alive", ends_meanwhile)
+    store._close_orphans()
+    assert client.get_run(ending).info.status == "FINISHED"  # before the fix: KILLED
+    assert client.get_run(orphan).info.status == "KILLED"
