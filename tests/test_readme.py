@@ -54,8 +54,9 @@ SPEED = {
                               "whose record is checked here (tests/test_sweeps.py checks the other launchers')",
     "experiment=symbols_only": "stop after the grounded symbols, where the example's point is (clusters, "
                                "candidates, VSMA); the mistake examples run the whole pipeline",
-    "figures=false": "no figures drawn where the example is not about one (the make-run example and the identity "
-                     "transform's keep theirs, and every figure is checked by tests/test_figures_worker.py)",
+    "figures=false": "no figures drawn where the example is not about one; they are checked where they are the "
+                     "point: the make-run example (every file the README lists), the identity transform's Fig. 3B-D, "
+                     "tests/test_figures_worker.py and tests/test_app.py",
     "hydra.sweeper.n_trials=2": "2 Optuna trials instead of 24: the sweep, its MLflow parent run and "
                                 "grail-compare's table are the same machinery",
     STORE: "the prompts an earlier example asked are answered from its response store, not asked again; "
