@@ -11,11 +11,13 @@ import os
 import shutil
 import signal
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import run_grail
+import warm_python
+from conftest import REPO, check_sweep_record, run_grail
 
 from grail.errors import ConfigError, LLMError
 from grail.tools.faults import (API_KEY_ENV, DRILL_KEY, FAULTS, FaultPlan, FaultServer, bad_stored_replies, drill_fault,
@@ -159,11 +161,6 @@ def test_kill9_during_labelling_then_rerun_asks_nothing_already_answered(tmp_pat
 def test_four_runs_at_once_share_one_store_and_one_mlflow_db_and_are_one_sweep_that_compares(tmp_path: Path) -> None:
     """The joblib launcher's sweep (tests/test_sweeps.py has the basic launcher's): four jobs at once in
     loky worker processes, one parent run with a child per job, and the table grail-compare makes of it."""
-    import sys
-
-    import warm_python
-    from conftest import REPO, check_sweep_record
-
     outcome = drill_parallel(tmp_path)
     facts = outcome.facts
     assert facts["run"].returncode == 0, facts["run"].stderr[-2000:]
