@@ -96,7 +96,7 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
         metrics = {k: v for r in results.values() for k, v in r.metrics.items()}
         metrics.update({f"llm_{k}": float(v) for k, v in client.stats().items()})
         metrics.update({f"time_{k}_s": v for k, v in ctx.timings.items()})
-        files = {k: v for r in results.values() for k, v in r.files.items() if v is not None}  # (figures=false)
+        files = {k: v for r in results.values() for k, v in r.files.items()}
         result = RunResult(run_dir, results, metrics, files, tracker.link, metrics.get(cfg.sweep_metric, float("nan")))
         from grail.report.html import write_report
 

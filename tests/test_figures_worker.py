@@ -133,8 +133,13 @@ def test_figures_false_draws_nothing_and_starts_no_figure_process(tmp_path: Path
     drawer = FigureDrawer(background=True, enabled=False)
     drawer.start()
     assert drawer.draw(figures.trajectory_figure, _table(), ["u", "wz"], path=tmp_path / "a.png") is None
+    files: dict[str, Path] = {}
+    drawer.draw_into(files, "fig", figures.trajectory_figure, _table(), ["u", "wz"], path=tmp_path / "a.png")
     drawer.finish()
     assert drawer.child_pid is None and not (tmp_path / "a.png").exists()
+    assert files == {}  # a stage lists only the files it wrote
+    FigureDrawer().draw_into(files, "fig", figures.trajectory_figure, _table(), ["u", "wz"], path=tmp_path / "b.png")
+    assert files == {"fig": tmp_path / "b.png"} and files["fig"].is_file()
 
     done = run_grail("figures=false", "experiment=symbols_only", "symbols.candidates.policy=sample",
                      "tracking.enabled=false", outputs=tmp_path / "outputs")

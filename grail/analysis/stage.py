@@ -250,11 +250,11 @@ def _write(folder: Path, result: AnalysisStageResult, objective_cfg: Any, analys
     result.before_after.to_csv(files["before_after"], index=False)
     result.summary.to_csv(files["summary"])
     write_notes(folder, result.notes)
-    files["ranking_figure"] = figures.draw(ranking_figure, result.ranking, analysis_cfg.frequency_weight,
-                                           analysis_cfg.sensitivity_weight, path=folder / "fig10b_ranking.png",
-                                           sensitivity_scale=analysis_cfg.sensitivity_scale)
-    files["before_after_figure"] = figures.draw(before_after_figure, result.before_after, result.pruning.pruned,
-                                                path=folder / "before_after.png")
+    figures.draw_into(files, "ranking_figure", ranking_figure, result.ranking, analysis_cfg.frequency_weight,
+                      analysis_cfg.sensitivity_weight, path=folder / "fig10b_ranking.png",
+                      sensitivity_scale=analysis_cfg.sensitivity_scale)
+    figures.draw_into(files, "before_after_figure", before_after_figure, result.before_after, result.pruning.pruned,
+                      path=folder / "before_after.png")
     return files
 
 

@@ -299,11 +299,11 @@ def run_color_maze_experiment(symbols: Sequence[GroundedSymbol], client: Any, va
     curves_table(q_runs).to_csv(files["color_learning_curves"], index=False)
     comparison.to_csv(files["color_comparison"], index=False)
     files["color_comparison_text"].write_text(comparison.round(3).to_string(index=False) + "\n")
-    files["fig11ad"] = figures.draw(paths_figure, mazes[0], white.cells[0], black.cells[0],
-                                    q_runs.first[0].greedy_cells, q_runs.retrain[0].greedy_cells,
-                                    path=out_dir / "fig11ad_paths.png")
-    files["fig11e"] = figures.draw(learning_figure, q_runs, path=out_dir / "fig11e_learning_curves.png")
-    files["color_mazes"] = figures.draw(mazes_figure, mazes, white.cells, black.cells, path=out_dir / "color_mazes.png")
+    figures.draw_into(files, "fig11ad", paths_figure, mazes[0], white.cells[0], black.cells[0],
+                      q_runs.first[0].greedy_cells, q_runs.retrain[0].greedy_cells,
+                      path=out_dir / "fig11ad_paths.png")
+    figures.draw_into(files, "fig11e", learning_figure, q_runs, path=out_dir / "fig11e_learning_curves.png")
+    figures.draw_into(files, "color_mazes", mazes_figure, mazes, white.cells, black.cells, path=out_dir / "color_mazes.png")
     metrics = experiment_metrics(white, black, q_runs)
     log.info("colour maze: GRAIL adapted with %d LLM request(s); Q-learning retraining took %.0f episodes on "
              "average (first training %.0f, black from scratch %.0f)", black.llm_requests,

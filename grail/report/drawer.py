@@ -141,6 +141,14 @@ class FigureDrawer:
         self._pending.append((Path(path), worker))
         return Path(path)
 
+    def draw_into(self, files: dict[str, Path], key: str, function: FigureFunction, *args: Any, path: Path,
+                  **kwargs: Any) -> None:
+        """:meth:`draw`, and ``files[key] = path`` for a figure that is drawn: a stage's ``files`` then
+        lists only files that exist (none for its figures under ``figures=false``)."""
+        drawn = self.draw(function, *args, path=path, **kwargs)
+        if drawn is not None:
+            files[key] = drawn
+
     def finish(self) -> None:
         """Wait for every figure handed over so far; a figure that failed raises its error here."""
         pending, self._pending = self._pending, []

@@ -87,6 +87,6 @@ def run_execution_stage(domain_text: str, mazes: Sequence[Maze], plans: Sequence
     table.to_csv(files["execution"], index=False)
     if chosen:
         first = chosen[0]
-        files["fig6c"] = figures.draw(maze_world.path_figure, mazes[first], results[first],
-                                      path=run_dir / "fig6c_driven_path.png")
+        figures.draw_into(files, "fig6c", maze_world.path_figure, mazes[first], results[first],
+                          path=run_dir / "fig6c_driven_path.png")
     return ExecutionStageResult(agreement, semantic, results, table, files)

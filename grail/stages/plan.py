@@ -83,8 +83,8 @@ class PlanStage:
         text = outcome.domain.domain_text
         cells = [outcome.task.plan_cells(text, problem, p) if p is not None else []
                  for problem, p in zip(outcome.problems, plan.plans)]
-        files["fig6d"] = ctx.figures.draw(outcome.task.figure, outcome.instances, cells,
-                                          path=ctx.run_dir / "fig6d_mazes.png")
+        ctx.figures.draw_into(files, "fig6d", outcome.task.figure, outcome.instances, cells,
+                              path=ctx.run_dir / "fig6d_mazes.png")
         return files
 
 

@@ -61,7 +61,9 @@ def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callab
     channels = active_channels(data, cand_cfg.min_magnitude, cand_cfg.active_fraction)
     plot_channels = channels or list(transform.channels[:2])
     with timed(timings, "figures"):  # handed over now: drawn while the candidates are asked for
-        fig3a = figures.draw(fig.trajectory_figure, data, plot_channels, path=run_dir / "fig3a_trajectory.png")
+        figure_files: dict[str, Path] = {}
+        figures.draw_into(figure_files, "fig3a", fig.trajectory_figure, data, plot_channels,
+                          path=run_dir / "fig3a_trajectory.png")
     template = load_template(prompts_dir, cand_cfg.prompt)
     rows = select_rows(clustering.labels, cand_cfg.policy, cand_cfg.sample_per_cluster, seed)
     with timed(timings, "candidates"):
@@ -90,14 +92,14 @@ def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callab
     pd.DataFrame({"t": data["t"], "cluster": clustering.labels, "raw_cluster": raw_clustering.labels}).to_csv(
         files["labels"], index=False)
 
-    files["fig3a"] = fig3a
+    files.update(figure_files)
     with timed(timings, "figures"):
         axes = _two_axes(plot_channels, transform.channels)
         idx = [transform.channels.index(c) for c in axes]
-        files["fig3bd"] = figures.draw(fig.clustering_figure, raw[:, idx], raw_clustering.labels, features[:, idx],
-                                       clustering.labels, axes, getattr(transform, "k", None),
-                                       path=run_dir / "fig3bd_clustering.png", names=names)
-        files["fig5a"] = figures.draw(fig.candidates_figure, counts, names, path=run_dir / "fig5a_candidates.png")
+        figures.draw_into(files, "fig3bd", fig.clustering_figure, raw[:, idx], raw_clustering.labels, features[:, idx],
+                          clustering.labels, axes, getattr(transform, "k", None),
+                          path=run_dir / "fig3bd_clustering.png", names=names)
+        figures.draw_into(files, "fig5a", fig.candidates_figure, counts, names, path=run_dir / "fig5a_candidates.png")
     return SymbolStageResult(clustering, raw_clustering, channels, candidates, counts, names, symbols, files)
 
 

@@ -19,6 +19,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
 TARGET_S = 600.0  # issue 14: a fresh clone's make test within 10 minutes on the idle 2-core machine
+LOG = REPO / "outputs" / "bench" / "fresh_test.log"  # the clone's whole pytest output, kept after the clone is gone
 # An outer make's and venv's variables would steer the clone's make (MAKEFLAGS) or its Python.
 DROPPED = ("MAKEFLAGS", "MAKELEVEL", "MFLAGS", "VIRTUAL_ENV", "PYTHONPATH", "PYTEST_ADDOPTS")
 
@@ -42,6 +43,8 @@ def fresh_test_bench(symbols_json: Path, tmp: Path) -> None:
         if install.returncode != 0:
             raise SystemExit(f"bench fresh_test: the install failed:\n{install.stdout[-2000:]}{install.stderr[-3000:]}")
         tests_s, tests = _timed_make(clone, "test")
+    LOG.parent.mkdir(parents=True, exist_ok=True)
+    LOG.write_text(tests.stdout + tests.stderr)  # a failure's traceback, readable once the clone is gone
     lines = tests.stdout.splitlines()
     summary = [line.strip("= ") for line in lines if re.search(r"\d+ (passed|failed)", line)]
     slowest = [line for line in lines if re.match(r"[\d.]+s (call|setup|teardown) ", line)]
@@ -54,5 +57,6 @@ def fresh_test_bench(symbols_json: Path, tmp: Path) -> None:
           f"{'met' if total <= TARGET_S else 'MISSED'}{'' if tests.returncode == 0 else '; make test FAILED'}")
     for line in failed:
         print(f"  {line}")
+    print(f"  the whole output of its make test: {LOG}")
     if slowest:  # PYTEST_ARGS=--durations=N in the environment reaches the clone's make test
         print("  slowest tests:\n" + "\n".join(f"    {line}" for line in slowest))
