@@ -39,6 +39,20 @@ def _group_options(group: str) -> list[str]:
     return sorted(o for o in loader.get_group_options(group) if not o.startswith("schema"))
 
 
+def _composition_error(exc: BaseException, overrides: Sequence[str]) -> BaseException:
+    """What to raise for a composition that failed: a KeyboardInterrupt when a Ctrl-C lies behind
+    ``exc`` (Hydra turns one that lands while it reads a config file into an error of its own), so
+    the command ends as interrupted, not with a config error; else the one-line ConfigError."""
+    cause: BaseException | None = exc
+    for _ in range(20):  # (a chain, not a cycle: bounded all the same)
+        if cause is None:
+            break
+        if isinstance(cause, KeyboardInterrupt):
+            return KeyboardInterrupt()
+        cause = cause.__cause__ or cause.__context__
+    return ConfigError(_explain(exc, overrides))
+
+
 def _explain(exc: BaseException, overrides: Sequence[str]) -> str:
     """Turn Hydra's multi-line composition errors into one line naming the override at fault."""
     from hydra.errors import MissingConfigException
@@ -122,7 +136,7 @@ def precheck(overrides: Sequence[str], config_name: str = "config") -> None:
             try:
                 cfg = compose(config_name=config_name, overrides=point)
             except Exception as exc:
-                raise ConfigError(_explain(exc, point)) from None
+                raise _composition_error(exc, point) from None
             check_config(cfg, environment=i == 0)
     GlobalHydra.instance().clear()
 
@@ -321,7 +335,7 @@ def _run_once(overrides: Sequence[str], config_name: str) -> None:
             cfg = app.compose_config(config_name=config_name, overrides=overrides, with_log_configuration=True,
                                      run_mode=RunMode.RUN)
         except Exception as exc:
-            raise ConfigError(_explain(exc, overrides)) from None
+            raise _composition_error(exc, overrides) from None
         task_cfg = cfg.copy()
         with read_write(task_cfg), open_dict(task_cfg):
             del task_cfg["hydra"]

@@ -16,6 +16,7 @@ from typing import Any, TypeVar
 from omegaconf import DictConfig, OmegaConf
 
 from grail.config import build, validate
+from grail.errors import GrailError
 from grail.report.drawer import FigureDrawer
 from grail.stages.base import RunContext, StageResult, check_order, enabled, load_stage
 from grail.timing import timed
@@ -107,12 +108,15 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
         tracker.log_metrics(metrics)
         tracker.log_artifacts(run_dir)
         tracker.end("FINISHED")
-    except BaseException:
+    except BaseException as failure:
         ctx.figures.close()  # a figure being drawn is finished, the ones waiting are dropped
         try:  # when no run was opened (its error raised already) these record nothing
-            tracker.log_artifacts(run_dir)  # every attempt made so far stays inspectable
-        finally:
-            tracker.end("FAILED")
+            try:
+                tracker.log_artifacts(run_dir)  # every attempt made so far stays inspectable
+            finally:
+                tracker.end("KILLED" if isinstance(failure, KeyboardInterrupt) else "FAILED")  # (as MLflow's own)
+        except GrailError as unrecorded:  # the run's own end (its error, a Ctrl-C) is what the command reports
+            log.warning("%s", unrecorded)
         raise
     finally:
         ctx.figures.close(keep=hydra_sweep_job() is not None)  # a sweep job's process may run the next job

@@ -411,7 +411,7 @@ def _read_commands(commands: queue.Queue, parent_gone: threading.Event) -> None:
 
 def main() -> None:
     """The MLflow process's entry point (started by :class:`grail.tracking.MLflowTracker`)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle: it ends the run FAILED
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle: it ends the run KILLED
     parent = os.getppid()
     replies = _Replies(os.fdopen(os.dup(1), "w"))
     os.dup2(2, 1)  # a library's print() must not corrupt the answers

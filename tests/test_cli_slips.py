@@ -114,3 +114,24 @@ def test_a_log_with_nothing_to_name_is_explained_before_any_llm_request(tmp_path
     with diskcache.Cache(str(outputs / "llm_cache")) as answers:  # the LLM response store (llm.store=disk)
         assert len(answers) == 0  # nothing was asked of the LLM
     assert not list(outputs.rglob("candidates.csv"))
+
+
+def test_ctrl_c_while_hydra_reads_a_config_ends_the_command_as_interrupted(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A Ctrl-C in a command's first second can land while Hydra reads one of its own config files,
+    and Hydra turns it into an error of its own (an UnboundLocalError in its ``finally``, then a
+    ConfigCompositionException). The command must end as interrupted, not print ``grail: error:
+    cannot access local variable 'f' ...`` and exit 2, as it did (seen by sending SIGINT after 1 s)."""
+    import pathlib
+
+    from grail.cli import precheck
+
+    real_open = pathlib.Path.open
+
+    def open_interrupted(self: pathlib.Path, *args, **kwargs):  # noqa: ANN002, ANN003
+        if self.suffix == ".yaml" and "hydra" in self.parts:  # Hydra's configs, read through importlib.resources
+            raise KeyboardInterrupt
+        return real_open(self, *args, **kwargs)
+
+    monkeypatch.setattr(pathlib.Path, "open", open_interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        precheck(["transform.k=3"])

@@ -158,9 +158,13 @@ def test_a_signal_to_the_caller_reaches_the_command(server: dict[str, str], tmp_
     from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultPlan, FaultServer, grail_command
 
     envs = {"served": server, "fresh": {**server, "GRAIL_SERVER": "off"}}
-    with contextlib.ExitStack() as stack:  # every LLM request is held: each run waits at its first
+    # every LLM request is held, and the runs wait for it (a drill's 4 s time-out and two retries would end a
+    # run that asked ~12 s before the other with exit 2 of its own: seen under load)
+    wait = "llm.timeout_s=600"
+    with contextlib.ExitStack() as stack:
         llms = {name: stack.enter_context(FaultServer(FaultPlan(always="slow"), slow_s=600)) for name in envs}
-        procs = {name: subprocess.Popen([str(BIN / "grail"), *grail_command(llms[name].url, tmp_path / name, figures=True)[3:]],
+        procs = {name: subprocess.Popen([str(BIN / "grail"), *grail_command(llms[name].url, tmp_path / name, wait,
+                                                                              figures=True)[3:]],
                                         env={**env, API_KEY_ENV: DRILL_KEY}, cwd=REPO, text=True,
                                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
                  for name, env in envs.items()}  # side by side: both wait at the same time
@@ -170,8 +174,9 @@ def test_a_signal_to_the_caller_reaches_the_command(server: dict[str, str], tmp_
             time.sleep(0.1)
         for proc in procs.values():
             proc.send_signal(signum)
-        codes = {name: (proc.communicate(timeout=120), proc.returncode)[1] for name, proc in procs.items()}
-    assert codes["served"] == codes["fresh"] != 0
+        ended = {name: (proc.communicate(timeout=120), proc.returncode) for name, proc in procs.items()}
+    codes = {name: code for name, (_, code) in ended.items()}
+    assert codes["served"] == codes["fresh"] != 0, {name: err[-3000:] for name, ((_, err), _) in ended.items()}
     assert _running(server) == 0
 
 

@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
+import warm_python
 from conftest import REPO, children_with, compose, run_grail
 from omegaconf import OmegaConf
 
@@ -191,6 +192,48 @@ def test_a_run_killed_with_sigkill_is_closed_as_killed_by_its_mlflow_process(out
                 proc.kill()
     assert killed.info.run_id == runs[0].info.run_id and killed.info.end_time
     _wait_for(lambda: not _running(worker))  # and the MLflow process is gone
+
+
+@pytest.mark.slow
+def test_ctrl_c_ends_the_run_as_interrupted_and_killed_even_when_its_mlflow_process_had_died(tmp_path: Path) -> None:
+    """SIGINT (what Ctrl-C sends) while the run waits for the LLM: the command ends as Python ends on
+    Ctrl-C (by SIGINT, KeyboardInterrupt), not with an error line and exit 2, and its MLflow run is KILLED,
+    as MLflow's own runs are. When the run's MLflow process had died meanwhile, that is a warning: the
+    interrupt is still what ends the command (a cleanup's error used to replace it)."""
+    from mlflow.tracking import MlflowClient
+
+    from grail.tools.faults import FaultPlan, FaultServer, drill_env, grail_command
+
+    ended = {}
+    with FaultServer(FaultPlan(always="slow"), slow_s=600) as server:  # every LLM request is held: the run waits
+        for case in ("mlflow alive", "mlflow died"):
+            outputs = tmp_path / case.replace(" ", "_")
+            before = len(server.requests)
+            command = grail_command(server.url, outputs, "llm.timeout_s=600")
+            if case == "mlflow died":  # a fresh interpreter: its MLflow process is its own child, to be found and killed
+                proc = subprocess.Popen(command, cwd=REPO, env=drill_env(), stdout=subprocess.PIPE,
+                                        stderr=subprocess.PIPE, text=True)
+            else:
+                proc = warm_python.popen(command, cwd=REPO, env=drill_env())
+            try:
+                _wait_for(lambda: len(server.requests) > before, proc)  # asking the LLM
+                if case == "mlflow died":
+                    (worker,) = tracking_children(proc.pid)
+                    os.kill(worker, signal.SIGKILL)
+                    _wait_for(lambda: not _running(worker))
+                os.kill(proc.pid, signal.SIGINT)  # (the warm process is no Popen: no send_signal)
+                stdout, stderr = proc.communicate(timeout=120)
+            finally:
+                if proc.poll() is None:
+                    proc.kill()
+            ended[case] = (proc.returncode, [line for line in stderr.splitlines() if line.strip()], stdout)
+    for case, (code, lines, _) in ended.items():
+        assert code == -signal.SIGINT and lines[-1] == "KeyboardInterrupt", (case, lines[-20:])
+        assert not any(line.startswith("grail: error") for line in lines), (case, lines)
+    client = MlflowClient(f"sqlite:///{tmp_path}/mlflow_alive/mlflow.db")
+    assert [r.info.status for r in client.search_runs([client.get_experiment_by_name("grail").experiment_id])] == ["KILLED"]
+    warned = [line for line in ended["mlflow died"][2].splitlines() if "[WARNING]" in line]  # the run's log, on stdout
+    assert any("the MLflow process" in line and "was killed by signal 9" in line for line in warned), warned
 
 
 def test_an_mlflow_process_that_dies_is_one_line_in_the_run(tmp_path: Path) -> None:
