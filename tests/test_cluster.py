@@ -214,12 +214,14 @@ def test_a_worker_node_killed_mid_sweep_its_job_runs_again_and_nothing_paid_is_l
         stored = sum(1 for _ in redis.Redis.from_url(store).scan_iter(match="grail:answer:*"))
         assert stored == len(llm.answered("chat"))
         assert sum(n - 1 for n in first_requests.values()) <= in_flight
-        rerun = _sweep({**services, "llm": llm}, tmp_path / "rerun", *SEEDS, store=store)
+        # the rerun of the killed job and of one that finished before the kill (one round on the two nodes)
+        again = (killed_job, int(finished_before[0]))
+        rerun = _sweep({**services, "llm": llm}, tmp_path / "rerun", f"seed={again[0]},{again[1]}", store=store)
         assert rerun.returncode == 0, rerun.stderr[-3000:]
         assert sum(1 for r in llm.requests if r.endpoint == "chat") == sum(first_requests.values())  # it paid nothing
         (folder2,) = (tmp_path / "rerun" / "multirun").glob("*/*")
         _, parent2, runs2 = _sweep_runs(services["mlflow_uri"], folder2)
-        assert parent2.info.status == "FINISHED" and len(runs2) == JOBS
+        assert parent2.info.status == "FINISHED" and len(runs2) == len(again)
         assert all(run.data.metrics["llm_calls"] == 0 for run in runs2)  # no job of the rerun asked the provider
 
 

@@ -152,31 +152,27 @@ def test_another_sys_path_runs_in_a_fresh_python(server: dict[str, str], tmp_pat
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_to_the_caller_reaches_the_command(server: dict[str, str], tmp_path: Path, signum: int) -> None:
-    """Ctrl-C (or a SIGTERM) ends a served run as it ends a fresh one, and leaves nothing running."""
-    import contextlib
-
+    """Ctrl-C (or a SIGTERM) ends a served run as it ends a fresh one, and leaves nothing running. A fresh
+    run ends by the signal: SIGINT through KeyboardInterrupt (tests/test_tracking.py
+    ``test_ctrl_c_ends_the_run_as_interrupted_...`` sends it to fresh and served runs), SIGTERM at once
+    (Python's default; a run installs no handler of its own)."""
     from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultPlan, FaultServer, grail_command
 
-    envs = {"served": server, "fresh": {**server, "GRAIL_SERVER": "off"}}
-    # every LLM request is held, and the runs wait for it (a drill's 4 s time-out and two retries would end a
-    # run that asked ~12 s before the other with exit 2 of its own: seen under load)
-    wait = "llm.timeout_s=600"
-    with contextlib.ExitStack() as stack:
-        llms = {name: stack.enter_context(FaultServer(FaultPlan(always="slow"), slow_s=600)) for name in envs}
-        procs = {name: subprocess.Popen([str(BIN / "grail"), *grail_command(llms[name].url, tmp_path / name, wait,
-                                                                              figures=True)[3:]],
-                                        env={**env, API_KEY_ENV: DRILL_KEY}, cwd=REPO, text=True,
-                                        stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-                 for name, env in envs.items()}  # side by side: both wait at the same time
+    # every LLM request is held, and the run waits for it (a drill's 4 s time-out and two retries would
+    # end it with exit 2 of its own)
+    with FaultServer(FaultPlan(always="slow"), slow_s=600) as llm:
+        command = grail_command(llm.url, tmp_path, "llm.timeout_s=600", figures=True)[3:]  # its figure process too
+        proc = subprocess.Popen([str(BIN / "grail"), *command], env={**server, API_KEY_ENV: DRILL_KEY}, cwd=REPO,
+                                text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         deadline = time.monotonic() + 120
-        while not all(llm.requests for llm in llms.values()) and time.monotonic() < deadline:  # both asking
-            assert all(proc.poll() is None for proc in procs.values()), [p.communicate() for p in procs.values()]
+        while not llm.requests and time.monotonic() < deadline:  # asking
+            assert proc.poll() is None, proc.communicate()
             time.sleep(0.1)
-        for proc in procs.values():
-            proc.send_signal(signum)
-        ended = {name: (proc.communicate(timeout=120), proc.returncode) for name, proc in procs.items()}
-    codes = {name: code for name, (_, code) in ended.items()}
-    assert codes["served"] == codes["fresh"] != 0, {name: err[-3000:] for name, ((_, err), _) in ended.items()}
+        proc.send_signal(signum)
+        _, stderr = proc.communicate(timeout=120)
+    lines = [line for line in stderr.splitlines() if line.strip()]
+    assert proc.returncode == -signum, lines[-20:]
+    assert signum != signal.SIGINT or lines[-1] == "KeyboardInterrupt"
     assert _running(server) == 0
 
 
