@@ -205,28 +205,36 @@ def test_ctrl_c_ends_the_run_as_interrupted_and_killed_even_when_its_mlflow_proc
     from grail.tools.faults import FaultPlan, FaultServer, drill_env, grail_command
 
     ended = {}
-    with FaultServer(FaultPlan(always="slow"), slow_s=600) as server:  # every LLM request is held: the run waits
-        for case in ("mlflow alive", "mlflow died"):
-            outputs = tmp_path / case.replace(" ", "_")
-            before = len(server.requests)
+    for case in ("mlflow alive", "mlflow died"):
+        outputs = tmp_path / case.replace(" ", "_")
+        with FaultServer(FaultPlan(always="slow"), slow_s=600) as server:  # every LLM request is held: the run waits
             command = grail_command(server.url, outputs, "llm.timeout_s=600")
             if case == "mlflow died":  # a fresh interpreter: its MLflow process is its own child, to be found and killed
-                proc = subprocess.Popen(command, cwd=REPO, env=drill_env(), stdout=subprocess.PIPE,
-                                        stderr=subprocess.PIPE, text=True)
+                env = {**drill_env(), "PYTHONFAULTHANDLER": "1"}  # its threads' stacks on SIGABRT, should it hang
+                proc = subprocess.Popen(command, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                        text=True)
             else:
                 proc = warm_python.popen(command, cwd=REPO, env=drill_env())
             try:
-                _wait_for(lambda: len(server.requests) > before, proc)  # asking the LLM
+                if case == "mlflow died":  # working: it has opened the store and the run
+                    client = MlflowClient(f"sqlite:///{outputs}/mlflow.db")
+                    _wait_for(lambda: _runs(client, outputs, "RUNNING"), proc)
+                _wait_for(lambda: server.requests, proc)  # asking the LLM
                 if case == "mlflow died":
                     (worker,) = tracking_children(proc.pid)
                     os.kill(worker, signal.SIGKILL)
                     _wait_for(lambda: not _running(worker))
                 os.kill(proc.pid, signal.SIGINT)  # (the warm process is no Popen: no send_signal)
-                stdout, stderr = proc.communicate(timeout=120)
+                try:
+                    stdout, stderr = proc.communicate(timeout=120)
+                except subprocess.TimeoutExpired:
+                    os.kill(proc.pid, signal.SIGABRT)
+                    stdout, stderr = proc.communicate(timeout=60)
+                    pytest.fail(f"{case}: the run went on for 120 s after SIGINT; its threads:\n{stderr[-6000:]}")
             finally:
                 if proc.poll() is None:
                     proc.kill()
-            ended[case] = (proc.returncode, [line for line in stderr.splitlines() if line.strip()], stdout)
+        ended[case] = (proc.returncode, [line for line in stderr.splitlines() if line.strip()], stdout)
     for case, (code, lines, _) in ended.items():
         assert code == -signal.SIGINT and lines[-1] == "KeyboardInterrupt", (case, lines[-20:])
         assert not any(line.startswith("grail: error") for line in lines), (case, lines)
