@@ -230,7 +230,8 @@ def test_ctrl_c_ends_the_run_as_interrupted_and_killed_even_when_its_mlflow_proc
                 except subprocess.TimeoutExpired:
                     os.kill(proc.pid, signal.SIGABRT)
                     stdout, stderr = proc.communicate(timeout=60)
-                    pytest.fail(f"{case}: the run went on for 120 s after SIGINT; its threads:\n{stderr[-6000:]}")
+                    threads = stderr.split("\nExtension modules:")[0]  # (faulthandler's list of them follows)
+                    pytest.fail(f"{case}: the run went on for 120 s after SIGINT; its threads:\n{threads[-8000:]}")
             finally:
                 if proc.poll() is None:
                     proc.kill()
