@@ -6,6 +6,7 @@ import contextlib
 import io
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -19,6 +20,12 @@ import warm_python
 os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 os.environ.setdefault("MPLBACKEND", "Agg")
 os.environ["GRAIL_SERVER"] = "off"  # a grail-server the developer started is not the code under test (test_server starts its own)
+# A suite started in the background (`make test &`, nohup, a script's `cmd &`) inherits SIGINT (and SIGQUIT)
+# ignored, and so would every process it starts: the tests that Ctrl-C a fresh run (test_tracking, test_server)
+# need SIGINT as a terminal gives it. Python's own handler here becomes the default in every child it execs.
+for _signum in (signal.SIGINT, signal.SIGQUIT):
+    if signal.getsignal(_signum) == signal.SIG_IGN:
+        signal.signal(_signum, signal.default_int_handler if _signum == signal.SIGINT else signal.SIG_DFL)
 REPO = Path(__file__).resolve().parents[1]
 
 from grail.tools import faults  # noqa: E402 - after the environment above
