@@ -98,7 +98,8 @@ class MLflowStore:
                 raise
             first = (str(exc).strip().splitlines() or [type(exc).__name__])[0][:200]
             raise ConfigError(f"tracking.tracking_uri={self.tracking_uri}: the MLflow store cannot be opened ({first}); "
-                              "move the file away (an older GRAIL killed while creating it leaves it half-made)") from None
+                              "run again if another program (mlflow ui) was creating it at that moment, else move the "
+                              "file away (an older GRAIL killed while creating it leaves it half-made)") from None
 
     def open_run(self, run_name: str, params: Mapping[str, str], tags: Mapping[str, str], pid: int,
                  entry: str) -> None:
@@ -180,7 +181,9 @@ def _create_sqlite_store(db: Path) -> None:
     made in ``<name>.partial-<pid>`` and renamed into place once complete; partial files of killed
     processes are removed. It is a copy of an empty store that MLflow built once for this MLflow
     version (:func:`empty_store_template`), its default experiment pointed at this store's artifact
-    folder: the store MLflow would have built here.
+    folder: the store MLflow would have built here. A store that another program made meanwhile
+    (MLflow itself takes no lock: ``mlflow ui`` started at that moment) is kept, never replaced:
+    its open connections would go on writing to a file that nobody reads any more.
     """
     partial = _partial(db)
     if db.exists():
@@ -193,7 +196,20 @@ def _create_sqlite_store(db: Path) -> None:
         if not _point_default_experiment(partial, db.parent / "mlartifacts"):
             partial.unlink()
             raise GrailError(f"the empty MLflow store {template} has no default experiment: remove it and run again")
-    os.replace(partial, db)
+    _move_into_place_unless_there(partial, db)
+
+
+def _move_into_place_unless_there(partial: Path, path: Path) -> None:
+    """Rename ``partial`` to ``path`` in one step unless ``path`` exists by then (a hard link fails
+    on an existing name, where a rename would replace it); filesystems without hard links rename."""
+    try:
+        os.link(partial, path)
+    except FileExistsError:
+        log.warning("%s was made by another program meanwhile: it is used as it is", path)
+    except OSError:  # no hard links on this filesystem
+        if not path.exists():
+            os.replace(partial, path)
+    partial.unlink(missing_ok=True)
 
 
 def _partial(path: Path) -> Path:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import json
 import os
 import signal
@@ -172,21 +174,19 @@ def test_a_store_that_cannot_be_opened_stops_the_run_in_one_line(outputs: Path) 
 @pytest.mark.slow
 def test_a_run_killed_with_sigkill_is_closed_as_killed_by_its_mlflow_process(outputs: Path) -> None:
     """kill -9 of the run's process: its MLflow process sees the pipe close, marks the run KILLED and exits."""
-    from mlflow.tracking import MlflowClient
 
     from grail.tools.faults import FaultPlan, FaultServer, drill_env, grail_command
 
-    client = MlflowClient(f"sqlite:///{outputs}/mlflow.db")
     with FaultServer(FaultPlan(always="slow"), slow_s=600) as server:  # every LLM request is held: the run waits
         proc = subprocess.Popen(grail_command(server.url, outputs), cwd=REPO, env=drill_env(),
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
-            runs = _wait_for(lambda: _runs(client, outputs, "RUNNING"), proc)
+            runs = _wait_for(lambda: _runs(outputs, "RUNNING"), proc)
             assert runs[0].data.tags[PID_TAG] == str(proc.pid)
             (worker,) = tracking_children(proc.pid)
             os.kill(proc.pid, signal.SIGKILL)
             proc.wait(timeout=30)
-            (killed,) = _wait_for(lambda: _runs(client, outputs, "KILLED"))
+            (killed,) = _wait_for(lambda: _runs(outputs, "KILLED"))
         finally:
             if proc.poll() is None:
                 proc.kill()
@@ -217,8 +217,7 @@ def test_ctrl_c_ends_the_run_as_interrupted_and_killed_even_when_its_mlflow_proc
                 proc = warm_python.popen(command, cwd=REPO, env=drill_env())
             try:
                 if case == "mlflow died":  # working: it has opened the store and the run
-                    client = MlflowClient(f"sqlite:///{outputs}/mlflow.db")
-                    _wait_for(lambda: _runs(client, outputs, "RUNNING"), proc)
+                    _wait_for(lambda: _runs(outputs, "RUNNING"), proc)
                 _wait_for(lambda: server.requests, proc)  # asking the LLM
                 if case == "mlflow died":
                     (worker,) = tracking_children(proc.pid)
@@ -260,9 +259,20 @@ def test_an_mlflow_process_that_dies_is_one_line_in_the_run(tmp_path: Path) -> N
     tracker.end()  # said once: the run is over
 
 
-def _runs(client, outputs: Path, status: str) -> list:
-    """The runs with that status; none before the store exists (it appears whole, never half-made)."""
-    experiment = client.get_experiment_by_name("grail") if (outputs / "mlflow.db").exists() else None
+@functools.cache
+def _client_of(db: Path):
+    from mlflow.tracking import MlflowClient
+
+    return MlflowClient(f"sqlite:///{db}")
+
+
+def _runs(outputs: Path, status: str) -> list:
+    """The runs with that status; none before the run has made its store (it appears whole). The
+    client is made only then: MLflow's client creates a missing store itself, in place."""
+    if not (outputs / "mlflow.db").exists():
+        return []
+    client = _client_of(outputs / "mlflow.db")
+    experiment = client.get_experiment_by_name("grail")
     return client.search_runs([experiment.experiment_id], f"attributes.status = '{status}'") if experiment else []
 
 
@@ -371,6 +381,32 @@ def test_a_new_store_is_the_empty_store_mlflow_builds_copied_from_one_built_once
     run = client.create_run(experiment)
     client.log_metric(run.info.run_id, "ari", 0.9)
     assert client.get_run(run.info.run_id).data.metrics == {"ari": 0.9}
+
+
+def test_a_store_another_program_made_meanwhile_is_kept_not_replaced(tmp_path: Path,
+                                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    """MLflow creates a SQLite store in place and takes no lock: a store that appears while GRAIL makes
+    its copy (``mlflow ui`` started at that moment) stays, with what was written in it; replacing it
+    would leave that program writing to a file that nobody reads (the test suite's own client did)."""
+    import sqlite3
+
+    import grail.tracking_worker as worker
+
+    db = tmp_path / "mlflow.db"
+    copy_its_template = worker._point_default_experiment
+
+    def another_program_makes_it_meanwhile(partial: Path, artifact_root: Path) -> bool:
+        with contextlib.closing(sqlite3.connect(db)) as connection, connection:
+            connection.execute("CREATE TABLE theirs (note TEXT)")
+            connection.execute("INSERT INTO theirs VALUES ('written by the other program')")
+        return copy_its_template(partial, artifact_root)
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.setattr(worker, "_point_default_experiment", another_program_makes_it_meanwhile)
+    worker._create_sqlite_store(db)
+    with contextlib.closing(sqlite3.connect(db)) as connection:
+        assert connection.execute("SELECT note FROM theirs").fetchall() == [("written by the other program",)]
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith("mlflow.db")] == ["mlflow.db"]  # no partial left
 
 
 def test_without_a_writable_cache_folder_mlflow_builds_each_new_store(tmp_path: Path,

@@ -140,22 +140,20 @@ def test_a_forked_commands_child_python_is_forked_too_and_behaves_as_popen(tmp_p
 def test_a_forked_run_killed_is_closed_as_killed_by_its_forked_mlflow_process(outputs: Path) -> None:
     """kill -9 of a forked run: its MLflow process, a sibling forked from the server, sees its stdin
     close and marks the run KILLED, as the run's own child does (test_tracking)."""
-    from mlflow.tracking import MlflowClient
     from test_tracking import _running, _runs, _wait_for
 
     from grail.mlflow_record import PID_TAG
     from grail.tools.faults import FaultPlan, FaultServer, drill_env, grail_command
 
-    client = MlflowClient(f"sqlite:///{outputs}/mlflow.db")
     with FaultServer(FaultPlan(always="slow"), slow_s=600) as server:  # every LLM request is held: the run waits
         proc = warm_python.popen(grail_command(server.url, outputs), cwd=REPO, env=drill_env())
         try:
             assert isinstance(proc, warm_python.WarmProcess)
-            runs = _wait_for(lambda: _runs(client, outputs, "RUNNING"), proc)
+            runs = _wait_for(lambda: _runs(outputs, "RUNNING"), proc)
             assert runs[0].data.tags[PID_TAG] == str(proc.pid)
             os.kill(proc.pid, signal.SIGKILL)
             proc.wait(timeout=30)
-            (killed,) = _wait_for(lambda: _runs(client, outputs, "KILLED"))
+            (killed,) = _wait_for(lambda: _runs(outputs, "KILLED"))
         finally:
             proc.kill()
     assert killed.info.run_id == runs[0].info.run_id and killed.info.end_time
