@@ -26,9 +26,6 @@ from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultServer, drill_env, g
 from grail.local_cluster import RayCluster, free_port, mlflow_server, redis_server, wait_until
 from grail.tracking import PARENT_TAG, ROLE_TAG, SWEEP_TAG
 
-GRID = ("transform.k=3,30", "symbols.grounding.cell_size_m=1.0,0.5")  # 4 jobs, two rounds; pairs share prompts
-
-
 @pytest.fixture(scope="module")
 def services(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict]:
     """The LLM server, Redis, an MLflow server and a two-node Ray cluster, for this module's tests."""
@@ -66,46 +63,6 @@ def _sweep_runs(mlflow_uri: str, sweep: Path) -> tuple:
     return client, parent, jobs
 
 
-def _chat_requests(services: dict) -> collections.Counter:
-    return collections.Counter(r.digest for r in services["llm"].requests if r.endpoint == "chat")
-
-
-@pytest.mark.slow
-def test_a_sweep_of_4_jobs_on_a_ray_cluster_pays_each_prompt_once(services: dict, tmp_path: Path) -> None:
-    """(That a rerun on the cluster pays nothing is the last part of the node-killed test below.)"""
-    _two_nodes(services["ray"])
-    outputs = tmp_path / "outputs"
-    before = sum(_chat_requests(services).values())
-    run = _sweep(services, outputs, *GRID)
-    assert run.returncode == 0, run.stderr[-3000:]
-    (sweep,) = (outputs / "multirun").glob("*/*")
-    client, parent, jobs = _sweep_runs(services["mlflow_uri"], sweep)
-    assert parent.info.status == "FINISHED" and parent.data.metrics["jobs_finished"] == 4
-    assert parent.data.params["launcher"].endswith("RayLauncher")
-    assert len(jobs) == 4
-    expected = [(k, c) for k in ("3.0", "30.0") for c in ("1.0", "0.5")]
-    for number, (job, (k, cell)) in enumerate(zip(jobs, expected)):
-        folder = sweep / str(number)
-        assert job.info.status == "FINISHED" and job.data.tags[PARENT_TAG] == parent.info.run_id
-        assert job.data.tags["run_dir"] == str(folder)
-        assert (job.data.params["transform.k"], job.data.params["symbols.grounding.cell_size_m"]) == (k, cell)
-        config = yaml.safe_load((folder / "config.yaml").read_text())
-        assert (str(float(config["transform"]["k"])), str(float(config["symbols"]["grounding"]["cell_size_m"]))) == (k, cell)
-        returned = json.loads((folder / JOB_RETURN_FILE).read_text())
-        assert returned["status"] == "COMPLETED" and returned["return_value"] == pytest.approx(job.data.metrics["ari"])
-        logged = {a.path for a in client.list_artifacts(job.info.run_id)}
-        assert {"config.yaml", "symbols.json", "report.html"} <= logged  # artifacts served by the MLflow server
-    # 1 CPU per node and per job: two jobs at once means both nodes ran jobs
-    spans = [(j.info.start_time, j.info.end_time) for j in jobs]
-    assert any(a[0] < b[1] and b[0] < a[1] for i, a in enumerate(spans) for b in spans[i + 1:])
-
-    requests = _chat_requests(services)
-    assert set(requests.values()) == {1}  # across both nodes, each distinct prompt was paid for once
-    paid = sum(requests.values()) - before
-    assert paid == sum(j.data.metrics["llm_calls"] for j in jobs)
-    assert sum(j.data.metrics["llm_cache_hits"] for j in jobs) > 0  # the jobs did ask overlapping prompts
-
-
 def test_redis_unreachable_at_start_is_one_line_and_exit_2(tmp_path: Path) -> None:
     port = free_port()  # free a moment ago: nothing listens there
     outputs = tmp_path / "outputs"
@@ -121,7 +78,7 @@ class SlowProvider(FaultServer):
     """The loopback LLM server answering each chat request after ``latency_s``, as a real provider
     takes its time: a job is then seen asking (its leases in the store) for long enough to be killed."""
 
-    latency_s = 0.3
+    latency_s = 0.6
 
     def chat_reply(self, body: dict) -> tuple[dict, str]:
         time.sleep(self.latency_s)
@@ -150,19 +107,22 @@ def _recorded_running(mlflow_uri: str, pids: set[int]) -> bool:
     return any(run.data.tags.get(PID_TAG) in {str(pid) for pid in pids} for run in running)
 
 
-JOBS = 4  # two rounds on the two nodes: the kill lands in the second, after a job of the first has finished
+JOBS = 4  # two rounds on the two nodes: the kill lands in the second, once both jobs of the first have finished
+# (a kill in the first would leave three jobs to run one after another on the head)
 SEEDS = (f"seed={','.join(map(str, range(JOBS)))}",)  # each job asks prompts of its own
 
 
 @pytest.mark.slow
-def test_a_worker_node_killed_mid_sweep_its_job_runs_again_and_nothing_paid_is_lost(services: dict,
-                                                                                  tmp_path: Path) -> None:
-    """The worker node dies (SIGKILL of its raylet and its jobs) while its job asks the LLM, after a
-    first job has finished: Ray runs that job again on the head (``max_retries: 2``), every job ends
-    recorded, and the only prompts paid twice are the ones the dead job was asking at that moment."""
+def test_a_ray_sweep_records_every_job_and_a_worker_node_killed_mid_sweep_loses_nothing_paid(services: dict,
+                                                                                           tmp_path: Path) -> None:
+    """Four jobs on the two nodes, two at a time, each logging to the MLflow server and sharing the Redis
+    store. The worker node dies (SIGKILL of its raylet and its jobs) while its job of the second round asks
+    the LLM: Ray runs that job again on the head (``max_retries: 2``), every job ends
+    recorded in full, and the only prompts paid twice are the ones the dead job was asking at that moment.
+    A rerun on the cluster pays nothing. (That processes asking the same prompts at once pay for each once,
+    on Redis too, is tests/test_concurrency.py's.)"""
     cluster = services["ray"]
-    _two_nodes(cluster)
-    store = services["redis_url"].rsplit("/", 1)[0] + "/1"  # a store of its own: the other sweep's answers are not in it
+    store = services["redis_url"].rsplit("/", 1)[0] + "/1"  # a store of its own, empty
     outputs = tmp_path / "outputs"
     log = tmp_path / "sweep.stderr"
     with SlowProvider() as llm, open(log, "w") as stderr:
@@ -174,11 +134,11 @@ def test_a_worker_node_killed_mid_sweep_its_job_runs_again_and_nothing_paid_is_l
                 if sweep.poll() is not None:
                     raise AssertionError(f"the sweep ended before the kill:\n{log.read_text()[-3000:]}")
                 finished = list(outputs.glob(f"multirun/*/*/*/{JOB_RETURN_FILE}"))
-                if not finished or not _recorded_running(services["mlflow_uri"], set(cluster.worker_tasks())):
+                if len(finished) < 2 or not _recorded_running(services["mlflow_uri"], set(cluster.worker_tasks())):
                     return False
                 return bool(set(cluster.worker_tasks()) & set(_lease_holders(store)))  # last: the freeze follows
 
-            wait_until(worker_job_asking, 1500, "a finished job and the worker node's job asking the LLM, its MLflow "
+            wait_until(worker_job_asking, 1500, "two finished jobs and the worker node's job asking the LLM, its MLflow "
                        "run open")
             cluster.freeze_worker()  # what it holds now is what it was asking when it died
             killed = cluster.worker_tasks()
@@ -191,22 +151,33 @@ def test_a_worker_node_killed_mid_sweep_its_job_runs_again_and_nothing_paid_is_l
                 sweep.kill()
         first_requests = collections.Counter(r.digest for r in llm.requests if r.endpoint == "chat")
         stderr_text = log.read_text()
-        assert in_flight >= 1 and finished_before  # the kill hit a job mid-way, after another job had finished
+        assert in_flight >= 1 and len(finished_before) >= 2  # the kill hit a job mid-way, in the second round
         assert sweep.returncode == 0 and "Traceback" not in stderr_text, stderr_text[-3000:]
         (folder,) = (outputs / "multirun").glob("*/*")
-        _, parent, runs = _sweep_runs(services["mlflow_uri"], folder)
+        client, parent, runs = _sweep_runs(services["mlflow_uri"], folder)
         attempts = collections.defaultdict(list)  # job number -> its MLflow runs, oldest first
         for run in sorted(runs, key=lambda r: r.info.start_time):
-            attempts[int(run.data.tags["grail.sweep_job"])].append(run.info.status)
-        (killed_job,) = [n for n, statuses in attempts.items() if len(statuses) > 1]
-        assert attempts[killed_job] == ["KILLED", "FINISHED"]  # the dead attempt closed, the one on the head done
+            attempts[int(run.data.tags["grail.sweep_job"])].append(run)
+        (killed_job,) = [n for n, tries in attempts.items() if len(tries) > 1]
+        assert [r.info.status for r in attempts[killed_job]] == ["KILLED", "FINISHED"]  # the dead attempt closed
         assert str(killed_job) not in finished_before
-        assert sorted(attempts) == list(range(JOBS)) and all(s[-1] == "FINISHED" for s in attempts.values())
+        assert sorted(attempts) == list(range(JOBS))
         assert parent.info.status == "FINISHED"  # a job Ray ran again counts once, by its last attempt
         assert parent.data.metrics["jobs"] == JOBS and parent.data.metrics["jobs_finished"] == JOBS
-        for number in range(JOBS):  # every job's folder holds its result, the killed job's from its second attempt
-            returned = json.loads((folder / str(number) / JOB_RETURN_FILE).read_text())
-            assert returned["status"] == "COMPLETED" and returned["return_value"] is not None, (number, returned)
+        assert parent.data.params["launcher"].endswith("RayLauncher")
+        jobs = [attempts[number][-1] for number in range(JOBS)]  # the killed job's from its second attempt
+        for number, job in enumerate(jobs):  # each job recorded in full, with its own config and result
+            job_folder = folder / str(number)
+            assert job.info.status == "FINISHED" and job.data.tags[PARENT_TAG] == parent.info.run_id
+            assert job.data.tags["run_dir"] == str(job_folder) and job.data.params["seed"] == str(number)
+            assert yaml.safe_load((job_folder / "config.yaml").read_text())["seed"] == number
+            returned = json.loads((job_folder / JOB_RETURN_FILE).read_text())
+            assert returned["status"] == "COMPLETED" and returned["return_value"] == pytest.approx(job.data.metrics["ari"])
+            logged = {a.path for a in client.list_artifacts(job.info.run_id)}
+            assert {"config.yaml", "symbols.json", "report.html"} <= logged  # artifacts served by the MLflow server
+        # 1 CPU per node and per job: two runs at once (the killed attempt among them) means both nodes ran jobs
+        spans = [(r.info.start_time, r.info.end_time) for r in runs]
+        assert any(a[0] < b[1] and b[0] < a[1] for i, a in enumerate(spans) for b in spans[i + 1:])
 
         # the store: every answer the server delivered is in it, and only the dead job's open requests were paid twice
         import redis
@@ -214,21 +185,15 @@ def test_a_worker_node_killed_mid_sweep_its_job_runs_again_and_nothing_paid_is_l
         stored = sum(1 for _ in redis.Redis.from_url(store).scan_iter(match="grail:answer:*"))
         assert stored == len(llm.answered("chat"))
         assert sum(n - 1 for n in first_requests.values()) <= in_flight
-        # the rerun of the killed job and of one that finished before the kill (one round on the two nodes)
-        again = (killed_job, int(finished_before[0]))
-        rerun = _sweep({**services, "llm": llm}, tmp_path / "rerun", f"seed={again[0]},{again[1]}", store=store)
+        # the killed job run again as a sweep of its own, on the head (the worker node is gone): every answer
+        # its dead attempt and its second attempt were paid for is in the store
+        rerun = _sweep({**services, "llm": llm}, tmp_path / "rerun", f"seed={killed_job}", store=store)
         assert rerun.returncode == 0, rerun.stderr[-3000:]
         assert sum(1 for r in llm.requests if r.endpoint == "chat") == sum(first_requests.values())  # it paid nothing
         (folder2,) = (tmp_path / "rerun" / "multirun").glob("*/*")
         _, parent2, runs2 = _sweep_runs(services["mlflow_uri"], folder2)
-        assert parent2.info.status == "FINISHED" and len(runs2) == len(again)
-        assert all(run.data.metrics["llm_calls"] == 0 for run in runs2)  # no job of the rerun asked the provider
-
-
-def _two_nodes(cluster: RayCluster) -> None:
-    """The head and a live worker node: a test after the node-killed one gets a new worker node."""
-    if cluster.nodes[-1].poll() is not None:
-        cluster.add_worker()
+        assert parent2.info.status == "FINISHED" and len(runs2) == 1
+        assert runs2[0].data.metrics["llm_calls"] == 0  # the rerun did not ask the provider
 
 
 def test_a_job_ray_gave_up_on_is_one_line_and_a_jobs_own_error_is_not_mistaken_for_it() -> None:
