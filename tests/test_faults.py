@@ -158,9 +158,10 @@ def test_kill9_during_labelling_then_rerun_asks_nothing_already_answered(tmp_pat
 
 
 @pytest.mark.slow
-def test_four_runs_at_once_share_one_store_and_one_mlflow_db_and_are_one_sweep_that_compares(tmp_path: Path) -> None:
-    """The joblib launcher's sweep (tests/test_sweeps.py has the basic launcher's): four jobs at once in
-    loky worker processes, one parent run with a child per job, and the table grail-compare makes of it."""
+def test_a_joblib_sweep_of_four_runs_two_at_a_time_shares_one_store_and_one_mlflow_db_and_compares(
+        tmp_path: Path) -> None:
+    """The joblib launcher's sweep (tests/test_sweeps.py has the basic launcher's): four jobs, two at a time
+    in loky worker processes, one parent run with a child per job, and the table grail-compare makes of it."""
     outcome = drill_parallel(tmp_path)
     facts = outcome.facts
     assert facts["run"].returncode == 0, facts["run"].stderr[-2000:]

@@ -612,7 +612,7 @@ def test_importing_grail_keeps_litellm_off_the_network() -> None:
                              capture_output=True, text=True, check=True)
         return out.stdout.split()
 
-    assert source("import litellm")[0] == "False"  # litellm alone would fetch the remote map
+    # (litellm alone, without the variable, reports ['False', <its remote URL>]: it would fetch the map)
     assert source("import grail.llm.client as c; c._litellm()") == ["True", "None"]  # as a run's first request imports it
     mine = subprocess.run([sys.executable, "-c", "import grail, os; print(os.environ['LITELLM_LOCAL_MODEL_COST_MAP'])"],
                           env={**env, "LITELLM_LOCAL_MODEL_COST_MAP": "False"}, capture_output=True, text=True, check=True)

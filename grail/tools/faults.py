@@ -515,10 +515,12 @@ def drill_kill(workdir: Path, answered_before_kill: int = 10) -> Outcome:
 
 
 def drill_parallel(workdir: Path) -> Outcome:
-    """Four runs at once (joblib launcher) sharing one response store and one MLflow SQLite store."""
+    """A joblib sweep of four runs, two at a time (the machine's two cores) in loky worker processes,
+    sharing one response store and one MLflow SQLite store. (Eight runs at once on one fresh outputs
+    folder are tests/test_concurrency.py's; two workers for four jobs also has each run a second job.)"""
     outputs = workdir / "parallel4"
     with FaultServer() as server:
-        run = run_grail(server.url, outputs, "hydra/launcher=joblib", "hydra.launcher.n_jobs=4",
+        run = run_grail(server.url, outputs, "hydra/launcher=joblib", "hydra.launcher.n_jobs=2",
                         "seed=0,1", "transform.k=3,30", multirun=True)
         stored, bad = _store_facts(outputs, server)
         requests = server.count("chat")
@@ -532,7 +534,7 @@ def drill_parallel(workdir: Path) -> Outcome:
                f"'database is locked' {'seen' if locked else 'never seen'}")
     facts = {"run": run, "jobs_recorded": len(jobs), "jobs_finished": finished, "locked": locked, "bad_stored": bad,
              "parents": len(runs) - len(jobs)}
-    return Outcome("4 runs at once", "joblib n_jobs=4, one store, one mlflow.db", "all four complete and recorded",
+    return Outcome("4 runs, 2 at a time", "joblib n_jobs=2, one store, one mlflow.db", "all four complete and recorded",
                    outcome, requests, stored, ok, run.seconds, facts)
 
 
