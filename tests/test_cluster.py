@@ -12,7 +12,6 @@ from __future__ import annotations
 import collections
 import json
 import subprocess
-import time
 from pathlib import Path
 from typing import Iterator
 
@@ -74,17 +73,6 @@ def test_redis_unreachable_at_start_is_one_line_and_exit_2(tmp_path: Path) -> No
     assert not outputs.exists()  # nothing written
 
 
-class SlowProvider(FaultServer):
-    """The loopback LLM server answering each chat request after ``latency_s``, as a real provider
-    takes its time: a job is then seen asking (its leases in the store) for long enough to be killed."""
-
-    latency_s = 0.6
-
-    def chat_reply(self, body: dict) -> tuple[dict, str]:
-        time.sleep(self.latency_s)
-        return super().chat_reply(body)
-
-
 def _lease_holders(redis_url: str) -> collections.Counter:
     """How many prompts each process (by pid) holds a lease on in the store: the prompts it is asking now."""
     import redis
@@ -94,9 +82,9 @@ def _lease_holders(redis_url: str) -> collections.Counter:
     return collections.Counter(json.loads(r)["pid"] for r in records if r)
 
 
-def _recorded_running(mlflow_uri: str, pids: set[int]) -> bool:
-    """Whether one of these processes' MLflow runs is open (its MLflow child opens it beside the first
-    stages: a kill before that leaves no attempt to close)."""
+def _open_jobs(mlflow_uri: str, pids: set[int]) -> set[int]:
+    """The sweep job numbers of these processes' open MLflow runs (its MLflow child opens a run beside
+    the first stages: a kill before that leaves no attempt to close)."""
     from mlflow.tracking import MlflowClient
 
     from grail.mlflow_record import PID_TAG
@@ -104,11 +92,13 @@ def _recorded_running(mlflow_uri: str, pids: set[int]) -> bool:
     client = MlflowClient(mlflow_uri)
     experiment = client.get_experiment_by_name("grail")
     running = client.search_runs([experiment.experiment_id], "attributes.status = 'RUNNING'") if experiment else []
-    return any(run.data.tags.get(PID_TAG) in {str(pid) for pid in pids} for run in running)
+    return {int(run.data.tags["grail.sweep_job"]) for run in running if run.data.tags.get(PID_TAG) in set(map(str, pids))}
 
 
-JOBS = 4  # two rounds on the two nodes: the kill lands in the second, once both jobs of the first have finished
-# (a kill in the first would leave three jobs to run one after another on the head)
+# Jobs 0 and 1 start on the two nodes. After the first finishes, the provider stalls: the worker node's job
+# then waits for answers, be it its first (still labelling) or the next it takes (its first had labelled);
+# a job is left for it either way, as the head's next job waits too.
+JOBS = 4
 SEEDS = (f"seed={','.join(map(str, range(JOBS)))}",)  # each job asks prompts of its own
 
 
@@ -116,42 +106,50 @@ SEEDS = (f"seed={','.join(map(str, range(JOBS)))}",)  # each job asks prompts of
 def test_a_ray_sweep_records_every_job_and_a_worker_node_killed_mid_sweep_loses_nothing_paid(services: dict,
                                                                                            tmp_path: Path) -> None:
     """Four jobs on the two nodes, two at a time, each logging to the MLflow server and sharing the Redis
-    store. The worker node dies (SIGKILL of its raylet and its jobs) while its job of the second round asks
-    the LLM: Ray runs that job again on the head (``max_retries: 2``), every job ends
-    recorded in full, and the only prompts paid twice are the ones the dead job was asking at that moment.
-    A rerun on the cluster pays nothing. (That processes asking the same prompts at once pay for each once,
-    on Redis too, is tests/test_concurrency.py's.)"""
+    store. Once a job has finished, the provider stalls; the worker node dies (SIGKILL of its raylet and
+    its jobs) while its job waits for answers: Ray runs that job again on the head (``max_retries: 2``),
+    every job ends recorded in full, and the only prompts paid twice are the ones the dead job was asking
+    at that moment. A rerun on the cluster pays nothing. (That processes asking the same prompts at once
+    pay for each once, on Redis too, is tests/test_concurrency.py's.)"""
     cluster = services["ray"]
     store = services["redis_url"].rsplit("/", 1)[0] + "/1"  # a store of its own, empty
     outputs = tmp_path / "outputs"
     log = tmp_path / "sweep.stderr"
-    with SlowProvider() as llm, open(log, "w") as stderr:
-        command = _sweep_command({**services, "llm": llm}, outputs, *SEEDS, store=store)
+    with FaultServer() as llm, open(log, "w") as stderr:
+        command = _sweep_command({**services, "llm": llm}, outputs, *SEEDS, "llm.timeout_s=600", store=store)
         sweep = subprocess.Popen(command, cwd=REPO, env={**drill_env(), **cluster.env}, stdout=subprocess.DEVNULL,
                                  stderr=stderr)
         try:
-            def worker_job_asking() -> bool:
+            def ended() -> None:
                 if sweep.poll() is not None:
                     raise AssertionError(f"the sweep ended before the kill:\n{log.read_text()[-3000:]}")
-                finished = list(outputs.glob(f"multirun/*/*/*/{JOB_RETURN_FILE}"))
-                if len(finished) < 2 or not _recorded_running(services["mlflow_uri"], set(cluster.worker_tasks())):
-                    return False
-                return bool(set(cluster.worker_tasks()) & set(_lease_holders(store)))  # last: the freeze follows
 
-            wait_until(worker_job_asking, 1500, "two finished jobs and the worker node's job asking the LLM, its MLflow "
-                       "run open")
+            def a_job_finished() -> bool:
+                ended()
+                return bool(list(outputs.glob(f"multirun/*/*/*/{JOB_RETURN_FILE}")))
+
+            def worker_job_waiting() -> bool:  # its MLflow run open, its leases in the store
+                ended()
+                workers = set(cluster.worker_tasks())
+                return bool(_open_jobs(services["mlflow_uri"], workers)) and bool(workers & set(_lease_holders(store)))
+
+            wait_until(a_job_finished, 1500, "a finished job")
+            llm.hold()  # the worker node's job, whichever it runs now, waits for answers from here on
+            wait_until(worker_job_waiting, 600, "the worker node's job waiting for the LLM, its MLflow run open")
             cluster.freeze_worker()  # what it holds now is what it was asking when it died
             killed = cluster.worker_tasks()
             in_flight = sum(n for pid, n in _lease_holders(store).items() if pid in killed)
             finished_before = sorted(p.parent.name for p in outputs.glob(f"multirun/*/*/*/{JOB_RETURN_FILE}"))
             cluster.kill_worker()
+            llm.release()
             sweep.wait(timeout=1800)
         finally:
+            llm.release()
             if sweep.poll() is None:
                 sweep.kill()
         first_requests = collections.Counter(r.digest for r in llm.requests if r.endpoint == "chat")
         stderr_text = log.read_text()
-        assert in_flight >= 1 and len(finished_before) >= 2  # the kill hit a job mid-way, in the second round
+        assert in_flight >= 1 and finished_before  # the kill hit a job mid-way, after a job had finished
         assert sweep.returncode == 0 and "Traceback" not in stderr_text, stderr_text[-3000:]
         (folder,) = (outputs / "multirun").glob("*/*")
         client, parent, runs = _sweep_runs(services["mlflow_uri"], folder)

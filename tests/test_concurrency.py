@@ -60,35 +60,58 @@ CLIENT_SCRIPT = """
 import json, os, sys, time
 from pathlib import Path
 from grail.llm.client import LLMClient
-url, store, cache_dir, redis_url, go, prompts = sys.argv[1:7]
+url, store, cache_dir, redis_url, go, prompts, late_s = sys.argv[1:8]
 client = LLMClient("openai/local-model", api_base=url, api_key_env="OPENAI_COMPATIBLE_API_KEY", store=store,
                    cache_dir=cache_dir, redis_url=redis_url or None, progress=False, concurrency=2)
 Path(f"{go}.{os.getpid()}").touch()  # ready
 while not Path(go).exists():  # all processes ask at the same moment
     time.sleep(0.01)
+time.sleep(float(late_s))  # (or this much later)
 replies = client.complete_many([[{"role": "user", "content": p}] for p in json.loads(prompts)])
-print(json.dumps([r.text for r in replies]))
+print(json.dumps({"texts": [r.text for r in replies], "calls": client.stats()["calls"]}))
 """
 
 
-def test_processes_asking_the_same_prompts_at_once_pay_for_each_once(store_args: dict, tmp_path: Path) -> None:
+def _ask_at_once(store_args: dict, tmp_path: Path, server: FaultServer, late_s: tuple[float, ...]) -> list[dict]:
+    """Processes (one per entry of ``late_s``, each starting that long after the others are ready)
+    asking the 12 PROMPTS with two requests in flight each: what each printed."""
     go = tmp_path / "go"
-    with FaultServer() as server:
-        procs = [warm_python.popen([sys.executable, "-c", CLIENT_SCRIPT, server.url, store_args["store"],
-                                    store_args["directory"] or str(tmp_path), store_args.get("redis_url", ""), str(go),
-                                    json.dumps(PROMPTS)], cwd=REPO, env=drill_env(), code=True) for _ in range(4)]
-        deadline = time.monotonic() + 120
-        while len(list(tmp_path.glob("go.*"))) < len(procs):  # every process waits at the start line
-            assert time.monotonic() < deadline and all(p.poll() is None for p in procs)
-            time.sleep(0.1)
-        go.touch()
-        outputs = [proc.communicate(timeout=120) for proc in procs]
-        digests = collections.Counter(r.digest for r in server.requests if r.endpoint == "chat")
-    for proc, (out, err) in zip(procs, outputs):
+    procs = [warm_python.popen([sys.executable, "-c", CLIENT_SCRIPT, server.url, store_args["store"],
+                                store_args["directory"] or str(tmp_path), store_args.get("redis_url", ""), str(go),
+                                json.dumps(PROMPTS), str(late)], cwd=REPO, env=drill_env(), code=True)
+             for late in late_s]
+    deadline = time.monotonic() + 120
+    while len(list(tmp_path.glob("go.*"))) < len(procs):  # every process waits at the start line
+        assert time.monotonic() < deadline and all(p.poll() is None for p in procs)
+        time.sleep(0.1)
+    go.touch()
+    outputs = [proc.communicate(timeout=120) for proc in procs]
+    for proc, (_, err) in zip(procs, outputs):
         assert proc.returncode == 0, err[-2000:]
-    answers = [json.loads(out) for out, _ in outputs]
-    assert all(a == answers[0] for a in answers)  # every process got the same 12 answers
+    return [json.loads(out) for out, _ in outputs]
+
+
+def test_processes_asking_the_same_prompts_at_once_pay_for_each_once(store_args: dict, tmp_path: Path) -> None:
+    with FaultServer() as server:
+        printed = _ask_at_once(store_args, tmp_path, server, (0, 0, 0, 0))
+        digests = collections.Counter(r.digest for r in server.requests if r.endpoint == "chat")
+    assert all(p["texts"] == printed[0]["texts"] for p in printed)  # every process got the same 12 answers
     assert len(digests) == len(PROMPTS) and set(digests.values()) == {1}  # 12 requests for 4 x 12 asks
+    assert sum(p["calls"] for p in printed) == len(PROMPTS)
+
+
+def test_a_process_asking_the_same_prompts_a_moment_later_asks_those_nobody_has_taken(store_args: dict,
+                                                                                   tmp_path: Path) -> None:
+    """A process leases only what it is asking now (two prompts at a time here), not its whole batch:
+    one that starts 0.5 s later on the same 12 prompts (each answer takes 0.3 s) takes the ones not yet
+    asked, instead of waiting for the first process to ask all 12 (it used to claim them all at once)."""
+    with FaultServer(latency_s=0.3) as server:
+        first, later = _ask_at_once(store_args, tmp_path, server, (0, 0.5))
+        digests = collections.Counter(r.digest for r in server.requests if r.endpoint == "chat")
+    assert first["texts"] == later["texts"]
+    assert len(digests) == len(PROMPTS) and set(digests.values()) == {1}  # still each paid for once
+    assert first["calls"] + later["calls"] == len(PROMPTS)
+    assert later["calls"] >= 3, (first["calls"], later["calls"])  # alone, the first has asked at most 4 by then
 
 
 HOLD_SCRIPT = """

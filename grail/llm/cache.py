@@ -20,6 +20,7 @@ the same key in every process and on every machine, which Python's salted ``hash
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import hashlib
 import json
 import threading
@@ -335,26 +336,33 @@ def safe_url(url: str) -> str:
     return urllib.parse.urlunsplit(parts._replace(netloc=netloc))
 
 
-async def answer_once(store: StoreBase | None, key: str, ask: Callable[[], Awaitable[dict]]) -> tuple[dict, bool]:
+async def answer_once(store: StoreBase | None, key: str, ask: Callable[[], Awaitable[dict]],
+                      turn: asyncio.Semaphore | None = None) -> tuple[dict, bool]:
     """(the answer for ``key``, whether it came from the store), asking the provider only when no
     other process is already asking: one process holds the lease and asks, the others wait for its
-    answer. A failure frees the lease (nothing stored) and is raised; a waiter then asks itself."""
+    answer. A failure frees the lease (nothing stored) and is raised; a waiter then asks itself.
+
+    With ``turn`` (a slot per request this process may have in flight) a key is claimed only once a
+    slot is free, and kept until its answer is in: a process then holds leases only on what it is
+    asking now, so processes asking the same prompts at once (a sweep's jobs that differ only after
+    labelling) share the asking instead of one claiming every prompt and the others waiting for it."""
     if store is None:
         return await ask(), False
     delay = POLL_S[0]
     while True:
-        claim = store.claim(key)
-        if claim.value is not None:
-            return claim.value, True
-        if claim.leased:
-            try:
-                value = await ask()
-            except BaseException:
-                store.release(key)
-                raise
-            store.put(key, value)  # stored the moment it arrives
-            return value, False
-        await asyncio.sleep(delay)
+        async with turn or contextlib.nullcontext():
+            claim = store.claim(key)
+            if claim.value is not None:
+                return claim.value, True
+            if claim.leased:
+                try:
+                    value = await ask()
+                except BaseException:
+                    store.release(key)
+                    raise
+                store.put(key, value)  # stored the moment it arrives
+                return value, False
+        await asyncio.sleep(delay)  # another process asks it: its answer is awaited without a slot
         delay = min(delay * 2, POLL_S[1])
 
 

@@ -501,13 +501,15 @@ class LLMClient:
     async def _run_batch(self, jobs: list[tuple[str, list[int], list[dict], int]], total: int, desc: str,
                          max_tokens: int) -> list[Any]:
         """(answer, from the store) or the LLMError, per job; each answer stored the moment it arrives."""
-        limit = asyncio.Semaphore(self.concurrency)
+        limit = asyncio.Semaphore(self.concurrency)  # requests in flight
+        turn = asyncio.Semaphore(self.concurrency)  # keys leased: only those being asked (at most as many)
         waiting = sum(len(positions) for _, positions, _, _ in jobs)
         with tqdm(total=total, initial=total - waiting, desc=desc, disable=not self.progress, leave=False) as bar:
 
             async def one(key: str, positions: list[int], messages: list[dict], sample_index: int) -> tuple[dict, bool]:
                 outcome = await answer_once(self._store, key,
-                                            lambda: self._with_retries_async(messages, sample_index, limit, max_tokens))
+                                            lambda: self._with_retries_async(messages, sample_index, limit, max_tokens),
+                                            turn)
                 bar.update(len(positions))
                 return outcome
 

@@ -95,8 +95,9 @@ class FaultServer:
     """
 
     def __init__(self, plan: FaultPlan = FaultPlan(), slow_s: float = 5.0, retry_after_s: int = 1,
-                 settings: OfflineSettings | None = None, api_key: str | None = DRILL_KEY) -> None:
+                 settings: OfflineSettings | None = None, api_key: str | None = DRILL_KEY, latency_s: float = 0.0) -> None:
         self.plan = plan
+        self.latency_s = float(latency_s)  # every chat reply takes this long, as a real provider takes its time
         self.slow_s = float(slow_s)
         self.retry_after_s = int(retry_after_s)
         self.settings = settings or OfflineSettings()
@@ -111,6 +112,8 @@ class FaultServer:
         self._queues: dict[str, list[str]] = {}
         self._answered = 0
         self._stopping = threading.Event()
+        self._flowing = threading.Event()  # cleared by hold(): chat requests wait until release()
+        self._flowing.set()
         self.set_plan(plan)
         self._httpd = _QuietServer(("127.0.0.1", 0), _handler_for(self))
         self._thread = threading.Thread(target=self._httpd.serve_forever, name="fault-server", daemon=True)
@@ -125,6 +128,7 @@ class FaultServer:
 
     def __exit__(self, *exc: Any) -> None:
         self._stopping.set()  # wakes handlers sleeping on a "slow" fault
+        self._flowing.set()  # and those held
         self._httpd.shutdown()
         self._httpd.server_close()
 
@@ -167,8 +171,19 @@ class FaultServer:
             self.delivered.update(texts)
             self._answered += 1
 
+    def hold(self) -> None:
+        """Hold every chat request from now on, as a provider that stalls: each is answered once
+        :meth:`release` is called (a client with a shorter time-out gives up on it first)."""
+        self._flowing.clear()
+
+    def release(self) -> None:
+        self._flowing.set()
+
     def chat_reply(self, body: dict) -> tuple[dict, str]:
         """(the OpenAI chat.completion object, its text) for a request body."""
+        self._flowing.wait()
+        if self.latency_s:
+            self._stopping.wait(self.latency_s)
         messages = body.get("messages") or []
         text = self._responder.respond(messages, self.settings, 0)
         prompt_tokens = sum(len(message_text(m).split()) for m in messages)
