@@ -103,15 +103,16 @@ def test_processes_asking_the_same_prompts_at_once_pay_for_each_once(store_args:
 def test_a_process_asking_the_same_prompts_a_moment_later_asks_those_nobody_has_taken(store_args: dict,
                                                                                    tmp_path: Path) -> None:
     """A process leases only what it is asking now (two prompts at a time here), not its whole batch:
-    one that starts 0.5 s later on the same 12 prompts (each answer takes 0.3 s) takes the ones not yet
-    asked, instead of waiting for the first process to ask all 12 (it used to claim them all at once)."""
-    with FaultServer(latency_s=0.3) as server:
+    one that starts 0.5 s later on the same 12 prompts (each answer takes 0.6 s: alone, the first would
+    need 3.6 s) takes the ones not yet asked, instead of waiting for the first process to ask all 12 (it
+    used to claim them all at once)."""
+    with FaultServer(latency_s=0.6) as server:
         first, later = _ask_at_once(store_args, tmp_path, server, (0, 0.5))
         digests = collections.Counter(r.digest for r in server.requests if r.endpoint == "chat")
     assert first["texts"] == later["texts"]
     assert len(digests) == len(PROMPTS) and set(digests.values()) == {1}  # still each paid for once
     assert first["calls"] + later["calls"] == len(PROMPTS)
-    assert later["calls"] >= 3, (first["calls"], later["calls"])  # alone, the first has asked at most 4 by then
+    assert later["calls"] >= 3, (first["calls"], later["calls"])  # by then the first has had no answer yet
 
 
 HOLD_SCRIPT = """
