@@ -22,6 +22,7 @@ import json
 import os
 import queue
 import resource
+import select
 import subprocess
 import sys
 import threading
@@ -204,27 +205,54 @@ def search(binary: Path, search_string: str, sas: Path, time_limit_s: float, mem
     not in a ``preexec_fn``: that would make Python fork the whole caller instead of vfork-ing
     (~2 ms of CPU a search, measured: 9.3 -> 7.1 ms). The process inherits the address-space
     limit of its translator worker meanwhile, and its CPU time before ``prlimit`` is microseconds.
+    Its output goes to files next to the task (``search.out``, ``search.err``), not pipes: the search
+    writes a line at a time, and a pipe wakes the reader on each (~3 ms of CPU a search, both sides).
     """
     cpu = max(1, int(time_limit_s + 0.999))
     memory = memory_mb * 1024 * 1024
-    with sas.open() as sas_file:
+    folder = sas.parent
+    with sas.open() as sas_file, _log(folder / "search.out") as out, _log(folder / "search.err") as err:
         process = subprocess.Popen([str(binary), "--search", search_string, "--internal-plan-file", "plan"],
-                                   cwd=sas.parent, stdin=sas_file, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                   start_new_session=True)
+                                   cwd=folder, stdin=sas_file, stdout=out, stderr=err, start_new_session=True)
         try:
             _limit(process.pid, cpu, memory)
-            stdout, stderr = process.communicate(timeout=backstop_s)
+            _wait(process, backstop_s)
         except subprocess.TimeoutExpired:
             os.killpg(process.pid, 9)
-            process.communicate()
+            process.wait()
             return None
         except BaseException:
             os.killpg(process.pid, 9)
             raise
+        out.seek(0)
+        err.seek(0)
+        stdout, stderr = out.read(), err.read()
     code = process.returncode
     if code < 0:  # killed by a signal: the driver reports it as 256 - signal
         code = 256 + code
     return Outcome(code, stdout, stderr)
+
+
+def _log(path: Path):  # noqa: ANN202 - a text file
+    return path.open("w+", encoding="utf-8", errors="replace")
+
+
+def _wait(process: subprocess.Popen, timeout_s: float) -> None:
+    """Wait for the process to end, woken the moment it does (``Popen.wait`` with a time-out polls
+    with sleeps of up to 50 ms, longer than a small search); TimeoutExpired after ``timeout_s``."""
+    try:
+        pidfd = os.pidfd_open(process.pid)
+    except (AttributeError, OSError):  # not Linux >= 5.3: the polling wait
+        process.wait(timeout=timeout_s)
+        return
+    try:
+        poller = select.poll()
+        poller.register(pidfd, select.POLLIN)
+        if not poller.poll(timeout_s * 1000):
+            raise subprocess.TimeoutExpired(process.args, timeout_s)
+    finally:
+        os.close(pidfd)
+    process.wait()
 
 
 def _limit(pid: int, cpu_s: int, memory: int) -> None:

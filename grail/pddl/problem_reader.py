@@ -189,9 +189,22 @@ def _objects(tokens: list) -> dict[str, str | None]:
     return types
 
 
+_PLAIN_NAMES: set[str] = set()  # names found plain so far: most atoms are checked by one set look-up
+
+
 def _atom_tokens(item: Any) -> tuple[str, ...]:
-    if not isinstance(item, list) or not item or not all(isinstance(t, str) and _is_plain_name(t) for t in item):
+    if not isinstance(item, list) or not item:
         raise _NotPlain
+    try:
+        known = _PLAIN_NAMES.issuperset(item)
+    except TypeError:  # a nested list (unhashable): not an atom
+        raise _NotPlain from None
+    if not known:
+        if not all(isinstance(t, str) and _is_plain_name(t) for t in item):
+            raise _NotPlain
+        if len(_PLAIN_NAMES) > 100_000:  # a long-lived process reading many vocabularies: start over
+            _PLAIN_NAMES.clear()
+        _PLAIN_NAMES.update(item)
     return tuple(item)
 
 

@@ -108,12 +108,12 @@ class _Grounding:
         checked = [(p, self._typed(t)) for p, t in types.items() if p in bound and len(self._typed(t)) != everything]
         free = [p for p in types if p not in bound]
         free_values = [self.objects_of[types[p]] for p in free]
+        for p, objects in checked:  # one pass per typed parameter (no generator per binding)
+            joins = [binding for binding in joins if binding[p] in objects]
+        if not free:
+            yield from joins
+            return
         for binding in joins:
-            if checked and any(binding[p] not in objects for p, objects in checked):
-                continue
-            if not free:
-                yield binding
-                continue
             for values in itertools.product(*free_values):
                 yield {**binding, **dict(zip(free, values))}
 
@@ -153,7 +153,11 @@ class _Grounding:
         bindings = [binding]
         for literal, bound, index in plan:
             key_terms = [literal.args[i] for i in bound]
-            variables = [(i, term) for i, term in enumerate(literal.args) if term.startswith("?")]
+            variables = [(i, term) for i, term in enumerate(literal.args) if term.startswith("?") and i not in bound]
+            if not variables:  # every argument is known: the literal only filters
+                bindings = [known for known in bindings
+                            if tuple([known.get(term, term) for term in key_terms]) in index]
+                continue
             extended_all = []
             for known in bindings:
                 for args in index.get(tuple([known.get(term, term) for term in key_terms]), ()):
@@ -215,7 +219,7 @@ class _Grounding:
         """Append the ground instances of one effect to ``ground``: (fluent condition, atom, added?)."""
         names, domains, statics, fluents, predicate, args, add = template
         if not names:  # no forall: one instance (most effects)
-            condition = self._fluent_condition(statics, fluents, binding)
+            condition = self._fluent_condition(statics, fluents, binding) if statics or fluents else {}
             if condition is not None:
                 ground.append((condition, (predicate, *map(binding.get, args, args)), add))
             return
@@ -316,31 +320,10 @@ def _operator(action: dict, var: dict[Atom, int]) -> list[str] | None:
             pre[v] = 0 if true else 1
         elif true:
             return None  # needs an atom that is never true (not for a reachable action: kept for safety)
-    adds: dict[int, list[tuple[tuple[int, int], ...]]] = {}  # variable -> its effects' conditions, sorted
-    dels: dict[int, list[tuple[tuple[int, int], ...]]] = {}
-    for condition, atom, add in action["effects"]:
-        v = get(atom)
-        if v is None:
-            continue  # deletes an atom that is never true (or adds one outside the reachable atoms)
-        if condition:
-            cond = _condition(condition, var, pre)
-            if cond is None:
-                continue  # it never fires
-            key = tuple(sorted(cond.items()))
-        else:
-            key = ()
-        (adds if add else dels).setdefault(v, []).append(key)
-    effects = {(key, v, 0) for v, keys in adds.items() for key in keys}
-    for v, keys in dels.items():
-        added = adds.get(v)
-        for key in keys:
-            if added is None:  # nothing adds it back: the delete fires as it is
-                effects.add((key, v, 1))
-            else:
-                effects.update((tuple(sorted(c.items())), v, 1)
-                               for c in _unless_added([dict(a) for a in added], dict(key)))
-    # an unconditional effect that sets what the precondition already requires changes nothing
-    kept = sorted([e for e in effects if e[0] or pre.get(e[1]) != e[2]])
+    if not any([condition for condition, _, _ in action["effects"]]):
+        kept = _unconditional(action["effects"], get, pre)  # most operators: the same, in fewer steps
+    else:
+        kept = _effects(action["effects"], var, pre)
     if not kept:
         return None
     affected = {v for _, v, _ in kept}
@@ -352,6 +335,45 @@ def _operator(action: dict, var: dict[Atom, int]) -> list[str] | None:
         lines.append(f"{len(cond)} {shown}{v} {pre.get(v, -1)} {post}")
     lines += ["1", "end_operator"]
     return lines
+
+
+def _unconditional(effects: list, get, pre: dict[int, int]) -> list:  # noqa: ANN001 - var.get
+    """:func:`_effects` for effects without conditions: an atom both added and deleted is added."""
+    added = {get(atom) for _, atom, add in effects if add}
+    deleted = {get(atom) for _, atom, add in effects if not add} - added
+    added.discard(None)
+    deleted.discard(None)
+    return sorted([((), v, 0) for v in added if pre.get(v) != 0] + [((), v, 1) for v in deleted if pre.get(v) != 1])
+
+
+def _effects(effects: list, var: dict[Atom, int], pre: dict[int, int]) -> list:
+    """The operator's effects as sorted (condition, variable, value), without those that change nothing."""
+    get = var.get
+    adds: dict[int, list[tuple[tuple[int, int], ...]]] = {}  # variable -> its effects' conditions, sorted
+    dels: dict[int, list[tuple[tuple[int, int], ...]]] = {}
+    for condition, atom, add in effects:
+        v = get(atom)
+        if v is None:
+            continue  # deletes an atom that is never true (or adds one outside the reachable atoms)
+        if condition:
+            cond = _condition(condition, var, pre)
+            if cond is None:
+                continue  # it never fires
+            key = tuple(sorted(cond.items()))
+        else:
+            key = ()
+        (adds if add else dels).setdefault(v, []).append(key)
+    found = {(key, v, 0) for v, keys in adds.items() for key in keys}
+    for v, keys in dels.items():
+        added = adds.get(v)
+        for key in keys:
+            if added is None:  # nothing adds it back: the delete fires as it is
+                found.add((key, v, 1))
+            else:
+                found.update((tuple(sorted(c.items())), v, 1)
+                             for c in _unless_added([dict(a) for a in added], dict(key)))
+    # an unconditional effect that sets what the precondition already requires changes nothing
+    return sorted([e for e in found if e[0] or pre.get(e[1]) != e[2]])
 
 
 def _condition(condition: dict[Atom, bool], var: dict[Atom, int], pre: dict[int, int]) -> dict[int, int] | None:

@@ -17,6 +17,7 @@ import random
 import re
 from collections import deque
 from collections.abc import Callable, Collection, Iterable, Iterator, Sequence
+from functools import lru_cache
 from typing import TypeVar
 
 from grail.errors import ConfigError, InputError, PlanningError
@@ -33,6 +34,7 @@ _PDDL_NAME = re.compile(r"[A-Za-z][-_A-Za-z0-9]*")
 _CELL_NAME = re.compile(r"cell(\d{2})(\d{2})")
 
 
+@lru_cache(maxsize=4096)  # every problem names every cell of its grid
 def cell_name(cell: Cell) -> str:
     """The PDDL object name of a 0-based cell: ``(0, 0)`` is ``cell0101``."""
     row, col = cell
@@ -141,24 +143,28 @@ def grid_problem(name: str, domain_name: str, rows: int, cols: int, cell_facts: 
     for label, value in (("domain name", domain_name), ("problem name", name)):
         if not _PDDL_NAME.fullmatch(value):
             raise InputError(f"{label} {value!r} is not a PDDL name (a letter, then letters, digits, - or _)")
-    skip = {constant.lower() for constant in domain_constants}
-    all_cells = [(r, c) for r in range(rows) for c in range(cols)]
-    named = {cell: cell_name(cell) for cell in all_cells}
+    cells, objects, adjacent = _grid_lines(rows, cols, frozenset(c.lower() for c in domain_constants), typed)
+    lines = [f"(define (problem {name})", f"  (:domain {domain_name})", "  (:objects", *objects, "  )", "  (:init"]
+    lines += [f"    {cell_facts(cell)}" for cell in cells]
+    lines += [*adjacent, f"    (at {cell_name(start)})", f"    (facing {start_facing})", "  )", f"  (:goal {goal})", ")", ""]
+    return "\n".join(lines)
+
+
+@lru_cache(maxsize=16)
+def _grid_lines(rows: int, cols: int, skip: frozenset[str], typed: bool) -> tuple[tuple[Cell, ...], tuple[str, ...],
+                                                                                  tuple[str, ...]]:
+    """What every problem on this grid shares, written once: its cells, the ``:objects`` lines, the adjacency
+    atoms' lines."""
+    cells = tuple((r, c) for r in range(rows) for c in range(cols))
+    named = {cell: cell_name(cell) for cell in cells}
     objects = []
-    for names, type_name in (([named[c] for c in all_cells if named[c] not in skip], "cell"),
+    for names, type_name in (([named[c] for c in cells if named[c] not in skip], "cell"),
                              ([d for d in DIRECTIONS if d not in skip], "direction")):
         if names:
-            objects.append(" ".join(names) + (f" - {type_name}" if typed else ""))
-    init = [cell_facts(cell) for cell in all_cells]
-    init += [f"(adjacent {named[cell]} {named[other]} {direction})"
-             for cell in all_cells for direction, other in neighbours(cell, rows, cols)]
-    init += [f"(at {cell_name(start)})", f"(facing {start_facing})"]
-    lines = [f"(define (problem {name})", f"  (:domain {domain_name})", "  (:objects"]
-    lines += [f"    {group}" for group in objects]
-    lines += ["  )", "  (:init"]
-    lines += [f"    {atom}" for atom in init]
-    lines += ["  )", f"  (:goal {goal})", ")", ""]
-    return "\n".join(lines)
+            objects.append("    " + " ".join(names) + (f" - {type_name}" if typed else ""))
+    adjacent = tuple(f"    (adjacent {named[cell]} {named[other]} {direction})"
+                     for cell in cells for direction, other in neighbours(cell, rows, cols))
+    return cells, tuple(objects), adjacent
 
 
 ROBOT_AT = "at"  # the robot's cell, ``(at cellRRCC)``: the one predicate the grid vocabulary guarantees
