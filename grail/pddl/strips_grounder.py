@@ -258,9 +258,15 @@ class _Grounding:
                     queue.append(atom)
                 return
             on[index] = True
-            for e, (condition, _, add) in enumerate(effects):
-                if add:
-                    wait_or_fire((atom for atom, true in condition.items() if true), index, e)
+            for e, (condition, atom, add) in enumerate(effects):
+                if not add:
+                    continue
+                if not condition:  # an unconditional add (most): reached with the action
+                    if atom not in reached:
+                        reached.add(atom)
+                        queue.append(atom)
+                else:
+                    wait_or_fire([atom for atom, true in condition.items() if true], index, e)
 
         for index, action in enumerate(actions):
             wait_or_fire((atom for atom, true in action["pre"].items() if true), index, -1)
@@ -320,10 +326,13 @@ def _operator(action: dict, var: dict[Atom, int]) -> list[str] | None:
             pre[v] = 0 if true else 1
         elif true:
             return None  # needs an atom that is never true (not for a reachable action: kept for safety)
-    if not any([condition for condition, _, _ in action["effects"]]):
-        kept = _unconditional(action["effects"], get, pre)  # most operators: the same, in fewer steps
-    else:
-        kept = _effects(action["effects"], var, pre)
+    effects = action["effects"]
+    for condition, _, _ in effects:
+        if condition:
+            kept = _effects(effects, var, pre)
+            break
+    else:  # most operators: the same, in fewer steps
+        kept = _unconditional(effects, get, pre)
     if not kept:
         return None
     affected = {v for _, v, _ in kept}
