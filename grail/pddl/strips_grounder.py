@@ -179,13 +179,18 @@ class _Grounding:
             joined = [lit for lit in literals if not lit.negated and lit.predicate not in self.fluent
                       and lit.predicate != "="]
             statics, fluents = self._split([lit for lit in literals if lit not in joined])
-            effects = [self._effect_template(effect) for effect in action.effects]
+            templates = [self._effect_template(effect) for effect in action.effects]
+            # effects without a condition or a forall (most) are ground in one step, the others by _ground_effect
+            plain = [(t[4], t[5], t[6]) for t in templates if not (t[0] or t[2] or t[3])]
+            others = [t for t in templates if t[0] or t[2] or t[3]]
             external = [p.name for p in action.parameters[:action.num_external_parameters]]
             for binding in self._bindings(action.parameters, joined):
                 pre = self._fluent_condition(statics, fluents, binding)
                 if pre is not None:
-                    ground: list[tuple[dict, Atom, bool]] = []
-                    for template in effects:
+                    get = binding.get
+                    ground: list[tuple[dict, Atom, bool]] = [({}, (predicate, *map(get, args, args)), add)
+                                                             for predicate, args, add in plain]
+                    for template in others:
                         self._ground_effect(template, binding, ground)
                     # named as the translator names it: "turn_left " for an action without parameters
                     found.append({"name": f"{action.name} {' '.join([binding[p] for p in external])}", "pre": pre,
@@ -337,22 +342,26 @@ def _operator(action: dict, var: dict[Atom, int]) -> list[str] | None:
         return None
     affected = {v for _, v, _ in kept}
     prevail = sorted([(v, val) for v, val in pre.items() if v not in affected])
-    lines = ["begin_operator", action["name"], str(len(prevail)), *[f"{v} {val}" for v, val in prevail],
-             str(len(kept))]
+    lines = ["begin_operator", action["name"], str(len(prevail))]
+    lines += [f"{v} {val}" for v, val in prevail]
+    lines.append(str(len(kept)))
     for cond, v, post in kept:
-        shown = "".join([f"{cv} {cval} " for cv, cval in cond])
-        lines.append(f"{len(cond)} {shown}{v} {pre.get(v, -1)} {post}")
-    lines += ["1", "end_operator"]
+        if cond:
+            shown = "".join([f"{cv} {cval} " for cv, cval in cond])
+            lines.append(f"{len(cond)} {shown}{v} {pre.get(v, -1)} {post}")
+        else:
+            lines.append(f"0 {v} {pre.get(v, -1)} {post}")
+    lines += ("1", "end_operator")
     return lines
 
 
 def _unconditional(effects: list, get, pre: dict[int, int]) -> list:  # noqa: ANN001 - var.get
     """:func:`_effects` for effects without conditions: an atom both added and deleted is added."""
-    added = {get(atom) for _, atom, add in effects if add}
-    deleted = {get(atom) for _, atom, add in effects if not add} - added
-    added.discard(None)
-    deleted.discard(None)
-    return sorted([((), v, 0) for v in added if pre.get(v) != 0] + [((), v, 1) for v in deleted if pre.get(v) != 1])
+    added, deleted = set(), set()
+    for _, atom, add in effects:
+        (added if add else deleted).add(get(atom))
+    return sorted([((), v, 0) for v in added if v is not None and pre.get(v) != 0]
+                  + [((), v, 1) for v in deleted if v is not None and v not in added and pre.get(v) != 1])
 
 
 def _effects(effects: list, var: dict[Atom, int], pre: dict[int, int]) -> list:
