@@ -87,19 +87,34 @@ class MLflowStore:
 
     def _open_client(self) -> Any:
         """The client and the experiment (None if missing); a SQLite store that cannot be opened
-        (not a database, a half-made schema) is one line, not a traceback."""
+        (not a database, a half-made schema) is one line, not a traceback.
+
+        MLflow builds a new store's schema in place and takes no lock, so a store another program
+        (``mlflow ui``) is making at this moment fails to open until it is done: while the file is an
+        SQLite file that was written in the last :data:`STORE_SETTLE_S`, it is opened again, for up
+        to :data:`STORE_WAIT_S`."""
         from mlflow.tracking import MlflowClient
 
-        try:
-            self.client = MlflowClient(self.tracking_uri)
-            return self.client.get_experiment_by_name(self.experiment)
-        except Exception as exc:  # SQLAlchemy and MLflow errors of a broken file
-            if not self.tracking_uri.startswith("sqlite:///"):
-                raise
-            first = (str(exc).strip().splitlines() or [type(exc).__name__])[0][:200]
-            raise ConfigError(f"tracking.tracking_uri={self.tracking_uri}: the MLflow store cannot be opened ({first}); "
-                              "run again if another program (mlflow ui) was creating it at that moment, else move the "
-                              "file away (an older GRAIL killed while creating it leaves it half-made)") from None
+        waited, db = 0.0, sqlite_path(self.tracking_uri) if self.tracking_uri.startswith("sqlite:///") else None
+        while True:
+            try:
+                self.client = MlflowClient(self.tracking_uri)
+                return self.client.get_experiment_by_name(self.experiment)
+            except Exception as exc:  # SQLAlchemy and MLflow errors of a broken file
+                if db is None:
+                    raise
+                first = (str(exc).strip().splitlines() or [type(exc).__name__])[0][:200]
+                if waited < STORE_WAIT_S and _being_written(db):
+                    if not waited:
+                        log.warning("the MLflow store %s is being written by another program (%s): waiting for it",
+                                    db, first)
+                    time.sleep(STORE_RETRY_S)
+                    waited += STORE_RETRY_S
+                    continue
+                raise ConfigError(f"tracking.tracking_uri={self.tracking_uri}: the MLflow store cannot be opened "
+                                  f"({first}); move the file away (an older GRAIL killed while creating it leaves it "
+                                  "half-made)" + (f", or stop the program that kept writing it for {waited:.0f} s"
+                                                  if waited else "")) from None
 
     def open_run(self, run_name: str, params: Mapping[str, str], tags: Mapping[str, str], pid: int,
                  entry: str) -> None:
@@ -171,6 +186,25 @@ class MLflowStore:
                 log.warning("MLflow run %s (pid %d) was left RUNNING by a process that died; marking it KILLED",
                             run.info.run_id, pid)
                 self.client.set_terminated(run.info.run_id, status="KILLED")
+
+
+STORE_SETTLE_S = 3.0  # an SQLite store written this recently may be another program's, its schema half-made
+STORE_WAIT_S = 60.0  # how long a run waits for such a store to open
+STORE_RETRY_S = 0.5
+SQLITE_HEADER = b"SQLite format 3\x00"
+
+
+def _being_written(db: Path) -> bool:
+    """Whether ``db`` is an SQLite file that it or its journal was written in the last :data:`STORE_SETTLE_S`
+    (a file that is not SQLite at all is nobody's store in the making)."""
+    try:
+        with db.open("rb") as file:
+            header = file.read(len(SQLITE_HEADER))
+        journal = db.with_name(db.name + "-journal")
+        written = max(path.stat().st_mtime for path in (db, journal) if path.exists())
+    except (OSError, ValueError):
+        return False
+    return header == SQLITE_HEADER and time.time() - written < STORE_SETTLE_S
 
 
 def _create_sqlite_store(db: Path) -> None:

@@ -409,6 +409,75 @@ def test_a_store_another_program_made_meanwhile_is_kept_not_replaced(tmp_path: P
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith("mlflow.db")] == ["mlflow.db"]  # no partial left
 
 
+def _half_made_store(db: Path) -> Path:
+    """An MLflow store whose schema has no version yet, as one looks while a program migrates it in place;
+    and the whole empty store that program ends with."""
+    import shutil
+    import sqlite3
+
+    from grail.tracking_worker import empty_store_template
+
+    template = empty_store_template()
+    shutil.copyfile(template, db)
+    with contextlib.closing(sqlite3.connect(db)) as connection, connection:
+        connection.execute("DELETE FROM alembic_version")
+    return template
+
+
+def test_a_store_another_program_is_still_making_is_waited_for_then_used(tmp_path: Path,
+                                                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    """A run that opens a store while another program (``mlflow ui``) builds its schema in place waits
+    while that program goes on writing it, then uses the finished store (it used to stop with one line)."""
+    import logging
+    import shutil
+    import threading
+
+    import grail.tracking_worker as worker
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    db = tmp_path / "mlflow.db"
+    finished = _half_made_store(db)
+    refused = threading.Event()
+
+    class Refusals(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            if "is being written by another program" in record.getMessage():
+                refused.set()
+
+    def another_program() -> None:
+        while not refused.wait(0.2):  # it goes on migrating until the run has been refused once
+            os.utime(db)
+        shutil.copyfile(finished, db)  # its last migration: the whole schema, in the same file
+
+    handler = Refusals()
+    logging.getLogger(worker.__name__).addHandler(handler)
+    program = threading.Thread(target=another_program, daemon=True)
+    program.start()
+    try:
+        store = worker.MLflowStore(f"sqlite:///{db}", "grail")
+        store.connect()
+    finally:
+        refused.set()
+        program.join()
+        logging.getLogger(worker.__name__).removeHandler(handler)
+    assert store.experiment_id is not None
+    assert store.client.get_experiment(store.experiment_id).name == "grail"
+
+
+def test_a_half_made_store_nobody_is_writing_stops_the_run_at_once(tmp_path: Path,
+                                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    import grail.tracking_worker as worker
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    db = tmp_path / "mlflow.db"
+    _half_made_store(db)
+    long_ago = time.time() - 3600
+    os.utime(db, (long_ago, long_ago))  # left by an older GRAIL killed while it made the store
+    with pytest.raises(GrailError, match="the MLflow store cannot be opened") as raised:
+        worker.MLflowStore(f"sqlite:///{db}", "grail").connect()
+    assert "half-made" in str(raised.value) and "kept writing" not in str(raised.value)  # refused, not waited for
+
+
 def test_without_a_writable_cache_folder_mlflow_builds_each_new_store(tmp_path: Path,
                                                                       monkeypatch: pytest.MonkeyPatch) -> None:
     from grail.tracking_worker import _create_sqlite_store, empty_store_template
