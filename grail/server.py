@@ -334,13 +334,16 @@ def serve(path: str, watch_stdin: bool = False, idle_s: float | None = IDLE_MINU
 def become(command: dict, fds: list[int]) -> NoReturn:
     """Turn this forked child into the command (never returns): ``entry`` (``"module:function"``, a
     console script), ``module`` (``python -m``) or ``code`` (``python -c``), with ``args``, in
-    ``cwd``, with ``env``, ``fds`` as its stdin, stdout and stderr, and ``sys_path`` if given."""
+    ``cwd``, with ``env``, ``fds`` as its stdin, stdout and stderr, ``sys_path`` if given, and the
+    signals of ``ignored_signals`` ignored."""
     import types
 
     signal.set_wakeup_fd(-1)
     for signum in (signal.SIGCHLD, signal.SIGTERM, *FORWARDED[2:]):
         signal.signal(signum, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.default_int_handler)
+    for signum in command.get("ignored_signals", ()):  # ignored by the caller: so by its interpreter
+        signal.signal(signum, signal.SIG_IGN)
     for target, fd in enumerate(fds):
         os.dup2(fd, target)
         os.close(fd)

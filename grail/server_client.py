@@ -297,9 +297,12 @@ def _through_server(entry: str) -> int | None:
     path = socket_path()
     if not path.exists():
         return None
+    # a signal this process was started with ignored (SIGINT of a job started with `&` or nohup) is
+    # ignored by the command too, as a fresh interpreter would ignore it, and not passed on
+    ignored = [int(signum) for signum in FORWARDED if signal.getsignal(signum) == signal.SIG_IGN]
     command = {"entry": entry, "argv0": sys.argv[0], "args": sys.argv[1:], "cwd": os.getcwd(), "umask": _umask(),
                "env": dict(os.environ), "sys_path": sys.path, "identity": identity(),
-               "dont_write_bytecode": sys.dont_write_bytecode, "bound": True}
+               "dont_write_bytecode": sys.dont_write_bytecode, "bound": True, "ignored_signals": ignored}
     try:
         process = Forked(str(path), command, [os.dup(fd) for fd in (0, 1, 2)], sys.argv)
     except Refused as refused:
@@ -310,7 +313,8 @@ def _through_server(entry: str) -> int | None:
     except OSError:  # no server answers there (it died), or this process has no stdin, stdout or stderr
         return None
     for signum in FORWARDED:
-        signal.signal(signum, lambda received, _frame: signal_process(process.pid, received))
+        if signum not in ignored:
+            signal.signal(signum, lambda received, _frame: signal_process(process.pid, received))
     code = process.wait()
     if process.lost:
         print("grail-server: the GRAIL server stopped while it ran this command; its exit code is lost",

@@ -176,6 +176,34 @@ def test_a_signal_to_the_caller_reaches_the_command(server: dict[str, str], tmp_
     assert _running(server) == 0
 
 
+def test_a_caller_started_with_sigint_ignored_runs_a_command_that_ignores_it(server: dict[str, str],
+                                                                           tmp_path: Path) -> None:
+    """A command started with SIGINT ignored (a job a script starts with ``&``, or ``nohup``) goes on when
+    it receives one, as a fresh interpreter goes on: the caller does not pass it on, and the command
+    in the server ignores it too."""
+    from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultServer, grail_command
+
+    before = _served(server)
+    with FaultServer() as llm:
+        llm.hold()  # the run waits for its first answer
+        command = grail_command(llm.url, tmp_path, "llm.timeout_s=600")[3:]
+        proc = subprocess.Popen([str(BIN / "grail"), *command], env={**server, API_KEY_ENV: DRILL_KEY}, cwd=REPO,
+                                text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+        try:
+            deadline = time.monotonic() + 120
+            while not llm.requests and time.monotonic() < deadline:  # asking
+                assert proc.poll() is None, proc.communicate()
+                time.sleep(0.1)
+            proc.send_signal(signal.SIGINT)
+            time.sleep(1)  # passed on, it would have interrupted the run by now (it only waits)
+        finally:
+            llm.release()
+        _, stderr = proc.communicate(timeout=300)
+    assert proc.returncode == 0 and "KeyboardInterrupt" not in stderr, stderr[-3000:]
+    assert _served(server) == before + 1  # (run in the server, not in a fresh interpreter)
+
+
 def _running(env: dict[str, str]) -> int:
     """How many of the server's processes run, once they have ended (or after 30 s)."""
     deadline = time.monotonic() + 30
