@@ -28,6 +28,7 @@ import sys
 import threading
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TextIO
 
 _WORKER = Path(__file__).with_name("translate_worker.py")
 
@@ -206,7 +207,7 @@ def search(binary: Path, search_string: str, sas: Path, time_limit_s: float, mem
     (~2 ms of CPU a search, measured: 9.3 -> 7.1 ms). The process inherits the address-space
     limit of its translator worker meanwhile, and its CPU time before ``prlimit`` is microseconds.
     Its output goes to files next to the task (``search.out``, ``search.err``), not pipes: the search
-    writes a line at a time, and a pipe wakes the reader on each (~3 ms of CPU a search, both sides).
+    writes a line at a time, and a pipe wakes the reader on each (1-3 ms of CPU a search, both sides).
     """
     cpu = max(1, int(time_limit_s + 0.999))
     memory = memory_mb * 1024 * 1024
@@ -233,7 +234,8 @@ def search(binary: Path, search_string: str, sas: Path, time_limit_s: float, mem
     return Outcome(code, stdout, stderr)
 
 
-def _log(path: Path):  # noqa: ANN202 - a text file
+def _log(path: Path) -> TextIO:
+    """A file the search writes its output to, read back afterwards."""
     return path.open("w+", encoding="utf-8", errors="replace")
 
 

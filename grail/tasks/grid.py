@@ -146,7 +146,8 @@ def grid_problem(name: str, domain_name: str, rows: int, cols: int, cell_facts: 
     cells, objects, adjacent = _grid_lines(rows, cols, frozenset(c.lower() for c in domain_constants), typed)
     lines = [f"(define (problem {name})", f"  (:domain {domain_name})", "  (:objects", *objects, "  )", "  (:init"]
     lines += [f"    {cell_facts(cell)}" for cell in cells]
-    lines += [*adjacent, f"    (at {cell_name(start)})", f"    (facing {start_facing})", "  )", f"  (:goal {goal})", ")", ""]
+    lines += adjacent
+    lines += [f"    (at {cell_name(start)})", f"    (facing {start_facing})", "  )", f"  (:goal {goal})", ")", ""]
     return "\n".join(lines)
 
 
