@@ -150,6 +150,15 @@ def test_another_sys_path_runs_in_a_fresh_python(server: dict[str, str], tmp_pat
     assert _served(server) == before
 
 
+def _until_asking(llm, proc: subprocess.Popen) -> None:  # noqa: ANN001 - a FaultServer
+    """Wait until the run ``proc`` has sent the LLM server its first request (it must still run)."""
+    deadline = time.monotonic() + 120
+    while not llm.requests and time.monotonic() < deadline:
+        assert proc.poll() is None, proc.communicate()
+        time.sleep(0.1)
+    assert llm.requests, "the run never asked the LLM"
+
+
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_to_the_caller_reaches_the_command(server: dict[str, str], tmp_path: Path, signum: int) -> None:
     """Ctrl-C (or a SIGTERM) ends a served run as it ends a fresh one, and leaves nothing running. A fresh
@@ -164,10 +173,7 @@ def test_a_signal_to_the_caller_reaches_the_command(server: dict[str, str], tmp_
         command = grail_command(llm.url, tmp_path, "llm.timeout_s=600", figures=True)[3:]  # its figure process too
         proc = subprocess.Popen([str(BIN / "grail"), *command], env={**server, API_KEY_ENV: DRILL_KEY}, cwd=REPO,
                                 text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-        deadline = time.monotonic() + 120
-        while not llm.requests and time.monotonic() < deadline:  # asking
-            assert proc.poll() is None, proc.communicate()
-            time.sleep(0.1)
+        _until_asking(llm, proc)
         proc.send_signal(signum)
         _, stderr = proc.communicate(timeout=120)
     lines = [line for line in stderr.splitlines() if line.strip()]
@@ -191,10 +197,7 @@ def test_a_caller_started_with_sigint_ignored_runs_a_command_that_ignores_it(ser
                                 text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                 preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
         try:
-            deadline = time.monotonic() + 120
-            while not llm.requests and time.monotonic() < deadline:  # asking
-                assert proc.poll() is None, proc.communicate()
-                time.sleep(0.1)
+            _until_asking(llm, proc)
             proc.send_signal(signal.SIGINT)
             time.sleep(1)  # passed on, it would have interrupted the run by now (it only waits)
         finally:
@@ -222,10 +225,7 @@ def test_the_caller_killed_kills_its_command(server: dict[str, str], tmp_path: P
         command = grail_command(llm.url, tmp_path, figures=True)[3:]  # its figure process too
         proc = subprocess.Popen([str(BIN / "grail"), *command], env={**server, API_KEY_ENV: DRILL_KEY}, cwd=REPO,
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        deadline = time.monotonic() + 120
-        while not llm.requests and time.monotonic() < deadline:
-            time.sleep(0.1)
-        assert llm.requests, "the run never asked the LLM"
+        _until_asking(llm, proc)
         proc.kill()
         proc.wait(timeout=30)
         assert _running(server) == 0  # the run, its MLflow and figure processes: none left
