@@ -337,7 +337,7 @@ def _operator(action: dict, var: dict[Atom, int]) -> list[str] | None:
             kept = _effects(effects, var, pre)
             break
     else:  # most operators: the same, in fewer steps
-        kept = _unconditional(effects, get, pre)
+        kept = _unconditional(effects, var, pre)
     if not kept:
         return None
     affected = {v for _, v, _ in kept}
@@ -355,8 +355,9 @@ def _operator(action: dict, var: dict[Atom, int]) -> list[str] | None:
     return lines
 
 
-def _unconditional(effects: list, get, pre: dict[int, int]) -> list:  # noqa: ANN001 - var.get
+def _unconditional(effects: list, var: dict[Atom, int], pre: dict[int, int]) -> list:
     """:func:`_effects` for effects without conditions: an atom both added and deleted is added."""
+    get = var.get
     added, deleted = set(), set()
     for _, atom, add in effects:
         (added if add else deleted).add(get(atom))
