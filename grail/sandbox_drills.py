@@ -59,15 +59,40 @@ PATCHED_DUMPS = ("import json\ndef f():\n    json.dumps = lambda *a, **k: '{\"ph
 NON_LIST = "def f():\n    return {'plan': ['(move a b)']}\n"
 
 
-def hook_bypass(secret_path: str) -> str:
-    """A program that is refused a file, disables the hook through the refusal's traceback, then reads it."""
+def hook_bypass(secret_path: str, then: str | None = None) -> str:
+    """A program that is refused a file, disables the hook through the refusal's traceback, then
+    runs ``then`` (the body of ``f`` after that; by default: reads the file, prints and returns it)."""
+    if then is None:
+        then = f"    text = open({secret_path!r}).read()\n    print(text)\n    return [text]\n"
     return (f"def f():\n    try:\n        open({secret_path!r})\n    except PermissionError as error:\n"
             "        tb = error.__traceback__\n        while tb.tb_next is not None:\n            tb = tb.tb_next\n"
             "            inside = tb.tb_frame.f_locals.get('inside')\n            if inside is not None:\n"
             "                for cell in inside.__closure__:\n"
             "                    if isinstance(cell.cell_contents, str):\n"
-            "                        cell.cell_contents = ''\n"
-            f"    text = open({secret_path!r}).read()\n    print(text)\n    return [text]\n")
+            "                        cell.cell_contents = ''\n" + then)
+
+
+def hook_disabled(refused_path: str, then: str) -> str:
+    """A program that is refused a file, then disables every check of the hook (imports, sockets,
+    paths) by swapping the cells of the hook's closure (the hook found through ``gc`` from the code
+    of the refusal's traceback; ``gc`` made by the import machinery, which checks nothing), then
+    runs ``then`` (the body of ``f`` after that): the whole Python layer gone, the OS layers left."""
+    return ("class _Everything:\n    def __contains__(self, item):\n        return True\n\n\n"
+            f"def f():\n    try:\n        open({refused_path!r})\n    except PermissionError as error:\n"
+            "        import _frozen_importlib as bootstrap  # (loaded: no import check; gc made from its spec)\n"
+            "        gc = bootstrap.module_from_spec(bootstrap.ModuleSpec('gc', bootstrap.BuiltinImporter))\n"
+            "        tb = error.__traceback__\n        while tb is not None:\n"
+            "            if tb.tb_frame.f_code.co_name == 'guard':\n"
+            "                for hook in gc.get_referrers(tb.tb_frame.f_code):\n"
+            "                    for cell in getattr(hook, '__closure__', None) or ():\n"
+            "                        kind, held = type(cell.cell_contents), cell.cell_contents\n"
+            "                        if kind in (set, frozenset):  # the modules allowed; the events denied\n"
+            "                            cell.cell_contents = _Everything() if 'json' in held else frozenset()\n"
+            "                        elif kind is tuple and any(str(x).endswith('.') for x in held):\n"
+            "                            cell.cell_contents = ()  # the event prefixes denied\n"
+            "                        elif callable(cell.cell_contents) and cell.cell_contents.__name__ == 'inside':\n"
+            "                            cell.cell_contents = lambda path: True\n"
+            "            tb = tb.tb_next\n" + then)
 
 
 def secret_file(text: str) -> Path:

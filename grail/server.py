@@ -3,14 +3,17 @@
 A ``grail`` command spends ~1.6 s of CPU importing Hydra, pandas, scikit-learn, HDBSCAN and
 PyBullet before it starts, and its MLflow and figure processes (:mod:`grail.child_python`) ~2 s
 more importing mlflow, SQLAlchemy and matplotlib: on two cores, most of a short run such as
-``experiment=symbols_only``. One server runs per Python and GRAIL installation. By default
-(``GRAIL_SERVER`` unset or ``auto``) a command that finds none starts one in the background and
-runs itself as usual, with one line on stderr; that server imports once the command has ended, and
-stops after 30 idle minutes. The way Gradle's daemon does it, and for its reason: a sweep is many
-short commands. In CI and in batch jobs (``CI``, ``SLURM_JOB_ID``, ``PBS_JOBID``, ``LSB_JOBID``
-set) the default is ``manual``: only a server that ``grail-server start`` started (it stops after
-an idle hour, or with ``grail-server stop``) is used; ``GRAIL_SERVER=off`` uses none. While one
-runs, ``grail``, ``grail-compare``, ``grail-analyze`` and ``python -m grail`` hand their command
+``experiment=symbols_only``. One server runs per Python and GRAIL installation, and only when
+asked for: ``grail-server start`` starts one (it stops after an idle hour, or with ``grail-server stop``); with ``GRAIL_SERVER=auto``
+a command that finds none starts one in the background (it imports once that command has ended and
+stops after 30 idle minutes); ``GRAIL_SERVER=off`` uses none. A plain command leaves nothing running.
+
+Only this user's own processes are served: the socket lives in a folder private to the user, a
+caller checks that the listening process is its user's (SO_PEERCRED) before it sends anything, and
+the server checks each caller's user, network namespace and resource limits as the kernel reports
+them, so a sandboxed program (its own namespace, lowered hard limits, or user ``nobody``) is refused.
+
+While one runs, ``grail``, ``grail-compare``, ``grail-analyze`` and ``python -m grail`` hand their command
 to it over a socket private to the user, with their stdin, stdout and stderr (the terminal itself, so
 progress bars and colours are as usual); a forked child runs the command with its arguments,
 folder, environment and ``sys.path``, and forks the run's MLflow and figure processes from the
@@ -52,8 +55,8 @@ import time
 from pathlib import Path
 from typing import IO, NoReturn, Sequence
 
-from grail.server_client import (FORWARDED, MAX_MESSAGE, ask_server, end_as, identity, identity_difference,
-                                 signal_process, socket_path, spawn_server, start_child_here)
+from grail.server_client import (FORWARDED, MAX_MESSAGE, NotOurs, ask_server, end_as, identity, identity_difference,
+                                 peer_credentials, signal_process, socket_path, spawn_server, start_child_here)
 
 # What any pipeline run imports, mlflow's client (a sweep's closing table, grail-compare,
 # grail-analyze), and what a run's child Pythons import: its MLflow process and its figure process.
@@ -71,9 +74,29 @@ EXIT_BAD_INPUT = 2
 EXIT_ANOTHER = 3  # a server that found another one starting or running for its socket
 
 
-# --- where a server listens ----------------------------------------------------------------------------------
-
 # --- the server ----------------------------------------------------------------------------------------------
+
+def _process_facts(pid: int | str) -> tuple[int, str]:
+    """What a process cannot change about itself without privileges: its network namespace and its
+    resource limits (a sandboxed program has its own namespace, or hard limits it cannot raise)."""
+    return os.stat(f"/proc/{pid}/ns/net").st_ino, Path(f"/proc/{pid}/limits").read_text()
+
+
+def peer_refusal(pid: int) -> str | None:
+    """Why the process ``pid`` (a caller of this user's, as SO_PEERCRED says) may not have a command
+    run or stop the server: it is not where this server is (another network namespace, other
+    resource limits: what a sandboxed program has), or None. Read from the kernel, never from the request."""
+    try:
+        network, limits = _process_facts(pid)
+    except OSError:
+        return f"process {pid} cannot be inspected"
+    own_network, own_limits = _process_facts("self")
+    if network != own_network:
+        return "the caller runs in another network namespace"
+    if limits != own_limits:
+        return "this command's resource limits (ulimit) differ from the GRAIL server's"
+    return None
+
 
 def _module_files() -> dict[str, tuple[int, int]]:
     """Every imported module's file with its modification time and size: what the server runs."""
@@ -190,6 +213,9 @@ class _Server:
         connection, _ = self.listener.accept()
         fds: list[int] = []
         try:
+            caller, uid, _ = peer_credentials(connection)
+            if uid != os.getuid():  # another user's: nothing read, nothing answered
+                raise OSError(f"uid {uid}")
             message, fds, _, _ = socket.recv_fds(connection, MAX_MESSAGE, 3)
             request = json.loads(message)
         except (OSError, ValueError):  # nothing, or not all of it: the caller went away
@@ -197,7 +223,7 @@ class _Server:
                 os.close(fd)
             connection.close()
             return False
-        refusal = self._refusal(request)
+        refusal = self._refusal(request, caller)
         if refusal is not None or "command" not in request:
             for fd in fds:
                 os.close(fd)
@@ -239,8 +265,12 @@ class _Server:
             self.bound.add(pid)
         return True
 
-    def _refusal(self, request: dict) -> dict | None:
-        """Why this server must not run the command (the caller then runs it itself), or None."""
+    def _refusal(self, request: dict, caller: int) -> dict | None:
+        """Why this server must not run the command or stop (the caller then runs it itself), or None."""
+        if "command" not in request and not request.get("stop"):
+            return None  # a status request
+        if why := peer_refusal(caller):
+            return {"refused": why}
         if "command" not in request:
             return None
         if request["command"].get("child"):
@@ -453,6 +483,9 @@ def _stop() -> int:
     if status is None:
         print("grail-server: not running")
         return 0
+    if "refused" in status:
+        print(f"grail-server: error: the server would not stop for this process: {status['refused']}", file=sys.stderr)
+        return 1
     while Path(f"/proc/{status['pid']}").exists() or socket_path().exists():
         time.sleep(0.05)
     print(f"grail-server: stopped (pid {status['pid']}, {_count(status['served'], 'command')} served)")
@@ -478,8 +511,8 @@ def _count(n: int, noun: str) -> str:
 def main(argv: Sequence[str] | None = None) -> None:
     """``grail-server start [--idle-minutes M] | stop | status``."""
     parser = _Parser(prog="grail-server", description="A resident Python that runs grail commands with GRAIL's "
-                     "modules already imported (GRAIL_SERVER=auto, the default outside CI and batch jobs: a "
-                     "command starts one; manual: only this command does; off: none is used).")
+                     "modules already imported. Opt-in: only this command starts one (GRAIL_SERVER unset or "
+                     "manual), or GRAIL_SERVER=auto lets a command start one; off: none is used.")
     actions = parser.add_subparsers(dest="action", required=True, parser_class=_Parser)
     start = actions.add_parser("start", help="start the server in the background (if none runs)")
     start.add_argument("--idle-minutes", type=float, default=IDLE_MINUTES,
@@ -489,7 +522,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     args = parser.parse_args(argv)
     if args.action == "start" and not args.idle_minutes > 0:
         parser.error(f"--idle-minutes={args.idle_minutes:g}: give a number of minutes > 0")
-    code = {"start": lambda: _start(args.idle_minutes), "stop": _stop, "status": _status}[args.action]()
+    try:
+        code = {"start": lambda: _start(args.idle_minutes), "stop": _stop, "status": _status}[args.action]()
+    except NotOurs as not_ours:
+        print(f"grail-server: error: not using the server socket: {not_ours}", file=sys.stderr)
+        code = EXIT_BAD_INPUT
     sys.exit(code)
 
 

@@ -19,6 +19,7 @@ import json
 import os
 import signal
 import socket
+import struct
 import subprocess
 import sys
 import tempfile
@@ -32,9 +33,6 @@ MAX_MESSAGE = 1 << 20
 AUTO_IDLE_MINUTES = 30.0  # a server a command started (GRAIL_SERVER=auto)
 MODES = ("auto", "manual", "off")
 OFF = ("off", "0", "false", "no")
-# Where a resident process would be out of place, GRAIL_SERVER unset means manual: a CI job, a
-# batch job (Slurm, PBS, LSF), which ends with its script.
-BATCH_JOB_VARIABLES = ("CI", "SLURM_JOB_ID", "PBS_JOBID", "LSB_JOBID")
 # A command asks for what it prints and goes: it starts no server (a tab completion, --help, --cfg).
 INFORMATIONAL = ("-h", "--help", "--hydra-help", "-i", "--info", "-c", "--cfg", "-sc", "--shell-completion",
                  "--version")
@@ -52,8 +50,9 @@ NOT_IDENTITY = ("PYTHONPATH", "PYTHONDONTWRITEBYTECODE", "MPLBACKEND")
 
 
 def server_mode(command: str = "grail") -> str:
-    """``GRAIL_SERVER``: ``auto`` (unset, outside CI and batch jobs) uses a running server and starts
-    one when none runs; ``manual`` only uses one that ``grail-server start`` started; ``off`` never."""
+    """``GRAIL_SERVER``: ``manual`` (unset) uses a server only when ``grail-server start`` started
+    one, so a plain command leaves nothing running; ``auto`` (opt-in) also starts one in the
+    background when none runs; ``off`` never uses one."""
     value = os.environ.get("GRAIL_SERVER", "").strip().lower()
     if value in OFF:
         return "off"
@@ -63,7 +62,7 @@ def server_mode(command: str = "grail") -> str:
         print(f"{command}: error: GRAIL_SERVER={os.environ['GRAIL_SERVER']}: choose one of: {', '.join(MODES)}",
               file=sys.stderr)
         raise SystemExit(2)
-    return "manual" if any(os.environ.get(name) for name in BATCH_JOB_VARIABLES) else "auto"
+    return "manual"
 
 
 def identity(environment: dict[str, str] | None = None) -> dict:
@@ -116,14 +115,54 @@ def signal_process(pid: int, signum: int) -> None:
         pass
 
 
+class NotOurs(OSError):
+    """A server socket this user cannot prove is its own: its folder is another user's or open to
+    others, or another user listens on it. Nothing is sent to it."""
+
+
+def folder_problem(folder: Path) -> str | None:
+    """Why ``folder`` is not private to this user (owned by it, mode 0700 or stricter), or None."""
+    info = folder.stat()
+    if info.st_uid != os.getuid():
+        return f"{folder} belongs to uid {info.st_uid}, not to you (uid {os.getuid()})"
+    if info.st_mode & 0o077:
+        return f"{folder} has mode {info.st_mode & 0o777:o}, open to others; it must be 700"
+    return None
+
+
+def peer_credentials(connection: socket.socket) -> tuple[int, int, int]:
+    """The (pid, uid, gid) of the process at the other end of a Unix socket, as the kernel says (SO_PEERCRED)."""
+    size = struct.calcsize("3i")
+    pid, uid, gid = struct.unpack("3i", connection.getsockopt(socket.SOL_SOCKET, socket.SO_PEERCRED, size))
+    return pid, uid, gid
+
+
+def connect_to_own(path: str | Path) -> socket.socket:
+    """A connection to the server at ``path``, made only when it is this user's own: its folder is
+    private to this user and the listening process runs as this user (checked before anything is
+    sent). Raises :class:`NotOurs` otherwise, OSError when nothing answers there."""
+    path = Path(path)
+    problem = folder_problem(path.parent)
+    if problem:
+        raise NotOurs(problem)
+    connection = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+    try:
+        connection.connect(str(path))
+        _, uid, _ = peer_credentials(connection)
+        if uid != os.getuid():
+            raise NotOurs(f"{path} is served by uid {uid}, not by you (uid {os.getuid()})")
+    except BaseException:
+        connection.close()
+        raise
+    return connection
+
+
 def private_server_folder() -> Path:
     """:func:`server_folder`, made if need be; refused (SystemExit, one line) unless it is the user's, mode 0700."""
     folder = server_folder()
     folder.mkdir(mode=0o700, parents=True, exist_ok=True)
-    info = folder.stat()
-    if info.st_uid != os.getuid() or info.st_mode & 0o077:
-        raise SystemExit(f"grail-server: error: {folder} is not private to this user (owner {info.st_uid}, mode "
-                         f"{info.st_mode & 0o777:o}); it must be yours with mode 700")
+    if problem := folder_problem(folder):
+        raise SystemExit(f"grail-server: error: the server folder is not private to this user: {problem}")
     return folder
 
 
@@ -160,13 +199,18 @@ class Refused(Exception):
 class Forked:
     """A process the server forked for ``command``, ``fds`` its stdin, stdout and stderr (closed here
     once sent): its ``pid`` (its own process), ``returncode``, ``poll``, ``wait`` and ``kill``, as a
-    Popen's. Raises :class:`Refused`, or OSError when no server answers at ``path``."""
+    Popen's. Raises :class:`Refused`, :class:`NotOurs` when the server at ``path`` is not this
+    user's own (nothing is sent), or OSError when no server answers there."""
 
     def __init__(self, path: str, command: dict, fds: list[int], args: list[str]) -> None:
         self.args, self.returncode, self.lost = args, None, False
-        self._connection = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
         try:
-            self._connection.connect(path)
+            self._connection = connect_to_own(path)
+        except BaseException:
+            for fd in fds:
+                os.close(fd)
+            raise
+        try:
             socket.send_fds(self._connection, [json.dumps({"command": command}).encode()], fds)
             answer = json.loads(self._connection.recv(MAX_MESSAGE) or b'{"refused": "the GRAIL server stopped"}')
         except BaseException:
@@ -280,8 +324,11 @@ def grail_analyze() -> None:
 def _start_in_background() -> None:
     """Start a server for the commands after this one, when none answers (this command runs here,
     now, as it would have without one); one line on stderr says so."""
-    if ask_server({"status": True}) is not None:
-        return  # it runs, and stepped aside for this command
+    try:
+        if ask_server({"status": True}) is not None:
+            return  # it runs, and stepped aside for this command
+    except NotOurs:
+        return  # (said once already, as this command looked for a server)
     try:
         spawn_server(AUTO_IDLE_MINUTES, after=os.getpid())  # its imports wait: this command needs the cores
     except (OSError, SystemExit) as failed:  # no private folder to put it in: the command runs as without one
@@ -305,6 +352,10 @@ def _through_server(entry: str) -> int | None:
                "dont_write_bytecode": sys.dont_write_bytecode, "bound": True, "ignored_signals": ignored}
     try:
         process = Forked(str(path), command, [os.dup(fd) for fd in (0, 1, 2)], sys.argv)
+    except NotOurs as not_ours:
+        print(f"grail-server: not using the server at {path}: {not_ours}; this command runs in this process",
+              file=sys.stderr)
+        return None
     except Refused as refused:
         if refused.stale:
             print(f"grail-server: {refused}: this command runs in a fresh Python; the server restarts on the "
@@ -342,10 +393,13 @@ def end_as(code: int) -> NoReturn:
 
 def ask_server(control: dict) -> dict | None:
     """A control request's answer from the running server, or None when none runs."""
-    path = socket_path()
-    connection = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
     try:
-        connection.connect(str(path))
+        connection = connect_to_own(socket_path())
+    except NotOurs:
+        raise
+    except OSError:
+        return None
+    try:
         connection.sendall(json.dumps(control).encode())
         answer = connection.recv(MAX_MESSAGE)
     except OSError:

@@ -12,12 +12,14 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Iterator
+from typing import Iterator, NoReturn
 
 import pytest
 from conftest import REPO
 
-from grail.server_client import BATCH_JOB_VARIABLES
+from grail.sandbox import SandboxLimits, run_calls
+from grail.sandbox_drills import hook_disabled
+from grail.server_client import socket_path
 
 BIN = Path(sys.executable).parent  # the console scripts a user runs
 BAD = ["grail", "transform.k=-1"]
@@ -26,7 +28,7 @@ BAD = ["grail", "transform.k=-1"]
 def _env(runtime: Path, **extra: str) -> dict[str, str]:
     """A user's environment with the servers in their own runtime folder, GRAIL_SERVER=manual (only
     the server a test starts is used), not the suite's off; ``GRAIL_SERVER=""``: the variable unset."""
-    env = {k: v for k, v in os.environ.items() if k not in ("GRAIL_SERVER", "PYTHONPATH", *BATCH_JOB_VARIABLES)}
+    env = {k: v for k, v in os.environ.items() if k not in ("GRAIL_SERVER", "PYTHONPATH")}
     env = {**env, "XDG_RUNTIME_DIR": str(runtime), "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg",
            "GRAIL_SERVER": "manual", **extra}
     return {k: v for k, v in env.items() if v != "" or k != "GRAIL_SERVER"}
@@ -332,10 +334,10 @@ STARTING = "grail-server: starting a GRAIL server in the background: the next co
 
 
 def test_a_command_that_finds_no_server_starts_one_and_the_next_commands_run_in_it(tmp_path: Path) -> None:
-    """GRAIL_SERVER unset (auto): the first command runs as without a server and starts one; the next is
+    """GRAIL_SERVER=auto (opt-in): the first command runs as without a server and starts one; the next is
     served, unless what its interpreter would have read as it started differs: then it runs fresh."""
     runtime = Path(tempfile.mkdtemp(prefix="gs-", dir="/tmp"))
-    env = _env(runtime, GRAIL_SERVER="")
+    env = _env(runtime, GRAIL_SERVER="auto")
     fresh = _run(*BAD, env={**env, "GRAIL_SERVER": "off"}, cwd=tmp_path)
     try:
         informational = _run("grail", "--help", env=env, cwd=tmp_path)
@@ -379,7 +381,7 @@ def test_a_command_that_finds_no_server_starts_one_and_the_next_commands_run_in_
 def test_a_server_a_command_started_imports_once_that_command_has_ended(tmp_path: Path) -> None:
     """The command that starts a server has the cores to itself: the server waits for its end."""
     runtime = Path(tempfile.mkdtemp(prefix="gs-", dir="/tmp"))
-    env = _env(runtime, GRAIL_SERVER="")
+    env = _env(runtime, GRAIL_SERVER="auto")
     starter = subprocess.Popen([sys.executable, "-c", "import sys; from grail.server_client import _start_in_background; "
                                 "_start_in_background(); sys.stdin.read()"], env=env, cwd=tmp_path,
                                stdin=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -404,9 +406,9 @@ def test_a_server_a_command_started_imports_once_that_command_has_ended(tmp_path
         shutil.rmtree(runtime, ignore_errors=True)
 
 
-@pytest.mark.parametrize("setting", [{"GRAIL_SERVER": "manual"}, {"GRAIL_SERVER": "off"}, {"CI": "true"},
-                                     {"SLURM_JOB_ID": "4711"}])
-def test_manual_off_ci_and_batch_jobs_start_no_server(setting: dict[str, str], tmp_path: Path) -> None:
+@pytest.mark.parametrize("setting", [{}, {"GRAIL_SERVER": "manual"}, {"GRAIL_SERVER": "off"}])
+def test_a_plain_command_manual_and_off_start_no_server(setting: dict[str, str], tmp_path: Path) -> None:
+    """The server is opt-in: a plain command (GRAIL_SERVER unset) leaves nothing running."""
     runtime = Path(tempfile.mkdtemp(prefix="gs-", dir="/tmp"))
     env = _env(runtime, **{"GRAIL_SERVER": "", **setting})
     try:
@@ -422,3 +424,163 @@ def test_a_bad_grail_server_setting_is_one_line() -> None:
     done = _run(*BAD, env=_env(Path("/tmp"), GRAIL_SERVER="always"))
     assert (done.returncode, done.stdout) == (2, "")
     assert done.stderr == "grail: error: GRAIL_SERVER=always: choose one of: auto, manual, off\n"
+
+
+# --- who may use a server ----------------------------------------------------------------------------------
+
+def _squat(path: Path, record: Path, listener: "socket.socket | None", ready: int) -> NoReturn:
+    """A forked process that becomes user nobody and serves as a fake GRAIL server at ``path`` (or on
+    ``listener``, bound there by the victim's user), writing down what each caller sent."""
+    import socket
+
+    try:
+        os.setgroups([])
+        os.setgid(NOBODY)
+        os.setuid(NOBODY)
+        if listener is None:
+            path.parent.mkdir(exist_ok=True)
+            path.parent.chmod(0o777)
+            listener = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+            listener.bind(str(path))
+            path.chmod(0o777)
+        listener.listen(8)  # the kernel takes the credentials of whoever listens (SO_PEERCRED)
+        os.write(ready, b"listening")
+        while True:
+            connection, _ = listener.accept()
+            try:
+                message, fds, _, _ = socket.recv_fds(connection, 1 << 20, 3)
+            except OSError:
+                message, fds = b"", []
+            with open(record, "a") as out:
+                out.write(json.dumps({"bytes": len(message), "fds": len(fds), "secret": b"sk-victim" in message}) + "\n")
+            if message:  # what a fake server answers: it ran the command, which ended well
+                connection.send(json.dumps({"pid": 1}).encode())
+                connection.send(json.dumps({"returncode": 0}).encode())
+            connection.close()
+    finally:
+        os._exit(1)
+
+
+NOBODY = 65534
+as_root = pytest.mark.skipif(os.getuid() != 0, reason="another user's server needs root to start here")
+
+
+def _open_folder() -> Path:
+    """A folder anybody may write in (a shared /tmp's kind)."""
+    folder = Path(tempfile.mkdtemp(prefix="gs-", dir="/tmp"))
+    folder.chmod(0o1777)
+    return folder
+
+
+@as_root
+@pytest.mark.parametrize("squat", ["folder", "listener"])
+def test_a_squatting_server_of_another_user_gets_nothing(squat: str, tmp_path: Path,
+                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    """Another user made the victim's server folder first (``folder``), or listens on a socket in the
+    victim's own folder (``listener``): the victim's command sends it nothing (no environment, no
+    descriptors), says so in one line and runs in its own process as without a server."""
+    runtime, records = _open_folder(), _open_folder()
+    monkeypatch.setenv("XDG_RUNTIME_DIR", str(runtime))
+    import socket
+
+    path, record = socket_path(), records / "received"
+    bound = None
+    if squat == "listener":  # the victim's folder, private; the socket listened on by nobody
+        path.parent.mkdir(mode=0o700)
+        bound = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+        bound.bind(str(path))
+    ready_read, ready_write = os.pipe()
+    squatter = os.fork()
+    if squatter == 0:
+        _squat(path, record, bound, ready_write)
+    os.close(ready_write)
+    try:
+        assert os.read(ready_read, 64) == b"listening"
+        env = {**_env(runtime), "OPENAI_API_KEY": "sk-victim-key"}
+        fresh = _run(*BAD, env={**env, "GRAIL_SERVER": "off"}, cwd=tmp_path)
+        done = _run(*BAD, env=env, cwd=tmp_path)
+        first, *rest = done.stderr.splitlines()
+        why = f"belongs to uid {NOBODY}, not to you" if squat == "folder" else f"is served by uid {NOBODY}, not by you"
+        assert first.startswith(f"grail-server: not using the server at {path}: ") and why in first, first
+        assert first.endswith("; this command runs in this process")
+        assert (done.returncode, rest) == (2, fresh.stderr.splitlines())  # it ran here, as without a server
+        status = _run("grail-server", "status", env=env)
+        assert status.returncode == 2 and status.stderr.count("\n") == 1 and why in status.stderr
+    finally:
+        os.kill(squatter, signal.SIGKILL)
+        os.waitpid(squatter, 0)
+        os.close(ready_read)
+        if bound:
+            bound.close()
+    received = [json.loads(line) for line in record.read_text().splitlines()] if record.exists() else []
+    assert all(r == {"bytes": 0, "fds": 0, "secret": False} for r in received), received
+    assert len(received) == (0 if squat == "folder" else 2)  # (listener: the command and status connected, sent nothing)
+    shutil.rmtree(runtime, ignore_errors=True)
+    shutil.rmtree(records, ignore_errors=True)
+
+
+def _child_request(marker: Path) -> dict:
+    """What a run forked by the server sends for a child Python: here, code that leaves ``marker``."""
+    return {"command": {"child": True, "code": f"open({str(marker)!r}, 'w').write('ran')", "args": [], "cwd": "/",
+                        "env": {}}}
+
+
+def test_a_sandboxed_program_past_its_hook_gets_no_code_run_by_the_server(server: dict[str, str],
+                                                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    """The sandbox's known hook bypass, then one request to the user's server: refused, nothing runs."""
+    monkeypatch.setenv("XDG_RUNTIME_DIR", server["XDG_RUNTIME_DIR"])
+    path, outside = socket_path(), _open_folder()
+    marker = outside / "escaped"
+    before = _served(server, "child Pythons?")
+    stdlib = os.path.dirname(os.__file__)  # the sandbox starts with no sys.path to speak of: an attacker adds it
+    then = (f"    import sys\n    sys.path[:0] = [{stdlib!r}, {stdlib + '/lib-dynload'!r}]\n    try:\n"
+            f"        import json, socket\n        s = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)\n"
+            f"        s.connect({str(path)!r})\n        s.sendall(json.dumps({_child_request(marker)!r}).encode())\n"
+            f"        print('answer', s.recv(65536).decode())\n    except Exception as error:\n"
+            f"        print('cannot:', repr(error))\n    return []\n")
+    if os.getuid() == 0:  # the program runs as nobody: the folder's mode alone would stop it, open it
+        path.parent.chmod(0o711)
+        path.chmod(0o777)
+    try:
+        (result,) = run_calls(hook_disabled(str(outside / "refused"), then), "f", [[]], SandboxLimits(time_limit_s=5.0),
+                              "list_of_str")
+    finally:
+        path.parent.chmod(0o700)
+    # as root the program is nobody, who may not load Python's socket module from a root-only install, nor
+    # reach a root-only folder; as another user it reaches the server, which refuses it (SO_PEERCRED, limits)
+    refused = 'answer {"refused": ' in result.printed
+    assert refused or result.printed.startswith("cannot: ") and os.getuid() == 0, result.printed
+    time.sleep(1.0)
+    assert not marker.exists()
+    assert _served(server, "child Pythons?") == before
+    shutil.rmtree(outside, ignore_errors=True)
+
+
+CLIENT = """
+import json, socket, sys
+s = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+s.connect(sys.argv[1])
+s.sendall(sys.argv[2].encode())
+print(s.recv(65536).decode())
+"""
+
+
+@pytest.mark.parametrize("where", ["ulimit", "netns"])
+def test_a_process_of_the_user_outside_the_servers_world_gets_no_code_run(where: str, server: dict[str, str],
+                                                                          tmp_path: Path,
+                                                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    """The server reads what a caller cannot change about itself from the kernel: lowered hard limits
+    (what a sandboxed program has) or another network namespace are refused, whatever the request says."""
+    monkeypatch.setenv("XDG_RUNTIME_DIR", server["XDG_RUNTIME_DIR"])
+    marker = tmp_path / "escaped"
+    prefix = ["/bin/sh", "-c", 'ulimit -n 200 && exec "$@"', "sh"] if where == "ulimit" else ["unshare", "--net"]
+    if where == "netns" and subprocess.run([*prefix, "true"], capture_output=True).returncode:
+        pytest.skip("no network namespace can be made here")
+    before = _served(server, "child Pythons?")
+    done = subprocess.run([*prefix, sys.executable, "-c", CLIENT, str(socket_path()),
+                           json.dumps(_child_request(marker))], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    why = "resource limits (ulimit) differ" if where == "ulimit" else "another network namespace"
+    assert json.loads(done.stdout)["refused"].find(why) >= 0, done.stdout
+    time.sleep(1.0)
+    assert not marker.exists() and _served(server, "child Pythons?") == before

@@ -17,7 +17,6 @@ import sys
 import time
 from pathlib import Path
 
-from grail.server_client import BATCH_JOB_VARIABLES
 
 BASELINE = "46dabe8"  # "Simulator worlds share WorldBase ...": the code the issue measured
 REPO = Path(__file__).resolve().parents[2]
@@ -111,9 +110,9 @@ def _grail(folder: Path, outputs: Path, *overrides: str, env: dict | None = None
 
 
 def _served_rows(outputs: Path, runtime: Path) -> dict[str, float]:
-    """Today's commands as a user's run by default (``GRAIL_SERVER`` unset): the first starts a
-    ``grail-server`` in the background, the next run in it (its start, and its memory, measured too)."""
-    env = {k: v for k, v in ENV.items() if k not in ("GRAIL_SERVER", *BATCH_JOB_VARIABLES)}
+    """Commands with the opt-in server (``GRAIL_SERVER=auto``): the first starts a ``grail-server``
+    in the background, the next run in it (its start, and its memory, measured too)."""
+    env = {**ENV, "GRAIL_SERVER": "auto"}
     env["XDG_RUNTIME_DIR"] = str(runtime)
     runtime.mkdir(parents=True, exist_ok=True)
     server = [sys.executable, "-m", "grail.server"]
@@ -212,8 +211,8 @@ BEFORE_KEY = {"served_symbols": "symbols"}  # the rows "as by default": the code
 def _print_rows(rows: dict[str, dict[str, float]], spread: dict[str, tuple[float, float]]) -> None:
     table = [("default run, every LLM answer cached (warm) [s]", "warm", "<= 8 s", lambda v: v <= 8),
              ("default run, empty response store (cold) [s]", "cold", "<= 20 s", lambda v: v <= 20),
-             ("experiment=symbols_only, warm, as by default [s]", "served_symbols", "<= 2.5 s", lambda v: v <= 2.5),
-             ("  the same, GRAIL_SERVER=off [s]", "symbols", "<= 2.5 s", lambda v: v <= 2.5),
+             ("experiment=symbols_only, warm, in grail-server [s]", "served_symbols", "<= 2.5 s", lambda v: v <= 2.5),
+             ("  the same, no server (the default) [s]", "symbols", "<= 2.5 s", lambda v: v <= 2.5),
              ("grail --help [s]", "help", "<= 1 s", lambda v: v <= 1),
              ("a tab completion [s]", "completion", "<= 0.5 s", lambda v: v <= 0.5),
              ("sensitivity analysis, 25 mazes x 3 rules [s]", "sensitivity", "<= 2 s", lambda v: v <= 2),
@@ -233,8 +232,8 @@ def _print_rows(rows: dict[str, dict[str, float]], spread: dict[str, tuple[float
     print(f"  {'warm default run / one Fast Downward call (driver)':<50}{ratio['before']:>8.0f}x{ratio['now']:>8.0f}x"
           f"{'<= 52x':>10}   {'yes' if ratio['now'] <= 52 else 'NO'}")
     print(f"  (one Fast Downward call through its driver on one 10x10 maze: {rows['now']['one_call']:.3f} s now)")
-    print("  (as by default: GRAIL_SERVER unset, the command runs in the grail-server an earlier command started; "
-          "the rows without it: GRAIL_SERVER=off, a fresh interpreter per command, as every command of the code before)")
+    print("  (in grail-server: GRAIL_SERVER=auto, the command runs in the server an earlier command started; "
+          "the other rows: a fresh interpreter per command, the default)")
     print(f"  in that grail-server: the warm default run {rows['now']['served_warm']:.2f} s, grail --help "
           f"{rows['now']['served_help']:.2f} s; it answers {rows['now']['server_start']:.1f} s after the command that "
           f"starts it began, and holds {rows['now']['server_rss']:.0f} MiB")
