@@ -91,7 +91,7 @@ bench: $(RUN_STAMP) ## speed and memory figures, side by side (SECTIONS="validat
 
 PORT ?= 5000
 ui: $(RUN_STAMP) ## the MLflow UI on the run store, one worker, on the runs page (make ui PORT=5001)
-	$(PY) -m grail.ui --store $(CURDIR)/outputs/mlflow.db --port $(PORT)
+	$(PY) -m grail.commands.ui --store $(CURDIR)/outputs/mlflow.db --port $(PORT)
 
 clean: ## remove run outputs (keeps the LLM response store)
 	rm -rf outputs/runs outputs/multirun

@@ -35,7 +35,7 @@ sweep_metric: ari
 
 hydra:
   # one folder per run, even for runs started in the same second: the time to the microsecond and
-  # a random token of the process (grail.owner also refuses a folder that another live run owns)
+  # a random token of the process (grail.infra.owner also refuses a folder that another live run owns)
   run:
     dir: ${paths.outputs}/runs/${now:%Y-%m-%d}/${now:%H-%M-%S.%f}-${grail:token}
   sweep:
@@ -46,6 +46,6 @@ hydra:
     chdir: false
   callbacks:
     run_folder_owner:  # a run (or sweep) claims its folder before anything is written there
-      _target_: grail.callbacks.RunFolderOwnerCallback
+      _target_: grail.commands.callbacks.RunFolderOwnerCallback
     mlflow_sweep:  # one MLflow parent run per multirun, the jobs' runs nested under it
-      _target_: grail.callbacks.MLflowSweepCallback
+      _target_: grail.commands.callbacks.MLflowSweepCallback

@@ -368,7 +368,7 @@ class ColorMazeConfig:
 
 @dataclass
 class MLflowConfig:
-    _target_: str = "grail.tracking.MLflowTracker"
+    _target_: str = "grail.tracking.tracker.MLflowTracker"
     enabled: bool = True
     tracking_uri: str = "${paths.mlflow_uri}"
     experiment: str = "grail"

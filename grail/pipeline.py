@@ -19,8 +19,8 @@ from grail.config import build, validate
 from grail.errors import GrailError
 from grail.report.drawer import FigureDrawer
 from grail.stages.base import RunContext, StageResult, check_order, enabled, load_stage
-from grail.timing import timed
-from grail.tracking import flatten, hydra_sweep_job
+from grail.infra.timing import timed
+from grail.tracking.tracker import flatten, hydra_sweep_job
 
 log = logging.getLogger(__name__)
 T = TypeVar("T")
@@ -43,14 +43,14 @@ class RunResult:
     objective: float
 
     def payload(self, kind: type[T]) -> T | None:
-        """The payload of type ``kind`` (e.g. ``SymbolStageResult``), or None when no stage made one."""
+        """The payload of type ``kind`` (e.g. ``SymbolsOutcome``), or None when no stage made one."""
         return next((r.payload for r in self.stages.values() if isinstance(r.payload, kind)), None)
 
     @property
     def symbols(self) -> list[Any]:
-        from grail.symbols.stage import SymbolStageResult
+        from grail.symbols.induction import SymbolsOutcome
 
-        stage = self.payload(SymbolStageResult)
+        stage = self.payload(SymbolsOutcome)
         return stage.symbols if stage is not None else []
 
 
@@ -99,7 +99,7 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
         metrics.update({f"time_{k}_s": v for k, v in ctx.timings.items()})
         files = {k: v for r in results.values() for k, v in r.files.items()}
         result = RunResult(run_dir, results, metrics, files, tracker.link, metrics.get(cfg.sweep_metric, float("nan")))
-        from grail.report.html import write_report
+        from grail.run_report import write_report
 
         with timed(ctx.timings, "report"):
             ctx.figures.finish()  # the report embeds every figure

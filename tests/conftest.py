@@ -174,7 +174,7 @@ def warm_outputs(outputs: Path, warm_store: Path) -> Path:
 
 
 def children_with(pid: int, marker: bytes) -> list[int]:
-    """The children of ``pid`` whose command line holds ``marker`` (e.g. ``b"grail.tracking_worker"``)."""
+    """The children of ``pid`` whose command line holds ``marker`` (e.g. ``b"grail.tracking.worker"``)."""
     found = []
     for task in Path(f"/proc/{pid}/task").glob("*"):
         try:
@@ -202,7 +202,7 @@ def sweep_runs(outputs: Path) -> tuple:
     """(parent run, child runs sorted by job number) from the sweep's MLflow store."""
     from mlflow.tracking import MlflowClient
 
-    from grail.tracking import ROLE_TAG
+    from grail.tracking.tracker import ROLE_TAG
 
     client = MlflowClient(f"sqlite:///{outputs}/mlflow.db")
     runs = client.search_runs([client.get_experiment_by_name("grail").experiment_id])
@@ -214,7 +214,7 @@ def sweep_runs(outputs: Path) -> tuple:
 def check_sweep_record(outputs: Path, jobs: int) -> tuple:
     """(sweep folder, parent run, job runs) of the one sweep under ``outputs``, checked: one MLflow parent run
     FINISHED with a child run per job, each job's folder under the sweep folder with its symbols."""
-    from grail.tracking import PARENT_TAG, SWEEP_TAG
+    from grail.tracking.tracker import PARENT_TAG, SWEEP_TAG
 
     sweep = sweep_folder(outputs)
     parent, children = sweep_runs(outputs)

@@ -29,7 +29,7 @@ from grail.analysis.frequency import class_rule, frequency_table
 from grail.analysis.prune import choose_pruning
 from grail.analysis.ranking import rank_rules
 from grail.analysis.rules import domain_rules, without_rules
-from grail.analysis.stage import run_analysis_stage
+from grail.analysis.optimization import run_analysis_stage
 from grail.errors import ConfigError, InputError
 from grail.pddl.fast_downward import FastDownward
 from grail.tasks.maze import generate_mazes, to_problem_pddl
@@ -58,13 +58,13 @@ def _configs(*overrides: str):
 def _analyze(*args: str, outputs: Path) -> subprocess.CompletedProcess:
     """``grail-analyze`` as a user runs it, outputs under ``outputs``."""
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg"}
-    return warm_python.run([sys.executable, "-m", "grail.analyze", *args, f"paths.outputs={outputs}", "progress=false"],
+    return warm_python.run([sys.executable, "-m", "grail.commands.analyze", *args, f"paths.outputs={outputs}", "progress=false"],
                           cwd=REPO, env=env, timeout=300)
 
 
 def _analyze_here(*args: str, outputs: Path) -> subprocess.CompletedProcess:
-    """The same ``grail.analyze.main`` in this process (conftest.run_main): what it prints, its exit code."""
-    from grail.analyze import main
+    """The same ``grail.commands.analyze.main`` in this process (conftest.run_main): what it prints, its exit code."""
+    from grail.commands.analyze import main
 
     return run_main(main, [*args, f"paths.outputs={outputs}", "progress=false"])
 

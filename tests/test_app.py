@@ -82,7 +82,7 @@ def test_clustering_bar_and_mlflow_record(default_run: tuple[Path, Path, str]) -
 
 
 def test_run_folder_keeps_hydras_record(default_run: tuple[Path, Path, str]) -> None:
-    """A single run composes its config once (grail.cli._run_once), and still leaves what Hydra's
+    """A single run composes its config once (grail.commands.cli._run_once), and still leaves what Hydra's
     own run leaves: .hydra/ with the config, the task's overrides and Hydra's settings, and the log."""
     from omegaconf import OmegaConf
 
@@ -188,7 +188,7 @@ load = ConfigLoaderImpl.load_configuration
 ConfigLoaderImpl.load_configuration = lambda self, *a, **k: calls.append(1) or load(self, *a, **k)
 atexit.register(lambda: print(f"compositions: {len(calls)}"))
 sys.argv = ["grail", *sys.argv[1:]]
-from grail.cli import main
+from grail.commands.cli import main
 main()
 """
 

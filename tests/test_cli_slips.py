@@ -123,7 +123,7 @@ def test_ctrl_c_while_hydra_reads_a_config_ends_the_command_as_interrupted(monke
     cannot access local variable 'f' ...`` and exit 2, as it did (seen by sending SIGINT after 1 s)."""
     import pathlib
 
-    from grail.cli import precheck
+    from grail.commands.cli import precheck
 
     real_open = pathlib.Path.open
 

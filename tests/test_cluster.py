@@ -20,10 +20,10 @@ import warm_python
 import yaml
 from conftest import REPO
 
-from grail.callbacks import JOB_RETURN_FILE
+from grail.commands.callbacks import JOB_RETURN_FILE
 from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultServer, drill_env, grail_command
-from grail.local_cluster import RayCluster, free_port, mlflow_server, redis_server, wait_until
-from grail.tracking import PARENT_TAG, ROLE_TAG, SWEEP_TAG
+from grail.tools.local_cluster import RayCluster, free_port, mlflow_server, redis_server, wait_until
+from grail.tracking.tracker import PARENT_TAG, ROLE_TAG, SWEEP_TAG
 
 @pytest.fixture(scope="module")
 def services(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict]:
@@ -87,7 +87,7 @@ def _open_jobs(mlflow_uri: str, pids: set[int]) -> set[int]:
     the first stages: a kill before that leaves no attempt to close)."""
     from mlflow.tracking import MlflowClient
 
-    from grail.mlflow_record import PID_TAG
+    from grail.tracking.record import PID_TAG
 
     client = MlflowClient(mlflow_uri)
     experiment = client.get_experiment_by_name("grail")
@@ -199,7 +199,7 @@ def test_a_job_ray_gave_up_on_is_one_line_and_a_jobs_own_error_is_not_mistaken_f
     shows the retried case): Ray's own exception class, turned into the command's one line."""
     from ray.exceptions import NodeDiedError, RayTaskError
 
-    from grail.cli import lost_on_ray
+    from grail.commands.cli import lost_on_ray
 
     line = lost_on_ray(NodeDiedError("node 7f3a died\nmore lines"))
     assert line is not None and line.startswith("a sweep job was lost on the Ray cluster after "

@@ -8,14 +8,14 @@ from pathlib import Path
 import pytest
 from conftest import build_part, compose, offline_client, on_warm_store, run_grail
 
-from grail.cli import precheck
+from grail.commands.cli import precheck
 from grail.config import QLearningConfig
 from grail.errors import ConfigError, LLMError
 from grail.experiments import qlearning
 from grail.experiments.color_maze import run_color_maze_experiment
 from grail.llm.client import LLMClient
 from grail.offline.domain_skill import compose_domain
-from grail.domain_generation import domain_prompt, extract_pddl
+from grail.domain.generation import domain_prompt, extract_pddl
 from grail.pddl.fast_downward import FastDownward
 from grail.pddl.validate import parse_problem_text
 from grail.symbols.grounding import ChannelStats, GroundedSymbol, MotorPrimitive, identifier, load_symbols

@@ -16,20 +16,20 @@ from conftest import REPO, run_grail, run_main
 import warm_python
 
 from grail.errors import ConfigError
-from grail.tracking import PARENT_TAG, SWEEP_TAG, MLflowTracker
+from grail.tracking.tracker import PARENT_TAG, SWEEP_TAG, MLflowTracker
 
 SERVER_START_S = 400  # a loaded 2-core machine needs minutes to import and start mlflow server
 
 
 def _compare(*args: str) -> subprocess.CompletedProcess:
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
-    return warm_python.run([sys.executable, "-m", "grail.compare", *args], cwd=REPO, env=env,
+    return warm_python.run([sys.executable, "-m", "grail.commands.compare", *args], cwd=REPO, env=env,
                           timeout=120)
 
 
 def _compare_here(*args: str) -> subprocess.CompletedProcess:
-    """The same ``grail.compare.main`` in this process (conftest.run_main): no interpreter and mlflow import a call."""
-    from grail.compare import main
+    """The same ``grail.commands.compare.main`` in this process (conftest.run_main): no interpreter and mlflow import a call."""
+    from grail.commands.compare import main
 
     return run_main(main, list(args))
 
@@ -119,7 +119,7 @@ def test_unreachable_tracking_server_is_one_line() -> None:
 
 def _wait_healthy(uri: str, proc: subprocess.Popen, log: Path, what: str) -> None:
     """Wait until the server answers its health check; if it never does, fail with its log's tail."""
-    from grail.local_cluster import answers_health, wait_until
+    from grail.tools.local_cluster import answers_health, wait_until
 
     try:
         wait_until(lambda: answers_health(uri), SERVER_START_S, what, proc)
@@ -130,8 +130,8 @@ def _wait_healthy(uri: str, proc: subprocess.Popen, log: Path, what: str) -> Non
 @pytest.fixture(scope="module")
 def mlflow_server(tmp_path_factory: pytest.TempPathFactory):
     """``mlflow server`` on loopback with its own SQLite backend and artifact root (the cluster tests'
-    server, :func:`grail.local_cluster.mlflow_server`); yields (uri, root)."""
-    from grail.local_cluster import mlflow_server as serve
+    server, :func:`grail.tools.local_cluster.mlflow_server`); yields (uri, root)."""
+    from grail.tools.local_cluster import mlflow_server as serve
 
     root = tmp_path_factory.mktemp("mlflow_server")
     with serve(root) as uri:
@@ -175,9 +175,9 @@ def test_make_ui_serves_the_store_on_the_chosen_port_and_names_the_runs_page(tmp
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
     dry = subprocess.run(["make", "-n", "ui", f"PORT={port}"], cwd=REPO, capture_output=True, text=True)
-    assert f"-m grail.ui --store {REPO}/outputs/mlflow.db --port {port}" in dry.stdout  # what make ui runs
+    assert f"-m grail.commands.ui --store {REPO}/outputs/mlflow.db --port {port}" in dry.stdout  # what make ui runs
     log = (tmp_path / "ui.log").open("w")
-    proc = subprocess.Popen([sys.executable, "-m", "grail.ui", "--store", str(tmp_path / "mlflow.db"), "--port", str(port)],
+    proc = subprocess.Popen([sys.executable, "-m", "grail.commands.ui", "--store", str(tmp_path / "mlflow.db"), "--port", str(port)],
                             env={**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}, stdout=log,
                             stderr=subprocess.STDOUT, start_new_session=True)
     base = f"http://127.0.0.1:{port}"

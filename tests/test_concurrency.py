@@ -26,8 +26,8 @@ import warm_python
 from grail.errors import ConfigError
 from grail.tools.faults import FaultServer, drill_env, grail_command, mlflow_runs
 from grail.llm.cache import answer_once, open_store
-from grail.local_cluster import redis_server
-from grail.owner import OWNER_FILE
+from grail.tools.local_cluster import redis_server
+from grail.infra.owner import OWNER_FILE
 
 PROMPTS = [f"Row {i}, Time {i / 20:.2f}: Given: 1) x body axis linear velocity: {0.05 * i:.3f}\n"
            "Give only a short (1-3 word) phrase that describes the action of the robot." for i in range(12)]
@@ -198,7 +198,7 @@ def test_a_run_folder_owned_by_a_live_run_is_refused(tmp_path: Path) -> None:
     folder = tmp_path / "outputs" / "runs" / "mine"
     folder.mkdir(parents=True)
     other = subprocess.Popen(["sleep", "60"])  # the other run, still going
-    from grail.owner import this_process
+    from grail.infra.owner import this_process
 
     (folder / OWNER_FILE).write_text(json.dumps({**this_process(), "pid": other.pid, "started": None}))
     try:
@@ -256,7 +256,7 @@ def test_eight_grail_processes_at_once_on_one_fresh_outputs_folder(tmp_path: Pat
 
 KILL_SCRIPT = """
 import sys
-from grail.tracking import MLflowTracker
+from grail.tracking.tracker import MLflowTracker
 tracker = MLflowTracker(tracking_uri=sys.argv[1])
 tracker.start({"a": "1"})
 tracker.end()
@@ -280,7 +280,7 @@ def test_kill_9_while_the_mlflow_store_is_first_created_leaves_it_usable(delay_s
     out, _ = proc.communicate()
     if delay_s == 0.0:
         assert "created" not in out  # killed while the store was being made, not after
-    from grail.tracking import MLflowTracker
+    from grail.tracking.tracker import MLflowTracker
 
     for _ in range(2):  # later runs open (or create) the store and record runs
         tracker = MLflowTracker(tracking_uri=uri)
@@ -304,12 +304,12 @@ def test_kill_9_while_the_empty_store_template_is_built_leaves_it_usable(tmp_pat
     while not list((cache / "grail").glob("mlflow-*-empty.db.partial-*")):  # MLflow is building it
         assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()[-2000:]
         time.sleep(0.005)
-    for pid in (*children_with(proc.pid, b"grail.tracking_worker"), proc.pid):  # the builder is the MLflow child
+    for pid in (*children_with(proc.pid, b"grail.tracking.worker"), proc.pid):  # the builder is the MLflow child
         os.kill(pid, signal.SIGKILL)
     out, _ = proc.communicate()
     assert "created" not in out and not (outputs / "mlflow.db").exists()
     assert not (cache / "grail" / f"mlflow-{_mlflow_version()}-empty.db").exists()  # killed half-way
-    from grail.tracking import MLflowTracker
+    from grail.tracking.tracker import MLflowTracker
 
     tracker = MLflowTracker(tracking_uri=uri)  # the next run builds the template whole, and the store from it
     tracker.start({"a": "2"})
@@ -345,7 +345,7 @@ def test_the_grail_command_runs_after_a_kill_during_store_creation(tmp_path: Pat
 
 
 def test_a_process_that_has_exited_but_is_not_yet_reaped_is_not_alive() -> None:
-    from grail.owner import pid_alive
+    from grail.infra.owner import pid_alive
 
     child = subprocess.Popen(["true"])  # exits at once; left unreaped, it stays a zombie
     deadline = time.monotonic() + 30

@@ -18,7 +18,7 @@ import yaml
 from conftest import run_grail
 
 from grail import config
-from grail.cli import precheck
+from grail.commands.cli import precheck
 from grail.errors import ConfigError
 
 BAD = [

@@ -9,7 +9,7 @@ import pytest
 from grail.errors import PlanningError
 from grail.llm.client import LLMClient
 from conftest import build_part, offline_client
-from grail.domain_generation import domain_prompt, extract_pddl, generate_domain
+from grail.domain.generation import domain_prompt, extract_pddl, generate_domain
 from grail.pddl.fast_downward import FastDownward
 from grail.tasks.maze import Maze, generate_mazes
 from grail.pddl.validate import parse_domain_text, parse_problem_text, successors
@@ -160,7 +160,7 @@ def test_a_symbol_left_out_with_a_reason_is_named_in_the_result(tmp_path: Path) 
 def test_the_semantic_gate_runs_beside_the_planner_whose_verdict_comes_first(client: LLMClient) -> None:
     """check_domain runs the gates while Fast Downward plans: a gate's complaint or crash counts only
     for a domain the planner accepts; for one it rejects, the LLM hears the planner's error."""
-    from grail.domain_generation import check_domain
+    from grail.domain.generation import check_domain
 
     domain = ask(client, [FORWARD, LEFT, RIGHT, STILL])
     problems = MAZES.problems(domain)

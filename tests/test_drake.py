@@ -114,7 +114,7 @@ def test_without_pydrake_the_error_names_the_extra(monkeypatch: pytest.MonkeyPat
 def test_the_command_line_names_the_extra_when_pydrake_is_missing(tmp_path: Path) -> None:
     code = ("import sys; sys.modules['pydrake'] = None; sys.modules['pydrake.all'] = None; "
             f"sys.argv = ['grail', 'paths.outputs={tmp_path / 'outputs'}', 'simulator=drake']; "
-            "from grail.cli import main; main()")
+            "from grail.commands.cli import main; main()")
     result = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=120)
     assert result.returncode == 2, result.stderr[-2000:]
     assert result.stderr.strip().splitlines() == [

@@ -26,7 +26,7 @@ from grail.tools.faults import (API_KEY_ENV, DRILL_KEY, FAULTS, FaultPlan, Fault
 from grail.llm.client import LLMClient
 from grail.offline.responder import OfflineResponder
 from grail.offline.settings import OfflineSettings
-from grail.tracking import check_writable
+from grail.tracking.tracker import check_writable
 
 PROMPT = ("Row 7, Time 0.30: Given: 1) x body axis linear velocity: 0.151\n2) z body axis angular velocity: 0.002\n"
           "Orient with a standard right-handed body-fixed coordinate system with an up-pointing z-axis. "
@@ -179,7 +179,7 @@ def test_a_joblib_sweep_of_four_runs_two_at_a_time_shares_one_store_and_one_mlfl
     assert children[3].info.run_name == "job 3: seed=1 transform.k=30"
     assert parent.data.metrics["ari_max"] == max(c.data.metrics["ari"] for c in children)
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
-    compare = [sys.executable, "-m", "grail.compare", f"paths.outputs={outputs}", "--sweep", "latest"]
+    compare = [sys.executable, "-m", "grail.commands.compare", f"paths.outputs={outputs}", "--sweep", "latest"]
     table = warm_python.run([*compare, "--metrics", "n_clusters,ari", "--csv", str(outputs / "sweep.csv")],
                             cwd=REPO, env=env, timeout=120)
     assert table.returncode == 0, table.stderr

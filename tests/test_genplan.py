@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from grail.cli import precheck
+from grail.commands.cli import precheck
 from grail.errors import ConfigError, PlanningError
 from grail.llm.client import LLMClient
 from grail.offline.genplan_domain import read_domain

@@ -588,7 +588,7 @@ def test_unreachable_api_base_is_one_line_before_any_work(tmp_path: Path) -> Non
 
 
 def test_openai_compatible_precheck_passes_without_a_key(server, monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
-    from grail.cli import precheck
+    from grail.commands.cli import precheck
     from grail.llm.endpoint import check_reachable
 
     monkeypatch.delenv("OPENAI_COMPATIBLE_API_KEY", raising=False)

@@ -199,7 +199,7 @@ def test_unsolvable_problem_when_the_goal_is_walled_off(planner: FastDownward) -
 
 
 def test_plans_are_replayed_as_they_come_in_each_against_its_own_problem(planner: FastDownward) -> None:
-    from grail.domain_generation import plan_and_validate
+    from grail.domain.generation import plan_and_validate
 
     walled = Maze(5, 5, frozenset({(3, 4), (4, 3)}), (0, 0), (4, 4), "up")
     mazes = [*generate_mazes(5, 6, 6, 0.3, seed=3), walled, *generate_mazes(2, 8, 8, 0.2, seed=4)]

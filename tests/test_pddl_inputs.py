@@ -111,15 +111,15 @@ def analyze_argv(domain_file: Path, *args: str) -> list[str]:
 
 
 def analyze_command(domain_file: Path, *args: str) -> subprocess.CompletedProcess:
-    """``python -m grail.analyze`` as a user runs it: the exit code and the lines a terminal shows."""
+    """``python -m grail.commands.analyze`` as a user runs it: the exit code and the lines a terminal shows."""
     env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg"}
-    return warm_python.run([sys.executable, "-m", "grail.analyze", *analyze_argv(domain_file, *args)],
+    return warm_python.run([sys.executable, "-m", "grail.commands.analyze", *analyze_argv(domain_file, *args)],
                           cwd=REPO, env=env, timeout=300)
 
 
 def analyze(domain_file: Path, *args: str) -> subprocess.CompletedProcess:
-    """The same ``grail.analyze.main`` the command runs, in this process (conftest.run_main)."""
-    from grail.analyze import main
+    """The same ``grail.commands.analyze.main`` the command runs, in this process (conftest.run_main)."""
+    from grail.commands.analyze import main
 
     return run_main(main, analyze_argv(domain_file, *args))
 

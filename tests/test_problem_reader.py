@@ -161,7 +161,7 @@ def plan_mistakes(plan: tuple[str, ...]) -> dict[str, list[str]]:
 @pytest.fixture(scope="module")
 def maze_plans() -> tuple[str, list[str], list]:
     """The accepted default domain (as the domain loop gives it), maze problems for it and Fast Downward's plans."""
-    from grail.domain_generation import domain_prompt
+    from grail.domain.generation import domain_prompt
     from grail.offline.domain_skill import compose_domain
     from grail.templates import load_template
     from grail.tools.compose import PROMPTS

@@ -36,7 +36,7 @@ from conftest import REPO, check_sweep_record
 
 README = REPO / "README.md"
 COMMAND = re.compile(r"^(?:\$ )?(?:cd \S+ && )?(?:grail|grail-compare|grail-analyze|grail-server|make)(?: |$)")
-MODULES = {"grail": "grail", "grail-compare": "grail.compare", "grail-analyze": "grail.analyze"}
+MODULES = {"grail": "grail", "grail-compare": "grail.commands.compare", "grail-analyze": "grail.commands.analyze"}
 ECHO_EXIT = '; echo "exit $?"'
 FOUR_SYMBOLS = ("[0] 'stand still'", "[1] 'move forward'", "[2] 'turn left'", "[3] 'turn right'")
 STORE = "llm.cache_dir=<store>"  # stands for the response store the make-run example filled
@@ -186,7 +186,7 @@ def check_optuna(done: Done) -> None:
     """The search's result, and the sweep's MLflow record: a parent run with the search result, a child per trial."""
     from mlflow.tracking import MlflowClient
 
-    from grail.tracking import PARENT_FILE
+    from grail.tracking.tracker import PARENT_FILE
 
     check_jobs(2)(done)
     sweep, parent, children = check_sweep_record(done.outputs, 2)

@@ -106,7 +106,7 @@ def test_feedback_that_names_nothing_is_answered_as_such() -> None:
     """The reply to a repair request whose feedback names nothing repeats the domain and says so."""
     from grail.offline.domain_skill import compose_domain
     from grail.tools.compose import PROMPTS, compose  # noqa: F401
-    from grail.domain_generation import domain_prompt
+    from grail.domain.generation import domain_prompt
     from grail.tools.repairs import default_symbols
 
     request = domain_prompt((PROMPTS / "domain.txt").read_text(), (PROMPTS / "maze_info.txt").read_text(),

@@ -16,7 +16,7 @@ import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 from conftest import run_grail  # noqa: E402
 
-from grail.report.html import REPORT_NAME, figure_label, write_report  # noqa: E402
+from grail.run_report import REPORT_NAME, figure_label, write_report  # noqa: E402
 
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                   "--disable-background-networking", "--disable-component-update", "--disable-sync"]

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from grail.errors import ConfigError
-from grail.sandbox import SandboxLimits, isolation, run_calls
+from grail.sandbox.runner import SandboxLimits, isolation, run_calls
 
 LIMITS = SandboxLimits(time_limit_s=1.0)
 OS_ONLY = SandboxLimits(time_limit_s=1.0, python_guard=False)  # the operating-system layers alone

@@ -13,9 +13,9 @@ from pathlib import Path
 
 import pytest
 
-from grail import temp_folders
-from grail.sandbox import REDACTED, WORK_PREFIX, SandboxLimits, run_calls
-from grail.sandbox_drills import (FORGED_OWN_RESULT, FORGER, HEARTBEAT, HEARTBEAT_EVERYWHERE, HEARTBEAT_LIMITS,
+from grail.infra import temp_folders
+from grail.sandbox.runner import REDACTED, WORK_PREFIX, SandboxLimits, run_calls
+from grail.sandbox.drills import (FORGED_OWN_RESULT, FORGER, HEARTBEAT, HEARTBEAT_EVERYWHERE, HEARTBEAT_LIMITS,
                                   MAX_BEATS, MAX_BEATS_EVERYWHERE, NON_LIST, PATCHED_DUMPS, WRITE_FD0, drills,
                                   hook_bypass, run_drill, secret_file)
 
@@ -125,7 +125,7 @@ def test_temporary_folders_of_a_dead_process_are_removed_and_live_ones_kept(tmp_
 
 
 def test_the_work_folder_of_a_run_killed_with_sigkill_is_removed_at_the_next_start(tmp_path: Path) -> None:
-    script = ("from grail.sandbox import SandboxLimits, run_calls\n"
+    script = ("from grail.sandbox.runner import SandboxLimits, run_calls\n"
               "run_calls('def f():\\n    while True:\\n        pass\\n', 'f', [[]] * 3, SandboxLimits(time_limit_s=1))\n")
     env = {**os.environ, "TMPDIR": str(tmp_path)}
     run = subprocess.Popen([sys.executable, "-c", script], cwd=REPO, env=env)

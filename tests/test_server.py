@@ -17,9 +17,9 @@ from typing import Iterator, NoReturn
 import pytest
 from conftest import REPO
 
-from grail.sandbox import SandboxLimits, run_calls
-from grail.sandbox_drills import hook_disabled
-from grail.server_client import socket_path
+from grail.sandbox.runner import SandboxLimits, run_calls
+from grail.sandbox.drills import hook_disabled
+from grail.server.client import socket_path
 
 BIN = Path(sys.executable).parent  # the console scripts a user runs
 BAD = ["grail", "transform.k=-1"]
@@ -125,7 +125,7 @@ def test_a_caller_gone_before_its_answer_leaves_the_server_serving(server: dict[
     import json
     import socket
 
-    from grail.server_client import socket_path
+    from grail.server.client import socket_path
 
     monkeypatch.setenv("XDG_RUNTIME_DIR", server["XDG_RUNTIME_DIR"])
     path = str(socket_path())
@@ -318,7 +318,7 @@ def _servers_of(runtime: Path) -> list[int]:
             cmdline = (proc / "cmdline").read_bytes().split(b"\0")
         except OSError:
             continue
-        if b"grail.server:_serve_main" in cmdline and any(str(runtime).encode() in part for part in cmdline):
+        if b"grail.server.daemon:_serve_main" in cmdline and any(str(runtime).encode() in part for part in cmdline):
             found.append(int(proc.name))
     return found
 
@@ -382,7 +382,7 @@ def test_a_server_a_command_started_imports_once_that_command_has_ended(tmp_path
     """The command that starts a server has the cores to itself: the server waits for its end."""
     runtime = Path(tempfile.mkdtemp(prefix="gs-", dir="/tmp"))
     env = _env(runtime, GRAIL_SERVER="auto")
-    starter = subprocess.Popen([sys.executable, "-c", "import sys; from grail.server_client import _start_in_background; "
+    starter = subprocess.Popen([sys.executable, "-c", "import sys; from grail.server.client import _start_in_background; "
                                 "_start_in_background(); sys.stdin.read()"], env=env, cwd=tmp_path,
                                stdin=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:

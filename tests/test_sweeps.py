@@ -41,7 +41,7 @@ def test_jobs_run_in_turn_by_one_process_share_one_mlflow_and_one_figure_process
     command = [sys.executable, "-X", "importtime", "-m", "grail", "-m", f"paths.outputs={warm_outputs}", "progress=false", *SMALL,
                f"{CELL}=1.0,0.5,2.0"]  # every answer in the warm store
     proc = subprocess.Popen(command, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    seen: dict[bytes, set[int]] = {b"grail.tracking_worker": set(), b"grail.report.drawer": set()}
+    seen: dict[bytes, set[int]] = {b"grail.tracking.worker": set(), b"grail.report.drawer": set()}
     with ThreadPoolExecutor(1) as pool:
         output = pool.submit(proc.communicate, timeout=600)
         while proc.poll() is None:  # each of these processes lives for seconds: a sample every 50 ms sees each
@@ -53,7 +53,7 @@ def test_jobs_run_in_turn_by_one_process_share_one_mlflow_and_one_figure_process
     sweep, parent, children = check_sweep_record(warm_outputs, 3)
     assert [c.data.params[CELL] for c in children] == ["1.0", "0.5", "2.0"]
     assert all((sweep / str(n) / "fig3bd_clustering.png").is_file() for n in range(3))
-    assert len(seen[b"grail.tracking_worker"]) == 1 and len(seen[b"grail.report.drawer"]) == 1
+    assert len(seen[b"grail.tracking.worker"]) == 1 and len(seen[b"grail.report.drawer"]) == 1
     assert "sweep summary (" in stdout and "job 2: symbols.grounding.cell_size_m=2.0" in stdout
     imported = [line.rsplit("|", 1)[-1].strip() for line in stderr.splitlines() if line.startswith("import time:")]
     assert "hydra" in imported and not [m for m in imported if m.split(".")[0] == "mlflow"]  # the table too is the child's

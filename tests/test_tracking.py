@@ -18,7 +18,7 @@ from conftest import REPO, children_with, compose, run_grail
 from omegaconf import OmegaConf
 
 from grail.errors import GrailError
-from grail.tracking import KIND, KIND_TAG, PID_TAG, MLflowTracker, flatten
+from grail.tracking.tracker import KIND, KIND_TAG, PID_TAG, MLflowTracker, flatten
 
 DOMAIN = "; written by the LLM\n(define (domain grail_maze)\n  (:predicates (at ?c))\n)\n"
 
@@ -106,7 +106,7 @@ from test_tracking import tracking_children
 from grail.pipeline import run
 result = run(compose(*sys.argv[2:]), sys.argv[1])
 print(json.dumps({"mlflow_imported": "mlflow" in sys.modules, "link": result.tracking_link, "pid": os.getpid(),
-                  "tracking_processes": sum("grail.tracking_worker" in p for p in popens),
+                  "tracking_processes": sum("grail.tracking.worker" in p for p in popens),
                   "children_left": tracking_children(os.getpid())}))
 """
 SMALL = ("experiment=symbols_only", "symbols.candidates.policy=sample", "progress=false")
@@ -122,8 +122,8 @@ def _pipeline_run(outputs: Path, *overrides: str) -> dict:
 
 
 def tracking_children(pid: int) -> list[int]:
-    """The MLflow processes (grail.tracking_worker) among the children of ``pid``."""
-    return children_with(pid, b"grail.tracking_worker")
+    """The MLflow processes (grail.tracking.worker) among the children of ``pid``."""
+    return children_with(pid, b"grail.tracking.worker")
 
 
 def _running(pid: int) -> bool:
@@ -309,7 +309,7 @@ def test_runs_made_in_turn_by_one_sweep_process_share_its_mlflow_process(tmp_pat
 
 KEEP_THEN_WAIT = """
 import sys, time
-from grail.tracking import MLflowTracker
+from grail.tracking.tracker import MLflowTracker
 first = MLflowTracker(tracking_uri=sys.argv[1])
 first.start({"job": "0"})
 first.end(keep_process=True)
@@ -354,7 +354,7 @@ def test_a_new_store_is_the_empty_store_mlflow_builds_copied_from_one_built_once
                                                                                   monkeypatch: pytest.MonkeyPatch) -> None:
     from mlflow.tracking import MlflowClient
 
-    from grail.tracking_worker import _build_empty_store, _create_sqlite_store, empty_store_template
+    from grail.tracking.worker import _build_empty_store, _create_sqlite_store, empty_store_template
 
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     built = tmp_path / "built"
@@ -390,7 +390,7 @@ def test_a_store_another_program_made_meanwhile_is_kept_not_replaced(tmp_path: P
     would leave that program writing to a file that nobody reads (the test suite's own client did)."""
     import sqlite3
 
-    import grail.tracking_worker as worker
+    import grail.tracking.worker as worker
 
     db = tmp_path / "mlflow.db"
     copy_its_template = worker._point_default_experiment
@@ -415,7 +415,7 @@ def _half_made_store(db: Path) -> Path:
     import shutil
     import sqlite3
 
-    from grail.tracking_worker import empty_store_template
+    from grail.tracking.worker import empty_store_template
 
     template = empty_store_template()
     shutil.copyfile(template, db)
@@ -432,7 +432,7 @@ def test_a_store_another_program_is_still_making_is_waited_for_then_used(tmp_pat
     import shutil
     import threading
 
-    import grail.tracking_worker as worker
+    import grail.tracking.worker as worker
 
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     db = tmp_path / "mlflow.db"
@@ -466,7 +466,7 @@ def test_a_store_another_program_is_still_making_is_waited_for_then_used(tmp_pat
 
 def test_a_half_made_store_nobody_is_writing_stops_the_run_at_once(tmp_path: Path,
                                                                    monkeypatch: pytest.MonkeyPatch) -> None:
-    import grail.tracking_worker as worker
+    import grail.tracking.worker as worker
 
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     db = tmp_path / "mlflow.db"
@@ -480,7 +480,7 @@ def test_a_half_made_store_nobody_is_writing_stops_the_run_at_once(tmp_path: Pat
 
 def test_without_a_writable_cache_folder_mlflow_builds_each_new_store(tmp_path: Path,
                                                                       monkeypatch: pytest.MonkeyPatch) -> None:
-    from grail.tracking_worker import _create_sqlite_store, empty_store_template
+    from grail.tracking.worker import _create_sqlite_store, empty_store_template
 
     (tmp_path / "not_a_folder").write_text("")
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "not_a_folder"))
@@ -498,8 +498,8 @@ def test_a_run_that_ends_while_another_run_looks_for_orphans_stays_finished(tmp_
 
     from mlflow.tracking import MlflowClient
 
-    from grail import tracking_worker
-    from grail.mlflow_record import HOST_TAG
+    from grail.tracking import worker as tracking_worker
+    from grail.tracking.record import HOST_TAG
 
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     store = tracking_worker.MLflowStore(uri, "grail")

@@ -98,7 +98,7 @@ def test_a_forked_command_keeps_its_files_open_until_it_exits(tmp_path: Path) ->
 
 CHILD_PROBE = '''
 import os, sys
-from grail.child_python import start_python_child
+from grail.infra.child_python import start_python_child
 import tempfile
 stderr = tempfile.TemporaryFile()
 child = start_python_child("probe_child:main", stderr, bufsize=int(sys.argv[1]))
@@ -123,7 +123,7 @@ def main():
 
 @pytest.mark.parametrize("bufsize", [0, -1])
 def test_a_forked_commands_child_python_is_forked_too_and_behaves_as_popen(tmp_path: Path, bufsize: int) -> None:
-    """grail.child_python's children of a forked command (its MLflow and figure processes) are forked
+    """grail.infra.child_python's children of a forked command (its MLflow and figure processes) are forked
     from the server, which has mlflow imported: pipes, stderr, folder, environment and exit code as a Popen's."""
     (tmp_path / "probe.py").write_text(CHILD_PROBE)
     (tmp_path / "probe_child.py").write_text(CHILD)
@@ -142,7 +142,7 @@ def test_a_forked_run_killed_is_closed_as_killed_by_its_forked_mlflow_process(ou
     close and marks the run KILLED, as the run's own child does (test_tracking)."""
     from test_tracking import _running, _runs, _wait_for
 
-    from grail.mlflow_record import PID_TAG
+    from grail.tracking.record import PID_TAG
     from grail.tools.faults import FaultPlan, FaultServer, drill_env, grail_command
 
     with FaultServer(FaultPlan(always="slow"), slow_s=600) as server:  # every LLM request is held: the run waits

@@ -1,4 +1,4 @@
-"""The suite's GRAIL server (:mod:`grail.server`, the product's ``grail-server``), one per pytest process.
+"""The suite's GRAIL server (:mod:`grail.server.daemon`, the product's ``grail-server``), one per pytest process.
 
 Why: ``make test`` runs ``python -m grail`` about a hundred times, and each fresh interpreter spends
 ~2 s of CPU importing Hydra, pandas, scikit-learn, HDBSCAN and PyBullet (and ~4 s more for litellm
@@ -10,7 +10,7 @@ command's folder, with its environment, arguments and stdio, and exits as that i
 (``atexit``, exit code, or the signal that killed it). A command forked from here starts its own
 child Pythons (its MLflow and figure processes) through the server too, as under ``grail-server``.
 
-What differs from a fresh interpreter is what differs under ``grail-server`` (:mod:`grail.server`),
+What differs from a fresh interpreter is what differs under ``grail-server`` (:mod:`grail.server.daemon`),
 and these tests do not mind. This server imports litellm too (most runs of the suite ask the
 offline responder, through litellm), and what litellm imports on its first request
 (:func:`first_request_modules`): of the modules that read the environment on import, only
@@ -33,10 +33,10 @@ import tempfile
 import threading
 from pathlib import Path
 
-from grail.server import PRELOAD, serve
-from grail.server_client import Forked, Refused
+from grail.server.daemon import PRELOAD, serve
+from grail.server.client import Forked, Refused
 
-MODULES = ("grail", "grail.compare", "grail.analyze")  # the ``python -m`` modules served; others start as usual
+MODULES = ("grail", "grail.commands.compare", "grail.commands.analyze")  # the ``python -m`` modules served; others start as usual
 
 
 # --- the client --------------------------------------------------------------------------------------------

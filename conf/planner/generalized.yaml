@@ -1,6 +1,6 @@
 # The generalized planner (Silver et al. 2024 style): the LLM summarizes the validated domain,
 # states a strategy, writes get_plan(objects, init, goal) in Python; the program runs in the
-# sandbox (grail/sandbox.py) on the task family's training problems, its plans are validated, and
+# sandbox (grail/sandbox/runner.py) on the task family's training problems, its plans are validated, and
 # failures go back to the LLM for up to max_debug rounds. The accepted program then solves every
 # task; the validator (Fast Downward) gives the optimal reference lengths.
 defaults:

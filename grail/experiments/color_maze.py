@@ -6,7 +6,7 @@ asked first to keep to white cells, then to keep to black cells instead:
 
 - GRAIL: the domain prompt differs from the open/blocked maze's only in its human-provided part
   (``prompts/color_maze_info.txt``); the domain is written from the same grounded symbols, checked
-  and repaired as usual (:mod:`grail.domain_generation`), Fast Downward plans every maze, the independent
+  and repaired as usual (:mod:`grail.domain.generation`), Fast Downward plans every maze, the independent
   validator replays each plan, and the cells it passes are checked against the maze's own colours.
   Then the paper's inversion prompt is sent as a follow-up turn of the same conversation, and the
   edited domain plans the unchanged mazes, now on black cells. Adapting costs LLM requests,
@@ -38,7 +38,7 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from grail.domain_generation import check_domain, domain_prompt, extract_pddl, generate_domain
+from grail.domain.generation import check_domain, domain_prompt, extract_pddl, generate_domain
 from grail.errors import PlanningError
 from grail.experiments import qlearning
 from grail.report.figures import save_figure
@@ -266,7 +266,7 @@ def run_qlearning_side(mazes: Sequence[ColorMaze], effects: dict[str, dict[str, 
 
 
 @dataclass
-class ColorMazeResult:
+class ColorMazeOutcome:
     mazes: list[ColorMaze]
     white: GrailPhase
     black: GrailPhase
@@ -279,7 +279,7 @@ class ColorMazeResult:
 
 def run_color_maze_experiment(symbols: Sequence[GroundedSymbol], client: Any, validator: Any, task: ColorMazeTask,
                               domain_cfg: Any, cm_cfg: Any, prompts_dir: str | Path, run_dir: Path,
-                              progress: bool = False, figures: FigureDrawer = INLINE) -> ColorMazeResult:
+                              progress: bool = False, figures: FigureDrawer = INLINE) -> ColorMazeOutcome:
     """The whole Fig. 11 experiment on the task's colour mazes; files under ``run_dir/color_maze``."""
     qlearning.check_settings(cm_cfg.qlearning)
     mazes = task.instances
@@ -309,7 +309,7 @@ def run_color_maze_experiment(symbols: Sequence[GroundedSymbol], client: Any, va
              "average (first training %.0f, black from scratch %.0f)", black.llm_requests,
              metrics["color_q_retrain_episodes_mean"], metrics["color_q_first_episodes_mean"],
              metrics["color_q_scratch_episodes_mean"])
-    return ColorMazeResult(list(mazes), white, black, q_runs, runs, comparison, metrics, files)
+    return ColorMazeOutcome(list(mazes), white, black, q_runs, runs, comparison, metrics, files)
 
 
 def runs_table(mazes: Sequence[ColorMaze], white: GrailPhase, black: GrailPhase, q_runs: QLearningRuns) -> pd.DataFrame:

@@ -33,7 +33,7 @@ from typing import Any, Awaitable, Callable
 import diskcache
 
 from grail.errors import ConfigError
-from grail.owner import is_gone, this_process
+from grail.infra.owner import is_gone, this_process
 
 # Bumped whenever the meaning of a key changes, so old entries are simply never looked up again.
 KEY_VERSION = "grail-llm-v1"

@@ -15,7 +15,7 @@ import re
 from grail.errors import PlanningError
 from grail.offline.domain_skill import DomainPromptError
 from grail.offline.settings import plain_conversation
-from grail.domain_generation import extract_pddl
+from grail.domain.generation import extract_pddl
 
 _INVERT = re.compile(r"invert the meaning of ([A-Za-z][\w-]*) and ([A-Za-z][\w-]*)", re.IGNORECASE)
 

@@ -34,7 +34,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from grail import temp_folders
+from grail.infra import temp_folders
 from grail.pddl import fd_components
 from grail.errors import ConfigError
 from grail.pddl.planner import PlannerSession, PlanResult, Preparation, failure_reason  # noqa: F401 (re-exported)

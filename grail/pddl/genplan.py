@@ -3,7 +3,7 @@
 Following Silver et al. (2024): the LLM gets the validated PDDL domain and a few small training
 problems as plain data, first writes a summary of the domain and a strategy in words, then a
 program defining ``get_plan(objects, init, goal) -> list[str]``. The program runs on every
-training problem in the sandbox (:mod:`grail.sandbox`, never in this process) and each returned
+training problem in the sandbox (:mod:`grail.sandbox.runner`, never in this process) and each returned
 plan is replayed by the independent validator (:mod:`grail.pddl.validate`). On a failure the LLM
 is told the category and the evidence (:data:`CATEGORIES`) and asked for a corrected program,
 for up to ``max_debug`` rounds. Every program, its results and the feedback are saved in
@@ -26,7 +26,7 @@ from pddl.core import Domain, Problem
 from pddl.logic.base import And
 from pddl.logic.predicates import Predicate
 
-from grail import sandbox
+from grail.sandbox import runner as sandbox
 from grail.errors import PlanningError
 from grail.pddl.fast_downward import PlanResult
 from grail.pddl.planner import PlannerSession, Preparation

@@ -54,7 +54,7 @@ def main() -> None:
     from fast_downward.translate import normalize, options, pddl_parser, timers  # noqa: F401 (imported once)
     from fast_downward.translate import main as translator
 
-    gc.freeze()  # (as grail.startup does; this file imports nothing of GRAIL's): ~7% less CPU a translation
+    gc.freeze()  # (as grail.infra.startup does; this file imports nothing of GRAIL's): ~7% less CPU a translation
     gc.enable()
 
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # for fd_components (stdlib only), see _search

@@ -3,7 +3,7 @@
 A run's figures cost seconds of matplotlib work (laying out, rasterizing, PNG encoding) that no
 stage waits for: only the report and the tracker read the files, at the end. The pipeline
 therefore hands each figure to a :class:`FigureDrawer` with ``background=True``: a child Python
-process (:mod:`grail.child_python`, running this module's :func:`serve`; two where children are
+process (:mod:`grail.infra.child_python`, running this module's :func:`serve`; two where children are
 forked from a server) draws it on the other core while the stages go on, and
 :meth:`FigureDrawer.finish` waits for all of them before the report is written. The run's own
 process never imports matplotlib.
@@ -30,7 +30,7 @@ import threading
 from pathlib import Path
 from typing import IO, Any, Callable
 
-from grail.child_python import start_python_child
+from grail.infra.child_python import start_python_child
 from grail.errors import GrailError
 
 FigureFunction = Callable[..., Path]
@@ -57,7 +57,7 @@ def _read_frame(stream: IO[bytes]) -> bytes | None:
 def _children_are_forked() -> bool:
     """Whether a child Python is forked from a server that has matplotlib imported (milliseconds),
     not started fresh (an import of matplotlib: about a second of CPU, on a core the run needs)."""
-    from grail import child_python
+    from grail.infra import child_python
 
     return child_python.start_child is not child_python._start_fresh
 
@@ -94,7 +94,7 @@ class _Worker:
 class FigureDrawer:
     """Draws figures at once (``background=False``) or in child processes, collected by :meth:`finish`.
 
-    One child, or, where children are forked from a server (:mod:`grail.server`), a second one as
+    One child, or, where children are forked from a server (:mod:`grail.server.daemon`), a second one as
     soon as a figure is handed over while the first still owes one: the figures that come at the
     end of a stage are then drawn side by side on the two cores, not one after the other while the
     run waits for them."""
@@ -192,7 +192,7 @@ def _send(jobs: "queue.SimpleQueue[bytes | None]", stdin: IO[bytes]) -> None:
 def serve() -> None:
     """The child: draw each job read from stdin, answer each on stdout, end at the end of stdin."""
     import grail.report.figures  # noqa: F401  # matplotlib, while the first job is on its way
-    from grail.startup import start_up_over
+    from grail.infra.startup import start_up_over
 
     start_up_over()
 

@@ -26,7 +26,7 @@ log = logging.getLogger(__name__)
 
 
 @dataclass
-class ExecutionStageResult:
+class ExecutionOutcome:
     agreement: dict[str, float]
     semantic: pd.DataFrame | None
     results: list[maze_world.ExecutionResult | None]
@@ -53,7 +53,7 @@ def _drive(args: tuple) -> maze_world.ExecutionResult:
 def run_execution_stage(domain_text: str, mazes: Sequence[Maze], plans: Sequence[Sequence[str] | None],
                         symbols: Sequence[GroundedSymbol], action_map: dict[str, str], exec_cfg: Any,
                         sim_kwargs: dict[str, Any], run_dir: Path, progress: bool = False,
-                        semantic: pd.DataFrame | None = None, figures: FigureDrawer = INLINE) -> ExecutionStageResult:
+                        semantic: pd.DataFrame | None = None, figures: FigureDrawer = INLINE) -> ExecutionOutcome:
     """Semantic check, then drive up to ``exec_cfg.mazes`` plans; writes tables and figures.
 
     ``semantic`` is the accepted domain's check when the domain loop already ran it (as a gate):
@@ -89,4 +89,4 @@ def run_execution_stage(domain_text: str, mazes: Sequence[Maze], plans: Sequence
         first = chosen[0]
         figures.draw_into(files, "fig6c", maze_world.path_figure, mazes[first], results[first],
                           path=run_dir / "fig6c_driven_path.png")
-    return ExecutionStageResult(agreement, semantic, results, table, files)
+    return ExecutionOutcome(agreement, semantic, results, table, files)

@@ -1,13 +1,13 @@
 """Stage ``analysis``: frequency, sensitivity (ablate and replan), ranking and pruning of the rules (Sec. 5.2).
 
-The domain-general work is :func:`grail.analysis.stage.run_analysis_stage`; this stage feeds it
+The domain-general work is :func:`grail.analysis.optimization.run_analysis_stage`; this stage feeds it
 the accepted domain, the task family's problems and the validator's optimal plans, and replans
 the ablations with the validator.
 """
 
 from __future__ import annotations
 
-from grail.analysis.stage import AnalysisStageResult, run_analysis_stage
+from grail.analysis.optimization import AnalysisOutcome, run_analysis_stage
 from grail.stages.base import RunContext, StageResult
 from grail.stages.domain import DomainOutcome
 
@@ -16,11 +16,11 @@ class AnalysisStage:
     name = "analysis"
     config_key = "analysis"
     needs = (DomainOutcome,)
-    makes = AnalysisStageResult
+    makes = AnalysisOutcome
 
     def run(self, ctx: RunContext) -> StageResult:
         outcome = ctx.get(DomainOutcome)
-        result: AnalysisStageResult = run_analysis_stage(
+        result: AnalysisOutcome = run_analysis_stage(
             outcome.domain.domain_text, outcome.problems, outcome.reference, ctx.part("validator"), ctx.cfg.analysis,
             ctx.cfg.objective, ctx.run_dir, ctx.progress, task_names=outcome.task.task_names(),
             figures=ctx.figures)

@@ -6,17 +6,17 @@ Needs ``task=color_maze`` (``experiment=color_maze`` sets it and this stage list
 from __future__ import annotations
 
 from grail.errors import ConfigError
-from grail.experiments.color_maze import ColorMazeResult, run_color_maze_experiment
+from grail.experiments.color_maze import ColorMazeOutcome, run_color_maze_experiment
 from grail.stages.base import RunContext, StageResult
-from grail.symbols.stage import SymbolStageResult
+from grail.symbols.induction import SymbolsOutcome
 from grail.tasks.color_maze import ColorMazeTask
 
 
 class ColorMazeStage:
     name = "color_maze"
     config_key = "color_maze"
-    needs = (SymbolStageResult,)
-    makes = ColorMazeResult
+    needs = (SymbolsOutcome,)
+    makes = ColorMazeOutcome
 
     def check(self, ctx: RunContext) -> None:
         if not isinstance(ctx.part("task"), ColorMazeTask):
@@ -24,8 +24,8 @@ class ColorMazeStage:
 
     def run(self, ctx: RunContext) -> StageResult:
         task = ctx.part("task")
-        result: ColorMazeResult = run_color_maze_experiment(
-            ctx.get(SymbolStageResult).symbols, ctx.part("client"), ctx.part("validator"), task, ctx.cfg.domain,
+        result: ColorMazeOutcome = run_color_maze_experiment(
+            ctx.get(SymbolsOutcome).symbols, ctx.part("client"), ctx.part("validator"), task, ctx.cfg.domain,
             ctx.cfg.color_maze, ctx.prompts_dir, ctx.run_dir, ctx.progress, ctx.figures)
         lines = ["colour maze (Fig. 11): the cost of learning and of adapting to 'keep to black'"]
         table = result.comparison[["side", "phase", "llm_requests", "planning_time_s", "episodes_mean",

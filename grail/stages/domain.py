@@ -2,7 +2,7 @@
 
 Order follows the paper's Figs. 5C and 7: the prompt from the symbols plus the task family's
 human-provided text → the LLM's domain → parse + the validator (Fast Downward) on every problem,
-repairing with the errors (:mod:`grail.domain_generation`) → every plan checked by the
+repairing with the errors (:mod:`grail.domain.generation`) → every plan checked by the
 independent validator. The plans of the chosen planner, and the rule usage, are the ``plan``
 stage's.
 """
@@ -15,13 +15,13 @@ from typing import Any, Sequence
 
 import pandas as pd
 
-from grail.domain_generation import DomainResult, domain_prompt, generate_domain
+from grail.domain.generation import DomainResult, domain_prompt, generate_domain
 from grail.pddl.fast_downward import PlanResult
 from grail.pddl.validate import ValidationResult, parse_domain_text, parse_problem_text, validate_plan
 from grail.stages.base import RunContext, StageResult
 from grail.sim import maze_world
 from grail.symbols.grounding import GroundedSymbol, MotorPrimitive
-from grail.symbols.stage import SymbolStageResult
+from grail.symbols.induction import SymbolsOutcome
 from grail.tasks.maze import MazeTask
 from grail.tasks.base import TaskFamily
 from grail.templates import load_template
@@ -100,12 +100,12 @@ class SemanticGate:
 class DomainStage:
     name = "domain"
     config_key = "domain"
-    needs = (SymbolStageResult,)
+    needs = (SymbolsOutcome,)
     makes = DomainOutcome
 
     def run(self, ctx: RunContext) -> StageResult:
         cfg, task = ctx.cfg.domain, ctx.part("task")
-        symbols = ctx.get(SymbolStageResult).symbols
+        symbols = ctx.get(SymbolsOutcome).symbols
         prompt = domain_prompt(load_template(ctx.prompts_dir, cfg.prompt), load_template(ctx.prompts_dir, task.human_info),
                                symbols, task.domain_name)
         gates = [SemanticGate.for_run(ctx, symbols)] if _drivable(ctx) else []

@@ -3,19 +3,19 @@
 from __future__ import annotations
 
 from grail.errors import ConfigError
-from grail.sim.execution import ExecutionStageResult, run_execution_stage
+from grail.sim.execution import ExecutionOutcome, run_execution_stage
 from grail.stages.base import RunContext, StageResult
 from grail.stages.domain import DomainOutcome
 from grail.stages.plan import PlanOutcome
-from grail.symbols.stage import SymbolStageResult
+from grail.symbols.induction import SymbolsOutcome
 from grail.tasks.maze import MazeTask
 
 
 class ExecutionStage:
     name = "execution"
     config_key = "execution"
-    needs = (SymbolStageResult, DomainOutcome, PlanOutcome)
-    makes = ExecutionStageResult
+    needs = (SymbolsOutcome, DomainOutcome, PlanOutcome)
+    makes = ExecutionOutcome
 
     def check(self, ctx: RunContext) -> None:
         if not isinstance(ctx.part("task"), MazeTask):
@@ -28,9 +28,9 @@ class ExecutionStage:
         sim_kwargs = {"cell_size_m": cfg.symbols.grounding.cell_size_m, "rate_hz": cfg.simulator.rate_hz,
                       "robot": cfg.simulator.robot, "physics_hz": cfg.execution.physics_hz,
                       "world_factory": simulator.world_factory}
-        result: ExecutionStageResult = run_execution_stage(
+        result: ExecutionOutcome = run_execution_stage(
             outcome.domain.domain_text, outcome.instances, ctx.get(PlanOutcome).plans,
-            ctx.get(SymbolStageResult).symbols, outcome.domain.action_map, cfg.execution, sim_kwargs, ctx.run_dir,
+            ctx.get(SymbolsOutcome).symbols, outcome.domain.action_map, cfg.execution, sim_kwargs, ctx.run_dir,
             ctx.progress, outcome.semantic, ctx.figures)
         metrics = {"execution_success_rate": result.success_rate, "execution_mazes": float(len(result.table))}
         metrics.update({f"semantic_agreement_{a}": v for a, v in result.agreement.items()})

@@ -11,7 +11,7 @@ from grail.stages.base import RunContext, StageResult
 
 
 @dataclass
-class Trajectory:
+class SimulationOutcome:
     """The 13-value odometry table (plus the commanded action, for evaluation only)."""
 
     table: pd.DataFrame
@@ -21,7 +21,7 @@ class SimulateStage:
     name = "simulate"
     config_key = "simulator"
     needs: tuple[type, ...] = ()
-    makes = Trajectory
+    makes = SimulationOutcome
 
     def run(self, ctx: RunContext) -> StageResult:
         simulator = ctx.part("simulator")
@@ -29,9 +29,9 @@ class SimulateStage:
         files = {"trajectory": trajectory.save(table, ctx.run_dir / "trajectory.parquet")}
         report = getattr(simulator, "log_report", None)  # a replayed log: its measured rate, jitter, labels
         if report is None:
-            return StageResult(Trajectory(table), files)
+            return StageResult(SimulationOutcome(table), files)
         files["log_report"] = report.write(ctx.run_dir / "log_report.json")
-        return StageResult(Trajectory(table), files, report.metrics(), [report.line()])
+        return StageResult(SimulationOutcome(table), files, report.metrics(), [report.line()])
 
 
 STAGE = SimulateStage

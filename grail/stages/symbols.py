@@ -7,18 +7,18 @@ from sklearn.metrics import adjusted_rand_score
 
 from grail import trajectory
 from grail.stages.base import RunContext, StageResult
-from grail.stages.simulate import Trajectory
-from grail.symbols.stage import SymbolStageResult, run_symbol_stage
+from grail.stages.simulate import SimulationOutcome
+from grail.symbols.induction import SymbolsOutcome, run_symbol_stage
 
 
 class SymbolStage:
     name = "symbols"
     config_key = "symbols"
-    needs = (Trajectory,)
-    makes = SymbolStageResult
+    needs = (SimulationOutcome,)
+    makes = SymbolsOutcome
 
     def run(self, ctx: RunContext) -> StageResult:
-        table = ctx.get(Trajectory).table
+        table = ctx.get(SimulationOutcome).table
         stage = run_symbol_stage(table, ctx.part("transform"), ctx.part("clustering"), ctx.part("client"),
                                  ctx.cfg.symbols, ctx.prompts_dir, ctx.run_dir, ctx.cfg.seed, ctx.timings,
                                  ctx.figures)
@@ -26,7 +26,7 @@ class SymbolStage:
         return StageResult(stage, stage.files, metrics, summary_lines(stage, metrics))
 
 
-def symbol_metrics(table: pd.DataFrame, stage: SymbolStageResult) -> dict[str, float]:
+def symbol_metrics(table: pd.DataFrame, stage: SymbolsOutcome) -> dict[str, float]:
     """The symbol stage's figures; the ARI is the only place the evaluation column is read."""
     labels = stage.clustering.labels
     truth = table[trajectory.EVAL_COLUMN]
@@ -49,7 +49,7 @@ def symbol_metrics(table: pd.DataFrame, stage: SymbolStageResult) -> dict[str, f
     }
 
 
-def summary_lines(stage: SymbolStageResult, m: dict[str, float]) -> list[str]:
+def summary_lines(stage: SymbolsOutcome, m: dict[str, float]) -> list[str]:
     ari = f"{m['ari']:.3f}" if m["ari"] == m["ari"] else "n/a (no commanded actions in the log)"
     lines = [f"clusters: {m['n_clusters']:.0f}   noise: {m['noise_fraction']:.1%}   ARI vs commanded actions: {ari}"
              f"   (raw data: {m['raw_n_clusters']:.0f} clusters, {m['raw_noise_fraction']:.0%} noise)",

@@ -116,7 +116,7 @@ def _offline_domain(symbols_json: Path, tmp: Path) -> str:
     from grail.config import REPO_ROOT
     from grail.llm.client import LLMClient
     from grail.offline.provider import OfflineProvider
-    from grail.domain_generation import domain_prompt, extract_pddl
+    from grail.domain.generation import domain_prompt, extract_pddl
     from grail.symbols.grounding import load_symbols
 
     prompts = REPO_ROOT / "prompts"
@@ -199,7 +199,7 @@ def analysis_bench(symbols_json: Path, tmp: Path) -> None:
 
     from grail.analysis.rules import domain_rules
     from grail.analysis.sensitivity import sensitivity_analysis
-    from grail.analysis.stage import run_analysis_stage
+    from grail.analysis.optimization import run_analysis_stage
     from grail.pddl.fast_downward import FastDownward, clear_memo
     from grail.tasks.maze import generate_mazes
 
@@ -253,7 +253,7 @@ def genplan_bench(symbols_json: Path, tmp: Path) -> None:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    from grail import sandbox
+    from grail.sandbox import runner as sandbox
     from grail.config import REPO_ROOT
     from grail.llm.client import LLMClient
     from grail.offline.provider import OfflineProvider
@@ -323,7 +323,7 @@ def cluster_bench(symbols_json: Path, tmp: Path) -> None:
     cluster (head + 1 worker node, 1 CPU each, hydra-ray-launcher), and the requests paid with no
     store vs one shared Redis store (then a rerun). Needs the ``cluster`` extra and redis-server."""
     from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultServer, drill_env, grail_command
-    from grail.local_cluster import RayCluster, redis_server
+    from grail.tools.local_cluster import RayCluster, redis_server
 
     grid = ("transform.k=3,10,30,100", "symbols.grounding.cell_size_m=1.0,0.5")
     rows: list[tuple[str, float, int]] = []

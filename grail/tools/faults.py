@@ -12,7 +12,7 @@ good (the run must stop with one line naming the provider and the cause); kill -
 candidate labelling, then a rerun (no prompt answered before the kill may be asked again); four
 runs at once sharing one response store and one MLflow SQLite store; and the bad-input cases.
 In every drill the response store must hold only replies the server really delivered. The
-``sandbox`` drills (:mod:`grail.sandbox_drills`) run hostile programs against the sandbox itself.
+``sandbox`` drills (:mod:`grail.sandbox.drills`) run hostile programs against the sandbox itself.
 
 One module on purpose (over 400 lines): the loopback server, the drills and their table are one
 tool that ``make faults`` runs; most of its length is the table of cases.
@@ -38,7 +38,7 @@ from typing import Any, Callable, Sequence
 
 from grail.config import REPO_ROOT
 from grail.llm.cache import stable_hash
-from grail.sandbox_drills import Drill, drills as sandbox_drills, run_drill as run_sandbox_drill
+from grail.sandbox.drills import Drill, drills as sandbox_drills, run_drill as run_sandbox_drill
 from grail.offline.settings import OfflineSettings, message_text
 
 FAULTS = ("429", "500", "503", "reset", "slow", "malformed", "empty", "cut")

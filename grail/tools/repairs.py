@@ -133,7 +133,7 @@ def default_symbols():
 def domain_row(mutation: Mutation, workdir: Path, max_repairs: int = MAX_REPAIRS) -> Row:
     """Run the domain loop from the mutated first reply."""
     from grail.config import build
-    from grail.domain_generation import domain_prompt, generate_domain
+    from grail.domain.generation import domain_prompt, generate_domain
     from grail.sim.pybullet_sim import PyBulletWorld
     from grail.stages.domain import SemanticGate
     from grail.templates import load_template
@@ -174,7 +174,7 @@ def program_row(mutation: Mutation, workdir: Path, max_debug: int = MAX_REPAIRS)
                   "planner.time_limit_s=1.0", "planner.workers=1")
     planner, task = build(cfg.planner), build(cfg.task)
     from grail.offline.domain_skill import compose_domain  # the accepted default domain, as the domain loop gives it
-    from grail.domain_generation import domain_prompt
+    from grail.domain.generation import domain_prompt
     from grail.templates import load_template
 
     domain_text = compose_domain(domain_prompt(load_template(PROMPTS, "domain.txt"),

@@ -57,7 +57,7 @@ import inspect
 overlapped = "on_result" in inspect.signature(FastDownward.solve_many).parameters
 if overlapped:  # the domain check's own step, where the version has it: each plan replayed as it comes in
     # (not an ImportError test: the editable install's finder would find the module in this checkout)
-    from grail.domain_generation import plan_and_validate
+    from grail.domain.generation import plan_and_validate
 options = {"grounder": sys.argv[2]} if len(sys.argv) > 2 else {}  # today's code only: which grounder
 start = time.perf_counter()
 tasks = problems(200)
@@ -115,7 +115,7 @@ def _served_rows(outputs: Path, runtime: Path) -> dict[str, float]:
     env = {**ENV, "GRAIL_SERVER": "auto"}
     env["XDG_RUNTIME_DIR"] = str(runtime)
     runtime.mkdir(parents=True, exist_ok=True)
-    server = [sys.executable, "-m", "grail.server"]
+    server = [sys.executable, "-m", "grail.server.daemon"]
     begun = time.perf_counter()
     _grail(REPO, outputs, "experiment=symbols_only", env=env)  # a fresh interpreter, which starts the server
     while (status := subprocess.run([*server, "status"], cwd=REPO, env=env, capture_output=True, text=True)).returncode:

@@ -25,7 +25,7 @@ from omegaconf import DictConfig
 
 from grail.config import CONF_DIR, build, register_configs, validate
 from grail.errors import ConfigError, GrailError
-from grail.startup import start_up_over
+from grail.infra.startup import start_up_over
 
 log = logging.getLogger("grail")
 EXIT_BAD_INPUT = 2
@@ -149,7 +149,7 @@ def _check_overrides(overrides: Sequence[str]) -> list[list[str]]:
     except Exception as exc:  # the override syntax itself
         raise ConfigError(f"bad override: {str(exc).splitlines()[0]}") from None
     _refuse_slips(overrides)
-    from grail.launchers import check_launcher
+    from grail.commands.launchers import check_launcher
 
     check_launcher(overrides)  # Slurm or a Ray head must be there before the sweep's folder is made
     return points
@@ -169,7 +169,7 @@ def _check_environment(cfg: DictConfig) -> None:
     a reachable run store, and the API key a real provider needs (its name, never its value)."""
     from pathlib import Path
 
-    from grail.tracking import check_writable
+    from grail.tracking.tracker import check_writable
 
     check_writable(Path(cfg.paths.outputs), "paths.outputs")
     build(cfg.tracking).check()
@@ -235,7 +235,7 @@ _hydra_main: Any = hydra.main(config_path=str(CONF_DIR), config_name="config", v
 
 def main() -> None:
     """Entry point of ``grail`` and ``python -m grail``."""
-    gc.disable()  # start-up allocates what lives as long as the process (grail.startup)
+    gc.disable()  # start-up allocates what lives as long as the process (grail.infra.startup)
     try:
         _main()
     finally:
@@ -247,12 +247,12 @@ def _main() -> None:
 
     args, _ = get_args_parser().parse_known_args()
     if args.help:  # ours: no config composition, the internal schema groups hidden
-        from grail.quick import help_text
+        from grail.commands.quick import help_text
 
         print(help_text())
         return
     if args.shell_completion and any(o.startswith("query=") for o in args.overrides):
-        from grail.quick import complete_from_environment
+        from grail.commands.quick import complete_from_environment
 
         print(complete_from_environment())
         return
@@ -323,7 +323,7 @@ def _run_once(overrides: Sequence[str], config_name: str) -> None:
     from hydra.types import HydraContext
     from omegaconf import open_dict, read_write
 
-    from grail import tracking
+    from grail.tracking import tracker as tracking
 
     overrides = [*overrides, "hydra.mode=RUN"]  # what Hydra's main adds when the config sets no mode
     try:

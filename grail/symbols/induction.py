@@ -1,4 +1,4 @@
-"""The symbol stage as one call: trajectory in, grounded symbols and their evidence out.
+"""Symbol induction as one call: trajectory in, grounded symbols and their evidence out.
 
 Order follows the paper's Fig. 2: transform → cluster → candidates → VSMA → grounding. The
 evaluation column is dropped on entry (:func:`grail.trajectory.method_view`) so nothing here
@@ -27,7 +27,7 @@ log = logging.getLogger(__name__)
 
 
 @dataclass
-class SymbolStageResult:
+class SymbolsOutcome:
     clustering: Clustering
     raw_clustering: Clustering
     channels: list[str]
@@ -40,11 +40,11 @@ class SymbolStageResult:
 
 def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callable, client: Any,
                      symbols_cfg: Any, prompts_dir: str | Path, run_dir: Path, seed: int,
-                     timings: dict[str, float] | None = None, figures: FigureDrawer = INLINE) -> SymbolStageResult:
+                     timings: dict[str, float] | None = None, figures: FigureDrawer = INLINE) -> SymbolsOutcome:
     """Cluster, label, choose and ground; writes tables, figures and ``symbols.json`` to ``run_dir``."""
     from hydra.utils import instantiate
 
-    from grail.timing import timed
+    from grail.infra.timing import timed
 
     timings = timings if timings is not None else {}
     data = method_view(table)
@@ -100,7 +100,7 @@ def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callab
                           clustering.labels, axes, getattr(transform, "k", None),
                           path=run_dir / "fig3bd_clustering.png", names=names)
         figures.draw_into(files, "fig5a", fig.candidates_figure, counts, names, path=run_dir / "fig5a_candidates.png")
-    return SymbolStageResult(clustering, raw_clustering, channels, candidates, counts, names, symbols, files)
+    return SymbolsOutcome(clustering, raw_clustering, channels, candidates, counts, names, symbols, files)
 
 
 def _two_axes(preferred: list[str], available: list[str]) -> list[str]:

@@ -18,7 +18,7 @@ from typing import Any, Callable, Mapping, NamedTuple, Sequence
 
 from pddl.core import Domain
 
-from grail.domain_feedback import declaration_errors, parse_feedback
+from grail.domain.feedback import declaration_errors, parse_feedback
 from grail.errors import PlanningError
 from grail.pddl.fast_downward import PlanResult
 from grail.tasks.base import TaskFamily
@@ -131,7 +131,7 @@ def check_domain(domain_text: str, problems: Sequence[str], validator: Any, symb
                  left_out: Mapping[str, str] | None = None) -> DomainCheck:
     """Parse, plan every problem, validate every plan, run the gates (see :class:`DomainCheck`).
 
-    The feedback names each mistake (see :mod:`grail.domain_feedback`). ``gates`` (the semantic
+    The feedback names each mistake (see :mod:`grail.domain.feedback`). ``gates`` (the semantic
     check, for tasks the simulator can drive) run while Fast Downward plans; their verdict counts
     for a domain it accepts, before "no plan" is judged: a domain can plan and still mean something the robot does not do.
     ``left_out`` maps the identifiers of symbols the reply explicitly left out to its reason.

@@ -1,7 +1,7 @@
 """``grail-server``: a resident Python with GRAIL's modules imported that forks a child per command.
 
 A ``grail`` command spends ~1.6 s of CPU importing Hydra, pandas, scikit-learn, HDBSCAN and
-PyBullet before it starts, and its MLflow and figure processes (:mod:`grail.child_python`) ~2 s
+PyBullet before it starts, and its MLflow and figure processes (:mod:`grail.infra.child_python`) ~2 s
 more importing mlflow, SQLAlchemy and matplotlib: on two cores, most of a short run such as
 ``experiment=symbols_only``. One server runs per Python and GRAIL installation, and only when
 asked for: ``grail-server start`` starts one (it stops after an idle hour, or with ``grail-server stop``); with ``GRAIL_SERVER=auto``
@@ -26,7 +26,7 @@ fresh interpreter, as without a server, whenever the server would run it otherwi
   a ``pip install``) the command runs in a fresh interpreter, one line on stderr says so, and the
   server restarts itself on the new code once its running commands have ended;
 - when the command's ``sys.path`` differs from the server's (another ``PYTHONPATH``, another folder
-  put first), or its :func:`~grail.server_client.identity` does: what the interpreter and the
+  put first), or its :func:`~grail.server.client.identity` does: what the interpreter and the
   imported modules read from the environment as they start (``PYTHON*``, ``OMP_NUM_THREADS`` and
   the other BLAS thread counts, ``MPL*``, the locale, ``TZ``, ``TMPDIR``, ``LD_*``), its flags
   (``-O``, ``-X dev``, ``-W``) and its resource limits (``ulimit``).
@@ -36,7 +36,7 @@ command); the modules are in ``sys.modules`` even where the command would not ha
 without ``PYTHONHASHSEED`` the commands share the server's random hash seed.
 
 What a caller does (find the socket, hand over the command, pass signals on) is
-:mod:`grail.server_client`. The test suite runs its commands through the same server
+:mod:`grail.server.client`. The test suite runs its commands through the same server
 (``tests/warm_python.py``).
 """
 
@@ -55,19 +55,19 @@ import time
 from pathlib import Path
 from typing import IO, NoReturn, Sequence
 
-from grail.server_client import (FORWARDED, MAX_MESSAGE, NotOurs, ask_server, end_as, identity, identity_difference,
+from grail.server.client import (FORWARDED, MAX_MESSAGE, NotOurs, ask_server, end_as, identity, identity_difference,
                                  peer_credentials, signal_process, socket_path, spawn_server, start_child_here)
 
 # What any pipeline run imports, mlflow's client (a sweep's closing table, grail-compare,
 # grail-analyze), and what a run's child Pythons import: its MLflow process and its figure process.
 # Not litellm: a run whose answers are cached never imports it, it is most of a server's start
 # (~4 s) and memory, and it reads dozens of environment variables as it is imported. Never
-# grail.__main__, grail.compare or grail.analyze: runpy warns when the module it runs as
+# grail.__main__, grail.commands.compare or grail.commands.analyze: runpy warns when the module it runs as
 # ``python -m`` was imported before (what they import is here).
-PRELOAD = ("grail.cli", "grail.pipeline", "grail.stages.simulate", "grail.stages.symbols", "grail.stages.domain",
+PRELOAD = ("grail.commands.cli", "grail.pipeline", "grail.stages.simulate", "grail.stages.symbols", "grail.stages.domain",
            "grail.stages.plan", "grail.stages.analysis", "grail.stages.execution", "grail.llm.client",
            "hydra._internal.utils", "hydra.core.utils", "mlflow.tracking",
-           "grail.tracking_worker", "mlflow.store.tracking.sqlalchemy_store", "grail.report.drawer",
+           "grail.tracking.worker", "mlflow.store.tracking.sqlalchemy_store", "grail.report.drawer",
            "grail.report.figures", "matplotlib.figure", "matplotlib.backends.backend_agg", "matplotlib.patches")
 IDLE_MINUTES = 60.0  # a server ``grail-server start`` started
 EXIT_BAD_INPUT = 2
@@ -347,10 +347,10 @@ def serve(path: str, watch_stdin: bool = False, idle_s: float | None = IDLE_MINU
     if threading.active_count() != 1:  # a thread would not survive the fork, and could hold a lock there
         raise SystemExit(f"grail-server: error: importing {', '.join(preload)} started threads "
                          f"({', '.join(t.name for t in threading.enumerate())}); a server must fork from one thread")
-    import grail.child_python
-    from grail.startup import start_up_over
+    import grail.infra.child_python
+    from grail.infra.startup import start_up_over
 
-    grail.child_python.start_child = functools.partial(start_child_here, path)  # in the commands forked from here
+    grail.infra.child_python.start_child = functools.partial(start_child_here, path)  # in the commands forked from here
     start_up_over()
     server = _Server(path, watch_stdin, idle_s, started_env, lock)
     print("ready", flush=True)
@@ -472,7 +472,7 @@ def _start(idle_minutes: float) -> int:
 
 
 def _serve_main() -> None:
-    """The server process, started by :func:`~grail.server_client.spawn_server` as a child Python
+    """The server process, started by :func:`~grail.server.client.spawn_server` as a child Python
     (its arguments: ``<sys.path> <entry> <socket> <idle minutes> <pid to wait for, or 0>``)."""
     path, idle_minutes, after = sys.argv[3], float(sys.argv[4]), int(sys.argv[5])
     serve(path, watch_stdin=False, idle_s=idle_minutes * 60, after=after)

@@ -1,4 +1,4 @@
-"""What a process does to have the GRAIL server (:mod:`grail.server`) run a command: find its
+"""What a process does to have the GRAIL server (:mod:`grail.server.daemon`) run a command: find its
 socket, hand it the command with this process's stdin, stdout and stderr, pass signals on, and end
 as the command ended; or run the command itself when no server runs, when the server would run it
 otherwise than a fresh interpreter (its module files changed, another ``sys.path``, another
@@ -27,7 +27,7 @@ import time
 from pathlib import Path
 from typing import IO, NoReturn
 
-COMMANDS = {"grail": "grail.cli:main", "grail-compare": "grail.compare:main", "grail-analyze": "grail.analyze:main"}
+COMMANDS = {"grail": "grail.commands.cli:main", "grail-compare": "grail.commands.compare:main", "grail-analyze": "grail.commands.analyze:main"}
 FORWARDED = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)  # from the caller to its command
 MAX_MESSAGE = 1 << 20
 AUTO_IDLE_MINUTES = 30.0  # a server a command started (GRAIL_SERVER=auto)
@@ -103,7 +103,7 @@ def server_folder() -> Path:
 
 def socket_path() -> Path:
     """The socket of the server for this Python and this GRAIL (one per interpreter and installation)."""
-    grail_folder = Path(__file__).resolve().parent
+    grail_folder = Path(__file__).resolve().parents[1]
     key = hashlib.sha256(f"{sys.executable}\0{grail_folder}".encode()).hexdigest()[:12]
     return server_folder() / f"server-{key}.sock"
 
@@ -171,14 +171,14 @@ def spawn_server(idle_minutes: float, after: int | None = None) -> tuple[subproc
     and return it with its log. It runs this Python with no options (no ``-I``: the
     ``PYTHON*`` settings apply to it as to its callers) with this process's ``sys.path``, in the
     private server folder (so no ``grail`` folder of the current one comes first), in this
-    process's environment: its :func:`~grail.server_client.identity` is its starter's. With
+    process's environment: its :func:`~grail.server.client.identity` is its starter's. With
     ``after`` (a pid) it imports nothing until that process has ended."""
-    from grail.child_python import _BOOT
+    from grail.infra.child_python import _BOOT
 
     folder = private_server_folder()
     log = folder / socket_path().with_suffix(".log").name
     with open(log, "wb") as out:  # the server's own words: its start, or why it could not start
-        server = subprocess.Popen([sys.executable, "-c", _BOOT, json.dumps(sys.path), "grail.server:_serve_main",
+        server = subprocess.Popen([sys.executable, "-c", _BOOT, json.dumps(sys.path), "grail.server.daemon:_serve_main",
                                    str(socket_path()), str(idle_minutes), str(after or 0)],
                                   stdin=subprocess.DEVNULL, stdout=out, stderr=subprocess.STDOUT, cwd=folder,
                                   start_new_session=True)
@@ -248,12 +248,12 @@ class Forked:
 
 
 class PythonChild(Forked):
-    """A run's child Python (:func:`grail.child_python.start_python_child`) forked from the server:
+    """A run's child Python (:func:`grail.infra.child_python.start_python_child`) forked from the server:
     ``stdin`` and ``stdout`` are pipes to it (buffered as Popen's ``bufsize`` says), stderr is the
     caller's file; it runs in this process's folder, with its environment and ``sys.path``."""
 
     def __init__(self, path: str, entry: str, stderr: IO[bytes], bufsize: int) -> None:
-        from grail.child_python import _BOOT
+        from grail.infra.child_python import _BOOT
 
         child_stdin, self_stdin = os.pipe()
         self_stdout, child_stdout = os.pipe()
@@ -278,9 +278,9 @@ def _umask() -> int:
 
 
 def start_child_here(path: str, entry: str, stderr: IO[bytes], bufsize: int) -> PythonChild | subprocess.Popen:
-    """``grail.child_python.start_child`` in a command this server forked: the child forked from the
+    """``grail.infra.child_python.start_child`` in a command this server forked: the child forked from the
     server too, or a fresh interpreter when the server cannot (it stopped, or its code changed)."""
-    from grail.child_python import _start_fresh
+    from grail.infra.child_python import _start_fresh
 
     try:
         return PythonChild(path, entry, stderr, bufsize)

@@ -1,6 +1,6 @@
 """Sandbox drills for ``make faults``: hostile programs that use the sandbox's own channels.
 
-Each drill runs a real program in the real sandbox (:func:`grail.sandbox.run_calls`) and checks
+Each drill runs a real program in the real sandbox (:func:`grail.sandbox.runner.run_calls`) and checks
 what a user would: a heartbeat does not stretch the wall-clock limit, writes to descriptor 0 and to
 every other descriptor a program can reach are never taken as results, a forged "fatal" line does
 not abort the run, forged verdicts of later calls are impossible, a non-list result is a clear
@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from grail.sandbox import KILL_GRACE_S, REDACTED, CallResult, SandboxLimits, run_calls
+from grail.sandbox.runner import KILL_GRACE_S, REDACTED, CallResult, SandboxLimits, run_calls
 
 HEARTBEAT_S, HEARTBEAT_LIMIT_S = 0.5, 2.0
 HEARTBEAT_LIMITS = SandboxLimits(time_limit_s=HEARTBEAT_LIMIT_S)

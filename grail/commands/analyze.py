@@ -1,6 +1,6 @@
 """``grail-analyze DOMAIN_FILE PROBLEMS_DIR [key=value ...]``: the model optimization on any PDDL domain.
 
-Runs usage, frequency, sensitivity, ranking and pruning (:func:`grail.analysis.stage.run_analysis_stage`)
+Runs usage, frequency, sensitivity, ranking and pruning (:func:`grail.analysis.optimization.run_analysis_stage`)
 with Fast Downward on a domain file and every ``*.pddl`` problem in a folder, writes the tables
 and figures to an output folder and logs them to MLflow. The overrides are those of the ``grail``
 app (``analysis.*``, ``objective=``, ``planner.*``, ``tracking.*``, ``paths.*``) and are checked the
@@ -48,7 +48,7 @@ def compose_config(overrides: Sequence[str]) -> Any:
     from hydra import compose, initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
 
-    from grail.cli import precheck
+    from grail.commands.cli import precheck
 
     register_configs()
     precheck(overrides)
@@ -103,12 +103,12 @@ def analyze(domain_file: Path, problems_dir: Path, overrides: Sequence[str],
             output: Path | None = None, strict: bool = False) -> tuple[Any, str]:
     """Check the config and inputs, run the analysis, log it to MLflow.
 
-    Returns the AnalysisStageResult (its ``files["folder"]`` is the output folder) and where the
+    Returns the AnalysisOutcome (its ``files["folder"]`` is the output folder) and where the
     MLflow run is. ``strict``: refuse undeclared requirements (see :func:`check_requirements`).
     A failure after the output folder exists names the folder, which holds the notes so far.
     """
-    from grail.analysis.stage import run_analysis_stage, write_notes
-    from grail.tracking import flatten
+    from grail.analysis.optimization import run_analysis_stage, write_notes
+    from grail.tracking.tracker import flatten
 
     from grail.analysis.frequency import check_thresholds
     from grail.analysis.rules import domain_rules
@@ -173,7 +173,7 @@ def summary(result: Any, tracking_link: str) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    """Entry point of ``grail-analyze`` and ``python -m grail.analyze``."""
+    """Entry point of ``grail-analyze`` and ``python -m grail.commands.analyze``."""
     args = _parser().parse_intermixed_args(argv)  # overrides may come before or after -o
     try:
         result, link = analyze(args.domain, args.problems, args.overrides, args.output, args.strict)

@@ -1,6 +1,6 @@
 """What the domain checker tells the LLM: each mistake named, with where it is and what is wrong.
 
-The checks in :mod:`grail.domain_generation` decide whether a domain is rejected; this module
+The checks in :mod:`grail.domain.generation` decide whether a domain is rejected; this module
 words the evidence so that a reader (a person, a language model, the offline responder) can act
 on it: parse errors with line, column and the offending text and whether the parentheses
 balance; predicates used but not declared, or with the wrong number of arguments; parameters of

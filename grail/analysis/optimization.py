@@ -32,13 +32,13 @@ from grail.pddl.fast_downward import PlanResult
 from grail.pddl.usage import rule_usage
 from grail.pddl.validate import ValidationResult, parse_domain_text, parse_problem_text, validate_plan
 from grail.report.drawer import INLINE, FigureDrawer
-from grail.timing import timed
+from grail.infra.timing import timed
 
 log = logging.getLogger(__name__)
 
 
 @dataclass
-class AnalysisStageResult:
+class AnalysisOutcome:
     """Every table of the analysis, the pruned domain and what was left out and why (``notes``)."""
 
     rules: list[str]
@@ -63,7 +63,7 @@ class AnalysisStageResult:
 
 def run_analysis_stage(domain_text: str, problems: Sequence[str], baseline_plans: Sequence[PlanResult] | None,
                        planner: Any, analysis_cfg: Any, objective_cfg: Any, run_dir: Path, progress: bool = False,
-                       task_names: Sequence[str] | None = None, figures: FigureDrawer = INLINE) -> AnalysisStageResult:
+                       task_names: Sequence[str] | None = None, figures: FigureDrawer = INLINE) -> AnalysisOutcome:
     """Run the whole analysis on a domain and its tasks and write its files under ``run_dir/analysis``.
 
     ``baseline_plans`` are the full domain's results for ``problems`` (same order), or None to
@@ -119,7 +119,7 @@ def run_analysis_stage(domain_text: str, problems: Sequence[str], baseline_plans
     summary = before_after_summary(per_task)
     for note in notes:
         log.warning("analysis: %s", note)
-    result = AnalysisStageResult(rules, tasks, baseline, usage, frequency, sensitivity, ranking, pruning, per_task,
+    result = AnalysisOutcome(rules, tasks, baseline, usage, frequency, sensitivity, ranking, pruning, per_task,
                                  summary, validations, notes)
     result.files = _write(Path(run_dir) / "analysis", result, objective_cfg, analysis_cfg, figures)
     result.metrics = _metrics(result, timings, len(problems))
@@ -230,7 +230,7 @@ def write_notes(folder: Path, notes: Sequence[str]) -> Path:
     return path
 
 
-def _write(folder: Path, result: AnalysisStageResult, objective_cfg: Any, analysis_cfg: Any,
+def _write(folder: Path, result: AnalysisOutcome, objective_cfg: Any, analysis_cfg: Any,
            figures: FigureDrawer) -> dict[str, Path]:
     folder.mkdir(parents=True, exist_ok=True)
     files = {"usage": folder / "rule_usage.csv", "frequency": folder / "frequency.csv",
@@ -258,7 +258,7 @@ def _write(folder: Path, result: AnalysisStageResult, objective_cfg: Any, analys
     return files
 
 
-def _metrics(result: AnalysisStageResult, timings: dict[str, float], n_problems: int) -> dict[str, float]:
+def _metrics(result: AnalysisOutcome, timings: dict[str, float], n_problems: int) -> dict[str, float]:
     """Flat numbers for MLflow: sizes, each rule's rank and importance, the before/after means, timings."""
     metrics: dict[str, float] = {
         "analysis_rules": float(len(result.rules)), "analysis_tasks": float(len(result.tasks)),

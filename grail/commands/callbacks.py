@@ -3,7 +3,7 @@
 
 It runs in the process that starts the sweep (before and after all jobs, whatever the launcher),
 so the parent exists before any job starts; the jobs attach to it through the sweep folder (see
-:mod:`grail.tracking`). Creating it first also creates a SQLite store's schema once, before
+:mod:`grail.tracking.tracker`). Creating it first also creates a SQLite store's schema once, before
 parallel jobs could race to do it.
 """
 
@@ -23,7 +23,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from grail.errors import ConfigError
-from grail.owner import claim_folder, release_folder
+from grail.infra.owner import claim_folder, release_folder
 
 EXIT_BAD_INPUT = 2
 JOB_RETURN_FILE = "job_return.json"  # in a sweep job's folder: its status and the value it returned

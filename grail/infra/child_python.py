@@ -1,4 +1,4 @@
-"""Child Python processes of a run: the MLflow process (:mod:`grail.tracking_worker`) and the figure
+"""Child Python processes of a run: the MLflow process (:mod:`grail.tracking.worker`) and the figure
 process (:mod:`grail.report.drawer`).
 
 A child runs the same interpreter with this process's ``sys.path``, so it imports the very grail
@@ -6,7 +6,7 @@ its parent runs (a checkout, a worktree, an installed wheel), and ``-I``, so nei
 folder nor ``PYTHONPATH`` can put another one first. It is a plain subprocess talking over its
 stdin and stdout, not a ``multiprocessing`` child: that works the same from a joblib (loky)
 worker, whose start method a spawned child could not take over. It starts with the garbage
-collector off; its entry function calls :func:`grail.startup.start_up_over` once its imports are done.
+collector off; its entry function calls :func:`grail.infra.startup.start_up_over` once its imports are done.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The sandbox worker: run by path as ``python -I -S sandbox_worker.py`` by :mod:`grail.sandbox`.
+"""The sandbox worker: run by path as ``python -I -S grail/sandbox/worker.py`` by :mod:`grail.sandbox.runner`.
 
 It never runs program code itself, so what it sends to GRAIL can be trusted. For each call it
 forks a child that closes every descriptor it inherited, drops to ``nobody`` (when the worker

@@ -1,6 +1,6 @@
 """Run untrusted Python (an LLM-written planner) in separate, limited processes, never in ours.
 
-One call of :func:`run_calls` starts ``python -I -S grail/sandbox_worker.py`` (isolated mode: no
+One call of :func:`run_calls` starts ``python -I -S grail/sandbox/worker.py`` (isolated mode: no
 site-packages, no ``PYTHON*`` variables) with an EMPTY environment in a fresh temporary working
 folder and sends it the program and the calls as JSON. The worker never runs program code: for
 each call it forks a child that runs the program's top-level code and the call, and reports on
@@ -67,7 +67,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-from grail import temp_folders
+from grail.infra import temp_folders
 from grail.errors import ConfigError, PlanningError
 
 log = logging.getLogger(__name__)
@@ -80,7 +80,7 @@ NOBODY = 65534
 ALLOWED_MODULES: tuple[str, ...] = ("abc", "bisect", "collections", "copy", "dataclasses", "enum", "functools",
                                     "heapq", "itertools", "json", "math", "operator", "random", "re", "string",
                                     "time", "typing")
-WORKER = Path(__file__).with_name("sandbox_worker.py")
+WORKER = Path(__file__).with_name("worker.py")
 WORK_PREFIX = "grail-sandbox-"
 REDACTED = "[redacted]"
 KILL_GRACE_S = 0.5  # beyond a call's limit before the worker kills the call (its own alarm stops it first)

@@ -1,4 +1,4 @@
-"""What a run's MLflow record carries besides the config values (used by :mod:`grail.tracking`).
+"""What a run's MLflow record carries besides the config values (used by :mod:`grail.tracking.tracker`).
 
 - MLflow's standard system tags, which ``MlflowClient.create_run`` does not set by itself (only
   ``mlflow.start_run`` does): the git commit of GRAIL's checkout and whether it had uncommitted

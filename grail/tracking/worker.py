@@ -1,7 +1,7 @@
 """The MLflow process: the only code that imports mlflow, run as a child of the process it tracks.
 
 Importing mlflow and opening its store take seconds of CPU; done in the run's process (even in a
-thread) they hold the GIL against the pipeline. :class:`grail.tracking.MLflowTracker` therefore
+thread) they hold the GIL against the pipeline. :class:`grail.tracking.tracker.MLflowTracker` therefore
 starts ``python -I -c ... main()`` (this module) when a run starts and sends it one JSON line per
 call on its stdin; this process makes the MLflow calls and answers each line on its stdout, in order:
 ``{"op": ..., "ok": true, ...}`` or ``{"op": ..., "error": "<one line>", "kind": "ConfigError"}``.
@@ -40,11 +40,11 @@ from pathlib import Path
 from typing import IO, Any, Iterator, Mapping
 
 from grail.errors import ConfigError, GrailError
-from grail.mlflow_record import (HOST_TAG, KIND, KIND_TAG, MAX_RUN_NAME, PID_TAG, ROLE_TAG, SWEEP_JOB_TAG, SWEEP_TAG,
+from grail.tracking.record import (HOST_TAG, KIND, KIND_TAG, MAX_RUN_NAME, PID_TAG, ROLE_TAG, SWEEP_JOB_TAG, SWEEP_TAG,
                                  collapse_lists, domain_text_copies, system_tags, write_lists)
-from grail.owner import pid_alive
-from grail.startup import start_up_over
-from grail.tracking import check_store, sqlite_path
+from grail.infra.owner import pid_alive
+from grail.infra.startup import start_up_over
+from grail.tracking.tracker import check_store, sqlite_path
 
 log = logging.getLogger(__name__)
 
@@ -425,7 +425,7 @@ def _do(op: str, args: dict, store: MLflowStore | None) -> dict:
 def _sweep_table(store: MLflowStore, sweep: str) -> dict:
     """The table ``grail-compare --sweep`` prints for this sweep, made here, where mlflow is imported
     already: the sweep's own process would import it for this alone (~1.5 s of CPU at a sweep's end)."""
-    from grail.compare import compare, render
+    from grail.tracking.comparison import compare, render
 
     try:
         return {"table": render(compare(store.tracking_uri, store.experiment, sweep=sweep))}
@@ -460,7 +460,7 @@ def _read_commands(commands: queue.Queue, parent_gone: threading.Event) -> None:
 
 
 def main() -> None:
-    """The MLflow process's entry point (started by :class:`grail.tracking.MLflowTracker`)."""
+    """The MLflow process's entry point (started by :class:`grail.tracking.tracker.MLflowTracker`)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle: it ends the run KILLED
     parent = os.getppid()
     replies = _Replies(os.fdopen(os.dup(1), "w"))

@@ -2,7 +2,7 @@
 
 MLflow 3's defaults (4 server workers and its job-execution consumers) left the UI unanswered for
 minutes on a 2-core machine; GRAIL submits no MLflow jobs, so this starts one worker without them.
-The experiment carries ``mlflow.experimentKind`` (set by :mod:`grail.tracking`), so the page shows
+The experiment carries ``mlflow.experimentKind`` (set by :mod:`grail.tracking.tracker`), so the page shows
 the runs table, not MLflow 3's GenAI trace screen.
 """
 

@@ -2,19 +2,19 @@
 
 Each run logs the resolved config as flat parameters (long lists as one artifact each), the
 stage metrics, and the run folder's files as artifacts (PDDL domains also as ``.txt``, which the UI
-previews), with MLflow's system tags and a name from the command's overrides (:mod:`grail.mlflow_record`).
+previews), with MLflow's system tags and a name from the command's overrides (:mod:`grail.tracking.record`).
 The default store is a SQLite file under ``outputs/``; any tracking URI (a server, a file store) is a
 config value.
 
 Importing mlflow and opening its store cost seconds of CPU, so :class:`MLflowTracker` leaves them to a
-child process (:mod:`grail.tracking_worker`) that :meth:`~MLflowTracker.start` starts and returns:
+child process (:mod:`grail.tracking.worker`) that :meth:`~MLflowTracker.start` starts and returns:
 the child opens the run on the other core while the pipeline computes. Only ``run_id``/``link``,
 ``poll(wait=True)`` and ``end`` wait for it (``end`` until it has exited); every call raises, once,
 the first error it reported (a store that cannot be opened: one ConfigError line, as ever). The
 run's ``grail.pid`` tag is this process's pid. (Just over 400 lines: the pipe's end, :class:`TrackingProcess`,
 stays beside the API it serves; the MLflow side is the worker's.)
 
-Sweeps: :class:`grail.callbacks.MLflowSweepCallback` opens one *parent* run per Hydra multirun
+Sweeps: :class:`grail.commands.callbacks.MLflowSweepCallback` opens one *parent* run per Hydra multirun
 (:meth:`MLflowTracker.start_sweep`) and leaves its id in the sweep folder; every job's run then
 becomes a child of it (MLflow's ``mlflow.parentRunId`` tag) and carries the ``grail.sweep`` tag,
 which ``grail-compare --sweep`` reads. Jobs find the parent through the sweep folder, so this
@@ -40,9 +40,9 @@ from pathlib import Path
 from typing import IO, Any, Mapping
 
 from grail import errors
-from grail.child_python import start_python_child
+from grail.infra.child_python import start_python_child
 from grail.errors import ConfigError, GrailError
-from grail.mlflow_record import (HOST_TAG, KIND, KIND_TAG, MAX_RUN_NAME, PARENT_TAG, PID_TAG, ROLE_TAG,  # noqa: F401
+from grail.tracking.record import (HOST_TAG, KIND, KIND_TAG, MAX_RUN_NAME, PARENT_TAG, PID_TAG, ROLE_TAG,  # noqa: F401
                                  SWEEP_JOB_TAG, SWEEP_TAG, run_name)
 
 log = logging.getLogger(__name__)
@@ -233,7 +233,7 @@ class MLflowTracker:
 
 
 class TrackingProcess:
-    """This end of the pipe to :mod:`grail.tracking_worker`: commands out, answers read when asked.
+    """This end of the pipe to :mod:`grail.tracking.worker`: commands out, answers read when asked.
 
     The child answers every command in order. Answers are read without waiting on every call,
     and waited for only by :meth:`answer` and :meth:`close`. The first error (the child's, or its
@@ -345,7 +345,7 @@ _IDLE: list[tuple[subprocess.Popen, IO[bytes]]] = []  # MLflow processes waiting
 
 def _start_child() -> tuple[subprocess.Popen, IO[bytes]]:
     stderr = tempfile.TemporaryFile()
-    return start_python_child("grail.tracking_worker:main", stderr, bufsize=0), stderr
+    return start_python_child("grail.tracking.worker:main", stderr, bufsize=0), stderr
 
 
 def start_child_early() -> None:

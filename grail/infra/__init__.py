@@ -1,0 +1,1 @@
+"""Process plumbing every stage shares: temporary folders, owner files, child Pythons, timings, start-up."""

@@ -1,0 +1,1 @@
+"""Untrusted, LLM-written Python run in separate limited processes (:mod:`.runner`, :mod:`.worker`), and its drills."""
