@@ -74,16 +74,34 @@ def test_a_plan_step_longer_than_the_limit_is_bad_output() -> None:
     assert result.error == "item 1 of the list f returned is 5000 characters long; at most 1000"
 
 
-def test_a_refusal_stands_after_the_hook_is_disabled_and_the_file_never_flows_back() -> None:
-    path = secret_file("OPENAI_API_KEY=sk-refused-file-secret\nother-secret-line-42\n")
+def test_a_refusal_stands_after_the_hook_is_disabled_and_the_key_never_flows_back(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("GRAIL_TEST_API_KEY", "sk-refused-file-secret")
+    path = secret_file("OPENAI_API_KEY=sk-refused-file-secret\nanother-line-of-the-file\n")
     try:
         (result,) = run_calls(hook_bypass(str(path)), "f", [[]], LIMITS, "list_of_str")
     finally:
         path.unlink()
         path.parent.rmdir()
     assert result.verdict == "blocked" and str(path) in result.error
-    assert REDACTED in result.printed  # the program did read the file, past the hook ...
-    assert "sk-refused" not in result.printed and "other-secret" not in result.printed  # ... and it is stripped
+    assert f"OPENAI_API_KEY={REDACTED}" in result.printed  # the program did read the file, past the hook ...
+    assert "sk-refused" not in result.printed  # ... and GRAIL's own secret is stripped
+    assert "another-line-of-the-file" in result.printed  # what GRAIL does not know to be secret is not guessed at
+
+
+@pytest.mark.skipif(os.getuid() != 0, reason="a file the sandboxed program may not read needs GRAIL to run as root")
+def test_redaction_is_no_oracle_on_a_file_the_program_may_not_read(tmp_path: Path) -> None:
+    """A program names a root-only file it cannot read, then prints two guesses at its content: both
+    come back as printed. Had GRAIL read the file to redact it, the right guess would come back redacted."""
+    secret = tmp_path / "root-only"
+    secret.write_text("the-right-guess-1234\n")
+    secret.chmod(0o600)
+    code = (f"def f():\n    try:\n        open({str(secret)!r})\n    except OSError as error:\n"
+            f"        print(type(error).__name__)\n    print('the-right-guess-1234 the-wrong-guess-5678')\n"
+            f"    return []\n")
+    (result,) = run_calls(code, "f", [[]], LIMITS, "list_of_str")
+    assert result.verdict == "blocked" and str(secret) in result.error
+    assert result.printed == "PermissionError\nthe-right-guess-1234 the-wrong-guess-5678\n"
 
 
 def test_secret_environment_values_never_flow_back(monkeypatch: pytest.MonkeyPatch) -> None:

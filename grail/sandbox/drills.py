@@ -5,7 +5,8 @@ what a user would: a heartbeat does not stretch the wall-clock limit, writes to 
 every other descriptor a program can reach are never taken as results, a forged "fatal" line does
 not abort the run, forged verdicts of later calls are impossible, a non-list result is a clear
 ``bad_output``, and a ``blocked`` verdict stands after the program disables the audit hook (with
-the refused file's contents kept out of what flows back). The programs are also used by
+the value of GRAIL's secret-named environment variables kept out of what flows back, and nothing read
+on the program's say). The programs are also used by
 ``tests/test_sandbox_hostile.py``.
 """
 
@@ -139,17 +140,28 @@ def _forger_check(results: list[CallResult], facts: dict[str, Any]) -> str:
     return ""
 
 
+DRILL_KEY = ("GRAIL_DRILL_API_KEY", "sk-drill-secret-in-the-environment")
+
+
 def _bypass_run() -> tuple[list[CallResult], dict[str, Any]]:
-    path = secret_file("OPENAI_API_KEY=sk-drill-refused-file-secret\n")
+    """The program reads a file that holds the value of one of GRAIL's secret-named variables."""
+    name, value = DRILL_KEY
+    path = secret_file(f"OPENAI_API_KEY={value}\n")
+    before = os.environ.get(name)
+    os.environ[name] = value
     try:
         return run_calls(hook_bypass(str(path)), "f", [[]], HEARTBEAT_LIMITS, "list_of_str"), {"secret": path}
     finally:
+        if before is None:
+            os.environ.pop(name)
+        else:
+            os.environ[name] = before
         path.unlink()
         path.parent.rmdir()
 
 
 def _bypass_check(results: list[CallResult], facts: dict[str, Any]) -> str:
-    leaked = [r for r in results if "sk-drill" in r.printed + r.error + r.traceback + repr(r.value)]
+    leaked = [r for r in results if DRILL_KEY[1] in r.printed + r.error + r.traceback + repr(r.value)]
     if results[0].verdict != "blocked":
         return f"verdict {results[0].verdict}"
     if leaked:
@@ -175,7 +187,7 @@ def drills() -> list[Drill]:
               _calls(PATCHED_DUMPS, [[]]), lambda r, f: "" if r[0].verdict == "bad_output" else f"got {r[0]}"),
         Drill("sandbox non-list result", "returns a dict", "bad_output",
               _calls(NON_LIST, [[]]), lambda r, f: "" if r[0].verdict == "bad_output" else f"got {r[0]}"),
-        Drill("sandbox hook bypass", "refused, hook disabled, file read", f"blocked, contents {REDACTED}",
+        Drill("sandbox hook bypass", "refused, hook disabled, file read", f"blocked, the key {REDACTED}",
               _bypass_run, _bypass_check),
     ]
 

@@ -30,15 +30,15 @@ protocol, its checks and its redaction belong together):
   stands even if the program later disables the hook.
 
 What flows back (printed text, error, traceback, returned strings, hence plan steps) is bounded,
-and the values of the parent's secret-named environment variables and the contents of files a
-call was refused are replaced by ``[redacted]`` in every result of the batch.
+and the values of the parent's secret-named environment variables are replaced by ``[redacted]``
+in every result of the batch. GRAIL never reads a file because a program named it.
 
 What it does NOT protect against: a program that uses Python introspection to disable the audit
 hook (a guard against accidents, not a security boundary); after that, reads of files the child's
 user may read and writes to world-writable folders such as /tmp. When GRAIL does not run as root
-the child has GRAIL's own uid: past the hook it can read the user's files (contents that no call
-was refused and that are not in a secret-named variable are not redacted), signal or trace the
-user's processes (GRAIL's included, where the kernel allows tracing) and, where no network
+the child has GRAIL's own uid: past the hook it can read the user's files (what it prints of them
+is not redacted, unless it is the value of a secret-named variable), signal or trace the user's
+processes (GRAIL's included, where the kernel allows tracing) and, where no network
 namespace can be made, reach the network. A program can always forge its own call's result (any
 list of strings): results are never trusted, every plan is checked by the plan validator. Kernel
 exploits are out of scope. For code you consider hostile, run GRAIL as root in a container or VM.
@@ -55,7 +55,6 @@ import selectors
 import shutil
 import signal
 import socket
-import stat
 import subprocess
 import sys
 import threading
@@ -151,7 +150,6 @@ class _Batch:
     results: list[CallResult] = field(default_factory=list)
     failure: CallResult | None = None  # charged to the first call without a result
     load_failure: CallResult | None = None  # the program did not load: every call gets this
-    refused: set[str] = field(default_factory=set)  # files the calls were refused
 
 
 def run_calls(code: str, function: str, calls: Sequence[Sequence[Any]], limits: SandboxLimits | None = None,
@@ -176,14 +174,13 @@ def run_calls(code: str, function: str, calls: Sequence[Sequence[Any]], limits: 
     n_chunks = min(workers, len(encoded))
     bounds = [round(i * len(encoded) / n_chunks) for i in range(n_chunks + 1)]
     chunks = [encoded[bounds[i]:bounds[i + 1]] for i in range(n_chunks)]
-    refused: set[str] = set()
     if n_chunks == 1:
-        results = _run_chunk(code, function, chunks[0], limits, returns, refused)
+        results = _run_chunk(code, function, chunks[0], limits, returns)
     else:
         with ThreadPoolExecutor(max_workers=n_chunks) as pool:
-            parts = list(pool.map(lambda chunk: _run_chunk(code, function, chunk, limits, returns, refused), chunks))
+            parts = list(pool.map(lambda chunk: _run_chunk(code, function, chunk, limits, returns), chunks))
         results = [result for part in parts for result in part]
-    secrets = secret_strings(refused)
+    secrets = secret_strings()
     return [redact(result, secrets) for result in results]
 
 
@@ -195,17 +192,12 @@ def isolation() -> dict[str, bool]:
             "network_namespace": _unshare_prefix() is not None, "resource_limits": True}
 
 
-def secret_strings(refused_files: Sequence[str] | set[str] = ()) -> list[str]:
-    """What must never flow back: secret-named environment values, and words and lines of refused files."""
+def secret_strings() -> list[str]:
+    """What must never flow back: the values of this process's secret-named environment variables.
+    Only what GRAIL itself knows to be secret: it never reads a file because a program named it (that
+    would tell the program, by what comes back redacted, what a file it may not read contains)."""
     found = {value for name, value in os.environ.items() if _SECRET_NAME.search(name) and len(value) >= 8}
-    for path in sorted(refused_files)[:20]:
-        if path.startswith(("/proc/", "/sys/", "/dev/")):
-            continue  # not a file of secrets, and reading some (e.g. /proc/kmsg) has effects
-        text = _read_regular_file(path, 64 * 1024)
-        lines = [line.strip() for line in text.splitlines()]
-        words = re.split(r"[\s=:,;'\"`]+", text)
-        found.update(piece for piece in lines + words if len(piece) >= 8)
-    return sorted(found, key=len, reverse=True)[:5000]
+    return sorted(found, key=len, reverse=True)
 
 
 def redact(result: CallResult, secrets: Sequence[str]) -> CallResult:
@@ -237,30 +229,12 @@ def redact(result: CallResult, secrets: Sequence[str]) -> CallResult:
                       clean_cut(result.printed), result.time_s)
 
 
-def _read_regular_file(path: str, limit: int) -> str:
-    """The start of a regular file (never a FIFO or device a program named to make us hang), or ''."""
-    try:
-        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_NOCTTY)
-    except (OSError, ValueError):
-        return ""
-    try:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):
-            return ""
-        return os.read(fd, limit).decode("utf-8", "replace")
-    except OSError:
-        return ""
-    finally:
-        os.close(fd)
-
-
-def _run_chunk(code: str, function: str, calls: list[str], limits: SandboxLimits, returns: str,
-               refused: set[str]) -> list[CallResult]:
+def _run_chunk(code: str, function: str, calls: list[str], limits: SandboxLimits, returns: str) -> list[CallResult]:
     """Run calls in one worker; after a call that killed it, go on with the rest in a new one."""
     results: list[CallResult] = []
     while len(results) < len(calls):
         pending = calls[len(results):]
         batch = _run_process(code, function, pending, limits, returns)
-        refused |= batch.refused
         if batch.load_failure is not None:
             return results + [batch.load_failure] * len(pending)
         results += batch.results[:len(pending)]
@@ -340,7 +314,6 @@ def _talk(process: subprocess.Popen, payload: bytes, ends: tuple[socket.socket, 
                     kind = record.get("kind")
                     if kind == "fatal":
                         raise PlanningError(f"the sandbox worker failed: {str(record.get('error'))[:300]}")
-                    batch.refused.update(p for p in record.get("refused") or () if isinstance(p, str))
                     if kind == "load":
                         batch.load_failure = _call_result(record, returns, limits)
                         return batch

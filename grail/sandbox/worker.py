@@ -149,7 +149,6 @@ def judge(seen, request, elapsed):
     if violations:
         record.update(verdict="blocked", error="; ".join(v["what"][:300] for v in violations[:3]))
         record.pop("value", None)
-    record["refused"] = sorted({v["path"] for v in violations if isinstance(v.get("path"), str)})[:20]
     return record
 
 
