@@ -353,6 +353,9 @@ def test_a_command_that_finds_no_server_starts_one_and_the_next_commands_run_in_
         _wait_for_server(env)
         time.sleep(1.0)
         assert len(_servers_of(runtime)) == 1  # two commands at once: one server (the other saw its lock)
+        logs = list((runtime / f"grail-{os.getuid()}").glob("*.log"))  # the winner's log, whole; the loser's gone
+        assert [log.name for log in logs] == [socket_path_in(runtime).with_suffix(".log").name], logs
+        assert "another GRAIL server" not in logs[0].read_text() and "waiting for the command" in logs[0].read_text()
         assert _served(env) == 0
         served = _run(*BAD, env=env, cwd=tmp_path)
         assert (served.returncode, served.stdout, served.stderr) == (2, fresh.stdout, fresh.stderr)
@@ -463,6 +466,19 @@ def _squat(path: Path, record: Path, listener: "socket.socket | None", ready: in
 
 NOBODY = 65534
 as_root = pytest.mark.skipif(os.getuid() != 0, reason="another user's server needs root to start here")
+
+
+def socket_path_in(runtime: Path) -> Path:
+    """The socket path a command computes under ``XDG_RUNTIME_DIR=runtime``."""
+    before = os.environ.get("XDG_RUNTIME_DIR")
+    os.environ["XDG_RUNTIME_DIR"] = str(runtime)
+    try:
+        return socket_path()
+    finally:
+        if before is None:
+            del os.environ["XDG_RUNTIME_DIR"]
+        else:
+            os.environ["XDG_RUNTIME_DIR"] = before
 
 
 def _open_folder() -> Path:

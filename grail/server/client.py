@@ -108,6 +108,11 @@ def socket_path() -> Path:
     return server_folder() / f"server-{key}.sock"
 
 
+def server_log(socket: str | Path) -> Path:
+    """The log of the server that listens (or listened) on ``socket``: its start, or why it could not start."""
+    return Path(socket).with_suffix(".log")
+
+
 def signal_process(pid: int, signum: int) -> None:
     try:
         os.kill(pid, signum)
@@ -176,10 +181,12 @@ def spawn_server(idle_minutes: float, after: int | None = None) -> tuple[subproc
     from grail.infra.child_python import _BOOT
 
     folder = private_server_folder()
-    log = folder / socket_path().with_suffix(".log").name
-    with open(log, "wb") as out:  # the server's own words: its start, or why it could not start
+    # the server's own words (its start, or why it could not start) go to a log of this starter's; the
+    # server that wins the lock renames it to the socket's log, so a losing starter never overwrites that
+    log = server_log(socket_path()).with_suffix(f".{os.getpid()}.log")
+    with open(log, "wb") as out:
         server = subprocess.Popen([sys.executable, "-c", _BOOT, json.dumps(sys.path), "grail.server.daemon:_serve_main",
-                                   str(socket_path()), str(idle_minutes), str(after or 0)],
+                                   str(socket_path()), str(idle_minutes), str(after or 0), str(log)],
                                   stdin=subprocess.DEVNULL, stdout=out, stderr=subprocess.STDOUT, cwd=folder,
                                   start_new_session=True)
     return server, log

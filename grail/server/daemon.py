@@ -56,7 +56,8 @@ from pathlib import Path
 from typing import IO, NoReturn, Sequence
 
 from grail.server.client import (FORWARDED, MAX_MESSAGE, NotOurs, ask_server, end_as, identity, identity_difference,
-                                 peer_credentials, signal_process, socket_path, spawn_server, start_child_here)
+                                 peer_credentials, server_log, signal_process, socket_path, spawn_server,
+                                 start_child_here)
 
 # What any pipeline run imports, mlflow's client (a sweep's closing table, grail-compare,
 # grail-analyze), and what a run's child Pythons import: its MLflow process and its figure process.
@@ -329,15 +330,23 @@ def _lock(path: str) -> IO:
 
 
 def serve(path: str, watch_stdin: bool = False, idle_s: float | None = IDLE_MINUTES * 60,
-          preload: Sequence[str] = PRELOAD, after: int = 0) -> None:
+          preload: Sequence[str] = PRELOAD, after: int = 0, log: str | None = None) -> None:
     """Import ``preload`` (once process ``after``, if given, has ended: the command that started this
     server runs on the cores meanwhile), then fork a child per command until stopped (see
-    :meth:`_Server.loop`)."""
+    :meth:`_Server.loop`). ``log``: the starter's log this process writes to; the socket's log once
+    this server holds the lock, removed when another server holds it."""
     import importlib
     import threading
 
     started_env = dict(os.environ)  # before any import changes it
-    lock = _lock(path)
+    try:
+        lock = _lock(path)
+    except SystemExit:
+        if log:
+            Path(log).unlink(missing_ok=True)
+        raise
+    if log:
+        os.replace(log, server_log(path))
     if after:
         print(f"waiting for the command that started this server (pid {after}) to end", flush=True)
     while after and os.path.exists(f"/proc/{after}"):
@@ -465,7 +474,9 @@ def _start(idle_minutes: float) -> int:
                       f"after {idle_minutes:g} idle minutes; socket {socket_path()})")
             return 0
         time.sleep(0.1)
-    lines = log.read_text(errors="replace").strip().splitlines()
+    if not log.exists():  # it held the lock, then failed: its words are in the socket's log
+        log = server_log(str(socket_path()))
+    lines = log.read_text(errors="replace").strip().splitlines() if log.exists() else []
     print(f"grail-server: error: the server did not start: {lines[-1] if lines else 'no output'} (log: {log})",
           file=sys.stderr)
     return 1
@@ -473,9 +484,9 @@ def _start(idle_minutes: float) -> int:
 
 def _serve_main() -> None:
     """The server process, started by :func:`~grail.server.client.spawn_server` as a child Python
-    (its arguments: ``<sys.path> <entry> <socket> <idle minutes> <pid to wait for, or 0>``)."""
-    path, idle_minutes, after = sys.argv[3], float(sys.argv[4]), int(sys.argv[5])
-    serve(path, watch_stdin=False, idle_s=idle_minutes * 60, after=after)
+    (its arguments: ``<sys.path> <entry> <socket> <idle minutes> <pid to wait for, or 0> <log>``)."""
+    path, idle_minutes, after, log = sys.argv[3], float(sys.argv[4]), int(sys.argv[5]), sys.argv[6]
+    serve(path, watch_stdin=False, idle_s=idle_minutes * 60, after=after, log=log)
 
 
 def _stop() -> int:
