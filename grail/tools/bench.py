@@ -7,6 +7,8 @@ the ratios that the targets ask for.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import os
 import resource
@@ -15,7 +17,9 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import TextIO
 
+REPORT = Path(__file__).resolve().parents[2] / "docs" / "benchmarks.md"  # the README shows one table of it
 TARGET_COLD_S = 15.0
 TARGET_WARM_S = 5.0
 
@@ -380,10 +384,37 @@ def main() -> None:
     unknown = [name for name in chosen if name not in SECTIONS]
     if unknown:
         raise SystemExit(f"grail.tools.bench: unknown section {unknown[0]!r}; choose from: {', '.join(SECTIONS)}")
-    with tempfile.TemporaryDirectory() as tmp:
+    printed = _Tee(sys.stdout)
+    with tempfile.TemporaryDirectory() as tmp, contextlib.redirect_stdout(printed):
         symbols_json = symbol_stage_bench(Path(tmp))
         for name in chosen:
             SECTIONS[name](symbols_json, Path(tmp))
+    _write_report(" ".join(sys.argv[1:]), printed.getvalue())
+
+
+class _Tee(io.StringIO):
+    """Prints as it goes (a bench takes minutes) and keeps what it printed for docs/benchmarks.md."""
+
+    def __init__(self, terminal: TextIO) -> None:
+        super().__init__()
+        self.terminal = terminal
+
+    def write(self, text: str) -> int:
+        self.terminal.write(text)
+        self.terminal.flush()
+        return super().write(text)
+
+
+def _write_report(sections: str, output: str) -> None:
+    """The whole output, written only once every section ran (a failed bench leaves the last one whole)."""
+    command = f"make bench SECTIONS=\"{sections}\"" if sections else "make bench"
+    text = (f"# Benchmarks\n\nWhat `{command}` printed on a {os.cpu_count()}-core machine: every figure below "
+            f"was measured in that one run.\n\n```\n{output.strip()}\n```\n")
+    REPORT.parent.mkdir(parents=True, exist_ok=True)
+    partial = REPORT.with_suffix(".md.tmp")
+    partial.write_text(text)
+    partial.replace(REPORT)
+    print(f"\nwritten to {REPORT}")
 
 
 if __name__ == "__main__":
