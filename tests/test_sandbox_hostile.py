@@ -55,6 +55,40 @@ def test_forged_lines_on_every_descriptor_neither_abort_the_run_nor_set_later_ve
     assert "forged" not in repr([r.value for r in results])
 
 
+CLOSE_ALL = "import os\ndef f():\n    os.closerange(0, 1024)\n"
+
+
+@pytest.mark.parametrize("then, error", [("    return ['x']\n", "exited with code 1 without a result"),
+                                         ("    import time\n    time.sleep(30)\n",
+                                          "closed its output and result channels and went on without a result")])
+def test_a_program_that_closes_every_descriptor_has_crashed_not_run_out_of_memory(then: str, error: str) -> None:
+    (result,) = run_calls(CLOSE_ALL + then, "f", [[]], SandboxLimits(time_limit_s=20.0, python_guard=False),
+                          "list_of_str")
+    assert result.verdict == "crashed" and error in result.error, result
+
+
+FORGED_LOAD = ("import json, os\ndef f(i):\n    if i == 0:\n"
+               "        os.write(3, (json.dumps({'phase': 'load', 'verdict': 'exception', 'error': 'forged'}) + "
+               "'\\n').encode())\n        os._exit(0)\n    return [str(i)]\n")
+
+
+def test_a_forged_load_failure_fails_only_the_call_that_forged_it() -> None:
+    results = run_calls(FORGED_LOAD, "f", [[0], [1], [2]], LIMITS, "list_of_str")
+    assert [r.verdict for r in results] == ["exception", "ok", "ok"]
+    assert [r.value for r in results[1:]] == [["1"], ["2"]]
+
+
+def test_a_program_whose_top_level_fails_fails_every_call_after_two_tries(tmp_path: Path) -> None:
+    """Each call's child counts its own start in a file: the worker stops after two children said the
+    program does not load, and every call gets that verdict."""
+    code = ("import os\nwith open('starts', 'a') as out:\n    out.write('x')\n"
+            "raise RuntimeError('top level fails ' + str(len(open('starts').read())))\ndef f(i):\n    return []\n")
+    results = run_calls(code, "f", [[i] for i in range(5)], SandboxLimits(time_limit_s=2.0, python_guard=False),
+                        "list_of_str")
+    assert [r.verdict for r in results] == ["exception"] * 5
+    assert "top level fails 1" in results[0].error and all("top level fails 2" in r.error for r in results[1:])
+
+
 def test_writes_to_descriptor_0_are_refused() -> None:
     for limits in (LIMITS, OS_ONLY):
         (result,) = run_calls(WRITE_FD0, "f", [[]], limits, "list_of_str")

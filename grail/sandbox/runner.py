@@ -149,7 +149,7 @@ class _Batch:
 
     results: list[CallResult] = field(default_factory=list)
     failure: CallResult | None = None  # charged to the first call without a result
-    load_failure: CallResult | None = None  # the program did not load: every call gets this
+    load_failure: CallResult | None = None  # the program did not load (two calls in a row): the rest get this
 
 
 def run_calls(code: str, function: str, calls: Sequence[Sequence[Any]], limits: SandboxLimits | None = None,
@@ -235,8 +235,9 @@ def _run_chunk(code: str, function: str, calls: list[str], limits: SandboxLimits
     while len(results) < len(calls):
         pending = calls[len(results):]
         batch = _run_process(code, function, pending, limits, returns)
-        if batch.load_failure is not None:
-            return results + [batch.load_failure] * len(pending)
+        if batch.load_failure is not None:  # the calls not answered yet get it
+            results += batch.results[:len(pending)]
+            return results + [batch.load_failure] * (len(calls) - len(results))
         results += batch.results[:len(pending)]
         if len(results) < len(calls):
             results.append(batch.failure or CallResult("crashed", error="the sandbox process ended without a result"))

@@ -10,8 +10,9 @@ something about its own call, and even that is checked (types, sizes, verdict na
 
 Standard library only, and it must not import grail (it runs in ``-I -S`` mode, in an empty
 environment, in the sandbox's own folder). Protocol: the request as JSON on stdin; on stdout (a socket,
-which no other process can reopen through /proc) one JSON line per event: ``{"kind": "call", ...}`` per call, ``{"kind": "load", ...}`` instead when the
-program does not load (then no further calls run), ``{"kind": "fatal", ...}`` when the sandbox
+which no other process can reopen through /proc) one JSON line per event: ``{"kind": "call", ...}`` per
+call, ``{"kind": "load", ...}`` instead when the program does not compile, or when two calls in a row
+failed in its top-level code (then no further calls run), ``{"kind": "fatal", ...}`` when the sandbox
 itself cannot be set up (never caused by program code: the child reports its set-up on a pipe,
 "ready" or why not, before the program runs; whatever is appended later is ignored).
 """
@@ -52,14 +53,19 @@ def main():
               "traceback": "".join(traceback.format_exception_only(type(exc), exc))})
         return
     calls = request.pop("calls")
+    failed_to_load = None  # the verdict of the last call whose child says the program's top level failed
     for index, args in enumerate(calls):
         calls[index] = None  # free each input once it is used
         if os.getppid() != parent:
             return  # GRAIL was killed: nobody reads the results
         record = run_call(request, compiled, args)
-        if record.pop("phase", "call") == "load" and record["verdict"] != "ok":
+        loaded = record.pop("phase", "call") != "load" or record["verdict"] == "ok"
+        if not loaded and failed_to_load == record["verdict"]:
+            # two calls in a row: the program does not load (a child's word alone fails only its own call,
+            # so one that forges a load failure cannot fail the others)
             send({"kind": "load", **record})
             return
+        failed_to_load = None if loaded else record["verdict"]
         send({"kind": "call", **record})
 
 
@@ -119,11 +125,21 @@ def watch(pid, readers, deadline, cap):
     selector.close()
     for fd in readers.values():
         os.close(fd)
-    try:
-        os.kill(pid, signal.SIGKILL)  # whatever it still does (e.g. a thread the program started)
-    except ProcessLookupError:
-        pass
-    seen["status"] = os.waitpid(pid, 0)[1]
+    ended, status = os.waitpid(pid, os.WNOHANG)
+    if not ended and not seen["stopped"]:  # every pipe closed: a process that exits closes them just before
+        for _ in range(20):
+            time.sleep(0.01)
+            ended, status = os.waitpid(pid, os.WNOHANG)
+            if ended:
+                break
+    if not ended:
+        seen["killed_here"] = not seen["stopped"]  # it closed every pipe and went on: stopped by the worker
+        try:
+            os.kill(pid, signal.SIGKILL)  # whatever it still does (e.g. a thread the program started)
+        except ProcessLookupError:
+            pass
+        status = os.waitpid(pid, 0)[1]
+    seen["status"] = status
     return seen
 
 
@@ -143,7 +159,7 @@ def judge(seen, request, elapsed):
     elif seen["stopped"] == "result_limit":
         record.update(verdict="output_limit", error=f"the returned value is more than {cap} bytes of JSON")
     elif not seen["result"]:
-        record.update(death(seen["status"], seen["out"], request))
+        record.update(death(seen["status"], seen["out"], request, seen.get("killed_here", False)))
     else:
         record.update(checked(seen["result"], request))
     if violations:
@@ -187,9 +203,12 @@ def shape_problem(value, returns, function, max_item_chars):
     return None
 
 
-def death(status, printed, request):
+def death(status, printed, request, killed_here=False):
     """Why the child ended without a result: a signal, a limit or a crash."""
     tail = " ".join(printed[-2000:].decode("utf-8", "replace").split())[-300:]
+    if killed_here:
+        return {"verdict": "crashed", "error": "the program closed its output and result channels and went on "
+                                               "without a result (the sandbox stopped it)"}
     if os.WIFSIGNALED(status):
         number = os.WTERMSIG(status)
         name = signal.Signals(number).name if number in signal.valid_signals() else str(number)
