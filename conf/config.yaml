@@ -45,6 +45,8 @@ hydra:
     name: grail  # the app's name: grail.log in each run folder, "grail is powered by Hydra" (else: the module, cli)
     chdir: false
   callbacks:
+    config_check:  # a run's composed config is checked before its folder is made (bad value: one line, exit 2)
+      _target_: grail.commands.callbacks.ConfigCheckCallback
     run_folder_owner:  # a run (or sweep) claims its folder before anything is written there
       _target_: grail.commands.callbacks.RunFolderOwnerCallback
     mlflow_sweep:  # one MLflow parent run per multirun, the jobs' runs nested under it

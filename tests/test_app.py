@@ -180,30 +180,31 @@ def test_repair_a_move_that_jumps_anywhere_served_by_a_real_server(tmp_path: Pat
     assert pd.read_csv(run_dir / "execution.csv")["success"].all()
 
 
-COUNT_COMPOSITIONS = """
+WITH_EXIT_HANDLER = """
 import atexit, sys
-from hydra._internal.config_loader_impl import ConfigLoaderImpl
-calls = []
-load = ConfigLoaderImpl.load_configuration
-ConfigLoaderImpl.load_configuration = lambda self, *a, **k: calls.append(1) or load(self, *a, **k)
-atexit.register(lambda: print(f"compositions: {len(calls)}"))
+atexit.register(lambda: print("exit handler ran"))
 sys.argv = ["grail", *sys.argv[1:]]
 from grail.commands.cli import main
 main()
 """
 
 
-def test_a_single_run_composes_its_config_once_and_exits_cleanly(warm_outputs: Path) -> None:
-    """What the README says of a single run: one composition serves the check and the run (Hydra's own
-    main composed it twice more), and the quick exit still runs the exit handlers (this one prints)."""
+def test_a_single_run_exits_cleanly_and_a_bad_value_leaves_no_run_folder(warm_outputs: Path) -> None:
+    """What the README says of a single run: the quick exit at its end still runs the exit handlers
+    (this one prints), and a bad value, found in the config Hydra composed, ends in one line, exit 2,
+    before the run folder is made."""
     import sys
 
-    result = warm_python.run([sys.executable, "-c", COUNT_COMPOSITIONS, f"paths.outputs={warm_outputs}", "progress=false",
+    runs_before = set(_run_dirs(warm_outputs))
+    result = warm_python.run([sys.executable, "-c", WITH_EXIT_HANDLER, f"paths.outputs={warm_outputs}", "progress=false",
                               "experiment=symbols_only", "symbols.candidates.policy=sample"],
                              cwd=REPO, timeout=300, code=True)
     assert result.returncode == 0, result.stderr[-3000:]
-    assert result.stdout.strip().splitlines()[-1] == "compositions: 1"
+    assert result.stdout.strip().splitlines()[-1] == "exit handler ran"
     assert "GRAIL run finished" in result.stdout and "MLflow: sqlite:///" in result.stdout
-    bad = warm_python.run([sys.executable, "-c", COUNT_COMPOSITIONS, f"paths.outputs={warm_outputs}", "transform.k=-1"],
+    made = set(_run_dirs(warm_outputs)) - runs_before
+    assert len(made) == 1
+    bad = warm_python.run([sys.executable, "-c", WITH_EXIT_HANDLER, f"paths.outputs={warm_outputs}", "transform.k=-1"],
                           cwd=REPO, timeout=300, code=True)
     assert bad.returncode == 2 and bad.stderr.strip().splitlines()[-1] == "grail: error: transform.k=-1.0: must be > 0"
+    assert set(_run_dirs(warm_outputs)) - runs_before == made

@@ -52,6 +52,35 @@ def test_an_api_key_on_the_command_line_is_refused_and_never_written(tmp_path: P
     assert files_under(tmp_path / "outputs") == []  # no .hydra/overrides.yaml holding the key
 
 
+@pytest.mark.parametrize("override, message", [
+    ("+foo=1", "foo: unknown key (is 'foo' misspelt?); the keys are: simulator, actuation, transform,"),
+    ("+transform.foo=1", "transform.foo: unknown key in transform (is 'foo' misspelt?); the keys of transform are: "
+                         "k, deadband, channels"),
+])
+def test_a_key_grail_does_not_know_added_with_plus_is_refused_before_any_folder(tmp_path: Path, override: str,
+                                                                                  message: str) -> None:
+    """Hydra's ``+`` adds any key; GRAIL's schemas say which it reads (a run ignored ``+foo=1`` and
+    ``+transform.foo=1`` failed halfway, in a run folder, with a multi-line error)."""
+    run = run_grail(override, outputs=tmp_path / "outputs")
+    assert run.returncode == 2, run.stderr[-2000:]
+    (line,) = error_lines(run.stderr)
+    assert line.startswith(f"grail: error: {message}") and len(run.stderr.strip().splitlines()) == 1
+    assert files_under(tmp_path / "outputs") == []
+
+
+def test_a_run_piped_into_head_ends_without_a_traceback(warm_outputs: Path) -> None:
+    """``grail ... | head -1``: the reader leaves after the first line, the run goes on to its end
+    (its folder is whole) and says nothing more (a BrokenPipeError traceback came from the log lines)."""
+    command = (f"{sys.executable} -m grail paths.outputs={warm_outputs} progress=false experiment=symbols_only "
+               "symbols.candidates.policy=sample tracking.enabled=false figures=false | head -1; exit ${PIPESTATUS[0]}")
+    env = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True"}
+    run = subprocess.run(["bash", "-c", command], cwd=REPO, env=env, capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-3000:]
+    assert len(run.stdout.splitlines()) == 1 and "Traceback" not in run.stderr and "Broken pipe" not in run.stderr
+    (symbols,) = warm_outputs.glob("runs/*/*/symbols.json")
+    assert symbols.stat().st_size > 0
+
+
 def test_an_interval_under_the_basic_sweeper_is_refused(tmp_path: Path) -> None:
     run = run_sweep("transform.k=interval(1,10)", outputs=tmp_path / "outputs")
     assert run.returncode == 2, run.stderr[-2000:]

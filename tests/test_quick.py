@@ -40,3 +40,16 @@ def test_completion_offers_groups_options_and_the_keys_of_the_chosen_option() ->
     assert "task.goal_facing=" in complete("grail task.go")
     assert complete("grail symbols.candidates.pol") == ["symbols.candidates.policy="]
     assert "experiment." not in complete("grail ")  # no option is chosen by default, so no keys
+
+
+def test_completion_of_hydras_own_groups_and_keys_is_hydras() -> None:
+    """``hydra/launcher=``, ``hydra/sweeper=`` and ``hydra.`` complete as stock Hydra completes them: the
+    options Hydra's plugins bring beside GRAIL's own (conf/hydra/), and the keys of Hydra's config."""
+    launchers = complete("grail hydra/launcher=")
+    assert {"hydra/launcher=basic", "hydra/launcher=joblib", "hydra/launcher=submitit_local",
+            "hydra/launcher=slurm", "hydra/launcher=ray_cluster"} <= set(launchers)
+    assert {"hydra/sweeper=basic", "hydra/sweeper=optuna", "hydra/sweeper=symbols_dbcv"} <= set(
+        complete("grail hydra/sweeper="))
+    assert {"hydra.run.", "hydra.sweep.", "hydra.job.", "hydra.verbose="} <= set(complete("grail hydra."))
+    assert complete("grail hydra.run.") == ["hydra.run.dir="]
+    assert {"hydra.", "hydra/launcher=", "hydra/sweeper="} <= set(complete("grail "))  # offered beside GRAIL's

@@ -1,7 +1,8 @@
-"""Hydra callbacks. :class:`MLflowSweepCallback` gives every multirun one MLflow parent run;
+"""Hydra callbacks. :class:`ConfigCheckCallback` checks a run's composed config before its folder is made;
+:class:`MLflowSweepCallback` gives every multirun one MLflow parent run;
 :class:`RunFolderOwnerCallback` makes a run's (or a sweep's) folder its own before Hydra writes there.
 
-It runs in the process that starts the sweep (before and after all jobs, whatever the launcher),
+The sweep callback runs in the process that starts the sweep (before and after all jobs, whatever the launcher),
 so the parent exists before any job starts; the jobs attach to it through the sweep folder (see
 :mod:`grail.tracking.tracker`). Creating it first also creates a SQLite store's schema once, before
 parallel jobs could race to do it.
@@ -22,7 +23,7 @@ from hydra.types import RunMode
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
-from grail.errors import ConfigError
+from grail.errors import ConfigError, GrailError
 from grail.infra.owner import claim_folder, release_folder
 
 EXIT_BAD_INPUT = 2
@@ -45,6 +46,33 @@ def sweep_summary(sweep_dir: Path, table: str) -> str:
 
 def _sweep_dir(config: DictConfig) -> Path:
     return Path(str(config.hydra.sweep.dir)).resolve()
+
+
+RUN_STARTED: list[bool] = []  # set once Hydra's main composed a run's config (what fails later is not the config's)
+
+
+class ConfigCheckCallback(Callback):
+    """Check a single run's config as Hydra composed it, before the run's folder is made (the first
+    callback of ``conf/config.yaml``): a bad value ends in one line, exit 2, nothing on disk."""
+
+    def on_run_start(self, config: DictConfig, **kwargs: Any) -> None:
+        from omegaconf import open_dict, read_write
+
+        from grail.commands.cli import check_config
+        from grail.tracking import tracker
+
+        RUN_STARTED.append(True)
+        task_cfg = config.copy()
+        with read_write(task_cfg), open_dict(task_cfg):
+            del task_cfg["hydra"]
+        if task_cfg.tracking.get("enabled") and str(task_cfg.tracking.get("_target_", "")).endswith(".MLflowTracker"):
+            tracker.start_child_early()  # mlflow is imported on the other core beside the check's imports
+        try:
+            check_config(task_cfg)
+        except GrailError as exc:
+            tracker.drop_early_child()
+            print(f"grail: error: {exc}", file=sys.stderr)
+            sys.exit(EXIT_BAD_INPUT)
 
 
 class MLflowSweepCallback(Callback):

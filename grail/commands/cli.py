@@ -1,12 +1,14 @@
 """The ``grail`` command: a thin Hydra app around :func:`grail.pipeline.run`.
 
-Before Hydra creates a run folder, the command composes the config from the same overrides and
-checks it (types, bounds, group choices, key names), so a bad value stops with one line on
-stderr, exit code 2, and nothing on disk or in MLflow. Each value of a sweep is checked too.
+Before Hydra creates a run folder, the config Hydra composed is checked (types, bounds, group
+choices, key names), so a bad value stops with one line on stderr, exit code 2, and nothing on
+disk or in MLflow. Each value of a sweep is composed and checked before the sweep starts.
 """
 
 from __future__ import annotations
 
+import argparse
+import dataclasses
 import gc
 import logging
 import math
@@ -21,7 +23,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.core.override_parser.types import ValueType
 from hydra.types import RunMode
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from grail.config import CONF_DIR, build, register_configs, validate
 from grail.errors import ConfigError, GrailError
@@ -35,6 +37,12 @@ register_configs()
 
 
 def _group_options(group: str) -> list[str]:
+    """A group's options as Hydra finds them (GRAIL's YAML files and those of Hydra's plugins)."""
+    from hydra import initialize_config_dir
+
+    if not GlobalHydra.instance().is_initialized():
+        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+            return _group_options(group)
     loader = GlobalHydra.instance().config_loader()
     return sorted(o for o in loader.get_group_options(group) if not o.startswith("schema"))
 
@@ -67,8 +75,7 @@ def _explain(exc: BaseException, overrides: Sequence[str]) -> str:
         for override in overrides:
             key = override.lstrip("+~").partition("=")[0]
             if f"'{key}'" in text:
-                parent, _, leaf = key.rpartition(".")
-                return f"{key}: unknown key{' in ' + parent if parent else ''} (is '{leaf}' misspelt?)"
+                return _unknown_key(key)
     from grail.config import one_line
 
     cause = exc.__cause__ or exc.__context__
@@ -158,10 +165,33 @@ def _check_overrides(overrides: Sequence[str]) -> list[list[str]]:
 def check_config(cfg: DictConfig, environment: bool = True) -> None:
     """Check a composed config (without its ``hydra`` node): values, the parts' constructors and,
     with ``environment``, what the machine must offer; raise ConfigError on the first problem."""
+    refuse_unknown_keys(cfg)
     validate(cfg)
     _check_parts(cfg)
     if environment:
         _check_environment(cfg)
+
+
+def refuse_unknown_keys(node: DictConfig, path: str = "") -> None:
+    """A key that no schema declares (``+foo=1``, ``+transform.foo=1``: Hydra's ``+`` adds any key),
+    which the run would ignore or fail on halfway; mappings of free keys (``actuation.commands``) take any."""
+    schema = OmegaConf.get_type(node)
+    known = [f.name for f in dataclasses.fields(schema)] if dataclasses.is_dataclass(schema) else None
+    for key in node.keys():
+        full = f"{path}.{key}" if path else str(key)
+        if known is not None and key not in known:
+            raise ConfigError(_unknown_key(full, [k for k in known if not k.startswith("_")]))
+        if OmegaConf.is_missing(node, key) or OmegaConf.is_interpolation(node, key):
+            continue  # (an interpolated node is checked where it is written)
+        child = node[key]
+        if isinstance(child, DictConfig):
+            refuse_unknown_keys(child, full)
+
+
+def _unknown_key(key: str, known: Sequence[str] = ()) -> str:
+    parent, _, leaf = key.rpartition(".")
+    valid = f"; the keys{' of ' + parent if parent else ''} are: {', '.join(known)}" if known else ""
+    return f"{key}: unknown key{' in ' + parent if parent else ''} (is '{leaf}' misspelt?){valid}"
 
 
 def _check_environment(cfg: DictConfig) -> None:
@@ -235,46 +265,99 @@ _hydra_main: Any = hydra.main(config_path=str(CONF_DIR), config_name="config", v
 
 def main() -> None:
     """Entry point of ``grail`` and ``python -m grail``."""
+    from grail.commands.output import pipe_safe_stdout
+
     gc.disable()  # start-up allocates what lives as long as the process (grail.infra.startup)
     try:
-        _main()
+        with pipe_safe_stdout():
+            _main()
     finally:
         start_up_over()
 
 
-def _main() -> None:
-    from hydra._internal.utils import get_args_parser
+def command_line(argv: Sequence[str]) -> argparse.Namespace:
+    """Hydra's documented command-line flags (``--hydra-help`` lists them), read to choose a path
+    before Hydra's own main reads them again; anything else is left to Hydra."""
+    parser = argparse.ArgumentParser(prog="grail", add_help=False)
+    parser.add_argument("overrides", nargs="*")
+    for flags in (("--help", "-h"), ("--hydra-help",), ("--version",), ("--resolve",), ("--run", "-r"),
+                  ("--multirun", "-m"), ("--shell-completion", "-sc")):
+        parser.add_argument(*flags, action="store_true")
+    for flags in (("--cfg", "-c"), ("--package", "-p"), ("--config-path", "-cp"), ("--config-name", "-cn"),
+                  ("--config-dir", "-cd"), ("--experimental-rerun",)):
+        parser.add_argument(*flags)
+    parser.add_argument("--info", "-i", nargs="?", const="all")
+    return parser.parse_known_args(list(argv))[0]
 
-    args, _ = get_args_parser().parse_known_args()
+
+def _main() -> None:
+    args = command_line(sys.argv[1:])
     if args.help:  # ours: no config composition, the internal schema groups hidden
         from grail.commands.quick import help_text
 
         print(help_text())
         return
     if args.shell_completion and any(o.startswith("query=") for o in args.overrides):
-        from grail.commands.quick import complete_from_environment
+        from grail.commands.quick import complete_from_environment, hydra_completes
 
-        print(complete_from_environment())
-        return
-    informational = args.help or args.hydra_help or args.cfg or args.info or args.shell_completion
-    if not informational and not args.multirun and _one_composition_will_do(args):
-        _run_once(args.overrides, args.config_name or "config")
-        _exit_now()
-    if not informational:
-        try:
-            precheck(args.overrides, args.config_name or "config")
-        except GrailError as exc:
-            print(f"grail: error: {exc}", file=sys.stderr)
-            sys.exit(EXIT_BAD_INPUT)
-    if not args.multirun:
+        if not hydra_completes():  # Hydra's own groups and keys: Hydra answers (it composes the config)
+            print(complete_from_environment())
+            return
+    if args.hydra_help or args.version or args.cfg or args.info or args.shell_completion:
         _hydra_main()
         return
+    multirun = args.multirun or any(o.replace(" ", "") == "hydra.mode=MULTIRUN" for o in args.overrides)
+    if multirun or args.experimental_rerun is not None:
+        _sweep(args)
+    else:
+        _run(args.overrides)
+        _exit_now()
+
+
+def _run(overrides: Sequence[str]) -> None:
+    """A single run through Hydra's main. What needs no config is checked first; the composed config
+    is checked by :class:`grail.commands.callbacks.ConfigCheckCallback` before the run folder is made,
+    so Hydra composes it only for itself. A composition that fails ends in one line, not Hydra's."""
+    try:
+        _check_overrides(overrides)
+    except GrailError as exc:
+        _refuse(exc)
+    from grail.commands import callbacks
+
+    full_error = os.environ.get("HYDRA_FULL_ERROR")
+    os.environ["HYDRA_FULL_ERROR"] = "1"  # Hydra's main raises a composition error instead of printing it
+    callbacks.RUN_STARTED.clear()
+    try:
+        _hydra_main()
+    except Exception as exc:
+        if callbacks.RUN_STARTED:  # the run's own failure, not its config: a traceback, as Hydra's
+            raise
+        _refuse(_composition_error(exc, overrides))
+    finally:
+        if full_error is None:
+            os.environ.pop("HYDRA_FULL_ERROR", None)
+        else:
+            os.environ["HYDRA_FULL_ERROR"] = full_error
+
+
+def _refuse(exc: BaseException) -> NoReturn:
+    if not isinstance(exc, GrailError):
+        raise exc  # (a KeyboardInterrupt behind a composition error)
+    print(f"grail: error: {exc}", file=sys.stderr)
+    sys.exit(EXIT_BAD_INPUT)
+
+
+def _sweep(args: argparse.Namespace) -> None:
+    """A multirun (or a rerun): each value of the sweep checked first, then Hydra's main."""
+    try:
+        precheck(args.overrides, args.config_name or "config")
+    except GrailError as exc:
+        _refuse(exc)
     os.environ["HYDRA_FULL_ERROR"] = "1"  # let a sweep's own failure reach the lines below, not a traceback
     try:
         _hydra_main()
     except GrailError as exc:
-        print(f"grail: error: {exc}", file=sys.stderr)
-        sys.exit(EXIT_BAD_INPUT)
+        _refuse(exc)
     except ValueError as exc:
         if "No trials are completed yet" not in str(exc):  # Optuna's study.best_trial
             raise
@@ -291,7 +374,7 @@ def _main() -> None:
 def _exit_now(code: int = 0) -> NoReturn:
     """End a finished run without the interpreter's teardown of every module (~0.5 s): the exit
     handlers run (the planner's workers are stopped), the logs and the streams are flushed.
-    Everything the run makes is written and closed before :func:`_run_once` returns."""
+    Everything the run makes is written and closed before Hydra's main returns."""
     import atexit
 
     atexit._run_exitfuncs()
@@ -299,65 +382,6 @@ def _exit_now(code: int = 0) -> NoReturn:
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(code)
-
-
-def _one_composition_will_do(args: Any) -> bool:
-    """A plain single run (no other config folder, no rerun, no mode set by hand), which
-    :func:`_run_once` runs as Hydra's ``run`` would; anything else goes through Hydra's own main."""
-    return (args.config_path is None and args.config_dir is None and args.experimental_rerun is None
-            and not any(o.lstrip("+~").startswith("hydra.mode") for o in args.overrides))
-
-
-def _run_once(overrides: Sequence[str], config_name: str) -> None:
-    """One run, its config composed once and checked before anything is written.
-
-    Hydra's own main composes the config twice for a run (to learn the mode, then to run), and a
-    separate check would compose it a third time (~0.3 s each). The steps below are those of
-    Hydra's ``Hydra.run``: the config is composed, the callbacks start (the run's folder is
-    claimed), ``run_job`` makes the folder, writes ``.hydra/`` and calls the task.
-    """
-    from hydra._internal.callbacks import Callbacks
-    from hydra._internal.hydra import Hydra
-    from hydra._internal.utils import create_automatic_config_search_path, run_and_report
-    from hydra.core.utils import run_job
-    from hydra.types import HydraContext
-    from omegaconf import open_dict, read_write
-
-    from grail.tracking import tracker as tracking
-
-    overrides = [*overrides, "hydra.mode=RUN"]  # what Hydra's main adds when the config sets no mode
-    try:
-        _check_overrides(overrides)
-        app = Hydra.create_main_hydra2(task_name="grail",
-                                       config_search_path=create_automatic_config_search_path(None, None,
-                                                                                              str(CONF_DIR)))
-        try:
-            cfg = app.compose_config(config_name=config_name, overrides=overrides, with_log_configuration=True,
-                                     run_mode=RunMode.RUN)
-        except Exception as exc:
-            raise _composition_error(exc, overrides) from None
-        task_cfg = cfg.copy()
-        with read_write(task_cfg), open_dict(task_cfg):
-            del task_cfg["hydra"]
-        if task_cfg.tracking.get("enabled") and str(task_cfg.tracking.get("_target_", "")).endswith(".MLflowTracker"):
-            tracking.start_child_early()  # mlflow is imported beside the check's imports of the stages
-        check_config(task_cfg)
-    except GrailError as exc:
-        tracking.drop_early_child()
-        print(f"grail: error: {exc}", file=sys.stderr)
-        sys.exit(EXIT_BAD_INPUT)
-
-    def run() -> None:
-        HydraConfig.instance().set_config(cfg)
-        callbacks = Callbacks(cfg)
-        callbacks.on_run_start(config=cfg, config_name=config_name)
-        ret = run_job(hydra_context=HydraContext(config_loader=app.config_loader, callbacks=callbacks),
-                      task_function=_task, config=cfg, job_dir_key="hydra.run.dir", job_subdir_key=None,
-                      configure_logging=True)
-        callbacks.on_run_end(config=cfg, config_name=config_name, job_return=ret)
-        _ = ret.return_value  # raises the task's own exception, as Hydra's run does
-
-    run_and_report(run)
 
 
 _RAY_LOSSES = ("NodeDiedError", "WorkerCrashedError", "ObjectLostError", "OwnerDiedError", "LocalRayletDiedError")

@@ -4,7 +4,8 @@ Hydra answers both by composing the whole config and copying its config reposito
 group (seconds on two cores). What they show needs much less: the config groups are the folders
 of ``conf/``, their options the YAML files, and the keys of a group the fields of its schema
 dataclass, which each YAML file names in its defaults (``/schema/<group>/<name>@_here_``). So this
-module reads those and nothing else; ``--hydra-help`` and ``--cfg`` still go to Hydra.
+module reads those and nothing else; ``--hydra-help``, ``--cfg`` and the completion of Hydra's own
+groups and keys (``hydra/launcher=``, ``hydra.``) still go to Hydra.
 """
 
 from __future__ import annotations
@@ -16,7 +17,8 @@ import shlex
 
 from grail.config import CONF_DIR, SCHEMAS, GrailConfig
 
-HIDDEN = ("schema", "hydra")  # internal groups: not offered to users
+HIDDEN = ("schema", "hydra")  # internal groups (conf/hydra/ adds options to Hydra's groups, which Hydra completes)
+HYDRA_WORDS = ("hydra/launcher=", "hydra/sweeper=", "hydra.")  # offered beside GRAIL's own
 _SCHEMA_LINE = re.compile(r"^\s*-\s*/schema/(?P<group>[\w/]+)/(?P<name>\w+)@_here_", re.MULTILINE)
 _DEFAULT_LINE = re.compile(r"^\s*-\s*(?P<group>[\w/]+):\s*(?P<option>\w+)", re.MULTILINE)
 _PARENT_LINE = re.compile(r"^\s*-\s*(?P<option>\w+)\s*$", re.MULTILINE)
@@ -81,8 +83,7 @@ def keys_of(schema: type | None, prefix: str) -> list[str]:
 
 def candidates(line: str) -> list[str]:
     """What completes the last word of a ``grail ...`` command line."""
-    words = shlex.split(line) if line.strip() else []
-    current = "" if line.endswith(" ") or not words else words[-1]
+    words, current = _words(line)
     before = words[1:] if current == "" else words[1:-1]
     options = groups()
     chosen = {**default_choices(), **{w.split("=", 1)[0]: w.split("=", 1)[1] for w in before
@@ -102,10 +103,23 @@ def candidates(line: str) -> list[str]:
             fields = {f.name: f for f in dataclasses.fields(schema)} if schema and dataclasses.is_dataclass(schema) else {}
             schema = fields[part].default_factory if part in fields else None
         return [c for c in keys_of(schema, head + ".") if c.startswith(current)]
-    top = [f"{g}=" for g in options] + [f"{g}." for g in options if "/" not in g and g in chosen]
+    top = [f"{g}=" for g in options] + [f"{g}." for g in options if "/" not in g and g in chosen] + list(HYDRA_WORDS)
     top += [f"{f.name}." if f.name == "paths" else f"{f.name}="
             for f in dataclasses.fields(GrailConfig) if f.name not in options]
     return sorted(c for c in set(top) if c.startswith(current))
+
+
+def hydra_completes(line: str | None = None) -> bool:
+    """Whether the word being completed is Hydra's own (``hydra/launcher=``, ``hydra.``): Hydra answers it
+    as stock Hydra does, with the options its plugins bring (it composes the config: a second or two)."""
+    _, current = _words(os.environ.get("COMP_LINE", "grail ") if line is None else line)
+    return current.lstrip("+~").startswith("hydra")
+
+
+def _words(line: str) -> tuple[list[str], str]:
+    """The words of a command line and the one being completed ("" after a space)."""
+    words = shlex.split(line) if line.strip() else []
+    return words, "" if line.endswith(" ") or not words else words[-1]
 
 
 def complete_from_environment() -> str:

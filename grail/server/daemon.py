@@ -67,7 +67,7 @@ from grail.server.client import (FORWARDED, MAX_MESSAGE, NotOurs, ask_server, en
 # ``python -m`` was imported before (what they import is here).
 PRELOAD = ("grail.commands.cli", "grail.pipeline", "grail.stages.simulate", "grail.stages.symbols", "grail.stages.domain",
            "grail.stages.plan", "grail.stages.analysis", "grail.stages.execution", "grail.llm.client",
-           "hydra._internal.utils", "hydra.core.utils", "mlflow.tracking",
+           "hydra.core.utils", "mlflow.tracking",
            "grail.tracking.worker", "mlflow.store.tracking.sqlalchemy_store", "grail.report.drawer",
            "grail.report.figures", "matplotlib.figure", "matplotlib.backends.backend_agg", "matplotlib.patches")
 IDLE_MINUTES = 60.0  # a server ``grail-server start`` started
