@@ -9,7 +9,7 @@ import pytest
 from conftest import build_part, compose, offline_client, on_warm_store, run_grail
 
 from grail.commands.cli import precheck
-from grail.config import QLearningConfig
+from grail.config.schemas import QLearningConfig
 from grail.errors import ConfigError, LLMError
 from grail.experiments import qlearning
 from grail.experiments.color_maze import run_color_maze_experiment

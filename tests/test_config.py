@@ -18,6 +18,7 @@ import yaml
 from conftest import run_grail
 
 from grail import config
+from grail.config import resolvers, schemas
 from grail.commands.cli import precheck
 from grail.errors import ConfigError
 
@@ -112,7 +113,7 @@ def _constructor(target: str) -> dict[str, inspect.Parameter]:
     return {}
 
 
-PARTS = [(f"{group}/{name}", schema) for group, options in config.SCHEMAS.items() for name, schema in options.items()
+PARTS = [(f"{group}/{name}", schema) for group, options in schemas.SCHEMAS.items() for name, schema in options.items()
          if "_target_" in {f.name for f in dataclasses.fields(schema)} and _concrete(_schema_default(
              next(f for f in dataclasses.fields(schema) if f.name == "_target_")))]
 
@@ -134,7 +135,7 @@ def _default_options() -> list[tuple[str, str]]:
     """(group, option) of every group conf/config.yaml selects."""
     chosen = yaml.safe_load((config.CONF_DIR / "config.yaml").read_text())["defaults"]
     return [(group, option) for entry in chosen if isinstance(entry, dict)
-            for group, option in entry.items() if group in config.SCHEMAS and option]
+            for group, option in entry.items() if group in schemas.SCHEMAS and option]
 
 
 def _yaml_against_schema(values: dict, schema: type, prefix: str) -> list[str]:
@@ -155,26 +156,24 @@ def _yaml_against_schema(values: dict, schema: type, prefix: str) -> list[str]:
 def test_default_options_state_the_schemas_values(group: str, option: str) -> None:
     values = yaml.safe_load((config.CONF_DIR / group / f"{option}.yaml").read_text()) or {}
     schema_ref = next(d for d in values.get("defaults", []) if isinstance(d, str) and d.startswith("/schema/"))
-    schema = config.SCHEMAS[group][schema_ref.split("@")[0].rsplit("/", 1)[1]]
+    schema = schemas.SCHEMAS[group][schema_ref.split("@")[0].rsplit("/", 1)[1]]
     assert _yaml_against_schema(values, schema, f"{group}.") == []
 
 
 def test_robot_choices_are_the_robot_models() -> None:
     from grail.sim.world import ROBOTS
 
-    field = next(f for f in dataclasses.fields(config.PyBulletSimulatorConfig) if f.name == "robot")
+    field = next(f for f in dataclasses.fields(schemas.PyBulletSimulatorConfig) if f.name == "robot")
     assert set(field.metadata["choices"]) == set(ROBOTS)
 
 
 def test_a_forked_process_names_its_run_folders_with_a_token_of_its_own() -> None:
-    import grail.config
-
     read, write = os.pipe()
     pid = os.fork()
     if pid == 0:  # the child: report its token, then leave without running anything of pytest's
-        os.write(write, grail.config._grail_path("token").encode())
+        os.write(write, resolvers.grail_path("token").encode())
         os._exit(0)
     os.close(write)
     child_token = os.read(read, 64).decode()
     os.waitpid(pid, 0)
-    assert len(child_token) == 6 and child_token != grail.config._grail_path("token")
+    assert len(child_token) == 6 and child_token != resolvers.grail_path("token")

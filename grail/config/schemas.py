@@ -1,42 +1,25 @@
-"""Structured configs: one dataclass per swappable part, registered in Hydra's ConfigStore.
+"""The schemas of the swappable parts: one dataclass per option of a config group, in Hydra's ConfigStore.
 
-Every YAML file under ``conf/<group>/`` starts from one of these schemas, so types are checked
-by OmegaConf when the config is composed, and the bounds declared here (``field(metadata=...)``)
-are checked by :func:`check_bounds` before any work starts. A bound is written once, next to the
-value it constrains, and the error names the full key, the bad value and the valid range.
-
-One module on purpose (over 400 lines): every schema and bound of the app in one place, read
-top to bottom in the order of ``conf/config.yaml``, is what a user checking a value looks for.
+Each YAML file under ``conf/<group>/`` names its schema in its defaults
+(``/schema/<group>/<name>@_here_``), so OmegaConf checks the types when the config is composed;
+the bounds declared on the fields (:func:`grail.config.bounds.bounded`) are checked before any
+work starts. Read top to bottom in the order of ``conf/config.yaml``.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
-import os
-import secrets
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, Optional
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import MISSING, OmegaConf
+from omegaconf import MISSING
 
-from grail.errors import ConfigError
+from grail.config.bounds import bounded
+from grail.config.resolvers import register_resolvers
 from grail.offline.mistakes import DOMAIN_MISTAKES, GENPLAN_MISTAKES
 from grail.sim.units import MAPPABLE, UNIT_FACTORS
 from grail.trajectory import VELOCITY_CHANNELS
-
-
-def bounded(default: Any, *, gt: float | None = None, ge: float | None = None, le: float | None = None,
-            lt: float | None = None, choices: tuple[Any, ...] | None = None, subset_of: tuple[Any, ...] | None = None,
-            non_empty: bool = False) -> Any:
-    """A dataclass field with a declared valid range (checked by :func:`check_bounds`)."""
-    meta = {k: v for k, v in dict(gt=gt, ge=ge, le=le, lt=lt, choices=choices, subset_of=subset_of,
-                                  non_empty=non_empty).items() if v is not None and v is not False}
-    if isinstance(default, (list, dict)):
-        return field(default_factory=lambda: type(default)(default), metadata=meta)
-    return field(default=default, metadata=meta)
 
 
 # --- simulator / actuation -------------------------------------------------------------------
@@ -432,135 +415,11 @@ SCHEMAS: dict[str, dict[str, type]] = {
 }
 
 
-REPO_ROOT = Path(__file__).resolve().parents[1]  # the checkout (dev tools: faults, bench); site-packages when installed
-
-
-def package_folder(package: str) -> Path:
-    """A data package's folder: ``grail.conf`` and ``grail.prompts`` are the top-level ``conf/`` and
-    ``prompts/`` mapped into the package (setup.py), in site-packages for a wheel, in the checkout
-    for ``pip install -e .``. Wheels install unpacked, so this is a real folder Hydra can read."""
-    import importlib.resources
-
-    return Path(str(importlib.resources.files(package)))
-
-
-CONF_DIR = package_folder("grail.conf")
-PROMPTS_DIR = package_folder("grail.prompts")
-
-
-RUN_TOKEN = secrets.token_hex(3)  # ${grail:token}: one per process, makes run folder names unique
-
-
-def _new_run_token() -> None:
-    """A forked child is another process: it gets a token of its own (two runs never share a folder name)."""
-    global RUN_TOKEN
-    RUN_TOKEN = secrets.token_hex(3)
-
-
-os.register_at_fork(after_in_child=_new_run_token)
-
-
-def _grail_path(which: str) -> str:
-    """``${grail:cwd}`` (where the command runs), ``${grail:repo}`` (this checkout), ``${grail:prompts}``
-    (the packaged prompt templates) and
-    ``${grail:token}`` (a random suffix for run folders). Registered with ``use_cache``: a sweep
-    job in another process or on another node (joblib, Ray) gets the values of the process that
-    launched the sweep, as Hydra's own ``${now:...}`` does."""
-    places = {"cwd": Path.cwd(), "repo": REPO_ROOT, "prompts": PROMPTS_DIR, "token": RUN_TOKEN}
-    if which not in places:
-        raise ConfigError(f"${{grail:{which}}}: unknown place; choose one of: {', '.join(places)}")
-    return str(places[which])
-
-
 def register_configs() -> None:
     """Register the schemas (``/schema/<group>/<name>`` in YAML defaults) and the ``grail`` resolver."""
-    if not OmegaConf.has_resolver("grail"):
-        OmegaConf.register_new_resolver("grail", _grail_path, use_cache=True)
+    register_resolvers()
     cs = ConfigStore.instance()
     cs.store(name="grail_schema", node=GrailConfig)
     for group, schemas in SCHEMAS.items():
         for name, node in schemas.items():
             cs.store(group=f"schema/{group}", name=name, node=node)
-
-
-# --- bounds ----------------------------------------------------------------------------------
-
-def _violation(value: Any, meta: dict[str, Any]) -> str | None:
-    """The valid range as text when ``value`` breaks it, else None."""
-    if value is None:
-        return None
-    if "choices" in meta and value not in meta["choices"]:
-        return "choose one of: " + ", ".join(map(str, meta["choices"]))
-    if meta.get("non_empty") and len(value) == 0:
-        return "must not be empty"
-    if "subset_of" in meta:
-        bad = [v for v in value if v not in meta["subset_of"]]
-        if bad:
-            return f"{bad[0]!r} is not one of: " + ", ".join(meta["subset_of"])
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        if isinstance(value, float) and not math.isfinite(value):
-            return "must be a finite number"
-        for op, text, ok in (("gt", ">", lambda a, b: a > b), ("ge", ">=", lambda a, b: a >= b),
-                             ("lt", "<", lambda a, b: a < b), ("le", "<=", lambda a, b: a <= b)):
-            if op in meta and not ok(value, meta[op]):
-                return f"must be {text} {meta[op]}"
-    return None
-
-
-def check_bounds(node: Any, path: str = "") -> None:
-    """Walk a config object (dataclasses from ``OmegaConf.to_object``) and raise on the first bad value."""
-    if dataclasses.is_dataclass(node):
-        for f in dataclasses.fields(node):
-            value = getattr(node, f.name)
-            key = f"{path}.{f.name}" if path else f.name
-            problem = _violation(value, dict(f.metadata))
-            if problem:
-                shown = value if not isinstance(value, str) else repr(value)
-                raise ConfigError(f"{key}={shown}: {problem}")
-            check_bounds(value, key)
-    elif isinstance(node, dict):
-        for k, v in node.items():
-            check_bounds(v, f"{path}.{k}")
-    elif isinstance(node, list):
-        for i, v in enumerate(node):
-            check_bounds(v, f"{path}[{i}]")
-
-
-def validate(cfg: Any) -> Any:
-    """Types, missing values and bounds of a composed config; returns the typed config object."""
-    from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
-
-    try:
-        typed = OmegaConf.to_object(cfg)
-    except MissingMandatoryValue as exc:
-        raise ConfigError(f"{exc.full_key}: no value given; set it, e.g. {exc.full_key}=...") from None
-    except OmegaConfBaseException as exc:
-        raise ConfigError(one_line(exc)) from None
-    check_bounds(typed)
-    return typed
-
-
-def one_line(exc: BaseException) -> str:
-    """An OmegaConf/Hydra error as one line: the key, the value and what was expected."""
-    text = str(exc).strip()
-    full_key = getattr(exc, "full_key", None)
-    first = text.splitlines()[0] if text else type(exc).__name__
-    if full_key and full_key not in first:
-        return f"{full_key}: {first}"
-    return first
-
-
-def build(node: Any) -> Any:
-    """``hydra.utils.instantiate``, with a GrailError raised by a constructor passed on as itself
-    (Hydra wraps it in a multi-line InstantiationException)."""
-    from hydra.errors import InstantiationException
-    from hydra.utils import instantiate
-
-    from grail.errors import GrailError
-
-    try:
-        return instantiate(node)
-    except InstantiationException as exc:
-        if isinstance(exc.__cause__, GrailError):
-            raise exc.__cause__ from None
-        raise
