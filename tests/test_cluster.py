@@ -3,7 +3,7 @@ through hydra-ray-launcher (``hydra/launcher=ray_cluster``), every job logs to o
 (``tracking=mlflow_server``), and the response store is one redis-server (``llm.store=redis``).
 
 The LLM is a real provider as far as GRAIL knows: ``llm=openai_compatible`` against the loopback
-server of :mod:`grail.tools.faults`, which counts every request. Its API key reaches the jobs the way it
+server of :mod:`grail.tools.fault_server`, which counts every request. Its API key reaches the jobs the way it
 must on a real cluster: in the environment of ``ray start`` on every node, never in the config.
 """
 
@@ -21,7 +21,8 @@ import yaml
 from conftest import REPO
 
 from grail.commands.callbacks import JOB_RETURN_FILE
-from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultServer, drill_env, grail_command
+from grail.tools.fault_server import API_KEY_ENV, DRILL_KEY, FaultServer
+from grail.tools.faults import drill_env, grail_command
 from grail.tools.local_cluster import RayCluster, free_port, mlflow_server, redis_server, wait_until
 from grail.tracking.tracker import PARENT_TAG, ROLE_TAG, SWEEP_TAG
 

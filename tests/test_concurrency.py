@@ -2,7 +2,7 @@
 whole, and every prompt paid for once (one process asks, the others wait for its answer).
 
 The LLM is reached as a real provider: ``llm=openai_compatible`` against the loopback server of
-:mod:`grail.tools.faults`, which records every request it receives. The response store is tested on
+:mod:`grail.tools.fault_server`, which records every request it receives. The response store is tested on
 both backends (``disk``, and ``redis`` on a real redis-server on loopback).
 """
 
@@ -24,7 +24,8 @@ from conftest import REPO, children_with, on_warm_store
 import warm_python
 
 from grail.errors import ConfigError
-from grail.tools.faults import FaultServer, drill_env, grail_command, mlflow_runs
+from grail.tools.fault_server import FaultServer
+from grail.tools.faults import drill_env, grail_command, mlflow_runs
 from grail.llm.cache import answer_once, open_store
 from grail.tools.local_cluster import redis_server
 from grail.infra.owner import OWNER_FILE

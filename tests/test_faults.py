@@ -20,9 +20,9 @@ import warm_python
 from conftest import REPO, check_sweep_record, run_grail
 
 from grail.errors import ConfigError, LLMError
-from grail.tools.faults import (API_KEY_ENV, DRILL_KEY, FAULTS, FaultPlan, FaultServer, bad_stored_replies, drill_fault,
-                          drill_kill, drill_missing_key, drill_parallel, drill_unreachable_tracking, mlflow_runs,
-                          stored_replies)
+from grail.tools.fault_server import API_KEY_ENV, DRILL_KEY, FAULTS, FaultPlan, FaultServer
+from grail.tools.faults import (bad_stored_replies, drill_fault, drill_kill, drill_missing_key, drill_parallel,
+                                 drill_unreachable_tracking, mlflow_runs, stored_replies)
 from grail.llm.client import LLMClient
 from grail.offline.responder import OfflineResponder
 from grail.offline.settings import OfflineSettings

@@ -167,7 +167,8 @@ def test_a_signal_to_the_caller_reaches_the_command(server: dict[str, str], tmp_
     run ends by the signal: SIGINT through KeyboardInterrupt (tests/test_tracking.py
     ``test_ctrl_c_ends_the_run_as_interrupted_...`` sends it to fresh and served runs), SIGTERM at once
     (Python's default; a run installs no handler of its own)."""
-    from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultPlan, FaultServer, grail_command
+    from grail.tools.fault_server import API_KEY_ENV, DRILL_KEY, FaultPlan, FaultServer
+    from grail.tools.faults import grail_command
 
     # every LLM request is held, and the run waits for it (a drill's 4 s time-out and two retries would
     # end it with exit 2 of its own)
@@ -189,7 +190,8 @@ def test_a_caller_started_with_sigint_ignored_runs_a_command_that_ignores_it(ser
     """A command started with SIGINT ignored (a job a script starts with ``&``, or ``nohup``) goes on when
     it receives one, as a fresh interpreter goes on: the caller does not pass it on, and the command
     in the server ignores it too."""
-    from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultServer, grail_command
+    from grail.tools.fault_server import API_KEY_ENV, DRILL_KEY, FaultServer
+    from grail.tools.faults import grail_command
 
     before = _served(server)
     with FaultServer() as llm:
@@ -221,7 +223,8 @@ def _running(env: dict[str, str]) -> int:
 
 
 def test_the_caller_killed_kills_its_command(server: dict[str, str], tmp_path: Path) -> None:
-    from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultPlan, FaultServer, grail_command
+    from grail.tools.fault_server import API_KEY_ENV, DRILL_KEY, FaultPlan, FaultServer
+    from grail.tools.faults import grail_command
 
     with FaultServer(FaultPlan(always="slow"), slow_s=600) as llm:
         command = grail_command(llm.url, tmp_path, figures=True)[3:]  # its figure process too

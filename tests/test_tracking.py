@@ -175,7 +175,8 @@ def test_a_store_that_cannot_be_opened_stops_the_run_in_one_line(outputs: Path) 
 def test_a_run_killed_with_sigkill_is_closed_as_killed_by_its_mlflow_process(outputs: Path) -> None:
     """kill -9 of the run's process: its MLflow process sees the pipe close, marks the run KILLED and exits."""
 
-    from grail.tools.faults import FaultPlan, FaultServer, drill_env, grail_command
+    from grail.tools.fault_server import FaultPlan, FaultServer
+    from grail.tools.faults import drill_env, grail_command
 
     with FaultServer(FaultPlan(always="slow"), slow_s=600) as server:  # every LLM request is held: the run waits
         proc = subprocess.Popen(grail_command(server.url, outputs), cwd=REPO, env=drill_env(),
@@ -202,7 +203,8 @@ def test_ctrl_c_ends_the_run_as_interrupted_and_killed_even_when_its_mlflow_proc
     interrupt is still what ends the command (a cleanup's error used to replace it)."""
     from mlflow.tracking import MlflowClient
 
-    from grail.tools.faults import FaultPlan, FaultServer, drill_env, grail_command
+    from grail.tools.fault_server import FaultPlan, FaultServer
+    from grail.tools.faults import drill_env, grail_command
 
     ended = {}
     for case in ("mlflow alive", "mlflow died"):

@@ -143,7 +143,8 @@ def test_a_forked_run_killed_is_closed_as_killed_by_its_forked_mlflow_process(ou
     from test_tracking import _running, _runs, _wait_for
 
     from grail.tracking.record import PID_TAG
-    from grail.tools.faults import FaultPlan, FaultServer, drill_env, grail_command
+    from grail.tools.fault_server import FaultPlan, FaultServer
+    from grail.tools.faults import drill_env, grail_command
 
     with FaultServer(FaultPlan(always="slow"), slow_s=600) as server:  # every LLM request is held: the run waits
         proc = warm_python.popen(grail_command(server.url, outputs), cwd=REPO, env=drill_env())

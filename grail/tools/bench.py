@@ -323,10 +323,11 @@ def genplan_bench(symbols_json: Path, tmp: Path) -> None:
 
 def cluster_bench(symbols_json: Path, tmp: Path) -> None:
     """An 8-job sweep (symbol stage, sampled candidates, ``llm=openai_compatible`` on the loopback
-    server of :mod:`grail.tools.faults`): wall time with the joblib launcher (2 processes) vs a local Ray
+    server of :mod:`grail.tools.fault_server`): wall time with the joblib launcher (2 processes) vs a local Ray
     cluster (head + 1 worker node, 1 CPU each, hydra-ray-launcher), and the requests paid with no
     store vs one shared Redis store (then a rerun). Needs the ``cluster`` extra and redis-server."""
-    from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultServer, drill_env, grail_command
+    from grail.tools.fault_server import API_KEY_ENV, DRILL_KEY, FaultServer
+    from grail.tools.faults import drill_env, grail_command
     from grail.tools.local_cluster import RayCluster, redis_server
 
     grid = ("transform.k=3,10,30,100", "symbols.grounding.cell_size_m=1.0,0.5")

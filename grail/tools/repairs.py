@@ -1,7 +1,7 @@
 """``make repairs``: start each feedback loop from a mistake nobody planted, and print what happened.
 
 For every mutation of :mod:`grail.tools.mutations`, a loopback OpenAI-compatible server
-(:class:`MutatingServer`, built on :class:`grail.tools.faults.FaultServer`) answers the loop's first
+(:class:`MutatingServer`, built on :class:`grail.tools.fault_server.FaultServer`) answers the loop's first
 request with the offline responder's own reply broken by the mutation, and every later request
 with the responder's reply to the conversation as it stands. GRAIL reaches it as it reaches any
 server (``llm=openai_compatible``), so the responder meets the mistake only as its "earlier
@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Callable
 
 from grail.errors import PlanningError
-from grail.tools.faults import API_KEY_ENV, DRILL_KEY, FaultServer
+from grail.tools.fault_server import API_KEY_ENV, DRILL_KEY, FaultServer
 from grail.offline.domain_skill import is_domain_request
 from grail.offline.genplan_skill import is_code_request
 from grail.offline.settings import message_text
