@@ -261,6 +261,54 @@ def test_an_mlflow_process_that_dies_is_one_line_in_the_run(tmp_path: Path) -> N
     tracker.end()  # said once: the run is over
 
 
+SERVER = """
+import sys
+from grail.server.daemon import serve
+serve(sys.argv[1], watch_stdin=True, idle_s=None, preload=())
+"""
+
+
+def _parent_of(pid: int) -> int | None:
+    try:
+        return int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+def test_an_mlflow_process_forked_from_a_server_tracks_its_run_not_the_server(tmp_path: Path,
+                                                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    """A run forked from a grail-server has its MLflow process forked from the server too; the server
+    killed (kill -9) while the run goes on must not end the run's record (it was marked KILLED, and the
+    run failed with "the MLflow process ... before the run was recorded in full")."""
+    import tempfile
+
+    from grail.infra import child_python
+    from grail.server.client import start_child_here
+
+    folder = Path(tempfile.mkdtemp(prefix="grail-t-"))  # a socket path short enough for AF_UNIX
+    server = subprocess.Popen([sys.executable, "-c", SERVER, str(folder / "socket")], cwd=REPO, stdin=subprocess.PIPE,
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        assert server.stdout.readline().strip() == "ready"
+        monkeypatch.setattr(child_python, "start_child", functools.partial(start_child_here, str(folder / "socket")))
+        uri = f"sqlite:///{tmp_path}/mlflow.db"
+        tracker = MLflowTracker(tracking_uri=uri)
+        tracker.start({"a": "1"})
+        assert tracker.run_id and _parent_of(tracker.child_pid) == server.pid  # forked from the server
+        server.kill()
+        server.wait(timeout=30)
+        _wait_for(lambda: _parent_of(tracker.child_pid) != server.pid)  # re-parented
+        time.sleep(1.5)  # a few of the MLflow process's checks of the process it tracks
+        tracker.log_metrics({"ari": 0.5})
+        tracker.end()
+    finally:
+        if server.poll() is None:
+            server.kill()
+            server.wait()
+    _, run = _record(uri, tracker.run_id)
+    assert run.info.status == "FINISHED" and run.data.metrics["ari"] == 0.5
+
+
 @functools.cache
 def _client_of(db: Path):
     from mlflow.tracking import MlflowClient

@@ -55,7 +55,12 @@ def _start_ticks(pid: int) -> int | None:
 
 def this_process() -> dict:
     """The owner record of the calling process."""
-    return {"host": socket.gethostname(), "pid": os.getpid(), "started": _start_ticks(os.getpid())}
+    return process_record(os.getpid())
+
+
+def process_record(pid: int) -> dict:
+    """The owner record of a process of this host (:func:`is_gone` tells when it has ended)."""
+    return {"host": socket.gethostname(), "pid": pid, "started": _start_ticks(pid)}
 
 
 def is_gone(record: dict) -> bool:

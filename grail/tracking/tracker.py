@@ -41,6 +41,7 @@ from typing import IO, Any, Mapping
 
 from grail import errors
 from grail.infra.child_python import start_python_child
+from grail.infra.owner import this_process
 from grail.errors import ConfigError, GrailError
 from grail.tracking.record import (HOST_TAG, KIND, KIND_TAG, MAX_RUN_NAME, PARENT_TAG, PID_TAG, ROLE_TAG,  # noqa: F401
                                  SWEEP_JOB_TAG, SWEEP_TAG, run_name)
@@ -344,8 +345,12 @@ _IDLE: list[tuple[subprocess.Popen, IO[bytes]]] = []  # MLflow processes waiting
 
 
 def _start_child() -> tuple[subprocess.Popen, IO[bytes]]:
+    """The MLflow process, told first which process it tracks: this one (a grail-server may be the one that forks it)."""
     stderr = tempfile.TemporaryFile()
-    return start_python_child("grail.tracking.worker:main", stderr, bufsize=0), stderr
+    proc = start_python_child("grail.tracking.worker:main", stderr, bufsize=0)
+    assert proc.stdin is not None
+    proc.stdin.write((json.dumps({"op": "watch", "process": this_process()}) + "\n").encode())
+    return proc, stderr
 
 
 def start_child_early() -> None:

@@ -13,10 +13,12 @@ tracker and closed by another); with ``"stay": true`` it waits for the next run 
 instead (the jobs of a sweep that one process runs in turn: basic and Optuna launchers, a joblib or
 Ray worker), its stores still open.
 
-Its parent is the run: the run's tags name the parent's pid (``grail.pid``), so a run whose
-process died is closed as KILLED by the next run. When the parent dies (``kill -9``: its stdin
-reaches EOF, or the process is re-parented) this process closes the open run as KILLED and exits;
-before the run is open it exits at once, as an in-process thread would have died.
+It tracks the process that started it, the run, named in the first line it reads (``watch``): a
+``grail-server`` forks it for a run forked from the server too, and the server's end is not the
+run's. The run's tags name its pid (``grail.pid``), so a run whose process died is closed as
+KILLED by the next run. When the run's process dies (``kill -9``: its stdin reaches EOF, or the
+process is gone) this process closes the open run as KILLED and exits; before the run is open it
+exits at once, as an in-process thread would have died.
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ from typing import IO, Any, Iterator, Mapping
 from grail.errors import ConfigError, GrailError
 from grail.tracking.record import (HOST_TAG, KIND, KIND_TAG, MAX_RUN_NAME, PID_TAG, ROLE_TAG, SWEEP_JOB_TAG, SWEEP_TAG,
                                  collapse_lists, domain_text_copies, system_tags, write_lists)
-from grail.infra.owner import pid_alive
+from grail.infra.owner import is_gone, pid_alive, process_record
 from grail.infra.startup import start_up_over
 from grail.tracking.tracker import check_store, sqlite_path
 
@@ -350,8 +352,9 @@ class _ForwardLogs(logging.Handler):
         self.replies.send({"log": record.levelno, "name": record.name, "message": record.getMessage()})
 
 
-def serve(commands: queue.Queue, replies: _Replies, parent: int, parent_gone: threading.Event) -> None:
-    """Run the commands in order and answer each; close the open run as KILLED when the parent goes.
+def serve(commands: queue.Queue, replies: _Replies, parent: dict, parent_gone: threading.Event) -> None:
+    """Run the commands in order and answer each; close the open run as KILLED when the tracked process
+    (``parent``: an owner record, :func:`grail.infra.owner.process_record`; a ``watch`` line names another) goes.
 
     A run being opened when the parent dies is opened in full, then closed KILLED: it is never
     left RUNNING. A run not yet begun when the parent is known dead is not opened at all. After
@@ -364,15 +367,19 @@ def serve(commands: queue.Queue, replies: _Replies, parent: int, parent_gone: th
         try:
             command = commands.get(timeout=PARENT_CHECK_S)
         except queue.Empty:
-            command = None if os.getppid() != parent else {}  # re-parented: the parent died
+            command = None if is_gone(parent) else {}
         if command is None:  # the parent died (or closed the pipe without ``end``)
             if store is not None and store.run_id is not None:
-                log.warning("the run's process (pid %d) is gone; marking MLflow run %s KILLED", parent, store.run_id)
+                log.warning("the run's process (pid %s) is gone; marking MLflow run %s KILLED", parent.get("pid"),
+                            store.run_id)
                 store.end("KILLED")
             return
         if not command:
             continue
         op = command.pop("op")
+        if op == "watch":  # the process this one tracks (whoever forked it)
+            parent = command["process"]
+            continue
         if op in ("start", "attach") and parent_gone.is_set():
             return  # the parent died before its run was opened: there is nothing to record or close
         if op in ("start", "attach"):
@@ -462,7 +469,7 @@ def _read_commands(commands: queue.Queue, parent_gone: threading.Event) -> None:
 def main() -> None:
     """The MLflow process's entry point (started by :class:`grail.tracking.tracker.MLflowTracker`)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle: it ends the run KILLED
-    parent = os.getppid()
+    parent = process_record(os.getppid())  # until the first line names the run's process
     replies = _Replies(os.fdopen(os.dup(1), "w"))
     os.dup2(2, 1)  # a library's print() must not corrupt the answers
     logging.basicConfig(level=logging.WARNING, handlers=[_ForwardLogs(replies)])
