@@ -16,6 +16,7 @@ defaults:
   - validator: fast_downward
   - planner: fast_downward
   - execution: pybullet
+  - gates: default
   - analysis: default
   - objective: planning_efficiency
   - tracking: mlflow

@@ -19,3 +19,15 @@ class LLMError(GrailError):
 
 class PlanningError(GrailError):
     """A planning stage cannot go on (for example no valid domain after all repair rounds)."""
+
+
+class TaskFailed(GrailError):
+    """The run did all its work, but its task failed an outcome gate (mazes not reached, tasks unsolved,
+    plans shorter than the robot can drive): exit code 3 at the command line, not 2 (bad input).
+
+    ``summary`` is the run's end-of-run summary, printed before the one line naming what failed.
+    """
+
+    def __init__(self, message: str, summary: str = "") -> None:
+        super().__init__(message)
+        self.summary = summary

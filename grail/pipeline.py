@@ -16,7 +16,7 @@ from typing import Any, TypeVar
 from omegaconf import DictConfig, OmegaConf
 
 from grail.config import build, validate
-from grail.errors import GrailError
+from grail.errors import GrailError, TaskFailed
 from grail.report.drawer import FigureDrawer
 from grail.stages.base import RunContext, StageResult, check_order, enabled, load_stage
 from grail.infra.timing import timed
@@ -97,6 +97,7 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
         metrics = {k: v for r in results.values() for k, v in r.metrics.items()}
         metrics.update({f"llm_{k}": float(v) for k, v in client.stats().items()})
         metrics.update({f"time_{k}_s": v for k, v in ctx.timings.items()})
+        metrics["gates_failed"] = float(sum(len(r.failed) for r in results.values()))
         files = {k: v for r in results.values() for k, v in r.files.items()}
         result = RunResult(run_dir, results, metrics, files, tracker.link, metrics.get(cfg.sweep_metric, float("nan")))
         from grail.run_report import write_report
@@ -107,12 +108,17 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
                                            summary(result))
         tracker.log_metrics(metrics)
         tracker.log_artifacts(run_dir)
+        failed = failures(result)
+        if failed:  # everything is written and recorded; the run is FAILED and the command exits 3
+            more = f" (and {len(failed) - 1} more: see the summary)" if len(failed) > 1 else ""
+            raise TaskFailed(f"the task failed: {failed[0]}{more}", summary(result))
         tracker.end("FINISHED")
     except BaseException as failure:
         ctx.figures.close()  # a figure being drawn is finished, the ones waiting are dropped
         try:  # when no run was opened (its error raised already) these record nothing
             try:
-                tracker.log_artifacts(run_dir)  # every attempt made so far stays inspectable
+                if not isinstance(failure, TaskFailed):  # (a failed task's artifacts are logged already)
+                    tracker.log_artifacts(run_dir)  # every attempt made so far stays inspectable
             finally:
                 tracker.end("KILLED" if isinstance(failure, KeyboardInterrupt) else "FAILED")  # (as MLflow's own)
         except GrailError as unrecorded:  # the run's own end (its error, a Ctrl-C) is what the command reports
@@ -123,14 +129,21 @@ def run(cfg: DictConfig, run_dir: Path) -> RunResult:
     return result
 
 
+def failures(result: RunResult) -> list[str]:
+    """The outcome gates the run's task failed, one line each, in stage order (empty: the task succeeded)."""
+    return [f"{name}: {line}" for name, stage in result.stages.items() for line in stage.failed]
+
+
 def summary(result: RunResult) -> str:
-    """The end-of-run summary printed in the terminal: each stage's lines, then the run's own."""
+    """The end-of-run summary printed in the terminal: each stage's lines, the failed gates, then the run's own."""
     m = result.metrics
     drawn = any(Path(path).suffix == ".png" for path in result.files.values())
     report = "every figure and table on one page" if drawn else "every table on one page; figures=false: none drawn"
-    lines = ["", "GRAIL run finished"]
+    failed = failures(result)
+    lines = ["", "GRAIL run finished" + (f": the task FAILED {len(failed)} outcome gate(s)" if failed else "")]
     for stage in result.stages.values():
         lines += ["  " + line for line in stage.summary]
+    lines += [f"  FAILED {line}" for line in failed]
     lines += [
         f"  LLM: {m.get('llm_calls', 0):.0f} calls, {m.get('llm_cache_hits', 0):.0f} cache hits, "
         f"{m.get('llm_prompt_tokens', 0) + m.get('llm_completion_tokens', 0):.0f} tokens, "

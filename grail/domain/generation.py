@@ -18,6 +18,7 @@ from typing import Any, Callable, Mapping, NamedTuple, Sequence
 
 from pddl.core import Domain
 
+from grail.domain.effects import plan_world_change
 from grail.domain.feedback import declaration_errors, parse_feedback
 from grail.errors import PlanningError
 from grail.pddl.fast_downward import PlanResult
@@ -176,6 +177,10 @@ def check_domain(domain_text: str, problems: Sequence[str], validator: Any, symb
             if not check.valid:
                 return DomainCheck(f"A plan for problem {name} is not valid under the domain: {check.first_failure}",
                                    results, checks)
+    for name, result, problem in zip(names, results, problems):  # a plan through walls: the world it changes
+        changed = plan_world_change(domain, problem, result.plan, name) if result.solved else None
+        if changed:
+            return DomainCheck(changed, results, checks)
     return DomainCheck(None, results, checks)
 
 

@@ -28,12 +28,14 @@ T = TypeVar("T")
 
 @dataclass
 class StageResult:
-    """What one stage gives back: files written, flat metrics for MLflow, summary lines, a typed payload."""
+    """What one stage gives back: files written, flat metrics for MLflow, summary lines, a typed payload,
+    and the outcome gates its task failed (one line each; the run then ends with exit code 3)."""
 
     payload: Any
     files: dict[str, Path] = field(default_factory=dict)
     metrics: dict[str, float] = field(default_factory=dict)
     summary: list[str] = field(default_factory=list)
+    failed: list[str] = field(default_factory=list)
 
 
 @dataclass

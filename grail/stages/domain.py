@@ -14,7 +14,10 @@ from dataclasses import dataclass, field
 from typing import Any, Sequence
 
 import pandas as pd
+from omegaconf import MISSING
 
+from grail.config.bounds import bounded
+from grail.domain.effects import probe_feedback, probe_world_changes
 from grail.domain.generation import DomainResult, domain_prompt, generate_domain
 from grail.pddl.fast_downward import PlanResult
 from grail.pddl.validate import ValidationResult, parse_domain_text, parse_problem_text, validate_plan
@@ -22,9 +25,17 @@ from grail.stages.base import RunContext, StageResult
 from grail.sim import maze_world
 from grail.symbols.grounding import GroundedSymbol, MotorPrimitive
 from grail.symbols.induction import SymbolsOutcome
-from grail.tasks.maze import MazeTask
 from grail.tasks.base import TaskFamily
 from grail.templates import load_template
+
+
+@dataclass
+class DomainConfig:
+    """The prompts and the repair budget of the domain loop (``conf/domain/``)."""
+
+    prompt: str = MISSING
+    repair_prompt: str = MISSING
+    max_repairs: int = bounded(ge=0, le=20)
 
 
 @dataclass
@@ -55,15 +66,19 @@ def check_plans(domain_text: str, problems: list[str], results: list[PlanResult]
 
 
 def _drivable(ctx: RunContext) -> bool:
-    """Whether the simulator can check the domain's meaning: a maze task, a simulator world, the check on."""
-    return (isinstance(ctx.part("task"), MazeTask) and bool(ctx.cfg.execution.semantic_check)
+    """Whether the simulator can check the domain's meaning: a task family it can drive, a simulator world,
+    the check on."""
+    return (ctx.part("task").drivable and bool(ctx.cfg.execution.semantic_check)
             and getattr(ctx.part("simulator"), "world_factory", None) is not None)
 
 
 @dataclass
 class SemanticGate:
     """The simulator's semantic check as a gate of the domain loop: a domain whose actions do not do
-    what the robot's primitives do is rejected, with each disagreement in words.
+    what the robot's primitives do is rejected, with each disagreement in words. Every effect counts:
+    the robot's cell and heading against where the simulator's robot ended, and the rest of the world
+    (cells opened or closed, anything static), which no motion of the robot changes
+    (:mod:`grail.domain.effects`).
 
     The table of each domain checked is kept (``tables``): the execution stage reports the accepted
     domain's instead of driving the same primitives again.
@@ -84,22 +99,25 @@ class SemanticGate:
                     "world_factory": ctx.part("simulator").world_factory})
 
     def __call__(self, domain_text: str) -> str | None:
-        actions = {a.name.lower() for a in parse_domain_text(domain_text).actions}
+        domain = parse_domain_text(domain_text)
+        actions = {a.name.lower() for a in domain.actions}
         named = sorted(a for a in self.primitives if a.lower() in actions)
         table = maze_world.semantic_check(domain_text, self.primitives, named, **self.sim_kwargs)
         self.tables[domain_text] = table
         lines = maze_world.disagreements(table, self.labels)
+        world = probe_world_changes(domain, domain_text, named)
         if not lines:
-            return None
+            return probe_feedback(world) if world else None
         return (f"The semantic check disagrees in {len(lines)} of {len(table)} cases, first: {lines[0]}\n"
                 "The simulator drove each action's motor primitive once from the centre of a 3x3 maze (open, then "
                 "with the cell it reached blocked); where the domain predicts something else:\n"
-                + "\n".join(f"- {line}" for line in lines))
+                + "\n".join(f"- {line}" for line in lines) + (f"\n{probe_feedback(world)}" if world else ""))
 
 
 class DomainStage:
     name = "domain"
     config_key = "domain"
+    schemas = {"domain": DomainConfig}
     needs = (SymbolsOutcome,)
     makes = DomainOutcome
 

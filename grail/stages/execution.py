@@ -1,24 +1,44 @@
-"""Stage ``execution``: the semantic check of every action, then the robot drives the plans in simulation."""
+"""Stage ``execution``: the semantic check of every action, then the robot drives the plans in simulation.
+
+Its outcome gate (``gates.goals_reached``) fails the run when a driven maze does not end at its goal.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
+from omegaconf import MISSING
+
+from grail.config.bounds import bounded
 from grail.errors import ConfigError
 from grail.sim.execution import ExecutionOutcome, run_execution_stage
 from grail.stages.base import RunContext, StageResult
 from grail.stages.domain import DomainOutcome
 from grail.stages.plan import PlanOutcome
 from grail.symbols.induction import SymbolsOutcome
-from grail.tasks.maze import MazeTask
+
+
+@dataclass
+class ExecutionConfig:
+    """How the robot drives the plans in simulation (``conf/execution/``)."""
+
+    enabled: bool = MISSING
+    mazes: int = bounded(ge=0)  # how many of the mazes the robot drives (in parallel)
+    physics_hz: int = bounded(gt=0, le=10000)  # physics steps per second while driving (a multiple of rate_hz)
+    correction: bool = MISSING  # closed-loop heading/centre correction between steps
+    semantic_check: bool = MISSING
+    workers: int = bounded(ge=0, le=256)  # 0 = one per core
 
 
 class ExecutionStage:
     name = "execution"
     config_key = "execution"
+    schemas = {"execution": ExecutionConfig}
     needs = (SymbolsOutcome, DomainOutcome, PlanOutcome)
     makes = ExecutionOutcome
 
     def check(self, ctx: RunContext) -> None:
-        if not isinstance(ctx.part("task"), MazeTask):
+        if not ctx.part("task").drivable:
             raise ConfigError(f"stages: execution drives open/blocked mazes, and {ctx.cfg.task._target_} makes "
                               "other tasks; remove execution from stages or choose task=maze")
 
@@ -38,7 +58,18 @@ class ExecutionStage:
         reached = int(result.table["success"].sum()) if len(result.table) else 0
         lines = [f"simulation: semantic agreement {agree or 'not checked'}; robot reached the goal in "
                  f"{reached}/{len(result.table)} driven mazes"]
-        return StageResult(result, result.files, metrics, lines)
+        return StageResult(result, result.files, metrics, lines, failed=goal_failures(result, cfg.gates))
+
+
+def goal_failures(result: ExecutionOutcome, gates: object) -> list[str]:
+    """The gate line when a driven maze did not end at its goal (the first one named), else none."""
+    missed = result.table[~result.table["success"].astype(bool)] if len(result.table) else result.table
+    if gates is None or not gates.goals_reached or not len(missed):
+        return []
+    first = missed.iloc[0]
+    how = " after entering a blocked cell" if first["entered_blocked"] else ""
+    return [f"the robot reached the goal in {len(result.table) - len(missed)}/{len(result.table)} driven mazes "
+            f"(maze {first['maze']} ended in {first['final_cell']}{how}, its goal is {first['goal_cell']})"]
 
 
 STAGE = ExecutionStage

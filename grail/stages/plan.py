@@ -2,9 +2,11 @@
 
 The planner is prepared for the accepted domain first (Fast Downward: nothing to do; the
 generalized planner: the LLM writes and debugs its program on the task family's training
-problems), then solves every task. Each plan is replayed by the independent validator, compared
-with the validator's optimal length, and the valid ones give the rule usage that the analysis
-ranks and the execution stage drives.
+problems), then solves every task. Each plan is replayed by the independent validator and its
+length compared with a reference the domain did not make (:mod:`grail.domain.reference`: the
+fewest steps the robot's own moves allow); the valid ones give the rule usage that the analysis
+ranks and the execution stage drives. Two outcome gates (``gates``) fail the run when fewer tasks
+than ``gates.min_solved`` have a validated plan, or when a plan is shorter than the robot can drive.
 """
 
 from __future__ import annotations
@@ -20,7 +22,10 @@ from grail.pddl.planner import PlannerSession, Preparation
 from grail.pddl.usage import rule_usage
 from grail.pddl.validate import ValidationResult, parse_domain_text
 from grail.stages.base import RunContext, StageResult
+from grail.domain.reference import Reference, reference_for
+from grail.sim.execution import primitives_by_action
 from grail.stages.domain import DomainOutcome, check_plans
+from grail.symbols.induction import SymbolsOutcome
 
 
 @dataclass
@@ -32,6 +37,7 @@ class PlanOutcome:
     validations: list[ValidationResult | None]
     usage: pd.DataFrame | None
     preparation: Preparation
+    reference: Reference | None = None  # the independent reference lengths the plans were measured against
 
     @property
     def plans(self) -> list[tuple[str, ...] | None]:
@@ -65,11 +71,16 @@ class PlanStage:
         usage = rule_usage(valid, actions) if valid else None
         if usage is not None:
             usage.insert(0, "symbol", [_symbol_of(a, outcome.domain.action_map) for a in usage.index])
-        plan = PlanOutcome(planner.name, results, validations, usage, preparation)
-        table = _plans_table(task.task_names(), results, validations, outcome.reference)
+        symbols = ctx.find(SymbolsOutcome)
+        primitives = primitives_by_action(symbols.symbols, outcome.domain.action_map) if symbols else {}
+        reference = reference_for(task, outcome.semantic, primitives, ctx.cfg.symbols.grounding.cell_size_m,
+                                  outcome.reference)
+        plan = PlanOutcome(planner.name, results, validations, usage, preparation, reference)
+        table = _plans_table(task.task_names(), results, validations, outcome.reference, reference)
         files = {**preparation.files, **self._write(ctx, plan, table, outcome)}
         metrics = {**preparation.metrics, **_metrics(plan, table)}
-        return StageResult(plan, files, metrics, preparation.summary + _summary(plan, table, metrics))
+        return StageResult(plan, files, metrics, preparation.summary + _summary(plan, table, metrics, reference),
+                           failed=gate_failures(plan, table, metrics, reference, ctx.cfg.gates))
 
     def _write(self, ctx: RunContext, plan: PlanOutcome, table: pd.DataFrame, outcome: DomainOutcome) -> dict[str, Any]:
         files = {"plans": ctx.run_dir / "plans.csv"}
@@ -93,15 +104,18 @@ def _symbol_of(action: str, action_map: dict[str, str]) -> str:
 
 
 def _plans_table(names: list[str], results: list[PlanResult], validations: list[ValidationResult | None],
-                 reference: list[PlanResult]) -> pd.DataFrame:
+                 domain_optimum: list[PlanResult], reference: Reference) -> pd.DataFrame:
+    """One row per task: the plan, its check, the domain's own optimum (Fast Downward on the accepted
+    domain) and the independent reference (``reference_length``), which ``excess_steps`` is measured from."""
     rows = []
-    for i, (name, result, check, best) in enumerate(zip(names, results, validations, reference), start=1):
+    for i, (name, result, check, best, bound) in enumerate(
+            zip(names, results, validations, domain_optimum, reference.lengths), start=1):
         valid = bool(check and check.valid)
         length = len(result.plan) if valid else None
-        optimal = len(best.plan) if best.solved else None
         rows.append({"maze": i, "task": name, "status": result.status, "plan_length": length, "valid": valid,
-                     "optimal_length": optimal,
-                     "excess_steps": length - optimal if length is not None and optimal is not None else None,
+                     "optimal_length": len(best.plan) if best.solved else None, "reference_length": bound,
+                     "excess_steps": length - bound if length is not None and bound is not None else None,
+                     "below_reference": length is not None and (bound is None or length < bound),
                      "translate_time_s": result.translate_time_s, "search_time_s": result.search_time_s,
                      "wall_time_s": result.wall_time_s, "ground_actions": result.ground_actions,
                      "error": result.error_text.splitlines()[0] if result.error_text and not valid else ""})
@@ -112,10 +126,17 @@ def _metrics(plan: PlanOutcome, table: pd.DataFrame) -> dict[str, float]:
     lengths = table["plan_length"].dropna()
     compared = table.dropna(subset=["excess_steps"])
     metrics = {"mazes_solved_valid": float(plan.n_valid), "plans_valid": float(plan.n_valid),
+               "tasks_solved_fraction": plan.n_valid / len(table) if len(table) else math.nan,
                "mazes_unsolved": float(sum(1 for r in plan.results if not r.solved)),
                "plan_length_mean": float(lengths.mean()) if len(lengths) else math.nan,
+               "plan_reference_length_mean": float(compared["reference_length"].mean()) if len(compared) else math.nan,
+               # the plans' total length over the reference's, on the tasks both have (1.0: as short as the robot allows)
+               "plan_length_to_reference": (float(compared["plan_length"].sum() / compared["reference_length"].sum())
+                                            if len(compared) and compared["reference_length"].sum() else math.nan),
+               "plans_below_reference": float(table["below_reference"].sum()),
                "plan_excess_steps_mean": float(compared["excess_steps"].mean()) if len(compared) else math.nan,
                "plan_excess_steps_max": float(compared["excess_steps"].max()) if len(compared) else math.nan,
+               # the fraction of plans exactly as long as the reference (not a fraction of a length)
                "plan_optimal_fraction": float((compared["excess_steps"] == 0).mean()) if len(compared) else math.nan}
     if plan.usage is not None:
         for action, row in plan.usage.iterrows():
@@ -123,16 +144,48 @@ def _metrics(plan: PlanOutcome, table: pd.DataFrame) -> dict[str, float]:
     return metrics
 
 
-def _summary(plan: PlanOutcome, table: pd.DataFrame, m: dict[str, float]) -> list[str]:
+def _summary(plan: PlanOutcome, table: pd.DataFrame, m: dict[str, float], reference: Reference) -> list[str]:
     lines = [f"tasks: {plan.n_valid}/{len(plan.results)} solved by {plan.planner} with validated plans, "
              f"mean plan length {m['plan_length_mean']:.2f}"]
-    if table["excess_steps"].notna().any():
-        lines[0] += (f"; {m['plan_optimal_fraction']:.0%} of optimal length, "
-                     f"at most {m['plan_excess_steps_max']:.0f} extra steps")
+    compared = table.dropna(subset=["excess_steps"])
+    if len(compared):
+        over = "" if len(compared) == plan.n_valid else f" (on the {len(compared)} tasks both solve)"
+        lines[0] += (f"; {m['plan_length_to_reference']:.0%} of the reference length{over}, "
+                     f"{int((compared['excess_steps'] == 0).sum())}/{len(compared)} plans as short as the "
+                     f"reference, {int(m['plans_below_reference'])} shorter, at most "
+                     f"{m['plan_excess_steps_max']:.0f} extra steps")
+    lines.append(f"  reference: {reference.source}")
     if plan.usage is not None:
         lines.append(f"rule usage (Fig. 9), plans by {plan.planner}:")
         lines += ["  " + line for line in plan.usage.round(2).to_string().splitlines()]
     return lines
+
+
+def gate_failures(plan: PlanOutcome, table: pd.DataFrame, m: dict[str, float], reference: Reference,
+                  gates: Any) -> list[str]:
+    """The plan stage's outcome gates that failed, one line each (``gates`` null: none are checked)."""
+    if gates is None:
+        return []
+    failed = []
+    n = len(table)
+    if n and plan.n_valid < gates.min_solved * n:
+        unsolved = table[~table["valid"]]
+        first = unsolved.iloc[0]
+        why = f"; first unsolved: {first['task']}: {first['error'] or first['status']}" if len(unsolved) else ""
+        failed.append(f"{plan.planner} solved {plan.n_valid}/{n} evaluation tasks with validated plans, fewer than "
+                      f"gates.min_solved={gates.min_solved:g} asks ({math.ceil(gates.min_solved * n)}/{n}){why}")
+    below = table[table["below_reference"]]
+    if gates.not_below_reference and reference.independent and len(below):
+        first = below.iloc[0]
+        bound = "no way at all" if pd.isna(first["reference_length"]) else f"{first['reference_length']:.0f} steps"
+        failed.append(f"{len(below)}/{plan.n_valid} validated plans are shorter than the robot can drive (e.g. "
+                      f"{first['task']}: {first['plan_length']:.0f} steps, where {reference.source} is {bound}): the "
+                      "domain lets the robot do what its motions cannot")
+    ratio = m["plan_length_to_reference"]
+    if gates.max_length_ratio is not None and math.isfinite(ratio) and ratio > gates.max_length_ratio:
+        failed.append(f"the plans are {ratio:.0%} of the reference length, above gates.max_length_ratio="
+                      f"{gates.max_length_ratio:g}")
+    return failed
 
 
 STAGE = PlanStage

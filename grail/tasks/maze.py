@@ -14,7 +14,9 @@ import math
 from collections.abc import Collection, Iterator, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Optional
 
+from grail.config.bounds import bounded
 from grail.errors import ConfigError, InputError
 from grail.tasks.base import TaskFamily
 from grail.tasks.grid import (DIRECTIONS, MAX_SIDE, OFFSETS, Cell, cell_name, check_grid, draw_layouts,  # noqa: F401
@@ -193,6 +195,66 @@ def _as_cell(value: object) -> Cell:
     return (int(value[0]), int(value[1]))
 
 
+# -- the reference solver: the fewest steps the robot's own moves allow, independent of any PDDL ------
+
+
+@dataclass(frozen=True)
+class Move:
+    """What one of the robot's actions does from one heading: the cells it passes through (offsets from
+    its cell, in order; the last is where it ends; empty when it stays) and the heading it ends with."""
+
+    action: str
+    heading: str
+    path: tuple[Cell, ...]
+    facing: str
+
+
+def fewest_steps(maze: Maze, moves: Sequence[Move]) -> int | None:
+    """The fewest actions from the start (cell and heading) to the goal (with its heading, when the maze
+    asks for one), by breadth-first search over (cell, heading); None when no sequence of moves gets there.
+
+    A move applies when every cell on its path is open: the robot cannot enter a blocked cell or leave
+    the grid, and nothing it does opens or closes a cell. The moves are the robot's (what the simulator
+    observed, or the primitives' own motion), so no PDDL domain enters the count.
+    """
+    by_heading: dict[str, list[Move]] = {}
+    for move in moves:
+        if move.path or move.facing != move.heading:  # a move that changes nothing never shortens a plan
+            by_heading.setdefault(move.heading, []).append(move)
+    start = (maze.start, maze.start_facing)
+    depth = {start: 0}
+    queue = [start]
+    for cell, heading in queue:  # (the list grows as it is read: a FIFO queue)
+        if cell == maze.goal and maze.goal_facing in (None, heading):
+            return depth[cell, heading]
+        for move in by_heading.get(heading, ()):
+            passed = [(cell[0] + dr, cell[1] + dc) for dr, dc in move.path]
+            if all(maze.is_open(other) for other in passed):
+                state = (passed[-1] if passed else cell, move.facing)
+                if state not in depth:
+                    depth[state] = depth[cell, heading] + 1
+                    queue.append(state)
+    return None
+
+
+@dataclass
+class MazeTaskConfig:
+    """The settings of ``task=maze`` (``conf/task/maze.yaml``)."""
+
+    _target_: str
+    n: int = bounded(ge=1, le=10000)
+    rows: int = bounded(ge=2, le=99)
+    cols: int = bounded(ge=2, le=99)
+    blocked_fraction: float = bounded(ge=0, lt=0.9)
+    min_distance: Optional[int] = bounded(ge=1)  # start-goal Manhattan distance; null = half the span
+    goal_facing: bool = bounded()  # the goal must also be reached facing a given way
+    seed: int = bounded(ge=0)
+    human_info: str = bounded(non_empty=True)  # the human-provided part of the domain prompt (Fig. 5D, blue)
+    domain_name: str = bounded(non_empty=True)
+    training_size: int = bounded(ge=3, le=20)  # the generalized planner's training mazes are n x n
+    training_blocked_fraction: float = bounded(ge=0, lt=0.9)
+
+
 class MazeTask(TaskFamily):
     """Random open/blocked mazes (``task=maze``), optionally with a heading at the goal (``task=goal_facing``).
 
@@ -200,6 +262,8 @@ class MazeTask(TaskFamily):
     stream of seed ``-(seed + 1)``: evaluation seeds are >= 0, so no evaluation maze is among them.
     """
 
+    schema = MazeTaskConfig
+    drivable = True
     problem_prefix = "maze"
 
     def __init__(self, n: int, rows: int, cols: int, blocked_fraction: float, min_distance: int | None,
@@ -231,6 +295,10 @@ class MazeTask(TaskFamily):
 
     def figure(self, instances: Sequence[Maze], paths: Sequence[Sequence[Cell]], path: Path) -> Path:
         return paths_grid_figure(instances, paths, path)
+
+    def reference_lengths(self, moves: Sequence[Move]) -> list[int | None]:
+        """Per evaluation maze, the fewest steps the robot's ``moves`` allow (:func:`fewest_steps`)."""
+        return [fewest_steps(maze, moves) for maze in self.instances]
 
 
 # -- figures ----------------------------------------------------------------------------------
