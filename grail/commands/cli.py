@@ -3,6 +3,9 @@
 Before Hydra creates a run folder, the config Hydra composed is checked (types, bounds, group
 choices, key names), so a bad value stops with one line on stderr, exit code 2, and nothing on
 disk or in MLflow. Each value of a sweep is composed and checked before the sweep starts.
+Exit codes: 0 the task succeeded; 2 bad input (a value, a file, an LLM that never gave a usable
+reply); 3 the run did its work and wrote it all, but its task failed an outcome gate (the one
+line names it, the MLflow run is FAILED); 1 a sweep job lost with its cluster node, or a bug.
 """
 
 from __future__ import annotations
@@ -26,11 +29,12 @@ from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
 from grail.config import CONF_DIR, build, register_configs, validate
-from grail.errors import ConfigError, GrailError
+from grail.errors import ConfigError, GrailError, TaskFailed
 from grail.infra.startup import start_up_over
 
 log = logging.getLogger("grail")
 EXIT_BAD_INPUT = 2
+EXIT_TASK_FAILED = 3  # the run did its work and wrote it all, but its task failed an outcome gate (grail/errors.py)
 EXIT_LOST = 1  # a sweep job lost with its cluster node: not bad input, but no traceback either
 
 register_configs()
@@ -240,8 +244,10 @@ def _task(cfg: DictConfig) -> float:
         if hydra_cfg.mode == RunMode.MULTIRUN:  # one bad job must not take the sweep down
             print(f"grail: error: job {hydra_cfg.job.num}: {exc}", file=sys.stderr)
             return _failed_trial(hydra_cfg, str(exc))
+        if isinstance(exc, TaskFailed):
+            print(exc.summary)
         print(f"grail: error: {exc}", file=sys.stderr)
-        sys.exit(EXIT_BAD_INPUT)
+        sys.exit(EXIT_TASK_FAILED if isinstance(exc, TaskFailed) else EXIT_BAD_INPUT)
     print(pipeline.summary(result))
     if hydra_cfg.mode == RunMode.MULTIRUN and not math.isfinite(result.objective):
         return _failed_trial(hydra_cfg, f"{cfg.sweep_metric} is undefined for this run")
