@@ -21,8 +21,10 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import functools
 import hashlib
 import json
+import logging
 import threading
 import urllib.parse
 import uuid
@@ -32,8 +34,10 @@ from typing import Any, Awaitable, Callable
 
 import diskcache
 
-from grail.errors import ConfigError
+from grail.errors import ConfigError, GrailError
 from grail.infra.owner import is_gone, this_process
+
+log = logging.getLogger(__name__)
 
 # Bumped whenever the meaning of a key changes, so old entries are simply never looked up again.
 KEY_VERSION = "grail-llm-v1"
@@ -166,8 +170,11 @@ class StoreBase:
         while not self._stop.wait(self.lease_s / 3):
             with self._held_lock:
                 held = list(self._held.items())
-            for key, record in held:
-                self._renew_lease(key, record)
+            try:
+                for key, record in held:
+                    self._renew_lease(key, record)
+            except GrailError:  # the store is gone: the run's own next call says so, in one line
+                return
 
     def close(self) -> None:
         """Free every lease still held and stop renewing."""
@@ -230,6 +237,23 @@ class ResponseStore(StoreBase):
         return f"ResponseStore({str(self.directory)!r})"
 
 
+def _redis_call(method: Callable) -> Callable:
+    """A Redis primitive whose server stopped answering raises one GrailError line naming the server."""
+
+    @functools.wraps(method)
+    def call(self: "RedisResponseStore", *args: Any) -> Any:
+        import redis
+
+        try:
+            return method(self, *args)
+        except redis.RedisError as exc:
+            raise GrailError(f"llm.redis_url={safe_url(self.url)}: the Redis server stopped answering "
+                             f"({_first_line(exc)}); every answer it stored is kept there (with its persistence on), "
+                             "so once it runs again a rerun asks only the prompts it lacks") from None
+
+    return call
+
+
 _RENEW = "if redis.call('get', KEYS[1]) == ARGV[1] then return redis.call('pexpire', KEYS[1], ARGV[2]) end return 0"
 _DROP = "if redis.call('get', KEYS[1]) == ARGV[1] then return redis.call('del', KEYS[1]) end return 0"
 
@@ -250,34 +274,44 @@ class RedisResponseStore(StoreBase):
         self._renew_script = self._redis.register_script(_RENEW)
         self._drop_script = self._redis.register_script(_DROP)
 
+    @_redis_call
     def get(self, key: str) -> dict | None:
         raw = self._redis.get(REDIS_PREFIX + "answer:" + key)
         return json.loads(raw) if raw is not None else None
 
+    @_redis_call
     def _write(self, key: str, value: dict) -> None:
         self._redis.set(REDIS_PREFIX + "answer:" + key, json.dumps(value, ensure_ascii=False))
 
+    @_redis_call
     def _add_lease(self, key: str, record: str) -> bool:
         return bool(self._redis.set(REDIS_PREFIX + "lease:" + key, record, nx=True, px=int(self.lease_s * 1000)))
 
+    @_redis_call
     def _lease_record(self, key: str) -> str | None:
         raw = self._redis.get(REDIS_PREFIX + "lease:" + key)
         return raw.decode() if isinstance(raw, bytes) else raw
 
+    @_redis_call
     def _drop_lease(self, key: str, record: str) -> None:
         self._drop_script(keys=[REDIS_PREFIX + "lease:" + key], args=[record])
 
+    @_redis_call
     def _renew_lease(self, key: str, record: str) -> None:
         self._renew_script(keys=[REDIS_PREFIX + "lease:" + key], args=[record, int(self.lease_s * 1000)])
 
+    @_redis_call
     def __contains__(self, key: str) -> bool:
         return bool(self._redis.exists(REDIS_PREFIX + "answer:" + key))
 
+    @_redis_call
     def __len__(self) -> int:
         return sum(1 for _ in self._redis.scan_iter(match=REDIS_PREFIX + "answer:*", count=1000))
 
     def close(self) -> None:
-        super().close()
+        with contextlib.suppress(GrailError):  # a server gone: its leases expire by themselves
+            super().close()
+        self._stop.set()
         self._redis.close()
 
     def __repr__(self) -> str:
@@ -299,11 +333,17 @@ def check_store(store: str, redis_url: str | None) -> None:
     """Raise ConfigError (one line) now when a Redis store cannot be used; nothing to check for disk
     (the outputs folder is checked on its own)."""
     if store == "redis":
-        open_store(store, "", redis_url).close()
+        if not redis_url:
+            open_store(store, "", redis_url)  # (the one line for a missing URL)
+        connect_redis(str(redis_url), warn=False).close()  # the run's own store warns, in its log
 
 
-def connect_redis(url: str) -> Any:
-    """A checked client: the server answers and keeps every key (no evicting memory policy)."""
+_WARNED: set[str] = set()  # servers this process warned about
+
+
+def connect_redis(url: str, warn: bool = True) -> Any:
+    """A checked client: the server answers and keeps every key (no evicting memory policy); with
+    ``warn``, a server without persistence (no append-only file, no snapshots) is warned about once."""
     try:
         import redis
     except ImportError:
@@ -324,7 +364,23 @@ def connect_redis(url: str) -> Any:
     if str(policy).startswith("allkeys"):
         raise ConfigError(f"llm.redis_url={shown}: the server evicts keys (maxmemory-policy {policy}), which would "
                           "drop paid answers; set maxmemory-policy noeviction")
+    if warn and url not in _WARNED and not _persistent(client):
+        _WARNED.add(url)
+        log.warning("llm.redis_url=%s: the Redis server keeps the answers in memory only (appendonly no, no save "
+                    "points): if it stops, every paid answer is lost; start it with --appendonly yes", shown)
     return client
+
+
+def _persistent(client: Any) -> bool:
+    """Whether the server writes its keys to disk (an append-only file or snapshots); True when it
+    does not say (CONFIG disabled on a managed server: its operator answers for that)."""
+    import redis
+
+    try:
+        settings = client.config_get("appendonly") | client.config_get("save")
+    except redis.RedisError:
+        return True
+    return settings.get("appendonly") == "yes" or bool(str(settings.get("save", "x")).strip())
 
 
 def safe_url(url: str) -> str:
