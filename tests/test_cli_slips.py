@@ -93,7 +93,7 @@ def test_an_interval_under_the_basic_sweeper_is_refused(tmp_path: Path) -> None:
 def test_failed_optuna_trials_are_recorded_and_a_sweep_where_all_fail_ends_in_one_line(tmp_path: Path) -> None:
     log = write_log(tmp_path / "straight.csv", 1500, turning=False)  # every trial stops in the symbol stage
     run = run_sweep("hydra/sweeper=symbols_dbcv", "experiment=symbols_only", "sweep_metric=dbcv",
-                    "hydra.sweeper.n_trials=2", "simulator=replay", f"simulator.path={log}", "tracking.enabled=false",
+                    "hydra.sweeper.n_trials=2", "simulator=replay", f"simulator.path={log}", "figures=false",
                     outputs=tmp_path / "outputs")
     assert run.returncode == 2, run.stderr[-3000:]
     assert "Traceback" not in run.stderr and "study.tell" not in run.stderr
@@ -103,6 +103,17 @@ def test_failed_optuna_trials_are_recorded_and_a_sweep_where_all_fail_ends_in_on
     assert lines[-1] == ("grail: error: every trial of the sweep failed (each one's reason is above), so there is no "
                          "best value")
     assert "Failed experiment" in run.stdout  # Optuna recorded each trial as failed and asked for the next
+    from mlflow.tracking import MlflowClient
+
+    client = MlflowClient(f"sqlite:///{tmp_path}/outputs/mlflow.db")
+    runs = client.search_runs([client.get_experiment_by_name("grail").experiment_id])
+    roles = sorted((r.data.tags.get("grail.role", "job"), r.info.status) for r in runs)
+    assert roles == [("job", "FAILED"), ("job", "FAILED"), ("sweep", "FAILED")]  # the parent run too, not RUNNING
+    (parent,) = (r for r in runs if r.data.tags.get("grail.role") == "sweep")
+    assert (parent.data.params["sweeper"], parent.data.params["launcher"]) == ("symbols_dbcv", "basic")
+    for job in (r for r in runs if r.data.tags.get("grail.role") != "sweep"):  # Optuna's floats, short in the name
+        k = float(job.data.params["transform.k"])
+        assert f"transform.k={k:.4g} " in job.info.run_name and len(job.data.params["transform.k"]) > 8
 
 
 @pytest.mark.parametrize("case, message", [

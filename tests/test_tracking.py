@@ -37,7 +37,7 @@ def _artifacts(client, run_id: str, path: str = "") -> set[str]:
     return found
 
 
-def test_record_has_system_tags_a_summary_param_and_text_domains(tmp_path: Path) -> None:
+def test_record_has_system_tags_a_summary_param_and_text_copies(tmp_path: Path) -> None:
     cfg = compose()
     segments = OmegaConf.to_container(cfg.actuation.segments, resolve=True)
     params = flatten(OmegaConf.to_container(cfg, resolve=True))
@@ -48,6 +48,8 @@ def test_record_has_system_tags_a_summary_param_and_text_domains(tmp_path: Path)
     (run_dir / "domain.pddl").write_text(DOMAIN)
     (run_dir / "domain_attempts" / "round0_domain.pddl").write_text(DOMAIN)
     (run_dir / "problems" / "maze_01.pddl").write_text("(define (problem maze_01) (:domain grail_maze))\n")
+    (run_dir / "problems" / "maze_01.plan").write_text("(move_forward cell0101 cell0102)\n; cost = 1 (unit cost)\n")
+    (run_dir / ".grail-owner.json").write_text('{"host": "h", "pid": 1}')  # which process holds the folder
 
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     tracker = MLflowTracker(tracking_uri=uri, experiment="grail")
@@ -60,6 +62,7 @@ def test_record_has_system_tags_a_summary_param_and_text_domains(tmp_path: Path)
     assert not any(k.startswith("actuation.segments.") for k in logged)
     assert logged["actuation.segments"] == f"{len(segments)} items, 75.0 s in all (params/actuation.segments.json)"
     assert "transform.k" in logged and len(logged) < len(params) - 80
+    assert logged["stages"] == "[" + ", ".join(cfg.stages) + "]"  # as typed on the command line, not a Python repr
     stored = json.loads(Path(client.download_artifacts(tracker.run_id, "params/actuation.segments.json",
                                                        str(tmp_path))).read_text())
     assert stored == segments
@@ -69,11 +72,12 @@ def test_record_has_system_tags_a_summary_param_and_text_domains(tmp_path: Path)
     assert tags["mlflow.source.git.commit"] == head
     assert tags["grail.git_dirty"] in ("true", "false")
     assert tags["mlflow.source.type"] == "LOCAL" and tags["mlflow.source.name"] and tags["mlflow.user"]
-    assert run.info.run_name == "defaults"  # no overrides outside the app
+    assert run.info.run_name == "defaults [run]"  # no overrides outside the app; the folder's name
 
     artifacts = _artifacts(client, tracker.run_id)
-    assert {"domain.pddl", "domain.pddl.txt", "domain_attempts/round0_domain.pddl.txt"} <= artifacts
-    assert "problems/maze_01.pddl.txt" not in artifacts  # problems stay .pddl only
+    assert {"domain.pddl", "domain.pddl.txt", "domain_attempts/round0_domain.pddl.txt", "problems/maze_01.pddl",
+            "problems/maze_01.pddl.txt", "problems/maze_01.plan", "problems/maze_01.plan.txt"} <= artifacts
+    assert ".grail-owner.json" not in artifacts
     text = Path(client.download_artifacts(tracker.run_id, "domain.pddl.txt", str(tmp_path / "dl"))).read_text()
     assert text == DOMAIN
     assert client.get_experiment_by_name("grail").tags[KIND_TAG] == KIND  # MLflow 3's UI opens on the runs
@@ -88,9 +92,11 @@ def test_app_run_is_named_after_its_overrides(outputs: Path) -> None:
 
     client = MlflowClient(f"sqlite:///{outputs}/mlflow.db")
     (run,) = client.search_runs([client.get_experiment_by_name("grail").experiment_id])
-    assert run.info.run_name == "experiment=symbols_only symbols.candidates.policy=sample transform=identity"
-    assert run.data.tags["mlflow.source.name"] == "grail"
     (run_dir,) = (p for p in (outputs / "runs").glob("*/*") if p.is_dir())
+    clock, token = run_dir.name.partition(".")[0], run_dir.name.rsplit("-", 1)[1]  # 05-32-04.342006-6964ed
+    assert run.info.run_name == ("experiment=symbols_only symbols.candidates.policy=sample transform=identity "
+                                 f"[{clock.replace('-', ':')} {token}]")  # two runs of one command: told apart
+    assert run.data.tags["mlflow.source.name"] == "grail"
     assert (run_dir / "grail.log").is_file() and not (run_dir / "cli.log").exists()
 
 

@@ -266,8 +266,7 @@ def _metrics(result: AnalysisOutcome, timings: dict[str, float], n_problems: int
         "analysis_rules_ablated": float(result.ranking["ablated"].sum()),
         "analysis_rules_pruned": float(len(result.pruning.pruned)),
         "analysis_pruned_plans_valid": float(sum(1 for v in result.validations if v is not None and v.valid)),
-        "analysis_notes": float(len(result.notes)),
-    }
+    }  # (the notes are words, in analysis/notes.txt: a count of them measures nothing)
     for _, row in result.ranking.iterrows():
         key = str(row["rule"]).replace(" ", "_")
         metrics[f"analysis_rank_{key}"] = float(row["rank"])

@@ -75,24 +75,42 @@ class ConfigCheckCallback(Callback):
             sys.exit(EXIT_BAD_INPUT)
 
 
+_OPEN_SWEEPS: list[tuple[Callback, DictConfig]] = []  # callbacks whose multirun started and has not ended
+
+
+def end_failed_sweeps() -> None:
+    """End, as failed, the multiruns whose sweeper raised: Hydra then calls no ``on_multirun_end``
+    (Optuna raises once every trial has failed), and the parent run stayed RUNNING, its folder claimed."""
+    while _OPEN_SWEEPS:
+        callback, config = _OPEN_SWEEPS.pop()
+        callback.on_multirun_end(config, failed=True)
+
+
+def _ended(callback: Callback) -> None:
+    _OPEN_SWEEPS[:] = [(c, k) for c, k in _OPEN_SWEEPS if c is not callback]
+
+
 class MLflowSweepCallback(Callback):
     """Open a parent MLflow run when a multirun starts; summarise and close it when it ends."""
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
         tracker = instantiate(config.tracking)
         keys = swept_keys(config)
-        params = {
-            "sweeper": str(OmegaConf.select(config, "hydra.sweeper._target_")),
-            "launcher": str(OmegaConf.select(config, "hydra.launcher._target_")),
+        params = {  # the options chosen (hydra/sweeper=symbols_dbcv), as typed, not Hydra's class paths
+            "sweeper": str(OmegaConf.select(config, "hydra.runtime.choices.hydra/sweeper")),
+            "launcher": str(OmegaConf.select(config, "hydra.runtime.choices.hydra/launcher")),
             "sweep_metric": str(config.sweep_metric),
             "swept": ",".join(keys),
             "overrides": " ".join(str(o) for o in config.hydra.overrides.task)[:500],
         }
         tracker.start_sweep(_sweep_dir(config), params, keys)
+        _OPEN_SWEEPS.append((self, config))
 
-    def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
+    def on_multirun_end(self, config: DictConfig, failed: bool = False, **kwargs: Any) -> None:
+        """Close the parent run; ``failed``: the sweeper itself failed (FAILED whatever its jobs did)."""
+        _ended(self)
         tracker = instantiate(config.tracking)
-        table = tracker.end_sweep(_sweep_dir(config), str(config.sweep_metric))
+        table = tracker.end_sweep(_sweep_dir(config), str(config.sweep_metric), failed=failed)
         if table is not None:
             print(sweep_summary(_sweep_dir(config), table))
 
@@ -127,8 +145,10 @@ class RunFolderOwnerCallback(Callback):
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
         _claim(_sweep_dir(config), "sweep folder")
+        _OPEN_SWEEPS.append((self, config))
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
+        _ended(self)
         release_folder(_sweep_dir(config))
 
 

@@ -360,8 +360,14 @@ def _sweep(args: argparse.Namespace) -> None:
     except GrailError as exc:
         _refuse(exc)
     os.environ["HYDRA_FULL_ERROR"] = "1"  # let a sweep's own failure reach the lines below, not a traceback
+    from grail.commands.callbacks import end_failed_sweeps
+
     try:
-        _hydra_main()
+        try:
+            _hydra_main()
+        except Exception:
+            end_failed_sweeps()  # its MLflow parent run FAILED, its folder released
+            raise
     except GrailError as exc:
         _refuse(exc)
     except ValueError as exc:

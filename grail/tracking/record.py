@@ -3,11 +3,12 @@
 - MLflow's standard system tags, which ``MlflowClient.create_run`` does not set by itself (only
   ``mlflow.start_run`` does): the git commit of GRAIL's checkout and whether it had uncommitted
   changes, the entry point, the user;
-- a run name that says what ran: the command's overrides (``transform=identity llm=openai``);
+- a run name that says what ran and tells runs apart: the command's overrides (``transform=identity
+  llm=openai``, else ``defaults``) and the run folder's time and token (``[05:32:04 6964ed]``);
 - long lists in the config (the 48 actuation segments) as one JSON artifact plus a one-line
   summary parameter, instead of one parameter per field of every item;
-- a ``.txt`` copy of every PDDL domain in the run folder: MLflow's UI previews ``.txt`` files
-  but shows ``.pddl`` ones only as a download.
+- a ``.txt`` copy of every PDDL file and plan in the run folder: MLflow's UI chooses its preview by
+  the file's extension alone, and shows ``.pddl`` and ``.plan`` files only as a download.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import getpass
 import json
 import os
 import re
+import shutil
 import subprocess
 from pathlib import Path
 from typing import Any, Mapping
@@ -31,7 +33,6 @@ PARENT_TAG = "mlflow.parentRunId"  # MLflow's own nesting tag (the UI shows chil
 KIND_TAG, KIND = "mlflow.experimentKind", "custom_model_development"  # MLflow 3's UI: the runs table, not traces
 HOST_TAG, PID_TAG = "grail.host", "grail.pid"  # the tracked process: a run whose process died is closed as KILLED
 NOISE_OVERRIDES = ("paths.", "progress=", "hydra.", "hydra/")  # where outputs go, not what ran
-DOMAIN_START = re.compile(r"^\s*(;[^\n]*\n\s*)*\(\s*define\s*\(\s*domain\b", re.IGNORECASE)
 _ITEM_KEY = re.compile(r"^(?P<prefix>.+?)\.(?P<index>\d+)\.(?P<field>.+)$")
 
 
@@ -53,10 +54,31 @@ def system_tags(argv0: str) -> dict[str, str]:
     return tags
 
 
-def run_name(overrides: list[str]) -> str:
-    """The overrides that change what runs, in the order given; ``defaults`` when there are none."""
+_RUN_FOLDER = re.compile(r"^(?P<h>\d\d)-(?P<m>\d\d)-(?P<s>\d\d)(\.\d+)?-(?P<token>\w+)$")  # conf/config.yaml's hydra.run.dir
+
+
+def run_name(overrides: list[str], run_dir: str | None = None) -> str:
+    """The overrides that change what runs, in the order given (``defaults`` when there are none), and
+    the time and token of the run folder, so that two runs of one command are told apart."""
     chosen = [o for o in overrides if not o.lstrip("+~").startswith(NOISE_OVERRIDES)]
-    return " ".join(chosen) if chosen else "defaults"
+    what = " ".join(chosen) if chosen else "defaults"
+    if not run_dir:
+        return what
+    folder = Path(run_dir).name
+    match = _RUN_FOLDER.match(folder)
+    return f"{what} [{match['h']}:{match['m']}:{match['s']} {match['token']}]" if match else f"{what} [{folder}]"
+
+
+def short_override(override: str) -> str:
+    """``key=value`` with a float value of more than four significant digits at four (an Optuna trial's
+    ``transform.k=22.216758141503806`` reads ``transform.k=22.22``); anything else as typed (``k=2.0``)."""
+    key, sep, value = override.partition("=")
+    try:
+        number = float(value)
+    except ValueError:
+        return override
+    short = f"{number:.4g}"
+    return override if not sep or float(short) == number else f"{key}={short}"
 
 
 def collapse_lists(params: Mapping[str, str]) -> tuple[dict[str, str], dict[str, list[dict[str, Any]]]]:
@@ -88,17 +110,18 @@ def write_lists(lists: Mapping[str, list[dict[str, Any]]], folder: Path) -> None
         path.write_text(json.dumps(values, indent=2))
 
 
-def domain_text_copies(run_dir: Path, into: Path) -> list[Path]:
-    """``<name>.pddl.txt`` copies (under ``into``, same relative folders) of the PDDL domains in
-    ``run_dir``: the accepted one, the pruned one, every attempt. Problems are left out (25+)."""
+PREVIEWED_AS_TEXT = (".pddl", ".plan")  # text files whose extension MLflow's UI does not preview
+
+
+def text_copies(run_dir: Path, into: Path) -> list[Path]:
+    """``<name>.pddl.txt`` and ``<name>.plan.txt`` copies (under ``into``, same relative folders) of the
+    domains, problems and plans in ``run_dir``, for MLflow's UI to preview."""
     copies = []
-    for path in sorted(Path(run_dir).rglob("*.pddl")):
-        text = path.read_text(errors="replace")
-        if DOMAIN_START.match(text):
-            copy = into / path.relative_to(run_dir).with_name(path.name + ".txt")
-            copy.parent.mkdir(parents=True, exist_ok=True)
-            copy.write_text(text)
-            copies.append(copy)
+    for path in sorted(p for p in Path(run_dir).rglob("*") if p.suffix in PREVIEWED_AS_TEXT and p.is_file()):
+        copy = into / path.relative_to(run_dir).with_name(path.name + ".txt")
+        copy.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(path, copy)
+        copies.append(copy)
     return copies
 
 

@@ -1,8 +1,9 @@
 """MLflow tracking for a run, from the run's own process, which never imports mlflow.
 
 Each run logs the resolved config as flat parameters (long lists as one artifact each), the
-stage metrics, and the run folder's files as artifacts (PDDL domains also as ``.txt``, which the UI
-previews), with MLflow's system tags and a name from the command's overrides (:mod:`grail.tracking.record`).
+stage metrics, and the run folder's files as artifacts (PDDL files and plans also as ``.txt``, which
+the UI previews), with MLflow's system tags and a name from the command's overrides and its run
+folder (:mod:`grail.tracking.record`).
 The default store is a SQLite file under ``outputs/``; any tracking URI (a server, a file store) is a
 config value.
 
@@ -44,7 +45,7 @@ from grail.infra.child_python import start_python_child
 from grail.infra.owner import this_process
 from grail.errors import ConfigError, GrailError
 from grail.tracking.record import (HOST_TAG, KIND, KIND_TAG, MAX_RUN_NAME, PARENT_TAG, PID_TAG, ROLE_TAG,  # noqa: F401
-                                 SWEEP_JOB_TAG, SWEEP_TAG, run_name)
+                                 SWEEP_JOB_TAG, SWEEP_TAG, run_name, short_override)
 
 log = logging.getLogger(__name__)
 
@@ -55,7 +56,8 @@ MIN_FREE_MB = 64  # a full run writes about 10 MB (run folder + artifact copy); 
 
 
 def flatten(node: Any, prefix: str = "") -> dict[str, str]:
-    """Nested dicts/lists as ``a.b.c`` → str, the way MLflow params and comparisons want them."""
+    """Nested dicts/lists as ``a.b.c`` → str, the way MLflow params and comparisons want them; a list
+    of plain values as Hydra's command line writes it (``[simulate, symbols]``, not a Python repr)."""
     flat: dict[str, str] = {}
     if isinstance(node, Mapping):
         for key, value in node.items():
@@ -63,6 +65,8 @@ def flatten(node: Any, prefix: str = "") -> dict[str, str]:
     elif isinstance(node, list) and any(isinstance(v, (Mapping, list)) for v in node):
         for i, value in enumerate(node):
             flat.update(flatten(value, f"{prefix}.{i}"))
+    elif isinstance(node, list):
+        flat[prefix] = f"[{', '.join(map(str, node))}]"[:MAX_PARAM_LENGTH]
     else:
         flat[prefix] = str(node)[:MAX_PARAM_LENGTH]
     return flat
@@ -95,7 +99,7 @@ class MLflowTracker:
             return
         all_tags = {**dict(tags or {}), **self._job_tags()}
         if self.run_name is None:
-            self.run_name = run_name(_hydra_overrides())[:MAX_RUN_NAME]
+            self.run_name = run_name(_hydra_overrides(), all_tags.get("run_dir"))[:MAX_RUN_NAME]
         self._open("start", run_name=self.run_name, params={k: str(v) for k, v in params.items()}, tags=all_tags,
                    pid=os.getpid(), entry=sys.argv[0] if sys.argv else "")
 
@@ -182,12 +186,13 @@ class MLflowTracker:
                   "swept_keys": list(swept_keys)}
         _atomic_write(sweep_dir / PARENT_FILE, json.dumps(record, indent=2))
 
-    def end_sweep(self, sweep_dir: Path, sweep_metric: str) -> str | None:
+    def end_sweep(self, sweep_dir: Path, sweep_metric: str, failed: bool = False) -> str | None:
         """Close the parent run: job counts, the sweep metric's range, and the sweep folder's own files.
         Returns the sweep's table as ``grail-compare --sweep`` prints it (or why there is none); None
         when nothing is recorded.
 
-        The parent ends FINISHED only when every job run did; otherwise FAILED, so a broken sweep shows.
+        The parent ends FINISHED only when every job run did and the sweeper did not fail (``failed``);
+        otherwise FAILED, so a broken sweep shows.
         """
         record = read_parent(Path(sweep_dir))
         if not self.enabled or record is None:
@@ -209,7 +214,7 @@ class MLflowTracker:
             for path in sorted(Path(sweep_dir).iterdir()):
                 if path.is_file():  # multirun.yaml, optimization_results.yaml; job folders belong to the children
                     self._worker.send("log_artifact", path=str(path.resolve()))
-            status = "FINISHED" if jobs and len(finished) == len(jobs) else "FAILED"
+            status = "FINISHED" if jobs and len(finished) == len(jobs) and not failed else "FAILED"
             answer = self._worker.answer("sweep_table")
         finally:
             self.end(status, keep_process=False)
@@ -228,7 +233,7 @@ class MLflowTracker:
             tags[PARENT_TAG] = record["run_id"]
         if self.run_name is None:
             swept = set(record["swept_keys"]) if record else set()
-            chosen = [o for o in overrides if o.partition("=")[0].lstrip("+~") in swept]
+            chosen = [short_override(o) for o in overrides if o.partition("=")[0].lstrip("+~") in swept]
             self.run_name = (f"job {number}: " + " ".join(chosen) if chosen else f"job {number}")[:MAX_RUN_NAME]
         return tags
 

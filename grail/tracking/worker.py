@@ -43,8 +43,8 @@ from typing import IO, Any, Iterator, Mapping
 
 from grail.errors import ConfigError, GrailError
 from grail.tracking.record import (HOST_TAG, KIND, KIND_TAG, MAX_RUN_NAME, PID_TAG, ROLE_TAG, SWEEP_JOB_TAG, SWEEP_TAG,
-                                 collapse_lists, domain_text_copies, system_tags, write_lists)
-from grail.infra.owner import is_gone, pid_alive, process_record
+                                 collapse_lists, system_tags, text_copies, write_lists)
+from grail.infra.owner import OWNER_FILE, is_gone, pid_alive, process_record
 from grail.infra.startup import start_up_over
 from grail.tracking.tracker import check_store, sqlite_path
 
@@ -151,10 +151,14 @@ class MLflowStore:
             self.client.log_batch(self.run_id, metrics=batch[i:i + METRIC_BATCH])
 
     def log_artifacts(self, folder: str) -> None:
-        """The folder's files, and a ``.txt`` copy of each PDDL domain (MLflow's UI previews those)."""
-        self.client.log_artifacts(self.run_id, folder)
+        """The folder's files but its owner file (which process holds the folder, not what the run
+        made), and a ``.txt`` copy of each PDDL file and plan (MLflow's UI previews those)."""
+        root = Path(folder)
+        for path in sorted(p for p in root.rglob("*") if p.is_file() and p.name != OWNER_FILE):
+            where = path.parent.relative_to(root).as_posix()
+            self.client.log_artifact(self.run_id, str(path), None if where == "." else where)
         with tempfile.TemporaryDirectory(prefix="grail-mlflow-") as tmp:
-            if domain_text_copies(Path(folder), Path(tmp)):
+            if text_copies(root, Path(tmp)):
                 self.client.log_artifacts(self.run_id, tmp)
 
     def log_artifact(self, path: str) -> None:
