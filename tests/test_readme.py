@@ -35,6 +35,8 @@ import yaml
 from conftest import REPO, check_sweep_record
 
 README = REPO / "README.md"
+DOCS = (README, REPO / "CONTRIBUTING.md")  # the user's page and the contributor's: their links and paths are checked
+README_MAX_BYTES = 47_000  # a README for users (at most ~45 KB); CONTRIBUTING.md holds the suite's internals
 COMMAND = re.compile(r"^(?:\$ )?(?:cd \S+ && )?(?:grail|grail-compare|grail-analyze|grail-server|make)(?: |$)")
 MODULES = {"grail": "grail", "grail-compare": "grail.commands.compare", "grail-analyze": "grail.commands.analyze"}
 ECHO_EXIT = '; echo "exit $?"'
@@ -203,7 +205,7 @@ def check_submitit(done: Done) -> None:
     """Each job a submitit job, its folder and its submitit log under the sweep folder, one MLflow parent run."""
     check_jobs(2)(done)
     sweep, parent, children = check_sweep_record(done.outputs, 2)
-    assert parent.data.params["launcher"].endswith("LocalLauncher")
+    assert parent.data.params["launcher"] == "submitit_local"  # the option chosen, not Hydra's class path
     assert list((sweep / ".submitit").glob("*/*_log.out"))  # submitit's own job logs, inside the sweep folder
     assert [c.data.params["transform.k"] for c in children] == ["3.0", "10.0"]
 
@@ -323,7 +325,7 @@ EXAMPLES: dict[str, Example] = {
             "on loopback and runs this sweep"),
 }
 
-# Commands the README's prose names (in backticks), run or checked as well.
+# Commands the docs' prose names (in backticks), run or checked as well.
 PROSE: dict[str, Example] = {
     "grail-analyze DOMAIN.pddl PROBLEMS_DIR": Example(
         "run", replace=(("DOMAIN.pddl", "tests/data/gripper/domain.pddl"), ("PROBLEMS_DIR", "tests/data/gripper")),
@@ -337,7 +339,8 @@ PROSE: dict[str, Example] = {
     "make bench SECTIONS=speed": Example("make", expect=("grail.tools.bench speed",),
                                          why="minutes of timings; not run in tests"),
     "make bench SECTIONS=fresh_test": Example("make", expect=("grail.tools.bench fresh_test",),
-                                              why="a whole make test in a fresh clone; not run in tests"),
+                                              why="a whole make test in a fresh clone (CONTRIBUTING.md); "
+                                                  "not run in tests"),
 }
 
 
@@ -471,7 +474,7 @@ def test_every_readme_command_is_covered() -> None:
     found = set(readme_commands())
     assert not found - set(EXAMPLES), f"README commands EXAMPLES does not say how to run: {found - set(EXAMPLES)}"
     assert not set(EXAMPLES) - found, f"EXAMPLES lists commands no longer in the README: {set(EXAMPLES) - found}"
-    text = README.read_text()
+    text = "\n".join(doc.read_text() for doc in DOCS)
     assert all(f"`{command}" in text for command in PROSE), [c for c in PROSE if f"`{c}" not in text]
     for command, example in {**EXAMPLES, **PROSE}.items():  # nothing is changed without a reason
         assert example.why or not (example.replace or example.elsewhere or example.kind == "make"), command
@@ -490,12 +493,54 @@ def test_make_targets_exist(command: str, tmp_path: Path) -> None:
     assert all(text in done.stdout for text in example.expect), done.stdout
 
 
-def test_make_help_lists_the_targets_the_readme_names() -> None:
+def test_make_help_lists_the_targets_the_docs_name() -> None:
     done = subprocess.run(["make", "help"], cwd=REPO, capture_output=True, text=True)
-    named = set(re.findall(r"`make (\w+)", README.read_text()))
+    named = set(re.findall(r"`make (\w+)", "\n".join(doc.read_text() for doc in DOCS)))
     assert done.returncode == 0 and named, done.stderr
     listed = set(re.findall(r"^  make (\w+)", done.stdout, re.MULTILINE))
-    assert named <= listed, f"named in the README but not in make help: {named - listed}"
+    assert named <= listed, f"named in the docs but not in make help: {named - listed}"
+
+
+def anchor(heading: str) -> str:
+    """A heading's link anchor, as GitHub makes it: lower case, punctuation dropped, spaces to hyphens."""
+    return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
+
+
+def prose(text: str) -> str:
+    """The text outside fenced code blocks (output there may look like anything)."""
+    return re.sub(r"(?ms)^```.*?^```", "", text)
+
+
+@pytest.mark.parametrize("doc", DOCS, ids=lambda d: d.name)
+def test_every_link_anchor_and_path_the_docs_name_exists(doc: Path) -> None:
+    """A reader who follows a link, a table-of-contents entry or a path finds it: the docs match the tree."""
+    text = doc.read_text()
+    anchors = {anchor(h) for h in re.findall(r"^#+ (.+)$", prose(text), re.MULTILINE)}
+    for target in re.findall(r"\]\(([^)\s]+)\)", text):
+        if target.startswith("http"):
+            continue
+        page, _, fragment = target.partition("#")
+        assert not page or (doc.parent / page).exists(), f"{doc.name} links to {page}, which does not exist"
+        assert not fragment or page or fragment in anchors, f"{doc.name} links to #{fragment}: no such heading"
+    paths = set(re.findall(r"`((?:grail|conf|prompts|tests|docs)/[\w./*-]*)`", prose(text)))
+    assert paths, f"{doc.name} names no path"
+    missing = sorted(p for p in paths if not list(REPO.glob(p.rstrip("/"))))
+    assert not missing, f"{doc.name} names paths that are not in the tree: {missing}"
+
+
+def test_the_readme_is_user_documentation_with_a_table_of_contents() -> None:
+    """What a newcomer opens first: within its size, a contents list linking every section, no diary."""
+    text = README.read_text()
+    assert len(text.encode()) <= README_MAX_BYTES, f"README.md is {len(text.encode())} bytes"
+    contents = text.split("## Contents", 1)[1].split("\n## ", 1)[0]
+    sections = [anchor(h) for h in re.findall(r"^## (.+)$", prose(text), re.MULTILINE) if h != "Contents"]
+    linked = set(re.findall(r"\]\(#([^)]+)\)", contents))
+    assert set(sections) <= linked, f"sections the contents do not list: {set(sections) - linked}"
+    for doc in DOCS:
+        words = prose(doc.read_text())
+        diary = re.findall(r"\bsessions?\b|\bthis round\b|\b(?=[0-9a-f]*[a-f])(?=[0-9a-f]*\d)[0-9a-f]{7,12}\b|"
+                           r"\b20\d\d-\d\d-\d\d\b", words, re.IGNORECASE)
+        assert not diary, f"{doc.name} reads like a diary (git keeps the history): {diary}"
 
 
 def refused_commands() -> list[str]:
