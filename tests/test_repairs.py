@@ -55,6 +55,14 @@ PROGRAM_EVIDENCE = {
     "no_get_plan": ["Failure category: no program.", "defining get_plan"],
 }
 UNREPAIRABLE = {"undeclared_constant"}  # the feedback names it; the responder has no skill for it (README)
+NORMALIZED = {"unclosed_fence": "dropped the text around the (define ...) form inside its code block"}  # no round
+
+
+@pytest.mark.parametrize("kind", sorted(NORMALIZED))
+def test_a_slip_normalisation_fixes_costs_no_round(tmp_path: Path, kind: str) -> None:
+    row = domain_row(BY_KIND[kind], tmp_path)
+    assert not row.caught and row.repaired and row.rounds == 0, row
+    assert (tmp_path / "domain_attempts" / "round0_normalized.txt").read_text() == f"- {NORMALIZED[kind]}\n"
 
 
 def test_there_are_enough_mutation_kinds_and_each_has_its_evidence() -> None:
@@ -78,7 +86,7 @@ def assert_caught_and_named(row, feedback_file: Path, evidence: list[str]) -> No
 
 @pytest.mark.parametrize("kind", sorted(DOMAIN_EVIDENCE))
 def test_each_domain_mistake_is_caught_named_and_repaired(tmp_path: Path, kind: str) -> None:
-    row = domain_row(BY_KIND[kind], tmp_path)
+    row = domain_row(BY_KIND[kind], tmp_path, normalizing=kind not in NORMALIZED)
     assert_caught_and_named(row, tmp_path / "domain_attempts" / "round0_errors.txt", DOMAIN_EVIDENCE[kind])
     replies = sorted((tmp_path / "domain_attempts").glob("round*_reply.txt"))
     note = replies[1].read_text().splitlines()[0]  # the first repair says which skill answered and what it read

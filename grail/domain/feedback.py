@@ -4,13 +4,18 @@ The checks in :mod:`grail.domain.generation` decide whether a domain is rejected
 words the evidence so that a reader (a person, a language model, the offline responder) can act
 on it: parse errors with line, column and the offending text and whether the parentheses
 balance; predicates used but not declared, or with the wrong number of arguments; parameters of
-undeclared types; actions no robot action corresponds to. It reads the domain text with its own
-small s-expression reader, because the positions matter and the ``pddl`` library keeps none.
+undeclared types; actions no robot action corresponds to. Where the checker can know the cause it
+names the cause, not the symptom: a character outside ASCII by code point and position, a domain
+named otherwise than the problems, an action defined twice, a construct used without the
+requirement it needs, an argument whose type is not the one its predicate takes. It reads the
+domain text with its own small s-expression reader, because the positions matter and the ``pddl``
+library keeps none.
 """
 
 from __future__ import annotations
 
 import re
+import unicodedata
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -183,6 +188,8 @@ def parse_feedback(text: str, parser_message: str) -> str:
     if unbalanced:
         return f"The domain does not parse: {message}\n{unbalanced}"
     named = declaration_errors(text)
+    if "requirement" in message.lower():  # which construct needs it, and where
+        named = requirement_errors(text) + named
     if named and not re.match(r"line \d+, column \d+", message):  # the parser gave no place: name it first
         return "\n".join([f"The domain does not parse: {named[0]}", *named[1:], f"(the parser: {message})"])
     quoted = re.search(r"'([^'\s]+)'", message)
@@ -196,3 +203,210 @@ def action_names(text: str) -> list[str]:
     define = _define(text)
     return [a.items[1].token for a in _section(define, ":action")
             if len(a.items) > 1 and a.items[1].token] if define else []
+
+
+# -- causes the checker can name before any planner runs ------------------------------------------
+
+INVISIBLE = frozenset("\u200b\u200c\u200d\u2060\ufeff\u00ad")  # zero-width and soft-hyphen characters
+_MAX_CHARACTERS = 5
+
+
+def character_name(char: str) -> str:
+    """``U+00A0 NO-BREAK SPACE`` (the code point and its Unicode name)."""
+    return f"U+{ord(char):04X} {unicodedata.name(char, 'unnamed character')}"
+
+
+def character_errors(text: str) -> list[str]:
+    """Characters outside ASCII outside comments (Fast Downward refuses them; an invisible one breaks a
+    name), each by code point, name and position, the line shown with it spelled out."""
+    clean = _blank_comments(text)
+    found = [(offset, char) for offset, char in enumerate(clean) if ord(char) > 127]
+    errors = []
+    for offset, char in found[:_MAX_CHARACTERS]:
+        line, column = line_col(text, offset)
+        source = text.splitlines()[line - 1]
+        shown = "".join(f"<{character_name(c).split(' ', 1)[0]}>" if ord(c) > 127 else c for c in source).strip()
+        kind = "an invisible character" if char in INVISIBLE else "a character outside ASCII"
+        errors.append(f"line {line}, column {column}: {character_name(char)}, {kind} (PDDL is plain ASCII; Fast "
+                      f"Downward refuses the domain), in: {shown[:100]}")
+    if len(found) > _MAX_CHARACTERS:
+        errors.append(f"... and {len(found) - _MAX_CHARACTERS} more characters outside ASCII.")
+    return errors
+
+
+def domain_name_error(text: str, expected: str) -> str | None:
+    """The domain's name when it is not the one the problems are written for (every problem is refused)."""
+    define = _define(text)
+    named = next((n for n in define.items[1:] if n.head == "domain"), None) if define else None
+    if named is None or len(named.items) < 2 or not named.items[1].token:
+        return None
+    name = named.items[1].token
+    if name.lower() == expected.lower():
+        return None
+    return (f"the domain is named {name}, but the problems are written for the domain {expected} (their "
+            f"(:domain {expected})), so Fast Downward refuses every problem: write (define (domain {expected}) ...), "
+            f"at {where(text, named.items[1].offset)}.")
+
+
+def duplicate_errors(text: str) -> list[str]:
+    """Actions (and predicates) defined more than once: a planner keeps one of them, silently."""
+    define = _define(text)
+    if define is None:
+        return []
+    places: dict[tuple[str, str], list[int]] = {}
+    for action in _section(define, ":action"):
+        if len(action.items) > 1 and action.items[1].token:
+            places.setdefault(("action", action.items[1].token.lower()), []).append(action.offset)
+    for section in _section(define, ":predicates"):
+        for predicate in section.items[1:]:
+            if predicate.head:
+                places.setdefault(("predicate", predicate.head), []).append(predicate.offset)
+    errors = []
+    for (kind, name), offsets in places.items():
+        if len(offsets) > 1:
+            at = " and ".join(f"line {line_col(text, o)[0]}, column {line_col(text, o)[1]}" for o in offsets)
+            errors.append(f"the {kind} {name} is defined {len(offsets)} times ({at}); a planner keeps only one of "
+                          f"them: give each {kind} its own name, or remove the copy.")
+    return errors
+
+
+# What a construct needs declared, and what each umbrella requirement grants.
+_GRANTS = {":adl": {":strips", ":typing", ":negative-preconditions", ":disjunctive-preconditions", ":equality",
+                    ":existential-preconditions", ":universal-preconditions", ":conditional-effects"},
+           ":quantified-preconditions": {":existential-preconditions", ":universal-preconditions"},
+           ":fluents": {":numeric-fluents", ":object-fluents"}}
+_CONDITION_NEEDS = {"not": ":negative-preconditions", "or": ":disjunctive-preconditions",
+                    "imply": ":disjunctive-preconditions", "exists": ":existential-preconditions",
+                    "forall": ":universal-preconditions", "=": ":equality"}
+_EFFECT_NEEDS = {"when": ":conditional-effects", "forall": ":conditional-effects", "increase": ":action-costs"}
+
+
+def declared_requirements(text: str) -> set[str]:
+    """The requirements the domain declares, umbrella ones expanded."""
+    define = _define(text)
+    declared = {item.token.lower() for section in (_section(define, ":requirements") if define else [])
+                for item in section.items[1:] if item.token}
+    for umbrella, granted in _GRANTS.items():
+        if umbrella in declared:
+            declared |= granted
+    return declared
+
+
+def _uses(node: Node, needs: dict[str, str], condition: bool) -> list[tuple[str, str, int]]:
+    """(requirement, construct, offset) for each construct in a condition or effect."""
+    if node.token is not None or not node.items:
+        return []
+    head, found = node.head, []
+    if head in needs and not (head == "not" and not condition):  # (not ...) in an effect is a plain delete
+        found.append((needs[head], head, node.offset))
+    if head == "when" and len(node.items) == 3:
+        return found + _uses(node.items[1], _CONDITION_NEEDS, True) + _uses(node.items[2], needs, condition)
+    parts = node.items[2:] if head in ("forall", "exists") else node.items[1:]
+    return found + [use for part in parts for use in _uses(part, needs, condition)]
+
+
+def required(text: str) -> dict[str, tuple[str, int]]:
+    """Each requirement the domain's constructs need, with the first construct that needs it and its offset."""
+    define = _define(text)
+    if define is None:
+        return {}
+    uses: list[tuple[str, str, int]] = []
+    if _section(define, ":types") or re.search(r"\s-\s", _blank_comments(text)):
+        typed = (_section(define, ":types") or [define])[0]
+        uses.append((":typing", "- type", typed.offset))
+    for action in _section(define, ":action"):
+        fields = _fields(action)
+        if ":precondition" in fields:
+            uses += _uses(fields[":precondition"], _CONDITION_NEEDS, True)
+        if ":effect" in fields:
+            uses += _uses(fields[":effect"], _EFFECT_NEEDS, False)
+    for rule in _section(define, ":derived"):
+        uses.append((":derived-predicates", ":derived", rule.offset))
+    first: dict[str, tuple[str, int]] = {}
+    for requirement, construct, offset in uses:
+        first.setdefault(requirement, (construct, offset))
+    return first
+
+
+def requirement_errors(text: str) -> list[str]:
+    """A construct used without the requirement it needs declared (planners other than Fast Downward refuse it)."""
+    declared = declared_requirements(text)
+    if ":action-costs" not in declared and ":numeric-fluents" in declared:
+        declared.add(":action-costs")
+    return [f"the domain uses ({construct} ...), which needs the requirement {requirement}, but its (:requirements "
+            f"...) does not declare it: add {requirement}, at {where(text, offset)}."
+            for requirement, (construct, offset) in required(text).items() if requirement not in declared]
+
+
+def _fields(action: Node) -> dict[str, Node]:
+    return {action.items[i].token.lower(): action.items[i + 1] for i in range(2, len(action.items) - 1)
+            if action.items[i].token and action.items[i].token.startswith(":")}
+
+
+def _typed_atoms(node: Node, scope: dict[str, str]) -> list[tuple[Node, dict[str, str]]]:
+    """The atoms of a condition or effect, each with the types of the variables in scope there."""
+    if node.token is not None or not node.items:
+        return []
+    head = node.head
+    if head in ("forall", "exists") and len(node.items) > 2:
+        inner = {**scope, **{name: kind for name, kind, _ in typed_names(node.items[1].items)}}
+        return [a for part in node.items[2:] for a in _typed_atoms(part, inner)]
+    if head in _KEYWORDS:
+        return [a for part in node.items[1:] for a in _typed_atoms(part, scope)]
+    return [(node, scope)]
+
+
+def type_errors(text: str) -> list[str]:
+    """Arguments whose type is not (a subtype of) the one their predicate takes there, each by name: such
+    an atom never holds, so an action that needs it never applies. Typed domains only."""
+    define = _define(text)
+    if define is None or not _section(define, ":types"):
+        return []
+    parent = {name: kind for section in _section(define, ":types") for name, kind, _ in typed_names(section.items[1:])}
+
+    def fits(kind: str, wanted: str) -> bool:
+        seen = set()
+        while kind not in seen:
+            if kind == wanted or wanted == "object":
+                return True
+            seen.add(kind)
+            kind = parent.get(kind, "object")
+        return False
+
+    signature = {p.head: [(v, k) for v, k, _ in typed_names(p.items[1:])]
+                 for section in _section(define, ":predicates") for p in section.items[1:] if p.head}
+    constants = {name: kind for section in _section(define, ":constants")
+                 for name, kind, _ in typed_names(section.items[1:])}
+    errors: list[str] = []
+    untyped: dict[str, tuple[list[str], str]] = {}  # type -> (constants without a type given as one, first use)
+    for action in _section(define, ":action"):
+        name = action.items[1].token if len(action.items) > 1 and action.items[1].token else "?"
+        fields = _fields(action)
+        scope = {v: k for v, k, _ in typed_names(fields[":parameters"].items)} if ":parameters" in fields else {}
+        for key in (":precondition", ":effect"):
+            for atom, names in _typed_atoms(fields[key], scope) if key in fields else []:
+                wanted = signature.get(atom.head or "")
+                arguments = [item.token.lower() if item.token else "" for item in atom.items[1:]]
+                if wanted is None or len(wanted) != len(arguments):
+                    continue  # (undeclared or of the wrong arity: declaration_errors names it)
+                for number, (argument, (_, kind)) in enumerate(zip(arguments, wanted), start=1):
+                    have = names.get(argument) if argument.startswith("?") else constants.get(argument)
+                    if have is None or fits(have, kind):
+                        continue
+                    used = "(" + " ".join([atom.head or "", *arguments]) + ")"
+                    declared = "(" + " ".join([atom.head or "", *(f"{v} - {k}" for v, k in wanted)]) + ")"
+                    at = where(text, atom.items[number].offset)
+                    if not argument.startswith("?") and have == "object":
+                        listed, _ = untyped.setdefault(kind, ([], f"action {name} uses {used}, and {declared} takes "
+                                                                 f"a {kind} there, at {at}"))
+                        listed += [] if argument in listed else [argument]
+                        continue
+                    what = f"the {'parameter' if argument in scope else 'variable'} {argument}" \
+                        if argument.startswith("?") else f"the constant {argument}"
+                    errors.append(f"action {name} uses {used}: argument {number}, {what}, is of type {have}, but "
+                                  f"{atom.head} takes a {kind} there, as declared {declared}: the atom never holds; "
+                                  f"put each argument where its type is, as the predicate is declared; at {at}.")
+    return [f"the constant(s) {' '.join(listed)} are declared without a type in a typed domain, so they are objects, "
+            f"and an object is not a {kind}: every atom that gives one where a {kind} is taken never holds (e.g. "
+            f"{first}); declare (:constants {' '.join(listed)} - {kind})."
+            for kind, (listed, first) in untyped.items()] + errors

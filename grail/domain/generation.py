@@ -19,7 +19,9 @@ from typing import Any, Callable, Mapping, NamedTuple, Sequence
 from pddl.core import Domain
 
 from grail.domain.effects import plan_world_change
-from grail.domain.feedback import declaration_errors, parse_feedback
+from grail.domain.normalize import Normalized, normalize
+from grail.domain.feedback import (character_errors, declaration_errors, domain_name_error, duplicate_errors,
+                                   parse_feedback, requirement_errors, type_errors)
 from grail.errors import PlanningError
 from grail.pddl.fast_downward import PlanResult
 from grail.tasks.base import TaskFamily
@@ -66,6 +68,7 @@ class DomainAttempt:
     reply: str
     domain_text: str | None
     errors: str | None
+    normalized: list[str] = field(default_factory=list)  # what normalisation changed before the check
 
 
 @dataclass
@@ -96,8 +99,9 @@ Gate = Callable[[str], "str | None"]
 
 def _action_feedback(domain_actions: set[str], symbols: Sequence[GroundedSymbol], left_out: Mapping[str, str]
                      ) -> tuple[list[str], list[str]]:
-    """(moving symbols without an action and not explicitly left out, actions no symbol corresponds to)."""
-    identifiers = {s.identifier.lower() for s in symbols if not s.is_null}
+    """(moving symbols without an action and not explicitly left out, actions no symbol corresponds to;
+    the null action, which the robot has too, is neither demanded nor refused)."""
+    identifiers = {s.identifier.lower() for s in symbols}
     missing = [s.identifier for s in symbols if not s.is_null and s.identifier.lower() not in domain_actions
                and s.identifier.lower() not in left_out]
     extra = sorted(a for a in domain_actions if a not in identifiers)
@@ -139,10 +143,17 @@ def check_domain(domain_text: str, problems: Sequence[str], validator: Any, symb
     The task family words the feedback when no problem has a plan (what a solution would need).
     """
     left_out = {k.lower(): v for k, v in (left_out or {}).items()}
+    characters = character_errors(domain_text)
+    if characters:
+        return DomainCheck(_sentences(characters), [], [])
     try:
         domain = parse_domain_text(domain_text)
     except PlanningError as exc:
         return DomainCheck(parse_feedback(domain_text, str(exc)), [], [])
+    named = [domain_name_error(domain_text, task.domain_name), *duplicate_errors(domain_text),
+             *requirement_errors(domain_text), *type_errors(domain_text)]
+    if any(named):
+        return DomainCheck(_sentences([line for line in named if line]), [], [])
     missing, extra = _action_feedback({a.name.lower() for a in domain.actions}, symbols, left_out)
     if missing:
         message = f"The domain has no action named {', '.join(missing)}; one is needed per moving action."
@@ -159,8 +170,8 @@ def check_domain(domain_text: str, problems: Sequence[str], validator: Any, symb
     for name, result in zip(names, results):
         if result.status == "error":  # the planner's verdict comes first; a gate's error on such a domain is moot
             diagnosis = "\n".join(declaration_errors(domain_text))
-            return DomainCheck((diagnosis + "\n" if diagnosis else "")
-                               + f"Fast Downward rejected the domain on problem {name}:\n{result.error_text}", results, checks)
+            return DomainCheck((diagnosis + "\n" if diagnosis else "") + f"Fast Downward rejected the domain on problem "
+                               f"{name}: {result.reason}\n{result.error_text}", results, checks)
     if extra:
         return DomainCheck(_extra_feedback(extra, names, results), results, checks)
     for feedback, error in gated:
@@ -182,6 +193,11 @@ def check_domain(domain_text: str, problems: Sequence[str], validator: Any, symb
         if changed:
             return DomainCheck(changed, results, checks)
     return DomainCheck(None, results, checks)
+
+
+def _sentences(lines: Sequence[str]) -> str:
+    """The checker's findings, one a line, each starting as a sentence."""
+    return "\n".join(line[0].upper() + line[1:] for line in lines)
 
 
 def plan_and_validate(domain: Domain, domain_text: str, problems: Sequence[str], validator: Any, progress: bool = False
@@ -219,15 +235,21 @@ def left_out_in(reply: str) -> dict[str, str]:
     return {m.group(1): m.group(2).strip() for m in _LEFT_OUT.finditer(reply)}
 
 
+def domain_of_reply(reply: str, domain_name: str, normalizing: bool = True) -> Normalized:
+    """The domain a reply holds, normalised (:mod:`grail.domain.normalize`), or only taken out of its
+    code fence; PlanningError when it holds none."""
+    return normalize(reply, domain_name) if normalizing else Normalized(extract_pddl(reply))
+
+
 def generate_domain(client: Any, prompt: str, repair_template: str, symbols: Sequence[GroundedSymbol],
                     task: TaskFamily, validator: Any, max_repairs: int, attempts_dir: Path,
-                    progress: bool = False, gates: Sequence[Gate] = ()) -> DomainResult:
+                    progress: bool = False, gates: Sequence[Gate] = (), normalizing: bool = True) -> DomainResult:
     """Ask, check, and repair with the checker's errors until the domain works or rounds run out.
 
-    Each candidate domain is checked on the task family's problems written for it (their object
-    declarations depend on the constants the domain declares), then by the ``gates``. A symbol
-    the reply explicitly leaves out ("Left out: <name>: <reason>") is not demanded again; the
-    accepted result names it and the reason.
+    Each reply's domain is normalised first (``normalizing``; each step in ``round<N>_normalized.txt``),
+    then checked on the task family's problems written for it (their object declarations depend on
+    the constants the domain declares), then by the ``gates``. A symbol the reply explicitly leaves
+    out ("Left out: <name>: <reason>") is not demanded again; the accepted result names it and the reason.
     """
     attempts_dir.mkdir(parents=True, exist_ok=True)
     (attempts_dir / "prompt.txt").write_text(prompt)
@@ -236,18 +258,26 @@ def generate_domain(client: Any, prompt: str, repair_template: str, symbols: Seq
     for round_ in range(max_repairs + 1):
         reply = client.complete(messages).text
         (attempts_dir / f"round{round_}_reply.txt").write_text(reply)
+        steps: list[str] = []
         try:
-            domain_text: str | None = extract_pddl(reply)
+            found = domain_of_reply(reply, task.domain_name, normalizing)
         except PlanningError as exc:
             domain_text, checked = None, DomainCheck(str(exc), [], [])
         else:
+            domain_text, steps = found.text, found.steps
             (attempts_dir / f"round{round_}_domain.pddl").write_text(domain_text)
+            if steps:
+                (attempts_dir / f"round{round_}_normalized.txt").write_text("".join(f"- {s}\n" for s in steps))
             checked = check_domain(domain_text, task.problems(domain_text), validator, symbols, task, progress,
                                    gates, left_out_in(reply))
         errors = checked.errors
-        attempts.append(DomainAttempt(round_, reply, domain_text, errors))
+        if errors is not None and steps:  # what needs no repair, so that a reader does not undo it
+            errors += ("\nBefore this check GRAIL normalised the reply (nothing to repair there): "
+                       + "; ".join(steps) + ".")
+        attempts.append(DomainAttempt(round_, reply, domain_text, errors, steps))
         if errors is None:
-            log.info("domain accepted after %d repair round(s)", round_)
+            log.info("domain accepted after %d repair round(s)%s", round_,
+                     f" (normalised: {'; '.join(steps)})" if steps else "")
             action_map = action_map_for(domain_text, symbols)
             left_out = {s.name: reason for s in symbols for ident, reason in left_out_in(reply).items()
                         if s.identifier.lower() == ident.lower() and s.name not in action_map}

@@ -17,7 +17,8 @@ import pandas as pd
 from omegaconf import MISSING
 
 from grail.config.bounds import bounded
-from grail.domain.effects import probe_feedback, probe_world_changes
+from grail.domain.effects import probe, probe_feedback
+from grail.domain.reference import observed_moves
 from grail.domain.generation import DomainResult, domain_prompt, generate_domain
 from grail.pddl.fast_downward import PlanResult
 from grail.pddl.validate import ValidationResult, parse_domain_text, parse_problem_text, validate_plan
@@ -105,7 +106,7 @@ class SemanticGate:
         table = maze_world.semantic_check(domain_text, self.primitives, named, **self.sim_kwargs)
         self.tables[domain_text] = table
         lines = maze_world.disagreements(table, self.labels)
-        world = probe_world_changes(domain, domain_text, named)
+        world = probe(domain, domain_text, named, observed_moves(table))
         if not lines:
             return probe_feedback(world) if world else None
         return (f"The semantic check disagrees in {len(lines)} of {len(table)} cases, first: {lines[0]}\n"

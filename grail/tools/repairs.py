@@ -130,8 +130,8 @@ def default_symbols():
                    "a 90 degree turn")]
 
 
-def domain_row(mutation: Mutation, workdir: Path, max_repairs: int = MAX_REPAIRS) -> Row:
-    """Run the domain loop from the mutated first reply."""
+def domain_row(mutation: Mutation, workdir: Path, max_repairs: int = MAX_REPAIRS, normalizing: bool = True) -> Row:
+    """Run the domain loop from the mutated first reply (``normalizing``: as ``domain.normalize``)."""
     from grail.config import build
     from grail.domain.generation import domain_prompt, generate_domain
     from grail.sim.pybullet_sim import PyBulletWorld
@@ -155,7 +155,7 @@ def domain_row(mutation: Mutation, workdir: Path, max_repairs: int = MAX_REPAIRS
         client = server_client(server, workdir / "cache")
         try:
             result = generate_domain(client, prompt, load_template(PROMPTS, "domain_repair.txt"), symbols, task,
-                                     validator, max_repairs, attempts, gates=[gate])
+                                     validator, max_repairs, attempts, gates=[gate], normalizing=normalizing)
             first_errors, rounds, repaired, error = result.attempts[0].errors, result.repairs, True, ""
         except PlanningError as exc:
             first = attempts / "round0_errors.txt"
