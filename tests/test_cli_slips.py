@@ -52,19 +52,20 @@ def test_an_api_key_on_the_command_line_is_refused_and_never_written(tmp_path: P
     assert files_under(tmp_path / "outputs") == []  # no .hydra/overrides.yaml holding the key
 
 
-@pytest.mark.parametrize("override, message", [
-    ("+foo=1", "foo: unknown key (is 'foo' misspelt?); the keys are: simulator, actuation, transform,"),
-    ("+transform.foo=1", "transform.foo: unknown key in transform (is 'foo' misspelt?); the keys of transform are: "
-                         "k, deadband, channels"),
+@pytest.mark.parametrize("override, message, valid", [
+    ("+foo=1", "foo: unknown key (is 'foo' misspelt?); the keys are: ", "transform"),
+    ("+transform.foo=1", "transform.foo: unknown key in transform (is 'foo' misspelt?); the keys of transform are: ",
+     "deadband"),
 ])
 def test_a_key_grail_does_not_know_added_with_plus_is_refused_before_any_folder(tmp_path: Path, override: str,
-                                                                                  message: str) -> None:
+                                                                                  message: str, valid: str) -> None:
     """Hydra's ``+`` adds any key; GRAIL's schemas say which it reads (a run ignored ``+foo=1`` and
     ``+transform.foo=1`` failed halfway, in a run folder, with a multi-line error)."""
     run = run_grail(override, outputs=tmp_path / "outputs")
     assert run.returncode == 2, run.stderr[-2000:]
     (line,) = error_lines(run.stderr)
     assert line.startswith(f"grail: error: {message}") and len(run.stderr.strip().splitlines()) == 1
+    assert valid in line.split("are: ")[1].split(", ")  # the keys there are, named
     assert files_under(tmp_path / "outputs") == []
 
 

@@ -152,7 +152,7 @@ def test_run_recorded_by_a_real_tracking_server(mlflow_server: tuple[str, Path],
     (run,) = client.search_runs([client.get_experiment_by_name("grail").experiment_id])
     assert run.info.status == "FINISHED"
     assert run.data.params["transform.k"] == "10.0" and run.data.params["task.n"] == "3"
-    assert run.data.metrics["n_clusters"] == 4 and run.data.metrics["mazes"] == 3
+    assert run.data.metrics["n_clusters"] == 4 and run.data.metrics["tasks"] == 3
     local = Path(client.download_artifacts(run.info.run_id, "domain.pddl", str(outputs)))
     domain = local.read_text()
     assert domain.lstrip().startswith("(define (domain")
@@ -162,14 +162,41 @@ def test_run_recorded_by_a_real_tracking_server(mlflow_server: tuple[str, Path],
     assert table.returncode == 0 and run.info.run_id[:8] in table.stdout
 
 
+def _page_text(url: str, profile: Path) -> str:
+    """What headless Chromium shows of a page of the MLflow UI (a JavaScript app) once it has rendered."""
+    import html
+    import re
+    import shutil
+
+    chromium = shutil.which("chromium")
+    if chromium is None:
+        pytest.fail("chromium is not installed: `make test` installs it (apt-get install chromium)")
+    dom = subprocess.run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+                          "--disable-background-networking", "--disable-component-update", f"--user-data-dir={profile}",
+                          "--virtual-time-budget=20000", "--dump-dom", url], capture_output=True, text=True,
+                         timeout=180).stdout
+    text = re.sub(r"<[^>]+>", " ", re.sub(r"<(script|style)\b.*?</\1>", " ", dom, flags=re.DOTALL))
+    return re.sub(r"\s+", " ", html.unescape(text))
+
+
 @pytest.mark.slow
 @pytest.mark.mlflow_server
-def test_make_ui_serves_the_store_on_the_chosen_port_and_names_the_runs_page(tmp_path: Path) -> None:
+@pytest.mark.chromium
+def test_grail_ui_opens_the_runs_table_and_previews_domains_problems_and_plans(tmp_path: Path) -> None:
+    """``grail-ui`` (``make ui``) serves the store on the chosen port, one worker; the address it prints
+    opens the runs table in the model-training view (not MLflow 3's GenAI screens), and a run's
+    domain, problems and plans preview as text (through their .txt copies) in a browser."""
     import json
 
+    run_dir = tmp_path / "run"
+    (run_dir / "problems").mkdir(parents=True)
+    (run_dir / "domain.pddl").write_text("(define (domain grail_maze)\n  (:predicates (at_cell ?c)))\n")
+    (run_dir / "problems" / "maze001.pddl").write_text("(define (problem maze001) (:domain grail_maze))\n")
+    (run_dir / "problems" / "maze001.plan").write_text("(move_forward cell0101 cell0102)\n; cost = 1 (unit cost)\n")
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     tracker = MLflowTracker(tracking_uri=uri, experiment="grail")
-    tracker.start({"transform.k": "10.0"})
+    tracker.start({"transform.k": "10.0"}, {"run_dir": str(run_dir)})
+    tracker.log_artifacts(run_dir)
     tracker.end()
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
@@ -182,7 +209,7 @@ def test_make_ui_serves_the_store_on_the_chosen_port_and_names_the_runs_page(tmp
                             stderr=subprocess.STDOUT, start_new_session=True)
     base = f"http://127.0.0.1:{port}"
     try:
-        _wait_healthy(base, proc, tmp_path / "ui.log", "make ui")
+        _wait_healthy(base, proc, tmp_path / "ui.log", "grail-ui")
         cmdline = Path(f"/proc/{proc.pid}/cmdline").read_bytes().split(b"\0")
         assert b"--workers" in cmdline and cmdline[cmdline.index(b"--workers") + 1] == b"1"
         search = urllib.request.Request(f"{base}/api/2.0/mlflow/runs/search", method="POST",
@@ -191,7 +218,18 @@ def test_make_ui_serves_the_store_on_the_chosen_port_and_names_the_runs_page(tmp
         with urllib.request.urlopen(search, timeout=30) as answer:
             assert [r["info"]["run_id"] for r in json.load(answer)["runs"]] == [tracker.run_id]
         printed = (tmp_path / "ui.log").read_text()
-        assert f"MLflow UI (Ctrl-C stops it): {base}/#/experiments/{tracker.experiment_id}/runs" in printed
+        page = f"{base}/#/experiments/{tracker.experiment_id}/runs?workflowType=machine_learning"
+        assert f"MLflow UI (Ctrl-C stops it): {page}" in printed
+        profile = tmp_path / "chromium-profile"
+        shown = _page_text(page, profile)
+        assert "Run Name" in shown and "defaults [run]" in shown  # the runs table, with the run in it
+        assert "Observability" not in shown and "Evaluation runs" not in shown  # not the GenAI side menu
+        artifacts = f"{base}/#/experiments/{tracker.experiment_id}/runs/{tracker.run_id}/artifacts"
+        for path, text in (("domain.pddl.txt", "(:predicates (at_cell ?c))"),
+                           ("problems/maze001.pddl.txt", "(define (problem maze001)"),
+                           ("problems/maze001.plan.txt", "(move_forward cell0101 cell0102)")):
+            assert text in _page_text(f"{artifacts}/{path}", profile), path
+        assert "(:predicates (at_cell ?c))" not in _page_text(f"{artifacts}/domain.pddl", profile)  # why the copies
     finally:
         os.killpg(proc.pid, signal.SIGTERM)
         try:

@@ -70,6 +70,8 @@ def test_installed_wheel_runs_from_another_folder(wheel: Path, tmp_path: Path) -
     assert result.returncode == 0, result.stderr[-3000:]
     assert "Primary config directory not found" not in result.stderr
     assert "GRAIL run finished" in result.stdout and "clusters: 4" in result.stdout
+    assert "make ui" not in result.stdout  # no Makefile here: the summary names the installed command
+    assert f"(grail-ui --store {elsewhere.resolve() / 'outputs' / 'mlflow.db'})" in result.stdout
     (run_dir,) = (p for p in (elsewhere / "outputs" / "runs").glob("*/*") if p.is_dir())
     assert (run_dir / "grail.log").is_file()  # the app is called grail, not cli
     assert (run_dir / "symbols.json").is_file()
@@ -79,6 +81,9 @@ def test_installed_wheel_runs_from_another_folder(wheel: Path, tmp_path: Path) -
     help_text = subprocess.run([str(venv / "bin" / "grail"), "--help"], cwd=elsewhere, env=env,
                                capture_output=True, text=True, check=True).stdout
     assert "experiment" in help_text and "schema" not in help_text
+    ui_help = subprocess.run([str(venv / "bin" / "grail-ui"), "--help"], cwd=elsewhere, env=env,
+                             capture_output=True, text=True, check=True).stdout
+    assert ui_help.startswith("usage: grail-ui") and "outputs/mlflow.db" in ui_help
 
 
 def test_tracked_config_is_not_git_ignored() -> None:

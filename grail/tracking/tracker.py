@@ -149,11 +149,15 @@ class MLflowTracker:
 
     @property
     def link(self) -> str:
-        """Where to find the run: a UI address for a server, else the store and the run id."""
+        """Where to find the run: a UI address for a server, else the store, the run id and the
+        command that opens the UI on it."""
         if not self.run_id:
             return "(tracking disabled)" if not self.enabled else "(no MLflow run)"
         if self.tracking_uri.startswith(("http://", "https://")):
-            return f"{self.tracking_uri.rstrip('/')}/#/experiments/{self.experiment_id}/runs/{self.run_id}"
+            return (f"{self.tracking_uri.rstrip('/')}/#/experiments/{self.experiment_id}/runs/{self.run_id}"
+                    "?workflowType=machine_learning")
+        if self.tracking_uri.startswith("sqlite:///"):
+            return f"{self.tracking_uri} run {self.run_id}   (grail-ui --store {sqlite_path(self.tracking_uri)})"
         return f"{self.tracking_uri} run {self.run_id}"
 
     @property
