@@ -437,6 +437,32 @@ def test_http_429_then_500_then_200_succeeds_after_retries(server, key_env, tmp_
     assert stats["prompt_tokens"] == 11  # only the successful reply carried usage
 
 
+ROW_PROMPT = ("Row 1, Time 0.0 s: Given:\n1) x body axis linear velocity: 0.5 m/s\n"
+              "2) Give only a short (1-3 word) phrase that describes the action of the robot.")
+
+
+def test_a_429_is_retried_after_the_servers_retry_after_and_httpx_logs_no_line_per_request(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture) -> None:
+    """Against the loopback OpenAI-compatible server: its 429 says ``Retry-After: 2``; the client waits
+    that long (not its own 0.01 s back-off), says so, and the request log stays GRAIL's (httpx logged
+    one INFO line per request under Hydra's INFO root logger)."""
+    from grail.tools.fault_server import API_KEY_ENV, DRILL_KEY, FaultPlan, FaultServer
+
+    monkeypatch.setenv(API_KEY_ENV, DRILL_KEY)
+    caplog.set_level(logging.INFO)  # the level Hydra gives the root logger
+    with FaultServer(FaultPlan(first_attempts=("429",)), retry_after_s=2) as llm:
+        client = LLMClient("openai/local-model", api_base=llm.url, api_key_env=API_KEY_ENV, backoff_s=0.01,
+                           max_retries=2, cache_dir=str(tmp_path / "cache"), progress=False)
+        assert client.complete(user(ROW_PROMPT)).text
+        first, second = llm.requests
+    assert (first.fault, second.fault) == ("429", None)
+    assert second.at - first.at >= 2.0  # (a lower bound: a slow machine only waits longer)
+    (retry,) = [r.getMessage() for r in caplog.records if "retry 1/2" in r.getMessage()]
+    assert retry.startswith("openai/local-model: HTTP 429 ") and retry.endswith(
+        "; retry 1/2 in 2.00 s (the server's Retry-After)")
+    assert not [r for r in caplog.records if r.name.startswith(("httpx", "httpcore"))]
+
+
 def test_http_retries_in_complete_many_and_order_kept(server, key_env, tmp_path: Path) -> None:
     server.plan = [("status", 429), ("status", 503), ("status", 502)]
     client = http_client(server, tmp_path, concurrency=4)
@@ -598,6 +624,23 @@ def test_openai_compatible_precheck_passes_without_a_key(server, monkeypatch: py
         precheck(["llm=openai_compatible", f"llm.api_base={server.base}", f"paths.outputs={tmp_path}",
                   "llm.api_key_optional=false"])
     assert server.requests == []
+
+
+def test_a_model_the_openai_compatible_server_does_not_serve_is_one_line_before_any_request(tmp_path: Path) -> None:
+    """``llm=openai_compatible`` without ``llm.model``: a real server answered "model 'local-model' does not
+    exist" to each of 60 requests; its /models list says it once, before the run folder is made."""
+    from conftest import run_grail
+    from grail.tools.fault_server import FaultServer
+
+    with FaultServer() as llm:  # it serves local-model (GET /v1/models)
+        result = run_grail("llm=openai_compatible", f"llm.api_base={llm.url}", "llm.model=openai/qwen2.5-7b-instruct",
+                           outputs=tmp_path / "outputs", timeout=120)
+        asked = llm.count()
+    assert result.returncode == 2 and asked == 0
+    assert result.stderr.strip().splitlines() == [
+        f"grail: error: llm.model=openai/qwen2.5-7b-instruct: the server at {llm.url} serves no model "
+        "'qwen2.5-7b-instruct'; it serves local-model: set e.g. llm.model=openai/local-model"]
+    assert not (tmp_path / "outputs" / "runs").exists()
 
 
 def test_importing_grail_keeps_litellm_off_the_network() -> None:

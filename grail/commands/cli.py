@@ -215,9 +215,10 @@ def _check_environment(cfg: DictConfig) -> None:
         raise ConfigError(f"llm.api_key_env: the environment variable {key_env} is not set; "
                           f"export it with the API key of {cfg.llm.model}")
     if cfg.llm.get("api_base") and cfg.llm.get("offline") is None:  # a server that is down: one line now
-        from grail.llm.endpoint import check_reachable
+        from grail.llm.endpoint import check_model, check_reachable
 
         check_reachable(cfg.llm.api_base)
+        check_model(cfg.llm.api_base, str(cfg.llm.model), os.environ.get(key_env) if key_env else None)
 
 
 def _check_parts(cfg: DictConfig) -> None:

@@ -27,6 +27,8 @@ from __future__ import annotations
 
 import asyncio
 import concurrent.futures
+import datetime
+import email.utils
 import logging
 import os
 import random
@@ -66,6 +68,7 @@ def _litellm() -> Any:
     - litellm's loggers at WARNING unless the user chose a level with ``LITELLM_LOG``: they have
       no level of their own, so under an INFO root logger (Hydra's default) litellm would log
       one INFO line per call, and under DEBUG whole request dumps, through its own stderr handler.
+      So is httpx's (unless it has a level of its own): one "HTTP Request: POST ..." line per request.
     """
     global _litellm_module
     with _litellm_lock:
@@ -76,6 +79,9 @@ def _litellm() -> Any:
             litellm.suppress_debug_info = True
             if "LITELLM_LOG" not in os.environ:
                 for name in ("LiteLLM", "LiteLLM Router", "LiteLLM Proxy"):
+                    logging.getLogger(name).setLevel(logging.WARNING)
+            for name in ("httpx", "httpcore"):
+                if logging.getLogger(name).level == logging.NOTSET:
                     logging.getLogger(name).setLevel(logging.WARNING)
             _litellm_module = litellm
         return _litellm_module
@@ -121,6 +127,28 @@ class _Unusable(Exception):
 def _status_of(exc: BaseException) -> int | None:
     status = getattr(exc, "status_code", None)
     return status if isinstance(status, int) else None
+
+
+def retry_after(exc: BaseException) -> float | None:
+    """The wait a rate-limited or busy server asked for (``Retry-After``: seconds or an HTTP date;
+    ``retry-after-ms``, as OpenAI sends it), in seconds, when it lies within :data:`MAX_BACKOFF_S`;
+    None when it said nothing usable (then the back-off is exponential)."""
+    headers = getattr(exc, "litellm_response_headers", None) or getattr(getattr(exc, "response", None), "headers", None)
+    if not headers:
+        return None
+    seconds: float | None = None
+    try:
+        if headers.get("retry-after-ms") is not None:
+            seconds = float(headers["retry-after-ms"]) / 1000
+        elif headers.get("retry-after") is not None:
+            value = str(headers["retry-after"]).strip()
+            try:
+                seconds = float(value)
+            except ValueError:
+                seconds = (email.utils.parsedate_to_datetime(value) - datetime.datetime.now(datetime.timezone.utc)).total_seconds()
+    except (TypeError, ValueError, OverflowError):
+        return None
+    return max(seconds, 0.0) if seconds is not None and seconds <= MAX_BACKOFF_S else None
 
 
 def _is_retryable(exc: BaseException) -> bool:
@@ -473,8 +501,10 @@ class LLMClient:
             self._count("errors")
             raise LLMError(self._describe(exc, attempts=attempt + 1, retryable=retryable)) from None
         self._count("retries")
-        delay = min(self.backoff_s * (2**attempt), MAX_BACKOFF_S) * (0.5 + self._jitter.random())
-        log.warning("%s: %s; retry %d/%d in %.2f s", self.model, self._reason(exc), attempt + 1, self.max_retries, delay)
+        asked = retry_after(exc)
+        delay = asked if asked is not None else min(self.backoff_s * (2**attempt), MAX_BACKOFF_S) * (0.5 + self._jitter.random())
+        log.warning("%s: %s; retry %d/%d in %.2f s%s", self.model, self._reason(exc), attempt + 1, self.max_retries, delay,
+                    " (the server's Retry-After)" if asked is not None else "")
         return delay
 
     def _reason(self, exc: BaseException) -> str:

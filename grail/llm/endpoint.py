@@ -1,13 +1,18 @@
-"""Is anything listening at ``llm.api_base``? One quick TCP connection before the first request.
+"""Is anything listening at ``llm.api_base``, and does it serve ``llm.model``? Asked before the first request.
 
 Without it, a local server that is not running (``llm=ollama`` before ``ollama serve``) costs every
 request its full round of retries with back-off (a minute) before the run fails. A connection
 attempt answers in milliseconds (refused) or within ``timeout_s`` (a host that drops packets).
+Likewise an OpenAI-compatible server asked for a model it does not serve answers every request
+"model ... does not exist"; its ``/models`` list says so once.
 """
 
 from __future__ import annotations
 
+import json
 import socket
+import urllib.error
+import urllib.request
 from urllib.parse import urlsplit
 
 from grail.errors import ConfigError
@@ -39,3 +44,21 @@ def connect_error(host: str, port: int, timeout_s: float = 1.5) -> str | None:
         if isinstance(exc, TimeoutError) or "timed out" in str(exc):
             return f"no answer within {timeout_s:g} s"
         return exc.strerror or type(exc).__name__
+
+
+def check_model(api_base: str, model: str, api_key: str | None = None, timeout_s: float = 3.0) -> None:
+    """Raise ConfigError when an OpenAI-compatible server (``model`` = ``openai/<name>``) lists the models
+    it serves and ``<name>`` is not one of them; a server that lists none, or cannot be asked, is not judged."""
+    provider, _, name = model.partition("/")
+    if provider != "openai" or not name:
+        return
+    headers = {"Authorization": f"Bearer {api_key}"} if api_key else {}
+    try:
+        with urllib.request.urlopen(urllib.request.Request(api_base.rstrip("/") + "/models", headers=headers),
+                                    timeout=timeout_s) as answer:
+            listed = [str(m["id"]) for m in json.load(answer).get("data", []) if isinstance(m, dict) and "id" in m]
+    except (OSError, ValueError, AttributeError, urllib.error.URLError):  # no /models route, a key it wants: not judged
+        return
+    if listed and name not in listed:
+        raise ConfigError(f"llm.model={model}: the server at {api_base} serves no model {name!r}; it serves "
+                          f"{', '.join(listed[:10])}: set e.g. llm.model=openai/{listed[0]}")
