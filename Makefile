@@ -6,6 +6,8 @@ PY     := $(VENV)/bin/python
 # the offline sentence-embedding model); each stamp is redone when pyproject.toml changes.
 RUN_STAMP  := $(VENV)/.installed-run
 TEST_STAMP := $(VENV)/.installed-test
+# The exact versions the tests passed with (make CONSTRAINTS= installs the newest pyproject.toml allows)
+CONSTRAINTS ?= constraints.txt
 TEST_EXTRAS := dev,embeddings,drake,cluster,field
 export LITELLM_LOCAL_MODEL_COST_MAP := True
 export MPLBACKEND := Agg
@@ -34,8 +36,8 @@ install = { $(PY) -m pip install --quiet uv && \
   $(VENV)/bin/uv pip install --quiet --python $(PY) $(find_links) $(1); } || \
   { echo "uv did not install $(1); installing with pip"; $(PY) -m pip install --quiet $(1); }
 
-$(RUN_STAMP): pyproject.toml | $(PY)
-	$(call install,-e .)
+$(RUN_STAMP): pyproject.toml $(CONSTRAINTS) | $(PY)
+	$(call install,-e . $(if $(CONSTRAINTS),-c $(CONSTRAINTS)))
 	touch $@
 
 # The suite imports much of what the test extras install, from two test processes and their servers at
@@ -50,8 +52,8 @@ NOT_PRECOMPILED_PACKAGES := transformers/models|sympy|pip|setuptools|pybullet_en
 NOT_PRECOMPILED_PACKAGES := $(NOT_PRECOMPILED_PACKAGES)|databricks|ray/(rllib|data|train|tune|llm)|openai/resources|mosek
 NOT_PRECOMPILED_PACKAGES := $(NOT_PRECOMPILED_PACKAGES)|networkx|botocore|fontTools
 NOT_PRECOMPILED := '/tests?/|/site-packages/($(NOT_PRECOMPILED_PACKAGES))/'
-$(TEST_STAMP): pyproject.toml | $(PY)
-	$(call install,-e '.[$(TEST_EXTRAS)]')
+$(TEST_STAMP): pyproject.toml $(CONSTRAINTS) | $(PY)
+	$(call install,-e '.[$(TEST_EXTRAS)]' $(if $(CONSTRAINTS),-c $(CONSTRAINTS)))
 	$(PY) tests/precompile.py -x $(NOT_PRECOMPILED) \
 	  $$($(PY) -c "import sysconfig; print(sysconfig.get_paths()['purelib'])") grail \
 	  > /dev/null 2>&1 || true  # (a few files in some packages are not Python 3: they stay as they are)

@@ -89,3 +89,59 @@ def test_installed_wheel_runs_from_another_folder(wheel: Path, tmp_path: Path) -
 def test_tracked_config_is_not_git_ignored() -> None:
     ignored = subprocess.run(["git", "check-ignore", "-q", "conf/config.yaml"], cwd=REPO)
     assert ignored.returncode == 1  # 1: not ignored
+
+
+def _declared() -> tuple[list, dict[str, list]]:
+    """pyproject.toml's requirements: the dependencies, and each extra's."""
+    import tomllib
+
+    from packaging.requirements import Requirement
+
+    project = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]
+    return ([Requirement(r) for r in project["dependencies"]],
+            {name: [Requirement(r) for r in reqs] for name, reqs in project["optional-dependencies"].items()})
+
+
+def _name(dist: str) -> str:
+    import re
+
+    return re.sub(r"[-_.]+", "-", dist).lower()
+
+
+def test_every_module_grail_imports_comes_from_a_declared_distribution() -> None:
+    """A module GRAIL imports from a package it does not declare works only while something else pulls it
+    in (``fast_downward.translate`` came with up-fast-downward, YAML with Hydra, lark with pddl)."""
+    import ast
+    import importlib.metadata
+
+    core, extras = _declared()
+    declared = {_name(r.name) for r in [*core, *(r for reqs in extras.values() for r in reqs)]}
+    providers = importlib.metadata.packages_distributions()
+    ours = {p.stem for p in (REPO / "grail").rglob("*.py")}  # (modules a child Python imports from its own folder)
+    undeclared = {}
+    for path in (REPO / "grail").rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else (
+                [node.module] if isinstance(node, ast.ImportFrom) and node.module and node.level == 0 else [])
+            for top in {n.split(".")[0] for n in names} - set(sys.stdlib_module_names) - ours - {"grail", "conf"}:
+                if not {_name(d) for d in providers.get(top, [])} & declared:
+                    undeclared[top] = path.relative_to(REPO).as_posix()
+    assert undeclared == {}
+
+
+def test_the_constraints_file_pins_what_make_installs_within_pyproject_and_make_uses_it() -> None:
+    core, extras = _declared()
+    make = (REPO / "Makefile").read_text()
+    test_extras = next(line.split(":=")[1].strip() for line in make.splitlines() if line.startswith("TEST_EXTRAS"))
+    pins = {}
+    for line in (REPO / "constraints.txt").read_text().splitlines():
+        if line.strip() and not line.startswith("#"):
+            name, _, version = line.partition("==")
+            pins[_name(name)] = version.strip()
+    wanted = [*core, *(r for extra in test_extras.split(",") for r in extras[extra])]
+    assert [str(r) for r in wanted if _name(r.name) not in pins] == []  # every requirement pinned
+    assert [f"{r} != {pins[_name(r.name)]}" for r in wanted if not r.specifier.contains(pins[_name(r.name)],
+                                                                                        prereleases=True)] == []
+    dry = subprocess.run(["make", "-n", "-B", ".venv/.installed-run", ".venv/.installed-test"], cwd=REPO,
+                         capture_output=True, text=True).stdout  # what the two installs run (-B: even when done)
+    assert dry.count("-c constraints.txt") >= 2
