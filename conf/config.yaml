@@ -4,7 +4,6 @@
 # -> domain (llm writes PDDL for the task family, the validator checks and it is repaired)
 # -> plan (the planner solves every task) -> analysis (rank, prune) -> execution (drive the plans).
 defaults:
-  - grail_schema
   - simulator: pybullet
   - actuation: default
   - transform: arctan
@@ -26,6 +25,12 @@ defaults:
 
 stages: [simulate, symbols, domain, plan, analysis, execution]
 seed: 0
+paths:
+  root: ${grail:cwd}                      # where the command runs
+  outputs: ${paths.root}/outputs          # run folders, the response store, the MLflow store
+  llm_cache: ${paths.outputs}/llm_cache
+  mlflow_uri: sqlite:///${paths.outputs}/mlflow.db
+  prompts: ${grail:prompts}               # the packaged templates (grail.prompts); a folder of your own to change them
 progress: true
 # the paper's figures of each run (PNG, embedded in report.html); false for a sweep of many runs whose
 # figures nobody will look at: each run then draws none and starts no figure process

@@ -16,9 +16,10 @@ from typing import Any, TypeVar
 from omegaconf import DictConfig, OmegaConf
 
 from grail.config import build, validate
+from grail.config.validation import refuse_unknown_groups
 from grail.errors import GrailError, TaskFailed
 from grail.report.drawer import FigureDrawer
-from grail.stages.base import RunContext, StageResult, check_order, enabled, load_stage
+from grail.stages.base import RunContext, StageResult, apply_schemas, check_order, enabled, load_stage
 from grail.infra.timing import timed
 from grail.tracking.tracker import flatten, hydra_sweep_job
 
@@ -55,9 +56,12 @@ class RunResult:
 
 
 def stage_classes(cfg: DictConfig) -> list[type]:
-    """The stage classes ``cfg.stages`` names, in order, that the config enables (their order checked)."""
+    """The stage classes ``cfg.stages`` names, in order, that the config enables (their order and the
+    settings they read checked)."""
     stages = [stage for stage in (load_stage(str(name)) for name in cfg.stages) if enabled(stage, cfg)]
     check_order(stages)
+    apply_schemas(stages, cfg)
+    refuse_unknown_groups(cfg, [group for stage in stages for group in getattr(stage, "schemas", {})])
     return stages
 
 

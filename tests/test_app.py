@@ -128,7 +128,7 @@ def test_domain_validated_on_25_mazes_and_driven(default_run: tuple[Path, Path, 
     for figure in ("fig6c_driven_path.png", "fig6d_mazes.png"):
         assert (run_dir / figure).stat().st_size > 10_000
     client, run = _mlflow_run(outputs, run_dir)
-    assert run.data.metrics["mazes_solved_valid"] == 25
+    assert run.data.metrics["plans_valid"] == 25
     assert run.data.metrics["domain_repairs"] == 0
     assert "domain.pddl" in {a.path for a in client.list_artifacts(run.info.run_id)}
 

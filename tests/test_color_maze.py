@@ -9,7 +9,7 @@ import pytest
 from conftest import build_part, compose, offline_client, on_warm_store, run_grail
 
 from grail.commands.cli import precheck
-from grail.config.schemas import QLearningConfig
+from grail.stages.color_maze import QLearningConfig
 from grail.errors import ConfigError, LLMError
 from grail.experiments import qlearning
 from grail.experiments.color_maze import run_color_maze_experiment
@@ -86,12 +86,17 @@ def test_problem_states_the_colour_of_every_cell() -> None:
     assert not any(f.startswith(("(open", "(blocked")) for f in facts)
 
 
+def _qlearning(**changes: object) -> QLearningConfig:
+    """The Q-learning settings of ``conf/color_maze/default.yaml``, some of them changed."""
+    return QLearningConfig(**{**compose("+color_maze=default").color_maze.qlearning, **changes})
+
+
 def test_bad_maze_settings_are_named_in_one_line() -> None:
     with pytest.raises(ConfigError, match=r"task.min_distance=50: must be in 1..14 for this grid") as info:
         generate_color_mazes(1, rows=10, cols=10, min_distance=50)
     assert "\n" not in str(info.value)
     with pytest.raises(ConfigError, match="epsilon_min=0.5 must be <= qlearning.epsilon_start=0.2"):
-        qlearning.check_settings(QLearningConfig(epsilon_start=0.2, epsilon_min=0.5))
+        qlearning.check_settings(_qlearning(epsilon_start=0.2, epsilon_min=0.5))
 
 
 # -- the offline responder: the colour domain and its inversion ---------------------------------
@@ -175,7 +180,7 @@ def test_q_update_is_the_papers_rule_and_retraining_starts_from_the_old_table() 
     # a corridor of three cells, one action: two steps to the goal
     forward = {h: ((0, 1, h) if h == "right" else (0, 0, h)) for h in ("up", "right", "down", "left")}
     task = qlearning.GridTask(1, 3, (0, 0), "right", (0, 2), frozenset(), frozenset(), ("forward",), {"forward": forward})
-    settings = QLearningConfig(alpha=0.1, gamma=0.9, reward_step=-1.0, reward_goal=100.0)
+    settings = _qlearning(alpha=0.1, gamma=0.9, reward_step=-1.0, reward_goal=100.0)
     first = qlearning.train(task, settings, "seed")
     assert (first.success, first.episodes, first.env_steps) == (True, 1, 2)
     right = 1  # heading index of "right"

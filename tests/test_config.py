@@ -1,26 +1,27 @@
 """Bad configs stop before any work: one line naming the key, exit code 2, nothing left behind.
 
-And one source of truth per value: a part's constructor defaults are its schema's, and the
-YAML of each default option states the schema's values.
+And each value is stated once, in YAML: every option states what it needs, no schema repeats it.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import importlib
-import inspect
 import os
 from pathlib import Path
-from typing import Any
 
 import pytest
-import yaml
 from conftest import run_grail
+from omegaconf import OmegaConf
 
 from grail import config
-from grail.config import resolvers, schemas
 from grail.commands.cli import precheck
+from grail.commands.quick import default_choices, groups, schema_of, yaml_values
+from grail.config import resolvers, schemas, validate
 from grail.errors import ConfigError
+from grail.pipeline import stage_classes
+from grail.stages import stage_names
 
 BAD = [
     ("transform.k=-1", "transform.k=-1.0: must be > 0"),
@@ -40,6 +41,12 @@ BAD = [
     ("simulator.physics_hz=250", "simulator.physics_hz=250: must be a positive whole multiple of rate_hz=20.0"),
     ("seed=-1", "seed=-1: must be >= 0"),
     ("actuation.segments.0.action=jump", "actuation.segments[0].action='jump'"),
+    ("task.n=0", "task.n=0: must be >= 1"),  # a task family's schema (its class's)
+    ("task.nn=3", "task.nn: unknown key in task"),
+    ("domain.max_repairs=-1", "domain.max_repairs=-1: must be >= 0"),  # a stage's schema
+    ("analysis.ablate=some", "analysis.ablate='some': choose one of: rarely, all"),
+    ("seed=abc", "seed=abc: Value 'abc' of type 'str' could not be converted to Integer"),
+    ("stages=[simulate,symbols,nosuch]", "stages: 'nosuch' is not a stage; choose from: analysis, color_maze"),
 ]
 
 
@@ -73,91 +80,82 @@ def test_command_line_exit_code_2_and_nothing_written(outputs: Path, override: s
     assert list(outputs.iterdir()) == []  # no run folder, no MLflow store, no cache
 
 
-# --------------------------------------------------------------------------------------------- one source per value
+# --------------------------------------------------------------------------------------------- each value once
 
 
-def _schema_default(f: dataclasses.Field) -> Any:
-    if f.default is not dataclasses.MISSING:
-        return f.default
-    if f.default_factory is not dataclasses.MISSING:
-        return f.default_factory()
-    return dataclasses.MISSING
+def _options() -> list[tuple[str, str]]:
+    """(group, option) of every YAML file a user can choose (the presets set keys anywhere: left out)."""
+    return [(group, option) for group, options in groups().items() if group != "experiment" for option in options]
 
 
-def _concrete(value: Any) -> bool:
-    """A default that states a value (not MISSING, null, an interpolation, an empty container or a nested schema)."""
-    if value is dataclasses.MISSING or value is None or value == "???" or dataclasses.is_dataclass(value):
-        return False
-    if isinstance(value, str) and value.startswith("${"):
-        return False
-    return not (isinstance(value, (list, dict, tuple)) and len(value) == 0)
+@pytest.mark.parametrize("group,option", _options())
+def test_every_option_states_every_value_it_needs(group: str, option: str) -> None:
+    """A schema gives types and bounds, not values: an option whose YAML leaves one out stops here."""
+    with _composed(_choose(group, option)) as cfg:
+        validate(cfg)
+        stage_classes(cfg)  # the settings of the stages (and of the groups they read), checked by their schemas
 
 
-def _same(a: Any, b: Any) -> bool:
-    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
-        return list(a) == list(b)
-    return a == b and type(a) is type(b) or (isinstance(a, (int, float)) and isinstance(b, (int, float))
-                                                and not isinstance(a, bool) and not isinstance(b, bool)
-                                                and float(a) == float(b))
+def _choose(group: str, option: str) -> list[str]:
+    """The overrides that choose an option; a stage's group that the defaults do not choose comes with its stage."""
+    if group in default_choices() or "/" in group:
+        overrides = [f"{group}={option}"]
+    else:
+        overrides = [f"+{group}={option}"]
+        if group in stage_names():
+            stages = ",".join(OmegaConf.load(config.CONF_DIR / "config.yaml").stages)
+            overrides.append(f"stages=[{stages},{group}]")
+    if (group, option) == ("simulator", "replay"):
+        overrides.append("simulator.path=tests/data/example_odometry.csv")
+    return overrides
 
 
-def _constructor(target: str) -> dict[str, inspect.Parameter]:
-    """The parameters of the part's constructor (through a subclass that only passes ``**settings`` on)."""
-    module, _, name = target.rpartition(".")
-    cls = getattr(importlib.import_module(module), name)
-    for klass in inspect.getmro(cls) if inspect.isclass(cls) else [cls]:
-        call = klass.__init__ if inspect.isclass(klass) else klass
-        params = [p for n, p in inspect.signature(call).parameters.items() if n != "self"]
-        if not any(p.kind is p.VAR_KEYWORD for p in params):
-            return {p.name: p for p in params}
-    return {}
+@contextlib.contextmanager
+def _composed(overrides: list[str]):
+    from hydra import compose, initialize_config_dir
+
+    config.register_configs()
+    with initialize_config_dir(config_dir=str(config.CONF_DIR), version_base="1.3"):
+        yield compose("config", overrides=overrides)
 
 
-PARTS = [(f"{group}/{name}", schema) for group, options in schemas.SCHEMAS.items() for name, schema in options.items()
-         if "_target_" in {f.name for f in dataclasses.fields(schema)} and _concrete(_schema_default(
-             next(f for f in dataclasses.fields(schema) if f.name == "_target_")))]
-
-
-@pytest.mark.parametrize("option,schema", PARTS, ids=[option for option, _ in PARTS])
-def test_constructor_defaults_are_the_schemas(option: str, schema: type) -> None:
-    fields = {f.name: f for f in dataclasses.fields(schema) if f.name != "_target_"}
-    params = _constructor(fields.pop("_target_", None) or schema._target_)
-    assert set(fields) <= set(params), f"{option}: schema keys the constructor does not take: {set(fields) - set(params)}"
-    for name, param in params.items():
-        if param.default is inspect.Parameter.empty or name not in fields:
-            continue
-        expected = _schema_default(fields[name])
-        if _concrete(expected):
-            assert _same(param.default, expected), f"{option}: constructor default {name}={param.default!r}, schema {expected!r}"
-
-
-def _default_options() -> list[tuple[str, str]]:
-    """(group, option) of every group conf/config.yaml selects."""
-    chosen = yaml.safe_load((config.CONF_DIR / "config.yaml").read_text())["defaults"]
-    return [(group, option) for entry in chosen if isinstance(entry, dict)
-            for group, option in entry.items() if group in schemas.SCHEMAS and option]
-
-
-def _yaml_against_schema(values: dict, schema: type, prefix: str) -> list[str]:
+def _stated_twice(values: dict, schema: type, prefix: str) -> list[str]:
+    """The keys whose YAML value repeats the schema's own default (a value stated in two places)."""
     fields = {f.name: f for f in dataclasses.fields(schema)}
-    problems = []
+    twice = []
     for key, value in values.items():
-        if key not in fields:
+        f = fields.get(key)
+        if f is None or key == "_target_":
             continue
-        default = _schema_default(fields[key])
-        if dataclasses.is_dataclass(default) and isinstance(value, dict):
-            problems += _yaml_against_schema(value, type(default), f"{prefix}{key}.")
-        elif _concrete(default) and not _same(value, default):
-            problems.append(f"{prefix}{key}: YAML {value!r}, schema {default!r}")
-    return problems
+        if f.default_factory is not dataclasses.MISSING and dataclasses.is_dataclass(f.default_factory):
+            twice += _stated_twice(value or {}, f.default_factory, f"{prefix}{key}.")
+        elif f.default is not dataclasses.MISSING and f.default != "???" and f.default == value:
+            twice.append(f"{prefix}{key}={value!r}")
+    return twice
 
 
-@pytest.mark.parametrize("group,option", _default_options())
-def test_default_options_state_the_schemas_values(group: str, option: str) -> None:
-    values = yaml.safe_load((config.CONF_DIR / group / f"{option}.yaml").read_text()) or {}
-    schema_ref = next(d for d in values.get("defaults", []) if isinstance(d, str) and d.startswith("/schema/"))
-    schema = schemas.SCHEMAS[group][schema_ref.split("@")[0].rsplit("/", 1)[1]]
-    assert _yaml_against_schema(values, schema, f"{group}.") == []
+@pytest.mark.parametrize("group,option", _options())
+def test_no_value_is_stated_both_in_yaml_and_in_its_schema(group: str, option: str) -> None:
+    """The YAML holds the values; a schema default is only there for what no option states (and its
+    ``${...}`` links to the top-level values)."""
+    schema = schema_of(group, option)
+    if schema is None:  # a stage's or a task family's option: its schema (its code's) has no defaults at all
+        return
+    assert _stated_twice(yaml_values(group, option), schema, f"{group}.") == []
+
+
+def test_the_schemas_of_stages_and_task_families_hold_no_values() -> None:
+    from grail.stages import stage_modules
+    from grail.tasks.color_maze import ColorMazeTask
+    from grail.tasks.maze import MazeTask
+
+    schemas = [schema for name in stage_modules() for schema in getattr(importlib.import_module(name).STAGE,
+                                                                        "schemas", {}).values()]
+    schemas += [MazeTask.schema, ColorMazeTask.schema]
+    for schema in schemas:
+        defaults = {f.name: f.default for f in dataclasses.fields(schema)
+                    if f.default is not dataclasses.MISSING and f.default != "???"}
+        assert defaults == {}, f"{schema.__name__}: {defaults}"
 
 
 def test_robot_choices_are_the_robot_models() -> None:

@@ -1,9 +1,6 @@
 # PDDL model optimization (the paper's section 5, Figs. 8 and 10): frequency classes from the
 # rule usage, sensitivity by removing each rule and replanning every task with Fast Downward,
 # importance = frequency_weight * (uses per task) + sensitivity_weight * sensitivity.
-defaults:
-  - /schema/analysis/default@_here_
-  - _self_
 enabled: true
 often_share: null       # "often used" (kept, not ablated) from this share of all plan steps; null = an even
                         # split, 1/(number of rules): 33% for 3 rules, so move forward (77%) is often, the turns rarely

@@ -2,9 +2,6 @@
 # domain that keeps to white cells, then is asked to invert black and white; tabular Q-learning on
 # the same mazes and moves is trained for white, retrained for black from its old Q-table, and
 # trained for black from scratch.
-defaults:
-  - /schema/color_maze/default@_here_
-  - _self_
 invert_prompt: invert.txt         # "Give me the same domain with only a single difference. ..."
 qlearning:
   alpha: 0.1            # learning rate (the paper)

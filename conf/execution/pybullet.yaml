@@ -1,7 +1,4 @@
 # Close the loop: the robot drives the plans in a PyBullet maze with its grounded motor primitives.
-defaults:
-  - /schema/execution/execution@_here_
-  - _self_
 enabled: true
 mazes: 2                # how many of the mazes to drive (0 = none; task.n = every one); the semantic check always runs
 physics_hz: 60          # physics steps per second while driving: 3 per 20 Hz control step is all the controller needs

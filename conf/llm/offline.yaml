@@ -8,3 +8,5 @@ model: grail-offline/scripted
 concurrency: 8
 offline:
   wrong_rate: 0.1    # probability of a plausible wrong phrase, the noise VSMA must remove
+  domain_mistake: none    # a mistake in the first domain the responder writes (the repair loop's drill)
+  genplan_mistake: none   # a mistake in the first generalized-planner program

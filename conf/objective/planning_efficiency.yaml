@@ -1,7 +1,4 @@
 # Optimal planning efficiency: keep every rule whose removal raises the plan cost; prune only
 # rules (least important first) whose removal keeps every task solved at the same total cost.
-defaults:
-  - /schema/objective/planning_efficiency@_here_
-  - _self_
 name: planning_efficiency
 max_cost_increase_pct: 0.0

@@ -12,6 +12,7 @@ format: auto            # auto (from the name) | csv | parquet | rosbag1 | rosba
 rate_hz: 20.0           # the table GRAIL analyses
 max_jitter: 0.25        # refused above: the median deviation of the sample intervals from their median, / median
 max_gap_s: 0.5          # refused: a longer gap between two samples (or a log slower than one sample per max_gap_s)
+max_table_mb: 512       # a larger CSV/Parquet log is refused (it is read whole)
 # CSV/Parquet: GRAIL name -> column in the file (unmapped names are looked up as they are).
 # Needs t, x, y and yaw (or qx, qy, qz, qw); a velocity without a column is computed from the poses.
 columns: {}              # e.g. {t: stamp_ms, yaw: heading_deg}; unmapped names are looked up as they are

@@ -1,7 +1,5 @@
 # The paper's task family (Sec. 5): random 10x10 mazes, 30 % of the cells blocked, reach the goal.
-defaults:
-  - /schema/task/maze@_here_
-  - _self_
+_target_: grail.tasks.maze.MazeTask   # its settings' schema: MazeTask.schema
 n: 25
 rows: 10
 cols: 10
@@ -12,3 +10,4 @@ human_info: maze_info.txt   # prompts/: the maze's predicates, directions, PDDL 
 domain_name: grail_maze
 training_size: 6        # the generalized planner's training mazes are 6 x 6 (they go into its prompt)
 training_blocked_fraction: 0.3
+seed: ${seed}

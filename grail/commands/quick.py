@@ -3,7 +3,8 @@
 Hydra answers both by composing the whole config and copying its config repository once per
 group (seconds on two cores). What they show needs much less: the config groups are the folders
 of ``conf/``, their options the YAML files, and the keys of a group the fields of its schema
-dataclass, which each YAML file names in its defaults (``/schema/<group>/<name>@_here_``). So this
+dataclass, which a part's YAML file names in its defaults (``/schema/<group>/<name>@_here_``), or
+the keys its YAML states (a stage's or a task family's, whose schema is its code's). So this
 module reads those and nothing else; ``--hydra-help``, ``--cfg`` and the completion of Hydra's own
 groups and keys (``hydra/launcher=``, ``hydra.``) still go to Hydra.
 """
@@ -81,6 +82,26 @@ def keys_of(schema: type | None, prefix: str) -> list[str]:
     return out
 
 
+def yaml_values(group: str, option: str) -> dict:
+    """The values an option's YAML file states, after those of the options it builds on (``defaults: [other]``)."""
+    import yaml
+
+    path = CONF_DIR / group / f"{option}.yaml"
+    data = yaml.safe_load(path.read_text()) if path.is_file() else None
+    if not isinstance(data, dict):
+        return {}
+    values: dict = {}
+    for parent in data.pop("defaults", None) or []:
+        if isinstance(parent, str) and parent != "_self_" and not parent.startswith("/"):
+            values.update(yaml_values(group, parent))
+    return {**values, **data}
+
+
+def _value_keys(values: dict, prefix: str) -> list[str]:
+    return [f"{prefix}{k}." if isinstance(v, dict) else f"{prefix}{k}=" for k, v in values.items()
+            if not str(k).startswith("_")]
+
+
 def candidates(line: str) -> list[str]:
     """What completes the last word of a ``grail ...`` command line."""
     words, current = _words(line)
@@ -96,6 +117,11 @@ def candidates(line: str) -> list[str]:
         parts = head.split(".")
         group = parts[0]
         schema: type | None = schema_of(group, chosen[group]) if group in chosen else None
+        if schema is None and group in chosen:  # a stage's or a task family's option: the keys it states
+            values = yaml_values(group, chosen[group])
+            for part in parts[1:]:
+                values = values.get(part) if isinstance(values.get(part), dict) else {}
+            return [c for c in _value_keys(values, head + ".") if c.startswith(current)]
         if schema is None:
             top = {f.name: f for f in dataclasses.fields(GrailConfig)}
             schema = top[group].default_factory if group in top and callable(top[group].default_factory) else None

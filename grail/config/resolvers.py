@@ -30,6 +30,16 @@ CONF_DIR = package_folder("grail.conf")
 PROMPTS_DIR = package_folder("grail.prompts")
 
 
+def config_groups() -> list[str]:
+    """The top-level config groups of ``conf/`` (a key each): those ``config.yaml`` chooses, in its order,
+    then the others; not the presets, whose every file sets keys anywhere (``@package _global_``)."""
+    chosen = [next(iter(entry)) for entry in OmegaConf.load(CONF_DIR / "config.yaml").get("defaults", [])
+              if OmegaConf.is_dict(entry)]
+    folders = sorted(p.name for p in CONF_DIR.iterdir() if p.is_dir() and not p.name.startswith(("_", ".", "hydra"))
+                     and not all("@package _global_" in f.read_text()[:200] for f in p.glob("*.yaml")))
+    return [g for g in chosen if g in folders] + [g for g in folders if g not in chosen]
+
+
 RUN_TOKEN = secrets.token_hex(3)  # ${grail:token}: one per process, makes run folder names unique
 
 

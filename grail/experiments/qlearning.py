@@ -139,7 +139,7 @@ def train(task: GridTask, settings: Any, seed: str, q0: np.ndarray | None = None
     """Q-learning from ``q0`` (zeros when None) until the greedy policy reaches the goal.
 
     ``settings`` carries alpha, gamma, the epsilon schedule, the rewards and the episode limits
-    (:class:`grail.config.QLearningConfig`); ``seed`` seeds exploration, so a run is reproducible.
+    (:class:`grail.stages.color_maze.QLearningConfig`); ``seed`` seeds exploration, so a run is reproducible.
     ``epsilon_start`` overrides the schedule's first value (a retraining that continues it).
     """
     check_settings(settings)

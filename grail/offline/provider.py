@@ -20,7 +20,7 @@ if TYPE_CHECKING:  # litellm and the responder load on the first request, not wh
 class OfflineProvider:
     """The offline responder's settings for one client, and how that client reaches it through litellm.
 
-    Every argument is required: the defaults are the config schema's (``OfflineResponderConfig``).
+    Every argument is required: the values are ``conf/llm/offline.yaml``'s (``llm.offline``).
     """
 
     def __init__(self, wrong_rate: float, seed: int, domain_mistake: str, genplan_mistake: str) -> None:

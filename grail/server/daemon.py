@@ -58,15 +58,16 @@ from typing import IO, NoReturn, Sequence
 from grail.server.client import (FORWARDED, MAX_MESSAGE, NotOurs, ask_server, end_as, identity, identity_difference,
                                  peer_credentials, server_log, signal_process, socket_path, spawn_server,
                                  start_child_here)
+from grail.stages import stage_modules
 
-# What any pipeline run imports, mlflow's client (a sweep's closing table, grail-compare,
-# grail-analyze), and what a run's child Pythons import: its MLflow process and its figure process.
+# What any pipeline run imports (every stage module of grail/stages/), mlflow's client (a sweep's closing
+# table, grail-compare, grail-analyze), and what a run's child Pythons import: its MLflow process and its
+# figure process.
 # Not litellm: a run whose answers are cached never imports it, it is most of a server's start
 # (~4 s) and memory, and it reads dozens of environment variables as it is imported. Never
 # grail.__main__, grail.commands.compare or grail.commands.analyze: runpy warns when the module it runs as
 # ``python -m`` was imported before (what they import is here).
-PRELOAD = ("grail.commands.cli", "grail.pipeline", "grail.stages.simulate", "grail.stages.symbols", "grail.stages.domain",
-           "grail.stages.plan", "grail.stages.analysis", "grail.stages.execution", "grail.llm.client",
+PRELOAD = ("grail.commands.cli", "grail.pipeline", *stage_modules(), "grail.llm.client",
            "hydra.core.utils", "mlflow.tracking",
            "grail.tracking.worker", "mlflow.store.tracking.sqlalchemy_store", "grail.report.drawer",
            "grail.report.figures", "matplotlib.figure", "matplotlib.backends.backend_agg", "matplotlib.patches")

@@ -7,14 +7,43 @@ the ablations with the validator.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Optional
+
+from omegaconf import MISSING
+
 from grail.analysis.optimization import AnalysisOutcome, run_analysis_stage
+from grail.config.bounds import bounded
 from grail.stages.base import RunContext, StageResult
 from grail.stages.domain import DomainOutcome
+
+
+@dataclass
+class AnalysisConfig:
+    """How the rules are ranked and which are ablated (``conf/analysis/``)."""
+
+    enabled: bool = MISSING
+    often_share: Optional[float] = bounded(gt=0, le=1)  # "often used" from this share of all steps; null = 1/(rules)
+    never_share: float = bounded(ge=0, lt=1)  # a rule at or below this share of steps is "never used"
+    ablate: str = bounded(choices=("rarely", "all"))  # which rules the sensitivity analysis removes
+    penalty: float = bounded(gt=0)  # cost of a task that becomes unsolvable or times out
+    frequency_weight: float = bounded(ge=0)
+    sensitivity_weight: float = bounded(ge=0)
+    sensitivity_scale: str = bounded(choices=("percent", "delta"))
+
+
+@dataclass
+class ObjectiveConfig:
+    """What pruning optimizes (``conf/objective/``)."""
+
+    name: str = bounded(choices=("planning_efficiency", "compute_cost"))
+    max_cost_increase_pct: Optional[float] = bounded(ge=0)  # null = any increase; every task stays solvable
 
 
 class AnalysisStage:
     name = "analysis"
     config_key = "analysis"
+    schemas = {"analysis": AnalysisConfig, "objective": ObjectiveConfig}
     needs = (DomainOutcome,)
     makes = AnalysisOutcome
 

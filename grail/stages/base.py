@@ -7,8 +7,9 @@ asks for what it needs by type (``ctx.get(SymbolsOutcome)``) and never by a metr
 :func:`grail.pipeline.run` loops over the stages that ``conf/config.yaml`` lists in ``stages``,
 and is the one place that logs, times and tracks them.
 
-A new stage is one module under ``grail/stages/`` that defines ``STAGE`` (its class), plus the
-YAML file of the config group it reads, plus its name in ``stages``.
+A new stage is one module under ``grail/stages/`` that defines ``STAGE`` (its class) and the
+dataclass of its settings (``schemas``), plus the YAML file of the config group it reads, plus
+its name in ``stages``; a module elsewhere on ``sys.path`` is named by its dotted path instead.
 """
 
 from __future__ import annotations
@@ -20,8 +21,10 @@ from typing import Any, ClassVar, Protocol, TypeVar
 
 from omegaconf import DictConfig
 
+from grail.config.validation import apply_schema
 from grail.errors import ConfigError
 from grail.report.drawer import INLINE, FigureDrawer
+from grail.stages import stage_names
 
 T = TypeVar("T")
 
@@ -82,10 +85,13 @@ class Stage(Protocol):
     ``needs`` are the payload types it reads from earlier stages and ``makes`` the one it returns:
     :func:`check_order` refuses a stage list in which a need comes later, before any work.
     ``check(ctx)``, where a stage has one, refuses parts it cannot work with, also before any work.
+    ``schemas`` names the config groups it reads, each with the dataclass (types, bounds) its YAML
+    values are checked against by :func:`apply_schemas`, before any work too.
     """
 
     name: ClassVar[str]
     config_key: ClassVar[str | None]  # the config group it reads; null or enabled=false there skips it
+    schemas: ClassVar[dict[str, type]]  # config group -> its schema (empty: the stage reads parts only)
     needs: ClassVar[tuple[type, ...]]
     makes: ClassVar[type]
 
@@ -99,10 +105,10 @@ def load_stage(name: str) -> type:
     try:
         module = importlib.import_module(module_name)
         return getattr(module, attr)
-    except (ImportError, AttributeError):
-        known = ", ".join(sorted(p.stem for p in Path(__file__).parent.glob("*.py")
-                                 if p.stem not in ("__init__", "base")))
-        raise ConfigError(f"stages: {name!r} is not a stage; choose from: {known} "
+    except (ImportError, AttributeError) as exc:
+        known = ", ".join(stage_names())
+        why = f" ({type(exc).__name__}: {exc})" if "." in name else ""
+        raise ConfigError(f"stages: {name!r} is not a stage{why}; choose from: {known} "
                           "(or a dotted path module.Class)") from None
 
 
@@ -119,13 +125,21 @@ def check_order(stages: list[type]) -> None:
 
 
 def _maker_name(kind: type) -> str | None:
-    for path in sorted(Path(__file__).parent.glob("*.py")):
-        if path.stem in ("__init__", "base"):
-            continue
-        stage = getattr(importlib.import_module(f"grail.stages.{path.stem}"), "STAGE", None)
+    for name in stage_names():
+        stage = getattr(importlib.import_module(f"grail.stages.{name}"), "STAGE", None)
         if stage is not None and stage.makes is kind:
             return stage.name
     return None
+
+
+def apply_schemas(stages: list[type], cfg: DictConfig) -> None:
+    """Every config group the stages read, checked against the schema each stage declares (and typed)."""
+    for stage in stages:
+        for group, schema in getattr(stage, "schemas", {}).items():
+            if cfg.get(group) is None:
+                raise ConfigError(f"{group}: stage {stage.name!r} reads it, but this run has none configured; "
+                                  f"choose one, e.g. {group}=<option>")
+            apply_schema(cfg, group, schema)
 
 
 def enabled(stage: type, cfg: DictConfig) -> bool:

@@ -142,8 +142,8 @@ class DomainStage:
         for name, instance, problem in zip(task.task_names(), task.instances, problems):
             (problem_dir / f"{name}.pddl").write_text(problem)
             (problem_dir / f"{name}.json").write_text(task.instance_json(instance))
-        metrics = {"domain_repairs": float(result.repairs), "mazes": float(len(problems)),
-                   "tasks": float(len(problems)), "tasks_solved_by_validator": float(outcome.n_solved)}
+        metrics = {"domain_repairs": float(result.repairs), "tasks": float(len(problems)),
+                   "tasks_solved_by_validator": float(outcome.n_solved)}
         summary = [f"PDDL domain: actions {', '.join(sorted(result.action_map.values()))}; "
                    f"accepted after {result.repairs} repair round(s)"]
         summary += [f"  left out: '{name}': {reason}" for name, reason in result.left_out.items()]

@@ -112,7 +112,7 @@ def _plans_table(names: list[str], results: list[PlanResult], validations: list[
             zip(names, results, validations, domain_optimum, reference.lengths), start=1):
         valid = bool(check and check.valid)
         length = len(result.plan) if valid else None
-        rows.append({"maze": i, "task": name, "status": result.status, "plan_length": length, "valid": valid,
+        rows.append({"index": i, "task": name, "status": result.status, "plan_length": length, "valid": valid,
                      "optimal_length": len(best.plan) if best.solved else None, "reference_length": bound,
                      "excess_steps": length - bound if length is not None and bound is not None else None,
                      "below_reference": length is not None and (bound is None or length < bound),
@@ -125,9 +125,9 @@ def _plans_table(names: list[str], results: list[PlanResult], validations: list[
 def _metrics(plan: PlanOutcome, table: pd.DataFrame) -> dict[str, float]:
     lengths = table["plan_length"].dropna()
     compared = table.dropna(subset=["excess_steps"])
-    metrics = {"mazes_solved_valid": float(plan.n_valid), "plans_valid": float(plan.n_valid),
+    metrics = {"plans_valid": float(plan.n_valid),
                "tasks_solved_fraction": plan.n_valid / len(table) if len(table) else math.nan,
-               "mazes_unsolved": float(sum(1 for r in plan.results if not r.solved)),
+               "tasks_unsolved": float(sum(1 for r in plan.results if not r.solved)),
                "plan_length_mean": float(lengths.mean()) if len(lengths) else math.nan,
                "plan_reference_length_mean": float(compared["reference_length"].mean()) if len(compared) else math.nan,
                # the plans' total length over the reference's, on the tasks both have (1.0: as short as the robot allows)

@@ -2,18 +2,52 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import pandas as pd
+from omegaconf import MISSING
 from sklearn.metrics import adjusted_rand_score
 
 from grail import trajectory
+from grail.config.bounds import bounded
+from grail.config.schemas import VSMAConfig
 from grail.stages.base import RunContext, StageResult
 from grail.stages.simulate import SimulationOutcome
 from grail.symbols.induction import SymbolsOutcome, run_symbol_stage
 
 
+@dataclass
+class CandidatesConfig:
+    policy: str = bounded(choices=("all", "sample"))
+    sample_per_cluster: int = bounded(ge=1)
+    prompt: str = MISSING
+    max_tokens: int = bounded(gt=0)  # a 1-3 word phrase: the answer budget of one observation's answer
+    rows_per_request: int = bounded(ge=1, le=500)  # observations one request labels (1: a prompt each)
+    rows_prompt: str = MISSING  # the template of a request that labels several observations
+    min_magnitude: float = bounded(ge=0)  # a velocity below this is "not moving" (prompt, meaning)
+    active_fraction: float = bounded(gt=0, le=1)  # a channel moving this often appears in prompts
+
+
+@dataclass
+class GroundingConfig:
+    cell_size_m: float = bounded(gt=0)
+    turn_angle_deg: float = bounded(gt=0, le=360)
+    still_duration_s: float = bounded(gt=0)
+
+
+@dataclass
+class SymbolsConfig:
+    """The symbol stage's settings (``conf/symbols/``); ``vsma`` is chosen by the group symbols/vsma."""
+
+    vsma: VSMAConfig = MISSING
+    candidates: CandidatesConfig = field(default_factory=CandidatesConfig)
+    grounding: GroundingConfig = field(default_factory=GroundingConfig)
+
+
 class SymbolStage:
     name = "symbols"
     config_key = "symbols"
+    schemas = {"symbols": SymbolsConfig}
     needs = (SimulationOutcome,)
     makes = SymbolsOutcome
 

@@ -4,8 +4,10 @@ Everything the pipeline needs about its tasks comes from one object chosen by th
 config group: the instances (random mazes, colour mazes, ...), how each becomes a PDDL problem
 for a given domain, the human-provided text of the domain prompt, the words the domain checker
 uses when no task can be planned, small training instances for the generalized planner, and the
-figure of the plans. A new family is one module here plus one YAML file under ``conf/task/``
-(see the README's design notes, with the goal-facing maze as the worked example).
+figure of the plans. A new family is one module (here, or anywhere on ``sys.path``) that defines
+its class and the dataclass of its settings (``schema``), plus one YAML file under ``conf/task/``
+that names the class in ``_target_`` and states the values; the values are checked against the
+schema before any work (:func:`grail.config.validate`).
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 from grail.pddl.validate import declared_constants, parse_domain_text, replay
 from grail.tasks.grid import ROBOT_AT, Cell, cells_visited
@@ -23,11 +25,13 @@ from grail.tasks.grid import ROBOT_AT, Cell, cells_visited
 class TaskFamily(ABC):
     """One family of grid tasks in the fixed vocabulary of :mod:`grail.tasks.grid`.
 
-    Subclasses set ``domain_name``, ``human_info`` (a file under ``prompts/``) and
+    Subclasses set ``schema``, ``domain_name``, ``human_info`` (a file under ``prompts/``) and
     ``problem_prefix`` and implement :meth:`_draw`, :meth:`problem`, :meth:`training_instances`,
     :meth:`instance_json` and :meth:`figure`.
     """
 
+    schema: ClassVar[type]  # the dataclass (types, bounds) that the family's YAML values are checked against
+    drivable: ClassVar[bool] = False  # instances are open/blocked mazes the simulator can build and drive
     domain_name: str
     human_info: str
     problem_prefix: str = "task"

@@ -14,7 +14,9 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Optional
 
+from grail.config.bounds import bounded
 from grail.errors import ConfigError, InputError
 from grail.tasks.base import TaskFamily
 from grail.tasks.grid import (DIRECTIONS, OFFSETS, Cell, cell_name, check_grid, draw_layouts, grid_problem,
@@ -149,9 +151,25 @@ def off_colour(maze: ColorMaze, cells: Sequence[Cell], keep_to: str) -> list[Cel
     return [cell for cell in cells if maze.colour(cell) not in (keep_to, START, GOAL)]
 
 
+@dataclass
+class ColorMazeTaskConfig:
+    """The settings of ``task=color_maze`` (``conf/task/color_maze.yaml``)."""
+
+    _target_: str
+    n: int = bounded(ge=1, le=1000)  # mazes (and Q-learning runs): seed i draws maze i and agent i
+    rows: int = bounded(ge=4, le=99)  # including the red edge
+    cols: int = bounded(ge=4, le=99)
+    white_fraction: float = bounded(gt=0, lt=1)  # share of the free cells off the two guaranteed paths
+    min_distance: Optional[int] = bounded(ge=1)  # start-goal Manhattan distance; null = half the inner span
+    seed: int = bounded(ge=0)
+    human_info: str = bounded(non_empty=True)  # the only part of the domain prompt that differs from the maze
+    domain_name: str = bounded(non_empty=True)
+
+
 class ColorMazeTask(TaskFamily):
     """Random colour mazes (``task=color_maze``): keep to white cells (then, inverted, to black ones)."""
 
+    schema = ColorMazeTaskConfig
     problem_prefix = "color"
 
     def __init__(self, n: int, rows: int, cols: int, white_fraction: float, min_distance: int | None, seed: int,

@@ -16,6 +16,8 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Optional
 
+from omegaconf import MISSING
+
 from grail.config.bounds import bounded
 from grail.errors import ConfigError, InputError
 from grail.tasks.base import TaskFamily
@@ -247,7 +249,7 @@ class MazeTaskConfig:
     cols: int = bounded(ge=2, le=99)
     blocked_fraction: float = bounded(ge=0, lt=0.9)
     min_distance: Optional[int] = bounded(ge=1)  # start-goal Manhattan distance; null = half the span
-    goal_facing: bool = bounded()  # the goal must also be reached facing a given way
+    goal_facing: bool = MISSING  # the goal must also be reached facing a given way
     seed: int = bounded(ge=0)
     human_info: str = bounded(non_empty=True)  # the human-provided part of the domain prompt (Fig. 5D, blue)
     domain_name: str = bounded(non_empty=True)

@@ -1,0 +1,3 @@
+# The settings of the stage hello_stage.HelloStage (its schema: HelloConfig in hello_stage.py).
+greeting: hello
+repeat: 2
