@@ -82,6 +82,16 @@ def test_a_run_piped_into_head_ends_without_a_traceback(warm_outputs: Path) -> N
     assert symbols.stat().st_size > 0
 
 
+def test_a_replayed_log_is_read_once_as_the_run_says(tmp_path: Path) -> None:
+    """The check before the run folder reads the log too (to refuse a bad one in one line); what it says
+    is the run's to say: "read <log> ..." once, not twice."""
+    log = write_log(tmp_path / "log.csv", 1500, turning=True)
+    run = run_grail("simulator=replay", f"simulator.path={log}", "experiment=symbols_only", "tracking.enabled=false",
+                    "symbols.candidates.policy=sample", "figures=false", outputs=tmp_path / "outputs")
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert len([line for line in run.stdout.splitlines() if f"- read log {log} " in line]) == 1
+
+
 def test_an_interval_under_the_basic_sweeper_is_refused(tmp_path: Path) -> None:
     run = run_sweep("transform.k=interval(1,10)", outputs=tmp_path / "outputs")
     assert run.returncode == 2, run.stderr[-2000:]

@@ -227,8 +227,12 @@ def _check_parts(cfg: DictConfig) -> None:
     from grail.pipeline import stage_classes
 
     stage_classes(cfg)
-    for part in (cfg.actuation, cfg.simulator):  # a replay simulator reads and checks its log here
-        build(part)
+    logging.disable(logging.WARNING)  # what the parts say as they are built, the run's own build says again
+    try:
+        for part in (cfg.actuation, cfg.simulator):  # a replay simulator reads and checks its log here
+            build(part)
+    finally:
+        logging.disable(logging.NOTSET)
 
 
 def _task(cfg: DictConfig) -> float:
