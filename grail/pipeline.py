@@ -153,6 +153,6 @@ def summary(result: RunResult) -> str:
         f"{m.get('llm_prompt_tokens', 0) + m.get('llm_completion_tokens', 0):.0f} tokens, "
         f"${m.get('llm_cost_usd', 0):.4f}",
         f"  run folder: {result.run_dir}   (report.html: {report})",
-        f"  MLflow: {result.tracking_link}   (make ui)",
+        f"  MLflow: {result.tracking_link}",
     ]
     return "\n".join(lines)
