@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -142,7 +143,7 @@ def test_a_fast_noisy_log_is_averaged_not_decimated(tmp_path: Path) -> None:
     log = circle_log(100.0)
     noise = np.random.default_rng(3).normal(0.0, 0.02, len(log))
     path = _csv(tmp_path, log.assign(u=0.3 + noise), "noisy.csv")
-    got = ReplaySimulator(str(path)).run(None)
+    got = ReplaySimulator(str(path), rate_hz=20.0).run(None)
     assert got["u"].mean() == pytest.approx(0.3, abs=0.002)
     assert got["u"].std() < 0.6 * noise.std()  # picking every 5th sample would keep all of it
 
@@ -363,7 +364,10 @@ def _bad_inputs(truth: pd.DataFrame, tmp_path: Path) -> dict[str, tuple[Path, di
     other_clock = bag_with_commands(tmp_path / "other_clock.bag", "rosbag1", short, shift_s=-EPOCH + 5)
     not_a_bag = tmp_path / "garbage.bag"
     not_a_bag.write_bytes(b"#ROSBAG V9.9\n" + bytes(64))
+    fifo = tmp_path / "pipe.csv"
+    os.mkfifo(fifo)  # reading it would block until a writer comes
     return {
+        "FIFO": (fifo, {}, r"pipe\.csv: a FIFO \(named pipe\), not a log file; give a regular file"),
         "missing file": (tmp_path / "nope.csv", {}, r"nope\.csv: no such file"),
         "missing column": (_csv(tmp_path, poses.drop(columns="y"), "no_y.csv"), {}, r"no_y\.csv: no column 'y' \(required\)"),
         "mapped column missing": (_csv(tmp_path, poses, "no_speed.csv"), {"columns": {"u": "speed"}},
@@ -426,6 +430,28 @@ def test_bad_settings_are_config_errors(tmp_path: Path, truth: pd.DataFrame) -> 
         ReplaySimulator(str(bag), cmd_vel_timeout_s=0)
     with pytest.raises(ConfigError, match=r"cannot tell the format from the name"):
         ReplaySimulator(str(_csv(tmp_path, truth[["t", "x", "y", "yaw"]], name="log.txt")))
+
+
+def test_a_log_keeps_its_own_rate_unless_one_is_asked_for(tmp_path: Path) -> None:
+    path = _csv(tmp_path, circle_log(12.5), "circle.csv")
+    simulator = ReplaySimulator(str(path))
+    got = simulator.run(None)
+    assert simulator.rate_hz == pytest.approx(12.5) and np.allclose(np.diff(got["t"]), 0.08)
+    assert len(got) == 126 and "kept at its own 12.5 Hz" in simulator.log_report.line()
+    assert len(ReplaySimulator(str(path), rate_hz=25.0).run(None)) == 251
+
+
+def test_velocities_no_robot_reaches_end_in_one_line_before_hdbscan(tmp_path: Path) -> None:
+    """1e308 m/s is a finite number the log reader accepts; clustering it would not end (HDBSCAN's KD-tree)."""
+    log = circle_log(20.0, seconds=75.0)
+    log.loc[400, "u"] = 1e308
+    outputs = tmp_path / "outputs"
+    result = run_grail("simulator=replay", f"simulator.path={_csv(tmp_path, log, 'huge.csv')}", "experiment=symbols_only",
+                       "tracking.enabled=false", outputs=outputs, timeout=300)
+    assert result.returncode == 2, result.stderr[-2000:]
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("grail: error: u is 1e+308 in row 401 (t=20.000 s) of the log")
+    assert not list(outputs.rglob("candidates.csv"))  # refused before any LLM request
 
 
 def test_the_command_line_exits_2_with_one_line_and_writes_nothing(tmp_path: Path) -> None:

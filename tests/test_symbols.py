@@ -6,9 +6,16 @@ import numpy as np
 import pandas as pd
 import pytest
 
+import subprocess
+import sys
+
+from grail.errors import InputError
+from grail.offline.candidate_skill import classify_motion
 from grail.symbols.candidates import active_channels, build_prompt, select_rows
-from grail.symbols.cluster import NOISE, HDBSCANClusterer
+from grail.symbols.cluster import NOISE, Clustering, HDBSCANClusterer, check_clusterable, check_values
 from grail.symbols.grounding import ground_symbols, identifier
+from grail.symbols.merging import merge_same_motions
+from grail.symbols.regimes import regime_ari, regimes
 from grail.symbols.transform import ArctanTransform, IdentityTransform, StandardTransform
 from grail.symbols.vsma import candidate_counts, choose_symbols, normalize, tfidf_vectors
 from grail.trajectory import VELOCITY_CHANNELS
@@ -35,10 +42,24 @@ def synthetic(n_per: int = 120, seed: int = 0) -> tuple[pd.DataFrame, np.ndarray
 
 def test_arctan_deadband_and_scaling() -> None:
     table = pd.DataFrame({"u": [0.01, -0.01, 0.5, -0.5, 0.05]})
-    out = ArctanTransform(k=10, deadband=0.02, channels=["u"])(table)[:, 0]
+    out = ArctanTransform(k=10, deadband=0.02, channels=["u"], scale="none")(table)[:, 0]  # the paper's
     assert out[0] == 0 and out[1] == 0
     assert out[2] == pytest.approx(2 * np.arctan(5)) and out[3] == pytest.approx(-2 * np.arctan(5))
     assert out[4] == pytest.approx(2 * np.arctan(0.5))
+    scaled = ArctanTransform(k=3, deadband=0.02, channels=["u"])  # s: the median moving magnitude, 0.5
+    out = scaled(table)[:, 0]
+    assert scaled.scales == {"u": 0.5} and out[0] == 0 and out[2] == pytest.approx(2 * np.arctan(3))
+
+
+def test_the_data_scale_makes_a_car_and_an_indoor_base_alike() -> None:
+    """The same motions at 0.15 m/s and at 15 m/s give the same features; drift stays small beside speed."""
+    base = pd.DataFrame({"u": [0.0, 0.15, 0.15, 0.0], "v": [0.0, 0.0, 0.0, 0.0], "wz": [0.0, 0.0, 0.6, 0.6]})
+    car = base.assign(u=base["u"] * 100, v=[0.0, 0.3, 0.3, 0.0])  # 0.3 m/s of lateral slip at 15 m/s
+    transform = ArctanTransform(k=3, deadband=0.05, channels=["u", "v", "wz"])
+    indoor, road = transform(base), transform(car)
+    assert transform.scales["v"] == transform.scales["u"] == 15.0  # v shares the linear channels' scale
+    assert np.allclose(indoor[:, [0, 2]], road[:, [0, 2]])
+    assert abs(road[1, 1]) < 0.15 * abs(road[1, 0])  # the slip is no motion of its own size
 
 
 def test_identity_and_standard() -> None:
@@ -61,11 +82,77 @@ def test_hdbscan_finds_the_four_motions_after_arctan() -> None:
     assert adjusted_rand_score(truth, result.labels) > 0.95
 
 
+def test_hdbscan_sizes_follow_the_log_and_leave_no_worker_process() -> None:
+    """min_cluster_size from the fraction of rows; 20,000 rows (HDBSCAN's parallel path) end with no loky worker."""
+    clusterer = HDBSCANClusterer(min_cluster_fraction=0.02)
+    assert clusterer.size_for(1500) == 30 and clusterer.size_for(40_000) == 800 and clusterer.size_for(100) == 30
+    assert HDBSCANClusterer(min_cluster_size=12).size_for(40_000) == 12
+    script = ("import multiprocessing, numpy as np\n"
+              "from grail.symbols.cluster import HDBSCANClusterer\n"
+              "x = np.random.default_rng(0).normal(size=(20000, 2))\n"
+              "x[:10000] += 8\n"
+              "print(HDBSCANClusterer()(x).n_clusters, len(multiprocessing.active_children()))\n")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.split() == ["2", "0"]  # two clusters found, and no worker process left to wait for
+
+
+@pytest.mark.parametrize("value", [1e308, float("inf"), 3e6])
+def test_values_hdbscan_cannot_cluster_are_refused_in_one_line(value: float) -> None:
+    table, _ = synthetic()
+    table.loc[17, "u"] = value
+    with pytest.raises(InputError, match=r"^u is (1e\+308|inf|3e\+06) in row 18 \(t=0\.850 s\) of the log: "
+                                         r"a value to cluster must be a finite number within ±1e\+06") as info:
+        check_clusterable(table, list(VELOCITY_CHANNELS), HDBSCANClusterer())
+    assert "\n" not in str(info.value)
+    features = np.zeros((4, 2))
+    features[2, 1] = float("nan")
+    with pytest.raises(InputError, match=r"^wz is nan in row 3 of the features"):
+        check_values(features, ["u", "wz"], "the features")
+
+
+def test_clusters_of_one_motion_become_one_symbol_and_names_stay_distinct() -> None:
+    """Forward at two speeds (two clusters, one name and meaning) merge; two 'veer left' of different motions do not."""
+    rng = np.random.default_rng(1)
+    parts = [(0.9, 0.0, 100), (1.4, 0.0, 80), (1.0, 0.4, 60), (0.02, 1.2, 50)]  # (u, wz, rows) per cluster
+    rows = [{"u": u + rng.normal(0, 0.01), "wz": wz + rng.normal(0, 0.01)} for u, wz, n in parts for _ in range(n)]
+    table = pd.DataFrame(rows).assign(v=0.0, w=0.0, wx=0.0, wy=0.0)
+    labels = np.repeat(np.arange(4), [n for _, _, n in parts])
+    names = {0: "move forward", 1: "Move forward", 2: "veer left", 3: "veer left"}
+    symbols = ground_symbols(table, labels, names, min_magnitude=0.05)
+    merge = merge_same_motions(Clustering(labels, np.ones(len(labels)), 0.5), names, symbols)
+    assert merge.clustering.n_clusters == 3 and merge.members[0] == [0, 1] and merge.merged == 1
+    assert merge.names == {0: "move forward", 1: "veer left", 2: "veer left 2"}
+    assert len({identifier(n) for n in merge.names.values()}) == 3  # no two symbols share a name
+
+
+def test_regimes_are_read_off_u_and_wz() -> None:
+    table = pd.DataFrame({"u": [0.0, 1.0, -0.5, 1.0, 1.0, 0.05, 0.0, 8.0],
+                          "wz": [0.01, 0.02, 0.0, 0.3, -0.3, 1.0, -0.8, 0.04]})
+    assert list(regimes(table)) == ["still", "forward", "backward", "arc_left", "arc_right", "spin_left", "spin_right",
+                                    "forward"]
+    assert regime_ari(table, np.arange(8)) < regime_ari(table, np.array([0, 1, 2, 3, 4, 5, 6, 1])) == 1.0
+
+
+def test_the_offline_responder_judges_drift_and_turning_on_the_spot_relative_to_the_motion() -> None:
+    assert classify_motion({"u": 9.0, "v": 0.1, "wz": 0.0}) == "forward"  # 0.1 m/s of drift at 9 m/s
+    assert classify_motion({"u": 0.3, "v": 0.1, "wz": 0.0}) == "diagonal"  # a third of the speed: a direction
+    assert classify_motion({"u": 17.0, "w": 0.43}) == "forward"  # a road's climb
+    assert classify_motion({"u": 0.12, "wz": 1.2}) == "turn_left"  # 0.16 m covered in a quarter turn: on the spot
+    assert classify_motion({"u": 0.15, "wz": 0.39}) == "arc_forward_left"  # the simulator's arcs
+
+
 def test_active_channels_follow_the_data() -> None:
     table, _ = synthetic()
     assert active_channels(table, min_magnitude=0.05, min_fraction=0.01) == ["u", "wz"]
     table["v"] = np.where(np.arange(len(table)) % 10 == 0, 0.3, 0.0)
     assert active_channels(table, min_magnitude=0.05, min_fraction=0.01) == ["u", "v", "wz"]
+    assert active_channels(table, 0.05, 0.01, channels=["u", "wz"]) == ["u", "wz"]  # transform.channels chosen
+
+
+def test_the_prompt_states_the_channels_it_shows() -> None:
+    prompt = build_prompt(TEMPLATE, 3, 0.1, {"u": 0.15, "wz": 0.0})
+    assert "Only the x body axis linear velocity and z body axis angular velocity are given" in prompt
 
 
 def test_prompt_is_the_papers_fig_4a() -> None:

@@ -1,9 +1,10 @@
 defaults:
   - /schema/clustering/hdbscan@_here_
   - _self_
-min_cluster_size: 30
+min_cluster_size: null       # null: min_cluster_fraction of the samples (at least 30); a number: that many
+min_cluster_fraction: 0.02   # a motion holds for at least 2 % of the log (30 samples of 1,500)
 min_samples: null
-cluster_selection_epsilon: 0.0
+cluster_selection_epsilon: 0.2   # clusters closer than this (in transformed units, of +-pi) are one
 cluster_selection_method: eom
 metric: euclidean
 allow_single_cluster: false

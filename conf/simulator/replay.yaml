@@ -1,15 +1,16 @@
 # A recorded robot log instead of a simulation: simulator=replay simulator.path=<log>.
 # CSV/Parquet (with a column mapping and units), ROS 1 bags (.bag), ROS 2 bags (a folder, or a
 # .db3) and MCAP files (.mcap) with nav_msgs/Odometry (and optionally sensor_msgs/Imu).
-# The log's rate is measured from its timestamps; it is resampled to rate_hz (poses interpolated,
-# velocities averaged into bins from a log >= 1.5x faster, else interpolated) and converted to the
-# 13 body-frame values. Any steady rate is accepted; gaps and irregular intervals are refused.
+# The log's rate is measured from its timestamps; the table keeps it, or is resampled to rate_hz
+# (poses interpolated, velocities averaged into bins from a log >= 1.5x faster, else interpolated),
+# and converted to the 13 body-frame values. Any steady rate is accepted; gaps and irregular intervals are refused.
 defaults:
   - /schema/simulator/replay@_here_
   - _self_
 path: ???               # the log file, or the folder of a ROS 2 bag
 format: auto            # auto (from the name) | csv | parquet | rosbag1 | rosbag2 | mcap
-rate_hz: 20.0           # the table GRAIL analyses
+rate_hz: null           # the table GRAIL analyses: null keeps the log's own rate; a number resamples to it
+drive_rate_hz: 20.0     # plans are driven in the simulated maze (stages domain, execution) at this rate
 max_jitter: 0.25        # refused above: the median deviation of the sample intervals from their median, / median
 max_gap_s: 0.5          # refused: a longer gap between two samples (or a log slower than one sample per max_gap_s)
 max_table_mb: 512       # a larger CSV/Parquet log is refused (it is read whole)

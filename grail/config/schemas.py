@@ -70,7 +70,8 @@ class ReplayConfig:
     _target_: str = "grail.sim.replay.ReplaySimulator"
     path: str = MISSING
     format: str = bounded(choices=("auto", "csv", "parquet", "rosbag1", "rosbag2", "mcap"))
-    rate_hz: float = bounded(gt=0, le=1000)  # the table GRAIL analyses
+    rate_hz: Optional[float] = bounded(gt=0, le=1000)  # the table GRAIL analyses; null: the log's own rate
+    drive_rate_hz: float = bounded(gt=0, le=1000)  # plans are driven in the simulated maze at this rate
     max_jitter: float = bounded(gt=0)  # the log's rate is measured; irregular intervals are refused
     max_gap_s: float = bounded(gt=0)
     columns: Any = field(default_factory=ReplayColumnsConfig)  # GRAIL name -> column (CSV/Parquet)
@@ -120,6 +121,8 @@ class ArctanTransformConfig:
     k: float = bounded(gt=0, le=1e6)
     deadband: float = bounded(ge=0)
     channels: list[str] = bounded(subset_of=ALL_CHANNELS, non_empty=True)
+    scale: str = bounded(choices=("percentile", "none"))  # percentile: x / a percentile of the data; none: SI values
+    scale_percentile: float = bounded(gt=0, le=100)
 
 
 @dataclass
@@ -137,7 +140,8 @@ class StandardTransformConfig:
 @dataclass
 class HDBSCANConfig:
     _target_: str = "grail.symbols.cluster.HDBSCANClusterer"
-    min_cluster_size: int = bounded(ge=2)
+    min_cluster_size: Optional[int] = bounded(ge=2)  # null: min_cluster_fraction of the samples
+    min_cluster_fraction: float = bounded(gt=0, lt=1)
     min_samples: Optional[int] = bounded(ge=1)
     cluster_selection_epsilon: float = bounded(ge=0)
     cluster_selection_method: str = bounded(choices=("eom", "leaf"))

@@ -19,6 +19,8 @@ from grail.trajectory import CHANNELS
 
 LINEAR_THRESHOLD = 0.05  # m/s: slower than this counts as not moving along that axis
 ANGULAR_THRESHOLD = 0.05  # rad/s
+SIDE_SHARE = 0.2  # a velocity under this share of the largest of its kind (linear, angular) is drift, not a motion
+QUARTER_TURN_REACH = 0.3  # m: travelling less than this while turning a quarter is turning on the spot
 STYLE_NOISE_RATE = 0.15  # share of replies with surface noise (capitals, quotes, a full stop), like real LLM output
 
 _NUMBER = r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?"
@@ -129,6 +131,28 @@ def _in_right_handed_frame(prompt_text: str, readings: dict[str, float]) -> dict
     return {name: -value if name in flipped else value for name, value in readings.items()}
 
 
+def _moving(readings: dict[str, float]) -> dict[str, float]:
+    """The readings that are a motion, judged by size relative to the others as much as absolutely.
+
+    A velocity counts when it exceeds its absolute threshold and ``SIDE_SHARE`` of the largest
+    velocity of its kind: 0.1 m/s of lateral drift at 9 m/s, or a road's climb, is no sideways or
+    vertical motion. A forward speed that covers under ``QUARTER_TURN_REACH`` during a quarter
+    turn at the measured yaw rate is a turn on the spot, not an arc.
+    """
+    def kind(name: str) -> str:
+        return CHANNELS[name].kind
+
+    largest = {k: max((abs(v) for n, v in readings.items() if kind(n) == k), default=0.0)
+               for k in ("linear", "angular")}
+    moving = {name: value for name, value in readings.items()
+              if abs(value) > max(LINEAR_THRESHOLD if kind(name) == "linear" else ANGULAR_THRESHOLD,
+                                  SIDE_SHARE * largest[kind(name)])}
+    turn = abs(moving.get("wz", 0.0))
+    if turn and "u" in moving and abs(moving["u"]) * (np.pi / 2) / turn < QUARTER_TURN_REACH:
+        del moving["u"]
+    return moving
+
+
 def classify_motion(readings: dict[str, float]) -> str:
     """The motion the readings describe (a key of :data:`VOCABULARY`).
 
@@ -136,11 +160,7 @@ def classify_motion(readings: dict[str, float]) -> str:
     rule, so wz > 0 turns left (counter-clockwise seen from above), wx > 0 rolls right (the right
     side dips), wy > 0 pitches the nose down.
     """
-    moving: dict[str, float] = {}
-    for name, value in readings.items():
-        threshold = LINEAR_THRESHOLD if CHANNELS[name].kind == "linear" else ANGULAR_THRESHOLD
-        if abs(value) > threshold:
-            moving[name] = value
+    moving = _moving(readings)
     if not moving:
         return "still"
     planar = {k: v for k, v in moving.items() if k in ("u", "v", "wz")}

@@ -1,7 +1,7 @@
 """Real robot logs as input: a recorded trajectory stands in for the simulator (``simulator=replay``).
 
 :class:`ReplaySimulator` reads a log once, when it is built, measures its rate, checks it,
-resamples it to ``rate_hz`` and converts it to the 13 body-frame values of
+keeps that rate (or resamples to ``rate_hz``) and converts it to the 13 body-frame values of
 :data:`grail.trajectory.COLUMNS` (:mod:`grail.sim.log_stream`); ``run`` then hands that table to
 the pipeline like a simulator would, and :attr:`ReplaySimulator.log_report` says what was
 measured. Readable logs:
@@ -213,12 +213,14 @@ class LogReport:
     velocities: dict[str, str]  # stream -> "averaged into bins" | "interpolated"
     labels: str  # where the evaluation column comes from
     label_counts: dict[str, int] = field(default_factory=dict)
+    resampled: bool = True  # False: the table keeps the log's own rate (simulator.rate_hz=null)
 
     def line(self) -> str:
         """One line for the log and the end-of-run summary."""
         parts = [f"{name} {timing.describe('sample')}, velocities {self.velocities[name]}"
                  for name, timing in self.streams.items()]
-        return f"log {self.path} ({self.format}): {'; '.join(parts)}; resampled to {self.rate_hz:g} Hz; labels: {self.labels}"
+        rate = f"resampled to {self.rate_hz:g} Hz" if self.resampled else f"kept at its own {self.rate_hz:.3g} Hz"
+        return f"log {self.path} ({self.format}): {'; '.join(parts)}; {rate}; labels: {self.labels}"
 
     def metrics(self) -> dict[str, float]:
         """Flat numbers for MLflow: the log's measured rate, jitter, longest gap, length (and the IMU's rate)."""
@@ -235,6 +237,25 @@ class LogReport:
         return path
 
 
+def _own_rate(timing: Timing) -> float:
+    """The log's rate for its table: its median interval to the microsecond (stamps of 1.7e9 s carry float
+    noise of a few 1e-7 s that would otherwise put the grid off the samples)."""
+    return 1.0 / round(1.0 / timing.rate_hz, 6)
+
+
+def _check_regular(path: Path) -> None:
+    """A log is a regular file or a folder (a ROS 2 bag): a FIFO, socket or device would block or never end."""
+    import stat
+
+    mode = path.stat().st_mode
+    if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):
+        kind = ("a FIFO (named pipe)" if stat.S_ISFIFO(mode) else "a socket" if stat.S_ISSOCK(mode) else
+                "a character device" if stat.S_ISCHR(mode) else "a block device" if stat.S_ISBLK(mode) else
+                "not a regular file")
+        raise InputError(f"{path}: {kind}, not a log file; give a regular file (CSV, Parquet, .bag, .mcap, .db3) or "
+                         "a ROS 2 bag folder (simulator.path)")
+
+
 def _positive(name: str, value: Any, upper: float | None = None) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0 \
             or (upper is not None and value >= upper):
@@ -248,7 +269,8 @@ class ReplaySimulator:
 
     ``columns`` and ``units`` apply to CSV/Parquet; ``odometry_topic``, ``imu_topic`` and
     ``stamps`` ("header": message header stamps, "log": the recorder's receive times) to bags.
-    Any steady rate is accepted and resampled to ``rate_hz``; a gap longer than ``max_gap_s``
+    Any steady rate is accepted: the table keeps it (``rate_hz=None``) or is resampled to ``rate_hz``
+    (``drive_rate_hz`` is the rate plans are driven at in the simulated maze); a gap longer than ``max_gap_s``
     or sample intervals with a jitter above ``max_jitter`` are refused (:func:`check_stream`).
     ``label_column`` (CSV/Parquet) or ``cmd_vel_topic`` (bags: ``geometry_msgs/Twist`` or
     ``TwistStamped``) gives the evaluation column; a command older than ``cmd_vel_timeout_s``
@@ -261,7 +283,7 @@ class ReplaySimulator:
         self,
         path: str,
         format: str = "auto",
-        rate_hz: float = 20.0,
+        rate_hz: float | None = None,
         max_jitter: float = 0.25,
         max_gap_s: float = 0.5,
         columns: Mapping[str, str] | None = None,
@@ -277,8 +299,10 @@ class ReplaySimulator:
         physics_hz: int = 240,
         progress: bool = True,
         max_table_mb: float = 512.0,
+        drive_rate_hz: float = 20.0,
     ) -> None:
-        self.rate_hz = _positive("rate_hz", rate_hz)
+        asked_rate = None if rate_hz is None else _positive("rate_hz", rate_hz)
+        self.drive_rate_hz = _positive("drive_rate_hz", drive_rate_hz)
         self.max_jitter = _positive("max_jitter", max_jitter)
         self.max_gap_s = _positive("max_gap_s", max_gap_s)
         timeout = None if cmd_vel_timeout_s is None else _positive("cmd_vel_timeout_s", cmd_vel_timeout_s)
@@ -303,6 +327,7 @@ class ReplaySimulator:
         self.path = Path(path).expanduser()
         if not self.path.exists():
             raise InputError(f"{self.path}: no such file or folder (simulator.path)")
+        _check_regular(self.path)
         self.format = detect_format(self.path, format)
         bag = self.format in BAG_FORMATS
         if bag and label_column is not None:
@@ -321,6 +346,8 @@ class ReplaySimulator:
                                   _positive("max_table_mb", max_table_mb))
         streams = {"odometry": check_stream(self.path, odometry, self.max_jitter, self.max_gap_s,
                                             what="odometry" if bag else "log")}
+        self.rate_hz = asked_rate or _own_rate(streams["odometry"])  # the log's own rate unless one is asked for
+        self.resampled = asked_rate is not None
         if imu is not None:
             streams["imu"] = check_stream(self.path, imu, self.max_jitter, self.max_gap_s, what=f"IMU topic {imu_topic!r}")
             overlap = min(odometry.t[-1], imu.t[-1]) - max(odometry.t[0], imu.t[0])
@@ -336,7 +363,7 @@ class ReplaySimulator:
         counts = Counter(self.table[EVAL_COLUMN].dropna()) if label_column or cmd_vel_topic else Counter()
         self.log_report = LogReport(str(self.path), self.format, self.rate_hz, streams,
                                     {name: resampling(timing.rate_hz, self.rate_hz) for name, timing in streams.items()},
-                                    labels, {str(k): int(n) for k, n in sorted(counts.items())})
+                                    labels, {str(k): int(n) for k, n in sorted(counts.items())}, self.resampled)
         log.info("read %s", self.log_report.line())
 
     @property

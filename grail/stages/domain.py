@@ -94,8 +94,9 @@ class SemanticGate:
     def for_run(cls, ctx: RunContext, symbols: Sequence[GroundedSymbol]) -> "SemanticGate":
         cfg = ctx.cfg
         moving = [s for s in symbols if not s.is_null and s.primitive]
+        rate_hz = cfg.simulator.get("drive_rate_hz") or cfg.simulator.rate_hz  # a log's plans: the drive rate
         return cls({s.identifier: s.primitive for s in moving}, {s.identifier: s.name for s in moving},
-                   {"cell_size_m": cfg.symbols.grounding.cell_size_m, "rate_hz": cfg.simulator.rate_hz,
+                   {"cell_size_m": cfg.symbols.grounding.cell_size_m, "rate_hz": rate_hz,
                     "robot": cfg.simulator.robot, "physics_hz": cfg.execution.physics_hz,
                     "world_factory": ctx.part("simulator").world_factory})
 

@@ -45,7 +45,8 @@ class ExecutionStage:
     def run(self, ctx: RunContext) -> StageResult:
         cfg, outcome = ctx.cfg, ctx.get(DomainOutcome)
         simulator = ctx.part("simulator")
-        sim_kwargs = {"cell_size_m": cfg.symbols.grounding.cell_size_m, "rate_hz": cfg.simulator.rate_hz,
+        rate_hz = cfg.simulator.get("drive_rate_hz") or cfg.simulator.rate_hz  # a log's plans: the drive rate
+        sim_kwargs = {"cell_size_m": cfg.symbols.grounding.cell_size_m, "rate_hz": rate_hz,
                       "robot": cfg.simulator.robot, "physics_hz": cfg.execution.physics_hz,
                       "world_factory": simulator.world_factory}
         result: ExecutionOutcome = run_execution_stage(

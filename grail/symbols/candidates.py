@@ -51,17 +51,24 @@ def _channel_lines(values: dict[str, float]) -> list[str]:
     return lines
 
 
+def channel_names(channels: Sequence[str]) -> str:
+    """The shown channels in words, for the template's ``{channel_names}``: "x body axis linear velocity and ..."."""
+    words = [CHANNELS[c].description for c in channels]
+    return " and ".join([", ".join(words[:-1]), words[-1]]) if len(words) > 1 else "".join(words) or "no velocity"
+
+
 def build_prompt(template: str, row_number: int, time: float, values: dict[str, float]) -> str:
     """Fill the candidate template for one observation."""
     lines = _channel_lines(values)
     return template.format(row_number=row_number, time=f"{time:.2f}", channel_lines="\n".join(lines),
-                           frame_item=len(lines) + 1)
+                           frame_item=len(lines) + 1, channel_names=channel_names(list(values)))
 
 
 def build_rows_prompt(template: str, observations: Sequence[Observation]) -> str:
     """Fill the several-observation template: ``{rows}`` becomes one block per observation."""
     blocks = [f"Row {row}, Time {time:.2f}:\n" + "\n".join(_channel_lines(values)) for row, time, values in observations]
-    return template.format(rows="\n\n".join(blocks), count=len(blocks))
+    shown = list(observations[0][2]) if observations else []
+    return template.format(rows="\n\n".join(blocks), count=len(blocks), channel_names=channel_names(shown))
 
 
 def parse_rows_answer(text: str, rows: Sequence[int]) -> dict[int, str]:

@@ -21,6 +21,7 @@ NOISE = -1
 # A channel whose values spread less than this (SI units, plus the same fraction of its size) is
 # constant: what is left is rounding in the log or in velocities computed from its poses.
 CONSTANT_TOLERANCE = 1e-6
+MAX_VALUE = 1e6  # the largest velocity (SI units) or feature clustered: beyond any vehicle, far below overflow
 
 
 @dataclass(frozen=True)
@@ -43,38 +44,63 @@ class Clustering:
         return sorted(set(self.labels.tolist()) - {NOISE})
 
 
-class HDBSCANClusterer:
-    """HDBSCAN with every parameter from config; labels renumbered by first appearance in time."""
+MIN_CLUSTER_FLOOR = 30  # a size from min_cluster_fraction is never below this (the paper's 30 samples)
 
-    def __init__(self, min_cluster_size: int = 30, min_samples: Optional[int] = None,
+
+class HDBSCANClusterer:
+    """HDBSCAN with every parameter from config; labels renumbered by first appearance in time.
+
+    ``min_cluster_size`` None (the default) takes ``min_cluster_fraction`` of the samples (at least
+    ``MIN_CLUSTER_FLOOR``): a motion must hold for a share of the log, whether it has 1,500 rows or
+    40,000. HDBSCAN's parallel core distances run on threads, so a run leaves no worker process
+    behind (loky's would wait out their idle timeout at the interpreter's exit).
+    """
+
+    def __init__(self, min_cluster_size: Optional[int] = None, min_samples: Optional[int] = None,
                  cluster_selection_epsilon: float = 0.0, cluster_selection_method: str = "eom",
-                 metric: str = "euclidean", allow_single_cluster: bool = False):
-        self.params = dict(min_cluster_size=int(min_cluster_size),
+                 metric: str = "euclidean", allow_single_cluster: bool = False, min_cluster_fraction: float = 0.02):
+        self.min_cluster_fraction = float(min_cluster_fraction)
+        self.params = dict(min_cluster_size=None if min_cluster_size is None else int(min_cluster_size),
                            min_samples=None if min_samples is None else int(min_samples),
                            cluster_selection_epsilon=float(cluster_selection_epsilon),
                            cluster_selection_method=cluster_selection_method, metric=metric,
                            allow_single_cluster=bool(allow_single_cluster))
 
+    def size_for(self, n: int) -> int:
+        """The min_cluster_size used on ``n`` samples."""
+        if self.params["min_cluster_size"] is not None:
+            return int(self.params["min_cluster_size"])
+        return max(MIN_CLUSTER_FLOOR, int(round(self.min_cluster_fraction * n)))
+
     def __call__(self, features: np.ndarray) -> Clustering:
-        model = hdbscan.HDBSCAN(gen_min_span_tree=True, **self.params)
-        with warnings.catch_warnings():
+        import joblib
+
+        params = {**self.params, "min_cluster_size": self.size_for(len(features))}
+        model = hdbscan.HDBSCAN(gen_min_span_tree=True, **params)
+        with warnings.catch_warnings(), joblib.parallel_backend("threading"):
             warnings.simplefilter("ignore")  # hdbscan warns about sklearn deprecations and ties
             raw = model.fit_predict(features)
             try:
                 validity = float(model.relative_validity_)
             except (ValueError, ZeroDivisionError, IndexError):
                 validity = float("nan")
-        return Clustering(labels=_renumber(raw), probabilities=np.asarray(model.probabilities_, dtype=float),
+        return Clustering(labels=renumber(raw), probabilities=np.asarray(model.probabilities_, dtype=float),
                           relative_validity=validity)
 
 
-def _renumber(labels: np.ndarray) -> np.ndarray:
+def renumber(labels: np.ndarray) -> np.ndarray:
     """Number clusters 0, 1, 2, … in order of first appearance, so runs read alike."""
     order: dict[int, int] = {}
     for label in labels.tolist():
         if label != NOISE and label not in order:
             order[label] = len(order)
     return np.array([order.get(label, NOISE) for label in labels.tolist()], dtype=int)
+
+
+def _min_size(clusterer: Any, n: int) -> int:
+    """The min_cluster_size a clusterer uses on ``n`` samples (2, HDBSCAN's least, for one without)."""
+    size_for = getattr(clusterer, "size_for", None)
+    return int(size_for(n)) if size_for is not None else 2
 
 
 def check_clusterable(data: pd.DataFrame, channels: Sequence[str], clusterer: Any) -> None:
@@ -85,14 +111,15 @@ def check_clusterable(data: pd.DataFrame, channels: Sequence[str], clusterer: An
     HDBSCAN would split identical points into arbitrary clusters, each then named alike).
     """
     params = getattr(clusterer, "params", {})
-    size = int(params.get("min_cluster_size", 2))
     n = len(data)
+    size = _min_size(clusterer, n)
     if n < size:
         two = "" if params.get("allow_single_cluster") else f", and {2 * size} for two"
         raise InputError(f"the log has {n} samples, too few for clustering.min_cluster_size={size} (HDBSCAN needs "
                          f"{size} samples for one action type{two}): no action type can be found or named; "
                          "give a longer log or lower clustering.min_cluster_size")
     values = data[list(channels)].to_numpy(dtype=float)
+    check_values(values, channels, "the log", data["t"].to_numpy(dtype=float) if "t" in data else None)
     spread = np.nanmax(values, axis=0) - np.nanmin(values, axis=0)
     middle = np.nanmean(values, axis=0)
     if n and np.all(spread <= CONSTANT_TOLERANCE * (1 + np.abs(middle))):
@@ -104,10 +131,25 @@ def check_clusterable(data: pd.DataFrame, channels: Sequence[str], clusterer: An
                          "than one way")
 
 
+def check_values(values: np.ndarray, channels: Sequence[str], where: str, times: np.ndarray | None = None) -> None:
+    """Raise InputError, in one line, for the first value HDBSCAN cannot cluster: not finite, or beyond ±MAX_VALUE.
+
+    Checked on the log's velocities and again on the transform's features, before HDBSCAN: an
+    overflowing distance (1e308 squared) sends its KD-tree into a search that does not end.
+    """
+    bad = ~np.isfinite(values) | (np.abs(np.nan_to_num(values, nan=0.0)) > MAX_VALUE)
+    if bad.any():
+        row, column = (int(i) for i in np.argwhere(bad)[0])
+        at = f" (t={times[row]:.3f} s)" if times is not None else ""
+        raise InputError(f"{channels[column]} is {float(values[row, column]):g} in row {row + 1}{at} of {where}: "
+                         f"a value to cluster must be a finite number within ±{MAX_VALUE:g} (no robot moves faster; "
+                         "HDBSCAN's distances must not overflow); check the log's values and simulator.units")
+
+
 def check_clusters(clustering: Clustering, clusterer: Any) -> None:
     """Raise InputError when clustering found no cluster (every sample is noise): nothing to name."""
     if clustering.n_clusters == 0:
-        size = getattr(clusterer, "params", {}).get("min_cluster_size", "?")
+        size = _min_size(clusterer, len(clustering.labels))
         raise InputError(f"HDBSCAN found no cluster: all {len(clustering.labels)} samples are noise with "
                          f"clustering.min_cluster_size={size}, so there is no action type to name; give a longer "
                          "log, one that holds each motion for longer, or lower clustering.min_cluster_size")

@@ -20,6 +20,10 @@ import pandas as pd
 
 from grail.trajectory import CHANNELS, VELOCITY_CHANNELS
 
+DRIFT_SHARE = 0.2
+"""A channel whose cluster mean is under this share of the largest of its kind (linear, angular) is drift:
+a car's lateral slip or a road's climb beside its forward speed is not a motion of the symbol."""
+
 
 @dataclass(frozen=True)
 class ChannelStats:
@@ -83,12 +87,16 @@ def _primitive(moving: list[ChannelStats], cell_size_m: float, turn_angle_deg: f
 def ground_symbols(table: pd.DataFrame, labels: np.ndarray, names: dict[int, str], min_magnitude: float,
                    cell_size_m: float = 1.0, turn_angle_deg: float = 90.0, still_duration_s: float = 1.0,
                    channels: Sequence[str] = VELOCITY_CHANNELS) -> list[GroundedSymbol]:
-    """One grounded symbol per cluster: a channel moves when its cluster mean exceeds ``min_magnitude``."""
+    """One grounded symbol per cluster: a channel moves when its cluster mean exceeds ``min_magnitude``
+    and ``DRIFT_SHARE`` of the largest mean of its kind."""
     symbols = []
     for cluster, name in sorted(names.items()):
         rows = table[labels == cluster]
-        stats = [ChannelStats(c, CHANNELS[c].description, CHANNELS[c].unit, float(rows[c].mean()),
-                              float(rows[c].std(ddof=0)), bool(abs(rows[c].mean()) > min_magnitude))
+        means = {c: float(rows[c].mean()) for c in channels}
+        largest = {kind: max((abs(m) for c, m in means.items() if CHANNELS[c].kind == kind), default=0.0)
+                   for kind in ("linear", "angular")}
+        stats = [ChannelStats(c, CHANNELS[c].description, CHANNELS[c].unit, means[c], float(rows[c].std(ddof=0)),
+                              bool(abs(means[c]) > max(min_magnitude, DRIFT_SHARE * largest[CHANNELS[c].kind])))
                  for c in channels]
         moving = [s for s in stats if s.moving]
         meaning = "; ".join(_describe(s) for s in moving) if moving else "no motion: every velocity near zero"

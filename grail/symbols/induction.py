@@ -16,8 +16,9 @@ import pandas as pd
 
 from grail.symbols import vsma
 from grail.symbols.candidates import active_channels, generate_candidates, select_rows
-from grail.symbols.cluster import Clustering, check_clusterable, check_clusters
+from grail.symbols.cluster import Clustering, check_clusterable, check_clusters, check_values
 from grail.symbols.grounding import GroundedSymbol, ground_symbols, save_symbols, symbols_table
+from grail.symbols.merging import merge_same_motions, relabel
 from grail.templates import load_template
 from grail.trajectory import method_view
 from grail.report import figures as fig
@@ -36,6 +37,7 @@ class SymbolsOutcome:
     names: dict[int, str]
     symbols: list[GroundedSymbol]
     files: dict[str, Path] = field(default_factory=dict)
+    found_clusters: int = 0  # HDBSCAN's, before clusters of one motion were merged (``clustering`` is after)
 
 
 def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callable, client: Any,
@@ -52,13 +54,14 @@ def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callab
     check_clusterable(data, transform.channels, clusterer)  # in words, before any LLM request
     with timed(timings, "transform_cluster"):
         features = transform(data)
+        check_values(features, transform.channels, "the transformed features")  # before HDBSCAN, which would hang
         clustering = clusterer(features)
         raw = data[transform.channels].to_numpy(dtype=float)
         raw_clustering = clusterer(raw)
     log.info("clustering: %d clusters, %.1f%% noise", clustering.n_clusters, 100 * clustering.noise_fraction)
     check_clusters(clustering, clusterer)
 
-    channels = active_channels(data, cand_cfg.min_magnitude, cand_cfg.active_fraction)
+    channels = active_channels(data, cand_cfg.min_magnitude, cand_cfg.active_fraction, transform.channels)
     plot_channels = channels or list(transform.channels[:2])
     with timed(timings, "figures"):  # handed over now: drawn while the candidates are asked for
         figure_files: dict[str, Path] = {}
@@ -74,9 +77,19 @@ def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callab
     with timed(timings, "vsma"):
         names = vsma.choose_symbols(candidates, instantiate(symbols_cfg.vsma).vectorizer(client))
         counts = vsma.candidate_counts(candidates)
+    found = clustering.n_clusters
     with timed(timings, "grounding"):
-        symbols = ground_symbols(data, clustering.labels, names, cand_cfg.min_magnitude,
-                                 ground_cfg.cell_size_m, ground_cfg.turn_angle_deg, ground_cfg.still_duration_s)
+        def ground(labels) -> list[GroundedSymbol]:
+            return ground_symbols(data, labels, names, cand_cfg.min_magnitude, ground_cfg.cell_size_m,
+                                  ground_cfg.turn_angle_deg, ground_cfg.still_duration_s)
+
+        merge = merge_same_motions(clustering, names, ground(clustering.labels))
+        if merge.merged or merge.names != names:
+            clustering, names = merge.clustering, merge.names
+            candidates = relabel(candidates, merge.mapping)
+            counts = vsma.candidate_counts(candidates)
+            log.info("symbols: %d clusters are %d action types", found, clustering.n_clusters)
+        symbols = ground(clustering.labels)
 
     files = {
         "candidates": run_dir / "candidates.csv",
@@ -100,7 +113,7 @@ def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callab
                           clustering.labels, axes, getattr(transform, "k", None),
                           path=run_dir / "fig3bd_clustering.png", names=names)
         figures.draw_into(files, "fig5a", fig.candidates_figure, counts, names, path=run_dir / "fig5a_candidates.png")
-    return SymbolsOutcome(clustering, raw_clustering, channels, candidates, counts, names, symbols, files)
+    return SymbolsOutcome(clustering, raw_clustering, channels, candidates, counts, names, symbols, files, found)
 
 
 def _two_axes(preferred: list[str], available: list[str]) -> list[str]:
