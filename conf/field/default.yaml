@@ -1,10 +1,16 @@
-# GRAIL against the field on the same mazes (grail/stages/field.py; experiment=field runs it).
+# GRAIL against the field on the same mazes (grail/stages/field.py; experiment=field runs it). The defaults
+# keep a run to a few minutes; the README's table: field.traces=32 field.bfgp.program_lines=8
+# field.bfgp.synthesis_time_limit_s=300 (about half an hour, most of it macq's Observer and Fast Downward
+# on its ground domains).
 defaults:
   - /planner@bfgp: bfgp   # BFGP++'s settings, as planner=bfgp takes them
   - _self_
 enabled: true
 learners: [observer, locm]   # macq's learners (grail/field/learners.py) on the robot's random walks
-traces: 32                   # the learning curve: 1, 2, 4, ... traces, up to this many
+traces: 8                    # the learning curve: 1, 2, 4, ... traces, up to this many
 walk_length: 200             # steps of one random walk (in a 10x10 maze of the task's kind, none an evaluation maze)
 larger: 5                    # larger mazes both generalized planners solve as well
 larger_size: 20
+bfgp:
+  program_lines: 5           # searched through in about a minute on the three 6x6 training mazes
+  synthesis_time_limit_s: 120.0
