@@ -124,6 +124,69 @@ def test_feedback_that_names_nothing_is_answered_as_such() -> None:
     reply = repair_domain(request, earlier, "The banana is too yellow.")
     assert "nothing I can act on" in reply
     assert re.search(r"```pddl\n(.*?)```", reply, re.DOTALL).group(1).strip() == domain.strip()
-    moved = repair_domain(request, earlier, "The domain has the action(s) turn_left, which are none of the robot's "
-                                            "actions: no motor primitive drives them.")
-    assert "(:action turn_left" not in moved and "removed turn_left" in moved
+
+
+def _request() -> str:
+    from grail.domain.generation import domain_prompt
+    from grail.tools.compose import PROMPTS
+    from grail.tools.repairs import default_symbols
+
+    return domain_prompt((PROMPTS / "domain.txt").read_text(), (PROMPTS / "maze_info.txt").read_text(),
+                         default_symbols(), "grail_maze")
+
+
+def _domain(reply: str) -> str:
+    return re.search(r"```pddl\n(.*?)```", reply, re.DOTALL).group(1).strip()
+
+
+def test_feedback_the_earlier_reply_contradicts_is_refused() -> None:
+    """False feedback is not obeyed: the request states move_forward as the robot's; the reply declares open."""
+    corpus = REPO / "tests" / "data" / "corpus" / "domains"
+    earlier = (corpus / "13_not_blocked.txt").read_text()
+    kept = repair_domain(_request(), earlier, "The domain has the action(s) move_forward, which are none of the "
+                                              "robot's actions: no motor primitive drives them. Remove move_forward.")
+    assert "(:action move_forward" in kept
+    assert "move_forward: the request states it as one of the robot's actions, so I keep it" in kept
+    declared = repair_domain(_request(), earlier, "predicate open is not declared in (:predicates ...); action "
+                                                  "move_forward uses it as (open ?to), with 1 argument(s), at line 9.")
+    assert "open: my domain declares it in (:predicates ...), so the feedback does not hold there" in declared
+    assert _domain(declared) == _domain(earlier)
+    missing = repair_domain(_request(), earlier, "The domain has no action named turn_left; one is needed per moving "
+                                                 "action.")
+    assert "turn_left: my domain has that action" in missing and _domain(missing) == _domain(earlier)
+
+
+@pytest.mark.slow
+def test_a_repair_claims_only_the_edits_its_domain_shows(tmp_path: Path) -> None:
+    """For every hand-written first reply the checker refuses, the repair note's "Changed:" matches the diff."""
+    from grail.domain.generation import check_domain
+    from grail.domain.normalize import normalize
+    from grail.pddl.fast_downward import FastDownward
+    from grail.tasks.maze import MazeTask
+    from grail.tools.repairs import default_symbols
+
+    task = MazeTask(n=2, rows=6, cols=6, blocked_fraction=0.3, min_distance=None, goal_facing=False, seed=0,
+                    human_info="maze_info.txt", domain_name="grail_maze", training_size=6,
+                    training_blocked_fraction=0.3)
+    from grail.domain.generation import extract_pddl
+    from grail.sim.pybullet_sim import PyBulletWorld
+    from grail.stages.domain import SemanticGate
+
+    moving = [s for s in default_symbols() if s.primitive]
+    gate = SemanticGate({s.identifier: s.primitive for s in moving}, {s.identifier: s.name for s in moving},
+                        {"cell_size_m": 1.0, "rate_hz": 20.0, "robot": "diffdrive", "physics_hz": 60,
+                         "world_factory": PyBulletWorld})
+    checked = 0
+    for entry in sorted((REPO / "tests" / "data" / "corpus" / "domains").glob("*.txt")):
+        reply = entry.read_bytes().decode()
+        for text in dict.fromkeys((normalize(reply, "grail_maze").text, extract_pddl(reply))):  # with and without
+            errors = check_domain(text, task.problems(text), FastDownward(workers=2), default_symbols(), task,
+                                  gates=[gate]).errors
+            if errors is None:
+                continue
+            repaired = repair_domain(_request(), f"```pddl\n{text}```", errors)
+            note = repaired.splitlines()[0]
+            claims = note.split(" Changed: ", 1)[1].split(". ", 1)[0] if " Changed: " in note else "nothing"
+            assert (claims == "nothing") == (_domain(repaired) == text.strip()), (entry.name, note)
+            checked += 1
+    assert checked >= 25

@@ -187,10 +187,11 @@ def parse_feedback(text: str, parser_message: str) -> str:
     unbalanced = balance(text)
     if unbalanced:
         return f"The domain does not parse: {message}\n{unbalanced}"
-    named = declaration_errors(text)
+    keywords = keyword_errors(text)
+    named = keywords + declaration_errors(text)
     if "requirement" in message.lower():  # which construct needs it, and where
         named = requirement_errors(text) + named
-    if named and not re.match(r"line \d+, column \d+", message):  # the parser gave no place: name it first
+    if keywords or named and not re.match(r"line \d+, column \d+", message):  # the cause (or a place) first
         return "\n".join([f"The domain does not parse: {named[0]}", *named[1:], f"(the parser: {message})"])
     quoted = re.search(r"'([^'\s]+)'", message)
     token = re.search(r"(?<![\w?-])" + re.escape(quoted.group(1)) + r"(?![\w-])", text) if quoted else None
@@ -391,8 +392,8 @@ def type_errors(text: str) -> list[str]:
                     continue  # (undeclared or of the wrong arity: declaration_errors names it)
                 for number, (argument, (_, kind)) in enumerate(zip(arguments, wanted), start=1):
                     have = names.get(argument) if argument.startswith("?") else constants.get(argument)
-                    if have is None or fits(have, kind):
-                        continue
+                    if have is None or fits(have, kind) or have == "object" and argument.startswith("?"):
+                        continue  # (a variable without a type may be bound to anything)
                     used = "(" + " ".join([atom.head or "", *arguments]) + ")"
                     declared = "(" + " ".join([atom.head or "", *(f"{v} - {k}" for v, k in wanted)]) + ")"
                     at = where(text, atom.items[number].offset)
@@ -410,3 +411,58 @@ def type_errors(text: str) -> list[str]:
             f"and an object is not a {kind}: every atom that gives one where a {kind} is taken never holds (e.g. "
             f"{first}); declare (:constants {' '.join(listed)} - {kind})."
             for kind, (listed, first) in untyped.items()] + errors
+
+
+_ACTION_KEYS = (":parameters", ":precondition", ":effect")
+
+
+def keyword_errors(text: str) -> list[str]:
+    """A key in an action that PDDL does not have (``:effects``, ``:pre``), named with the one it stands for."""
+    define = _define(text)
+    errors = []
+    for action in _section(define, ":action") if define else []:
+        name = action.items[1].token if len(action.items) > 1 and action.items[1].token else "?"
+        for item in action.items[2:]:
+            key = (item.token or "").lower()
+            if key.startswith(":") and key not in _ACTION_KEYS:
+                near = next((k for k in _ACTION_KEYS if k.startswith(key[:4])), None)
+                meant = f"; it stands for {near}" if near else ""
+                errors.append(f"action {name} has the key {item.token}, which PDDL actions do not have (they have "
+                              f"{', '.join(_ACTION_KEYS)}){meant}, at {where(text, item.offset)}.")
+    return errors
+
+
+def _required_atoms(node: Node) -> list[Node]:
+    """The atoms a condition needs true whatever else holds: its conjuncts, not what is under not/or/imply."""
+    if node.token is not None or not node.items:
+        return []
+    if node.head == "and":
+        return [a for part in node.items[1:] for a in _required_atoms(part)]
+    return [node] if node.head not in _KEYWORDS else []
+
+
+def never_true_errors(text: str, problem_text: str) -> list[str]:
+    """Predicates an action's precondition needs that never hold: no problem states one (``problem_text``
+    is one of them) and no action makes one true, and they are not derived; such an action never applies."""
+    define = _define(text)
+    if define is None:
+        return []
+    stated = set(re.findall(r"\(\s*([^\s()]+)", problem_text.split("(:init", 1)[-1].split("(:goal", 1)[0]))
+    derived = {rule.items[1].head for rule in _section(define, ":derived") if len(rule.items) > 1}
+    made = {atom.head for action in _section(define, ":action") if ":effect" in _fields(action)
+            for atom in _atoms(_fields(action)[":effect"])}
+    declared = {p.head for section in _section(define, ":predicates") for p in section.items[1:] if p.head}
+    errors, named = [], set()
+    for action in _section(define, ":action"):
+        name = action.items[1].token if len(action.items) > 1 and action.items[1].token else "?"
+        precondition = _fields(action).get(":precondition")
+        for atom in _required_atoms(precondition) if precondition is not None else []:
+            predicate = atom.head or ""
+            if predicate in stated | derived | made | {"="} or predicate not in declared or (name, predicate) in named:
+                continue  # (an undeclared one is named as such: declaration_errors)
+            named.add((name, predicate))
+            errors.append(f"action {name} needs ({' '.join(i.token or '(...)' for i in atom.items)}), but no problem "
+                          f"states a {predicate} fact and no action makes one true, so {name} never applies; the "
+                          f"problems state only {', '.join(sorted(stated - {'and', 'not'}))}: use those, at "
+                          f"{where(text, atom.offset)}.")
+    return errors

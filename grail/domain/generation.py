@@ -21,7 +21,7 @@ from pddl.core import Domain
 from grail.domain.effects import plan_world_change
 from grail.domain.normalize import Normalized, normalize
 from grail.domain.feedback import (character_errors, declaration_errors, domain_name_error, duplicate_errors,
-                                   parse_feedback, requirement_errors, type_errors)
+                                   never_true_errors, parse_feedback, requirement_errors, type_errors)
 from grail.errors import PlanningError
 from grail.pddl.fast_downward import PlanResult
 from grail.tasks.base import TaskFamily
@@ -56,9 +56,9 @@ def domain_prompt(template: str, human_info: str, symbols: Sequence[GroundedSymb
 def extract_pddl(reply: str) -> str:
     """The ``(define (domain …))`` form in a reply, inside a code fence or not."""
     for block in _FENCED.findall(reply) or [reply]:
-        start = block.find("(define")
-        if start >= 0:
-            return block[start:].strip()
+        found = re.search(r"\(define", block, re.IGNORECASE)
+        if found:
+            return block[found.start():].strip()
     raise PlanningError("the reply contains no PDDL domain (no '(define (domain ...)' form)")
 
 
@@ -152,6 +152,8 @@ def check_domain(domain_text: str, problems: Sequence[str], validator: Any, symb
         return DomainCheck(parse_feedback(domain_text, str(exc)), [], [])
     named = [domain_name_error(domain_text, task.domain_name), *duplicate_errors(domain_text),
              *requirement_errors(domain_text), *type_errors(domain_text)]
+    if problems and not any(named):  # (a predicate a misnamed or mistyped domain needs may be one of those)
+        named += never_true_errors(domain_text, problems[0])
     if any(named):
         return DomainCheck(_sentences([line for line in named if line]), [], [])
     missing, extra = _action_feedback({a.name.lower() for a in domain.actions}, symbols, left_out)

@@ -23,6 +23,7 @@ from grail.errors import PlanningError
 
 _FENCED = re.compile(r"```[a-zA-Z]*[ \t]*\n(.*?)(?:```|\Z)", re.DOTALL)
 _SPACES = frozenset("\u00a0\u1680\u2000\u2001\u2002\u2003\u2004\u2005\u2006\u2007\u2008\u2009\u200a\u202f\u205f\u3000")
+_DOMAIN = re.compile(r"\(define\s*\(\s*domain\b", re.IGNORECASE)  # not an example problem's (define (problem
 _DASHES = frozenset("\u2010\u2011\u2012\u2013\u2014\u2212")
 
 
@@ -35,9 +36,9 @@ class Normalized:
 
 
 def _defines(block: str) -> list[tuple[int, int]]:
-    """(start, end) of each top-level ``(define`` form in a text. Its end is where its parentheses close,
+    """(start, end) of each ``(define (domain`` form in a text. Its end is where its parentheses close,
     unless PDDL follows (a ')' too many closed it early): then the text's end, for the checker to name."""
-    spans, start = [], block.find("(define")
+    spans, start = [], _DOMAIN.search(block).start() if _DOMAIN.search(block) else -1
     while start >= 0:
         depth, end = 0, len(block)
         for index in range(start, len(block)):
@@ -49,7 +50,8 @@ def _defines(block: str) -> list[tuple[int, int]]:
         if "(" in following or ")" in following:
             end = len(block) if "(define" not in block[end:] else end + len(following)
         spans.append((start, end))
-        start = block.find("(define", end)
+        following_domain = _DOMAIN.search(block, end)
+        start = following_domain.start() if following_domain else -1
     return spans
 
 

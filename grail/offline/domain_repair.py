@@ -18,8 +18,18 @@ feedback text. It reads what the feedback names and edits the earlier domain acc
   precondition; a rotation's effect is set to the facing the robot reached from each heading;
   any other disagreement of an action is answered by writing that action again from its meaning.
 
-Where the feedback names nothing of this, the reply says so and repeats the domain unchanged.
-The reply starts with a note of what was read and what was changed (kept in ``domain_attempts/``).
+- the causes the checker names: a character outside ASCII at a line and column (a space stands
+  for a Unicode space, an invisible one is dropped), the domain's name, a requirement to add, an
+  action defined twice (the copy goes), a key PDDL actions do not have, constants to declare
+  with their type, arguments to put where their types are;
+- an action that never applies, changes the world or may end in two places: written again from
+  the meaning the request states.
+
+Feedback that its own earlier reply contradicts (a predicate "not declared" that it declares, an
+action it has called "missing", one the request states called "none of the robot's actions") is
+refused, with the reason. Where the feedback names nothing of this, the reply says so and repeats
+the domain unchanged. The reply starts with a note of what was read and what was changed (kept in
+``domain_attempts/``); an edit that changed nothing is not claimed.
 """
 
 from __future__ import annotations
@@ -85,6 +95,7 @@ class _Repair:
         self.read: list[str] = []
         self.changed: list[str] = []
         self.refused: list[str] = []
+        self.rewritten: set[str] = set()  # actions written again from their meaning this round
 
     def env(self) -> Environment:
         return parse_environment(self.request)
@@ -109,6 +120,19 @@ class _Repair:
                 line = self.text[:cut].count("\n") + 1
                 self.changed.append(f"removed the ')' before it (line {line})")
 
+    def hash_comments(self, feedback: str) -> None:
+        found = re.search(r"does not parse: " + _WHERE + r": unexpected '#'", feedback)
+        if not found:
+            return
+        self.read.append(f"line {found.group(1)} starts a '#' comment, which PDDL writes with ';'")
+        lines = self.text.split("\n")
+        changed = [n for n, line in enumerate(lines, start=1) if "#" in line.split(";", 1)[0]]
+        for number in changed:
+            lines[number - 1] = lines[number - 1].replace("#", ";", 1)
+        self.text = "\n".join(lines)
+        if changed:
+            self.changed.append(f"wrote the '#' comments on line(s) {', '.join(map(str, changed))} with ';'")
+
     def prose(self, feedback: str) -> None:
         found = re.search(r"does not parse: " + _WHERE + r": unexpected '([A-Za-z][^']*)'", feedback)
         if not found:
@@ -132,6 +156,10 @@ class _Repair:
                                             r"uses it as (\([^)]*\)), with (\d+) argument", feedback):
             env = self.env()
             self.read.append(f"predicate {name} is not declared (used as {used})")
+            if self._declared(name):
+                self.refused.append(f"{name}: my domain declares it in (:predicates ...), so the feedback does not "
+                                    "hold there")
+                continue
             if name in env.predicates:
                 self._declare(name, env.predicates[name])
                 self.changed.append(f"declared ({name} {self._signature(env.predicates[name])}) as the request states it")
@@ -210,6 +238,9 @@ class _Repair:
         stated = {a.ident.lower(): a for a in parse_actions(self.request)}
         env, left_out = self.env(), []
         for name in names:
+            if _action_span(self.text, name) is not None:
+                self.refused.append(f"{name}: my domain has that action, so the feedback does not hold there")
+                continue
             action = stated.get(name.lower())
             body = action_text(action, env) if action else None
             if body is None:
@@ -227,14 +258,135 @@ class _Repair:
         found = re.search(r"The domain has the action\(s\) ([\w, -]+), which are none of the robot's actions", feedback)
         if not found:
             return
+        stated = {a.ident.lower() for a in parse_actions(self.request)}
         for name in (n.strip() for n in found.group(1).split(",")):
             span = _action_span(self.text, name)
             if span is None:
                 continue
             self.read.append(f"{name} is none of the robot's actions")
+            if name.lower() in stated:
+                self.refused.append(f"{name}: the request states it as one of the robot's actions, so I keep it")
+                continue
             start = self.text.rfind("\n", 0, span[0]) + 1
             self.text = self.text[:start] + self.text[span[1]:].lstrip(" ").removeprefix("\n")
             self.changed.append(f"removed {name}")
+
+    # -- causes the checker names ----------------------------------------------------------
+
+    def characters(self, feedback: str) -> None:
+        for line, column, code, name in re.findall(r"^Line (\d+), column (\d+): U\+([0-9A-F]{4,6}) ([A-Z0-9 -]+), "
+                                                   r"(?:an invisible character|a character outside ASCII)",
+                                                   feedback, re.MULTILINE):
+            self.read.append(f"U+{code} at line {line}, column {column}")
+            offset = _offset(self.text, int(line), int(column))
+            if offset >= len(self.text) or self.text[offset] != chr(int(code, 16)):
+                self.refused.append(f"U+{code}: my domain has no such character at line {line}, column {column}")
+                continue
+            if "SPACE" in name and "ZERO WIDTH" not in name:
+                self.text = self.text[:offset] + " " + self.text[offset + 1:]
+                self.changed.append(f"wrote the U+{code} at line {line} as a plain space")
+            elif "ZERO WIDTH" in name or name in ("BYTE ORDER MARK", "SOFT HYPHEN", "WORD JOINER", "ZERO WIDTH NO-BREAK SPACE"):
+                self.text = self.text[:offset] + self.text[offset + 1:]
+                self.changed.append(f"deleted the invisible U+{code} at line {line}")
+            elif "DASH" in name or name in ("HYPHEN", "MINUS SIGN", "NON-BREAKING HYPHEN"):
+                self.text = self.text[:offset] + "-" + self.text[offset + 1:]
+                self.changed.append(f"wrote the U+{code} at line {line} as '-'")
+            else:
+                self.refused.append(f"U+{code} ({name.lower()}) at line {line}: I do not know which ASCII it stands for")
+
+    def domain_name(self, feedback: str) -> None:
+        found = re.search(r"The domain is named (\S+), but the problems are written for the domain (\S+) ", feedback)
+        if not found:
+            return
+        have, wanted = found.groups()
+        self.read.append(f"the domain must be named {wanted}, not {have}")
+        renamed = re.sub(r"(\(define\s*\(domain\s+)" + re.escape(have) + r"(?=\s*\))", lambda m: m.group(1) + wanted,
+                         self.text, count=1)
+        if renamed != self.text:
+            self.text = renamed
+            self.changed.append(f"renamed the domain to {wanted}")
+
+    def requirements(self, feedback: str) -> None:
+        for requirement in dict.fromkeys(re.findall(r"which needs the requirement (:[\w-]+)", feedback)):
+            self.read.append(f"{requirement} must be declared")
+            found = re.search(r"\(:requirements\b", self.text, re.IGNORECASE)
+            if found is None:
+                self.refused.append(f"{requirement}: my domain has no (:requirements ...) to add it to")
+                continue
+            self.text = self.text[:found.end()] + f" {requirement}" + self.text[found.end():]
+            self.changed.append(f"added {requirement} to (:requirements ...)")
+
+    def duplicates(self, feedback: str) -> None:
+        for name in re.findall(r"The action (\S+) is defined \d+ times", feedback):
+            self.read.append(f"{name} is defined more than once")
+            first = _action_span(self.text, name)
+            copy = re.compile(r"\(:action\s+" + re.escape(name) + r"\s", re.IGNORECASE).search(self.text, first[1]) \
+                if first else None
+            if copy is None:
+                self.refused.append(f"{name}: my domain defines it once")
+                continue
+            start = self.text.rfind("\n", 0, copy.start()) + 1
+            line = self.text[:copy.start()].count("\n") + 1
+            self.text = self.text[:start] + self.text[_end(self.text, copy.start()):].lstrip(" ").removeprefix("\n")
+            self.changed.append(f"removed the second {name} (line {line})")
+
+    def keywords(self, feedback: str) -> None:
+        for action, wrong, right in re.findall(r"action (\S+) has the key (:[\w-]+), which PDDL actions do not have "
+                                               r"\([^)]*\); it stands for (:[\w-]+)", feedback):
+            self.read.append(f"{wrong} in {action} stands for {right}")
+            fixed = re.sub(re.escape(wrong) + r"(?=[\s(])", right, self.text, count=1)
+            if fixed != self.text:
+                self.text = fixed
+                self.changed.append(f"wrote {right} for {wrong} in {action}")
+
+    def constants(self, feedback: str) -> None:
+        found = re.search(r"declare \(:constants ([^()]+ - [\w-]+)\)", feedback)
+        if not found:
+            return
+        self.read.append(f"the constants need their type ({found.group(1)})")
+        fixed = re.sub(r"\(:constants[^()]*\)", f"(:constants {found.group(1)})", self.text, count=1)
+        if fixed != self.text:
+            self.text = fixed
+            self.changed.append(f"declared (:constants {found.group(1)})")
+
+    def argument_order(self, feedback: str) -> None:
+        pattern = (r"Action (\S+) uses (\([^)]*\)): argument \d+, the parameter \S+, is of type \S+, but \S+ takes "
+                   r"a \S+ there, as declared (\([^)]*\))")
+        for action, used, declared in dict.fromkeys(re.findall(pattern, feedback)):
+            self.read.append(f"the arguments of {used} in {action} are not where their types are")
+            span = _action_span(self.text, action)
+            wanted = [t for _, t in re.findall(r"(\?[\w-]+) - ([\w-]+)", declared)]
+            args = used.strip("()").split()[1:]
+            types = self._parameter_types(span) if span else {}
+            by_type: dict[str, list[str]] = {}
+            for arg in args:
+                by_type.setdefault(types.get(arg, "?"), []).append(arg)
+            if span is None or sorted(types.get(a, "?") for a in args) != sorted(wanted):
+                self.refused.append(f"{used}: its arguments' types are not those {declared} takes")
+                continue
+            fixed = "(" + " ".join([used.strip("()").split()[0], *(by_type[k].pop(0) for k in wanted)]) + ")"
+            body = self.text[span[0]:span[1]].replace(used, fixed)
+            self.text = self.text[:span[0]] + body + self.text[span[1]:]
+            self.changed.append(f"wrote {fixed} in {action}")
+
+    def rewrite(self, feedback: str) -> None:
+        """Actions that never apply, change the world or may end in two places: written again from their meaning."""
+        names = re.findall(r"^Action (\S+) needs \(", feedback, re.MULTILINE)
+        names += re.findall(r"^Action (\S+) changes the world", feedback, re.MULTILINE)
+        names += re.findall(r"^- (\S+) from \S+ facing \w+, \S+ open ahead and \S+ (?:blocked|open) beyond it",
+                            feedback, re.MULTILINE)
+        stated = {a.ident.lower(): a for a in parse_actions(self.request)}
+        for name in dict.fromkeys(names):
+            span = _action_span(self.text, name)
+            self.read.append(f"{name} does what the robot does not")
+            body = action_text(stated[name.lower()], self.env()) if name.lower() in stated else None
+            if span is None or body is None:
+                self.refused.append(f"{name}: I cannot write it from its stated meaning")
+                continue
+            start = self.text.rfind("\n", 0, span[0]) + 1
+            self.text = self.text[:start] + body + self.text[span[1]:]
+            self.rewritten.add(name.lower())
+            self.changed.append(f"wrote {name} again from the meaning the request states")
 
     # -- meaning --------------------------------------------------------------------------
 
@@ -245,7 +397,7 @@ class _Repair:
         env = self.env() if cases else None
         for action, rows in cases.items():
             span = _action_span(self.text, action)
-            if span is None or env is None:
+            if span is None or env is None or action.lower() in self.rewritten:
                 continue
             # groups: action, start cell, start heading, blocked cell, predicted cell, predicted heading,
             # "allows N outcomes", how the robot ended, observed cell, observed heading
@@ -308,6 +460,11 @@ class _Repair:
 
     # -- helpers --------------------------------------------------------------------------
 
+    def _declared(self, name: str) -> bool:
+        found = re.search(r"\(:predicates\b", self.text, re.IGNORECASE)
+        section = self.text[found.start():_end(self.text, found.start())] if found else ""
+        return re.search(r"\(\s*" + re.escape(name) + r"[\s)]", section[1:], re.IGNORECASE) is not None
+
     def _declare(self, name: str, params: tuple[tuple[str, str], ...]) -> None:
         atom = f"({name} {self._signature(params)})" if params else f"({name})"
         self.text = re.sub(r"\(:predicates", lambda m: f"(:predicates {atom}", self.text, count=1)
@@ -343,20 +500,26 @@ def repair_domain(request: str, earlier_reply: str, feedback: str) -> str:
         return ("Repair (offline skill pddl_repair). Read from the feedback: the reply held no PDDL domain. "
                 f"Changed: wrote the whole domain from the request.\n\n```pddl\n{composed}```\n")
     repair = _Repair(domain, request)
-    repair.parentheses(feedback)
-    repair.prose(feedback)
-    repair.predicates(feedback)
-    repair.arities(feedback)
-    repair.types(feedback)
-    repair.extra_actions(feedback)
-    left_out = repair.missing_actions(feedback)
-    try:
-        repair.semantics(feedback)
-    except DomainPromptError as exc:
-        repair.refused.append(str(exc))
+    left_out: list[str] = []
+    steps = (repair.characters, repair.parentheses, repair.hash_comments, repair.prose, repair.domain_name, repair.requirements,
+             repair.duplicates, repair.keywords, repair.constants, repair.argument_order, repair.predicates,
+             repair.arities, repair.types, repair.extra_actions, repair.missing_actions, repair.rewrite,
+             repair.semantics)
+    for step in steps:
+        before, claimed = repair.text, len(repair.changed)
+        try:
+            left_out += step(feedback) or []
+        except DomainPromptError as exc:
+            repair.refused.append(str(exc))
+        if repair.text == before and len(repair.changed) > claimed:  # never claim an edit the text does not show
+            repair.refused += [f"{claim} (the edit changed nothing)" for claim in repair.changed[claimed:]]
+            del repair.changed[claimed:]
     if not repair.read:
         note = ("Read from the feedback: nothing I can act on (it names no line and column, parenthesis, predicate, "
                 "arity, type, action or disagreement with the simulator). The domain is unchanged.")
+    elif repair.text == domain and not repair.changed:
+        note = (f"Read from the feedback: {'; '.join(repair.read)}. Changed: nothing. Did not change: "
+                f"{'; '.join(repair.refused) or 'nothing applied'}.")
     else:
         note = f"Read from the feedback: {'; '.join(repair.read)}. Changed: {'; '.join(repair.changed) or 'nothing'}."
         if repair.refused:

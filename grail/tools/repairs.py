@@ -13,6 +13,12 @@ the generalized planner on its training mazes.
 A row: the mutation, whether the checker caught it, the feedback's first line (for a semantic
 disagreement, its first case), the repair rounds used and whether the loop ended with an
 accepted domain or program; a loop that cannot repair ends with the one-line error it raised.
+
+The corpus (``tests/data/corpus/``) holds first replies written by hand the way language models
+err, none an edit of the responder's: each one is served as the first domain (or program) reply to
+the real ``grail`` command (3 mazes, one driven), the later replies left to the responder. Its row
+says whether the mistake was caught (by the loop's feedback, or by an outcome gate: exit 3), the
+first line that named it, the rounds, whether the loop repaired it, and the command's exit code.
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+from grail.config import REPO_ROOT
 from grail.errors import PlanningError
 from grail.tools.fault_server import API_KEY_ENV, DRILL_KEY, FaultServer
 from grail.offline.domain_skill import is_domain_request
@@ -216,20 +223,107 @@ def table(rows: list[Row], width: int = 110) -> str:
     return "\n".join(lines)
 
 
+CORPUS = REPO_ROOT / "tests" / "data" / "corpus"  # first replies written by hand: domains/ and programs/
+CLI_OVERRIDES = ("llm=openai_compatible", "symbols.candidates.policy=sample", "task.n=3", "execution.mazes=1",
+                 "figures=false", "progress=false", "tracking.enabled=false")
+PROGRAM_OVERRIDES = ("planner=generalized", f"planner.max_debug={MAX_REPAIRS}", "planner.workers=1")
+
+
+@dataclass
+class CorpusRow:
+    loop: str  # "domain" or "program"
+    entry: str  # the corpus file's name
+    caught: bool  # by the loop's feedback at round 0, or by an outcome gate (exit 3)
+    feedback: str  # the first line that named it
+    rounds: int
+    repaired: bool | None  # None: nothing was caught in the loop, so there was nothing to repair
+    exit_code: int
+
+
+def corpus_entries(loop: str) -> list[Path]:
+    return sorted((CORPUS / ("domains" if loop == "domain" else "programs")).glob("*.txt"))
+
+
+def corpus_row(loop: str, entry: Path, workdir: Path) -> CorpusRow:
+    """Run ``grail`` with the corpus file ``entry`` as the first domain (or program) reply."""
+    from grail.tools import faults
+
+    text = entry.read_bytes().decode()
+    first = first_domain_request if loop == "domain" else first_code_request
+    command = [sys.executable, "-m", "grail", f"paths.outputs={workdir}", *CLI_OVERRIDES,
+               *(PROGRAM_OVERRIDES if loop == "program" else ())]
+    with MutatingServer(first, lambda _: text) as server:
+        process = faults.start_grail([*command, f"llm.api_base={server.url}"], cwd=REPO_ROOT, env=faults.drill_env(),
+                                     capture=True)
+        _, stderr = process.communicate(timeout=900)
+    folders = [p for p in (workdir / "runs").glob("*/*") if p.is_dir()]
+    attempts = folders[0] / ("domain_attempts" if loop == "domain" else "genplan") if folders else workdir
+    fed_back = attempts / ("round0_errors.txt" if loop == "domain" else "round0_feedback.txt")
+    errors = [line for line in stderr.splitlines() if line.startswith("grail: error:")]
+    if fed_back.is_file():
+        feedback = _first_named_line(fed_back.read_text()) if loop == "domain" else _program_feedback(fed_back)
+    else:
+        feedback = errors[-1].removeprefix("grail: error: ") if errors else ""
+    accepted = folders and (folders[0] / ("domain.pddl" if loop == "domain" else "genplan/accepted_program.py")).is_file()
+    rounds = max(0, len(list(attempts.glob("round*_reply.txt"))) - 1)
+    return CorpusRow(loop, entry.name, fed_back.is_file() or process.returncode == 3, feedback, rounds,
+                     bool(accepted) if fed_back.is_file() else None, process.returncode)
+
+
+def _program_feedback(path: Path) -> str:
+    text = path.read_text()
+    first = next((line for line in text.splitlines() if line.startswith("Failure category:")), "")
+    evidence = " ".join(line.strip() for line in text.split("Results on all training problems:")[0].splitlines()[2:]
+                        if line.strip())
+    return f"{first} {evidence}".strip()
+
+
+def corpus_table(rows: list[CorpusRow], width: int = 110) -> str:
+    """The corpus rows as the README shows them."""
+    def cut(text: str) -> str:
+        return (text if len(text) <= width else text[: width - 3] + "...").replace("|", "/")
+
+    lines = ["| loop | first reply | caught | first line naming it | rounds | repaired | exit |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        repaired = "n/a" if r.repaired is None else "yes" if r.repaired else "no"
+        lines.append(f"| {r.loop} | {r.entry} | {'yes' if r.caught else 'no'} | {cut(r.feedback) if r.caught else ''} | "
+                     f"{r.rounds} | {repaired} | {r.exit_code} |")
+    for loop in ("domain", "program"):
+        mine = [r for r in rows if r.loop == loop]
+        if mine:
+            lines.append(f"\n{loop}: {len(mine)} first replies, {sum(r.caught for r in mine)} caught "
+                         f"({sum(r.exit_code == 3 for r in mine)} by an outcome gate), "
+                         f"{sum(bool(r.repaired) for r in mine)} repaired, "
+                         f"{sum(not r.caught and r.exit_code == 0 for r in mine)} harmless (exit 0, nothing caught)")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m grail.tools.repairs", description=__doc__.splitlines()[0])
-    parser.add_argument("--only", nargs="*", default=None, help="mutation kinds to run (default: all)")
+    parser.add_argument("--only", nargs="*", default=None, help="mutation kinds or corpus files to run (default: all)")
+    parser.add_argument("--part", choices=("mutations", "corpus", "both"), default="both",
+                        help="the mutations of the responder's replies, the hand-written corpus, or both")
     args = parser.parse_args(argv)
     os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
     rows: list[Row] = []
+    corpus: list[CorpusRow] = []
     with tempfile.TemporaryDirectory(prefix="grail-repairs-") as tmp:
         for loop, mutations, run in (("domain", DOMAIN_MUTATIONS, domain_row), ("program", PROGRAM_MUTATIONS, program_row)):
-            for mutation in mutations:
+            for mutation in mutations if args.part != "corpus" else ():
                 if args.only is None or mutation.kind in args.only:
                     rows.append(run(mutation, Path(tmp) / f"{loop}-{mutation.kind}"))
                     print(f"{loop} {mutation.kind}: {'repaired' if rows[-1].repaired else 'not repaired'}",
                           file=sys.stderr, flush=True)
-    print(table(rows))
+        for loop in ("domain", "program") if args.part != "mutations" else ():
+            for entry in corpus_entries(loop):
+                if args.only is None or entry.name in args.only or entry.stem in args.only:
+                    corpus.append(corpus_row(loop, entry, Path(tmp) / f"corpus-{loop}-{entry.stem}"))
+                    print(f"corpus {loop} {entry.name}: exit {corpus[-1].exit_code}", file=sys.stderr, flush=True)
+    if rows:
+        print(table(rows))
+    if corpus:
+        print(("\n" if rows else "") + corpus_table(corpus))
     return 0
 
 
