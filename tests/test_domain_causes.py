@@ -177,3 +177,30 @@ def test_the_domain_loop_with_and_without_normalisation(tmp_path: Path, normaliz
         first = (attempts / "round0_errors.txt").read_text().splitlines()[0]
         assert first.startswith("Line 12, column 42: U+00A0 NO-BREAK SPACE"), first
         assert result is None or result.repairs == 1, error
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("normalize", ["true", "false"])
+def test_domain_normalize_through_the_command(outputs: Path, monkeypatch: pytest.MonkeyPatch, normalize: str) -> None:
+    """``grail domain.normalize=...`` with a first reply holding a no-break space, from a loopback server."""
+    from conftest import run_grail
+
+    from grail.tools.fault_server import API_KEY_ENV, DRILL_KEY
+
+    monkeypatch.setenv(API_KEY_ENV, DRILL_KEY)
+    reply = (DOMAINS / "03_nbsp.txt").read_text()
+    with MutatingServer(first_domain_request, lambda _: reply) as server:
+        result = run_grail("llm=openai_compatible", f"llm.api_base={server.url}", "symbols.candidates.policy=sample",
+                           "task.n=3", "execution.mazes=1", "figures=false", "tracking.enabled=false",
+                           f"domain.normalize={normalize}", outputs=outputs)
+    assert result.returncode == 0, result.stderr[-2000:]
+    (attempts,) = (outputs / "runs").glob("*/*/domain_attempts")
+    if normalize == "true":
+        assert "accepted after 0 repair round(s)" in result.stdout
+        assert ("  normalised before the check: U+00A0 NO-BREAK SPACE replaced by ' ', first at line 10, column 27"
+                in result.stdout)
+        assert (attempts / "round0_normalized.txt").is_file() and not (attempts / "round0_errors.txt").exists()
+    else:
+        assert "accepted after 1 repair round(s)" in result.stdout
+        assert (attempts / "round0_errors.txt").read_text().startswith("Line 10, column 27: U+00A0 NO-BREAK SPACE")
+        assert not list(attempts.glob("*_normalized.txt"))

@@ -37,6 +37,7 @@ class DomainConfig:
     prompt: str = MISSING
     repair_prompt: str = MISSING
     max_repairs: int = bounded(ge=0, le=20)
+    normalize: bool = MISSING  # fix the free slips (fences, invisible characters, name, requirements) before a round
 
 
 @dataclass
@@ -93,7 +94,7 @@ class SemanticGate:
     @classmethod
     def for_run(cls, ctx: RunContext, symbols: Sequence[GroundedSymbol]) -> "SemanticGate":
         cfg = ctx.cfg
-        moving = [s for s in symbols if not s.is_null and s.primitive]
+        moving = [s for s in symbols if s.primitive]  # the null action too: a domain that has it must agree
         rate_hz = cfg.simulator.get("drive_rate_hz") or cfg.simulator.rate_hz  # a log's plans: the drive rate
         return cls({s.identifier: s.primitive for s in moving}, {s.identifier: s.name for s in moving},
                    {"cell_size_m": cfg.symbols.grounding.cell_size_m, "rate_hz": rate_hz,
@@ -131,7 +132,7 @@ class DomainStage:
         gates = [SemanticGate.for_run(ctx, symbols)] if _drivable(ctx) else []
         result = generate_domain(ctx.part("client"), prompt, load_template(ctx.prompts_dir, cfg.repair_prompt), symbols,
                                  task, ctx.part("validator"), cfg.max_repairs, ctx.run_dir / "domain_attempts",
-                                 ctx.progress, gates)
+                                 ctx.progress, gates, cfg.normalize)
         problems = task.problems(result.domain_text)
         outcome = DomainOutcome(result, task, problems, result.plans, result.validations,
                                 gates[0].tables.get(result.domain_text) if gates else None)
@@ -143,10 +144,13 @@ class DomainStage:
         for name, instance, problem in zip(task.task_names(), task.instances, problems):
             (problem_dir / f"{name}.pddl").write_text(problem)
             (problem_dir / f"{name}.json").write_text(task.instance_json(instance))
+        normalized = [step for attempt in result.attempts for step in attempt.normalized]
         metrics = {"domain_repairs": float(result.repairs), "tasks": float(len(problems)),
-                   "tasks_solved_by_validator": float(outcome.n_solved)}
+                   "tasks_solved_by_validator": float(outcome.n_solved), "domain_normalized_steps": float(len(normalized))}
         summary = [f"PDDL domain: actions {', '.join(sorted(result.action_map.values()))}; "
                    f"accepted after {result.repairs} repair round(s)"]
+        if result.attempts[-1].normalized:
+            summary.append(f"  normalised before the check: {'; '.join(result.attempts[-1].normalized)}")
         summary += [f"  left out: '{name}': {reason}" for name, reason in result.left_out.items()]
         return StageResult(outcome, files, metrics, summary)
 
