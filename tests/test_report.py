@@ -195,3 +195,53 @@ def test_report_of_a_default_run_reads_well_in_chromium(warm_outputs: Path, tmp_
     shot = screenshot(run / REPORT_NAME, tmp_path / "report.png", tmp_path)
     print(f"report screenshot: {shot}")
     assert shot.is_file() and shot.stat().st_size > 50_000
+
+
+def _drawn(monkeypatch: pytest.MonkeyPatch) -> list:
+    """The figures the drawing functions make, as objects (each saved as usual too)."""
+    from grail.report import figures
+
+    made = []
+    real = figures.save_figure
+    monkeypatch.setattr(figures, "save_figure", lambda fig, path, rect=None: made.append(fig) or real(fig, path, rect))
+    return made
+
+
+def test_fig3c_draws_the_transform_as_applied_and_3d_shows_the_stand_still_samples(tmp_path: Path,
+                                                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    """Fig. 3C drew 2·atan(10x) without the deadband the run applies; in 3D the 281 stand-still samples,
+    all at f = (0, 0), were one dot hidden under the rest."""
+    import numpy as np
+
+    from grail.report.figures import clustering_figure
+    from grail.symbols.transform import ArctanTransform
+
+    rng = np.random.default_rng(0)
+    still = rng.normal(0, 0.01, size=(281, 2))  # sensor noise while standing: inside the 0.05 deadband
+    moving = np.vstack([rng.normal([0.15, 0.0], 0.01, size=(300, 2)), rng.normal([0.0, 0.5], 0.02, size=(300, 2))])
+    raw = np.vstack([still, moving])
+    table = pd.DataFrame({"u": raw[:, 0], "wz": raw[:, 1]})
+    transform = ArctanTransform(k=10.0, deadband=0.05, channels=["u", "wz"], scale="none")
+    features = transform(table)
+    labels = np.array([0] * 281 + [1] * 300 + [2] * 300)
+    made = _drawn(monkeypatch)
+    clustering_figure(raw, labels, features, labels, ["u", "wz"], 10.0, tmp_path / "fig3bd.png")
+    (fig,) = made
+    panel_c, panel_d = fig.axes[1], fig.axes[2]
+    x, f = panel_c.lines[0].get_data()  # the curve the u samples lie on
+    assert np.all(f[np.abs(x) < 0.04] == 0) and np.allclose(f[np.abs(x) > 0.06], 2 * np.arctan(10 * x[np.abs(x) > 0.06]))
+    samples = panel_c.collections[0].get_offsets()
+    assert np.allclose(np.sort(samples[:, 1]), np.sort(features[:, 0]))  # and they are the run's own values
+    assert any("deadband" in text.get_text() for text in panel_c.get_legend().get_texts())
+    assert [t.get_text() for t in panel_d.texts] == ["281 samples here"]  # where they all lie, on top
+
+
+def test_fig5a_panels_share_one_count_scale(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from grail.report.figures import candidates_figure
+
+    counts = pd.DataFrame({"cluster": [0, 0, 1, 1], "candidate": ["forward", "ahead", "turn left", "rotate"],
+                           "count": [1400, 100, 60, 12]})
+    made = _drawn(monkeypatch)
+    candidates_figure(counts, {0: "forward", 1: "turn left"}, tmp_path / "fig5a.png")
+    (fig,) = made
+    assert fig.axes[0].get_xlim() == fig.axes[1].get_xlim()  # 60 answers look small beside 1,400

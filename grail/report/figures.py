@@ -84,9 +84,13 @@ def trajectory_figure(table: pd.DataFrame, channels: Sequence[str], path: Path) 
     return save_figure(fig, path)
 
 
+STACK_SHARE = 0.02  # a point where this share of the samples or more lie on top of each other is marked
+
+
 def _scatter(ax: Axes, points: np.ndarray, labels: np.ndarray, title: str, axis_names: Sequence[str],
              palette_of: dict[int, int] | None = None, names: dict[int, str] | None = None) -> None:
     ax.scatter(points[:, 0], points[:, 1], c=_cluster_colors(labels, palette_of), s=8, alpha=0.7, linewidths=0)
+    _mark_stacks(ax, points, labels, palette_of)
     clusters = sorted(set(labels.tolist()) - {-1})
     ax.set_title(f"{title}\n{len(clusters)} clusters, {np.mean(labels < 0):.1%} noise", fontsize=9)
     ax.set_xlabel(axis_names[0])
@@ -102,6 +106,48 @@ def _scatter(ax: Axes, points: np.ndarray, labels: np.ndarray, title: str, axis_
     if np.any(labels < 0):
         handles.append(matplotlib.lines.Line2D([], [], ls="", marker="o", color=NOISE_COLOR, label="noise"))
     ax.legend(handles=handles, fontsize=7, loc="best", framealpha=0.8)
+
+
+def _mark_stacks(ax: Axes, points: np.ndarray, labels: np.ndarray, palette_of: dict[int, int] | None) -> None:
+    """Samples that share one point (every stand-still sample after the deadband: f = (0, 0)) would be one
+    dot, hidden under the others: drawn on top, larger, with their count."""
+    if len(points) == 0:
+        return
+    where, first, counts = np.unique(points[:, :2], axis=0, return_index=True, return_counts=True)
+    for point, i, count in zip(where, first, counts):
+        if count >= max(2, STACK_SHARE * len(points)):
+            ax.scatter([point[0]], [point[1]], c=_cluster_colors(labels[i:i + 1], palette_of), s=90, marker="o",
+                       edgecolors="black", linewidths=1.2, zorder=5)
+            ax.annotate(f"{count} samples here", (point[0], point[1]), xytext=(8, 8), textcoords="offset points",
+                        fontsize=8, zorder=6, bbox={"boxstyle": "round", "fc": "white", "alpha": 0.8, "lw": 0.5})
+
+
+def _transform_panel(ax: Axes, raw: np.ndarray, transformed: np.ndarray, axis_names: Sequence[str],
+                     k: float | None) -> None:
+    """Fig. 3C as the run applied it to each drawn channel: its samples (f against x) and the curve
+    they lie on, with the deadband's zeros and the channel's own gain k/s read from them, not a
+    formula drawn beside the data."""
+    zero = (transformed[:, :2] == 0) & (raw[:, :2] != 0)  # moved, yet mapped to no motion: the deadband
+    band = float(np.abs(raw[:, :2][zero]).max()) if k is not None and zero.any() else 0.0
+    for i, name in enumerate(axis_names[:2]):
+        x, f = raw[:, i], transformed[:, i]
+        moving = (f != 0) & (x != 0)
+        xs = np.linspace(min(x.min(), -band), max(x.max(), band), 400)
+        if k is not None and moving.any():
+            gain = float(np.median(np.tan(f[moving] / 2) / x[moving]))
+            curve, label = np.where(np.abs(xs) < band, 0.0, 2 * np.arctan(gain * xs)), f"{_axis_label(name)}: k/s = {gain:.3g}"
+        else:
+            curve, label = xs, _axis_label(name)
+        line = ax.plot(xs, curve, lw=1.0, label=label)[0]
+        ax.scatter(x, f, s=6, color=line.get_color(), alpha=0.5, linewidths=0)
+    if band:
+        ax.axvspan(-band, band, color="tab:orange", alpha=0.15, lw=0, label=f"deadband: |x| < {band:.2g} gives f = 0")
+    title = f"C. f(x) = 2·atan(k·x/s), k = {k:g}, 0 in the deadband" if k is not None else "C. transform: identity"
+    ax.set_title(f"{title}\n(the drawn channels' samples, as applied)", fontsize=9)
+    ax.set_xlabel("x: a velocity [m/s or rad/s]")
+    ax.set_ylabel("f(x) [dimensionless]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="best", framealpha=0.8)
 
 
 def _axis_label(name: str, wrap: str = "") -> str:
@@ -125,28 +171,20 @@ def clustering_figure(raw: np.ndarray, raw_labels: np.ndarray, transformed: np.n
     raw_names = {r: f"mostly {names[c]}" for r, c in raw_palette.items() if names and c in names}
     _scatter(axes[0], raw, raw_labels, "B. HDBSCAN on raw odometry", [_axis_label(a) for a in axis_names],
              raw_palette, raw_names)
-    x = np.linspace(-1.0, 1.0, 400)
-    if k is not None:
-        axes[1].plot(x, 2 * np.arctan(k * x))
-        axes[1].set_title(f"C. scaled arctangent f(x) = 2·atan({k:g}·x)", fontsize=9)
-    else:
-        axes[1].plot(x, x)
-        axes[1].set_title("C. transform: identity", fontsize=9)
-    axes[1].set_xlabel("x: a velocity [m/s or rad/s]")
-    axes[1].set_ylabel("f(x) [dimensionless]")
-    axes[1].grid(alpha=0.3)
+    _transform_panel(axes[1], np.asarray(raw, dtype=float), np.asarray(transformed, dtype=float), axis_names, k)
     _scatter(axes[2], transformed, labels, "D. HDBSCAN on transformed odometry",
              [_axis_label(a, "f") for a in axis_names], None, names)
     return save_figure(fig, path)
 
 
 def candidates_figure(counts: pd.DataFrame, symbols: dict[int, str], path: Path, top: int = 6) -> Path:
-    """Fig. 5A: each cluster's most frequent candidates, the chosen symbol highlighted."""
+    """Fig. 5A: each cluster's most frequent candidates, the chosen symbol highlighted; one count scale
+    for every panel, so clusters are compared at a glance."""
     clusters = sorted(counts["cluster"].unique())
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(3.6 * max(len(clusters), 1), 3.4))
-    axes = fig.subplots(1, max(len(clusters), 1), squeeze=False)
+    axes = fig.subplots(1, max(len(clusters), 1), squeeze=False, sharex=True)
     for ax, cluster in zip(axes[0], clusters):
         rows = counts[counts["cluster"] == cluster].head(top).iloc[::-1]
         colors = ["tab:green" if c == symbols.get(cluster) else "tab:gray" for c in rows["candidate"]]
