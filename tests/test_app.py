@@ -73,7 +73,7 @@ def test_clustering_bar_and_mlflow_record(default_run: tuple[Path, Path, str]) -
     assert metrics["ari"] >= 0.9
     assert metrics["noise_fraction"] <= 0.05
     assert metrics["llm_calls"] == 61 and metrics["llm_cache_hits"] == 0  # 1,500 candidates, 25 a request; 1 domain
-    assert run.data.params["transform.k"] == "10.0"
+    assert run.data.params["transform.k"] == "3.0"
     assert run.info.status == "FINISHED"
     artifacts = {a.path for a in client.list_artifacts(run.info.run_id)}
     for name in ("symbols.json", "trajectory.parquet", "candidates.csv", "fig3a_trajectory.png",

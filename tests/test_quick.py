@@ -35,7 +35,8 @@ def test_help_lists_the_groups_and_options_without_the_internal_schemas() -> Non
 def test_completion_offers_groups_options_and_the_keys_of_the_chosen_option() -> None:
     assert complete("grail tra") == ["tracking.", "tracking=", "transform.", "transform="]
     assert complete("grail transform=i") == ["transform=identity"]
-    assert complete("grail transform.") == ["transform.k=", "transform.deadband=", "transform.channels="]
+    assert complete("grail transform.") == ["transform.k=", "transform.deadband=", "transform.channels=",
+                                            "transform.scale=", "transform.scale_percentile="]
     assert complete("grail transform=identity transform.") == ["transform.channels="]  # the chosen option's keys
     assert "task.goal_facing=" in complete("grail task.go")
     assert complete("grail symbols.candidates.pol") == ["symbols.candidates.policy="]

@@ -193,7 +193,8 @@ def check_optuna(done: Done) -> None:
     check_jobs(2)(done)
     sweep, parent, children = check_sweep_record(done.outputs, 2)
     best = yaml.safe_load((sweep / "optimization_results.yaml").read_text())  # the best parameters
-    assert set(best["best_params"]) == {"transform.k", "clustering.min_cluster_size"}
+    assert set(best["best_params"]) == {"transform.k", "clustering.min_cluster_fraction",
+                                        "clustering.cluster_selection_epsilon"}
     dbcv = [c.data.metrics["dbcv"] for c in children]
     assert best["best_value"] == pytest.approx(max(dbcv))  # the app returned dbcv to the sweeper
     assert parent.data.metrics["dbcv_max"] == pytest.approx(max(dbcv))
