@@ -63,7 +63,7 @@ def check_bounds(node: Any, path: str = "") -> None:
             check_bounds(value, key)
     elif isinstance(node, dict):
         for k, v in node.items():
-            check_bounds(v, f"{path}.{k}")
+            check_bounds(v, f"{path}.{k}" if path else str(k))
     elif isinstance(node, list):
         for i, v in enumerate(node):
             check_bounds(v, f"{path}[{i}]")
