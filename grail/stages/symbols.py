@@ -14,6 +14,7 @@ from grail.config.schemas import VSMAConfig
 from grail.stages.base import RunContext, StageResult
 from grail.stages.simulate import SimulationOutcome
 from grail.symbols.induction import SymbolsOutcome, run_symbol_stage
+from grail.symbols.regimes import regime_ari
 
 
 @dataclass
@@ -78,6 +79,8 @@ def symbol_metrics(table: pd.DataFrame, stage: SymbolsOutcome) -> dict[str, floa
         "raw_noise_fraction": stage.raw_clustering.noise_fraction,
         "raw_ari": ari(stage.raw_clustering.labels),
         "n_symbols": len(stage.symbols),
+        "found_clusters": stage.found_clusters,  # HDBSCAN's, before clusters of one motion and name merged
+        "regime_ari": regime_ari(table, labels),  # against still / straight / arc / spin read off u and wz
         "n_observations": len(labels),
         "n_candidates": len(stage.candidates),
     }
@@ -87,6 +90,9 @@ def summary_lines(stage: SymbolsOutcome, m: dict[str, float]) -> list[str]:
     ari = f"{m['ari']:.3f}" if m["ari"] == m["ari"] else "n/a (no commanded actions in the log)"
     lines = [f"clusters: {m['n_clusters']:.0f}   noise: {m['noise_fraction']:.1%}   ARI vs commanded actions: {ari}"
              f"   (raw data: {m['raw_n_clusters']:.0f} clusters, {m['raw_noise_fraction']:.0%} noise)",
+             f"regime-ARI vs still / straight / arc / spin read off u and wz: {m['regime_ari']:.3f}" + (
+                 f"   ({m['found_clusters']:.0f} HDBSCAN clusters: those of one name and motion merged)"
+                 if m["found_clusters"] > m["n_clusters"] else ""),
              "grounded action symbols:"]
     for s in stage.symbols:
         step = f"{s.primitive.duration_s:.2f} s = {s.primitive.step}" if s.primitive else ""
