@@ -432,6 +432,33 @@ def test_bad_settings_are_config_errors(tmp_path: Path, truth: pd.DataFrame) -> 
         ReplaySimulator(str(_csv(tmp_path, truth[["t", "x", "y", "yaw"]], name="log.txt")))
 
 
+def test_an_imu_turned_against_the_robot_is_refused_naming_the_axis(truth: pd.DataFrame, tmp_path: Path) -> None:
+    """The yaw rate on the gyro's y axis (an IMU on its side, its frame not remapped): one line, not body rates."""
+    odometry = [(EPOCH + t, odometry_message(ROS2, EPOCH + t, row, False))
+                for t, (_, row) in zip(truth["t"], truth.iterrows())]
+    imu_t = np.arange(0.0, truth["t"].iloc[-1] + 1e-9, 0.01)
+    turn = np.interp(imu_t, truth["t"], truth["wz"])
+    imu = [(EPOCH + t, imu_message(ROS2, EPOCH + t, 0.0, 0.0, (0.001, g, 0.002), False)) for t, g in zip(imu_t, turn)]
+    path = write_bag(tmp_path / "turned_imu", "mcap", {"/odom": (ODOMETRY, odometry), "/imu": (IMU, imu)})
+    with pytest.raises(InputError, match=r"the IMU topic '/imu' \(angular_velocity, frame 'imu'\) carries the yaw "
+                                         r"rate on its y axis, not z \(correlation with the poses' yaw rate: x .*, "
+                                         r"y \+1\.00, z .*\): its frame is turned") as info:
+        ReplaySimulator(str(path), imu_topic="/imu")
+    assert "\n" not in str(info.value)
+
+
+def test_derived_velocities_and_a_heading_off_the_travel_are_said(tmp_path: Path) -> None:
+    log = circle_log(20.0)
+    path = _csv(tmp_path, log[["t", "x", "y", "yaw"]], "poses.csv")
+    report = ReplaySimulator(str(path)).log_report
+    assert "u, v, w, wx, wy, wz derived from the poses" in report.line() and not report.warnings
+    turned = log[["t", "x", "y"]].assign(yaw=log["yaw"] + math.radians(35))  # a camera's yaw, say
+    report = ReplaySimulator(str(_csv(tmp_path, turned, "turned.csv"))).log_report
+    assert report.warnings == ["the pose heading is 35 deg off the direction of travel (median while moving): the "
+                               "yaw may be of another frame than the positions (a camera, a turned IMU)"]
+    assert "; warning: the pose heading is 35 deg off" in report.line()
+
+
 def test_a_log_keeps_its_own_rate_unless_one_is_asked_for(tmp_path: Path) -> None:
     path = _csv(tmp_path, circle_log(12.5), "circle.csv")
     simulator = ReplaySimulator(str(path))

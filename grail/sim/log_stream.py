@@ -136,6 +136,45 @@ def check_stream(path: Path, stream: Stream, max_jitter: float, max_gap_s: float
     return timing
 
 
+MIN_TURNING = 0.02  # rad/s: a log whose yaw rate varies less than this has no turns to check a gyro against
+AXIS_CORRELATION = 0.5  # a gyro axis this correlated with the poses' yaw rate carries it
+HEADING_OFF_DEG = 20.0  # a pose heading further than this from the direction of travel is worth a warning
+MOVING_SPEED = 0.2  # m/s: travel slower than this says nothing about the direction
+
+
+def yaw_rate_axis(odometry: Stream, imu: Stream) -> tuple[str, dict[str, float]] | None:
+    """The IMU gyro axis that carries the yaw rate of the odometry's poses, and each axis's correlation.
+
+    None when the poses hardly turn (nothing to compare). A body-frame IMU (REP 103, z up) has it
+    on z; an IMU mounted turned, whose frame is not remapped, on another axis.
+    """
+    turn = np.gradient(np.unwrap(odometry.values["yaw"]), odometry.t)
+    at = np.interp(imu.t, odometry.t, turn)
+    if float(np.std(at)) < MIN_TURNING:
+        return None
+    correlations = {}
+    for key in ("wx", "wy", "wz"):
+        gyro = imu.values[key]
+        correlations[key] = float(np.corrcoef(gyro, at)[0, 1]) if np.std(gyro) > 0 else 0.0
+    return max(correlations, key=lambda k: abs(correlations[k])), correlations
+
+
+def heading_offset_deg(odometry: Stream) -> float | None:
+    """The median angle (deg) between the pose heading and the direction of travel while moving.
+
+    Driving backwards counts as along the heading. None when the log hardly moves. A heading far
+    off the travel direction is a yaw of another frame (a camera, a turned IMU) or velocities and
+    poses of different frames.
+    """
+    x, y, t = odometry.values["x"], odometry.values["y"], odometry.t
+    dx, dy = np.gradient(x, t), np.gradient(y, t)
+    moving = np.hypot(dx, dy) > MOVING_SPEED
+    if moving.sum() < 10:
+        return None
+    off = np.abs(np.angle(np.exp(1j * (np.arctan2(dy, dx) - odometry.values["yaw"]))))[moving]
+    return float(np.degrees(np.median(np.minimum(off, np.pi - off))))
+
+
 # -- converting -----------------------------------------------------------------------------
 
 

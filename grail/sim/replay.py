@@ -39,7 +39,8 @@ import pandas as pd
 
 from grail.errors import ConfigError, InputError
 from grail.sim.actuation import ActuationSequence, _plain
-from grail.sim.log_stream import ANGLES, Stream, Timing, check_finite, check_stream, euler, resampling, to_table, world_to_body
+from grail.sim.log_stream import (ANGLES, AXIS_CORRELATION, HEADING_OFF_DEG, Stream, Timing, check_finite, check_stream,
+                                  euler, heading_offset_deg, resampling, to_table, world_to_body, yaw_rate_axis)
 from grail.sim.units import MAPPABLE, QUATERNION, UNIT_FACTORS
 from grail.trajectory import EVAL_COLUMN, VELOCITY_CHANNELS
 
@@ -214,13 +215,17 @@ class LogReport:
     labels: str  # where the evaluation column comes from
     label_counts: dict[str, int] = field(default_factory=dict)
     resampled: bool = True  # False: the table keeps the log's own rate (simulator.rate_hz=null)
+    derived: list[str] = field(default_factory=list)  # velocity channels computed from the poses
+    warnings: list[str] = field(default_factory=list)  # what the sensor checks found doubtful
 
     def line(self) -> str:
         """One line for the log and the end-of-run summary."""
         parts = [f"{name} {timing.describe('sample')}, velocities {self.velocities[name]}"
                  for name, timing in self.streams.items()]
         rate = f"resampled to {self.rate_hz:g} Hz" if self.resampled else f"kept at its own {self.rate_hz:.3g} Hz"
-        return f"log {self.path} ({self.format}): {'; '.join(parts)}; {rate}; labels: {self.labels}"
+        derived = f"; {', '.join(self.derived)} derived from the poses" if self.derived else ""
+        warned = "".join(f"; warning: {w}" for w in self.warnings)
+        return f"log {self.path} ({self.format}): {'; '.join(parts)}; {rate}{derived}; labels: {self.labels}{warned}"
 
     def metrics(self) -> dict[str, float]:
         """Flat numbers for MLflow: the log's measured rate, jitter, longest gap, length (and the IMU's rate)."""
@@ -235,6 +240,21 @@ class LogReport:
         """The report as JSON (``log_report.json`` in the run folder)."""
         path.write_text(json.dumps(asdict(self), indent=2) + "\n")
         return path
+
+
+def _check_yaw_axis(path: Path, odometry: Stream, imu: Stream, topic: str | None) -> None:
+    """Refuse, in one line, an IMU whose gyro carries the poses' yaw rate on another axis than z."""
+    found = yaw_rate_axis(odometry, imu)
+    if found is None:
+        return
+    axis, correlations = found
+    if axis != "wz" and abs(correlations[axis]) >= AXIS_CORRELATION:
+        shown = ", ".join(f"{k[1]} {v:+.2f}" for k, v in correlations.items())
+        source = imu.where["wz"].removeprefix(f"{topic} ")
+        raise InputError(f"{path}: the IMU topic {topic!r} ({source}) carries the yaw rate on its {axis[1]} "
+                         f"axis, not z (correlation with the poses' yaw rate: {shown}): its frame is turned against "
+                         "the robot's; remap the IMU to the body frame (REP 103) or leave simulator.imu_topic unset "
+                         "to use the odometry's rates")
 
 
 def _own_rate(timing: Timing) -> float:
@@ -357,14 +377,25 @@ class ReplaySimulator:
             raise InputError(f"{self.path}: the commands on {cmd_vel_topic!r} (t={commands.t[0]:.3f}-{commands.t[-1]:.3f} s) "
                              f"do not overlap the odometry (t={odometry.t[0]:.3f}-{odometry.t[-1]:.3f} s); with "
                              "header stamps both must use one clock (simulator.stamps=log uses the recorder's)")
+        if imu is not None:
+            _check_yaw_axis(self.path, odometry, imu, imu_topic)
         self.table = to_table(odometry, self.rate_hz, imu, commands, timeout)
+        measured = set(odometry.values) | (set(imu.values) if imu is not None else set())
+        derived = [c for c in VELOCITY_CHANNELS if c not in measured]
+        offset = heading_offset_deg(odometry)
+        warnings = [] if offset is None or offset <= HEADING_OFF_DEG else [
+            f"the pose heading is {offset:.0f} deg off the direction of travel (median while moving): the yaw may be "
+            "of another frame than the positions (a camera, a turned IMU)"]
         labels = (f"column {label_column!r}" if label_column is not None else
                   f"commanded actions on {cmd_vel_topic}" if cmd_vel_topic is not None else "none (no ARI)")
         counts = Counter(self.table[EVAL_COLUMN].dropna()) if label_column or cmd_vel_topic else Counter()
         self.log_report = LogReport(str(self.path), self.format, self.rate_hz, streams,
                                     {name: resampling(timing.rate_hz, self.rate_hz) for name, timing in streams.items()},
-                                    labels, {str(k): int(n) for k, n in sorted(counts.items())}, self.resampled)
+                                    labels, {str(k): int(n) for k, n in sorted(counts.items())}, self.resampled,
+                                    derived, warnings)
         log.info("read %s", self.log_report.line())
+        for warning in warnings:
+            log.warning("%s: %s", self.path, warning)
 
     @property
     def world_factory(self) -> Any:

@@ -108,7 +108,8 @@ def _odometry_stream(topic: str, messages: list[tuple[float, Any]]) -> Stream:
 def _imu_stream(topic: str, messages: list[tuple[float, Any]]) -> Stream:
     values = {key: np.array([getattr(m.angular_velocity, axis) for _, m in messages], dtype=float)
               for key, axis in (("wx", "x"), ("wy", "y"), ("wz", "z"))}
-    where = {key: f"{topic} angular_velocity" for key in values}
+    frame = getattr(getattr(messages[0][1], "header", None), "frame_id", "")
+    where = {key: f"{topic} angular_velocity" + (f", frame {frame!r}" if frame else "") for key in values}
     # orientation_covariance[0] == -1 means "no orientation estimate" (sensor_msgs/Imu)
     if all(float(m.orientation_covariance[0]) != -1.0 for _, m in messages):
         quaternions = np.array([[m.orientation.x, m.orientation.y, m.orientation.z, m.orientation.w]
