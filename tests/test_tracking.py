@@ -146,11 +146,13 @@ def test_a_run_is_recorded_in_full_by_a_child_and_its_own_process_never_imports_
     seen = _pipeline_run(outputs)
     assert seen["mlflow_imported"] is False
     assert seen["tracking_processes"] == 1 and seen["children_left"] == []
-    client, run = _record(f"sqlite:///{outputs}/mlflow.db", seen["link"].split(" run ")[-1])
+    store = outputs / "mlflow.db"
+    assert seen["link"].endswith(f"   (grail-ui --store {store})")  # how to open it
+    client, run = _record(f"sqlite:///{store}", seen["link"].split(" run ")[-1].split()[0])
     assert run.info.status == "FINISHED"
     assert run.data.tags[PID_TAG] == str(seen["pid"])  # the run's process, not the MLflow process
     assert run.data.tags["run_dir"] == str(outputs / "run")
-    assert run.data.params["stages"] == "['simulate', 'symbols']" and "transform.k" in run.data.params
+    assert run.data.params["stages"] == "[simulate, symbols]" and "transform.k" in run.data.params
     assert {"ari", "llm_calls", "time_symbols_s"} <= set(run.data.metrics)
     artifacts = _artifacts(client, run.info.run_id)
     assert {"config.yaml", "symbols.json", "report.html", "params/actuation.segments.json"} <= artifacts
