@@ -190,3 +190,37 @@ def test_a_repair_claims_only_the_edits_its_domain_shows(tmp_path: Path) -> None
             assert (claims == "nothing") == (_domain(repaired) == text.strip()), (entry.name, note)
             checked += 1
     assert checked >= 25
+
+
+# hand-written first programs the debugger must repair in one round, and what the feedback's first line says
+FOREIGN_PROGRAMS = {
+    "04_call_syntax.txt": "Failure category: ill-formed plan step.",
+    "08_init_as_dict.txt": "Failure category: exception.",
+    "13_python2_print.txt": "Failure category: syntax error.",
+    "06_imports_numpy.txt": "Failure category: exception.",
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(FOREIGN_PROGRAMS))
+def test_the_debugger_repairs_a_program_it_did_not_write(tmp_path: Path, name: str) -> None:
+    """The first program is written by hand (tests/data/corpus/programs/); the note names each edit, and
+    each name it says it added is in the corrected program and was not in the one it was sent."""
+    from grail.offline.genplan_skill import top_level_of
+    from grail.tools.mutations import Mutation
+    from grail.tools.repairs import corpus_entries
+
+    (entry,) = [e for e in corpus_entries("program") if e.name == name]
+    row = program_row(Mutation("corpus", name, lambda _: _fenced_program(entry)), tmp_path)
+    assert row.caught and row.feedback.startswith(FOREIGN_PROGRAMS[name]) and row.repaired and row.rounds == 1, row
+    reply = (tmp_path / "genplan" / "round1_reply.txt").read_text()
+    note = reply.splitlines()[0]
+    before = top_level_of((tmp_path / "genplan" / "round0_program.py").read_text())
+    after = top_level_of((tmp_path / "genplan" / "round1_program.py").read_text())
+    added = note.split("added what that needs and the program lacked: ", 1)[1].split(";")[0].split(".")[0].split(", ")
+    assert added and all(n in after and n not in before for n in added), note
+    assert "rewrote get_plan" in note and before["get_plan"] != after["get_plan"]
+
+
+def _fenced_program(entry: Path) -> str:
+    return re.search(r"```python\n(.*?)```", entry.read_text(), re.DOTALL).group(1)

@@ -12,9 +12,11 @@ It answers the three prompts of the Silver et al. (2024) style dialogue, from th
 3. a debug request (``prompts/genplan_debug.txt``): it reads the feedback (the category, the line
    numbers and function names of a traceback, names not defined), finds the functions of its
    previous program the feedback points at, and rewrites the first of them that differs from how
-   it writes that function (or adds a function the feedback says is missing). A function the
-   feedback does not point at is left as it was; when it finds nothing to change it says so and
-   returns the same program. It never learns which mistake a program holds.
+   it writes that function (or adds a function the feedback says is missing), together with every
+   function, table and import the new text needs that the program lacks (a program it did not
+   write has none of them), and names each in its note. A function the feedback does not point at
+   is left as it was; when it finds nothing to change it says so and returns the same program. It
+   never learns which mistake a program holds.
 
 The setting ``genplan_mistake`` makes the FIRST program carry one realistic mistake (see
 :data:`~grail.offline.mistakes.MISTAKES`; each produces one feedback category); the debugging
@@ -115,6 +117,35 @@ def functions_of(program_text: str) -> dict[str, str]:
     return {name: text.rstrip("\n") + "\n" for name, text in found.items()}
 
 
+def top_level_of(program_text: str) -> dict[str, str]:
+    """Each top-level statement a program defines by name: functions, assignments (a table written over
+    several indented lines too) and imports (``from collections import deque`` defines deque)."""
+    found, current = {}, None
+    for line in program_text.splitlines(keepends=True):
+        header = re.match(r"def (\w+)\(|([A-Za-z_]\w*)\s*=(?!=)|from \S+ import (\w+)$|import (\w+)$", line.rstrip())
+        if header:
+            current = next(group for group in header.groups() if group)
+            found[current] = line
+        elif current and (not line.strip() or line[0].isspace() or line[0] in ")]}"):
+            found[current] += line
+        else:
+            current = None
+    return {name: text.rstrip("\n") + "\n" for name, text in found.items()}
+
+
+def _needed(texts: list[str], own: dict[str, str], have: dict[str, str]) -> list[str]:
+    """The names of ``own`` that the texts use, directly or through each other, and the program lacks."""
+    needed: list[str] = []
+    pending = list(texts)
+    while pending:
+        text = pending.pop()
+        for name in own:
+            if name not in have and name not in needed and re.search(r"\b" + re.escape(name) + r"\b", text):
+                needed.append(name)
+                pending.append(own[name])
+    return needed
+
+
 def _missing_names(feedback: str) -> list[str]:
     """Names the feedback says are not defined (NameError, or a program without get_plan)."""
     names = re.findall(r"name '(\w+)' is not defined", feedback)
@@ -133,6 +164,8 @@ def debug(domain: DomainModel, previous: str, feedback: str) -> str:
     own = functions_of(program(domain))
     have = functions_of(previous)
     suspects = implicated(feedback, previous)
+    if suspects and not any(name in have for name in suspects) and "get_plan" in have:
+        suspects.append("get_plan")  # a program it did not write has none of them: its entry point makes the plan
     missing = [name for name in _missing_names(feedback) if name in own and name not in have]
     rewritten = next((name for name in suspects if name in own and name in have and have[name] != own[name]), None)
     category = re.search(r"Failure category: ([^\n.]+)", feedback)
@@ -146,8 +179,27 @@ def debug(domain: DomainModel, previous: str, feedback: str) -> str:
         fixed = fixed.replace(have[rewritten], own[rewritten], 1)
     for name in missing:
         fixed = fixed.rstrip("\n") + "\n\n\n" + own[name]
+    mine = top_level_of(program(domain))
+    inserted = [own[name] for name in [*([rewritten] if rewritten else []), *missing]]
+    needs = [name for name in _needed(inserted, mine, top_level_of(previous)) if name not in missing]
+    head = [mine[name] for name in needs if not mine[name].startswith("def ")]  # imports and tables first
+    fixed = "".join(head) + ("\n" if head else "") + fixed
+    for name in needs:
+        if mine[name].startswith("def "):
+            fixed = fixed.rstrip("\n") + "\n\n\n" + mine[name]
     changes = ([f"rewrote {rewritten}"] if rewritten else []) + [f"added {name}" for name in missing]
-    return f"{note} Changed: {', '.join(changes)}. Here is the corrected program.\n\n{_fenced(fixed)}"
+    if needs:
+        changes.append(f"added what that needs and the program lacked: {', '.join(needs)}")
+    refused = re.search(r"does not allow: importing (\w+)", feedback)
+    if refused:  # an import the sandbox refuses goes, once nothing left uses the module
+        module = refused.group(1)
+        pattern = re.compile(r"^(?:import " + re.escape(module) + r"\b.*|from " + re.escape(module) + r"\b.*)\n", re.M)
+        kept = pattern.sub("", fixed)
+        alias = re.search(r"^import " + re.escape(module) + r" as (\w+)", fixed, re.M)
+        if kept != fixed and not re.search(r"\b" + re.escape(alias.group(1) if alias else module) + r"\.", kept):
+            fixed = kept
+            changes.append(f"removed the import of {module}, which the sandbox refuses and nothing left uses")
+    return f"{note} Changed: {'; '.join(changes)}. Here is the corrected program.\n\n{_fenced(fixed)}"
 
 
 def answer_conversation(messages: list[dict], mistake: str) -> str:
