@@ -6,6 +6,7 @@ Its outcome gate (``gates.goals_reached``) fails the run when a driven maze does
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from omegaconf import MISSING
 
@@ -62,7 +63,7 @@ class ExecutionStage:
         return StageResult(result, result.files, metrics, lines, failed=goal_failures(result, cfg.gates))
 
 
-def goal_failures(result: ExecutionOutcome, gates: object) -> list[str]:
+def goal_failures(result: ExecutionOutcome, gates: Any) -> list[str]:
     """The gate line when a driven maze did not end at its goal (the first one named), else none."""
     missed = result.table[~result.table["success"].astype(bool)] if len(result.table) else result.table
     if gates is None or not gates.goals_reached or not len(missed):

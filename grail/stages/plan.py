@@ -115,7 +115,8 @@ def _plans_table(names: list[str], results: list[PlanResult], validations: list[
         rows.append({"index": i, "task": name, "status": result.status, "plan_length": length, "valid": valid,
                      "optimal_length": len(best.plan) if best.solved else None, "reference_length": bound,
                      "excess_steps": length - bound if length is not None and bound is not None else None,
-                     "below_reference": length is not None and (bound is None or length < bound),
+                     "below_reference": (reference.independent and length is not None
+                                         and (bound is None or length < bound)),
                      "translate_time_s": result.translate_time_s, "search_time_s": result.search_time_s,
                      "wall_time_s": result.wall_time_s, "ground_actions": result.ground_actions,
                      "error": result.error_text.splitlines()[0] if result.error_text and not valid else ""})
