@@ -168,7 +168,8 @@ def domain_row(mutation: Mutation, workdir: Path, max_repairs: int = MAX_REPAIRS
             first = attempts / "round0_errors.txt"
             first_errors = first.read_text() if first.is_file() else None
             rounds, repaired, error = max_repairs, False, str(exc)
-    return Row("domain", mutation.kind, mutation.what, bool(first_errors), _first_named_line(first_errors or ""),
+    named = _first_named_line(first_errors or "") or _normalized(attempts)
+    return Row("domain", mutation.kind, mutation.what, bool(first_errors), named,
                rounds, repaired, error)
 
 
@@ -263,11 +264,18 @@ def corpus_row(loop: str, entry: Path, workdir: Path) -> CorpusRow:
     if fed_back.is_file():
         feedback = _first_named_line(fed_back.read_text()) if loop == "domain" else _program_feedback(fed_back)
     else:
-        feedback = errors[-1].removeprefix("grail: error: ") if errors else ""
+        feedback = errors[-1].removeprefix("grail: error: ") if errors else _normalized(attempts)
     accepted = folders and (folders[0] / ("domain.pddl" if loop == "domain" else "genplan/accepted_program.py")).is_file()
     rounds = max(0, len(list(attempts.glob("round*_reply.txt"))) - 1)
     return CorpusRow(loop, entry.name, fed_back.is_file() or process.returncode == 3, feedback, rounds,
                      bool(accepted) if fed_back.is_file() else None, process.returncode)
+
+
+def _normalized(attempts: Path) -> str:
+    """What normalisation did to the first reply, for a row the checker had nothing to say about."""
+    steps = attempts / "round0_normalized.txt"
+    return "normalised: " + "; ".join(line.removeprefix("- ") for line in steps.read_text().splitlines()) \
+        if steps.is_file() else ""
 
 
 def _program_feedback(path: Path) -> str:
@@ -287,7 +295,7 @@ def corpus_table(rows: list[CorpusRow], width: int = 110) -> str:
              "|---|---|---|---|---|---|---|"]
     for r in rows:
         repaired = "n/a" if r.repaired is None else "yes" if r.repaired else "no"
-        lines.append(f"| {r.loop} | {r.entry} | {'yes' if r.caught else 'no'} | {cut(r.feedback) if r.caught else ''} | "
+        lines.append(f"| {r.loop} | {r.entry} | {'yes' if r.caught else 'no'} | {cut(r.feedback)} | "
                      f"{r.rounds} | {repaired} | {r.exit_code} |")
     for loop in ("domain", "program"):
         mine = [r for r in rows if r.loop == loop]
@@ -295,7 +303,9 @@ def corpus_table(rows: list[CorpusRow], width: int = 110) -> str:
             lines.append(f"\n{loop}: {len(mine)} first replies, {sum(r.caught for r in mine)} caught "
                          f"({sum(r.exit_code == 3 for r in mine)} by an outcome gate), "
                          f"{sum(bool(r.repaired) for r in mine)} repaired, "
-                         f"{sum(not r.caught and r.exit_code == 0 for r in mine)} harmless (exit 0, nothing caught)")
+                         f"{sum(not r.caught and r.feedback.startswith('normalised') for r in mine)} fixed by "
+                         f"normalisation, {sum(not r.caught and r.exit_code == 0 for r in mine)} passed (exit 0, "
+                         "nothing caught)")
     return "\n".join(lines)
 
 
