@@ -74,7 +74,7 @@ def extract(reply: str) -> Normalized:
     if before.strip() or after.strip():
         steps.append("dropped the text around the (define ...) form inside its code block" if blocks else
                      "dropped the prose around it")
-    return Normalized(text.strip() + "\n", steps)
+    return Normalized(text.strip(), steps)
 
 
 def _characters(text: str, steps: list[str]) -> str:
