@@ -17,6 +17,7 @@ from grail.stages.base import RunContext, StageResult
 from grail.stages.domain import DomainOutcome
 from grail.stages.plan import PlanOutcome
 from grail.symbols.induction import SymbolsOutcome
+from grail.tasks.grid import cell_name
 
 
 @dataclass
@@ -71,7 +72,8 @@ def goal_failures(result: ExecutionOutcome, gates: Any) -> list[str]:
     first = missed.iloc[0]
     how = " after entering a blocked cell" if first["entered_blocked"] else ""
     return [f"the robot reached the goal in {len(result.table) - len(missed)}/{len(result.table)} driven mazes "
-            f"(maze {first['maze']} ended in {first['final_cell']}{how}, its goal is {first['goal_cell']})"]
+            f"(maze {first['maze']} ended in {cell_name(first['final_cell'])}{how}, its goal is "
+            f"{cell_name(first['goal_cell'])})"]
 
 
 STAGE = ExecutionStage

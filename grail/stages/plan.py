@@ -153,8 +153,9 @@ def _summary(plan: PlanOutcome, table: pd.DataFrame, m: dict[str, float], refere
         over = "" if len(compared) == plan.n_valid else f" (on the {len(compared)} tasks both solve)"
         lines[0] += (f"; {m['plan_length_to_reference']:.0%} of the reference length{over}, "
                      f"{int((compared['excess_steps'] == 0).sum())}/{len(compared)} plans as short as the "
-                     f"reference, {int(m['plans_below_reference'])} shorter, at most "
-                     f"{m['plan_excess_steps_max']:.0f} extra steps")
+                     f"reference, {int(m['plans_below_reference'])} shorter, "
+                     + (f"at most {m['plan_excess_steps_max']:.0f} extra steps" if m["plan_excess_steps_max"] >= 0
+                        else f"all {-m['plan_excess_steps_max']:.0f} or more steps fewer than the robot can do"))
     lines.append(f"  reference: {reference.source}")
     if plan.usage is not None:
         lines.append(f"rule usage (Fig. 9), plans by {plan.planner}:")
