@@ -391,9 +391,13 @@ def _sweep(args: argparse.Namespace) -> None:
 def _exit_now(code: int = 0) -> NoReturn:
     """End a finished run without the interpreter's teardown of every module (~0.5 s): the exit
     handlers run (the planner's workers are stopped), the logs and the streams are flushed.
-    Everything the run makes is written and closed before Hydra's main returns."""
+    Everything the run makes is written and closed before Hydra's main returns. As the interpreter
+    does, threads are shut down first: that tells executors (joblib's loky workers among them) to
+    stop, so the exit handler that joins worker processes does not wait out their idle timeout."""
     import atexit
+    import threading
 
+    threading._shutdown()
     atexit._run_exitfuncs()
     logging.shutdown()
     sys.stdout.flush()

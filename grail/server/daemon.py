@@ -346,7 +346,7 @@ def serve(path: str, watch_stdin: bool = False, idle_s: float | None = IDLE_MINU
         if log:
             Path(log).unlink(missing_ok=True)
         raise
-    if log:
+    if log and os.path.exists(log):  # (a server restarting itself on new code renamed it already)
         os.replace(log, server_log(path))
     if after:
         print(f"waiting for the command that started this server (pid {after}) to end", flush=True)
