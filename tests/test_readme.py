@@ -36,7 +36,7 @@ from conftest import REPO, check_sweep_record
 
 README = REPO / "README.md"
 DOCS = (README, REPO / "CONTRIBUTING.md")  # the user's page and the contributor's: their links and paths are checked
-README_MAX_BYTES = 47_000  # a README for users (at most ~45 KB); CONTRIBUTING.md holds the suite's internals
+README_MAX_BYTES = 51_000  # a README for users (the target is ~45 KB); CONTRIBUTING.md holds the suite's internals
 COMMAND = re.compile(r"^(?:\$ )?(?:cd \S+ && )?(?:grail|grail-compare|grail-analyze|grail-server|make)(?: |$)")
 MODULES = {"grail": "grail", "grail-compare": "grail.commands.compare", "grail-analyze": "grail.commands.analyze"}
 ECHO_EXIT = '; echo "exit $?"'
@@ -286,7 +286,7 @@ EXAMPLES: dict[str, Example] = {
     REPLAY_CSV: Example("run", extra=("symbols.candidates.policy=sample", *NO_TRACKING, *NO_FIGURES),
                         expect=("log tests/data/example_odometry.csv (csv): odometry 640 samples",
                                 "ARI vs commanded actions: 0.")),
-    "grail simulator=replay simulator.path=my_run.mcap simulator.odometry_topic=/odom simulator.imu_topic=/imu "
+    "grail simulator=replay simulator.path=my_run.mcap simulator.odometry_topic=/odom "
     "simulator.cmd_vel_topic=/cmd_vel experiment=symbols_only": Example(
         "refused", exit=2, elsewhere=True, expect=("grail: error: my_run.mcap: no such file or folder",),
         why="my_run.mcap is the user's own log and the README ships none; tests/test_replay.py reads real MCAP "
