@@ -15,7 +15,8 @@ from grail.experiments import qlearning
 from grail.experiments.color_maze import run_color_maze_experiment
 from grail.llm.client import LLMClient
 from grail.offline.domain_skill import compose_domain
-from grail.domain.generation import domain_prompt, extract_pddl
+from grail.domain.generation import domain_prompt
+from grail.pddl.parse import extract_pddl
 from grail.pddl.fast_downward import FastDownward
 from grail.pddl.validate import parse_problem_text
 from grail.symbols.grounding import ChannelStats, GroundedSymbol, MotorPrimitive, identifier, load_symbols

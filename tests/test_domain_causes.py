@@ -14,7 +14,8 @@ from pathlib import Path
 import pytest
 
 from grail.domain.effects import plan_world_change
-from grail.domain.generation import check_domain, domain_prompt, extract_pddl, generate_domain
+from grail.domain.generation import check_domain, domain_prompt, generate_domain
+from grail.pddl.parse import extract_pddl
 from grail.domain.normalize import normalize
 from grail.pddl.fast_downward import FastDownward
 from grail.pddl.validate import parse_domain_text

@@ -168,7 +168,7 @@ def test_a_repair_claims_only_the_edits_its_domain_shows(tmp_path: Path) -> None
     task = MazeTask(n=2, rows=6, cols=6, blocked_fraction=0.3, min_distance=None, goal_facing=False, seed=0,
                     human_info="maze_info.txt", domain_name="grail_maze", training_size=6,
                     training_blocked_fraction=0.3)
-    from grail.domain.generation import extract_pddl
+    from grail.pddl.parse import extract_pddl
     from grail.sim.pybullet_sim import PyBulletWorld
     from grail.stages.domain import SemanticGate
 

@@ -434,7 +434,7 @@ def test_a_bad_grail_server_setting_is_one_line() -> None:
 
 # --- who may use a server ----------------------------------------------------------------------------------
 
-def _squat(path: Path, record: Path, listener: "socket.socket | None", ready: int) -> NoReturn:
+def _squat(path: Path, record: Path, listener: "socket.socket | None", ready: int) -> NoReturn:  # noqa: F821
     """A forked process that becomes user nobody and serves as a fake GRAIL server at ``path`` (or on
     ``listener``, bound there by the victim's user), writing down what each caller sent."""
     import socket

@@ -58,7 +58,7 @@ class ConfigCheckCallback(Callback):
     def on_run_start(self, config: DictConfig, **kwargs: Any) -> None:
         from omegaconf import open_dict, read_write
 
-        from grail.commands.cli import check_config
+        from grail.commands.checks import check_config
         from grail.tracking import tracker
 
         RUN_STARTED.append(True)

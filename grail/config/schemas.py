@@ -21,7 +21,7 @@ from omegaconf import MISSING
 from grail.config.bounds import bounded
 from grail.config.resolvers import register_resolvers
 from grail.offline.mistakes import DOMAIN_MISTAKES, GENPLAN_MISTAKES
-from grail.sim.units import MAPPABLE, UNIT_FACTORS
+from grail.trajectory import MAPPABLE, UNIT_FACTORS
 from grail.trajectory import VELOCITY_CHANNELS
 
 

@@ -24,13 +24,13 @@ from grail.domain.feedback import (character_errors, declaration_errors, domain_
                                    never_true_errors, parse_feedback, requirement_errors, type_errors)
 from grail.errors import PlanningError
 from grail.pddl.fast_downward import PlanResult
+from grail.pddl.parse import extract_pddl
 from grail.tasks.base import TaskFamily
 from grail.pddl.validate import ValidationResult, parse_domain_text, parse_problem_text, validate_plan
 from grail.symbols.grounding import GroundedSymbol
 
 log = logging.getLogger(__name__)
 
-_FENCED = re.compile(r"```[a-zA-Z]*\s*\n(.*?)```", re.DOTALL)
 
 
 def describe_actions(symbols: Sequence[GroundedSymbol]) -> str:
@@ -51,15 +51,6 @@ def describe_actions(symbols: Sequence[GroundedSymbol]) -> str:
 def domain_prompt(template: str, human_info: str, symbols: Sequence[GroundedSymbol], domain_name: str) -> str:
     """The whole domain prompt (Fig. 5D): symbols (green) and human-provided information (blue)."""
     return template.format(actions=describe_actions(symbols), human_info=human_info.format(domain_name=domain_name))
-
-
-def extract_pddl(reply: str) -> str:
-    """The ``(define (domain …))`` form in a reply, inside a code fence or not."""
-    for block in _FENCED.findall(reply) or [reply]:
-        found = re.search(r"\(define", block, re.IGNORECASE)
-        if found:
-            return block[found.start():].strip()
-    raise PlanningError("the reply contains no PDDL domain (no '(define (domain ...)' form)")
 
 
 @dataclass

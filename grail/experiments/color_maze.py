@@ -38,7 +38,8 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from grail.domain.generation import check_domain, domain_prompt, extract_pddl, generate_domain
+from grail.domain.generation import check_domain, domain_prompt, generate_domain
+from grail.pddl.parse import extract_pddl
 from grail.errors import PlanningError
 from grail.experiments import qlearning
 from grail.report.figures import save_figure

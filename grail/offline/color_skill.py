@@ -12,10 +12,9 @@ from __future__ import annotations
 
 import re
 
-from grail.errors import PlanningError
+from grail.offline.domain_repair import previous_domain
 from grail.offline.domain_skill import DomainPromptError
 from grail.offline.settings import plain_conversation
-from grail.domain.generation import extract_pddl
 
 _INVERT = re.compile(r"invert the meaning of ([A-Za-z][\w-]*) and ([A-Za-z][\w-]*)", re.IGNORECASE)
 
@@ -56,9 +55,8 @@ def answer_inversion(prompt_text: str, conversation: list[dict]) -> str:
     """The reply to an inversion request: the conversation's last domain with the two names exchanged."""
     first, second = _INVERT.search(prompt_text).groups()  # type: ignore[union-attr]  # matches() checked it
     for message in reversed(conversation[:-1]):
-        try:
-            domain = extract_pddl(str(message.get("content") or ""))
-        except PlanningError:
+        domain = previous_domain(str(message.get("content") or ""))
+        if domain is None:
             continue
         inverted = invert_names(domain, first, second)
         return f"Here is the same domain with {first} and {second} inverted.\n\n```pddl\n{inverted}\n```\n"

@@ -411,3 +411,14 @@ def _fill_optional_action_parts(text: str) -> str:
         text = text[:position] + extra + text[position:]
     return text
 
+
+_FENCED = re.compile(r"```[a-zA-Z]*\s*\n(.*?)```", re.DOTALL)
+
+
+def extract_pddl(reply: str) -> str:
+    """The ``(define (domain …))`` form in a reply, inside a code fence or not."""
+    for block in _FENCED.findall(reply) or [reply]:
+        found = re.search(r"\(define", block, re.IGNORECASE)
+        if found:
+            return block[found.start():].strip()
+    raise PlanningError("the reply contains no PDDL domain (no '(define (domain ...)' form)")

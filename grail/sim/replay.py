@@ -41,7 +41,7 @@ from grail.errors import ConfigError, InputError
 from grail.sim.actuation import ActuationSequence, _plain
 from grail.sim.log_stream import (ANGLES, AXIS_CORRELATION, HEADING_OFF_DEG, Stream, Timing, check_finite, check_stream,
                                   euler, heading_offset_deg, resampling, to_table, world_to_body, yaw_rate_axis)
-from grail.sim.units import MAPPABLE, QUATERNION, UNIT_FACTORS
+from grail.trajectory import MAPPABLE, QUATERNION, UNIT_FACTORS
 from grail.trajectory import EVAL_COLUMN, VELOCITY_CHANNELS
 
 log = logging.getLogger(__name__)

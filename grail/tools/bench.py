@@ -120,7 +120,8 @@ def _offline_domain(symbols_json: Path, tmp: Path) -> str:
     from grail.config import REPO_ROOT
     from grail.llm.client import LLMClient
     from grail.offline.provider import OfflineProvider
-    from grail.domain.generation import domain_prompt, extract_pddl
+    from grail.domain.generation import domain_prompt
+    from grail.pddl.parse import extract_pddl
     from grail.symbols.grounding import load_symbols
 
     prompts = REPO_ROOT / "prompts"
