@@ -163,7 +163,7 @@ def test_a_ray_sweep_records_every_job_and_a_worker_node_killed_mid_sweep_loses_
         assert sorted(attempts) == list(range(JOBS))
         assert parent.info.status == "FINISHED"  # a job Ray ran again counts once, by its last attempt
         assert parent.data.metrics["jobs"] == JOBS and parent.data.metrics["jobs_finished"] == JOBS
-        assert parent.data.params["launcher"].endswith("RayLauncher")
+        assert parent.data.params["launcher"] == "ray_cluster"
         jobs = [attempts[number][-1] for number in range(JOBS)]  # the killed job's from its second attempt
         for number, job in enumerate(jobs):  # each job recorded in full, with its own config and result
             job_folder = folder / str(number)

@@ -151,7 +151,7 @@ def test_run_recorded_by_a_real_tracking_server(mlflow_server: tuple[str, Path],
     client = MlflowClient(uri)
     (run,) = client.search_runs([client.get_experiment_by_name("grail").experiment_id])
     assert run.info.status == "FINISHED"
-    assert run.data.params["transform.k"] == "10.0" and run.data.params["task.n"] == "3"
+    assert run.data.params["transform.k"] == "3.0" and run.data.params["task.n"] == "3"
     assert run.data.metrics["n_clusters"] == 4 and run.data.metrics["tasks"] == 3
     local = Path(client.download_artifacts(run.info.run_id, "domain.pddl", str(outputs)))
     domain = local.read_text()

@@ -174,7 +174,7 @@ def test_a_joblib_sweep_of_four_runs_two_at_a_time_shares_one_store_and_one_mlfl
     assert not list(sweep.rglob("*.png"))  # a drill leaves the figures out (figures=false)
     grid = [(c.data.params["seed"], c.data.params["transform.k"]) for c in children]
     assert grid == [("0", "3.0"), ("0", "30.0"), ("1", "3.0"), ("1", "30.0")]
-    assert parent.data.params["launcher"].endswith("JoblibLauncher")
+    assert parent.data.params["launcher"] == "joblib"
     assert parent.data.params["swept"] == "seed,transform.k"
     assert children[3].info.run_name == "job 3: seed=1 transform.k=30"
     assert parent.data.metrics["ari_max"] == max(c.data.metrics["ari"] for c in children)

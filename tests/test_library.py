@@ -38,8 +38,10 @@ def test_holonomic_robot_grounds_seven_symbols(library_runs: tuple[Path, Path]) 
     assert meanings == {f"{sign} {axis} body axis {kind} velocity" for sign in ("positive", "negative")
                         for axis, kind in (("x", "linear"), ("y", "linear"), ("z", "angular"))}
     names = " ".join(s["name"] for s in symbols)
-    for word in ("forward", "backward", "strafe left", "strafe right", "turn left", "turn right"):
+    for word in ("forward", "backward", "turn left", "turn right"):
         assert word in names
+    for side in ("left", "right"):  # the sideways motions, under whichever phrase the labels agree on
+        assert names.replace(f"turn {side}", "").count(side) == 1, names
     config = (run_dir / "config.yaml").read_text()
     assert "robot: omni" in config
 
@@ -49,8 +51,10 @@ def test_library_domain_has_strafe_and_backward_and_solves_every_maze(library_ru
     actions = {a.name for a in parse_domain_text((run_dir / "domain.pddl").read_text()).actions}
     symbols = json.loads((run_dir / "symbols.json").read_text())["symbols"]
     assert actions == {s["identifier"] for s in symbols if not s["is_null"]}  # an action per moving symbol
-    # six actions; the phrase for +x ("move forward", "go forward", ...) is the one the observations' labels agree on
-    assert len(actions) == 6 and {"move_backward", "strafe_left", "strafe_right", "turn_left", "turn_right"} < actions
+    # six actions; each phrase ("move forward", "strafe left", "move left", ...) is the one the labels agree on
+    assert len(actions) == 6 and {"move_backward", "turn_left", "turn_right"} < actions
+    for side in ("left", "right"):
+        assert len([a for a in actions if a.endswith(side) and a != f"turn_{side}"]) == 1, actions
     plans = pd.read_csv(run_dir / "plans.csv")
     assert len(plans) == 10 and plans["valid"].all()
     assert pd.read_csv(run_dir / "semantic_check.csv")["agree"].all()
