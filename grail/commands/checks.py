@@ -7,11 +7,11 @@ from __future__ import annotations
 import dataclasses
 import logging
 import os
-from typing import Sequence
 
 from omegaconf import DictConfig, OmegaConf
 
 from grail.config import build, validate
+from grail.config.validation import unknown_key
 from grail.errors import ConfigError
 
 
@@ -39,12 +39,6 @@ def refuse_unknown_keys(node: DictConfig, path: str = "") -> None:
         child = node[key]
         if isinstance(child, DictConfig):
             refuse_unknown_keys(child, full)
-
-
-def unknown_key(key: str, known: Sequence[str] = ()) -> str:
-    parent, _, leaf = key.rpartition(".")
-    valid = f"; the keys{' of ' + parent if parent else ''} are: {', '.join(known)}" if known else ""
-    return f"{key}: unknown key{' in ' + parent if parent else ''} (is '{leaf}' misspelt?){valid}"
 
 
 def _check_environment(cfg: DictConfig) -> None:

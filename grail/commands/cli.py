@@ -27,7 +27,8 @@ from hydra.core.override_parser.types import ValueType
 from hydra.types import RunMode
 from omegaconf import DictConfig
 
-from grail.commands.checks import check_config, unknown_key
+from grail.commands.checks import check_config
+from grail.config.validation import unknown_key
 from grail.config import CONF_DIR, register_configs
 from grail.errors import ConfigError, GrailError, TaskFailed
 from grail.infra.startup import start_up_over

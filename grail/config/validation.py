@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
-from typing import Any
+from typing import Any, Sequence
 
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import ConfigKeyError, MissingMandatoryValue, OmegaConfBaseException
@@ -51,7 +51,14 @@ def refuse_unknown_groups(cfg: DictConfig, declared: list[str]) -> None:
              *(f.name for f in dataclasses.fields(GrailConfig))]
     for key in cfg.keys():
         if key not in known:
-            raise ConfigError(f"{key}: unknown key (is '{key}' misspelt?); the keys are: {', '.join(known)}")
+            raise ConfigError(unknown_key(key, known))
+
+
+def unknown_key(key: str, known: Sequence[str] = ()) -> str:
+    """The one line for a key no schema declares, with the keys that would be valid."""
+    parent, _, leaf = key.rpartition(".")
+    valid = f"; the keys{' of ' + parent if parent else ''} are: {', '.join(known)}" if known else ""
+    return f"{key}: unknown key{' in ' + parent if parent else ''} (is '{leaf}' misspelt?){valid}"
 
 
 def apply_schema(cfg: DictConfig, key: str, schema: type) -> None:
@@ -118,8 +125,7 @@ def _node_error(exc: OmegaConfBaseException, key: str) -> str:
     if isinstance(exc, MissingMandatoryValue):
         return f"{full}: no value given; set it, e.g. {full}=..."
     if isinstance(exc, ConfigKeyError) and "not in" in str(exc):
-        parent, _, leaf = full.rpartition(".")
-        return f"{full}: unknown key{' in ' + parent if parent else ''} (is '{leaf}' misspelt?)"
+        return unknown_key(full)
     value = getattr(exc, "value", None)
     first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
     return f"{full}={value}: {first}" if value is not None else f"{full}: {first}"
