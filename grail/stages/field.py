@@ -105,7 +105,7 @@ class FieldStage:
                 n *= 2
             best = first or max((p for p in curve if p["learner"] == learner), key=lambda p: p["mazes solved"])
             rows.append({"system": LEARNERS[learner], "input it needs": NEEDS[learner],
-                         "traces / examples / LLM calls": f"{best['traces']} traces of {cfg.walk_length} steps",
+                         "traces / examples / LLM calls": f"{_count(best['traces'], 'trace')} of {cfg.walk_length} steps",
                          "mazes solved": f"{best['mazes solved']}/{len(task.instances)}",
                          "optimal": f"{best['optimal']}/{len(task.instances)}",
                          "semantic gate": best["semantic gate"], "wall time s": best["wall time s"]})
@@ -119,7 +119,7 @@ class FieldStage:
         if isinstance(planner, GeneralizedPlanner) and planner.synthesis is not None:
             row, extra = _planner_row("GRAIL generalized planner (LLM-written program)",
                                       "the validated domain; training problems as data",
-                                      f"{len(planner.synthesis.attempts) + 1} LLM calls", plan.results, reference,
+                                      _count(len(planner.synthesis.attempts) + 1, "LLM call"), plan.results, reference,
                                       ctx.timings.get("plan", math.nan), planner, text, larger_problems,
                                       larger_reference)
             rows.append(row)
@@ -172,7 +172,7 @@ def _grail_domain_row(domain: DomainOutcome, reference: list[int | None], wall: 
     lengths = [len(r.plan) if v is not None and v.valid else None for r, v in zip(domain.reference, domain.validations)]
     n = len(domain.problems)
     return {"system": "GRAIL domain (LLM-written PDDL)", "input it needs": "grounded symbols; the task's text",
-            "traces / examples / LLM calls": f"0 traces; {len(domain.domain.attempts)} LLM calls",
+            "traces / examples / LLM calls": f"0 traces; {_count(len(domain.domain.attempts), 'LLM call')}",
             "mazes solved": f"{domain.n_solved}/{n}", "optimal": f"{_optimal(lengths, reference)}/{n}",
             "semantic gate": "passed" if domain.semantic is not None else "not run", "wall time s": wall}
 
@@ -248,3 +248,8 @@ def _track(ctx: RunContext, outcome: FieldOutcome) -> None:
 
 
 STAGE = FieldStage
+
+
+def _count(n: int, noun: str) -> str:
+    """``n`` and the noun, plural unless one (1 trace, 2 traces)."""
+    return f"{n} {noun}{'' if n == 1 else 's'}"
