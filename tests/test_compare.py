@@ -158,7 +158,7 @@ def test_run_recorded_by_a_real_tracking_server(mlflow_server: tuple[str, Path],
     assert domain.lstrip().startswith("(define (domain")
     assert list(root.glob(f"artifacts/*/{run.info.run_id}/artifacts/domain.pddl"))  # stored by the server
     assert f"{uri}/#/experiments/{run.info.experiment_id}/runs/{run.info.run_id}" in result.stdout
-    table = _compare("--tracking-uri", uri, "--experiment", "grail", "--metrics", "n_clusters,mazes")
+    table = _compare("--tracking-uri", uri, "--experiment", "grail", "--metrics", "n_clusters,tasks")
     assert table.returncode == 0 and run.info.run_id[:8] in table.stdout
 
 
