@@ -224,6 +224,7 @@ def table(rows: list[Row], width: int = 110) -> str:
     return "\n".join(lines)
 
 
+REPORT = REPO_ROOT / "docs" / "repairs.md"  # the whole table; the README shows its totals
 CORPUS = REPO_ROOT / "tests" / "data" / "corpus"  # first replies written by hand: domains/ and programs/
 CLI_OVERRIDES = ("llm=openai_compatible", "symbols.candidates.policy=sample", "task.n=3", "execution.mazes=1",
                  "figures=false", "progress=false", "tracking.enabled=false")
@@ -330,10 +331,11 @@ def main(argv: list[str] | None = None) -> int:
                 if args.only is None or entry.name in args.only or entry.stem in args.only:
                     corpus.append(corpus_row(loop, entry, Path(tmp) / f"corpus-{loop}-{entry.stem}"))
                     print(f"corpus {loop} {entry.name}: exit {corpus[-1].exit_code}", file=sys.stderr, flush=True)
-    if rows:
-        print(table(rows))
-    if corpus:
-        print(("\n" if rows else "") + corpus_table(corpus))
+    text = "\n\n".join(part for part in (table(rows) if rows else "", corpus_table(corpus) if corpus else "") if part)
+    print(text)
+    if args.only is None and args.part == "both":
+        REPORT.write_text(f"# make repairs\n\nThe full output of the last `make repairs` (`grail/tools/repairs.py`).\n\n{text}\n")
+        print(f"\nwritten to {REPORT.relative_to(REPO_ROOT)}", file=sys.stderr)
     return 0
 
 
