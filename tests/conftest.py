@@ -29,6 +29,7 @@ for _signum in (signal.SIGINT, signal.SIGQUIT):
 REPO = Path(__file__).resolve().parents[1]
 
 from grail.tools import faults  # noqa: E402 - after the environment above
+from grail.tools.compose import compose  # noqa: E402, F401 - the app's config, as `grail` composes it
 
 faults.start_grail = warm_python.popen  # the drills' grail commands are forked from the warm Python too
 
@@ -94,19 +95,6 @@ def _required_components(request: pytest.FixtureRequest) -> None:
     for marker, (present, missing) in REQUIRED.items():
         if request.node.get_closest_marker(marker) is not None and not present():
             pytest.fail(missing)
-
-
-def compose(*overrides: str):
-    """The app's config for these overrides, composed as ``grail`` composes it (nothing is run)."""
-    from hydra import compose as hydra_compose, initialize_config_dir
-    from hydra.core.global_hydra import GlobalHydra
-
-    from grail.config import CONF_DIR, register_configs
-
-    register_configs()
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        return hydra_compose(config_name="config", overrides=list(overrides))
 
 
 def build_part(group: str, *overrides: str):

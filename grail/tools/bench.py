@@ -26,15 +26,11 @@ TARGET_WARM_S = 5.0
 
 def _worker(outputs: str, *overrides: str) -> None:
     """Child process: compose the config, run the pipeline once, print one JSON line."""
-    from hydra import compose, initialize_config_dir
-
     from grail import pipeline
-    from grail.config import CONF_DIR, register_configs
+    from grail.tools.compose import compose
 
-    register_configs()
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        cfg = compose("config", overrides=[f"paths.outputs={outputs}", "progress=false", "tracking.enabled=false",
-                                           "experiment=symbols_only", *overrides])
+    cfg = compose(f"paths.outputs={outputs}", "progress=false", "tracking.enabled=false", "experiment=symbols_only",
+                  *overrides)
     start = time.perf_counter()
     result = pipeline.run(cfg, Path(outputs) / "run")
     wall = time.perf_counter() - start
@@ -98,17 +94,10 @@ def symbol_stage_bench(tmp: Path) -> Path:
 
 def _part(group: str, *overrides: str):
     """A part built from the app's config (e.g. the maze task family), as a run builds it."""
-    from hydra import compose, initialize_config_dir
-    from hydra.core.global_hydra import GlobalHydra
+    from grail.config import build
+    from grail.tools.compose import compose
 
-    from grail.config import CONF_DIR, build, register_configs
-
-    register_configs()
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        cfg = compose("config", overrides=list(overrides))
-    GlobalHydra.instance().clear()
-    return build(cfg[group])
+    return build(compose(*overrides)[group])
 
 
 def _maze_problems(mazes: list, domain: str) -> list[str]:
