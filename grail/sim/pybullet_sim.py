@@ -40,7 +40,6 @@ def _quiet_stdout() -> Iterator[None]:
 
 with _quiet_stdout():
     import pybullet
-    import pybullet_data
     from pybullet_utils.bullet_client import BulletClient
 
 from grail.sim.actuation import ActuationSequence
@@ -48,6 +47,7 @@ from grail.sim.world import MODELS_DIR, WorldBase, check_twist, substeps_per_sam
 from grail.trajectory import COLUMNS, EVAL_COLUMN
 
 log = logging.getLogger(__name__)
+GROUND_URDF = "plane.urdf"  # models/plane.urdf: the ground slab
 
 
 class PyBulletWorld(WorldBase):
@@ -71,10 +71,9 @@ class PyBulletWorld(WorldBase):
         with _quiet_stdout():
             self._p: BulletClient | None = BulletClient(connection_mode=pybullet.DIRECT)
         p = self._p
-        p.setAdditionalSearchPath(pybullet_data.getDataPath())
         p.setGravity(0.0, 0.0, -9.81)
         p.setTimeStep(1.0 / self.physics_hz)
-        self.plane_id: int = p.loadURDF("plane.urdf")
+        self.plane_id: int = p.loadURDF(str(MODELS_DIR / GROUND_URDF))  # the project's own, not pybullet_data's
         self.wall_ids: list[int] = self._build_room(self.room_size_m)
         x, y, yaw = start_pose
         self.robot_id: int = p.loadURDF(
