@@ -15,16 +15,15 @@ import pandas as pd
 import pytest
 from conftest import REPO, on_warm_store, run_grail
 from test_maze_world import DOMAIN_TEXT, PRIMITIVES
-from test_sim import default_actuation
+from test_sim import default_actuation, simulator
 
 from grail.errors import ConfigError
 from grail.pddl.fast_downward import FastDownward, driver_path
 from grail.tasks.maze import Maze, generate_mazes, to_problem_pddl
 from grail.pddl.validate import declared_constants
 from grail.sim.actuation import ActuationSequence
-from grail.sim.drake_sim import DRAKE_MODELS, DrakeSimulator, DrakeWorld
+from grail.sim.drake_sim import DRAKE_MODELS, DrakeWorld
 from grail.sim.maze_world import agreement, execute_plan, plan_cells, semantic_check
-from grail.sim.pybullet_sim import PyBulletSimulator
 from grail.sim.world import MODELS_DIR, ROBOTS
 from grail.trajectory import COLUMNS, EVAL_COLUMN
 
@@ -59,8 +58,8 @@ def test_the_drake_model_is_the_pybullet_robot() -> None:
 @pytest.fixture(scope="module")
 def tables() -> tuple[pd.DataFrame, pd.DataFrame]:
     actuation = default_actuation()
-    drake = DrakeSimulator(noise_std=0.0, progress=False).run(actuation)
-    bullet = PyBulletSimulator(noise_std=0.0, progress=False).run(actuation)
+    drake = simulator("simulator=drake", "simulator.noise_std=0.0").run(actuation)
+    bullet = simulator("simulator.noise_std=0.0").run(actuation)
     return drake, bullet
 
 
@@ -89,15 +88,15 @@ def test_drake_velocities_follow_the_commands_in_the_body_frame(tables: tuple[pd
 @needs_drake
 def test_drake_noise_is_seeded() -> None:
     short = ActuationSequence([{"action": "go", "duration_s": 0.5}], {"go": {"u": 0.1}})
-    a, b = (DrakeSimulator(seed=3, progress=False).run(short) for _ in range(2))
-    c = DrakeSimulator(seed=4, progress=False).run(short)
+    a, b = (simulator("simulator=drake", "seed=3").run(short) for _ in range(2))
+    c = simulator("simulator=drake", "seed=4").run(short)
     pd.testing.assert_frame_equal(a, b)
     assert not np.allclose(a["u"], c["u"]) and np.allclose(a["u"], c["u"], atol=0.2)
 
 
 @needs_drake
 def test_a_box_after_the_simulation_started_is_refused() -> None:
-    with DrakeWorld(room_size_m=5.0) as world:
+    with simulator("simulator=drake", "simulator.room_size_m=5.0").world() as world:
         world.add_box((1.0, 0.0), (0.2, 0.2, 0.2))
         world.step(1)
         with pytest.raises(RuntimeError, match="add every box first"):
@@ -108,7 +107,7 @@ def test_without_pydrake_the_error_names_the_extra(monkeypatch: pytest.MonkeyPat
     monkeypatch.setitem(sys.modules, "pydrake", None)
     monkeypatch.setitem(sys.modules, "pydrake.all", None)
     with pytest.raises(ConfigError, match=r"simulator=drake: pydrake is not installed.*pip install -e '\.\[drake\]'"):
-        DrakeSimulator(progress=False)
+        simulator("simulator=drake")
 
 
 def test_the_command_line_names_the_extra_when_pydrake_is_missing(tmp_path: Path) -> None:

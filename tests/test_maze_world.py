@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 
 import pytest
+from conftest import compose
 
 from grail.errors import ConfigError
 from grail.pddl.fast_downward import FastDownward, driver_path
@@ -43,7 +44,8 @@ def test_grid_and_world_frames() -> None:
 
 def test_maze_walls_leave_the_neighbouring_cells_free() -> None:
     maze = Maze(3, 3, frozenset({(0, 1), (1, 0), (1, 2), (2, 1)}), (1, 1), (0, 0))
-    with PyBulletWorld(room_size_m=12.0) as world:
+    cfg = compose()  # a maze world as the execution stage builds it: the simulator's robot, execution's physics rate
+    with PyBulletWorld(cfg.simulator.robot, room_size_m=12.0, physics_hz=cfg.execution.physics_hz) as world:
         walls = build_maze(world, maze, 1.0)
         assert len(walls) == 4 + 4  # one per blocked cell plus the boundary ring
         world.reset_pose(*cell_center((1, 1)), 0.3)  # boxed in on four sides, turned off-grid

@@ -17,10 +17,9 @@ from rosbags.rosbag2 import Writer as Ros2Writer
 from rosbags.typesys import Stores, get_typestore
 from scipy.spatial.transform import Rotation
 
-from conftest import REPO, run_grail
+from conftest import REPO, build_part, run_grail
 from grail.errors import ConfigError, InputError
 from grail.sim.actuation import ActuationSequence
-from grail.sim.pybullet_sim import PyBulletSimulator
 from grail.sim.replay import ReplaySimulator
 from grail.trajectory import COLUMNS, EVAL_COLUMN
 
@@ -43,7 +42,7 @@ def truth() -> pd.DataFrame:
     """A clean 6 s PyBullet trajectory with every action (the log the tests write in each format)."""
     actions = {"forward": {"u": 0.2}, "left": {"wz": 0.6}, "right": {"wz": -0.6}, "still": {}}
     segments = [{"action": a, "duration_s": d} for a, d in [("still", 1), ("forward", 2), ("left", 1.5), ("right", 1.5)]]
-    return PyBulletSimulator(noise_std=0.0, progress=False).run(ActuationSequence(segments, actions))
+    return build_part("simulator", "simulator.noise_std=0.0", "progress=false").run(ActuationSequence(segments, actions))
 
 
 def assert_same(got: pd.DataFrame, want: pd.DataFrame, tol: float = 1e-6) -> None:

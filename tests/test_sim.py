@@ -11,10 +11,11 @@ import pandas as pd
 import pytest
 from omegaconf import OmegaConf
 
+from conftest import build_part
 from grail.errors import ConfigError
 from grail.sim import Simulator
 from grail.sim.actuation import ActuationSequence
-from grail.sim.pybullet_sim import PyBulletSimulator, PyBulletWorld
+from grail.sim.pybullet_sim import PyBulletSimulator
 from grail.sim.world import ROBOTS
 from grail.trajectory import COLUMNS, EVAL_COLUMN
 
@@ -35,6 +36,11 @@ INLINE_SEGMENTS = [
 SETTLE_SAMPLES = 3  # samples after a command change before the base is at the new speed (see report)
 
 
+def simulator(*overrides: str) -> PyBulletSimulator:
+    """The default simulator (conf/simulator/pybullet.yaml) as a run builds it, without a progress bar."""
+    return build_part("simulator", "progress=false", *overrides)
+
+
 def default_actuation() -> ActuationSequence:
     if DEFAULT_YAML.is_file():
         cfg = OmegaConf.load(DEFAULT_YAML)
@@ -49,12 +55,12 @@ def actuation() -> ActuationSequence:
 
 @pytest.fixture(scope="module")
 def clean_table(actuation: ActuationSequence) -> pd.DataFrame:
-    return PyBulletSimulator(noise_std=0.0, progress=False).run(actuation)
+    return simulator("simulator.noise_std=0.0").run(actuation)
 
 
 @pytest.fixture(scope="module")
 def noisy_table(actuation: ActuationSequence) -> pd.DataFrame:
-    return PyBulletSimulator(seed=0, progress=False).run(actuation)
+    return simulator("seed=0").run(actuation)
 
 
 def steady(table: pd.DataFrame) -> pd.DataFrame:
@@ -69,8 +75,8 @@ def steady(table: pd.DataFrame) -> pd.DataFrame:
 def test_physics_at_60_hz_drives_as_240_hz_does(actuation: ActuationSequence, clean_table: pd.DataFrame) -> None:
     """The default 60 Hz (3 physics steps per 20 Hz sample) against 4x the steps: the commanded
     velocities agree within a sixth of the default sensor noise (0.02), the poses within millimetres."""
-    fine = PyBulletSimulator(noise_std=0.0, progress=False, physics_hz=240).run(actuation)
-    assert PyBulletSimulator().physics_hz == 60
+    fine = simulator("simulator.noise_std=0.0", "simulator.physics_hz=240").run(actuation)
+    assert build_part("simulator").physics_hz == 60
     for column in ("u", "wz"):
         assert np.abs(fine[column] - clean_table[column]).max() < 0.02 / 6, column
     for column in ("x", "y"):
@@ -96,14 +102,14 @@ def test_table_has_1500_rows_and_the_13_columns_plus_eval(noisy_table: pd.DataFr
 
 
 def test_same_seed_gives_identical_table(actuation: ActuationSequence, noisy_table: pd.DataFrame) -> None:
-    again = PyBulletSimulator(seed=0, progress=False).run(actuation)
+    again = simulator("seed=0").run(actuation)
     pd.testing.assert_frame_equal(noisy_table, again, check_exact=True)
 
 
 def test_different_seed_changes_only_the_noise(
     actuation: ActuationSequence, noisy_table: pd.DataFrame, clean_table: pd.DataFrame
 ) -> None:
-    other = PyBulletSimulator(seed=1, progress=False).run(actuation)
+    other = simulator("seed=1").run(actuation)
     values = list(COLUMNS[1:])
     assert not np.array_equal(noisy_table[values].to_numpy(), other[values].to_numpy())
     np.testing.assert_array_equal(noisy_table["t"].to_numpy(), other["t"].to_numpy())
@@ -143,12 +149,13 @@ def test_robot_stays_well_inside_the_room(
     reach = np.hypot(clean_table["x"], clean_table["y"]).max() + 0.35  # + the robot's half diagonal
     assert reach < half_room - 2.0
     with caplog.at_level(logging.WARNING, logger="grail.sim.pybullet_sim"):
-        PyBulletSimulator(noise_std=0.0, progress=False).run(actuation)
+        simulator("simulator.noise_std=0.0").run(actuation)
     assert "room wall" not in caplog.text
 
 
 def test_pybullet_simulator_is_a_simulator() -> None:
-    assert isinstance(PyBulletSimulator(progress=False), Simulator)
+    built = simulator()
+    assert isinstance(built, PyBulletSimulator) and isinstance(built, Simulator)
 
 
 # -- validation -----------------------------------------------------------------------------
@@ -158,7 +165,7 @@ def test_physics_rate_must_be_a_multiple_of_the_sample_rate() -> None:
     # A relation between two values, checked by the simulator; each value's own bounds are the
     # schema's (tests/test_config.py).
     with pytest.raises(ConfigError) as info:
-        PyBulletSimulator(physics_hz=250, rate_hz=20.0)
+        simulator("simulator.physics_hz=250", "simulator.rate_hz=20.0")
     message = str(info.value)
     assert "physics_hz=250" in message and "whole multiple of rate_hz=20.0" in message and "\n" not in message
 
@@ -166,7 +173,7 @@ def test_physics_rate_must_be_a_multiple_of_the_sample_rate() -> None:
 def test_lateral_command_on_diffdrive_raises_config_error() -> None:
     sideways = ActuationSequence([{"action": "strafe", "duration_s": 1}], {"strafe": {"v": 0.2}})
     with pytest.raises(ConfigError, match="diffdrive") as info:
-        PyBulletSimulator(progress=False).run(sideways)
+        simulator().run(sideways)
     assert "strafe" in str(info.value)
 
 
@@ -210,7 +217,7 @@ def test_actuation_accepts_omegaconf_and_answers_command_at() -> None:
 
 def test_urdf_geometry_matches_the_robot_model() -> None:
     model = ROBOTS["diffdrive"]
-    with PyBulletWorld() as world:
+    with simulator().world() as world:
         p = world.client
         joints = {p.getJointInfo(world.robot_id, j)[1].decode(): j for j in range(p.getNumJoints(world.robot_id))}
         left = p.getJointInfo(world.robot_id, joints[model.left_wheel_joint])[14]
@@ -221,7 +228,7 @@ def test_urdf_geometry_matches_the_robot_model() -> None:
 
 
 def test_drive_reports_body_frame_velocity_whatever_the_heading() -> None:
-    with PyBulletWorld() as world:
+    with simulator().world() as world:
         world.reset_pose(1.0, 2.0, math.pi / 2)
         samples = world.drive({"u": 0.5}, duration_s=2.0, rate_hz=20.0)
         assert len(samples) == 40
@@ -234,7 +241,7 @@ def test_drive_reports_body_frame_velocity_whatever_the_heading() -> None:
 
 
 def test_several_worlds_live_side_by_side() -> None:
-    with PyBulletWorld() as a, PyBulletWorld() as b:
+    with simulator().world() as a, simulator().world() as b:
         a.drive({"u": 0.5}, duration_s=1.0, rate_hz=20.0)
         b.drive({"wz": math.pi / 4}, duration_s=1.0, rate_hz=20.0)
         assert a.pose()[0] > 0.3 and abs(a.pose()[2]) < 0.02
@@ -242,7 +249,7 @@ def test_several_worlds_live_side_by_side() -> None:
 
 
 def test_collisions_with_boxes_and_room_walls_are_reported() -> None:
-    with PyBulletWorld(room_size_m=4.0) as world:
+    with simulator("simulator.room_size_m=4.0").world() as world:
         box = world.add_box((1.0, 0.0), (0.1, 1.0, 0.5))
         world.drive({"u": 0.5}, duration_s=0.5, rate_hz=20.0)
         assert not world.in_collision_with([box])

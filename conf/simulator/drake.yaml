@@ -5,7 +5,7 @@ defaults:
   - /schema/simulator/drake@_here_
   - _self_
 rate_hz: 20.0
-physics_hz: 240
+physics_hz: 240      # finer than PyBullet's 60: at 60 Hz SAP contact drifts the yaw ~16 mrad from PyBullet's over the 75 s sequence (~4 at 240)
 noise_std: 0.02      # Gaussian sensor noise on every value but t, as for PyBullet
 robot: diffdrive
 room_size_m: 30.0

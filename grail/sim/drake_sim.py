@@ -58,9 +58,9 @@ class DrakeWorld(WorldBase):
 
     def __init__(
         self,
-        robot: str = "diffdrive",
-        room_size_m: float = 30.0,
-        physics_hz: int = 240,
+        robot: str,
+        room_size_m: float,
+        physics_hz: int,
         start_pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
         max_linear_accel: float = 0.0,
         max_angular_accel: float = 0.0,
@@ -229,7 +229,4 @@ class DrakeSimulator(PyBulletSimulator):
 
     def __init__(self, **settings: Any) -> None:
         import_drake()  # fail at construction, before any file is written
-        # Drake's SAP contact needs finer steps than PyBullet's 60 Hz (at 60 Hz its yaw drifts ~16 mrad
-        # from PyBullet's over the 75 s sequence; at 240 Hz ~4 mrad), as conf/simulator/drake.yaml says
-        settings.setdefault("physics_hz", 240)
         super().__init__(**settings)

@@ -55,14 +55,16 @@ class PyBulletWorld(WorldBase):
 
     A private client (never the global one) lets several worlds live in one process, e.g. one
     for data collection and one per maze when plans are executed later. Use it as a context
-    manager so the client is disconnected even when a stage fails.
+    manager so the client is disconnected even when a stage fails. The robot, room and physics
+    rate are the caller's (a simulator's settings, the execution stage's rate: no default to drift);
+    by default the robot starts at the room centre and its controller has no acceleration limit.
     """
 
     def __init__(
         self,
-        robot: str = "diffdrive",
-        room_size_m: float = 30.0,
-        physics_hz: int = 240,
+        robot: str,
+        room_size_m: float,
+        physics_hz: int,
         start_pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
         max_linear_accel: float = 0.0,
         max_angular_accel: float = 0.0,
@@ -240,18 +242,19 @@ class PyBulletSimulator:
 
     def __init__(
         self,
-        rate_hz: float = 20.0,
-        physics_hz: int = 60,
-        noise_std: float = 0.02,
-        seed: int = 0,
-        robot: str = "diffdrive",
-        room_size_m: float = 30.0,
-        max_linear_accel: float = 0.0,
-        max_angular_accel: float = 0.0,
-        progress: bool = True,
+        *,
+        rate_hz: float,
+        physics_hz: int,
+        noise_std: float,
+        seed: int,
+        robot: str,
+        room_size_m: float,
+        max_linear_accel: float,
+        max_angular_accel: float,
+        progress: bool,
     ) -> None:
-        # The bounds of each value are checked by the config schema (PyBulletSimulatorConfig); a
-        # relation between values is checked here.
+        # The values are conf/simulator/'s (no default here, so none can drift from them); their bounds
+        # are checked by the config schema (PyBulletSimulatorConfig), a relation between values here.
         self.substeps = substeps_per_sample(physics_hz, rate_hz)
         self.accel = (float(max_linear_accel), float(max_angular_accel))
         self.rate_hz = float(rate_hz)
@@ -261,6 +264,11 @@ class PyBulletSimulator:
         self.robot = robot
         self.room_size_m = float(room_size_m)
         self.progress = progress
+
+    def world(self) -> WorldBase:
+        """A fresh world with this simulator's robot, room, physics rate and controller limits."""
+        return self.world_factory(self.robot, self.room_size_m, self.physics_hz, max_linear_accel=self.accel[0],
+                                  max_angular_accel=self.accel[1])
 
     def run(self, actuation: ActuationSequence) -> pd.DataFrame:
         """Execute ``actuation`` from the room centre; one row per 1/rate_hz s, plus the commanded action.
@@ -273,8 +281,7 @@ class PyBulletSimulator:
         labels: list[str] = []
         for action, twist in actuation.commands.items():  # fail before simulating, not half-way
             check_twist(self.robot, twist, where=f"actuation.commands.{action}")
-        with self.world_factory(self.robot, self.room_size_m, self.physics_hz, max_linear_accel=self.accel[0],
-                                max_angular_accel=self.accel[1]) as world:
+        with self.world() as world:
             current = None
             produced_by = actuation.command_at(0.0)[0]
             wall_contacts = 0
