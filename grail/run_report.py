@@ -35,15 +35,15 @@ CAPTIONS: dict[str, str] = {
     "6d": "Random mazes with start, goal and the validated solution paths.",
     "9": "Rule usage over the random mazes.",
     "10a": "Rule statistics with each rule removed in turn (sensitivity).",
-    "10b": "Frequency and sensitivity of each rule, and the final ranking.",
+    "10b": ("Frequency and sensitivity of each rule on one scale (the importance is their sum), and the final "
+            "ranking: often-used rules that were not ablated rank first, whatever their importance (the paper keeps "
+            "them without a test), then the ablated rules by importance, then the rest."),
+    # not a panel of the paper: what the pruning chosen from Fig. 10B's ranking buys
+    "10c": ("Before and after pruning (GRAIL's addition to Fig. 10): mean and spread over the tasks of Fast "
+            "Downward's translate time, ground actions, search time and plan length, with the full domain (grey) "
+            "and the pruned one (blue); when nothing was pruned the two bars measure the same domain twice."),
     "11ad": "Colour maze: the planner before and after inverting black and white, and the learned policy.",
     "11e": "Q-learning: retraining after the inversion costs more than the first training.",
-}
-# Captions of the figures that are not the paper's, keyed by file stem.
-NAMED_CAPTIONS: dict[str, str] = {
-    "before_after": ("Before and after pruning: mean and spread over the tasks of Fast Downward's translate time, "
-                     "ground actions, search time and plan length, with the full domain (grey) and the pruned one "
-                     "(blue); when nothing was pruned the two bars measure the same domain twice."),
 }
 # Titles of the tables the stages write; any other small CSV is shown under its file name.
 TABLE_TITLES: dict[str, str] = {
@@ -146,24 +146,47 @@ def config_rows(config_yaml: str) -> list[tuple[str, str, str]]:
     rows, scalars = [], []
     for key, value in config.items():
         if isinstance(value, dict):
-            target = str(value.get("_target_", "")).rsplit(".", 1)[-1]
-            settings = ", ".join(f"{k}={_short(v)}" for k, v in value.items()
-                                 if k != "_target_" and not isinstance(v, (dict, list)))
+            target = _class_name(value.get("_target_", ""))
+            settings = ", ".join(f"{k}={_setting(v)}" for k, v in value.items() if k != "_target_")
             rows.append((key, target, settings))
         elif value is None:
             rows.append((key, "", "(off)"))
         else:
-            scalars.append(f"{key}={_short(value)}")
+            scalars.append(f"{key}={_setting(value)}")
     if scalars:
         rows.append(("(top level)", "", ", ".join(scalars)))
     return rows
+
+
+def _class_name(target: Any) -> str:
+    return str(target).rsplit(".", 1)[-1]
+
+
+def _setting(value: Any, limit: int = 60) -> str:
+    """A setting in a few words: a nested group as ``(k=v, ...)`` (its class first), a list as
+    ``[a, b]`` cut at ``limit`` characters with the count of the items that did not fit, a long
+    float to 6 digits."""
+    if isinstance(value, dict):
+        head = [_class_name(value["_target_"])] if "_target_" in value else []
+        return "(" + ", ".join(head + [f"{k}={_setting(v, limit)}" for k, v in value.items() if k != "_target_"]) + ")"
+    if isinstance(value, list):
+        shown: list[str] = []
+        for item in value:
+            text = _setting(item, limit)
+            if shown and len(", ".join(shown + [text])) > limit:
+                return "[" + ", ".join(shown) + f", … {len(value) - len(shown)} more ({len(value)} in all)]"
+            shown.append(text)
+        return "[" + ", ".join(shown) + "]"
+    if isinstance(value, float) and len(str(value)) > 10:
+        return f"{value:.6g}"  # 0.785398, not 0.7853981633974483 (the full config is shown below the table)
+    return _short(value, limit)
 
 
 def figure_label(stem: str) -> tuple[str, str]:
     """(label, caption) of a figure file: ``fig3bd_clustering`` → ("Fig. 3B–D", the paper's caption)."""
     found = _FIGURE_ID.match(stem)
     if not found:
-        return stem.replace("_", " "), NAMED_CAPTIONS.get(stem, "")
+        return stem.replace("_", " "), ""
     panels = found["panels"].upper()
     panels = f"{panels[0]}–{panels[-1]}" if len(panels) > 1 else panels
     figure_id = found["number"] + found["panels"]

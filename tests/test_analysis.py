@@ -238,7 +238,7 @@ def _assert_logged_to_mlflow(outputs: Path, out: Path) -> None:
     assert run.data.metrics["analysis_rules_pruned"] == 1
     assert run.data.metrics["analysis_rank_stack"] == 1
     artifacts = {a.path for a in client.list_artifacts(run.info.run_id, "analysis")}
-    assert {"analysis/fig10b_ranking.csv", "analysis/domain_pruned.pddl", "analysis/before_after.png"} <= artifacts
+    assert {"analysis/fig10b_ranking.csv", "analysis/domain_pruned.pddl", "analysis/fig10c_before_after.png"} <= artifacts
 
 
 # --- bad input -----------------------------------------------------------------------------------

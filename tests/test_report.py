@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import html as html_lib
 import json
 import re
 import shutil
@@ -111,8 +112,9 @@ def test_figure_labels_follow_the_paper() -> None:
     assert figure_label("fig3bd_clustering") == ("Fig. 3B–D", "HDBSCAN on the raw odometry (B) and on the "
                                                  "scaled-arctangent transformed data (C, D).")
     assert figure_label("fig12x_new_panel") == ("Fig. 12X", "New panel")
-    label, caption = figure_label("before_after")
-    assert label == "before after" and caption.startswith("Before and after pruning")
+    label, caption = figure_label("fig10c_before_after")
+    assert label == "Fig. 10C" and caption.startswith("Before and after pruning (GRAIL's addition to Fig. 10)")
+    assert figure_label("some_plot") == ("some plot", "")
 
 
 @pytest.mark.slow
@@ -245,3 +247,148 @@ def test_fig5a_panels_share_one_count_scale(tmp_path: Path, monkeypatch: pytest.
     candidates_figure(counts, {0: "forward", 1: "turn left"}, tmp_path / "fig5a.png")
     (fig,) = made
     assert fig.axes[0].get_xlim() == fig.axes[1].get_xlim()  # 60 answers look small beside 1,400
+
+
+# --- what a reviewer of the paper reads off the report: Figs. 6C, 10B, 10C and the config table ------------------
+
+SEEN_PROBE = """<script>
+window.addEventListener('load', () => {
+  const seen = {
+    captions: Array.from(document.querySelectorAll('figcaption')).map(e => e.innerText),
+    decoded: Array.from(document.images).map(i => (i.complete && i.naturalWidth > 0) ? i.naturalWidth : 0),
+    config: Array.from(document.querySelector('table').rows).slice(1).map(r => Array.from(r.cells).map(c => c.innerText)),
+  };
+  const p = document.createElement('pre'); p.id = 'seen'; p.textContent = JSON.stringify(seen);
+  document.body.appendChild(p);
+});
+</script>"""
+
+
+def seen_in_chromium(html: Path, workdir: Path) -> dict:
+    """The figure captions, each image's decoded width and the config table's rows, as Chromium lays the page out."""
+    chromium = shutil.which("chromium")
+    if chromium is None:
+        pytest.fail("chromium is not installed: `make test` installs it (apt-get install chromium)")
+    probe = workdir / "seen.html"
+    probe.write_text(html.read_text().replace("</body>", SEEN_PROBE + "</body>"))
+    result = subprocess.run([chromium, *CHROMIUM_FLAGS, f"--user-data-dir={workdir / 'chromium-seen'}",
+                             "--virtual-time-budget=15000", "--dump-dom", probe.as_uri()],
+                            capture_output=True, text=True, timeout=180)
+    found = re.search(r'<pre id="seen">(.*?)</pre>', result.stdout, re.DOTALL)
+    assert found, f"the probe did not run: {result.stderr[-1500:]}"
+    return json.loads(html_lib.unescape(found.group(1)))
+
+
+def _ranking() -> pd.DataFrame:
+    """Fig. 10B's table as the analysis makes it for 25 mazes: move forward often used (kept without
+    ablation, importance 18), the turns ablated (importance 55 and 15), wait never used."""
+    from grail.analysis.frequency import frequency_table
+    from grail.analysis.ranking import rank_rules
+    from grail.pddl.usage import rule_usage
+
+    usage = rule_usage([["(move_forward)"] * 18 + ["(turn_left)"] * 3 + ["(turn_right)"] * 2] * 25,
+                       ["move_forward", "turn_left", "turn_right", "wait"])
+    scenarios = pd.DataFrame({"total_actions": [575.0, 875.0, 650.0], "solved": [25, 25, 25]},
+                             index=["baseline", "no turn_left", "no turn_right"])
+    return rank_rules(frequency_table(usage, None, 0.0), scenarios, 25, 1.0, 1.0, "percent")
+
+
+def test_fig10b_shares_one_x_scale_and_states_why_rank_1_is_first(tmp_path: Path,
+                                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    """Rank 1 (importance 18) sat above rank 2 (55) with no word why, and the two summed parts had their own scales."""
+    from grail.analysis.ranking import ORDER_RULE, ranking_figure
+
+    ranking = _ranking()
+    assert ranking["rule"].tolist()[:2] == ["move_forward", "turn_left"]
+    assert ranking["importance"].iloc[0] < ranking["importance"].iloc[1]  # the case a reader stumbles on
+    made = _drawn(monkeypatch)
+    ranking_figure(ranking, 1.0, 1.0, path=tmp_path / "fig10b_ranking.png", sensitivity_scale="percent")
+    (fig,) = made
+    frequency_panel, sensitivity_panel = fig.axes
+    assert frequency_panel.get_xlim() == sensitivity_panel.get_xlim()
+    assert frequency_panel.get_xlim()[1] > ranking["sensitivity"].max()  # the longest bar fits
+    title = " ".join(fig._suptitle.get_text().split())
+    assert "often-used rules that were not ablated rank first, whatever their importance" in title
+    assert " ".join(ORDER_RULE.split()) in title
+    labels = [t.get_text() for t in frequency_panel.get_yticklabels()]
+    assert labels[-1] == "1. move_forward (often, not ablated)\nimportance 18"  # the top row, its reason beside it
+    dividers = [line.get_ydata()[0] for line in frequency_panel.lines]
+    assert dividers == [0.5, 2.5]  # wait | the two ablated turns | move forward (rows drawn bottom up)
+
+
+def test_an_infinite_sensitivity_still_draws_fig10b(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A baseline of 0 actions makes any extra cost infinitely many percent: the bar runs to the axis' end."""
+    import math
+
+    from grail.analysis.ranking import ranking_figure
+
+    ranking = _ranking()
+    ranking.loc[ranking["rule"] == "turn_left", ["sensitivity", "importance"]] = math.inf
+    made = _drawn(monkeypatch)
+    ranking_figure(ranking, 1.0, 1.0, path=tmp_path / "fig10b_ranking.png", sensitivity_scale="percent")
+    (fig,) = made
+    assert math.isfinite(fig.axes[1].get_xlim()[1]) and " inf" in [t.get_text() for t in fig.axes[1].texts]
+
+
+def test_fig6c_legend_names_the_blocked_cells(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from grail.sim import maze_world
+    from grail.tasks.maze import Maze
+
+    made = []
+    monkeypatch.setattr(maze_world, "save_figure", lambda fig, path, rect=None: made.append(fig) or path)
+    maze = Maze(4, 5, frozenset({(1, 1), (2, 3)}), (0, 0), (3, 4))
+    driven = maze_world.ExecutionResult(True, (3, 4), "down", False, False, [(0, 0), (3, 4)],
+                                        [(0.0, 0.0), (0.0, -3.0), (4.0, -3.0)], [])
+    maze_world.path_figure(maze, driven, path=tmp_path / "fig6c_driven_path.png")
+    (fig,) = made
+    legend = fig.axes[0].get_legend()
+    assert [t.get_text() for t in legend.get_texts()] == ["start", "goal", "driven path", "blocked cell"]
+
+
+def _before_after_tasks() -> pd.DataFrame:
+    from grail.analysis.prune import COMPARED
+
+    rows = []
+    for task, (before, after) in enumerate([(1.0, 0.8), (1.2, 0.9)]):
+        row = {"task": f"maze{task}", "status_before": "solved", "status_after": "solved", "valid_after": True}
+        for key, _ in COMPARED:
+            row[f"{key}_before"], row[f"{key}_after"] = before * 10, after * 10
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+@pytest.mark.chromium
+def test_a_reviewer_sees_the_figure_numbers_captions_and_every_config_row(tmp_path: Path) -> None:
+    """The report of a run folder drawn by the stages' own figure functions, opened in Chromium."""
+    from conftest import compose
+    from omegaconf import OmegaConf
+
+    from grail.analysis.prune import before_after_figure
+    from grail.analysis.ranking import ranking_figure
+    from grail.sim import maze_world
+    from grail.tasks.maze import Maze
+
+    run = tmp_path / "run"
+    (run / "analysis").mkdir(parents=True)
+    ranking_figure(_ranking(), 1.0, 1.0, path=run / "analysis" / "fig10b_ranking.png", sensitivity_scale="percent")
+    before_after_figure(_before_after_tasks(), ["turn_right"], path=run / "analysis" / "fig10c_before_after.png")
+    maze = Maze(4, 5, frozenset({(1, 1), (2, 3)}), (0, 0), (3, 4))
+    driven = maze_world.ExecutionResult(True, (3, 4), "down", False, False, [(0, 0), (3, 4)],
+                                        [(0.0, 0.0), (0.0, -3.0), (4.0, -3.0)], [])
+    maze_world.path_figure(maze, driven, path=run / "fig6c_driven_path.png")
+    config_yaml = OmegaConf.to_yaml(compose())  # the default run's config, as the pipeline writes config.yaml
+    seen = seen_in_chromium(write_report(run, config_yaml, METRICS, "", ""), tmp_path)
+
+    assert len(seen["decoded"]) == 3 and all(width > 0 for width in seen["decoded"])
+    numbers = [caption.split(" ", 2)[:2] for caption in seen["captions"]]
+    assert numbers == [["Fig.", "6C"], ["Fig.", "10B"], ["Fig.", "10C"]]  # every figure numbered, in order
+    assert "often-used rules that were not ablated rank first" in seen["captions"][1]
+    assert seen["captions"][2].startswith("Fig. 10C Before and after pruning")
+    config = {part: (built_from, settings) for part, built_from, settings in seen["config"]}
+    assert config["actuation"][0] == "ActuationSequence"
+    assert "segments=[(action=still, duration_s=2.0" in config["actuation"][1] and "in all)]" in config["actuation"][1]
+    assert "commands=(forward=(u=" in config["actuation"][1]
+    assert "vsma=(TfidfVSMA)" in config["symbols"][1] and "candidates=(policy=" in config["symbols"][1]
+    assert "channels=[u, v, w, wx, wy, wz]" in config["transform"][1]  # lists were left out too
+    empty = [part for part, (built_from, settings) in config.items() if not settings.strip()]
+    assert empty == []

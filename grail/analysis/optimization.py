@@ -254,7 +254,7 @@ def _write(folder: Path, result: AnalysisOutcome, objective_cfg: Any, analysis_c
                       analysis_cfg.sensitivity_weight, path=folder / "fig10b_ranking.png",
                       sensitivity_scale=analysis_cfg.sensitivity_scale)
     figures.draw_into(files, "before_after_figure", before_after_figure, result.before_after, result.pruning.pruned,
-                      path=folder / "before_after.png")
+                      path=folder / "fig10c_before_after.png")
     return files
 
 

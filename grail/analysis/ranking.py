@@ -9,7 +9,8 @@
   give the paper's 18, 45 and 1918).
 
 Rules that were not ablated have no sensitivity: the often-used ones are ranked first (the paper
-keeps them without a test), the never-used ones last; each row's ``basis`` says which applies.
+keeps them without a test), the never-used ones last; each row's ``basis`` says which applies
+(:data:`ORDER_RULE` in words, written on Fig. 10B).
 """
 
 from __future__ import annotations
@@ -23,6 +24,16 @@ from grail.analysis.sensitivity import BASELINE, scenario_name
 from grail.errors import ConfigError
 
 SCALES: tuple[str, ...] = ("percent", "delta")
+ORDER_RULE = ("often-used rules that were not ablated rank first, whatever their importance (kept without a test, "
+              "as in the paper); then the ablated rules by importance; then the other rules by importance")
+
+
+def order_group(ablated: bool, frequency_class: str) -> int:
+    """Where a rule's group comes in the ranking (see :data:`ORDER_RULE`): 0 often used and not ablated,
+    1 ablated, 2 the rest; importance orders the rules within a group."""
+    if ablated:
+        return 1
+    return 0 if frequency_class == "often" else 2
 
 
 def sensitivity_value(extra_cost: float, baseline_cost: float, n_tasks: int, scale: str) -> float:
@@ -54,16 +65,13 @@ def rank_rules(frequency: pd.DataFrame, scenarios: pd.DataFrame, n_tasks: int, f
             row["tasks_failed_without"] = int(n_tasks - scenario["solved"])
             row["sensitivity"] = sensitivity_value(row["extra_cost"], base, n_tasks, scale)
             row["basis"] = "frequency + sensitivity"
-            group = 1
         elif freq["class"] == "often":
             row["basis"] = "often used: kept without ablation"
-            group = 0
         else:
             row["basis"] = f"{freq['class']} used, not ablated: frequency only"
-            group = 2
         sensitivity_part = 0.0 if math.isnan(row["sensitivity"]) else sensitivity_weight * row["sensitivity"]
         row["importance"] = frequency_weight * row["frequency"] + sensitivity_part
-        row["_group"] = group
+        row["_group"] = order_group(row["ablated"], freq["class"])
         rows.append(row)
     table = pd.DataFrame(rows)
     table = table.sort_values(["_group", "importance", "rule"], ascending=[True, False, True], kind="stable")
@@ -74,32 +82,42 @@ def rank_rules(frequency: pd.DataFrame, scenarios: pd.DataFrame, n_tasks: int, f
 
 def ranking_figure(ranking: pd.DataFrame, frequency_weight: float, sensitivity_weight: float, path: Path,
                    sensitivity_scale: str) -> Path:
-    """Fig. 10B: frequency and sensitivity side by side, each on its own linear axis with its value
-    written at the bar, and the importance they add up to in the labels (stacked bars on one log
-    axis misstate the parts: the paper's 18 + 1900 would look like halves). ``sensitivity_scale``
-    (``percent`` or ``delta``) names the sensitivity's unit on its axis."""
+    """Fig. 10B: the frequency part and the sensitivity part side by side on one shared linear x-axis
+    (they are summed into the importance, so one scale keeps 18 + 1900 honest), each value written
+    at its bar, the importance in the labels, the order rule (:data:`ORDER_RULE`) under the title
+    and a line between the groups it orders. ``sensitivity_scale`` (``percent`` or ``delta``) names
+    the sensitivity's unit."""
+    import textwrap
+
     from matplotlib.figure import Figure
 
     from grail.report.figures import save_figure
 
-    shown = ranking.iloc[::-1]
-    labels = [f"{rank}. {rule} ({cls})\nimportance {imp:.4g}" for rank, rule, cls, imp
-              in zip(shown["rank"], shown["rule"], shown["class"], shown["importance"])]
-    fig = Figure(figsize=(10, 0.7 * len(ranking) + 1.8))
-    left, right = fig.subplots(1, 2, sharey=True)
+    shown = ranking.iloc[::-1].reset_index(drop=True)
+    labels = [f"{rank}. {rule} ({cls}{'' if ablated else ', not ablated'})\nimportance {imp:.4g}"
+              for rank, rule, cls, ablated, imp
+              in zip(shown["rank"], shown["rule"], shown["class"], shown["ablated"], shown["importance"])]
     unit = "% increase of the total cost" if sensitivity_scale == "percent" else "extra actions in all tasks"
-    parts = ((left, frequency_weight * shown["frequency"], "#2ca02c",
-              f"frequency part: {frequency_weight:g} × uses per task"),
-             (right, sensitivity_weight * shown["sensitivity"], "#d62728",
-              f"sensitivity part: {sensitivity_weight:g} × sensitivity ({unit})"))
-    for ax, values, color, title in parts:
-        ax.barh(labels, values.fillna(0.0), color=color)
-        top = float(values.max()) if values.notna().any() else 1.0
+    parts = ((frequency_weight * shown["frequency"], "#2ca02c", f"frequency part: {frequency_weight:g} × uses per task"),
+             (sensitivity_weight * shown["sensitivity"], "#d62728",
+              f"sensitivity part: {sensitivity_weight:g} × sensitivity\n({unit})"))
+    finite = [float(v) for values, _, _ in parts for v in values if math.isfinite(v)]
+    top = max([*finite, 1e-9]) * 1.25
+    groups = [order_group(bool(a), str(c)) for a, c in zip(shown["ablated"], shown["class"])]
+    fig = Figure(figsize=(10, 0.7 * len(ranking) + 2.4))
+    axes = fig.subplots(1, 2, sharey=True, sharex=True)  # one x-scale: the two parts add up
+    for ax, (values, color, title) in zip(axes, parts):
+        ax.barh(labels, [top if v == math.inf else (0.0 if math.isnan(v) else v) for v in values], color=color)
         for y, value in enumerate(values):
-            ax.text(0 if math.isnan(value) else value, y, " not ablated" if math.isnan(value) else f" {value:.4g}",
-                    va="center", fontsize=8)
-        ax.set_xlim(0, max(top, 1e-9) * 1.25)
+            text = " not ablated" if math.isnan(value) else f" {value:.4g}"
+            ax.text(0 if math.isnan(value) else min(value, top), y, text, va="center", fontsize=8,
+                    ha="right" if value == math.inf else "left")
+        for y in range(1, len(groups)):
+            if groups[y] != groups[y - 1]:
+                ax.axhline(y - 0.5, color="black", lw=0.8, ls="--")
         ax.set_xlabel(title, fontsize=9)
         ax.grid(axis="x", alpha=0.3)
-    fig.suptitle("Rule ranking: importance = frequency part + sensitivity part", fontsize=10)
+    axes[0].set_xlim(0, top)
+    order = textwrap.fill(f"Order: {ORDER_RULE}.", 130)
+    fig.suptitle(f"Rule ranking: importance = frequency part + sensitivity part\n{order}", fontsize=9)
     return save_figure(fig, path)

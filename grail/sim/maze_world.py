@@ -33,7 +33,7 @@ from pddl.core import Domain
 from grail.report.figures import save_figure
 from grail.errors import ConfigError, InputError
 from grail.tasks.grid import DIRECTIONS, ROBOT_AT, Cell, cell_name, cells_visited
-from grail.tasks.maze import Maze, cell_center, draw_maze, to_problem_pddl
+from grail.tasks.maze import Maze, cell_center, draw_maze, maze_legend_handles, to_problem_pddl
 from grail.pddl.validate import declared_constants, parse_domain_text, plan_steps, replay, successors
 from grail.sim.pybullet_sim import PyBulletWorld
 from grail.sim.world import check_twist
@@ -471,5 +471,6 @@ def path_figure(maze: Maze, result: ExecutionResult, path: Path) -> Path:
     verdict = "reached the goal" if result.success else "did not reach the goal"
     ax.set_title(f"Plan executed in {result.backend}: {verdict}" + (" (touched a wall)" if result.touched_wall else ""),
                  fontsize=9)
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.02), ncol=3, fontsize=8, frameon=False)
+    ax.legend(handles=maze_legend_handles(ax), loc="upper center", bbox_to_anchor=(0.5, -0.02), ncol=4, fontsize=8,
+              frameon=False)
     return save_figure(fig, path)

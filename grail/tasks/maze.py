@@ -317,6 +317,13 @@ START_STYLE = {"marker": "s", "color": "tab:green", "ms": 8, "ls": "none", "labe
 GOAL_STYLE = {"marker": "*", "color": "tab:blue", "ms": 12, "ls": "none", "label": "goal"}
 
 
+def maze_legend_handles(ax) -> list:
+    """The legend entries of a maze figure: what ``ax`` drew with a label, and the blocked cells (an image has none)."""
+    from matplotlib.patches import Patch
+
+    return ax.get_legend_handles_labels()[0] + [Patch(facecolor=BLOCKED_COLOR, label="blocked cell")]
+
+
 def draw_maze(ax, maze: Maze, cell_size_m: float = 1.0) -> None:
     """The grid in world coordinates (row 0 at the top), blocked cells dark, start and goal marked."""
     from matplotlib.colors import ListedColormap
@@ -349,7 +356,6 @@ def paths_grid_figure(mazes: Sequence[Maze], plans_cells: Sequence[Sequence[Cell
     from matplotlib.collections import LineCollection
     from matplotlib.colors import ListedColormap
     from matplotlib.figure import Figure
-    from matplotlib.patches import Patch
 
     from grail.report.figures import save_figure
 
@@ -403,7 +409,6 @@ def paths_grid_figure(mazes: Sequence[Maze], plans_cells: Sequence[Sequence[Cell
     ax.set_ylim(-(nrows * slot_h) + gap / 2 + 0.5, 0.5)
     ax.set_aspect("equal")
     ax.set_axis_off()
-    handles, labels = ax.get_legend_handles_labels()
-    handles += [Patch(facecolor=BLOCKED_COLOR, label="blocked cell")]
+    handles = maze_legend_handles(ax)
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, frameon=False)
     return save_figure(fig, path, rect=(0, 0.06, 1, 1))
