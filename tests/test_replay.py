@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+import functools
 import json
 import math
 import os
@@ -11,13 +13,14 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from omegaconf import OmegaConf
 from rosbags.rosbag1 import Writer as Ros1Writer
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Ros2Writer
 from rosbags.typesys import Stores, get_typestore
 from scipy.spatial.transform import Rotation
 
-from conftest import REPO, build_part, run_grail
+from conftest import REPO, build_part, compose, run_grail
 from grail.errors import ConfigError, InputError
 from grail.sim.actuation import ActuationSequence
 from grail.sim.replay import ReplaySimulator
@@ -45,6 +48,21 @@ def truth() -> pd.DataFrame:
     return build_part("simulator", "simulator.noise_std=0.0", "progress=false").run(ActuationSequence(segments, actions))
 
 
+@functools.cache
+def _replay_values() -> dict:
+    return OmegaConf.to_container(compose("simulator=replay", "progress=false").simulator, resolve=True)
+
+
+def replay(path: Path, **settings: object) -> ReplaySimulator:
+    """The replay simulator of ``path``: conf/simulator/replay.yaml's values with ``settings`` in their place
+    (``units`` merged quantity by quantity, as ``simulator.units.<quantity>=`` overrides are), built by
+    its constructor so that its own checks are the ones under test."""
+    values = copy.deepcopy(_replay_values())
+    del values["_target_"]
+    values["units"].update(settings.pop("units", {}))
+    return ReplaySimulator(**{**values, "path": str(path), **settings})
+
+
 def assert_same(got: pd.DataFrame, want: pd.DataFrame, tol: float = 1e-6) -> None:
     assert list(got.columns) == [*COLUMNS, EVAL_COLUMN]
     assert len(got) == len(want)
@@ -67,7 +85,7 @@ def test_csv_with_a_column_mapping_and_units_reads_back(truth: pd.DataFrame, tmp
     path = tmp_path / "odometry.csv"
     log.to_csv(path, index=False)
     units = {"time": "ms", "length": "cm", "angle": "deg", "linear_velocity": "km/h", "angular_velocity": "deg/s"}
-    got = ReplaySimulator(str(path), columns=names, units=units, label_column="what").run(None)
+    got = replay(path, columns=names, units=units, label_column="what").run(None)
     assert_same(got, truth)
     assert got["t"].iloc[0] == 0.0 and np.allclose(np.diff(got["t"]), 0.05)
     assert list(got[EVAL_COLUMN]) == list(truth[EVAL_COLUMN])
@@ -84,7 +102,7 @@ def test_parquet_with_a_quaternion_and_world_frame_velocities(truth: pd.DataFram
                         "wx": angular[:, 0], "wy": angular[:, 1], "wz": angular[:, 2]})
     path = tmp_path / "log.parquet"
     log.to_parquet(path)
-    got = ReplaySimulator(str(path), velocity_frame="world").run(None)
+    got = replay(path, velocity_frame="world").run(None)
     assert_same(got, truth)
     assert got[EVAL_COLUMN].isna().all()  # no labels in a real log
 
@@ -92,7 +110,7 @@ def test_parquet_with_a_quaternion_and_world_frame_velocities(truth: pd.DataFram
 def test_velocities_missing_from_the_log_are_computed_from_the_poses(truth: pd.DataFrame, tmp_path: Path) -> None:
     path = tmp_path / "poses.csv"
     truth[["t", "x", "y", "yaw"]].to_csv(path, index=False)
-    got = ReplaySimulator(str(path)).run(None)
+    got = replay(path).run(None)
     label = truth[EVAL_COLUMN]
     settled = (label.shift(3) == label) & (label.shift(-1) == label)  # a central difference within one action
     for channel in ("u", "v", "wz"):
@@ -106,7 +124,7 @@ def test_a_faster_log_is_resampled_with_yaw_unwrapped(tmp_path: Path) -> None:
     frame = pd.DataFrame({"t": t, "x": np.zeros_like(t), "y": np.zeros_like(t), "yaw": yaw, "wz": np.ones_like(t)})
     path = tmp_path / "turn.csv"
     frame.to_csv(path, index=False)
-    got = ReplaySimulator(str(path), rate_hz=20.0).run(None)
+    got = replay(path, rate_hz=20.0).run(None)
     assert len(got) == 201 and got["t"].iloc[-1] == pytest.approx(10.0)
     expected = np.arctan2(np.sin(got["t"] + 2.5), np.cos(got["t"] + 2.5))
     assert np.abs(np.angle(np.exp(1j * (got["yaw"] - expected)))).max() < 1e-9
@@ -124,7 +142,7 @@ def circle_log(rate_hz: float, u: float = 0.3, wz: float = 0.5, seconds: float =
 @pytest.mark.parametrize("log_hz,method", [(50.0, "averaged into bins"), (10.0, "interpolated")])
 def test_a_log_at_another_rate_is_measured_and_resampled(tmp_path: Path, log_hz: float, method: str) -> None:
     path = _csv(tmp_path, circle_log(log_hz), f"circle_{log_hz:g}hz.csv")
-    simulator = ReplaySimulator(str(path), rate_hz=20.0)
+    simulator = replay(path, rate_hz=20.0)
     got = simulator.run(None)
     assert len(got) == 201 and np.allclose(np.diff(got["t"]), 0.05) and got["t"].iloc[-1] == pytest.approx(10.0)
     assert np.allclose(got["u"], 0.3, atol=1e-9) and np.allclose(got["wz"], 0.5, atol=1e-9)  # constant stays constant
@@ -142,7 +160,7 @@ def test_a_fast_noisy_log_is_averaged_not_decimated(tmp_path: Path) -> None:
     log = circle_log(100.0)
     noise = np.random.default_rng(3).normal(0.0, 0.02, len(log))
     path = _csv(tmp_path, log.assign(u=0.3 + noise), "noisy.csv")
-    got = ReplaySimulator(str(path), rate_hz=20.0).run(None)
+    got = replay(path, rate_hz=20.0).run(None)
     assert got["u"].mean() == pytest.approx(0.3, abs=0.002)
     assert got["u"].std() < 0.6 * noise.std()  # picking every 5th sample would keep all of it
 
@@ -152,7 +170,7 @@ def test_dropped_messages_and_timing_noise_are_accepted(tmp_path: Path) -> None:
     rng = np.random.default_rng(7)
     log = log.drop(index=rng.choice(np.arange(1, len(log) - 1), size=len(log) // 10, replace=False))  # 10 % dropped
     log["t"] += rng.uniform(-0.002, 0.002, len(log))  # +-2 ms of stamp noise
-    simulator = ReplaySimulator(str(_csv(tmp_path, log, "lossy.csv")))
+    simulator = replay(_csv(tmp_path, log, "lossy.csv"))
     assert simulator.log_report.streams["odometry"].rate_hz == pytest.approx(50.0, rel=0.1)
     assert np.allclose(simulator.run(None)["u"], 0.3)
 
@@ -217,7 +235,7 @@ def odometry_bag(path: Path, kind: str, table: pd.DataFrame, stamps: np.ndarray 
 @pytest.mark.parametrize("kind,name", [("rosbag1", "log.bag"), ("rosbag2", "log_ros2"), ("mcap", "log_mcap")])
 def test_odometry_bags_read_back(truth: pd.DataFrame, tmp_path: Path, kind: str, name: str) -> None:
     path = odometry_bag(tmp_path / name, kind, truth)
-    simulator = ReplaySimulator(str(path))
+    simulator = replay(path)
     assert simulator.format == kind
     assert_same(simulator.run(None), truth)
 
@@ -225,7 +243,7 @@ def test_odometry_bags_read_back(truth: pd.DataFrame, tmp_path: Path, kind: str,
 def test_a_ros2_bag_with_mcap_storage_reads_as_a_folder(truth: pd.DataFrame, tmp_path: Path) -> None:
     odometry_bag(tmp_path / "bag", "mcap", truth)
     assert (tmp_path / "bag" / "metadata.yaml").is_file()
-    assert_same(ReplaySimulator(str(tmp_path / "bag")).run(None), truth)
+    assert_same(replay(tmp_path / "bag").run(None), truth)
 
 
 @pytest.mark.parametrize("has_orientation", [True, False])
@@ -237,7 +255,7 @@ def test_imu_gives_body_rates_and_tilt(truth: pd.DataFrame, tmp_path: Path, has_
     imu = [(EPOCH + t, imu_message(ROS2, EPOCH + t, 0.02, -0.01, (0.001, 0.002, g), has_orientation))
            for t, g in zip(imu_t, gyro_z)]
     path = write_bag(tmp_path / "with_imu", "mcap", {"/odom": (ODOMETRY, odometry), "/imu": (IMU, imu)})
-    got = ReplaySimulator(str(path), imu_topic="/imu").run(None)
+    got = replay(path, imu_topic="/imu").run(None)
     label = truth[EVAL_COLUMN]
     settled = (label.shift(1) == label) & (label.shift(-2) == label)  # the 100 Hz gyro is averaged into 50 ms bins
     assert np.abs(got["wz"] - truth["wz"])[settled].max() < 2e-3  # of 0.6 rad/s
@@ -251,8 +269,8 @@ def test_receive_times_can_replace_broken_header_stamps(truth: pd.DataFrame, tmp
     items = [(EPOCH + t, odometry_message(store, 0.0, row, False)) for t, (_, row) in zip(truth["t"], truth.iterrows())]
     path = write_bag(tmp_path / "zero_stamps", "rosbag2", {"/odom": (ODOMETRY, items)})
     with pytest.raises(InputError, match="timestamps repeat"):
-        ReplaySimulator(str(path))
-    assert_same(ReplaySimulator(str(path), stamps="log").run(None), truth)
+        replay(path)
+    assert_same(replay(path, stamps="log").run(None), truth)
 
 
 # -- commanded actions from /cmd_vel ---------------------------------------------------------
@@ -290,7 +308,7 @@ def bag_with_commands(path: Path, kind: str, table: pd.DataFrame, msgtype: str =
 def test_cmd_vel_gives_the_commanded_action_of_each_sample(truth: pd.DataFrame, tmp_path: Path, kind: str,
                                                            msgtype: str) -> None:
     path = bag_with_commands(tmp_path / ("log.bag" if kind == "rosbag1" else "log"), kind, truth, msgtype)
-    simulator = ReplaySimulator(str(path), cmd_vel_topic="/cmd_vel")
+    simulator = replay(path, cmd_vel_topic="/cmd_vel")
     got = simulator.run(None)
     assert list(got[EVAL_COLUMN]) == list(truth[EVAL_COLUMN])  # the simulator's own labels, sample for sample
     assert simulator.log_report.labels == "commanded actions on /cmd_vel"
@@ -301,10 +319,10 @@ def test_a_command_older_than_the_timeout_is_standing_still(truth: pd.DataFrame,
     path = bag_with_commands(tmp_path / "quiet", "mcap", truth, drop=(1.5, 3.0))  # the teleop went quiet while forward
     t = truth["t"]
     quiet = (t > 1.41 + 0.5) & (t < 3.01)  # the last command was sent at 1.41 s, the next at 3.01 s
-    got = ReplaySimulator(str(path), cmd_vel_topic="/cmd_vel").run(None)
+    got = replay(path, cmd_vel_topic="/cmd_vel").run(None)
     assert (got[EVAL_COLUMN][quiet] == "still").all()
     assert (got[EVAL_COLUMN][~quiet] == truth[EVAL_COLUMN][~quiet]).all()
-    held = ReplaySimulator(str(path), cmd_vel_topic="/cmd_vel", cmd_vel_timeout_s=None).run(None)
+    held = replay(path, cmd_vel_topic="/cmd_vel", cmd_vel_timeout_s=None).run(None)
     assert list(held[EVAL_COLUMN]) == list(truth[EVAL_COLUMN])  # no timeout: the last command holds
 
 
@@ -405,7 +423,7 @@ def _bad_inputs(truth: pd.DataFrame, tmp_path: Path) -> dict[str, tuple[Path, di
 def test_every_bad_log_is_a_one_line_input_error_naming_the_file(truth: pd.DataFrame, tmp_path: Path) -> None:
     for case, (path, settings, pattern) in _bad_inputs(truth, tmp_path).items():
         with pytest.raises(InputError, match=pattern) as info:
-            ReplaySimulator(str(path), **settings)
+            replay(path, **settings)
         message = str(info.value)
         assert "\n" not in message and str(path) in message, case
 
@@ -421,14 +439,14 @@ def test_bad_settings_are_config_errors(tmp_path: Path, truth: pd.DataFrame) -> 
                               ({"cmd_vel_topic": "/cmd_vel"}, r"cmd_vel_topic='/cmd_vel': applies to ROS bags and MCAP "
                                                               r"files; .* simulator\.label_column=<column>")]:
         with pytest.raises(ConfigError, match=pattern):
-            ReplaySimulator(str(path), **settings)
+            replay(path, **settings)
     bag = odometry_bag(tmp_path / "log.bag", "rosbag1", truth.iloc[:10])
     with pytest.raises(ConfigError, match=r"label_column='action': applies to CSV/Parquet logs; .*cmd_vel_topic=<topic>"):
-        ReplaySimulator(str(bag), label_column="action")
+        replay(bag, label_column="action")
     with pytest.raises(ConfigError, match=r"cmd_vel_timeout_s=0: must be a number > 0"):
-        ReplaySimulator(str(bag), cmd_vel_timeout_s=0)
+        replay(bag, cmd_vel_timeout_s=0)
     with pytest.raises(ConfigError, match=r"cannot tell the format from the name"):
-        ReplaySimulator(str(_csv(tmp_path, truth[["t", "x", "y", "yaw"]], name="log.txt")))
+        replay(_csv(tmp_path, truth[["t", "x", "y", "yaw"]], name="log.txt"))
 
 
 def test_an_imu_turned_against_the_robot_is_refused_naming_the_axis(truth: pd.DataFrame, tmp_path: Path) -> None:
@@ -442,17 +460,17 @@ def test_an_imu_turned_against_the_robot_is_refused_naming_the_axis(truth: pd.Da
     with pytest.raises(InputError, match=r"the IMU topic '/imu' \(angular_velocity, frame 'imu'\) carries the yaw "
                                          r"rate on its y axis, not z \(correlation with the poses' yaw rate: x .*, "
                                          r"y \+1\.00, z .*\): its frame is turned") as info:
-        ReplaySimulator(str(path), imu_topic="/imu")
+        replay(path, imu_topic="/imu")
     assert "\n" not in str(info.value)
 
 
 def test_derived_velocities_and_a_heading_off_the_travel_are_said(tmp_path: Path) -> None:
     log = circle_log(20.0)
     path = _csv(tmp_path, log[["t", "x", "y", "yaw"]], "poses.csv")
-    report = ReplaySimulator(str(path)).log_report
+    report = replay(path).log_report
     assert "u, v, w, wx, wy, wz derived from the poses" in report.line() and not report.warnings
     turned = log[["t", "x", "y"]].assign(yaw=log["yaw"] + math.radians(35))  # a camera's yaw, say
-    report = ReplaySimulator(str(_csv(tmp_path, turned, "turned.csv"))).log_report
+    report = replay(_csv(tmp_path, turned, "turned.csv")).log_report
     assert report.warnings == ["the pose heading is 35 deg off the direction of travel (median while moving): the "
                                "yaw may be of another frame than the positions (a camera, a turned IMU)"]
     assert "; warning: the pose heading is 35 deg off" in report.line()
@@ -460,11 +478,11 @@ def test_derived_velocities_and_a_heading_off_the_travel_are_said(tmp_path: Path
 
 def test_a_log_keeps_its_own_rate_unless_one_is_asked_for(tmp_path: Path) -> None:
     path = _csv(tmp_path, circle_log(12.5), "circle.csv")
-    simulator = ReplaySimulator(str(path))
+    simulator = replay(path)
     got = simulator.run(None)
     assert simulator.rate_hz == pytest.approx(12.5) and np.allclose(np.diff(got["t"]), 0.08)
     assert len(got) == 126 and "kept at its own 12.5 Hz" in simulator.log_report.line()
-    assert len(ReplaySimulator(str(path), rate_hz=25.0).run(None)) == 251
+    assert len(replay(path, rate_hz=25.0).run(None)) == 251
 
 
 def test_velocities_no_robot_reaches_end_in_one_line_before_hdbscan(tmp_path: Path) -> None:
@@ -494,9 +512,7 @@ def test_the_command_line_exits_2_with_one_line_and_writes_nothing(tmp_path: Pat
 
 def test_example_log_is_small_and_reads_with_its_mapping() -> None:
     assert EXAMPLE.stat().st_size < 40_000
-    got = ReplaySimulator(str(EXAMPLE), columns={"t": "time_ms", "x": "pos_x", "y": "pos_y", "yaw": "heading_deg",
-                                                 "u": "speed", "wz": "yaw_rate_dps"},
-                          units={"time": "ms", "angle": "deg", "angular_velocity": "deg/s"}, label_column="action").run(None)
+    got = build_part("simulator", *EXAMPLE_ARGS, "progress=false").run(None)
     assert len(got) == 640 and set(got[EVAL_COLUMN]) == {"forward", "left", "right", "still"}
     turning = got[got[EVAL_COLUMN] == "left"]["wz"]
     assert turning.median() == pytest.approx(math.pi / 4, abs=0.02)
@@ -516,9 +532,7 @@ def test_grail_runs_on_the_example_log(tmp_path: Path) -> None:
 @pytest.mark.slow
 def test_grail_reports_an_ari_for_a_bag_with_cmd_vel(tmp_path: Path) -> None:
     """The example log as a robot would have recorded it: /odom plus the teleop's /cmd_vel at 10 Hz, in MCAP."""
-    table = ReplaySimulator(str(EXAMPLE), columns={"t": "time_ms", "x": "pos_x", "y": "pos_y", "yaw": "heading_deg",
-                                                   "u": "speed", "wz": "yaw_rate_dps"},
-                            units={"time": "ms", "angle": "deg", "angular_velocity": "deg/s"}, label_column="action").run(None)
+    table = build_part("simulator", *EXAMPLE_ARGS, "progress=false").run(None)
     twists = {"forward": (0.15, 0.0, 0.0), "left": (0.0, 0.0, math.pi / 4), "right": (0.0, 0.0, -math.pi / 4),
               "still": (0.0, 0.0, 0.0)}
     bag = bag_with_commands(tmp_path / "robot", "mcap", table, twists=twists)

@@ -301,26 +301,28 @@ class ReplaySimulator:
 
     def __init__(
         self,
+        *,
         path: str,
-        format: str = "auto",
-        rate_hz: float | None = None,
-        max_jitter: float = 0.25,
-        max_gap_s: float = 0.5,
-        columns: Mapping[str, str] | None = None,
-        units: Mapping[str, str] | None = None,
-        velocity_frame: str = "body",
-        label_column: str | None = None,
-        odometry_topic: str = "/odom",
-        imu_topic: str | None = None,
-        cmd_vel_topic: str | None = None,
-        cmd_vel_timeout_s: float | None = 0.5,
-        stamps: str = "header",
-        robot: str = "diffdrive",
-        physics_hz: int = 240,
-        progress: bool = True,
-        max_table_mb: float = 512.0,
-        drive_rate_hz: float = 20.0,
+        format: str,
+        rate_hz: float | None,
+        max_jitter: float,
+        max_gap_s: float,
+        columns: Mapping[str, str | None],
+        units: Mapping[str, str],
+        velocity_frame: str,
+        label_column: str | None,
+        odometry_topic: str,
+        imu_topic: str | None,
+        cmd_vel_topic: str | None,
+        cmd_vel_timeout_s: float | None,
+        stamps: str,
+        robot: str,
+        physics_hz: int,
+        progress: bool,
+        max_table_mb: float,
+        drive_rate_hz: float,
     ) -> None:
+        # The values are conf/simulator/replay.yaml's: no default here to drift from them.
         asked_rate = None if rate_hz is None else _positive("rate_hz", rate_hz)
         self.drive_rate_hz = _positive("drive_rate_hz", drive_rate_hz)
         self.max_jitter = _positive("max_jitter", max_jitter)
@@ -330,8 +332,7 @@ class ReplaySimulator:
         unknown = [k for k in columns if k not in MAPPABLE]
         if unknown:
             raise ConfigError(f"simulator.columns.{unknown[0]}: unknown name; map any of {', '.join(MAPPABLE)}")
-        units = {"time": "s", "length": "m", "angle": "rad", "linear_velocity": "m/s", "angular_velocity": "rad/s",
-                 **dict(_plain(units) or {})}
+        units = dict(_plain(units))
         for quantity, unit in units.items():
             if quantity not in UNIT_FACTORS:
                 raise ConfigError(f"simulator.units.{quantity}: unknown quantity; choose among {', '.join(UNIT_FACTORS)}")
