@@ -8,3 +8,6 @@ cluster_selection_epsilon: 0.2   # clusters closer than this (in transformed uni
 cluster_selection_method: eom
 metric: euclidean
 allow_single_cluster: false
+max_fit_rows: 10000   # a longer log is fitted on a seeded sample of this many rows (sizes count rows of it) and
+                      #   the rest assigned by HDBSCAN's approximate_predict; every test log (at most 9,656 rows) is
+                      #   fitted whole; an hour at 50 Hz (180,000 rows) fits in a minute and 2 GiB; null: every row

@@ -147,6 +147,9 @@ class HDBSCANConfig:
     cluster_selection_method: str = bounded(choices=("eom", "leaf"))
     metric: str = bounded(choices=("euclidean", "manhattan", "chebyshev"))
     allow_single_cluster: bool = MISSING
+    max_fit_rows: Optional[int] = bounded(ge=100)  # null: fit every row; else a sample of this many, the rest assigned
+    seed: int = "${seed}"  # type: ignore[assignment]  # draws the sample
+    progress: bool = "${progress}"  # type: ignore[assignment]
 
 
 # --- LLM -------------------------------------------------------------------------------------

@@ -86,10 +86,15 @@ def parse_rows_answer(text: str, rows: Sequence[int]) -> dict[int, str]:
     return {row: phrases[0] for row, phrases in found.items() if len(set(phrases)) == 1}
 
 
-def select_rows(labels: np.ndarray, policy: str, sample_per_cluster: int, seed: int) -> np.ndarray:
-    """Rows to label: every observation ("all", the paper) or a seeded sample per cluster ("sample")."""
+def select_rows(labels: np.ndarray, policy: str, sample_per_cluster: int, seed: int,
+                fitted: np.ndarray | None = None) -> np.ndarray:
+    """Rows to label: every observation ("all", the paper) or a seeded sample per cluster ("sample").
+
+    ``fitted``: the rows HDBSCAN was fitted on when it clustered a sample of a long log; "all" then
+    labels those, so the prompts, like the fit, stop growing with the log.
+    """
     if policy == "all":
-        return np.arange(len(labels))
+        return np.arange(len(labels)) if fitted is None else np.asarray(fitted)
     rng = np.random.default_rng(seed)
     picked = []
     for cluster in sorted(set(labels.tolist()) - {NOISE}):

@@ -2,10 +2,14 @@
 
 HDBSCAN fits GRAIL's needs: the number of action types is not known in advance, and
 observations taken while the robot accelerates between actions are outliers, not a cluster.
+A log longer than ``max_fit_rows`` is clustered on a seeded sample of its rows and the rest are
+assigned to those clusters by HDBSCAN's ``approximate_predict``: an hour at 50 Hz then costs
+about what a log of ``max_fit_rows`` does, where a fit on every row would not fit in memory.
 """
 
 from __future__ import annotations
 
+import logging
 import warnings
 from dataclasses import dataclass
 from collections.abc import Sequence
@@ -16,6 +20,8 @@ import numpy as np
 import pandas as pd
 
 from grail.errors import InputError
+
+log = logging.getLogger(__name__)
 
 NOISE = -1
 # A channel whose values spread less than this (SI units, plus the same fraction of its size) is
@@ -31,6 +37,7 @@ class Clustering:
     labels: np.ndarray
     probabilities: np.ndarray
     relative_validity: float  # HDBSCAN's DBCV approximation: higher is better, needs no labels
+    fitted: Optional[np.ndarray] = None  # the rows HDBSCAN was fitted on (None: all); the rest were assigned
 
     @property
     def n_clusters(self) -> int:
@@ -45,6 +52,7 @@ class Clustering:
 
 
 MIN_CLUSTER_FLOOR = 30  # a size from min_cluster_fraction is never below this (the paper's 30 samples)
+PREDICT_CHUNK = 10_000  # rows assigned per approximate_predict call: bounds its neighbour arrays (2 x min_samples each)
 
 
 class HDBSCANClusterer:
@@ -54,12 +62,16 @@ class HDBSCANClusterer:
     ``MIN_CLUSTER_FLOOR``): a motion must hold for a share of the log, whether it has 1,500 rows or
     40,000. HDBSCAN's parallel core distances run on threads, so a run leaves no worker process
     behind (loky's would wait out their idle timeout at the interpreter's exit).
+    ``max_fit_rows`` (None: no limit) caps the rows fitted; sizes then count rows of that sample.
     """
 
     def __init__(self, min_cluster_size: Optional[int] = None, min_samples: Optional[int] = None,
                  cluster_selection_epsilon: float = 0.0, cluster_selection_method: str = "eom",
-                 metric: str = "euclidean", allow_single_cluster: bool = False, min_cluster_fraction: float = 0.02):
+                 metric: str = "euclidean", allow_single_cluster: bool = False, min_cluster_fraction: float = 0.02,
+                 max_fit_rows: Optional[int] = None, seed: int = 0, progress: bool = False):
         self.min_cluster_fraction = float(min_cluster_fraction)
+        self.max_fit_rows = None if max_fit_rows is None else int(max_fit_rows)
+        self.seed, self.progress = int(seed), bool(progress)
         self.params = dict(min_cluster_size=None if min_cluster_size is None else int(min_cluster_size),
                            min_samples=None if min_samples is None else int(min_samples),
                            cluster_selection_epsilon=float(cluster_selection_epsilon),
@@ -67,25 +79,53 @@ class HDBSCANClusterer:
                            allow_single_cluster=bool(allow_single_cluster))
 
     def size_for(self, n: int) -> int:
-        """The min_cluster_size used on ``n`` samples."""
+        """The min_cluster_size used on a log of ``n`` samples (of which at most ``max_fit_rows`` are fitted)."""
         if self.params["min_cluster_size"] is not None:
             return int(self.params["min_cluster_size"])
-        return max(MIN_CLUSTER_FLOOR, int(round(self.min_cluster_fraction * n)))
+        fitted = n if self.max_fit_rows is None else min(n, self.max_fit_rows)
+        return max(MIN_CLUSTER_FLOOR, int(round(self.min_cluster_fraction * fitted)))
+
+    def fit_rows(self, n: int) -> Optional[np.ndarray]:
+        """The rows to fit, in time order: None (all) up to ``max_fit_rows``, else a seeded sample of that many."""
+        if self.max_fit_rows is None or n <= self.max_fit_rows:
+            return None
+        return np.sort(np.random.default_rng(self.seed).choice(n, size=self.max_fit_rows, replace=False))
 
     def __call__(self, features: np.ndarray) -> Clustering:
         import joblib
 
+        fitted = self.fit_rows(len(features))
+        sample = features if fitted is None else features[fitted]
         params = {**self.params, "min_cluster_size": self.size_for(len(features))}
-        model = hdbscan.HDBSCAN(gen_min_span_tree=True, **params)
+        model = hdbscan.HDBSCAN(gen_min_span_tree=True, prediction_data=fitted is not None, **params)
         with warnings.catch_warnings(), joblib.parallel_backend("threading"):
             warnings.simplefilter("ignore")  # hdbscan warns about sklearn deprecations and ties
-            raw = model.fit_predict(features)
+            raw = model.fit_predict(sample)
             try:
                 validity = float(model.relative_validity_)
             except (ValueError, ZeroDivisionError, IndexError):
                 validity = float("nan")
-        return Clustering(labels=renumber(raw), probabilities=np.asarray(model.probabilities_, dtype=float),
-                          relative_validity=validity)
+            probabilities = np.asarray(model.probabilities_, dtype=float)
+            if fitted is not None:
+                raw, probabilities = self._assign(model, features, fitted, raw, probabilities)
+        return Clustering(labels=renumber(raw), probabilities=probabilities, relative_validity=validity, fitted=fitted)
+
+    def _assign(self, model: Any, features: np.ndarray, fitted: np.ndarray, fit_labels: np.ndarray,
+                fit_probabilities: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Labels of every row: the fit's for the sampled rows, approximate_predict's for the others."""
+        from tqdm import tqdm
+
+        labels, probabilities = np.empty(len(features), dtype=int), np.empty(len(features), dtype=float)
+        labels[fitted], probabilities[fitted] = fit_labels, fit_probabilities
+        rest = np.setdiff1d(np.arange(len(features)), fitted, assume_unique=True)
+        log.info("HDBSCAN: fitted on %d of %d rows (clustering.max_fit_rows), assigning the other %d",
+                 len(fitted), len(features), len(rest))
+        with tqdm(total=len(rest), desc="HDBSCAN assign", unit="row", disable=not self.progress, leave=False) as bar:
+            for start in range(0, len(rest), PREDICT_CHUNK):
+                rows = rest[start:start + PREDICT_CHUNK]
+                labels[rows], probabilities[rows] = hdbscan.approximate_predict(model, features[rows])
+                bar.update(len(rows))
+        return labels, probabilities
 
 
 def renumber(labels: np.ndarray) -> np.ndarray:

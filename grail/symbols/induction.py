@@ -68,7 +68,7 @@ def run_symbol_stage(table: pd.DataFrame, transform: Callable, clusterer: Callab
         figures.draw_into(figure_files, "fig3a", fig.trajectory_figure, data, plot_channels,
                           path=run_dir / "fig3a_trajectory.png")
     template = load_template(prompts_dir, cand_cfg.prompt)
-    rows = select_rows(clustering.labels, cand_cfg.policy, cand_cfg.sample_per_cluster, seed)
+    rows = select_rows(clustering.labels, cand_cfg.policy, cand_cfg.sample_per_cluster, seed, clustering.fitted)
     with timed(timings, "candidates"):
         rows_template = load_template(prompts_dir, cand_cfg.rows_prompt) if cand_cfg.rows_per_request > 1 else None
         candidates = generate_candidates(data, clustering.labels, client, template, channels, rows,

@@ -67,7 +67,7 @@ def merge_same_motions(clustering: Clustering, names: dict[int, str], symbols: l
                      new_names[new], ", ".join(f"{'+' if sign > 0 else '-'}{channel}" for channel, sign in
                                                keys[olds[0]][1]) or "no motion")
     merged = Clustering(labels=renumbered, probabilities=clustering.probabilities,
-                        relative_validity=clustering.relative_validity)
+                        relative_validity=clustering.relative_validity, fitted=clustering.fitted)
     return Merge(merged, new_names, members, new_of)
 
 

@@ -354,6 +354,12 @@ def speed_bench(symbols_json: Path, tmp: Path) -> None:
     side_by_side(symbols_json, tmp)
 
 
+def scale_bench(symbols_json: Path, tmp: Path) -> None:
+    from grail.tools.scale import scale_bench as an_hour_at_50_hz
+
+    an_hour_at_50_hz(tmp)
+
+
 def fresh_test_bench(symbols_json: Path, tmp: Path) -> None:
     from grail.tools.fresh_test import fresh_test_bench as clone_and_test
 
@@ -361,7 +367,7 @@ def fresh_test_bench(symbols_json: Path, tmp: Path) -> None:
 
 
 SECTIONS = {"speed": speed_bench, "validation": validation_bench, "analysis": analysis_bench,
-            "genplan": genplan_bench, "cluster": cluster_bench, "fresh_test": fresh_test_bench}
+            "genplan": genplan_bench, "scale": scale_bench, "cluster": cluster_bench, "fresh_test": fresh_test_bench}
 
 
 def main() -> None:
