@@ -104,6 +104,11 @@ def build_part(group: str, *overrides: str):
     return build(compose(*overrides)[group])
 
 
+def mlflow_tracker(uri: str, *overrides: str):
+    """The MLflow tracker as ``tracking=mlflow`` builds it, recording into ``uri``."""
+    return build_part("tracking", f"tracking.tracking_uri='{uri}'", *overrides)
+
+
 def offline_client(cache_dir: Path, **offline: object):
     """The offline provider's client as ``llm=offline`` builds it, answers stored under ``cache_dir``."""
     settings = {"wrong_rate": 0.0, **offline}

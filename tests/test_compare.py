@@ -12,11 +12,11 @@ import urllib.request
 from pathlib import Path
 
 import pytest
-from conftest import REPO, run_grail, run_main
+from conftest import REPO, mlflow_tracker, run_grail, run_main
 import warm_python
 
 from grail.errors import ConfigError
-from grail.tracking.tracker import PARENT_TAG, SWEEP_TAG, MLflowTracker
+from grail.tracking.tracker import PARENT_TAG, SWEEP_TAG
 
 SERVER_START_S = 400  # a loaded 2-core machine needs minutes to import and start mlflow server
 
@@ -42,14 +42,14 @@ def store(tmp_path_factory: pytest.TempPathFactory) -> tuple[str, str]:
     tmp_path = tmp_path_factory.mktemp("store")
     uri = f"sqlite:///{tmp_path}/mlflow.db"
     for k, ari in (("10.0", 0.95), ("30.0", 0.90)):
-        tracker = MLflowTracker(tracking_uri=uri, experiment="cmp", run_name=f"plain k={k}")
+        tracker = mlflow_tracker(uri, "tracking.experiment=cmp", f"tracking.run_name='plain k={k}'")
         tracker.start({"transform.k": k, "seed": "0"})
         tracker.log_metrics({"ari": ari, "n_clusters": 4})
         tracker.end(keep_process=True)
-    parent = MLflowTracker(tracking_uri=uri, experiment="cmp")
+    parent = mlflow_tracker(uri, "tracking.experiment=cmp")
     parent.start_sweep(tmp_path / "sweep", {"swept": "clustering.min_cluster_size"}, ["clustering.min_cluster_size"])
     for job, (mcs, dbcv) in enumerate((("10", 0.21), ("30", 0.35), ("60", 0.28))):
-        tracker = MLflowTracker(tracking_uri=uri, experiment="cmp", run_name=f"job {job}")
+        tracker = mlflow_tracker(uri, "tracking.experiment=cmp", f"tracking.run_name='job {job}'")
         tracker.start({"transform.k": "10.0", "clustering.min_cluster_size": mcs, "seed": "0"},
                       tags={SWEEP_TAG: str((tmp_path / "sweep").resolve()), PARENT_TAG: parent.run_id})
         tracker.log_metrics({"ari": 0.9, "dbcv": dbcv, "n_clusters": 4})
@@ -108,7 +108,7 @@ def test_unreachable_tracking_server_is_one_line() -> None:
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
-    tracker = MLflowTracker(tracking_uri=f"http://127.0.0.1:{port}")
+    tracker = mlflow_tracker(f"http://127.0.0.1:{port}")
     expected = rf"^tracking.tracking_uri=http://127.0.0.1:{port}: no MLflow server answers there"
     with pytest.raises(ConfigError, match=expected):
         tracker.check()
@@ -194,7 +194,7 @@ def test_grail_ui_opens_the_runs_table_and_previews_domains_problems_and_plans(t
     (run_dir / "problems" / "maze001.pddl").write_text("(define (problem maze001) (:domain grail_maze))\n")
     (run_dir / "problems" / "maze001.plan").write_text("(move_forward cell0101 cell0102)\n; cost = 1 (unit cost)\n")
     uri = f"sqlite:///{tmp_path}/mlflow.db"
-    tracker = MLflowTracker(tracking_uri=uri, experiment="grail")
+    tracker = mlflow_tracker(uri, "tracking.experiment=grail")
     tracker.start({"transform.k": "10.0"}, {"run_dir": str(run_dir)})
     tracker.log_artifacts(run_dir)
     tracker.end()

@@ -20,7 +20,7 @@ from typing import Iterator
 
 import pytest
 import yaml
-from conftest import REPO, children_with, on_warm_store
+from conftest import REPO, children_with, mlflow_tracker, on_warm_store
 import warm_python
 
 from grail.errors import ConfigError
@@ -257,8 +257,9 @@ def test_eight_grail_processes_at_once_on_one_fresh_outputs_folder(tmp_path: Pat
 
 KILL_SCRIPT = """
 import sys
-from grail.tracking.tracker import MLflowTracker
-tracker = MLflowTracker(tracking_uri=sys.argv[1])
+sys.path.insert(0, "tests")
+from conftest import mlflow_tracker
+tracker = mlflow_tracker(sys.argv[1])
 tracker.start({"a": "1"})
 tracker.end()
 print("created", flush=True)
@@ -281,10 +282,8 @@ def test_kill_9_while_the_mlflow_store_is_first_created_leaves_it_usable(delay_s
     out, _ = proc.communicate()
     if delay_s == 0.0:
         assert "created" not in out  # killed while the store was being made, not after
-    from grail.tracking.tracker import MLflowTracker
-
     for _ in range(2):  # later runs open (or create) the store and record runs
-        tracker = MLflowTracker(tracking_uri=uri)
+        tracker = mlflow_tracker(uri)
         tracker.start({"a": "2"})
         tracker.end()
     assert sorted(p.name for p in outputs.glob("mlflow.db*")) == ["mlflow.db"]
@@ -310,9 +309,7 @@ def test_kill_9_while_the_empty_store_template_is_built_leaves_it_usable(tmp_pat
     out, _ = proc.communicate()
     assert "created" not in out and not (outputs / "mlflow.db").exists()
     assert not (cache / "grail" / f"mlflow-{_mlflow_version()}-empty.db").exists()  # killed half-way
-    from grail.tracking.tracker import MLflowTracker
-
-    tracker = MLflowTracker(tracking_uri=uri)  # the next run builds the template whole, and the store from it
+    tracker = mlflow_tracker(uri)  # the next run builds the template whole, and the store from it
     tracker.start({"a": "2"})
     tracker.end()
     assert [p.name for p in (cache / "grail").glob("mlflow-*-empty.db*")] == [f"mlflow-{_mlflow_version()}-empty.db"]

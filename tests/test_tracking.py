@@ -14,11 +14,11 @@ from pathlib import Path
 
 import pytest
 import warm_python
-from conftest import REPO, children_with, compose, run_grail
+from conftest import REPO, children_with, compose, mlflow_tracker, run_grail
 from omegaconf import OmegaConf
 
 from grail.errors import GrailError
-from grail.tracking.tracker import KIND, KIND_TAG, PID_TAG, MLflowTracker, flatten
+from grail.tracking.tracker import KIND, KIND_TAG, PID_TAG, flatten
 
 DOMAIN = "; written by the LLM\n(define (domain grail_maze)\n  (:predicates (at ?c))\n)\n"
 
@@ -52,7 +52,7 @@ def test_record_has_system_tags_a_summary_param_and_text_copies(tmp_path: Path) 
     (run_dir / ".grail-owner.json").write_text('{"host": "h", "pid": 1}')  # which process holds the folder
 
     uri = f"sqlite:///{tmp_path}/mlflow.db"
-    tracker = MLflowTracker(tracking_uri=uri, experiment="grail")
+    tracker = mlflow_tracker(uri, "tracking.experiment=grail")
     tracker.start(params, {"run_dir": str(run_dir)})
     tracker.log_artifacts(run_dir)
     tracker.end()
@@ -256,7 +256,7 @@ def test_ctrl_c_ends_the_run_as_interrupted_and_killed_even_when_its_mlflow_proc
 
 def test_an_mlflow_process_that_dies_is_one_line_in_the_run(tmp_path: Path) -> None:
     uri = f"sqlite:///{tmp_path}/mlflow.db"
-    tracker = MLflowTracker(tracking_uri=uri)
+    tracker = mlflow_tracker(uri)
     tracker.start({"a": "1"})
     worker = tracker.child_pid
     assert worker in tracking_children(os.getpid()) or _running(worker)  # /proc's children list can miss one
@@ -300,7 +300,7 @@ def test_an_mlflow_process_forked_from_a_server_tracks_its_run_not_the_server(tm
         assert server.stdout.readline().strip() == "ready"
         monkeypatch.setattr(child_python, "start_child", functools.partial(start_child_here, str(folder / "socket")))
         uri = f"sqlite:///{tmp_path}/mlflow.db"
-        tracker = MLflowTracker(tracking_uri=uri)
+        tracker = mlflow_tracker(uri)
         tracker.start({"a": "1"})
         assert tracker.run_id and _parent_of(tracker.child_pid) == server.pid  # forked from the server
         server.kill()
@@ -347,13 +347,13 @@ def test_runs_made_in_turn_by_one_sweep_process_share_its_mlflow_process(tmp_pat
     """A multirun job's tracker keeps its MLflow process for the next job of the same process; both
     records are whole, and the last tracker's process exits."""
     uri = f"sqlite:///{tmp_path}/mlflow.db"
-    first = MLflowTracker(tracking_uri=uri)
+    first = mlflow_tracker(uri)
     first.start({"job": "0"})
     first.log_metrics({"ari": 0.5})
     worker = first.child_pid
     first.end(keep_process=True)
     assert _running(worker)
-    second = MLflowTracker(tracking_uri=uri)
+    second = mlflow_tracker(uri)
     second.start({"job": "1"})
     assert second.child_pid == worker
     second.log_metrics({"ari": 0.25})
@@ -367,11 +367,12 @@ def test_runs_made_in_turn_by_one_sweep_process_share_its_mlflow_process(tmp_pat
 
 KEEP_THEN_WAIT = """
 import sys, time
-from grail.tracking.tracker import MLflowTracker
-first = MLflowTracker(tracking_uri=sys.argv[1])
+sys.path.insert(0, "tests")
+from conftest import mlflow_tracker
+first = mlflow_tracker(sys.argv[1])
 first.start({"job": "0"})
 first.end(keep_process=True)
-second = MLflowTracker(tracking_uri=sys.argv[1])
+second = mlflow_tracker(sys.argv[1])
 second.start({"job": "1"})
 print(first.run_id, second.run_id, second.child_pid, flush=True)
 time.sleep(600)

@@ -75,8 +75,8 @@ def flatten(node: Any, prefix: str = "") -> dict[str, str]:
 class MLflowTracker:
     """Start, log to and end one MLflow run; ``enabled=false`` makes every call a no-op (and starts no process)."""
 
-    def __init__(self, enabled: bool = True, tracking_uri: str = "", experiment: str = "grail",
-                 run_name: str | None = None):
+    def __init__(self, enabled: bool, tracking_uri: str, experiment: str, run_name: str | None) -> None:
+        # no defaults: conf/tracking/ states the values (run_name's null is the schema's)
         self.enabled = enabled
         self.tracking_uri = tracking_uri
         self.experiment = experiment
