@@ -30,12 +30,13 @@ LOGS = {  # name -> (the log, its overrides)
 }
 
 
-def default_run(tmp_path: Path, name: str) -> tuple[str, pd.DataFrame, pd.DataFrame, list[dict]]:
-    """The default symbols_only run on one log: its summary, table, cluster labels and symbols."""
+def default_run(tmp_path: Path, name: str, *extra: str) -> tuple[str, pd.DataFrame, pd.DataFrame, list[dict]]:
+    """The default symbols_only run on one log (with ``extra`` overrides): its summary, table, cluster labels and
+    symbols."""
     log, overrides = LOGS[name]
     outputs = tmp_path / "outputs"
     result = run_grail("experiment=symbols_only", "simulator=replay", f"simulator.path={REAL / log}", *overrides,
-                       "tracking.enabled=false", "figures=false", outputs=outputs, timeout=600)
+                       "tracking.enabled=false", "figures=false", *extra, outputs=outputs, timeout=600)
     assert result.returncode == 0, result.stderr[-3000:]
     (run_dir,) = outputs.glob("runs/*/*")
     symbols = json.loads((run_dir / "symbols.json").read_text())["symbols"]

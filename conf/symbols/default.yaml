@@ -15,3 +15,21 @@ grounding:
   cell_size_m: 1.0         # one translation step moves one grid cell
   turn_angle_deg: 90.0     # one rotation step turns a quarter
   still_duration_s: 1.0
+# The unsupervised choice of transform.k, clustering.min_cluster_fraction and cluster_selection_epsilon
+# (symbols.search.enabled=true). Each combination below and the run's own settings are clustered on one
+# sample of the log and ranked, first key first: at most max_symbols clusters; more distinct grounded
+# motions (sign patterns of the moving channels); then score = stability - noise - repeated, where
+# stability is the mean ARI between the sample's clustering and those of `resamples` random subsets of
+# resample_fraction of it, noise the share of rows left as noise, repeated the share of rows in clusters
+# whose motion repeats a larger cluster's. The run's own settings start `margin` ahead on the score.
+# No label or regime is read; search.csv in the run folder lists every candidate.
+search:
+  enabled: false
+  k: [1.5, 3.0, 6.0, 10.0]
+  min_cluster_fraction: [0.01, 0.02, 0.04]
+  cluster_selection_epsilon: [0.2, 0.3]
+  max_symbols: 6
+  sample_rows: 3000
+  resamples: 3
+  resample_fraction: 0.8
+  margin: 0.005

@@ -60,6 +60,12 @@ def check_bounds(node: Any, path: str = "") -> None:
             if problem:
                 shown = value if not isinstance(value, str) else repr(value)
                 raise ConfigError(f"{key}={shown}: {problem}")
+            if isinstance(value, list):  # a list's numeric bounds hold for each of its values
+                each = {op: v for op, v in f.metadata.items() if op in ("gt", "ge", "lt", "le")}
+                for i, item in enumerate(value):
+                    problem = _violation(item, each) if each else None
+                    if problem:
+                        raise ConfigError(f"{key}[{i}]={item}: {problem}")
             check_bounds(value, key)
     elif isinstance(node, dict):
         for k, v in node.items():

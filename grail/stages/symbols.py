@@ -5,16 +5,20 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import pandas as pd
-from omegaconf import MISSING
+from omegaconf import MISSING, OmegaConf
 from sklearn.metrics import adjusted_rand_score
 
 from grail import trajectory
 from grail.config.bounds import bounded
 from grail.config.schemas import VSMAConfig
+from grail.config.validation import build
+from grail.infra.timing import timed
 from grail.stages.base import RunContext, StageResult
 from grail.stages.simulate import SimulationOutcome
 from grail.symbols.induction import SymbolsOutcome, run_symbol_stage
 from grail.symbols.regimes import regime_ari
+from grail.symbols.selection import Candidate, Choice, choose, grid
+from grail.trajectory import method_view
 
 
 @dataclass
@@ -37,12 +41,28 @@ class GroundingConfig:
 
 
 @dataclass
+class SearchConfig:
+    """The unsupervised choice of k, min_cluster_fraction and epsilon (the criterion: grail/symbols/selection.py)."""
+
+    enabled: bool = MISSING
+    k: list[float] = bounded(non_empty=True, gt=0, le=1e6)  # transform gains tried (a transform without one: its own)
+    min_cluster_fraction: list[float] = bounded(non_empty=True, gt=0, lt=1)
+    cluster_selection_epsilon: list[float] = bounded(non_empty=True, ge=0)
+    max_symbols: int = bounded(ge=1)  # a clustering with more clusters is not chosen
+    sample_rows: int = bounded(ge=100)  # the candidates are judged on a random sample of at most this many rows
+    resamples: int = bounded(ge=0)  # subsets of the sample whose clusterings give the stability
+    resample_fraction: float = bounded(gt=0, lt=1)
+    margin: float = bounded(ge=0, lt=1)  # the defaults' head start on the score
+
+
+@dataclass
 class SymbolsConfig:
     """The symbol stage's settings (``conf/symbols/``); ``vsma`` is chosen by the group symbols/vsma."""
 
     vsma: VSMAConfig = MISSING
     candidates: CandidatesConfig = field(default_factory=CandidatesConfig)
     grounding: GroundingConfig = field(default_factory=GroundingConfig)
+    search: SearchConfig = field(default_factory=SearchConfig)
 
 
 class SymbolStage:
@@ -54,11 +74,71 @@ class SymbolStage:
 
     def run(self, ctx: RunContext) -> StageResult:
         table = ctx.get(SimulationOutcome).table
-        stage = run_symbol_stage(table, ctx.part("transform"), ctx.part("clustering"), ctx.part("client"),
+        transform, clusterer, choice = ctx.part("transform"), ctx.part("clustering"), None
+        if ctx.cfg.symbols.search.enabled:
+            with timed(ctx.timings, "search"):
+                transform, clusterer, choice = search_clustering(ctx, table, transform, clusterer)
+        stage = run_symbol_stage(table, transform, clusterer, ctx.part("client"),
                                  ctx.cfg.symbols, ctx.prompts_dir, ctx.run_dir, ctx.cfg.seed, ctx.timings,
                                  ctx.figures)
         metrics = symbol_metrics(table, stage)
-        return StageResult(stage, stage.files, metrics, summary_lines(stage, metrics))
+        files = dict(stage.files)
+        if choice is not None:
+            files["search"] = ctx.run_dir / "search.csv"
+            choice.table().to_csv(files["search"], index=False)
+            metrics.update(search_metrics(choice))
+        return StageResult(stage, files, metrics, summary_lines(stage, metrics) + search_lines(choice))
+
+
+def search_clustering(ctx: RunContext, table: pd.DataFrame, transform, clusterer) -> tuple[object, object, Choice]:
+    """The transform and clusterer of the unsupervised choice (``symbols.search``), and the choice itself."""
+    from grail.symbols.cluster import check_clusterable
+
+    data = method_view(table)  # the search reads no evaluation column
+    check_clusterable(data, transform.channels, clusterer)  # the same line as without the search, first
+    search, cfg = ctx.cfg.symbols.search, ctx.cfg
+
+    def transform_for(k: float | None):
+        return transform if k is None or k == getattr(transform, "k", None) else build(
+            OmegaConf.merge(cfg.transform, {"k": k}))
+
+    def clusterer_for(c: Candidate):
+        return clusterer if c.default else build(OmegaConf.merge(cfg.clustering, {
+            "min_cluster_size": c.min_cluster_size, "min_cluster_fraction": c.min_cluster_fraction,
+            "cluster_selection_epsilon": c.cluster_selection_epsilon}))
+
+    params = clusterer.params
+    default = Candidate(getattr(transform, "k", None), clusterer.min_cluster_fraction,
+                        params["cluster_selection_epsilon"], params["min_cluster_size"])
+    choice = choose(data, grid(default, search.k, search.min_cluster_fraction, search.cluster_selection_epsilon),
+                    lambda k: transform_for(k)(data), clusterer_for, min_magnitude=cfg.symbols.candidates.min_magnitude,
+                    max_symbols=search.max_symbols, sample_rows=search.sample_rows, resamples=search.resamples,
+                    resample_fraction=search.resample_fraction, margin=search.margin, seed=cfg.seed)
+    return transform_for(choice.chosen.candidate.k), clusterer_for(choice.chosen.candidate), choice
+
+
+def search_metrics(choice: Choice) -> dict[str, float]:
+    chosen = choice.chosen.candidate
+    return {"search_score": choice.chosen.score, "search_default_score": choice.default.score,
+            "search_motions": choice.chosen.motions, "search_candidates": len(choice.judged),
+            "search_k": chosen.k if chosen.k is not None else float("nan"),
+            "search_min_cluster_fraction": chosen.min_cluster_fraction,
+            "search_cluster_selection_epsilon": chosen.cluster_selection_epsilon}
+
+
+def search_lines(choice: Choice | None) -> list[str]:
+    if choice is None:
+        return []
+    chosen, default = choice.chosen, choice.default
+    what = "the defaults kept" if chosen.candidate.default else f"chose {chosen.candidate.overrides()}"
+
+    def motions(n: int) -> str:
+        return f"{n} motion{'' if n == 1 else 's'}"
+
+    return [f"unsupervised choice (symbols.search): {what}: {chosen.clusters} clusters, {motions(chosen.motions)}, "
+            f"score {chosen.score:.3f} (the defaults: {default.clusters} clusters, {motions(default.motions)}, "
+            f"{default.score:.3f}); {len(choice.judged)} candidates on {choice.sample_rows:,} of {choice.rows:,} rows "
+            f"in {choice.seconds:.1f} s (search.csv)"]
 
 
 def symbol_metrics(table: pd.DataFrame, stage: SymbolsOutcome) -> dict[str, float]:
