@@ -72,7 +72,7 @@ def test_a_run_on_a_sample_labels_every_row_and_asks_only_for_the_sample(tmp_pat
     table = pd.read_parquet(run_dir / "trajectory.parquet")
     clusters = pd.read_csv(run_dir / "clusters.csv")
     assert len(clusters) == len(table) > 1000 and clusters["cluster"].notna().all()
-    assert f"fitted on 1000 of {len(table)} rows" in result.stderr
+    assert f"HDBSCAN fitted on a sample of 1,000 of {len(table):,} rows" in result.stdout  # the summary says so
     candidates = pd.read_csv(run_dir / "candidates.csv")
     assert len(candidates) == 1000  # policy "all" labels the fitted rows, not every row of the log
     assert "LLM: 40 calls" in result.stdout  # 25 rows a request

@@ -174,6 +174,10 @@ def summary_lines(stage: SymbolsOutcome, m: dict[str, float]) -> list[str]:
                  f"   ({m['found_clusters']:.0f} HDBSCAN clusters: those of one name and motion merged)"
                  if m["found_clusters"] > m["n_clusters"] else ""),
              "grounded action symbols:"]
+    fitted = stage.clustering.fitted
+    if fitted is not None:
+        lines.insert(1, f"HDBSCAN fitted on a sample of {len(fitted):,} of {len(stage.clustering.labels):,} rows "
+                        "(clustering.max_fit_rows); the others assigned to its clusters by approximate_predict")
     for s in stage.symbols:
         step = f"{s.primitive.duration_s:.2f} s = {s.primitive.step}" if s.primitive else ""
         lines.append(f"  [{s.cluster}] {s.name!r:<22} {s.meaning}" + (f"   (step: {step})" if step else ""))

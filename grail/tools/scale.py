@@ -116,12 +116,12 @@ def _worker(outputs: str, *overrides: str) -> None:
     run_dir = Path(re.search(r"run folder: (\S+)", text).group(1))
     symbols = json.loads((run_dir / "symbols.json").read_text())["symbols"]
     calls = re.search(r"LLM: (\d+) calls", text)
-    fitted = re.search(r"fitted on (\d+) of (\d+) rows", text)
+    fitted = re.search(r"fitted on a sample of ([\d,]+) of", text)
     print(json.dumps({
         "wall_s": end - start, "exit_s": end - last_line[0], "cpu_s": usage.ru_utime + usage.ru_stime,
         "tree_rss_mb": peak[0], "max_rss_mb": usage.ru_maxrss / 1024,
         "rows": int(sum(1 for _ in open(run_dir / "clusters.csv")) - 1),
-        "fitted": int(fitted.group(1)) if fitted else None, "calls": int(calls.group(1)) if calls else None,
+        "fitted": int(fitted.group(1).replace(",", "")) if fitted else None, "calls": int(calls.group(1)) if calls else None,
         "bars": sum("HDBSCAN assign" in line for line in lines),
         "symbols": [s["name"] for s in symbols],
         "time_to_summary_s": last_line[0] - start,
