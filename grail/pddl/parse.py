@@ -14,7 +14,16 @@ in one line what it cannot:
   names what is missing and :func:`declare_requirements` adds it (``grail-analyze`` warns and
   goes on, ``--strict`` refuses);
 - a problem whose ``(:goal ...)`` comes before its ``(:init ...)`` is refused with that reason
-  (Fast Downward refuses it too).
+  (Fast Downward refuses it too);
+- action costs: under ``:action-costs`` an ``(increase (total-cost) (road-length ?a ?b))`` reads a
+  function the problem sets in its ``(:init ...)``; ``pddl`` takes every function other than
+  ``total-cost`` for a numeric fluent and asks for ``:numeric-fluents`` (which Fast Downward refuses).
+  Here they are read as Fast Downward reads them, and every other use of a number (a comparison, a
+  ``decrease``, an ``increase`` of another function, a fraction) is refused with Fast Downward's
+  own words (:func:`_check_numbers`);
+- types: a type declared twice with different parents (``area - object`` then ``area - surface``)
+  has every parent, a type named ``object`` in ``(:types ...)`` is the root type, and ``- object``
+  may be written anywhere, as in Fast Downward (:func:`_fast_downward_types`, :func:`type_parents`).
 """
 
 from __future__ import annotations
@@ -28,7 +37,13 @@ from typing import Any
 
 import lark
 from pddl.core import Domain, Problem
+from pddl.action import Action
 from pddl.exceptions import PDDLError, PDDLMissingRequirementError, PDDLValidationError
+from pddl.helpers.base import ensure_set
+from pddl.logic.base import And, ExistsCondition, ForallCondition, Imply, Not, Or
+from pddl.logic.effects import Forall, When
+from pddl.logic.functions import BinaryFunction, Decrease, FunctionExpression, Increase, NumericFunction, NumericValue
+from pddl.logic.predicates import DerivedPredicate
 from pddl.parser import GRAMMAR_FILE, PARSERS_DIRECTORY
 from pddl.parser.domain import DomainTransformer
 from pddl.parser.problem import ProblemTransformer
@@ -137,7 +152,54 @@ def _transform(start: str, transformer: Any, text: str) -> Any:
 
 
 def _read_domain(text: str) -> Domain:
-    return _transform("domain", DomainTransformer(), text)
+    typed, parents = _fast_downward_types(text)
+    domain = _transform("domain", _FieldDomainTransformer(_writes_object_type(typed)), typed)
+    _check_numbers(domain)
+    domain._type_parents = parents  # read by type_parents()
+    return domain
+
+
+class _FieldDomainTransformer(DomainTransformer):
+    """pddl's domain transformer, checking what the domain declares as PDDL and Fast Downward read it.
+
+    ``pddl`` 0.5.1 checks types against ``:typing`` itself, not against ``:adl`` (which includes it),
+    and every function other than ``total-cost`` against ``:numeric-fluents``. The domain is checked
+    here with its requirements expanded (``:adl`` -> ``:typing``, ...) and, under ``:action-costs``,
+    with functions allowed (what they may do is :func:`_check_numbers`'s job); it keeps the
+    requirements it declares. ``object`` is a type of every domain that writes ``- object``.
+    """
+
+    def __init__(self, object_type: bool) -> None:
+        super().__init__()
+        self._object_type = object_type
+
+    def types(self, args):  # type: ignore[no-untyped-def]
+        result = super().types(args)
+        if self._object_type:
+            result["types"].setdefault("object", None)  # the same dict as the transformer's hierarchy
+        return result
+
+    def domain(self, args):  # type: ignore[no-untyped-def]
+        """pddl's ``domain`` rule, with the checking requirements above."""
+        kwargs: dict[str, Any] = {}
+        actions, derived = [], []
+        for arg in [arg for arg in args if arg is not None][2:-1]:
+            if isinstance(arg, Action):
+                actions.append(arg)
+            elif isinstance(arg, DerivedPredicate):
+                derived.append(arg)
+            else:
+                kwargs.update(arg)
+        if self._object_type and not kwargs.get("types"):
+            kwargs["types"] = {"object": None}
+        declared = ensure_set(kwargs.get("requirements"))
+        checked = set(_extend_domain_requirements(set(declared)))
+        if Requirements.ACTION_COSTS in checked:
+            checked.add(Requirements.NUMERIC_FLUENTS)
+        self._types = None
+        domain = Domain(**{**kwargs, "requirements": checked}, actions=actions, derived_predicates=derived)
+        domain._requirements = declared  # private attribute of pddl 0.5.1: what the domain declares
+        return domain
 
 
 def _read_problem(text: str, allowed: list[Requirements] | None) -> Problem:
@@ -215,6 +277,142 @@ def _goal_before_init(text: str) -> bool:
     clean = _blank_comments(text).lower()
     goal, init = re.search(r"\(\s*:goal\b", clean), re.search(r"\(\s*:init\b", clean)
     return goal is not None and init is not None and goal.start() < init.start()
+
+
+# ---------------------------------------------------------------------------------------------
+# Types as Fast Downward reads them
+
+
+def type_parents(domain: Domain) -> dict[str, tuple[str, ...]]:
+    """Each type's declared parents (lower case; ``object`` left out, it is every type's ancestor).
+
+    A type may have several (``area - object`` and ``area - surface`` in IPC storage): Fast
+    Downward gives it every one, ``pddl``'s ``domain.types`` keeps one.
+    """
+    parents = getattr(domain, "_type_parents", None)
+    if parents is not None:
+        return parents
+    return {str(child).lower(): (str(parent).lower(),) if parent is not None and str(parent) != "object" else ()
+            for child, parent in domain.types.items()}
+
+
+def _fast_downward_types(text: str) -> tuple[str, dict[str, tuple[str, ...]]]:
+    """The (lower-case) domain text with its ``(:types ...)`` as ``pddl`` can read it, and every type's parents.
+
+    Fast Downward reads ``(:types a b - t  a - u)`` as ``a`` below both ``t`` and ``u`` and a type
+    named ``object`` as the root type; ``pddl`` refuses both. The section is written again with
+    each type once (its first parent other than ``object``) and without ``object``; the parents
+    are returned. Lines after the section keep their numbers. A section with ``(either ...)`` or
+    a dangling ``-`` is left as written (Fast Downward refuses it too; the parser says why).
+    """
+    clean = _blank_comments(text)
+    found = re.search(r"\(\s*:types\b", clean)
+    if found is None:
+        return text, {}
+    end = clean.find(")", found.end())
+    if end < 0 or "(" in clean[found.end():end]:
+        return text, {}
+    tokens = clean[found.end():end].split()
+    pairs: list[tuple[str, str]] = []
+    waiting: list[str] = []
+    i = 0
+    while i < len(tokens):
+        if tokens[i] == "-":
+            if i + 1 == len(tokens):
+                return text, {}
+            pairs += [(name, tokens[i + 1]) for name in waiting]
+            waiting, i = [], i + 2
+        else:
+            waiting.append(tokens[i])
+            i += 1
+    pairs += [(name, "object") for name in waiting]
+    parents: dict[str, list[str]] = {}
+    for child, parent in pairs:
+        declared = parents.setdefault(child, [])
+        if parent != "object" and parent not in declared:
+            declared.append(parent)
+    parents.pop("object", None)
+    result = {child: tuple(found_parents) for child, found_parents in parents.items()}
+    if len(pairs) == len(parents) and "object" not in {child for child, _ in pairs}:
+        return text, result
+    section = " ".join(f"{child} - {ps[0] if ps else 'object'}" for child, ps in result.items())
+    newlines = "\n" * text[found.end():end].count("\n")
+    return text[:found.end()] + " " + section + newlines + text[end:], result
+
+
+def _writes_object_type(text: str) -> bool:
+    """Whether the domain writes ``- object`` (or ``object`` in an ``either``) outside its ``(:types ...)``."""
+    clean = re.sub(r"\(\s*:types\b[^()]*\)", " ", _blank_comments(text))
+    return re.search(r"(?:^|\s)-\s+object(?=[\s()])|\(\s*either\b[^()]*\sobject(?=[\s)])", clean) is not None
+
+
+# ---------------------------------------------------------------------------------------------
+# Numbers as Fast Downward reads them
+
+_ONLY_COSTS = ("Fast Downward refuses it too: it reads numbers only as action costs, (increase (total-cost) N) with N "
+               "a whole number or a function set in the problem's (:init ...), such as (road-length ?from ?to)")
+
+
+def _check_numbers(domain: Domain) -> None:
+    """Refuse, in one line with Fast Downward's own words, a use of numbers Fast Downward does not read.
+
+    What it reads (under ``:action-costs``) is an ``(increase (total-cost) N)`` effect, ``N`` a
+    whole number or a function term; anything else (a comparison in a condition, ``decrease``,
+    ``assign``, an ``increase`` of another function, a fraction, arithmetic) is refused here as
+    its translator refuses it. A domain declaring ``:numeric-fluents`` is left to Fast Downward,
+    which refuses the requirement itself.
+    """
+    if {Requirements.NUMERIC_FLUENTS, Requirements.FLUENTS} & set(domain.requirements):
+        return
+    for action in sorted(domain.actions, key=lambda a: str(a.name)):
+        where = f"action {action.name}"
+        _numbers_in_condition(action.precondition, where)
+        _numbers_in_effect(action.effect, where)
+    for rule in domain.derived_predicates:
+        _numbers_in_condition(rule.condition, f"derived predicate {rule.predicate.name}")
+
+
+def _refuse_number(where: str, words: str, got: object) -> None:
+    """Fast Downward's words for what it refuses, the construct, and what it reads instead (one line)."""
+    raise PDDLValidationError(f"{where}: {words} Got: {got} ({_ONLY_COSTS})")
+
+
+def _numbers_in_condition(formula: object, where: str) -> None:
+    if isinstance(formula, BinaryFunction):
+        _refuse_number(where, "Expected logical operator or predicate name.", formula.SYMBOL.value)
+    if isinstance(formula, (And, Or, Imply)):
+        for part in formula.operands:
+            _numbers_in_condition(part, where)
+    elif isinstance(formula, Not):
+        _numbers_in_condition(formula.argument, where)
+    elif isinstance(formula, (ExistsCondition, ForallCondition)):
+        _numbers_in_condition(formula.condition, where)
+
+
+def _numbers_in_effect(effect: object, where: str) -> None:
+    if isinstance(effect, And):
+        for part in effect.operands:
+            _numbers_in_effect(part, where)
+    elif isinstance(effect, When):
+        _numbers_in_condition(effect.condition, where)
+        _numbers_in_effect(effect.effect, where)
+    elif isinstance(effect, Forall):
+        _numbers_in_effect(effect.effect, where)
+    elif isinstance(effect, Increase):
+        target, amount = effect.operands
+        if not (isinstance(target, NumericFunction) and str(target.name) == "total-cost" and not target.terms):
+            _refuse_number(where, "'increase' expects two arguments.", effect)
+        if isinstance(amount, NumericValue):
+            if amount.value < 0:
+                _refuse_number(where, "Negative numbers are not allowed.", amount)
+            if amount.value != int(amount.value):
+                _refuse_number(where, "Fractional numbers are not supported.", amount)
+        elif not isinstance(amount, NumericFunction):
+            _refuse_number(where, "an action cost is a number or a function term, not arithmetic (Fast Downward's "
+                           "translator stops on it with an internal error).", amount)
+    elif isinstance(effect, (Decrease, BinaryFunction)) or isinstance(effect, FunctionExpression):
+        symbol = getattr(getattr(effect, "SYMBOL", None), "value", str(effect))
+        _refuse_number(where, "Undefined predicate.", symbol)
 
 
 # ---------------------------------------------------------------------------------------------

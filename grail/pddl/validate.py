@@ -10,8 +10,9 @@ Supported: typed and untyped objects (with a type hierarchy and ``either``), dom
 ``:equality``, ``:conditional-effects``, ``and``/``or``/``not``/``imply`` and ``exists``/
 ``forall`` in preconditions, goals and effect conditions, ``forall`` effects and parameter-free
 actions, and derived predicates (``:derived``, evaluated to their least fixpoint stratum by stratum,
-as Fast Downward does). Numeric effects such as ``(increase (total-cost) 1)`` are ignored (they
-cannot make a step inapplicable); numeric conditions raise PlanningError.
+as Fast Downward does); a type may have several parents. Action costs (``(increase (total-cost) N)``,
+``N`` a number or a function the problem's ``(:init ...)`` sets) make the plan's cost as Fast Downward
+counts it and never make a step inapplicable; numeric conditions raise PlanningError.
 
 Semantics are the standard ones: every effect condition is evaluated in the state before the
 step, then deletions are applied and then additions (an atom both added and deleted is true).
@@ -28,13 +29,15 @@ from pddl.action import Action
 from pddl.core import Domain, Problem
 from pddl.logic.base import And, ExistsCondition, ForallCondition, Formula, Imply, Not, Or
 from pddl.logic.effects import Forall, When
-from pddl.logic.functions import FunctionExpression
+from pddl.logic.functions import EqualTo as FunctionEqualTo
+from pddl.logic.functions import FunctionExpression, Increase, Metric, NumericFunction, NumericValue
 from pddl.logic.predicates import DerivedPredicate, EqualTo, Predicate
 from pddl.logic.terms import Term, Variable
 
 from grail.errors import InputError, PlanningError
 # Parsing lives in grail.pddl.parse; these names are re-exported for the modules that import them here.
 from grail.pddl.parse import _blank_comments, declared_constants, parse_domain_text, parse_problem_text  # noqa: F401
+from grail.pddl.parse import type_parents
 from grail.pddl.problem_reader import PlainProblem
 
 Atom = tuple[str, ...]  # ("adjacent", "cell0101", "cell0102", "right")
@@ -49,6 +52,9 @@ class ValidationResult:
     fails). ``first_failure`` names the failing step (1-based), the step and why: the
     precondition part that is false, or an unknown action or object. ``goal_reached`` and
     ``unmet_goals`` (the goal conjuncts that are false) describe the last state reached.
+    ``cost`` is the plan's cost as Fast Downward counts it (and prints as ``; cost = ...``): under
+    ``(:metric minimize (total-cost))`` the sum of each step's ``(increase (total-cost) ...)``,
+    otherwise its number of steps; None when a step fails.
     """
 
     valid: bool
@@ -56,6 +62,7 @@ class ValidationResult:
     first_failure: str | None
     goal_reached: bool
     unmet_goals: tuple[str, ...]
+    cost: int | None = None
 
 
 # ---------------------------------------------------------------------------------------------
@@ -75,12 +82,14 @@ def validate_plan(domain: str | Domain, problem: str | Problem, plan: Sequence[s
     steps = plan_steps(plan)
     applied = 0
     failure = None
+    cost = 0
     for number, step in enumerate(steps, start=1):
         checked = world.check_step(step, state)
         if isinstance(checked, str):
             failure = f"step {number} {step}: {checked}"
             break
         action, binding = checked
+        cost += world.step_cost(action, binding)
         state = world.apply(action, binding, state)
         applied += 1
     unmet = tuple(world.unmet_goals(state))
@@ -91,6 +100,7 @@ def validate_plan(domain: str | Domain, problem: str | Problem, plan: Sequence[s
         first_failure=failure,
         goal_reached=reached,
         unmet_goals=unmet,
+        cost=None if failure is not None else cost,
     )
 
 
@@ -172,10 +182,7 @@ class _World:
 
     def __init__(self, domain: Domain, problem: Problem) -> None:
         self.actions: dict[str, Action] = {str(action.name).lower(): action for action in domain.actions}
-        self.parents: dict[str, str | None] = {
-            str(child).lower(): (str(parent).lower() if parent is not None else None)
-            for child, parent in domain.types.items()
-        }
+        self.parents: dict[str, tuple[str, ...]] = type_parents(domain)
         self.object_types: dict[str, frozenset[str]] = {}
         for constant in domain.constants:
             self.object_types[str(constant.name).lower()] = self._with_ancestors(constant.type_tags)
@@ -191,6 +198,12 @@ class _World:
                 self.object_types[str(constant.name).lower()] = self._with_ancestors(constant.type_tags)
             # (= (f) 3) numeric facts and negative literals add nothing to a closed-world state
             self.init_atoms = [self.ground(fact, {}) for fact in problem.init if isinstance(fact, Predicate)]
+        self.costs = _cost_effects(domain, problem)
+        self.values: dict[Atom, NumericValue] = {}
+        if self.costs is not None:  # the functions' values, read only when the costs count
+            for fact in problem.init:
+                if isinstance(fact, FunctionEqualTo) and isinstance(fact.operands[0], NumericFunction):
+                    self.values[self.ground(fact.operands[0], {})] = fact.operands[1]  # type: ignore[arg-type]
         self.goal = problem.goal
         self.derived_names = frozenset(str(rule.predicate.name).lower() for rule in domain.derived_predicates)
         self.strata = _strata(domain.derived_predicates, self.derived_names)
@@ -199,11 +212,12 @@ class _World:
 
     def _with_ancestors(self, type_tags: object) -> frozenset[str]:
         types = {"object"}
-        for tag in type_tags:  # type: ignore[attr-defined]
-            current: str | None = str(tag).lower()
-            while current is not None and current not in types:
+        waiting = [str(tag).lower() for tag in type_tags]  # type: ignore[attr-defined]
+        while waiting:
+            current = waiting.pop()
+            if current not in types:
                 types.add(current)
-                current = self.parents.get(current)
+                waiting.extend(self.parents.get(current, ()))
         return frozenset(types)
 
     def objects_of(self, variable: Variable) -> list[str]:
@@ -274,6 +288,25 @@ class _World:
             if why is not None:
                 return f"precondition {why}"
         return action, binding
+
+    def step_cost(self, action: Action, binding: Binding) -> int:
+        """What the step adds to the plan's cost, as Fast Downward counts it (1 without a total-cost metric)."""
+        if self.costs is None:
+            return 1
+        amount = self.costs.get(str(action.name).lower())
+        if amount is None:
+            return 0
+        if isinstance(amount, NumericFunction):
+            term = self.ground(amount, binding)  # type: ignore[arg-type]
+            if term not in self.values:
+                raise PlanningError(f"action {action.name} costs ({' '.join(term)}), which the problem's (:init ...) "
+                                    "does not set; set it with (= (" + " ".join(term) + ") N)")
+            amount = self.values[term]
+        value = amount.value
+        if value != int(value):
+            raise PlanningError(f"Fractional numbers are not supported. Got: {value} (the cost of action "
+                                f"{action.name}; Fast Downward refuses it too)")
+        return int(value)
 
     def apply(self, action: Action, binding: Binding, state: frozenset[Atom]) -> frozenset[Atom]:
         adds: set[Atom] = set()
@@ -369,6 +402,29 @@ class _World:
         if isinstance(formula, (And, Or, Imply)):
             return f"({formula.SYMBOL} " + " ".join(self.text(part, binding) for part in formula.operands) + ")"
         return str(formula)  # quantified conditions: shown as written
+
+
+def _cost_effects(domain: Domain, problem: Problem) -> dict[str, NumericValue | NumericFunction] | None:
+    """Each action's cost amount, as Fast Downward reads it; None when the problem has no total-cost metric.
+
+    Fast Downward counts costs only under ``(:metric minimize (total-cost))`` (every step costs 1
+    without one) and takes an action's last top-level ``(increase (total-cost) ...)`` (none: 0).
+    """
+    metric = getattr(problem, "metric", None)
+    if metric is None:
+        return None
+    expression = metric.expression
+    if not (isinstance(metric, Metric) and metric.optimization == Metric.MINIMIZE
+            and isinstance(expression, NumericFunction) and str(expression.name) == "total-cost"):
+        raise PlanningError(f"Invalid metric definition. Got: (:metric {metric}) (Fast Downward reads only "
+                            "(:metric minimize (total-cost)))")
+    costs: dict[str, NumericValue | NumericFunction] = {}
+    for action in domain.actions:
+        parts = action.effect.operands if isinstance(action.effect, And) else [action.effect]
+        for part in parts:
+            if isinstance(part, Increase) and isinstance(part.operands[1], (NumericValue, NumericFunction)):
+                costs[str(action.name).lower()] = part.operands[1]
+    return costs
 
 
 def _strata(rules: Sequence[DerivedPredicate], derived: frozenset[str]) -> list[list[DerivedPredicate]]:
