@@ -8,6 +8,7 @@ cluster_selection_epsilon: 0.2   # clusters closer than this (in transformed uni
 cluster_selection_method: eom
 metric: euclidean
 allow_single_cluster: false
-max_fit_rows: 10000   # a longer log is fitted on a seeded sample of this many rows (sizes count rows of it) and
-                      #   the rest assigned by HDBSCAN's approximate_predict; every test log (at most 9,656 rows) is
-                      #   fitted whole; an hour at 50 Hz (180,000 rows) fits in a minute and 2 GiB; null: every row
+max_fit_rows: 10000   # a longer log is fitted on a seeded sample of this many rows (sizes count rows of it), the
+                      #   rest assigned by HDBSCAN's approximate_predict, and candidates.policy=all labels the sample;
+                      #   every log in tests/data/real (at most 9,666 rows) is fitted whole; an hour at 50 Hz
+                      #   (180,000 rows) is measured against 60 s and 2 GiB by make bench SECTIONS=scale; null: every row

@@ -33,7 +33,7 @@ HOUR_ROWS = 180_000  # an hour at 50 Hz
 LIMIT_WALL_S = 60.0
 LIMIT_RSS_MB = 2048.0
 LIMIT_EXIT_S = 5.0  # "within seconds of its summary"
-SAMPLE_S = 0.1  # the process tree's memory is read this often
+SAMPLE_S = 0.2  # the process tree's memory is read this often (a read costs ~3 ms of CPU)
 ENV = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg", "GRAIL_SERVER": "off"}
 
 
