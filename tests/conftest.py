@@ -109,6 +109,12 @@ def mlflow_tracker(uri: str, *overrides: str):
     return build_part("tracking", f"tracking.tracking_uri='{uri}'", *overrides)
 
 
+def server_client(api_base: str, cache_dir: Path | str, *overrides: str):
+    """The client ``llm=openai_compatible`` builds for the server at ``api_base``, answers stored under ``cache_dir``."""
+    return build_part("llm", "llm=openai_compatible", f"llm.api_base={api_base}", f"llm.cache_dir={cache_dir}",
+                      "progress=false", *overrides)
+
+
 def offline_client(cache_dir: Path, **offline: object):
     """The offline provider's client as ``llm=offline`` builds it, answers stored under ``cache_dir``."""
     settings = {"wrong_rate": 0.0, **offline}

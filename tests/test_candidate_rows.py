@@ -16,11 +16,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import offline_client
+from conftest import offline_client, server_client
 
 os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 
-from grail.llm.client import LLMClient  # noqa: E402
 from grail.symbols.candidates import build_rows_prompt, generate_candidates, parse_rows_answer  # noqa: E402
 from grail.templates import load_template  # noqa: E402
 
@@ -103,8 +102,7 @@ def test_rows_a_weak_model_leaves_unanswered_are_asked_one_by_one(tmp_path: Path
     table, truth = _motions(10)
     server = OnePhraseServer()
     try:
-        client = LLMClient("openai/weak-model", api_base=server.base, api_key_optional=True,
-                           cache_dir=str(tmp_path / "cache"), progress=False)
+        client = server_client(server.base, tmp_path / "cache", "llm.model=openai/weak-model")
         out = generate_candidates(table, truth, client, SINGLE, ["u", "wz"], np.arange(40), max_tokens=32,
                                   rows_per_request=25, rows_template=ROWS).table
     finally:

@@ -60,10 +60,11 @@ def _python(code: str, *args: str) -> subprocess.Popen:
 CLIENT_SCRIPT = """
 import json, os, sys, time
 from pathlib import Path
-from grail.llm.client import LLMClient
+sys.path.insert(0, "tests")
+from conftest import server_client
 url, store, cache_dir, redis_url, go, prompts, late_s = sys.argv[1:8]
-client = LLMClient("openai/local-model", api_base=url, api_key_env="OPENAI_COMPATIBLE_API_KEY", store=store,
-                   cache_dir=cache_dir, redis_url=redis_url or None, progress=False, concurrency=2)
+client = server_client(url, cache_dir, f"llm.store={store}", "llm.concurrency=2",
+                       *([f"llm.redis_url={redis_url}"] if redis_url else []))
 Path(f"{go}.{os.getpid()}").touch()  # ready
 while not Path(go).exists():  # all processes ask at the same moment
     time.sleep(0.01)

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import warm_python
-from conftest import REPO, check_sweep_record, run_grail
+from conftest import REPO, check_sweep_record, run_grail, server_client
 
 from grail.errors import ConfigError, LLMError
 from grail.tools.fault_server import API_KEY_ENV, DRILL_KEY, FAULTS, FaultPlan, FaultServer
@@ -43,9 +43,8 @@ def key(monkeypatch: pytest.MonkeyPatch) -> None:
 
 def _client(server: FaultServer, cache_dir: Path, timeout_s: float = 2.0) -> LLMClient:
     """timeout_s: below the server's slow_s=3.0, so a "slow" fault is a timeout."""
-    return LLMClient("openai/local-model", api_base=server.url, api_key_env=API_KEY_ENV, timeout_s=timeout_s,
-                     max_retries=2, backoff_s=0.05, cache_dir=str(cache_dir), progress=False,
-                     embedding_model="openai/hash-embed")
+    return server_client(server.url, cache_dir, f"llm.timeout_s={timeout_s}", "llm.max_retries=2", "llm.backoff_s=0.05",
+                         "llm.embedding_model=openai/hash-embed")
 
 
 @pytest.mark.parametrize("fault", FAULTS)

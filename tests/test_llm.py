@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import build_part, server_client
 
 os.environ.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
 
@@ -104,11 +105,9 @@ def responder() -> OfflineResponder:
         provider.register(previous)
 
 
-def offline_client(tmp_path: Path, offline: dict | None = None, **kwargs) -> LLMClient:
-    """A client of the offline provider; ``offline`` changes some of its settings (the rest: the defaults)."""
-    settings = {**OfflineSettings().as_dict(), **(offline or {})}
-    options = {"cache_dir": str(tmp_path / "cache"), "progress": False, **kwargs}
-    return LLMClient("grail-offline/scripted", offline=OfflineProvider(**settings), **options)
+def offline_client(tmp_path: Path, *overrides: str) -> LLMClient:
+    """The client ``llm=offline`` builds (conf/llm/offline.yaml's responder settings), answers under tmp_path/cache."""
+    return build_part("llm", f"llm.cache_dir={tmp_path / 'cache'}", "progress=false", *overrides)
 
 
 # --------------------------------------------------------------------------------------------- cache
@@ -158,7 +157,7 @@ def test_offline_reply_through_litellm_has_text_usage_and_zero_cost(tmp_path: Pa
     assert reply.usage.prompt_tokens == len(prompt.split())
     assert reply.usage.completion_tokens == len(reply.choices[0].message.content.split())
     assert responder.calls == 1
-    client = offline_client(tmp_path, cache=False)
+    client = offline_client(tmp_path, "llm.cache=false")
     answer = client.complete(user(prompt))
     assert answer.cost_usd == 0.0 and not answer.cached
     assert client.stats()["prompt_tokens"] == len(prompt.split())
@@ -171,7 +170,7 @@ def test_offline_answers_are_deterministic_and_follow_the_numbers(tmp_path: Path
     first = [OfflineResponder().respond(user(p)) for p in prompts]
     again = [OfflineResponder().respond(user(p)) for p in prompts]
     assert first == again  # same prompt, same answer, in any responder instance
-    via_litellm = [r.text for r in offline_client(tmp_path, cache=False).complete_many([user(p) for p in prompts])]
+    via_litellm = [r.text for r in offline_client(tmp_path, "llm.cache=false").complete_many([user(p) for p in prompts])]
     assert via_litellm == first
     assert len(set(first)) > 1  # prompts that differ in their numbers get varied phrasings
     # Changing one number (same motion) re-draws the answer.
@@ -210,10 +209,10 @@ def test_offline_wrong_rate_is_respected(tmp_path: Path) -> None:
         sigma = np.sqrt(max(rate, 0.01) * (1 - rate) / len(prompts))
         assert abs(wrong - rate) < 4 * sigma + 0.005, (rate, wrong)
     # Through the client the setting comes from the config mapping and is part of the cache key.
-    always_wrong = offline_client(tmp_path, offline={"wrong_rate": 1.0, "seed": 0})
+    always_wrong = offline_client(tmp_path, "llm.offline.wrong_rate=1.0", "llm.offline.seed=0")
     replies = always_wrong.complete_many([user(p) for p in prompts[:40]])
     assert all(judge(x.text) != "forward" for x in replies)
-    honest = offline_client(tmp_path, offline={"wrong_rate": 0.0, "seed": 0})
+    honest = offline_client(tmp_path, "llm.offline.wrong_rate=0.0", "llm.offline.seed=0")
     assert [x.cached for x in honest.complete_many([user(p) for p in prompts[:40]])] == [False] * 40
 
 
@@ -227,7 +226,7 @@ def test_offline_per_call_settings_are_checked() -> None:
 def test_the_offline_provider_serves_only_its_own_models(tmp_path: Path, responder) -> None:
     handle = OfflineProvider(wrong_rate=0.0, seed=0, domain_mistake="none", genplan_mistake="none")
     assert handle.serves("grail-offline/scripted") and not handle.serves("openai/gpt-4o")
-    client = LLMClient("openai/gpt-4o", offline=handle, cache_dir=str(tmp_path / "cache"), progress=False)
+    client = offline_client(tmp_path, "llm.model=openai/gpt-4o")  # llm=offline's settings, another provider's model
     assert client.offline is None  # settings of a provider that does not serve the model are not sent
 
 
@@ -266,7 +265,7 @@ def test_skill_registry_is_extensible_and_a_failing_skill_is_not_retried(
             raise ValueError("bug in a skill")
 
     monkeypatch.setattr(offline_responder, "SKILLS", [*offline_responder.SKILLS, Echo, Broken])
-    client = offline_client(tmp_path, backoff_s=5.0)
+    client = offline_client(tmp_path, "llm.backoff_s=5.0")
     assert client.complete(user("ECHO hello there")).text == "hello there"
     assert client.complete(user(candidate_prompt(1, 0.05, {"u": 0.5, "wz": 0.0}))).text  # the first skill still answers
     calls = responder.calls
@@ -292,7 +291,7 @@ def test_cache_hit_on_rerun_makes_no_litellm_call(tmp_path: Path, responder) -> 
     assert warm.complete(conversations[0]).cached and responder.calls == 50
     # Another sample index or other responder settings are different requests.
     warm.complete(conversations[0], sample_index=1)
-    offline_client(tmp_path, offline={"wrong_rate": 0.1, "seed": 7}).complete(conversations[0])
+    offline_client(tmp_path, "llm.offline.wrong_rate=0.1", "llm.offline.seed=7").complete(conversations[0])
     assert responder.calls == 52
 
 
@@ -395,10 +394,11 @@ def key_env(monkeypatch: pytest.MonkeyPatch) -> str:
     return KEY_ENV
 
 
-def http_client(server: FakeOpenAI, tmp_path: Path, **kwargs) -> LLMClient:
-    settings = {"api_base": server.base, "api_key_env": KEY_ENV, "cache_dir": str(tmp_path / "cache"),
-                "progress": False, "backoff_s": 0.01, "timeout_s": 10.0, **kwargs}
-    return LLMClient("openai/test-model", **settings)
+def http_client(server: FakeOpenAI, tmp_path: Path, *overrides: str) -> LLMClient:
+    """The client ``llm=openai`` builds, sent to the loopback server (no embedding model; short back-off)."""
+    return build_part("llm", "llm=openai", "llm.model=openai/test-model", f"llm.api_base={server.base}",
+                      f"llm.api_key_env={KEY_ENV}", "llm.embedding_model=null", f"llm.cache_dir={tmp_path / 'cache'}",
+                      "progress=false", "llm.backoff_s=0.01", "llm.timeout_s=10.0", *overrides)
 
 
 def test_http_reply_text_key_sent_and_tokens_summed(server, key_env, tmp_path: Path) -> None:
@@ -418,8 +418,7 @@ def test_http_reply_text_key_sent_and_tokens_summed(server, key_env, tmp_path: P
 def test_http_cost_comes_from_litellm_price_list(server, key_env, tmp_path: Path) -> None:
     import litellm
 
-    client = LLMClient("openai/gpt-4o-mini", api_base=server.base, api_key_env=KEY_ENV,
-                       cache_dir=str(tmp_path / "cache"), progress=False)
+    client = http_client(server, tmp_path, "llm.model=openai/gpt-4o-mini")
     reply = client.complete(user("price me"))
     price = litellm.model_cost["gpt-4o-mini"]
     expected = 11 * price["input_cost_per_token"] + 3 * price["output_cost_per_token"]
@@ -451,8 +450,7 @@ def test_a_429_is_retried_after_the_servers_retry_after_and_httpx_logs_no_line_p
     monkeypatch.setenv(API_KEY_ENV, DRILL_KEY)
     caplog.set_level(logging.INFO)  # the level Hydra gives the root logger
     with FaultServer(FaultPlan(first_attempts=("429",)), retry_after_s=2) as llm:
-        client = LLMClient("openai/local-model", api_base=llm.url, api_key_env=API_KEY_ENV, backoff_s=0.01,
-                           max_retries=2, cache_dir=str(tmp_path / "cache"), progress=False)
+        client = server_client(llm.url, tmp_path / "cache", "llm.backoff_s=0.01", "llm.max_retries=2")
         assert client.complete(user(ROW_PROMPT)).text
         first, second = llm.requests
     assert (first.fault, second.fault) == ("429", None)
@@ -465,7 +463,7 @@ def test_a_429_is_retried_after_the_servers_retry_after_and_httpx_logs_no_line_p
 
 def test_http_retries_in_complete_many_and_order_kept(server, key_env, tmp_path: Path) -> None:
     server.plan = [("status", 429), ("status", 503), ("status", 502)]
-    client = http_client(server, tmp_path, concurrency=4)
+    client = http_client(server, tmp_path, "llm.concurrency=4")
     conversations = [user(f"item {i}") for i in range(20)]
     replies = client.complete_many(conversations)
     assert [r.text for r in replies] == [f"echo: item {i}" for i in range(20)]
@@ -504,7 +502,7 @@ def test_http_401_fails_at_once_without_the_key(server, key_env, tmp_path: Path)
 
 def test_http_errors_are_not_cached(server, key_env, tmp_path: Path) -> None:
     server.plan = [("status", 500)] * 2
-    client = http_client(server, tmp_path, max_retries=1)
+    client = http_client(server, tmp_path, "llm.max_retries=1")
     with pytest.raises(LLMError, match="after 2 attempts"):
         client.complete(user("flaky"))
     assert client.complete(user("flaky")).text == "echo: flaky"  # asked again, not served a cached error
@@ -513,7 +511,7 @@ def test_http_errors_are_not_cached(server, key_env, tmp_path: Path) -> None:
 
 def test_http_hang_beyond_timeout_retries_then_fails(server, key_env, tmp_path: Path) -> None:
     server.plan = [("hang", 3.0), ("hang", 3.0)]
-    client = http_client(server, tmp_path, timeout_s=0.4, max_retries=1)
+    client = http_client(server, tmp_path, "llm.timeout_s=0.4", "llm.max_retries=1")
     with pytest.raises(LLMError, match="(?i)timeout|timed out"):
         client.complete(user("are you there"))
     assert len(server.requests) == 2 and client.stats()["retries"] == 1 and client.stats()["errors"] == 1
@@ -523,7 +521,7 @@ def test_http_key_never_logged_or_shown(server, key_env, tmp_path: Path, caplog:
     caplog.set_level(logging.DEBUG)
     caplog.set_level(logging.DEBUG, logger="LiteLLM")  # litellm's own debug output as well
     server.plan = [("status", 429), ("status", 401)]
-    client = http_client(server, tmp_path, embedding_model="openai/test-embed")
+    client = http_client(server, tmp_path, "llm.embedding_model=openai/test-embed")
     with pytest.raises(LLMError):
         client.complete(user("first"))
     client.complete_many([user("second"), user("third")])
@@ -545,7 +543,7 @@ def test_missing_key_variable_fails_before_any_call(server, monkeypatch: pytest.
 
 
 def test_http_embeddings_are_an_array_cached_per_text(server, key_env, tmp_path: Path) -> None:
-    client = http_client(server, tmp_path, embedding_model="openai/test-embed")
+    client = http_client(server, tmp_path, "llm.embedding_model=openai/test-embed")
     vectors = client.embed(["a", "bbb", "a"])
     assert isinstance(vectors, np.ndarray) and vectors.shape == (3, 3)
     assert vectors[:, 0].tolist() == [1.0, 3.0, 1.0]
@@ -564,8 +562,8 @@ def test_local_server_needs_no_key(server, monkeypatch: pytest.MonkeyPatch, tmp_
     """llm=openai_compatible / ollama: an unset key variable means no key; the request still goes out."""
     monkeypatch.delenv(KEY_ENV, raising=False)
     monkeypatch.delenv("OPENAI_API_KEY", raising=False)
-    assert http_client(server, tmp_path, api_key_optional=True).complete(user("hi")).text == "echo: hi"
-    assert http_client(server, tmp_path / "b", api_key_env=None).complete(user("hi")).text == "echo: hi"
+    assert http_client(server, tmp_path, "llm.api_key_optional=true").complete(user("hi")).text == "echo: hi"
+    assert http_client(server, tmp_path / "b", "llm.api_key_env=null").complete(user("hi")).text == "echo: hi"
     assert len(server.requests) == 2  # one each: no retries
     assert all(r["auth"] == "Bearer no-key" for r in server.requests)
 
@@ -573,8 +571,8 @@ def test_local_server_needs_no_key(server, monkeypatch: pytest.MonkeyPatch, tmp_
 def test_no_credentials_fail_at_once_not_after_retries(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     """A provider whose SDK finds no key raises before any request: one attempt, one line."""
     monkeypatch.delenv("OPENAI_API_KEY", raising=False)
-    client = LLMClient("openai/gpt-4o-mini", cache_dir=str(tmp_path / "cache"), progress=False, backoff_s=0.01,
-                       max_retries=4)
+    client = build_part("llm", "llm=openai", "llm.model=openai/gpt-4o-mini", "llm.api_key_env=null",
+                        f"llm.cache_dir={tmp_path / 'cache'}", "progress=false", "llm.backoff_s=0.01", "llm.max_retries=4")
     with pytest.raises(LLMError, match="Missing credentials") as err:
         client.complete_many([user("a"), user("b")])
     assert "\n" not in str(err.value)
