@@ -7,3 +7,8 @@ prompt: domain.txt
 repair_prompt: domain_repair.txt
 max_repairs: 3
 normalize: true
+# A robot with no turn in place (it turns only while driving: a car, actuation=arcs_only) fits no 1 m cell:
+# turning_radius makes the cells its measured turning radius wide (a quarter arc then ends in the cell ahead
+# and aside, a forward step is one cell) and draws mazes its moves solve; fixed keeps symbols.grounding.cell_size_m
+# and refuses arcs that end off it. A robot that turns in place keeps cell_size_m either way.
+lattice: turning_radius

@@ -66,13 +66,16 @@ def _check_environment(cfg: DictConfig) -> None:
 
 def _check_parts(cfg: DictConfig) -> None:
     """Build the parts whose constructors check relations between values, or their input files;
-    check that every stage in ``stages`` exists and comes after the stages it needs."""
+    check that every stage in ``stages`` exists and comes after the stages it needs, and what a stage
+    checks of those parts (``check_parts``: e.g. a robot whose commands fit no maze grid)."""
     from grail.pipeline import stage_classes
 
-    stage_classes(cfg)
+    stages = stage_classes(cfg)
     logging.disable(logging.WARNING)  # what the parts say as they are built, the run's own build says again
-    try:
-        for part in (cfg.actuation, cfg.simulator):  # a replay simulator reads and checks its log here
-            build(part)
+    try:  # a replay simulator reads and checks its log here
+        parts = {name: build(cfg[name]) for name in ("actuation", "simulator")}
     finally:
         logging.disable(logging.NOTSET)
+    for stage in stages:
+        if hasattr(stage, "check_parts"):
+            stage.check_parts(cfg, parts)

@@ -21,7 +21,7 @@ from grail.pddl.fast_downward import PlanResult
 from grail.sim.maze_world import YAWS, heading_of
 from grail.symbols.grounding import MotorPrimitive
 from grail.tasks.base import TaskFamily
-from grail.tasks.grid import DIRECTIONS, Cell, parse_cell_name
+from grail.tasks.grid import DIRECTIONS, OFFSETS, Cell, parse_cell_name
 from grail.tasks.maze import MazeTask, Move
 
 OBSERVED = "the fewest steps over the moves the simulator observed (BFS over cell and heading, no PDDL)"
@@ -39,14 +39,17 @@ class Reference:
     independent: bool
 
 
-def _path(offset: Cell) -> tuple[Cell, ...]:
-    """The cells a move passes through: every cell of a straight line, else only where it ends."""
+def _path(offset: Cell, heading: str, facing: str) -> tuple[Cell, ...]:
+    """The cells a move from ``heading`` to ``facing`` passes through: every cell of a straight line; an arc
+    into the cell ahead (or behind) and aside passes the cell ahead (or behind) first; else only where it ends."""
     dr, dc = offset
     if offset == (0, 0):
         return ()
     if dr == 0 or dc == 0:
         steps = max(abs(dr), abs(dc))
         return tuple((dr * k // steps, dc * k // steps) for k in range(1, steps + 1))
+    if abs(dr) == abs(dc) == 1 and facing != heading:
+        return ((dr, 0) if OFFSETS[heading][0] else (0, dc), offset)  # along the heading's axis first
     return (offset,)
 
 
@@ -58,8 +61,9 @@ def observed_moves(table: pd.DataFrame) -> list[Move]:
         if row.get("blocked_cell") or row["observed_cell"] == "outside":
             continue
         start, end = parse_cell_name(str(row["start_cell"])), parse_cell_name(str(row["observed_cell"]))
-        moves.append(Move(str(row["action"]), str(row["start_heading"]),
-                          _path((end[0] - start[0], end[1] - start[1])), str(row["observed_heading"])))
+        heading, facing = str(row["start_heading"]), str(row["observed_heading"])
+        moves.append(Move(str(row["action"]), heading, _path((end[0] - start[0], end[1] - start[1]), heading, facing),
+                          facing))
     return moves
 
 
@@ -79,7 +83,7 @@ def nominal_moves(primitives: Mapping[str, MotorPrimitive], cell_size_m: float) 
                 dx = (u * (math.sin(end) - math.sin(yaw)) + v * (math.cos(end) - math.cos(yaw))) / wz
                 dy = (u * (math.cos(yaw) - math.cos(end)) + v * (math.sin(end) - math.sin(yaw))) / wz
             offset = (round(-dy / cell_size_m), round(dx / cell_size_m))  # +y is up (row - 1), +x is right
-            moves.append(Move(action, heading, _path(offset), heading_of(end)))
+            moves.append(Move(action, heading, _path(offset, heading, heading_of(end)), heading_of(end)))
     return moves
 
 

@@ -18,7 +18,8 @@ A combined motion (forward while turning, an arc) is composed from its numbers: 
 meaning states (m/s, rad/s or deg/s; another unit is refused) held for the primitive's duration
 give the displacement and the turn; at the cell size the prompt states, an arc that ends in its
 own cell is a change of facing, one that ends in the cell ahead is a move plus a change of
-facing, anything else is left out with a "Left out: <name>: <reason>" line. A prompt stating a
+facing, a quarter arc that ends in the cell ahead and aside (a lattice one turning radius wide) is a
+move through the cell ahead into its side neighbour plus the quarter turn, anything else is left out with a "Left out: <name>: <reason>" line. A prompt stating a
 left-handed frame reverses the sense of a rotation; one stating another frame is refused.
 
 A settings switch (``domain_mistake``) makes the FIRST answer of a conversation contain one
@@ -246,15 +247,48 @@ def _arc(action: StatedAction, env: Environment) -> str | None:
         whens = " ".join(f"(when {_atom(heading, d)} (and {_atom(heading, dirs[(i - quarter) % n])} "
                          f"(not {_atom(heading, d)})))" for i, d in enumerate(dirs))
         return move[:-2] + f" {whens}))"
+    near = max(abs(abs(ahead) / action.cell_m - 1), abs(abs(left) / action.cell_m - 1)) <= 0.25  # by that cell's centre
+    if abs(cells[0]) == 1 and abs(cells[1]) == 1 and abs(quarter) == 1 and near:
+        return _diagonal_arc(action, cells, quarter, env)
     return None
+
+
+def _diagonal_arc(action: StatedAction, cells: tuple[int, int], quarter: int, env: Environment) -> str:
+    """An arc that ends in the cell ahead-and-aside (a quarter arc one cell wide): through the cell ahead
+    (behind, when it backs) into its neighbour on the side the arc bends to, facing a quarter turn away.
+    As few parameters as the motion needs: driving forward, the cell ahead lies along the facing and the
+    side is the new heading (a validator that enumerates groundings pays for every parameter)."""
+    r, dirs, n = env.roles, env.directions, len(env.directions)
+    adjacency = env.predicates[r["adjacency"]]
+    cell_t, dir_t = (adjacency[0][1], adjacency[2][1]) if len(adjacency) == 3 else ("", "")
+    p = (lambda v, t: f"{v} - {t}" if env.types else v)
+    aside = -1 if cells[1] > 0 else 1  # to the left is a quarter turn counter-clockwise
+    if cells[0] > 0 and aside == -quarter:
+        through, side = "?face", "?new"
+        ways = [f"(and (= ?face {d}) (= ?new {dirs[(i - quarter) % n]}))" for i, d in enumerate(dirs)]
+    else:  # backing: the cell behind, the side and the new heading are three directions of their own
+        through, side = "?dir", "?side"
+        ways = [f"(and (= ?face {d}) (= ?dir {dirs[(i + 2) % n]}) (= ?side {dirs[(i + aside) % n]}) "
+                f"(= ?new {dirs[(i - quarter) % n]}))" for i, d in enumerate(dirs)]
+    directions = sorted({"?face", through, side, "?new"}, key=("?face", "?dir", "?side", "?new").index)
+    allowed = [f"(or {' '.join(_atom(name, cell) for name in env.allowed)})" if len(env.allowed) > 1
+               else _atom(env.allowed[0], cell) for cell in ("?via", "?to")] if env.allowed else []
+    pre = [_atom(r["position"], "?from"), _atom(r["heading"], "?face"), _atom(r["adjacency"], "?from", "?via", through),
+           _atom(r["adjacency"], "?via", "?to", side), f"(or {' '.join(ways)})", *allowed]
+    params = [p(v, cell_t) for v in ("?from", "?via", "?to")] + [p(v, dir_t) for v in directions]
+    return (f"  (:action {action.ident}\n"
+            f"    :parameters ({' '.join(params)})\n"
+            f"    :precondition (and {' '.join(pre)})\n"
+            f"    :effect (and (not {_atom(r['position'], '?from')}) {_atom(r['position'], '?to')} "
+            f"(not {_atom(r['heading'], '?face')}) {_atom(r['heading'], '?new')}))")
 
 
 def why_left_out(action: StatedAction) -> str:
     """Why :func:`action_text` writes no action for a moving action (for its "Left out:" line)."""
     if not action.speeds or not action.duration_s or not action.cell_m:
         return "its speeds, its duration or the cell size are not stated, so I cannot tell where it ends"
-    return ("it ends neither in its own cell nor in the cell ahead at a grid heading, which no action of this "
-            "maze vocabulary can say")
+    return ("it ends neither in its own cell nor in the cell ahead at a grid heading (nor a quarter turn away in the "
+            "cell ahead and aside), which no action of this maze vocabulary can say")
 
 
 def action_text(action: StatedAction, env: Environment) -> str | None:

@@ -18,12 +18,14 @@ from omegaconf import MISSING
 
 from grail.config.bounds import bounded
 from grail.domain.effects import probe, probe_feedback
+from grail.domain.lattice import fit_lattice, fitted_task, on_lattice, symbols_lattice
 from grail.domain.reference import observed_moves
 from grail.domain.generation import DomainResult, domain_prompt, generate_domain
 from grail.pddl.fast_downward import PlanResult
 from grail.pddl.validate import ValidationResult, parse_domain_text, parse_problem_text, validate_plan
 from grail.stages.base import RunContext, StageResult
 from grail.sim import maze_world
+from grail.sim.replay import ReplaySimulator
 from grail.symbols.grounding import GroundedSymbol, MotorPrimitive
 from grail.symbols.induction import SymbolsOutcome
 from grail.tasks.base import TaskFamily
@@ -38,6 +40,7 @@ class DomainConfig:
     repair_prompt: str = MISSING
     max_repairs: int = bounded(ge=0, le=20)
     normalize: bool = MISSING  # fix the free slips (fences, invisible characters, name, requirements) before a round
+    lattice: str = bounded(choices=("turning_radius", "fixed"))  # a robot with no turn in place: cells its radius wide
 
 
 @dataclass
@@ -50,6 +53,8 @@ class DomainOutcome:
     reference: list[PlanResult]  # the validator's results on ``problems`` (optimal lengths)
     validations: list[ValidationResult | None]
     semantic: pd.DataFrame | None = None  # the semantic check of the accepted domain, when it was a gate
+    symbols: list[GroundedSymbol] = field(default_factory=list)  # as the domain was written for (on its lattice)
+    cell_size_m: float = 1.0  # the grid's cell: the configured one, or the turning radius (grail.domain.lattice)
 
     @property
     def instances(self) -> list[Any]:
@@ -92,12 +97,14 @@ class SemanticGate:
     tables: dict[str, pd.DataFrame] = field(default_factory=dict)  # domain text -> its semantic check
 
     @classmethod
-    def for_run(cls, ctx: RunContext, symbols: Sequence[GroundedSymbol]) -> "SemanticGate":
+    def for_run(cls, ctx: RunContext, symbols: Sequence[GroundedSymbol], cell_size_m: float | None = None
+                ) -> "SemanticGate":
         cfg = ctx.cfg
+        cell_size_m = cfg.symbols.grounding.cell_size_m if cell_size_m is None else cell_size_m
         moving = [s for s in symbols if s.primitive]  # the null action too: a domain that has it must agree
         rate_hz = cfg.simulator.get("drive_rate_hz") or cfg.simulator.rate_hz  # a log's plans: the drive rate
         return cls({s.identifier: s.primitive for s in moving}, {s.identifier: s.name for s in moving},
-                   {"cell_size_m": cfg.symbols.grounding.cell_size_m, "rate_hz": rate_hz,
+                   {"cell_size_m": cell_size_m, "rate_hz": rate_hz,
                     "robot": cfg.simulator.robot, "physics_hz": cfg.execution.physics_hz,
                     "world_factory": ctx.part("simulator").world_factory})
 
@@ -124,18 +131,36 @@ class DomainStage:
     needs = (SymbolsOutcome,)
     makes = DomainOutcome
 
+    @staticmethod
+    def check_parts(cfg: Any, parts: dict[str, Any]) -> None:
+        """A simulated robot whose commands fit no grid is refused before anything is written or any LLM asked
+        (a config check, as the twists' own: the lattice itself is read off the symbols, in ``run``)."""
+        actuation, grounding = parts.get("actuation"), cfg.symbols.grounding
+        if actuation is None or isinstance(parts.get("simulator"), ReplaySimulator) or "simulate" not in cfg.stages:
+            return
+        used = {name for name, seconds in actuation.time_per_action().items() if seconds > 0}
+        fit_lattice({name: twist for name, twist in actuation.commands.items() if name in used},
+                    grounding.cell_size_m, grounding.turn_angle_deg, cfg.domain.lattice, "its commands")
+
+    def check(self, ctx: RunContext) -> None:
+        self.check_parts(ctx.cfg, ctx.parts)
+
     def run(self, ctx: RunContext) -> StageResult:
-        cfg, task = ctx.cfg.domain, ctx.part("task")
+        cfg, grounding = ctx.cfg.domain, ctx.cfg.symbols.grounding
         symbols = ctx.get(SymbolsOutcome).symbols
+        # before the domain prompt is sent: the grid the robot's motions fit, or the cause it fits none
+        lattice = symbols_lattice(symbols, grounding.cell_size_m, grounding.turn_angle_deg, cfg.lattice)
+        symbols = on_lattice(symbols, lattice)
+        task = fitted_task(ctx.part("task"), symbols, lattice)
         prompt = domain_prompt(load_template(ctx.prompts_dir, cfg.prompt), load_template(ctx.prompts_dir, task.human_info),
                                symbols, task.domain_name)
-        gates = [SemanticGate.for_run(ctx, symbols)] if _drivable(ctx) else []
+        gates = [SemanticGate.for_run(ctx, symbols, lattice.cell_size_m)] if _drivable(ctx) else []
         result = generate_domain(ctx.part("client"), prompt, load_template(ctx.prompts_dir, cfg.repair_prompt), symbols,
                                  task, ctx.part("validator"), cfg.max_repairs, ctx.run_dir / "domain_attempts",
                                  ctx.progress, gates, cfg.normalize)
         problems = task.problems(result.domain_text)
         outcome = DomainOutcome(result, task, problems, result.plans, result.validations,
-                                gates[0].tables.get(result.domain_text) if gates else None)
+                                gates[0].tables.get(result.domain_text) if gates else None, symbols, lattice.cell_size_m)
         files = {"domain": ctx.run_dir / "domain.pddl", "action_map": ctx.run_dir / "action_map.json"}
         files["domain"].write_text(result.domain_text)
         files["action_map"].write_text(json.dumps(result.action_map, indent=2))
@@ -146,9 +171,11 @@ class DomainStage:
             (problem_dir / f"{name}.json").write_text(task.instance_json(instance))
         normalized = [step for attempt in result.attempts for step in attempt.normalized]
         metrics = {"domain_repairs": float(result.repairs), "tasks": float(len(problems)),
-                   "tasks_solved_by_validator": float(outcome.n_solved), "domain_normalized_steps": float(len(normalized))}
-        summary = [f"PDDL domain: actions {', '.join(sorted(result.action_map.values()))}; "
-                   f"accepted after {result.repairs} repair round(s)"]
+                   "tasks_solved_by_validator": float(outcome.n_solved), "domain_normalized_steps": float(len(normalized)),
+                   "cell_size_m": float(lattice.cell_size_m)}
+        summary = [lattice.describe()] if lattice.scaled else []
+        summary.append(f"PDDL domain: actions {', '.join(sorted(result.action_map.values()))}; "
+                       f"accepted after {result.repairs} repair round(s)")
         if result.attempts[-1].normalized:
             summary.append(f"  normalised before the check: {'; '.join(result.attempts[-1].normalized)}")
         summary += [f"  left out: '{name}': {reason}" for name, reason in result.left_out.items()]

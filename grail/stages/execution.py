@@ -48,12 +48,12 @@ class ExecutionStage:
         cfg, outcome = ctx.cfg, ctx.get(DomainOutcome)
         simulator = ctx.part("simulator")
         rate_hz = cfg.simulator.get("drive_rate_hz") or cfg.simulator.rate_hz  # a log's plans: the drive rate
-        sim_kwargs = {"cell_size_m": cfg.symbols.grounding.cell_size_m, "rate_hz": rate_hz,
+        sim_kwargs = {"cell_size_m": outcome.cell_size_m, "rate_hz": rate_hz,
                       "robot": cfg.simulator.robot, "physics_hz": cfg.execution.physics_hz,
                       "world_factory": simulator.world_factory}
         result: ExecutionOutcome = run_execution_stage(
             outcome.domain.domain_text, outcome.instances, ctx.get(PlanOutcome).plans,
-            ctx.get(SymbolsOutcome).symbols, outcome.domain.action_map, cfg.execution, sim_kwargs, ctx.run_dir,
+            outcome.symbols, outcome.domain.action_map, cfg.execution, sim_kwargs, ctx.run_dir,
             ctx.progress, outcome.semantic, ctx.figures)
         metrics = {"execution_success_rate": result.success_rate, "execution_mazes": float(len(result.table))}
         metrics.update({f"semantic_agreement_{a}": v for a, v in result.agreement.items()})

@@ -25,7 +25,6 @@ from grail.stages.base import RunContext, StageResult
 from grail.domain.reference import Reference, reference_for
 from grail.sim.execution import primitives_by_action
 from grail.stages.domain import DomainOutcome, check_plans
-from grail.symbols.induction import SymbolsOutcome
 
 
 @dataclass
@@ -71,10 +70,8 @@ class PlanStage:
         usage = rule_usage(valid, actions) if valid else None
         if usage is not None:
             usage.insert(0, "symbol", [_symbol_of(a, outcome.domain.action_map) for a in usage.index])
-        symbols = ctx.find(SymbolsOutcome)
-        primitives = primitives_by_action(symbols.symbols, outcome.domain.action_map) if symbols else {}
-        reference = reference_for(task, outcome.semantic, primitives, ctx.cfg.symbols.grounding.cell_size_m,
-                                  outcome.reference)
+        primitives = primitives_by_action(outcome.symbols, outcome.domain.action_map)  # (as on the domain's grid)
+        reference = reference_for(task, outcome.semantic, primitives, outcome.cell_size_m, outcome.reference)
         plan = PlanOutcome(planner.name, results, validations, usage, preparation, reference)
         table = _plans_table(task.task_names(), results, validations, outcome.reference, reference)
         files = {**preparation.files, **self._write(ctx, plan, table, outcome)}

@@ -9,6 +9,7 @@ for a heading at the goal (``goal_facing: true``, :file:`conf/task/goal_facing.y
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 from collections.abc import Collection, Iterator, Sequence
@@ -93,6 +94,7 @@ def generate_mazes(
     min_distance: int | None = None,
     max_attempts: int = 1000,
     goal_facing: bool = False,
+    moves: Sequence[Move] | None = None,
 ) -> list[Maze]:
     """``n`` seeded random mazes, each with a start-goal path checked by breadth-first search.
 
@@ -102,7 +104,8 @@ def generate_mazes(
     apart in Manhattan distance (default: half the grid's diameter, ``(rows + cols - 2) // 2``;
     ``rows + cols - 2`` forces opposite corners). A layout without a path is drawn again.
     ``goal_facing`` also draws a heading the robot must have at the goal (drawn after the
-    layout, so the layouts are the same either way).
+    layout, so the layouts are the same either way). With ``moves`` (the robot's own, e.g. a robot
+    that turns only while driving) a maze they cannot solve is drawn again too.
     """
     if n < 0:
         raise ConfigError(f"number of mazes must be >= 0, got {n}")
@@ -123,7 +126,7 @@ def generate_mazes(
         if goal_facing:
             opposite = DIRECTIONS[(DIRECTIONS.index(maze.start_facing) + 2) % 4]
             maze = replace(maze, goal_facing=opposite if rng.random() < 0.5 else rng.choice(DIRECTIONS))
-        return maze
+        return maze if moves is None or fewest_steps(maze, moves) is not None else None
 
     return draw_layouts("grail-maze", n, seed, cells, min_distance, max_attempts, fill,
                         f"no solvable {rows}x{cols} maze with {n_blocked} blocked cells and start-goal distance "
@@ -276,13 +279,24 @@ class MazeTask(TaskFamily):
         self.human_info, self.domain_name = human_info, domain_name
         self.training_size, self.training_blocked_fraction = training_size, training_blocked_fraction
 
+    moves: Sequence[Move] | None = None  # the robot's own moves, when every maze must be solvable by them
+
+    def fitted(self, moves: Sequence[Move]) -> "MazeTask":
+        """The same family with every maze (evaluation and training) one the robot's ``moves`` solve: for a
+        robot whose moves do not reach every open cell from every heading (no turn in place)."""
+        task = copy.copy(self)
+        task.__dict__.pop("instances", None)
+        task.__dict__.pop("_problems", None)
+        task.moves = tuple(moves)
+        return task
+
     def _draw(self) -> list[Maze]:
         return generate_mazes(self.n, self.rows, self.cols, self.blocked_fraction, self.seed,
-                              min_distance=self.min_distance, goal_facing=self.goal_facing)
+                              min_distance=self.min_distance, goal_facing=self.goal_facing, moves=self.moves)
 
     def training_instances(self, n: int) -> list[Maze]:
         return generate_mazes(n, self.training_size, self.training_size, self.training_blocked_fraction,
-                              seed=-(self.seed + 1), goal_facing=self.goal_facing)
+                              seed=-(self.seed + 1), goal_facing=self.goal_facing, moves=self.moves)
 
     def problem(self, instance: Maze, name: str, typed: bool, constants: Sequence[str]) -> str:
         return to_problem_pddl(instance, self.domain_name, name, typed, constants)
