@@ -97,3 +97,10 @@ def test_the_simulated_default_with_the_search_still_gives_the_four_paper_symbol
     assert ari >= 0.95
     searched = pd.read_csv(run_dir / "search.csv")
     assert searched["chosen"].sum() == 1 and len(searched) > 1
+
+
+@pytest.mark.slow
+def test_a_car_cruising_at_8_to_20_m_s_is_still_one_symbol_under_the_search(tmp_path: Path) -> None:
+    stdout, _, _, symbols = default_run(tmp_path, "comma2k19 car", SEARCH)
+    assert [s["name"] for s in symbols] == ["move forward"]
+    assert "unsupervised choice (symbols.search): " in stdout
