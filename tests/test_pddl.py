@@ -243,7 +243,7 @@ def test_a_search_past_its_cpu_time_limit_is_stopped_and_reported_as_a_timeout(t
     (tmp_path / "problem.pddl").write_text(problem)
     pool = fd_components.translator_pool(_bin_folder(), 2048)
     translated, _ = pool.translate(tmp_path / "domain.pddl", tmp_path / "problem.pddl", tmp_path / "output.sas",
-                                   60, 120, "grail")
+                                   60, 120, "grail", 100_000)
     assert translated is not None and translated.code == 0, translated
     searched = fd_components.search(_bin_folder() / "downward", "astar(hm(m=2))", tmp_path / "output.sas",
                                     time_limit_s=1, memory_mb=2048, backstop_s=60)

@@ -26,13 +26,13 @@ TRANSLATOR = FastDownward(grounder="fast_downward")
 BY_THE_TRANSLATOR = "Instantiating..."  # printed by Fast Downward's instantiation only
 
 
-def _translation_log(tmp_path: Path, domain: str, problem: str, grounder: str = "grail") -> str:
+def _translation_log(tmp_path: Path, domain: str, problem: str, grounder: str = "grail", bound: int = 100_000) -> str:
     """What the translator worker printed for one task (which grounder ran is in it)."""
     (tmp_path / "domain.pddl").write_text(domain)
     (tmp_path / "problem.pddl").write_text(problem)
     pool = fd_components.translator_pool(_bin_folder(), 2048)
     outcome, _ = pool.translate(tmp_path / "domain.pddl", tmp_path / "problem.pddl", tmp_path / "output.sas",
-                                20, 60, grounder)
+                                20, 60, grounder, bound)
     assert outcome is not None
     return outcome.stdout
 
@@ -189,3 +189,40 @@ def test_on_random_tasks_costs_and_verdicts_are_the_translators_and_every_plan_v
 def test_an_unknown_grounder_is_refused_naming_the_valid_ones() -> None:
     with pytest.raises(ConfigError, match="grounder must be one of grail, fast_downward, got 'lifted'"):
         FastDownward(grounder="lifted")
+
+
+def test_parameters_bound_only_by_fluents_are_handed_to_the_translator(tmp_path: Path, caplog) -> None:
+    """Seven parameters over 15 objects, constrained only by a fluent: 15^7 bindings for this grounder
+    (the translator's relaxed reachability finds the 9 that matter); past its bound the translator grounds it."""
+    domain, problem = ((DATA / "fluent_product" / name).read_text() for name in ("domain.pddl", "p01.pddl"))
+    log = _translation_log(tmp_path, domain, problem)
+    assert "GRAIL's grounder gave up: action walk would take 170,859,375 bindings, over the bound of 100,000" in log
+    assert BY_THE_TRANSLATOR in log
+    with caplog.at_level("WARNING", logger="grail.pddl.fast_downward"):
+        ours = FastDownward(grounder="grail", grounder_bound=100_000).solve(domain, problem)
+    theirs = TRANSLATOR.solve(domain, problem)
+    assert ours.solved and (ours.plan, ours.cost) == (theirs.plan, theirs.cost) and ours.cost == 2
+    assert validate_plan(domain, problem, ours.plan).valid
+    assert "handed a task to Fast Downward's translator" in caplog.text and "170,859,375" in caplog.text
+
+
+def test_the_bound_is_a_setting_and_below_it_a_maze_goes_to_the_translator(tmp_path: Path) -> None:
+    domain = (DATA / "maze_domain.pddl").read_text()
+    problem = _mazes(domain, 1)[0]
+    tight = FastDownward(grounder="grail", grounder_bound=10)
+    assert tight.solve(domain, problem).plan == TRANSLATOR.solve(domain, problem).plan
+    log = _translation_log(tmp_path, domain, problem, bound=10)
+    assert "over the bound of 10;" in log and BY_THE_TRANSLATOR in log
+    with pytest.raises(ConfigError, match="grounder_bound must be >= 1"):
+        FastDownward(grounder_bound=0)
+
+
+@pytest.mark.parametrize("family", sorted(path.name for path in (DATA / "ipc").iterdir() if path.is_dir()))
+def test_on_ipc_tasks_costs_and_verdicts_are_the_translators(family: str) -> None:
+    """Small tasks of ten IPC families (tests/data/ipc/SOURCE.md), each plan replayed by the validator."""
+    domain = (DATA / "ipc" / family / "domain.pddl").read_text()
+    for path in sorted((DATA / "ipc" / family).glob("p*.pddl")):
+        problem = path.read_text()
+        ours, theirs = GRAIL.solve(domain, problem), TRANSLATOR.solve(domain, problem)
+        assert ours.solved and (ours.status, ours.cost) == (theirs.status, theirs.cost), path.name
+        assert validate_plan(domain, problem, ours.plan).valid, path.name

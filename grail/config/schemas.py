@@ -216,6 +216,7 @@ class FastDownwardConfig:
     memory_limit_mb: int = bounded(ge=64)
     workers: int = bounded(ge=0, le=256)  # 0 = one per core
     grounder: str = bounded(choices=("grail", "fast_downward"))  # GRAIL's STRIPS grounder where it applies
+    grounder_bound: int = bounded(ge=1)  # bindings GRAIL's grounder may test on a task; past it, the translator
 
 
 @dataclass

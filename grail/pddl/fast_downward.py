@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
+import logging
 import os
 import re
 import signal
@@ -38,6 +39,8 @@ from grail.infra import temp_folders
 from grail.pddl import fd_components
 from grail.errors import ConfigError
 from grail.pddl.planner import PlannerSession, PlanResult, Preparation, failure_reason  # noqa: F401 (re-exported)
+
+log = logging.getLogger(__name__)
 
 STATUSES: tuple[str, ...] = ("solved", "unsolvable", "timeout", "error")
 
@@ -63,6 +66,7 @@ _TRANSLATE_DONE = re.compile(r"^Done! \[[\d.]+s CPU, ([\d.]+)s wall-clock\]", re
 _SEARCH_TOTAL = re.compile(r"\] Total time: ([\d.]+)s", re.MULTILINE)
 _OPERATORS = re.compile(r"^Translator operators: (\d+)", re.MULTILINE)
 _COST = re.compile(r"^;\s*cost\s*=\s*(\d+)", re.MULTILINE)
+_GAVE_UP = re.compile(r"^GRAIL's grounder gave up: (.*?); ", re.MULTILINE)  # translate_worker.GAVE_UP
 
 
 def driver_path() -> Path:
@@ -94,14 +98,17 @@ class FastDownward:
     use: a worker waits while its search process starts, and the extra one keeps the cores busy).
     ``grounder`` is what turns a problem into the task the search reads: ``"grail"``, GRAIL's
     STRIPS grounder (:mod:`grail.pddl.strips_grounder`) for the tasks it covers and Fast Downward's
-    translator for the others, or ``"fast_downward"``, the translator always.
+    translator for the others, or ``"fast_downward"``, the translator always. ``grounder_bound`` is
+    the number of bindings GRAIL's grounder may test on one task; past it (counted before they are
+    made) the translator grounds the task, and a warning says so.
     """
 
     search: str = "astar(hmax())"
     time_limit_s: float = 20.0
     memory_limit_mb: int = 2048
     workers: int = 0
-    grounder: str = "grail"
+    grounder: str = "fast_downward"
+    grounder_bound: int = 100_000
 
     def __post_init__(self) -> None:
         if not self.search.strip():
@@ -114,6 +121,8 @@ class FastDownward:
             raise ConfigError(f"workers must be >= 0 (0 = one more than the cores), got {self.workers}")
         if self.grounder not in GROUNDERS:
             raise ConfigError(f"grounder must be one of {', '.join(GROUNDERS)}, got {self.grounder!r}")
+        if self.grounder_bound < 1:
+            raise ConfigError(f"grounder_bound must be >= 1 (bindings), got {self.grounder_bound}")
 
     name = "Fast Downward"
     n_training = 0  # nothing to learn: :meth:`prepare` does nothing
@@ -182,7 +191,12 @@ class FastDownward:
         The domain stage checks a domain on every task, the plan stage asks for the same plans
         and the analysis replans the full domain: each pair is planned once.
         """
-        return _MEMO.setdefault((self.search, self.time_limit_s, self.memory_limit_mb, self.grounder), {})
+        return _MEMO.setdefault((self.search, self.time_limit_s, self.memory_limit_mb, self._grounding), {})
+
+    @property
+    def _grounding(self) -> str:
+        """What decides how a task is translated (the grounder, and GRAIL's grounder's bound)."""
+        return self.grounder if self.grounder != "grail" else f"grail<={self.grounder_bound}"
 
     def _solve(self, domain_text: str, problem_text: str, without: frozenset[str] = frozenset()) -> PlanResult:
         """Translate (once per domain and problem: the task is remembered), then search.
@@ -191,7 +205,7 @@ class FastDownward:
         before the search: the same as planning with those actions removed from the domain.
         """
         temp_folders.remove_stale("grail-fd-")  # left by a run killed with SIGKILL (once per process)
-        key = _memo_key(domain_text, problem_text) + self.grounder
+        key = _memo_key(domain_text, problem_text) + self._grounding
         started = time.perf_counter()
         pool = fd_components.translator_pool(_bin_folder(), self.memory_limit_mb)
         call = fd_components.SearchCall(_bin_folder() / "downward", self.search, self.time_limit_s,
@@ -207,9 +221,10 @@ class FastDownward:
                 # The full task is searched by the worker right away; a reduced one (without) below.
                 outcome, searched = pool.translate(workdir / "domain.pddl", workdir / "problem.pddl",
                                                    workdir / "output.sas", self.time_limit_s, self.backstop_s,
-                                                   self.grounder, None if without else call)
+                                                   self.grounder, self.grounder_bound, None if without else call)
                 if outcome is None:
                     return self._killed(started)
+                _warn_if_handed_over(domain_text, outcome.stdout)
                 if outcome.code != 0:
                     return _result(outcome.code, outcome.stdout, "", None, time.perf_counter() - started)
                 translated = ((workdir / "output.sas").read_text(), outcome.stdout)
@@ -236,6 +251,20 @@ class FastDownward:
         return PlanResult(status="timeout", wall_time_s=time.perf_counter() - started,
                           error_text=f"Fast Downward killed after {self.backstop_s:g} s wall clock (the backstop "
                           f"of its {self.time_limit_s:g} s time limit)")
+
+
+_HANDED_OVER: set[str] = set()  # domains whose hand-over was logged (once a domain: a task set may be large)
+
+
+def _warn_if_handed_over(domain_text: str, translator_output: str) -> None:
+    """Log that GRAIL's grounder handed a task to the translator (once per domain in this process)."""
+    gave_up = _GAVE_UP.search(translator_output)
+    domain = _memo_key(domain_text, "")
+    if gave_up and domain not in _HANDED_OVER:
+        _HANDED_OVER.add(domain)
+        log.warning("GRAIL's grounder handed a task to Fast Downward's translator (%s; planner.grounder_bound / "
+                    "validator.grounder_bound raise the bound); further tasks of this domain are not logged",
+                    gave_up.group(1))
 
 
 @lru_cache(maxsize=1)

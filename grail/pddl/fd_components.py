@@ -88,12 +88,13 @@ class _Worker:
         return json.loads(line)
 
     def translate(self, domain: Path, problem: Path, sas: Path, time_limit_s: float, timeout_s: float,
-                  grounder: str, then: SearchCall | None = None) -> tuple[Outcome | None, Outcome | None]:
+                  grounder: str, grounder_bound: int, then: SearchCall | None = None
+                  ) -> tuple[Outcome | None, Outcome | None]:
         """The translator's outcome (None when it did not answer in time: the worker is then dead) and,
         when ``then`` asks for it and the task was translated, the search's (None: killed by its backstop).
-        ``grounder`` is :attr:`grail.pddl.fast_downward.FastDownward.grounder`."""
+        ``grounder`` and ``grounder_bound`` are :class:`grail.pddl.fast_downward.FastDownward`'s."""
         request: dict = {"cwd": str(domain.parent), "domain": domain.name, "problem": problem.name, "sas": sas.name,
-                         "time_limit_s": time_limit_s, "grounder": grounder}
+                         "time_limit_s": time_limit_s, "grounder": grounder, "grounder_bound": grounder_bound}
         if then is not None:
             request["search"] = _search_fields(then)
         self._send(request)
@@ -137,12 +138,14 @@ class TranslatorPool:
         self._lock = threading.Lock()
 
     def translate(self, domain: Path, problem: Path, sas: Path, time_limit_s: float, timeout_s: float,
-                  grounder: str, then: SearchCall | None = None) -> tuple[Outcome | None, Outcome | None]:
+                  grounder: str, grounder_bound: int, then: SearchCall | None = None
+                  ) -> tuple[Outcome | None, Outcome | None]:
         """Translate with an idle worker (a new one if none is idle) within ``time_limit_s`` CPU seconds,
         then search if ``then`` says how (see :meth:`_Worker.translate`); None when it did not answer
         within ``timeout_s`` of wall clock."""
         worker = self._borrow()
-        outcome, searched = worker.translate(domain, problem, sas, time_limit_s, timeout_s, grounder, then)
+        outcome, searched = worker.translate(domain, problem, sas, time_limit_s, timeout_s, grounder, grounder_bound,
+                                             then)
         self._give_back(worker, outcome is None or outcome.code in (20, 21))  # timed out or out of memory
         return outcome, searched
 

@@ -12,6 +12,12 @@ universally quantified (``forall``) effects, unit costs, conjunctive goals of at
 every task it finds unsolvable or trivial is given back (:func:`sas_text` returns None) for Fast
 Downward's translator, which then says what it always says.
 
+A parameter constrained only by fluents is ground over every object of its type (the translator's
+relaxed reachability prunes such bindings; this grounder does not), so a task with many such
+parameters asks for the full object product: seven over 15 objects are 170 million bindings. The
+bindings are counted before they are made, and past ``bound`` :class:`OverBound` hands the task to
+the translator at the cost of counting.
+
 The encoding differs from the translator's in one way that matters: every reachable fluent atom
 is a binary variable (no mutex groups), so the same states are searched, but a search may pick
 another of several equally good plans. Semantics are PDDL's: effect conditions are read in the
@@ -24,6 +30,7 @@ Run inside the translator worker (:mod:`grail.pddl.translate_worker`), with Fast
 from __future__ import annotations
 
 import itertools
+import math
 from collections import defaultdict
 from collections.abc import Iterable, Iterator
 from typing import NamedTuple
@@ -43,11 +50,18 @@ class OutsideFragment(Exception):
     """The task uses something this grounder does not cover: Fast Downward's translator takes it."""
 
 
-def sas_text(task) -> Grounded | None:  # noqa: ANN001 - a fast_downward.translate.pddl.Task
+class OverBound(Exception):
+    """Grounding the task would test more bindings than the bound allows: the translator takes it."""
+
+
+def sas_text(task, bound: int) -> Grounded | None:  # noqa: ANN001 - a fast_downward.translate.pddl.Task
     """The SAS task of a normalized task, or None when Fast Downward's translator must translate
-    it (outside the fragment, or unsolvable or trivial, which the translator reports)."""
+    it (outside the fragment, or unsolvable or trivial, which the translator reports).
+
+    Raises :class:`OverBound` when more than ``bound`` bindings (of action parameters, join steps
+    and ``forall`` variables) would be tested; the message says how many."""
     try:
-        return _Grounding(task).sas()
+        return _Grounding(task, bound).sas()
     except OutsideFragment:
         return None
 
@@ -66,8 +80,10 @@ def _literals(condition) -> list:  # noqa: ANN001
 
 
 class _Grounding:
-    def __init__(self, task) -> None:  # noqa: ANN001
+    def __init__(self, task, bound: int) -> None:  # noqa: ANN001
         from fast_downward.translate import pddl
+
+        self.bound, self.work, self._action = bound, 0, ""  # bindings allowed, counted so far; whose
 
         if task.axioms or task.use_min_cost_metric or task.functions and any(
                 isinstance(fact, pddl.Assign) for fact in task.init):
@@ -90,6 +106,12 @@ class _Grounding:
 
     # -- grounding -----------------------------------------------------------------------------
 
+    def _spend(self, bindings: int, what: str) -> None:
+        """Count ``bindings`` about to be tested; past the bound, stop before testing them."""
+        self.work += bindings
+        if self.work > self.bound:
+            raise OverBound(f"{what} would take {self.work:,} bindings, over the bound of {self.bound:,}")
+
     def _holds_static(self, literal, binding: dict[str, str]) -> bool:  # noqa: ANN001
         args = tuple(binding.get(a, a) for a in literal.args)
         if literal.predicate == "=":
@@ -98,9 +120,10 @@ class _Grounding:
             true = args in self.static[literal.predicate]
         return true != literal.negated
 
-    def _bindings(self, parameters, joined: list) -> Iterator[dict[str, str]]:  # noqa: ANN001
+    def _bindings(self, parameters, joined: list, weight: int) -> Iterator[dict[str, str]]:  # noqa: ANN001
         """Every binding of ``parameters`` to objects of their types that makes the ``joined``
-        literals (static, positive) true: a join over the static facts, then the unbound parameters."""
+        literals (static, positive) true: a join over the static facts, then the unbound parameters.
+        Each binding counts ``weight`` against the bound (itself and its ``forall`` instances)."""
         types = {p.name: p.type_name for p in parameters}
         everything = len(self.task.objects)
         joins = self._join(joined, {})
@@ -110,6 +133,7 @@ class _Grounding:
         free_values = [self.objects_of[types[p]] for p in free]
         for p, objects in checked:  # one pass per typed parameter (no generator per binding)
             joins = [binding for binding in joins if binding[p] in objects]
+        self._spend(len(joins) * math.prod(len(values) for values in free_values) * weight, f"action {self._action}")
         if not free:
             yield from joins
             return
@@ -168,6 +192,7 @@ class _Grounding:
                     else:
                         extended_all.append(extended)
             bindings = extended_all
+            self._spend(len(bindings), f"action {self._action}")
         return bindings
 
     def ground_actions(self) -> list[dict]:
@@ -175,6 +200,7 @@ class _Grounding:
         (atom -> required truth) and its ground effects."""
         found = []
         for action in self.task.actions:
+            self._action = action.name  # named when the bound stops the grounding
             literals = _literals(action.precondition)
             joined = [lit for lit in literals if not lit.negated and lit.predicate not in self.fluent
                       and lit.predicate != "="]
@@ -184,7 +210,8 @@ class _Grounding:
             plain = [(t[4], t[5], t[6]) for t in templates if not (t[0] or t[2] or t[3])]
             others = [t for t in templates if t[0] or t[2] or t[3]]
             external = [p.name for p in action.parameters[:action.num_external_parameters]]
-            for binding in self._bindings(action.parameters, joined):
+            forall = sum(math.prod(len(domain) for domain in t[1]) for t in others if t[0])  # instances a binding
+            for binding in self._bindings(action.parameters, joined, 1 + forall):
                 pre = self._fluent_condition(statics, fluents, binding)
                 if pre is not None:
                     get = binding.get
@@ -303,26 +330,32 @@ class _Grounding:
             goal.append(atom)
         if not goal:
             return None  # the goal holds initially: the translator's trivial task
-        atoms = sorted(reached)
-        var = {atom: i for i, atom in enumerate(atoms)}
+        var = {atom: i for i, atom in enumerate(sorted(reached))}
+        operators = [op for op in (_operator(action, var) for action in on) if op is not None]
+        necessary = _necessary(operators, [var[atom] for atom in goal])
+        atoms = [atom for atom in sorted(reached) if var[atom] in necessary]
+        renumbered = {var[atom]: i for i, atom in enumerate(atoms)}
         # sorted by name, as the translator sorts them: the search meets them, and breaks ties, in this order
-        operators = sorted((op for op in (_operator(action, var) for action in on) if op is not None),
-                           key=lambda op: (op[1], op))
+        kept = sorted((lines for lines in (_operator_lines(op, renumbered) for op in operators) if lines is not None),
+                      key=lambda lines: (lines[1], lines))
         lines = ["begin_version", "3", "end_version", "begin_metric", "0", "end_metric", str(len(atoms))]
         for i, atom in enumerate(atoms):
             shown = f"{atom[0]}({', '.join(atom[1:])})"
             lines += ["begin_variable", f"var{i}", "-1", "2", f"Atom {shown}", f"NegatedAtom {shown}", "end_variable"]
         lines += ["0", "begin_state", *("0" if atom in self.init else "1" for atom in atoms), "end_state",
-                  "begin_goal", str(len(goal)), *sorted(f"{var[atom]} 0" for atom in goal), "end_goal",
-                  str(len(operators))]
-        for op in operators:
+                  "begin_goal", str(len(goal)), *sorted(f"{renumbered[var[atom]]} 0" for atom in goal), "end_goal",
+                  str(len(kept))]
+        for op in kept:
             lines += op
         lines.append("0")
-        return Grounded("\n".join(lines) + "\n", len(atoms), len(operators))
+        return Grounded("\n".join(lines) + "\n", len(atoms), len(kept))
 
 
-def _operator(action: dict, var: dict[Atom, int]) -> list[str] | None:
-    """One operator's lines, or None when it has no effect; atoms outside ``var`` are never true."""
+Operator = tuple  # (name, prevail [(variable, value)], effects [(condition, variable, value before, value after)])
+
+
+def _operator(action: dict, var: dict[Atom, int]) -> Operator | None:
+    """One operator, or None when it has no effect; atoms outside ``var`` are never true."""
     get = var.get
     pre: dict[int, int] = {}
     for atom, true in action["pre"].items():
@@ -342,15 +375,41 @@ def _operator(action: dict, var: dict[Atom, int]) -> list[str] | None:
         return None
     affected = {v for _, v, _ in kept}
     prevail = sorted([(v, val) for v, val in pre.items() if v not in affected])
-    lines = ["begin_operator", action["name"], str(len(prevail))]
-    lines += [f"{v} {val}" for v, val in prevail]
-    lines.append(str(len(kept)))
-    for cond, v, post in kept:
-        if cond:
-            shown = "".join([f"{cv} {cval} " for cv, cval in cond])
-            lines.append(f"{len(cond)} {shown}{v} {pre.get(v, -1)} {post}")
-        else:
-            lines.append(f"0 {v} {pre.get(v, -1)} {post}")
+    return action["name"], prevail, [(cond, v, pre.get(v, -1), post) for cond, v, post in kept]
+
+
+def _necessary(operators: list[Operator], goal: list[int]) -> set[int]:
+    """The variables a goal variable depends on in the causal graph (arcs from each operator's
+    precondition and effect condition to its effects), as the translator keeps them: the others
+    change nothing a plan needs, and searching their combinations multiplies the states."""
+    predecessors: dict[int, set[int]] = defaultdict(set)
+    for _, prevail, effects in operators:
+        sources = [v for v, _ in prevail] + [v for _, v, before, _ in effects if before != -1]
+        for cond, target, _, _ in effects:
+            predecessors[target].update(source for source in itertools.chain(sources, (v for v, _ in cond))
+                                        if source != target)
+    necessary, stack = set(goal), list(goal)
+    while stack:
+        for source in predecessors[stack.pop()]:
+            if source not in necessary:
+                necessary.add(source)
+                stack.append(source)
+    return necessary
+
+
+def _operator_lines(operator: Operator, renumbered: dict[int, int]) -> list[str] | None:
+    """An operator's lines with only the ``renumbered`` variables (old -> new number); None if it
+    then changes nothing (every effect on it is on a variable no goal depends on)."""
+    name, prevail, effects = operator
+    effects = [effect for effect in effects if effect[1] in renumbered]
+    if not effects:
+        return None
+    # what an effect on a kept variable reads is kept too (a goal depends on it)
+    lines = ["begin_operator", name, str(len(prevail)), *(f"{renumbered[v]} {val}" for v, val in prevail),
+             str(len(effects))]
+    for cond, v, before, after in effects:
+        shown = "".join([f"{renumbered[cv]} {cval} " for cv, cval in cond])
+        lines.append(f"{len(cond)} {shown}{renumbered[v]} {before} {after}")
     lines += ("1", "end_operator")
     return lines
 

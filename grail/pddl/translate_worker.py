@@ -2,11 +2,12 @@
 
 Run by path (``python -I translate_worker.py <fast-downward bin folder> <memory MB>``), never
 imported by GRAIL. It reads one JSON request per line on stdin (``{"cwd": folder, "domain": name,
-"problem": name, "sas": name, "time_limit_s": CPU seconds, "grounder": "grail" or "fast_downward"}``),
+"problem": name, "sas": name, "time_limit_s": CPU seconds, "grounder": "grail" or "fast_downward",
+"grounder_bound": bindings}``),
 runs Fast Downward's own translator on it in this process (with GRAIL's grounder,
 :mod:`grail.pddl.strips_grounder`, in place of the translator's instantiation for the tasks it
-covers, unless ``"grounder"`` is ``"fast_downward"``), and answers one JSON line (``{"code": exit
-code, "output": what the translator printed}``) with the exit codes of
+covers within its bound, unless ``"grounder"`` is ``"fast_downward"``), and answers one JSON
+line (``{"code": exit code, "output": what the translator printed}``) with the exit codes of
 Fast Downward's driver (30 critical error, 31 input error, 20 out of memory). The translator's
 start-up (Python, its modules) is most of a small task's cost, which is why it is paid once here.
 A request without ``"domain"`` only searches its ``"sas"`` file (a task translated before, or
@@ -30,6 +31,9 @@ import signal
 import sys
 import traceback
 from pathlib import Path
+
+
+GAVE_UP = "GRAIL's grounder gave up"  # grail.pddl.fast_downward logs the translator's line that starts so
 
 
 class OutOfTime(BaseException):
@@ -78,7 +82,7 @@ def main() -> None:
                 options.options = arguments.parse_args([request["domain"], request["problem"], "--sas-file",
                                                         request["sas"]])
                 if request.get("grounder", "grail") == "grail":
-                    _translate(request["domain"], request["problem"], request["sas"])
+                    _translate(request["domain"], request["problem"], request["sas"], int(request["grounder_bound"]))
                 else:
                     translator.main()
             except pddl_parser.ParseError as error:
@@ -102,9 +106,10 @@ def main() -> None:
             _search(request, reply)
 
 
-def _translate(domain: str, problem: str, sas: str) -> None:
+def _translate(domain: str, problem: str, sas: str, bound: int) -> None:
     """Fast Downward's translator (the steps of its ``main``), with GRAIL's grounder after the
-    normalization for the tasks it covers; the translator's own instantiation for the others."""
+    normalization for the tasks it covers within ``bound`` bindings; the translator's own
+    instantiation for the others."""
     from fast_downward.translate import main as translator
     from fast_downward.translate import normalize, pddl_parser, timers
 
@@ -117,7 +122,10 @@ def _translate(domain: str, problem: str, sas: str) -> None:
         normalize.normalize(task)
     with timers.timing("Grounding with GRAIL's STRIPS grounder", block=True):
         try:
-            grounded = strips_grounder.sas_text(task)
+            grounded = strips_grounder.sas_text(task, bound)
+        except strips_grounder.OverBound as error:
+            print(f"{GAVE_UP}: {error}; Fast Downward's translator grounds it")
+            grounded = None
         except Exception as error:  # noqa: BLE001 - a gap in GRAIL's grounder must not cost the user the task
             print(f"GRAIL's grounder failed ({type(error).__name__}: {error}); Fast Downward's translator grounds it")
             grounded = None

@@ -104,8 +104,9 @@ def _maze_problems(mazes: list, domain: str) -> list[str]:
     return _part("task").problems(domain, mazes)
 
 
-def _offline_domain(symbols_json: Path, tmp: Path) -> str:
-    """The domain the offline responder writes for these symbols (the pipeline's own prompt)."""
+def _offline_domain(symbols_json: Path, tmp: Path, info: str = "maze_info.txt", name: str = "grail_maze") -> str:
+    """The domain the offline responder writes for these symbols (the pipeline's own prompt; ``info`` and
+    ``name`` are the task family's ``human_info`` and ``domain_name``)."""
     from grail.config import REPO_ROOT
     from grail.llm.client import LLMClient
     from grail.offline.provider import OfflineProvider
@@ -114,8 +115,8 @@ def _offline_domain(symbols_json: Path, tmp: Path) -> str:
     from grail.symbols.grounding import load_symbols
 
     prompts = REPO_ROOT / "prompts"
-    prompt = domain_prompt((prompts / "domain.txt").read_text(), (prompts / "maze_info.txt").read_text(),
-                           load_symbols(symbols_json), "grail_maze")
+    prompt = domain_prompt((prompts / "domain.txt").read_text(), (prompts / info).read_text(),
+                           load_symbols(symbols_json), name)
     client = LLMClient("grail-offline/scripted", cache_dir=str(tmp / "domain_cache"), progress=False,
                        offline=OfflineProvider(wrong_rate=0.1, seed=0, domain_mistake="none", genplan_mistake="none"))
     return extract_pddl(client.complete([{"role": "user", "content": prompt}]).text)
@@ -366,8 +367,16 @@ def fresh_test_bench(symbols_json: Path, tmp: Path) -> None:
     clone_and_test(symbols_json, tmp)
 
 
+def grounders_bench(symbols_json: Path, tmp: Path) -> None:
+    from grail.tools.grounders import grounder_bench
+
+    colour = _offline_domain(symbols_json, tmp, "color_maze_info.txt", "grail_color_maze")
+    grounder_bench({"maze": _offline_domain(symbols_json, tmp), "color_maze": colour}, _part)
+
+
 SECTIONS = {"speed": speed_bench, "validation": validation_bench, "analysis": analysis_bench,
-            "genplan": genplan_bench, "scale": scale_bench, "cluster": cluster_bench, "fresh_test": fresh_test_bench}
+            "genplan": genplan_bench, "scale": scale_bench, "cluster": cluster_bench, "fresh_test": fresh_test_bench,
+            "grounders": grounders_bench}
 
 
 def main() -> None:

@@ -194,8 +194,8 @@ def _one_round(folder: Path, before: Path, outputs: Path) -> dict[str, float]:
                               {**ENV, "COMP_LINE": "grail tra"})
     domain = next((outputs / "runs").glob("*/*/domain.pddl"))
     served = _served_rows(outputs, outputs / "server") if folder == REPO else {}
-    if folder == REPO:  # the same validation with Fast Downward's translator grounding every maze
-        served["validation_fd"] = _script_lines(folder, VALIDATION, domain, "fast_downward")[-1]
+    if folder == REPO:  # the same validation with GRAIL's STRIPS grounder grounding every maze it covers
+        served["validation_grail"] = _script_lines(folder, VALIDATION, domain, "grail")[-1]
     return {**served, "cold": cold, "warm": warm, "symbols": symbols, "untracked": untracked, "help": help_s,
             "sweep_job": sweep / len(SWEEP_K), "imports": imports,
             "completion": completion,
@@ -217,7 +217,7 @@ def _print_rows(rows: dict[str, dict[str, float]], spread: dict[str, tuple[float
              ("a tab completion [s]", "completion", "<= 0.5 s", lambda v: v <= 0.5),
              ("sensitivity analysis, 25 mazes x 3 rules [s]", "sensitivity", "<= 2 s", lambda v: v <= 2),
              ("validated 10x10 mazes per second (200 mazes)", "validation", ">= 60/s", lambda v: v >= 60),
-             ("  the same, planner.grounder=fast_downward", "validation_fd", ">= 60/s", lambda v: v >= 60),
+             ("  the same, planner.grounder=grail", "validation_grail", ">= 60/s", lambda v: v >= 60),
              ("peak memory, default run, largest process [MiB]", "peak", "<= 1024", lambda v: v <= 1024)]
     print(f"\nIssue 14 side by side: the code of {BASELINE} (before) and this checkout (now), one run, "
           f"{os.cpu_count()} cores; now = the median of {NOW_ROUNDS} rounds (their range after it)")

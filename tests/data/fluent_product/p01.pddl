@@ -1,0 +1,7 @@
+(define (problem chain-of-15)
+  (:domain fluent-chain)
+  (:objects o01 o02 o03 o04 o05 o06 o07 o08 o09 o10 o11 o12 o13 o14 o15)
+  (:init (link o01 o02) (link o02 o03) (link o03 o04) (link o04 o05) (link o05 o06) (link o06 o07) (link o07 o08)
+         (link o08 o09) (link o09 o10) (link o10 o11) (link o11 o12) (link o12 o13) (link o13 o14) (link o14 o15))
+  (:goal (and (reached o15) (reached o10)))
+)
