@@ -31,7 +31,7 @@ JACKAL = REPO / "tests" / "data" / "real" / "jackal_rl_test2" / "jackal_rl_test2
 JACKAL_TOPIC = "/jackal_velocity_controller/odom"
 HOUR_ROWS = 180_000  # an hour at 50 Hz
 LIMIT_WALL_S = 60.0
-LIMIT_RSS_MB = 2048.0
+LIMIT_RSS_MB = 2048.0  # 2 GiB
 LIMIT_EXIT_S = 5.0  # "within seconds of its summary"
 SAMPLE_S = 0.2  # the process tree's memory is read this often (a read costs ~3 ms of CPU)
 ENV = {**os.environ, "LITELLM_LOCAL_MODEL_COST_MAP": "True", "MPLBACKEND": "Agg", "GRAIL_SERVER": "off"}
@@ -69,7 +69,7 @@ def hour_log(path: Path, rows: int = HOUR_ROWS) -> Path:
 
 
 def _tree_rss_mb(root: int) -> float:
-    """Resident memory of ``root`` and every process below it, in MB (Linux ``/proc``)."""
+    """Resident memory of ``root`` and every process below it, in MiB (Linux ``/proc``)."""
     children: dict[int, list[int]] = {}
     for stat in Path("/proc").glob("[0-9]*/stat"):
         try:
@@ -147,7 +147,7 @@ def scale_bench(tmp: Path) -> None:
     print(f"\nScale: `grail experiment=symbols_only simulator=replay` (defaults: MLflow on, progress bars on), "
           f"each in a fresh process; load average {load:.1f} on {os.cpu_count()} cores when it started")
     print(f"  the hour: the Jackal's real 61 s of 50 Hz wheel odometry ({JACKAL.relative_to(REPO)}) driven "
-          f"{-(-HOUR_ROWS // 3060)} times end to end, {HOUR_ROWS:,} rows = 1 h at 50 Hz (written at bench time)")
+          f"{-(-HOUR_ROWS // minute['rows'])} times end to end, {HOUR_ROWS:,} rows = 1 h at 50 Hz (written at bench time)")
     print(f"  {'figure':<42}{'61 s drive':>12}{'the hour':>12}{'limit':>10}")
 
     def row(name: str, key: str, fmt: str, limit: float | None = None) -> None:
@@ -156,14 +156,17 @@ def scale_bench(tmp: Path) -> None:
         print(f"  {name:<42}{minute[key]:>12{fmt}}{hourly[key]:>12{fmt}}{shown}{verdict}")
 
     row("rows", "rows", ",d")
-    print(f"  {'rows HDBSCAN fitted (clustering.max_fit_rows)':<42}{minute['fitted'] or minute['rows']:>12,d}"
+    print(f"  {'rows fitted (clustering.max_fit_rows)':<42}{minute['fitted'] or minute['rows']:>12,d}"
           f"{hourly['fitted'] or hourly['rows']:>12,d}")
     row("LLM requests (rows labelled / 25)", "calls", ",d")
     row("wall time [s]", "wall_s", ".1f", LIMIT_WALL_S)
     row("CPU time of the process tree [s]", "cpu_s", ".1f")
-    row("peak memory, whole process tree [MB]", "tree_rss_mb", ".0f", LIMIT_RSS_MB)
-    row("peak memory, largest process [MB]", "max_rss_mb", ".0f", LIMIT_RSS_MB)
+    row("peak memory, whole process tree [MiB]", "tree_rss_mb", ".0f", LIMIT_RSS_MB)
+    row("peak memory, largest process [MiB]", "max_rss_mb", ".0f", LIMIT_RSS_MB)
     row("exit after the summary [s]", "exit_s", ".2f", LIMIT_EXIT_S)
+    if load > (os.cpu_count() or 1):
+        print(f"  the machine was busy (load {load:.1f} on {os.cpu_count()} cores): the wall times include waiting "
+              "for other processes' turns; the CPU time is the run's own")
     print(f"  progress bar while assigning rows: {'shown' if hourly['bars'] else 'NOT shown'}; symbols "
           f"{'the same' if hourly['symbols'] == minute['symbols'] else 'DIFFER'}:\n"
           f"    61 s drive: {minute['symbols']}\n    the hour:   {hourly['symbols']}")
