@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
-from conftest import run_grail  # noqa: E402
+from conftest import build_part, run_grail  # noqa: E402
 
 from grail.run_report import REPORT_NAME, figure_label, write_report  # noqa: E402
 
@@ -216,14 +216,14 @@ def test_fig3c_draws_the_transform_as_applied_and_3d_shows_the_stand_still_sampl
     import numpy as np
 
     from grail.report.figures import clustering_figure
-    from grail.symbols.transform import ArctanTransform
 
     rng = np.random.default_rng(0)
     still = rng.normal(0, 0.01, size=(281, 2))  # sensor noise while standing: inside the 0.05 deadband
     moving = np.vstack([rng.normal([0.15, 0.0], 0.01, size=(300, 2)), rng.normal([0.0, 0.5], 0.02, size=(300, 2))])
     raw = np.vstack([still, moving])
     table = pd.DataFrame({"u": raw[:, 0], "wz": raw[:, 1]})
-    transform = ArctanTransform(k=10.0, deadband=0.05, channels=["u", "wz"], scale="none")
+    transform = build_part("transform", "transform=arctan", "transform.k=10.0", "transform.deadband=0.05",
+                           "transform.channels=[u,wz]", "transform.scale=none")
     features = transform(table)
     labels = np.array([0] * 281 + [1] * 300 + [2] * 300)
     made = _drawn(monkeypatch)

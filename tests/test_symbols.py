@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import build_part
 
 import subprocess
 import sys
@@ -40,13 +41,19 @@ def synthetic(n_per: int = 120, seed: int = 0) -> tuple[pd.DataFrame, np.ndarray
     return table, np.array(truth)
 
 
+def arctan(*overrides: str) -> ArctanTransform:
+    """transform=arctan as a run builds it (conf/transform/arctan.yaml) with these overrides."""
+    return build_part("transform", "transform=arctan", *overrides)
+
+
 def test_arctan_deadband_and_scaling() -> None:
     table = pd.DataFrame({"u": [0.01, -0.01, 0.5, -0.5, 0.05]})
-    out = ArctanTransform(k=10, deadband=0.02, channels=["u"], scale="none")(table)[:, 0]  # the paper's
+    paper = arctan("transform.k=10", "transform.deadband=0.02", "transform.channels=[u]", "transform.scale=none")
+    out = paper(table)[:, 0]
     assert out[0] == 0 and out[1] == 0
     assert out[2] == pytest.approx(2 * np.arctan(5)) and out[3] == pytest.approx(-2 * np.arctan(5))
     assert out[4] == pytest.approx(2 * np.arctan(0.5))
-    scaled = ArctanTransform(k=3, deadband=0.02, channels=["u"])  # s: the median moving magnitude, 0.5
+    scaled = arctan("transform.k=3", "transform.deadband=0.02", "transform.channels=[u]")  # s: the median moving magnitude, 0.5
     out = scaled(table)[:, 0]
     assert scaled.scales == {"u": 0.5} and out[0] == 0 and out[2] == pytest.approx(2 * np.arctan(3))
 
@@ -55,7 +62,7 @@ def test_the_data_scale_makes_a_car_and_an_indoor_base_alike() -> None:
     """The same motions at 0.15 m/s and at 15 m/s give the same features; drift stays small beside speed."""
     base = pd.DataFrame({"u": [0.0, 0.15, 0.15, 0.0], "v": [0.0, 0.0, 0.0, 0.0], "wz": [0.0, 0.0, 0.6, 0.6]})
     car = base.assign(u=base["u"] * 100, v=[0.0, 0.3, 0.3, 0.0])  # 0.3 m/s of lateral slip at 15 m/s
-    transform = ArctanTransform(k=3, deadband=0.05, channels=["u", "v", "wz"])
+    transform = arctan("transform.k=3", "transform.deadband=0.05", "transform.channels=[u,v,wz]")
     indoor, road = transform(base), transform(car)
     assert transform.scales["v"] == transform.scales["u"] == 15.0  # v shares the linear channels' scale
     assert np.allclose(indoor[:, [0, 2]], road[:, [0, 2]])
@@ -72,7 +79,7 @@ def test_identity_and_standard() -> None:
 
 def test_hdbscan_finds_the_four_motions_after_arctan() -> None:
     table, truth = synthetic()
-    features = ArctanTransform(k=10, deadband=0.02, channels=list(VELOCITY_CHANNELS))(table)
+    features = arctan("transform.k=10", "transform.deadband=0.02", f"transform.channels=[{','.join(VELOCITY_CHANNELS)}]")(table)
     result = HDBSCANClusterer(min_cluster_size=30)(features)
     assert result.n_clusters == 4
     assert result.noise_fraction <= 0.05

@@ -49,8 +49,7 @@ class ArctanTransform:
     :attr:`scales` holds the s used for each channel.
     """
 
-    def __init__(self, k: float, deadband: float, channels: Sequence[str], scale: str = "percentile",
-                 scale_percentile: float = 50.0) -> None:
+    def __init__(self, k: float, deadband: float, channels: Sequence[str], scale: str, scale_percentile: float) -> None:
         if scale not in SCALES:
             raise ConfigError(f"transform.scale={scale!r}: choose one of {', '.join(SCALES)}")
         self.k = float(k)
