@@ -1,0 +1,138 @@
+(define (problem alkene_p07)
+(:domain organic-synthesis-split)
+(:objects
+    c016 - carbon
+    c032 - carbon
+    c033 - carbon
+    c034 - carbon
+    c035 - carbon
+    c036 - carbon
+    c037 - carbon
+    c038 - carbon
+    h061 - hydrogen
+    h106 - hydrogen
+    h107 - hydrogen
+    h108 - hydrogen
+    h133 - hydrogen
+    h134 - hydrogen
+    h135 - hydrogen
+    h136 - hydrogen
+    h137 - hydrogen
+    h138 - hydrogen
+    h139 - hydrogen
+    h140 - hydrogen
+    h141 - hydrogen
+    h142 - hydrogen
+    h143 - hydrogen
+    h144 - hydrogen
+    o066 - oxygen
+)
+(:init
+    (bond c016 o066)
+    (bond o066 c016)
+    (bond c016 h108)
+    (bond h108 c016)
+    (bond c016 h106)
+    (bond h106 c016)
+    (bond c016 h107)
+    (bond h107 c016)
+    (doublebond c032 c033)
+    (doublebond c033 c032)
+    (bond c032 h133)
+    (bond h133 c032)
+    (bond c032 h134)
+    (bond h134 c032)
+    (bond c033 c038)
+    (bond c038 c033)
+    (bond c033 c034)
+    (bond c034 c033)
+    (bond c034 h135)
+    (bond h135 c034)
+    (bond c034 h136)
+    (bond h136 c034)
+    (bond c034 c035)
+    (bond c035 c034)
+    (bond c035 h138)
+    (bond h138 c035)
+    (bond c035 h137)
+    (bond h137 c035)
+    (bond c035 c036)
+    (bond c036 c035)
+    (bond c036 h140)
+    (bond h140 c036)
+    (bond c036 h139)
+    (bond h139 c036)
+    (bond c036 c037)
+    (bond c037 c036)
+    (bond c037 h142)
+    (bond h142 c037)
+    (bond c037 h141)
+    (bond h141 c037)
+    (bond c037 c038)
+    (bond c038 c037)
+    (bond c038 h144)
+    (bond h144 c038)
+    (bond c038 h143)
+    (bond h143 c038)
+    (bond h061 o066)
+    (bond o066 h061)
+    (procnone)
+    (= (total-cost) 0)
+)
+(:goal
+(and
+    (procnone)
+    (bond h144 c038)
+    (bond c038 h144)
+    (bond h143 c038)
+    (bond c038 h143)
+    (bond h142 c037)
+    (bond c037 h142)
+    (bond h141 c037)
+    (bond c037 h141)
+    (bond c038 c037)
+    (bond c037 c038)
+    (bond h139 c036)
+    (bond c036 h139)
+    (bond h140 c036)
+    (bond c036 h140)
+    (bond c037 c036)
+    (bond c036 c037)
+    (bond h137 c035)
+    (bond c035 h137)
+    (bond h138 c035)
+    (bond c035 h138)
+    (bond c036 c035)
+    (bond c035 c036)
+    (bond h135 c034)
+    (bond c034 h135)
+    (bond h136 c034)
+    (bond c034 h136)
+    (bond c035 c034)
+    (bond c034 c035)
+    (bond o066 c033)
+    (bond c033 o066)
+    (bond c038 c033)
+    (bond c033 c038)
+    (bond c034 c033)
+    (bond c033 c034)
+    (bond h133 c032)
+    (bond c032 h133)
+    (bond h134 c032)
+    (bond c032 h134)
+    (bond h061 c032)
+    (bond c032 h061)
+    (bond c033 c032)
+    (bond c032 c033)
+    (bond h107 c016)
+    (bond c016 h107)
+    (bond h106 c016)
+    (bond c016 h106)
+    (bond h108 c016)
+    (bond c016 h108)
+    (bond o066 c016)
+    (bond c016 o066)
+)
+)
+(:metric minimize (total-cost))
+)
