@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import random
+import re
 from pathlib import Path
 
+import pandas as pd
 import pytest
+from conftest import run_grail
 
 from grail.domain.reference import nominal_moves
-from grail.field.learners import learn
+from grail.errors import PlanningError
+from grail.field.learners import LEARNERS, learn
 from grail.field.traces import drives, random_walk
 from grail.pddl.bfgp import BFGPPlanner, compile_domain
 from grail.pddl.fast_downward import FastDownward
@@ -134,3 +138,96 @@ def test_macq_locm_learns_lifted_actions_in_predicates_of_its_own(walked) -> Non
     assert not {str(p.name) for p in domain.predicates} & {"at", "open", "adjacent", "facing"}
     result = FastDownward(workers=1).solve(learned.domain_text, _problem(maze, "walked"))
     assert result.status == "error" and "Undefined predicate" in result.reason
+
+
+def test_macq_arms_learns_one_typed_action_per_primitive_or_names_what_pddl_cannot_say() -> None:
+    """ARMS learns one action per primitive over the objects' types; written as PDDL, a relation is said over
+    the action's parameters, and one that names a type the action has none of is refused with both named."""
+    maze = generate_mazes(1, 4, 4, 0.2, seed=7)[0]
+    traces = [random_walk(maze, MOVES, 50, random.Random(i)) for i in range(2)]
+    learned = learn("arms", traces, "grail_maze", time_limit_s=120)
+    assert learned.actions == 3, learned.note
+    if learned.domain_text is None:
+        assert re.search(r"macq arms learned \((move_forward|turn_left|turn_right) [a-z ]+\) with the relation "
+                         r"\([a-z ]+\), which names a (cell|direction) the action has no parameter for", learned.note)
+    else:
+        domain = parse_domain_text(learned.domain_text)
+        assert sorted(str(a.name) for a in domain.actions) == ["move_forward", "turn_left", "turn_right"]
+
+
+def test_arms_relations_are_bound_to_the_parameters_of_their_types() -> None:
+    """A relation ARMS names by types is said over the action's first free parameters of each type, so
+    (adjacent cell cell direction) on move_forward(cell, cell, direction) is (adjacent ?x0 ?x1 ?x2); on a turn,
+    which has no cell, it cannot be said."""
+    from macq.extract import LearnedAction, Model
+
+    from grail.field.learners import typed_domain
+
+    move = LearnedAction("move_forward", ["cell", "cell", "direction"],
+                         precond={"(at cell)", "(adjacent cell cell direction)", "(facing direction)"},
+                         add={"(at cell)"}, delete=set())
+    text = typed_domain(Model(set(), {move}), "grail_maze")
+    domain = parse_domain_text(text)
+    assert [str(a.name) for a in domain.actions] == ["move_forward"]
+    assert "(adjacent ?x0 ?x1 ?x2)" in text and "(at ?x0)" in text and "(facing ?x2)" in text
+    turn = LearnedAction("turn_left", ["direction", "direction"], precond={"(adjacent cell cell direction)"},
+                         add=set(), delete=set())
+    with pytest.raises(PlanningError, match=r"names a cell the action has no parameter for"):
+        typed_domain(Model(set(), {move, turn}), "grail_maze")
+
+
+def test_macq_amdn_and_slaf_report_their_own_errors(walked) -> None:
+    """AMDN's tokenizer reads each action's true preconditions, which an observed action has none of: macq's own
+    error is the result. SLAF takes one trace and says so for two; on one short trace it learns each step's effect."""
+    maze, traces = walked
+    amdn = learn("amdn", traces, "grail_maze")
+    assert amdn.domain_text is None and amdn.note.startswith("macq amdn: TypeError: ")
+    slaf = learn("slaf", traces, "grail_maze")
+    assert slaf.domain_text is None and slaf.note == "macq slaf: Exception: The SLAF extraction technique only takes one trace."
+    short = random_walk(maze, MOVES, 4, random.Random(0))
+    one = learn("slaf", [short], "grail_maze", time_limit_s=120)
+    domain = parse_domain_text(one.domain_text)
+    assert one.actions == len(domain.actions) == len({(s.action, s.args) for s in short.steps if s.action})
+    first = short.steps[0]
+    name = "__".join([first.action, "_".join(first.args)])
+    action = next(a for a in domain.actions if str(a.name) == name)
+    assert "(at " in str(action.effect) or "(facing " in str(action.effect)
+
+
+def test_a_learner_past_its_time_limit_is_stopped_and_said_so(walked) -> None:
+    """SLAF on a 300-step walk does not end in a second: its process is stopped and the outcome says why."""
+    _, traces = walked
+    learned = learn("slaf", traces[:1], "grail_maze", time_limit_s=1)
+    assert learned.domain_text is None
+    assert learned.note == "macq slaf did not end within 1 s (field.learner_time_limit_s)"
+
+
+@pytest.mark.slow
+def test_the_field_table_drives_every_systems_plans(warm_outputs: Path) -> None:
+    """`grail experiment=field` on open 3x3 mazes, where the walks' mazes have the evaluation mazes' layout:
+    Observer's ground domain solves every maze and the robot drives its plans in PyBullet to every goal, as it
+    does GRAIL's; each other learner's row states its own failure, and the learning curve says where each stands."""
+    result = run_grail("experiment=field", "tracking.enabled=false", "symbols.candidates.policy=sample",
+                       "figures=false", "task.n=4", "task.rows=3", "task.cols=3", "task.blocked_fraction=0",
+                       "task.min_distance=4", "field.traces=2", "field.walk_length=100",
+                       "field.learner_time_limit_s=10", "field.larger=1", "field.larger_size=8",
+                       "field.bfgp.program_lines=3", "field.bfgp.synthesis_time_limit_s=10",
+                       outputs=warm_outputs, timeout=900)
+    assert result.returncode == 0, result.stderr[-3000:]
+    (run_dir,) = [p for p in (warm_outputs / "runs").glob("*/*") if p.is_dir()]
+    table = pd.read_csv(run_dir / "field" / "table.csv", dtype=str).set_index("system")
+    grail = table.loc["GRAIL domain (LLM-written PDDL)"]
+    assert (grail["mazes solved"], grail["semantic gate"], grail["driven"]) == ("4/4", "passed", "4/4")
+    observer = table.loc[LEARNERS["observer"]]
+    assert observer["mazes solved"] == "4/4" and observer["driven"] == "4/4"
+    assert observer["semantic gate"].startswith("failed: The domain has no action named move_forward")
+    assert table.loc[LEARNERS["amdn"]]["semantic gate"].startswith("no domain: macq amdn: TypeError")
+    assert table.loc[LEARNERS["slaf"]]["semantic gate"] == ("no domain: macq slaf did not end within 10 s "
+                                                             "(field.learner_time_limit_s)")
+    assert table.loc[LEARNERS["locm"]]["semantic gate"].startswith("failed: Fast Downward rejected the domain")
+    driven = pd.read_csv(run_dir / "field" / "driven" / "observer" / "execution.csv")
+    assert len(driven) == 4 and driven["success"].all() and not driven["entered_blocked"].any()
+    curve = pd.read_csv(run_dir / "field" / "learning_curve.csv")
+    assert set(curve["learner"]) == set(LEARNERS) and curve["traces"].max() == 2
+    line = next(s for s in result.stdout.splitlines() if "traces until every maze is solved:" in s)
+    assert "GRAIL domain 0; observer " in line and "amdn more than 2" in line

@@ -2,18 +2,35 @@
 
 macq (the ``field`` extra) takes traces in its own classes (objects, fluents, states, actions); GRAIL
 builds them from :mod:`grail.field.traces` and writes each learned model as PDDL itself, in the task
-family's vocabulary where the learner keeps it, so the maze problems can be stated for it:
+family's vocabulary where the learner keeps it, so the maze problems can be stated for it. macq
+learns ground actions with Observer, SLAF and AMDN, lifted ones with ARMS and LOCM:
 
 - ``observer``: full states and ground actions; a ground action's precondition is what held before
   every time it was taken, its effects what changed. Ground: it plans only with the moves it has seen
   (the domain has one parameterless action per ground action, the cells and headings its constants).
+- ``slaf``: one trace of states (macq refuses more); it keeps what the trace entails, so its
+  preconditions are only those it can prove. Ground, written as Observer's.
+- ``amdn``: states with noise and actions out of order or in parallel; macq's tokenizer forms the
+  parallel sets from each action's own preconditions and effects, which an observed action lacks.
+- ``arms``: states and typed actions, a weighted MaxSAT; it names a relation by its types alone
+  (``at cell``), so GRAIL binds each to the action's first unused parameters of those types, and
+  refuses a relation that names a type the action has no parameter of.
 - ``locm``: action sequences alone, no states; it invents a state machine per kind of object and its
   predicates are those states. Lifted, but no maze problem can be said in predicates it made up, and
   it learns no static relation (adjacency) it is not handed.
+
+A learner is third-party code that may not end (ARMS iterates until each action has ``upper_bound``
+relations in a list): :func:`learn` runs it in a child process and stops it past a time limit; what a
+learner raises is its outcome, reported in its own words.
 """
 
 from __future__ import annotations
 
+import contextlib
+import logging
+import multiprocessing
+import os
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -22,18 +39,27 @@ from grail.field.traces import Atom, Trace
 
 LEARNERS = {
     "observer": "macq Observer (ground actions from full states)",
+    "slaf": "macq SLAF (ground actions from one trace's states)",
+    "amdn": "macq AMDN (ground actions from noisy, disordered states)",
+    "arms": "macq ARMS (lifted actions from typed relations)",
     "locm": "macq LOCM (lifted actions from action sequences)",
 }
 # What each learner is given besides the robot's actions, in the words of the comparison table.
 NEEDS = {
     "observer": "every state in the task's predicates; each step's objects",
+    "slaf": "one trace; every state in the task's predicates; each step's objects",
+    "amdn": "every state in the task's predicates; each step's objects; each action's true preconditions and "
+            "effects (macq's tokenizer groups parallel actions by them)",
+    "arms": "every state in the task's predicates; each step's objects and their types",
     "locm": "each step's objects (no states); the task's predicates to plan with",
 }
+GROUND = ("observer", "slaf", "amdn")
+ARMS_UPPER_BOUND = 1  # relations in one list that end an action's learning: the turns' types allow few
 
 
 @dataclass(frozen=True)
 class LearnedDomain:
-    """A learner's domain as PDDL text, or why it has none; ``actions`` learned (ground or lifted)."""
+    """A learner's domain as PDDL text, or why it has none (``note``); ``actions`` learned (ground or lifted)."""
 
     learner: str
     traces: int
@@ -73,20 +99,79 @@ def trace_list(traces: Sequence[Trace]):
     return mt.TraceList(built)
 
 
-def learn(learner: str, traces: Sequence[Trace], domain_name: str) -> LearnedDomain:
-    """The domain ``learner`` (a key of :data:`LEARNERS`) learns from ``traces``."""
+def _model(learner: str, traces: Sequence[Trace]):
+    """macq's model of ``traces`` by ``learner``, each given the observation token it takes."""
+    extract, observation, _ = _macq()
+    listed, modes = trace_list(traces), extract.modes
+    if learner == "observer":
+        return extract.Extract(listed.tokenize(observation.IdentityObservation), modes.OBSERVER)
+    if learner == "slaf":
+        return extract.Extract(listed.tokenize(observation.AtomicPartialObservation, percent_missing=0), modes.SLAF)
+    if learner == "arms":
+        return extract.Extract(listed.tokenize(observation.PartialObservation, percent_missing=0), modes.ARMS,
+                               upper_bound=ARMS_UPPER_BOUND)
+    if learner == "amdn":
+        from macq.trace.disordered_parallel_actions_observation_lists import (
+            DisorderedParallelActionsObservationLists, default_theta_vec, num_parameters_feature,
+            objects_shared_feature)
+
+        features = [objects_shared_feature, num_parameters_feature]  # the AMDN paper's defaults, as macq has them
+        tokens = DisorderedParallelActionsObservationLists(
+            listed, observation.NoisyPartialDisorderedParallelObservation, features, default_theta_vec(len(features)))
+        return extract.Extract(tokens, modes.AMDN)
+    return extract.Extract(listed.tokenize(observation.ActionObservation), modes.LOCM)
+
+
+def _learn(learner: str, traces: Sequence[Trace], domain_name: str) -> LearnedDomain:
+    traces = list(traces)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # macq warns that a token with nothing hidden hides nothing
+        try:
+            model = _model(learner, traces)
+        except Exception as error:  # noqa: BLE001 - a learner's failure is its result, said in its own words
+            return LearnedDomain(learner, len(traces), None, 0, f"macq {learner}: {type(error).__name__}: {error}")
+    try:
+        if learner in GROUND:
+            types = {name: kind for t in traces for name, kind in t.objects.items()}
+            text = ground_domain(model.actions, types, domain_name)
+        else:
+            text = typed_domain(model, domain_name) if learner == "arms" else lifted_domain(model, domain_name)
+    except PlanningError as error:
+        return LearnedDomain(learner, len(traces), None, len(model.actions), str(error))
+    note = ("its predicates are the states of the machines it invented, in which no maze problem can be stated"
+            if learner == "locm" else "")
+    return LearnedDomain(learner, len(traces), text, len(model.actions), note)
+
+
+def _child(pipe, learner: str, traces: Sequence[Trace], domain_name: str) -> None:
+    logging.disable(logging.WARNING)  # macq logs, per step, that a token with nothing hidden hides nothing
+    with open(os.devnull, "w") as quiet, contextlib.redirect_stdout(quiet):  # ARMS prints a blank line a step
+        pipe.send(_learn(learner, traces, domain_name))
+
+
+def learn(learner: str, traces: Sequence[Trace], domain_name: str, time_limit_s: float = 300.0) -> LearnedDomain:
+    """The domain ``learner`` (a key of :data:`LEARNERS`) learns from ``traces``, in a child process stopped
+    after ``time_limit_s`` (a learner that did not end is reported so)."""
     if learner not in LEARNERS:
         raise PlanningError(f"learner {learner!r} is not one of {sorted(LEARNERS)}")
-    extract, observation, _ = _macq()
-    traces = list(traces)
-    if learner == "observer":
-        model = extract.Extract(trace_list(traces).tokenize(observation.IdentityObservation), extract.modes.OBSERVER)
-        types = {name: kind for t in traces for name, kind in t.objects.items()}
-        return LearnedDomain(learner, len(traces), ground_domain(model.actions, types, domain_name), len(model.actions))
-    model = extract.Extract(trace_list(traces).tokenize(observation.ActionObservation), extract.modes.LOCM)
-    return LearnedDomain(learner, len(traces), lifted_domain(model, domain_name), len(model.actions),
-                         "its predicates are the states of the machines it invented, in which no maze problem can be "
-                         "stated")
+    context = multiprocessing.get_context("fork")  # the traces and macq's imports as they are, no re-import
+    receive, send = context.Pipe(duplex=False)
+    process = context.Process(target=_child, args=(send, learner, list(traces), domain_name), daemon=True)
+    process.start()
+    send.close()
+    try:
+        if receive.poll(time_limit_s):
+            return receive.recv()
+        return LearnedDomain(learner, len(traces), None, 0, f"macq {learner} did not end within {time_limit_s:g} s "
+                                                             "(field.learner_time_limit_s)")
+    except EOFError:
+        process.join()
+        return LearnedDomain(learner, len(traces), None, 0, f"macq {learner}'s process ended with exit code "
+                                                             f"{process.exitcode} and no model")
+    finally:
+        receive.close()
+        process.kill()
+        process.join()
 
 
 def _atom(text: str) -> Atom:
@@ -105,7 +190,7 @@ def ground_domain(actions, types: dict[str, str], domain_name: str) -> str:
         for atom in pre + add + delete:
             predicates.setdefault(atom[0], tuple(types[a] for a in atom[1:]))
             used.update(atom[1:])
-        args = [o.name for o in action.obj_params]
+        args = [getattr(o, "name", None) or str(o).split()[-1] for o in action.obj_params]  # SLAF: "cell cell0101"
         used.update(args)
         name = "__".join([action.name, "_".join(args)])
         effect = [f"({' '.join(a)})" for a in add] + [f"(not ({' '.join(a)}))" for a in delete if a not in add]
@@ -117,6 +202,42 @@ def ground_domain(actions, types: dict[str, str], domain_name: str) -> str:
     preds = " ".join(f"({name} {' '.join(f'?a{i} - {t}' for i, t in enumerate(ts))})" for name, ts in sorted(predicates.items()))
     return (f"(define (domain {domain_name})\n  (:requirements :strips :typing)\n  (:types {' '.join(kinds)})\n"
             f"  (:constants {constants})\n  (:predicates {preds})\n" + "\n".join(written) + ")\n")
+
+
+def typed_domain(model, domain_name: str) -> str:
+    """ARMS's actions as a lifted PDDL domain: a relation it names by types (``adjacent cell cell direction``)
+    is said over the action's first unused parameters of each type; one naming a type the action has no
+    parameter of cannot be said, and is refused."""
+    predicates: dict[str, list[str]] = {}
+    written = []
+    for action in sorted(model.actions, key=lambda a: a.details()):
+        kinds = [str(kind) for kind in action.obj_params]
+
+        def literal(relation: str, positive: bool = True) -> str:
+            name, *types = relation.strip("()").split()
+            predicates.setdefault(name, types)
+            chosen: list[int] = []
+            for kind in types:
+                free = [i for i, k in enumerate(kinds) if k == kind and i not in chosen]
+                if not free:
+                    raise PlanningError(f"macq arms learned {action.details()} with the relation {relation}, which "
+                                        f"names a {kind} the action has no parameter for")
+                chosen.append(free[0])
+            atom = f"({' '.join([name, *(f'?x{i}' for i in chosen)])})"
+            return atom if positive else f"(not {atom})"
+
+        params = " ".join(f"?x{i} - {kind}" for i, kind in enumerate(kinds))
+        pre = " ".join(literal(r) for r in sorted(action.precond))
+        effect = " ".join([*(literal(r) for r in sorted(action.add)),
+                           *(literal(r, False) for r in sorted(action.delete) if r not in action.add)])
+        written.append(f"  (:action {action.name}\n    :parameters ({params})\n    :precondition (and {pre})\n"
+                       f"    :effect (and {effect}))")
+    sorts = sorted({k for types in predicates.values() for k in types}
+                   | {str(k) for a in model.actions for k in a.obj_params})
+    preds = " ".join(f"({name} {' '.join(f'?a{i} - {t}' for i, t in enumerate(types))})"
+                     for name, types in sorted(predicates.items()))
+    return (f"(define (domain {domain_name})\n  (:requirements :strips :typing)\n  (:types {' '.join(sorts)})\n"
+            f"  (:predicates {preds})\n" + "\n".join(written) + ")\n")
 
 
 def lifted_domain(model, domain_name: str) -> str:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from types import SimpleNamespace
 from typing import Any
 
 import pandas as pd
@@ -31,7 +32,7 @@ from grail.field.traces import drives, walks
 from grail.pddl.fast_downward import PlanResult
 from grail.pddl.genplan import GeneralizedPlanner
 from grail.pddl.planner import PlannerSession
-from grail.sim.execution import primitives_by_action
+from grail.sim.execution import primitives_by_action, run_execution_stage
 from grail.stages.base import RunContext, StageResult
 from grail.stages.domain import DomainOutcome, SemanticGate, _drivable, check_plans
 from grail.stages.plan import PlanOutcome
@@ -41,7 +42,7 @@ from grail.tracking.record import PARENT_TAG
 from grail.tracking.tracker import MLflowTracker
 
 COLUMNS = ["system", "input it needs", "traces / examples / LLM calls", "mazes solved", "optimal", "semantic gate",
-           "wall time s"]
+           "driven", "wall time s"]
 
 
 @dataclass
@@ -51,6 +52,8 @@ class FieldConfig:
     enabled: bool = MISSING
     learners: list[str] = bounded(subset_of=tuple(LEARNERS))  # macq's learners on the robot's traces
     traces: int = bounded(ge=1, le=4096)  # the learning curve doubles the traces 1, 2, 4, ... up to this
+    learner_time_limit_s: float = bounded(gt=0, le=86400)  # one learner on one trace count, stopped past this
+    driven: int = bounded(ge=0, le=100000)  # how many of each system's solved mazes the robot drives (0: none)
     walk_length: int = bounded(ge=1, le=100000)  # steps of one random walk
     bfgp: Any = MISSING  # BFGP++'s settings (conf/planner/bfgp.yaml)
     larger: int = bounded(ge=0, le=1000)  # larger mazes both generalized planners solve too
@@ -64,6 +67,8 @@ class FieldOutcome:
     table: pd.DataFrame
     curve: pd.DataFrame
     larger: pd.DataFrame
+    # system -> traces until every maze is solved, and until the semantic gate passed too (None: not within)
+    needed: dict[str, tuple[int | None, int | None]]
 
 
 class FieldStage:
@@ -80,35 +85,43 @@ class FieldStage:
 
     def run(self, ctx: RunContext) -> StageResult:
         cfg, domain, plan = ctx.cfg.field, ctx.get(DomainOutcome), ctx.get(PlanOutcome)
-        symbols = ctx.get(SymbolsOutcome).symbols
+        symbols = domain.symbols  # as on the domain's grid
         task = domain.task
         primitives = primitives_by_action(symbols, domain.domain.action_map)
         moves = (observed_moves(domain.semantic) if domain.semantic is not None and len(domain.semantic)
-                 else nominal_moves(primitives, ctx.cfg.symbols.grounding.cell_size_m))
+                 else nominal_moves(primitives, domain.cell_size_m))
         reference = plan.reference.lengths if plan.reference is not None else task.reference_lengths(moves)
-        gates = [SemanticGate.for_run(ctx, symbols)] if _drivable(ctx) else []
-        rows = [_grail_domain_row(domain, reference, ctx.timings.get("domain", math.nan))]
-        curve = []
+        gates = [SemanticGate.for_run(ctx, symbols, domain.cell_size_m)] if _drivable(ctx) else []
+        drive = _Drive.for_run(ctx, symbols, domain)
+        grail_plans = [r.plan if v is not None and v.valid else None
+                       for r, v in zip(domain.reference, domain.validations)]
+        rows = [_grail_domain_row(domain, reference, ctx.timings.get("domain", math.nan))
+                | {"driven": drive("grail_domain", grail_plans)}]
+        curve, needed = [], {"GRAIL domain": (0, 0)}
         walk_mazes = generate_mazes(cfg.traces, task.rows, task.cols, task.blocked_fraction,
                                     seed=10_000 + task.seed)  # no evaluation maze (seed >= 0, index < n) is one
         traces = walks(walk_mazes, moves, cfg.walk_length, task.seed)
         for learner in cfg.learners:
-            n, first = 1, None
-            while n <= cfg.traces:
+            n, first, solved, points = 1, None, None, []
+            while n <= cfg.traces and first is None:  # until every maze is solved and the semantic gate passed
                 started = time.perf_counter()
-                learned = learn(learner, traces[:n], task.domain_name)
+                learned = learn(learner, traces[:n], task.domain_name, cfg.learner_time_limit_s)
                 point = _judge(learned, domain, ctx, symbols, gates, moves, reference)
                 point["wall time s"] = time.perf_counter() - started
-                curve.append(point)
-                if first is None and point["mazes solved"] == len(task.instances):
-                    first = point
+                points.append(point)
+                if point["mazes solved"] == len(task.instances):
+                    solved = solved or n
+                    first = point if point["semantic gate"] == "passed" else None
                 n *= 2
-            best = first or max((p for p in curve if p["learner"] == learner), key=lambda p: p["mazes solved"])
+            curve += points
+            needed[learner] = (solved, first["traces"] if first else None)
+            best = first or max(points, key=lambda p: (p["mazes solved"], p["optimal"]))  # the fewest traces of the best
             rows.append({"system": LEARNERS[learner], "input it needs": NEEDS[learner],
                          "traces / examples / LLM calls": f"{_count(best['traces'], 'trace')} of {cfg.walk_length} steps",
                          "mazes solved": f"{best['mazes solved']}/{len(task.instances)}",
                          "optimal": f"{best['optimal']}/{len(task.instances)}",
-                         "semantic gate": best["semantic gate"], "wall time s": best["wall time s"]})
+                         "semantic gate": best["semantic gate"], "driven": drive(learner, best["plans"]),
+                         "wall time s": best["wall time s"]})
         larger_mazes = generate_mazes(cfg.larger, cfg.larger_size, cfg.larger_size, task.blocked_fraction,
                                       seed=task.seed + 1, min_distance=None) if cfg.larger else []
         larger_reference = [fewest_steps(m, moves) for m in larger_mazes]
@@ -122,7 +135,7 @@ class FieldStage:
                                       _count(len(planner.synthesis.attempts) + 1, "LLM call"), plan.results, reference,
                                       ctx.timings.get("plan", math.nan), planner, text, larger_problems,
                                       larger_reference)
-            rows.append(row)
+            rows.append(row | {"driven": drive("generalized_planner", plan.plans)})
             larger_rows += extra
         bfgp = instantiate(cfg.bfgp)
         training = task.problems(text, task.training_instances(bfgp.n_training))
@@ -136,13 +149,19 @@ class FieldStage:
                                   f"{len(training)} examples", results, reference, wall, bfgp, text, larger_problems,
                                   larger_reference, checks)
         row["semantic gate"] = f"program: {bfgp.verdict}" if bfgp.program is None else "n/a (a planner)"
+        row["driven"] = drive("bfgp", [r.plan if c is not None and c.valid else None for r, c in zip(results, checks)])
         rows.append(row)
         larger_rows += extra
-        outcome = FieldOutcome(pd.DataFrame(rows, columns=COLUMNS), pd.DataFrame(curve), pd.DataFrame(larger_rows))
+        outcome = FieldOutcome(pd.DataFrame(rows, columns=COLUMNS),
+                               pd.DataFrame([{k: v for k, v in p.items() if k != "plans"} for p in curve]),
+                               pd.DataFrame(larger_rows), needed)
         files = self._write(ctx, outcome)
         _track(ctx, outcome)
         summary = ["field: GRAIL against the field on the same mazes"]
         summary += ["  " + line for line in render(outcome.table).splitlines()]
+        for i, until in enumerate(("every maze is solved", "every maze is solved and the semantic gate passes")):
+            summary += [f"  traces until {until}: " + "; ".join(
+                f"{system} {n[i] if n[i] is not None else f'more than {cfg.traces}'}" for system, n in needed.items())]
         if len(outcome.curve):
             summary += ["  learning curve (traces -> mazes solved):"]
             summary += ["  " + line for line in outcome.curve[["learner", "traces", "actions", "mazes solved",
@@ -164,6 +183,37 @@ class FieldStage:
         return files
 
 
+@dataclass
+class _Drive:
+    """The robot drives a system's plans in the simulator with the execution stage's driver
+    (:func:`grail.sim.execution.run_execution_stage`), the grounded symbols' primitives for its steps."""
+
+    ctx: RunContext
+    domain: DomainOutcome
+    sim_kwargs: dict[str, Any] | None  # None: no simulator world to drive in
+
+    @classmethod
+    def for_run(cls, ctx: RunContext, symbols, domain: DomainOutcome) -> "_Drive":
+        world = ctx.part("task").drivable and getattr(ctx.part("simulator"), "world_factory", None) is not None
+        gate = SemanticGate.for_run(ctx, symbols, domain.cell_size_m) if world else None
+        return cls(ctx, domain, gate.sim_kwargs if gate else None)
+
+    def __call__(self, system: str, plans: list) -> str:
+        """``reached/driven`` over the first ``field.driven`` mazes with a plan, its tables in field/driven/<system>/."""
+        cfg = self.ctx.cfg
+        if self.sim_kwargs is None or not cfg.field.driven:
+            return "not driven"
+        how = SimpleNamespace(semantic_check=False, mazes=cfg.field.driven, correction=cfg.execution.correction,
+                              workers=cfg.execution.workers)
+        folder = self.ctx.run_dir / "field" / "driven" / system
+        folder.mkdir(parents=True, exist_ok=True)
+        driven = run_execution_stage("", self.domain.instances, list(plans), self.domain.symbols,
+                                     self.domain.domain.action_map, how, self.sim_kwargs, folder, self.ctx.progress,
+                                     figures=self.ctx.figures)
+        reached = int(driven.table["success"].sum()) if len(driven.table) else 0
+        return f"{reached}/{len(driven.table)}"
+
+
 def _optimal(lengths: list[int | None], reference: list[int | None]) -> int:
     return sum(1 for n, r in zip(lengths, reference) if n is not None and r is not None and n == r)
 
@@ -179,22 +229,29 @@ def _grail_domain_row(domain: DomainOutcome, reference: list[int | None], wall: 
 
 def _judge(learned: LearnedDomain, domain: DomainOutcome, ctx: RunContext, symbols, gates, moves,
            reference: list[int | None]) -> dict:
-    """A learned domain through GRAIL's domain gate, then Fast Downward on every maze, each plan driven."""
-    task, text = domain.task, learned.domain_text or ""
+    """A learned domain through GRAIL's domain gate, then Fast Downward on every maze, each plan's moves
+    checked on the maze's cells (``plans``: the primitives of those that reach the goal, for the simulator)."""
+    task, text = domain.task, learned.domain_text
+    if text is None:  # the learner gave no domain: its own words
+        return {"learner": learned.learner, "traces": learned.traces, "actions": learned.actions, "mazes solved": 0,
+                "optimal": 0, "semantic gate": "no domain: " + learned.note, "note": learned.note,
+                "plans": [None] * len(task.instances)}
     problems = task.problems(text)
     check = check_domain(text, problems, ctx.part("validator"), symbols, task, gates=gates)
     verdict = "passed" if check.errors is None else "failed: " + check.errors.splitlines()[0][:160]
     results = check.plans or ctx.part("validator").solve_many(text, problems)
-    solved, lengths = 0, []
+    solved, lengths, plans = 0, [], []
     for maze, result in zip(task.instances, results):
-        driven = result.solved and drives(maze, moves, [learned.primitive(step) for step in result.plan])
-        solved += driven
-        lengths.append(len(result.plan) if driven else None)
-    if not results or all(r.status == "error" for r in results):
-        verdict += f" (Fast Downward: {results[0].reason})" if results else ""
+        steps = [learned.primitive(step) for step in result.plan] if result.solved else []
+        moved = result.solved and drives(maze, moves, steps)
+        solved += moved
+        lengths.append(len(result.plan) if moved else None)
+        plans.append([f"({step})" for step in steps] if moved else None)
+    if results and all(r.status == "error" for r in results) and results[0].reason not in verdict:
+        verdict += f" (Fast Downward: {results[0].reason})"
     return {"learner": learned.learner, "traces": learned.traces, "actions": learned.actions,
             "mazes solved": solved, "optimal": _optimal(lengths, reference), "semantic gate": verdict,
-            "note": learned.note}
+            "note": learned.note, "plans": plans}
 
 
 def _planner_row(system: str, needs: str, used: str, results: list[PlanResult], reference: list[int | None],
@@ -242,8 +299,12 @@ def _track(ctx: RunContext, outcome: FieldOutcome) -> None:
         child.start({k: str(v) for k, v in row.items()}, tags={PARENT_TAG: tracker.run_id, "grail.field": "system"})
         solved, _, total = str(row["mazes solved"]).partition(" ")[0].partition("/")
         optimal = str(row["optimal"]).partition(" ")[0].partition("/")[0]
-        child.log_metrics({"mazes_solved": float(solved), "mazes": float(total or 0), "optimal": float(optimal),
-                           "wall_time_s": float(row["wall time s"])})
+        reached, _, driven = str(row["driven"]).partition("/")
+        metrics = {"mazes_solved": float(solved), "mazes": float(total or 0), "optimal": float(optimal),
+                   "wall_time_s": float(row["wall time s"])}
+        if driven:
+            metrics |= {"driven_reached": float(reached), "driven": float(driven)}
+        child.log_metrics(metrics)
         child.end(keep_process=False)
 
 
