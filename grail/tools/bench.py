@@ -108,8 +108,6 @@ def _offline_domain(symbols_json: Path, tmp: Path, info: str = "maze_info.txt", 
     """The domain the offline responder writes for these symbols (the pipeline's own prompt; ``info`` and
     ``name`` are the task family's ``human_info`` and ``domain_name``)."""
     from grail.config import REPO_ROOT
-    from grail.llm.client import LLMClient
-    from grail.offline.provider import OfflineProvider
     from grail.domain.generation import domain_prompt
     from grail.pddl.parse import extract_pddl
     from grail.symbols.grounding import load_symbols
@@ -117,8 +115,7 @@ def _offline_domain(symbols_json: Path, tmp: Path, info: str = "maze_info.txt", 
     prompts = REPO_ROOT / "prompts"
     prompt = domain_prompt((prompts / "domain.txt").read_text(), (prompts / info).read_text(),
                            load_symbols(symbols_json), name)
-    client = LLMClient("grail-offline/scripted", cache_dir=str(tmp / "domain_cache"), progress=False,
-                       offline=OfflineProvider(wrong_rate=0.1, seed=0, domain_mistake="none", genplan_mistake="none"))
+    client = _part("llm", f"llm.cache_dir={tmp / 'domain_cache'}", "progress=false")  # llm=offline, as a run has it
     return extract_pddl(client.complete([{"role": "user", "content": prompt}]).text)
 
 
@@ -250,8 +247,6 @@ def genplan_bench(symbols_json: Path, tmp: Path) -> None:
 
     from grail.sandbox import runner as sandbox
     from grail.config import REPO_ROOT
-    from grail.llm.client import LLMClient
-    from grail.offline.provider import OfflineProvider
     from grail.pddl.fast_downward import FastDownward, clear_memo
     from grail.pddl.genplan import FUNCTION, judge, problem_data
     from grail.tasks.maze import generate_mazes
@@ -259,8 +254,7 @@ def genplan_bench(symbols_json: Path, tmp: Path) -> None:
 
     domain = _offline_domain(symbols_json, tmp)
     planner = _part("planner", "planner=generalized")
-    client = LLMClient("grail-offline/scripted", cache_dir=str(tmp / "genplan_cache"), progress=False,
-                       offline=OfflineProvider(wrong_rate=0.1, seed=0, domain_mistake="none", genplan_mistake="none"))
+    client = _part("llm", f"llm.cache_dir={tmp / 'genplan_cache'}", "progress=false")
     task = _part("task")
     training = task.problems(domain, task.training_instances(planner.n_training))
     synthesis = planner.synthesize(domain, training, client, REPO_ROOT / "prompts", tmp / "genplan")
