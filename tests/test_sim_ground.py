@@ -8,21 +8,18 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_sim import simulator
 
 from grail.sim import pybullet_sim
 from grail.sim.actuation import ActuationSequence
-from grail.sim.pybullet_sim import PyBulletSimulator, PyBulletWorld
 from grail.sim.world import MODELS_DIR
 from grail.trajectory import COLUMNS
 
 ROOT = Path(__file__).resolve().parents[1]
-WORLD = {"robot": "diffdrive", "room_size_m": 30.0, "physics_hz": 60}
-SIMULATOR = {**WORLD, "rate_hz": 20.0, "noise_std": 0.0, "seed": 0, "max_linear_accel": 0.0, "max_angular_accel": 0.0,
-             "progress": False}
 
 
 def test_the_world_loads_the_projects_ground_slab() -> None:
-    with PyBulletWorld(**WORLD) as world:
+    with simulator().world() as world:
         p = world.client
         assert p.getBodyInfo(world.plane_id) == (b"ground_link", b"grail_ground")  # names of models/plane.urdf
         (shape,) = p.getCollisionShapeData(world.plane_id, -1)
@@ -37,8 +34,9 @@ def test_the_world_needs_no_pybullet_data() -> None:
     """A Python where ``import pybullet_data`` fails still builds the world, and the robot rests on the ground."""
     script = (
         "import sys; sys.modules['pybullet_data'] = None\n"  # any import of it raises ImportError
-        "from grail.sim.pybullet_sim import PyBulletWorld\n"
-        "with PyBulletWorld('diffdrive', 30.0, 60) as world:\n"
+        "from grail.config import build\n"
+        "from grail.tools.compose import compose\n"
+        "with build(compose().simulator).world() as world:\n"
         "    world.drive({}, duration_s=2.0, rate_hz=20.0)\n"
         "    z = world.client.getBasePositionAndOrientation(world.robot_id)[0][2]\n"
         "    print(round(z, 3), world.model.spawn_z_m)\n"
@@ -55,9 +53,9 @@ def test_the_own_ground_drives_exactly_as_pybullet_datas_plane(monkeypatch: pyte
 
     actuation = ActuationSequence([{"action": "forward", "duration_s": 2}, {"action": "left", "duration_s": 2}],
                                   {"forward": {"u": 0.5}, "left": {"wz": 0.8}})
-    own = PyBulletSimulator(**SIMULATOR).run(actuation)
+    own = simulator("simulator.noise_std=0.0").run(actuation)
     monkeypatch.setattr(pybullet_sim, "GROUND_URDF", str(Path(pybullet_data.getDataPath()) / "plane.urdf"))
-    theirs = PyBulletSimulator(**SIMULATOR).run(actuation)
+    theirs = simulator("simulator.noise_std=0.0").run(actuation)
     columns = list(COLUMNS)
     assert own["u"].abs().max() > 0.4  # it really drove
     assert np.array_equal(own[columns].to_numpy(float), theirs[columns].to_numpy(float))
