@@ -15,6 +15,7 @@ from grail.config.validation import build
 from grail.infra.timing import timed
 from grail.stages.base import RunContext, StageResult
 from grail.stages.simulate import SimulationOutcome
+from grail.symbols.cluster import check_clusterable
 from grail.symbols.induction import SymbolsOutcome, run_symbol_stage
 from grail.symbols.regimes import regime_ari
 from grail.symbols.selection import Candidate, Choice, choose, grid
@@ -92,8 +93,6 @@ class SymbolStage:
 
 def search_clustering(ctx: RunContext, table: pd.DataFrame, transform, clusterer) -> tuple[object, object, Choice]:
     """The transform and clusterer of the unsupervised choice (``symbols.search``), and the choice itself."""
-    from grail.symbols.cluster import check_clusterable
-
     data = method_view(table)  # the search reads no evaluation column
     check_clusterable(data, transform.channels, clusterer)  # the same line as without the search, first
     search, cfg = ctx.cfg.symbols.search, ctx.cfg

@@ -6,7 +6,8 @@ here judges what the clusters would become as symbols. Every candidate (a transf
 ``min_cluster_fraction`` and a ``cluster_selection_epsilon``) is clustered on one sample of the
 log and ranked, first key first:
 
-1. **at most ``max_symbols`` clusters**: more are no repertoire of actions a domain can use;
+1. **at most ``max_symbols`` clusters**: more are no repertoire of actions a domain can use (a
+   candidate with more is never chosen; the defaults stay if no candidate has fewer);
 2. **more distinct motions**: clusters grounded to a different sign pattern of moving channels
    (:func:`grail.symbols.merging.signature`, as the merge after naming reads it); a clustering that
    tells the turns from the straight runs beats one that lumps them together;
@@ -156,7 +157,8 @@ def choose(data: pd.DataFrame, candidates: Sequence[Candidate], features_for: Ca
     judged = [judge(c) for c in candidates]
     best = default = with_stability(judged[0])
     final = {0: default}
-    order = sorted(range(1, len(judged)), key=lambda i: judged[i].key(margin, judged[i].bound), reverse=True)
+    order = sorted((i for i in range(1, len(judged)) if judged[i].eligible),
+                   key=lambda i: judged[i].key(margin, judged[i].bound), reverse=True)
     for i in order:
         if judged[i].key(margin, judged[i].bound) <= best.key(margin):
             break  # neither it nor any after it can win

@@ -6,6 +6,8 @@
 # sweep's MLflow parent run; `grail-compare --sweep latest --sort dbcv` lists every trial.
 # Without epsilon DBCV prefers many small dense clusters on a real log (105 on a Husky's); the
 # ranges keep the gain on the arctangent's bend (k of the data's own scale) and a cluster a held motion.
+# On real logs DBCV's choice is worse than the defaults; symbols.search.enabled=true (conf/symbols/default.yaml)
+# is the label-free choice that is not: one run, judged by stability, noise and repeated motions.
 defaults:
   - optuna
   - _self_
