@@ -133,7 +133,8 @@ def _learn(learner: str, traces: Sequence[Trace], domain_name: str) -> LearnedDo
     try:
         if learner in GROUND:
             types = {name: kind for t in traces for name, kind in t.objects.items()}
-            text = ground_domain(model.actions, types, domain_name)
+            vocabulary = {atom[0]: tuple(types[a] for a in atom[1:]) for t in traces for atom in t.universe}
+            text = ground_domain(model.actions, types, domain_name, vocabulary)
         else:
             text = typed_domain(model, domain_name) if learner == "arms" else lifted_domain(model, domain_name)
     except PlanningError as error:
@@ -180,9 +181,11 @@ def _atom(text: str) -> Atom:
     return (words[0], *words[2::2])
 
 
-def ground_domain(actions, types: dict[str, str], domain_name: str) -> str:
-    """Observer's ground actions as a PDDL domain in the task's predicates (its objects as constants)."""
-    predicates: dict[str, tuple[str, ...]] = {}
+def ground_domain(actions, types: dict[str, str], domain_name: str,
+                  vocabulary: dict[str, tuple[str, ...]] | None = None) -> str:
+    """Ground actions as a PDDL domain in the task's predicates (its objects as constants). Every predicate of
+    ``vocabulary`` (the traces' own: name -> argument types) is declared, used or not, as the problems state them."""
+    predicates: dict[str, tuple[str, ...]] = dict(vocabulary or {})
     used: set[str] = set()
     written = []
     for action in sorted(actions, key=lambda a: a.details()):

@@ -5,10 +5,12 @@ would name instead. macq's learners (:mod:`grail.field.learners`) learn a domain
 the robot's primitives (:mod:`grail.field.traces`; walks in mazes drawn from a stream no evaluation
 maze is in), and each learned domain meets GRAIL's own domain gate (:func:`grail.domain.generation.
 check_domain`: parse, the validator on every maze, the semantic gate, plans through walls) and Fast
-Downward on the evaluation mazes, its plans driven by the robot's moves; the curve doubles N up to
-``field.traces``' last. BFGP++ (:mod:`grail.pddl.bfgp`) synthesises a program from the training mazes
-GRAIL's generalized planner was debugged on, and both programs solve the evaluation mazes and
-``field.larger`` larger ones. One table, one MLflow child run per system under this run.
+Downward on the evaluation mazes, its plans' moves checked on each maze's cells; the curve doubles N
+until every maze is solved and the semantic gate passes, or past ``field.traces``. BFGP++
+(:mod:`grail.pddl.bfgp`) synthesises a program from the training mazes GRAIL's generalized planner was
+debugged on, and both programs solve the evaluation mazes and ``field.larger`` larger ones. Every
+system's plans are then driven in the simulator by the execution stage's driver (the ``driven``
+column). One table, one MLflow child run per system under this run.
 """
 
 from __future__ import annotations
