@@ -5,14 +5,15 @@ And each value is stated once, in YAML: every option states what it needs, no sc
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import importlib
+import inspect
 import os
+import typing
 from pathlib import Path
 
 import pytest
-from conftest import run_grail
+from conftest import compose, run_grail
 from omegaconf import OmegaConf
 
 from grail import config
@@ -91,9 +92,9 @@ def _options() -> list[tuple[str, str]]:
 @pytest.mark.parametrize("group,option", _options())
 def test_every_option_states_every_value_it_needs(group: str, option: str) -> None:
     """A schema gives types and bounds, not values: an option whose YAML leaves one out stops here."""
-    with _composed(_choose(group, option)) as cfg:
-        validate(cfg)
-        stage_classes(cfg)  # the settings of the stages (and of the groups they read), checked by their schemas
+    cfg = compose(*_choose(group, option))
+    validate(cfg)
+    stage_classes(cfg)  # the settings of the stages (and of the groups they read), checked by their schemas
 
 
 def _choose(group: str, option: str) -> list[str]:
@@ -108,15 +109,6 @@ def _choose(group: str, option: str) -> list[str]:
     if (group, option) == ("simulator", "replay"):
         overrides.append("simulator.path=tests/data/example_odometry.csv")
     return overrides
-
-
-@contextlib.contextmanager
-def _composed(overrides: list[str]):
-    from hydra import compose, initialize_config_dir
-
-    config.register_configs()
-    with initialize_config_dir(config_dir=str(config.CONF_DIR), version_base="1.3"):
-        yield compose("config", overrides=overrides)
 
 
 def _stated_twice(values: dict, schema: type, prefix: str) -> list[str]:
@@ -142,6 +134,40 @@ def test_no_value_is_stated_both_in_yaml_and_in_its_schema(group: str, option: s
     if schema is None:  # a stage's or a task family's option: its schema (its code's) has no defaults at all
         return
     assert _stated_twice(yaml_values(group, option), schema, f"{group}.") == []
+
+
+def _restated(schema: type) -> list[str]:
+    """The settings a part's constructor gives a default of its own although its schema supplies them
+    (nested parts too, e.g. the LLM's offline responder)."""
+    fields = dataclasses.fields(schema)
+    target = next((f.default for f in fields if f.name == "_target_"), None)
+    restated = []
+    if isinstance(target, str) and "." in target:
+        module, name = target.rsplit(".", 1)
+        parameters = inspect.signature(getattr(importlib.import_module(module), name)).parameters
+        restated += [f"{target}({key}={parameters[key].default!r})" for key in (f.name for f in fields)
+                     if key in parameters and parameters[key].default is not inspect.Parameter.empty]
+    for f in fields:
+        nested = typing.get_type_hints(schema).get(f.name)
+        for kind in typing.get_args(nested) or (nested,):
+            if dataclasses.is_dataclass(kind):
+                restated += _restated(kind)
+    return restated
+
+
+# Constructors that still restate their YAML's values; strict: the day one is fixed, its mark must go.
+RESTATING = {("clustering", "hdbscan"): "HDBSCANClusterer", ("validator", "fast_downward"): "FastDownward"}
+
+
+@pytest.mark.parametrize("group,option", [
+    pytest.param(*choice, marks=pytest.mark.xfail(strict=True, reason=f"{RESTATING[choice]} still has defaults"))
+    if choice in RESTATING else choice for choice in _options()])
+def test_no_constructor_restates_a_value_its_config_supplies(group: str, option: str) -> None:
+    """A part is built with every value its schema lists, so a default in its constructor would be a
+    second statement of the YAML's value, free to drift from it (as a world's 240 Hz did from the 60 Hz)."""
+    schema = schema_of(group, option)
+    if schema is not None:
+        assert _restated(schema) == []
 
 
 def test_the_schemas_of_stages_and_task_families_hold_no_values() -> None:
