@@ -50,14 +50,10 @@ def test_a_figure_that_fails_in_the_worker_raises_when_the_run_collects_it(tmp_p
 RUN_AND_REPORT = """
 import json, sys
 from pathlib import Path
-from hydra import compose, initialize_config_dir
 from grail import pipeline
-from grail.config import CONF_DIR, register_configs
-register_configs()
+from grail.tools.compose import compose
 out = Path(sys.argv[1])
-with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-    cfg = compose("config", overrides=[f"paths.outputs={out}", "progress=false", "tracking.enabled=false",
-                                       "experiment=symbols_only"])
+cfg = compose(f"paths.outputs={out}", "progress=false", "tracking.enabled=false", "experiment=symbols_only")
 result = pipeline.run(cfg, out / "run")
 print(json.dumps({"loaded": sorted(m for m in sys.modules if m.split(".")[0] == "matplotlib"),
                   "figures": sorted(str(p) for k, p in result.files.items() if str(p).endswith(".png"))}))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import build_part
+from conftest import build_part, compose
 
 import subprocess
 import sys
@@ -210,14 +210,9 @@ def test_grounding_meanings_and_primitives_in_physical_units() -> None:
 
 def vsma_option(option: str) -> object:
     """The VSMA method ``symbols/vsma=<option>`` builds, composed from conf/ as the command line does."""
-    from hydra import compose, initialize_config_dir
     from hydra.utils import instantiate
 
-    from grail.config import CONF_DIR, register_configs
-
-    register_configs()
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        return instantiate(compose("config", overrides=[f"symbols/vsma={option}"]).symbols.vsma)
+    return instantiate(compose(f"symbols/vsma={option}").symbols.vsma)
 
 
 def test_tfidf_is_the_default_vsma_option() -> None:
