@@ -36,13 +36,13 @@ from pathlib import Path
 from typing import Any
 
 import lark
-from pddl.core import Domain, Problem
 from pddl.action import Action
+from pddl.core import Domain, Problem
 from pddl.exceptions import PDDLError, PDDLMissingRequirementError, PDDLValidationError
 from pddl.helpers.base import ensure_set
 from pddl.logic.base import And, ExistsCondition, ForallCondition, Imply, Not, Or
 from pddl.logic.effects import Forall, When
-from pddl.logic.functions import BinaryFunction, Decrease, FunctionExpression, Increase, NumericFunction, NumericValue
+from pddl.logic.functions import BinaryFunction, FunctionExpression, Increase, NumericFunction, NumericValue
 from pddl.logic.predicates import DerivedPredicate
 from pddl.parser import GRAMMAR_FILE, PARSERS_DIRECTORY
 from pddl.parser.domain import DomainTransformer
@@ -410,7 +410,7 @@ def _numbers_in_effect(effect: object, where: str) -> None:
         elif not isinstance(amount, NumericFunction):
             _refuse_number(where, "an action cost is a number or a function term, not arithmetic (Fast Downward's "
                            "translator stops on it with an internal error).", amount)
-    elif isinstance(effect, (Decrease, BinaryFunction)) or isinstance(effect, FunctionExpression):
+    elif isinstance(effect, FunctionExpression):  # decrease, assign, scale-up, scale-down
         symbol = getattr(getattr(effect, "SYMBOL", None), "value", str(effect))
         _refuse_number(where, "Undefined predicate.", symbol)
 
