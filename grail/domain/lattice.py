@@ -19,6 +19,8 @@ from dataclasses import dataclass, replace
 
 from grail.domain.reference import nominal_moves
 from grail.errors import ConfigError
+from grail.sim.maze_world import BLOCK_FILL
+from grail.sim.world import robot_model
 from grail.symbols.grounding import GroundedSymbol
 from grail.tasks.base import TaskFamily
 
@@ -26,6 +28,16 @@ RADIUS_SPREAD = 0.2
 """Arcs whose turning radii differ by more than this share of their mean fit no one cell."""
 
 _STILL = 1e-6  # a speed (m/s) or a yaw rate (rad/s) below this is none
+CLEARANCE_M = 0.1  # what the inner wheel must clear the blocked cell's box by (the arcs' tracking error, driven open-loop)
+
+
+def min_turning_radius(robot: str) -> float:
+    """The tightest quarter arc the simulated robot drives on its lattice without touching a wall: the arc bends
+    round the centre of the (maybe blocked) cell beside its start, whose box reaches ``BLOCK_FILL / sqrt 2`` of a
+    cell towards it at the diagonal; the inner wheel passes half the track inside the arc (a robot without a
+    track, the holonomic one, has no such bound)."""
+    half_track = robot_model(robot).track_width_m / 2
+    return (half_track + CLEARANCE_M) / (1 - BLOCK_FILL / math.sqrt(2)) if half_track else 0.0
 
 
 @dataclass(frozen=True)
@@ -53,12 +65,13 @@ def _speeds(twist: Mapping[str, float]) -> tuple[float, float]:
 
 
 def fit_lattice(twists: Mapping[str, Mapping[str, float]], cell_size_m: float, turn_angle_deg: float,
-                mode: str, source: str) -> Lattice:
+                mode: str, source: str, robot: str) -> Lattice:
     """The lattice the moving twists (name -> body twist) fit, or ConfigError naming the cause and the way out.
 
     A robot with a turn in place (a yaw rate without a speed), or without any arc, keeps ``cell_size_m``.
     ``mode`` "turning_radius" scales the cell to the arcs' mean radius; "fixed" keeps ``cell_size_m`` and
-    refuses arcs that do not end on it. ``source`` names what the twists are ("the symbols", "the commands").
+    refuses arcs that do not end on it. ``source`` names what the twists are ("its symbols", "its commands"),
+    ``robot`` the simulated robot that drives the mazes (a lattice narrower than it sweeps is refused).
     """
     speeds = {name: _speeds(twist) for name, twist in twists.items()}
     spins = [name for name, (speed, rate) in speeds.items() if rate > _STILL and speed <= _STILL]
@@ -84,14 +97,19 @@ def fit_lattice(twists: Mapping[str, Mapping[str, float]], cell_size_m: float, t
         raise ConfigError(f"{cause}; a quarter arc of {seconds:.1f} s fits no {cell_size_m:g} m cell "
                           f"(symbols.grounding.cell_size_m with domain.lattice=fixed): set domain.lattice=turning_radius "
                           f"(cells {cell:.2f} m wide) or symbols.grounding.cell_size_m={cell:.2f}")
+    tightest = min_turning_radius(robot)
+    if low < tightest:
+        raise ConfigError(f"{cause}; cells {cell:.2f} m wide are narrower than the simulated robot "
+                          f"(simulator.robot={robot}) sweeps on a quarter arc (a radius of at least {tightest:.2f} m): "
+                          "give the arcs a wider radius (a lower yaw rate in actuation.commands) or add a turn in place")
     return Lattice(cell if mode == "turning_radius" else cell_size_m, radii)
 
 
 def symbols_lattice(symbols: Sequence[GroundedSymbol], cell_size_m: float, turn_angle_deg: float,
-                    mode: str) -> Lattice:
+                    mode: str, robot: str) -> Lattice:
     """The lattice of the grounded symbols' primitives (see :func:`fit_lattice`)."""
     twists = {s.name: s.primitive.twist for s in symbols if s.primitive is not None and not s.is_null}
-    return fit_lattice(twists, cell_size_m, turn_angle_deg, mode, "its symbols")
+    return fit_lattice(twists, cell_size_m, turn_angle_deg, mode, "its symbols", robot)
 
 
 def on_lattice(symbols: Sequence[GroundedSymbol], lattice: Lattice) -> list[GroundedSymbol]:

@@ -140,7 +140,7 @@ class DomainStage:
             return
         used = {name for name, seconds in actuation.time_per_action().items() if seconds > 0}
         fit_lattice({name: twist for name, twist in actuation.commands.items() if name in used},
-                    grounding.cell_size_m, grounding.turn_angle_deg, cfg.domain.lattice, "its commands")
+                    grounding.cell_size_m, grounding.turn_angle_deg, cfg.domain.lattice, "its commands", cfg.simulator.robot)
 
     def check(self, ctx: RunContext) -> None:
         self.check_parts(ctx.cfg, ctx.parts)
@@ -149,7 +149,8 @@ class DomainStage:
         cfg, grounding = ctx.cfg.domain, ctx.cfg.symbols.grounding
         symbols = ctx.get(SymbolsOutcome).symbols
         # before the domain prompt is sent: the grid the robot's motions fit, or the cause it fits none
-        lattice = symbols_lattice(symbols, grounding.cell_size_m, grounding.turn_angle_deg, cfg.lattice)
+        lattice = symbols_lattice(symbols, grounding.cell_size_m, grounding.turn_angle_deg, cfg.lattice,
+                                  ctx.cfg.simulator.robot)
         symbols = on_lattice(symbols, lattice)
         task = fitted_task(ctx.part("task"), symbols, lattice)
         prompt = domain_prompt(load_template(ctx.prompts_dir, cfg.prompt), load_template(ctx.prompts_dir, task.human_info),
