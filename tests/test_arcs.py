@@ -2,8 +2,8 @@
 refusal in one line that names the cause and the value to change, before anything is written.
 
 The robot is PyBullet's differential drive told never to spin (``actuation=arcs_only``: forward, arcs
-left and right, still), and a lawn mower recorded by others (tests/data/real/plaza1_mower), which only
-ever turns while driving. Before, both ended after three repairs with "The domain has no action named
+left and right, still), a lawn mower and a car recorded by others (tests/data/real/plaza1_mower,
+kitti00_car), which only ever turn while driving. Before, both ended after three repairs with "The domain has no action named
 veer_left, veer_right": a quarter arc of ~11 s fits no 1 m cell.
 """
 
@@ -58,6 +58,19 @@ def test_a_real_arc_only_log_gets_a_lattice_of_its_own_turning_radius(outputs: P
     assert 3.0 < cell < 5.0
     assert "tasks: 4/4 solved by Fast Downward with validated plans" in stdout
     assert "robot reached the goal in 2/2 driven mazes" in stdout
+
+
+def test_a_car_s_lattice_too_wide_for_the_simulated_ground_is_refused_with_the_maze_size_that_fits(outputs: Path) -> None:
+    """KITTI's car turns at radii of ~22 m: a 10x10 maze of such cells would be driven off the simulated ground."""
+    log = REPO / "tests" / "data" / "real" / "kitti00_car" / "kitti00_car.csv"
+    replay = ("simulator=replay", f"simulator.path={log}", "task.n=4", "execution.mazes=2")
+    refused = run_grail(*replay, *QUICK, outputs=outputs / "refused", timeout=900)
+    assert refused.returncode == 2, refused.stderr[-3000:]
+    (line,) = [line for line in refused.stderr.splitlines() if line.startswith("grail: error:")]
+    assert "past the simulated ground the execution stage drives on (100 m): set task.rows and task.cols to at " \
+           "most 4" in line
+    stdout, cell, _ = lattice_run(outputs / "fits", *replay, "task.rows=4", "task.cols=4", "task.min_distance=6")
+    assert 18 < cell < 26 and "robot reached the goal in 2/2 driven mazes" in stdout
 
 
 @pytest.mark.parametrize(("overrides", "cause", "way_out"), [

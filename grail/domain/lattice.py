@@ -7,8 +7,10 @@ cell ahead and aside, facing a quarter turn away, and a forward step of R is one
 lattice of car-like planning. So for such a robot the cell is the measured turning radius, the
 forward step is re-grounded to it, and the mazes are drawn so that the robot's own moves solve
 them. Where no one cell fits (arcs of different radii, a turn of another angle than a quarter,
-the cell size fixed by the config), the run is refused with the cause and the way out before the
-domain prompt is sent, not after its repairs run out.
+the cell size fixed by the config, cells narrower than the simulated robot sweeps, mazes wider than
+the simulated ground), the run is refused with the cause and the way out before the domain prompt
+is sent, not after its repairs run out; a simulated robot's commands are checked so before the run
+folder is made (:meth:`grail.stages.domain.DomainStage.check_parts`).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ RADIUS_SPREAD = 0.2
 """Arcs whose turning radii differ by more than this share of their mean fit no one cell."""
 
 _STILL = 1e-6  # a speed (m/s) or a yaw rate (rad/s) below this is none
+GROUND_HALF_M = 100.0  # the simulated ground reaches this far from the maze's first cell (models/plane.urdf, Drake's)
 CLEARANCE_M = 0.1  # what the inner wheel must clear the blocked cell's box by (the arcs' tracking error, driven open-loop)
 
 
@@ -129,6 +132,19 @@ def on_lattice(symbols: Sequence[GroundedSymbol], lattice: Lattice) -> list[Grou
                                 f"{'behind' if backing else 'ahead'} and one to the {side}")
         fitted.append(replace(s, primitive=p))
     return fitted
+
+
+def check_ground(task: TaskFamily, lattice: Lattice) -> None:
+    """A scaled lattice whose mazes reach past the simulated ground the plans are driven on is refused (the robot
+    would drive off its edge)."""
+    side = max(getattr(task, "rows", 0), getattr(task, "cols", 0))
+    if lattice.scaled and (side - 0.5) * lattice.cell_size_m > GROUND_HALF_M:
+        fits = math.floor(GROUND_HALF_M / lattice.cell_size_m + 0.5)
+        raise ConfigError(f"lattice: cells {lattice.cell_size_m:.2f} m wide (the measured turning radius) make a "
+                          f"{task.rows}x{task.cols} maze reach {(side - 0.5) * lattice.cell_size_m:.0f} m from its "
+                          f"first cell, past the simulated ground the execution stage drives on ({GROUND_HALF_M:g} m): "
+                          + (f"set task.rows and task.cols to at most {fits}, or " if fits >= 2 else "")
+                          + "leave execution out of stages")
 
 
 def fitted_task(task: TaskFamily, symbols: Sequence[GroundedSymbol], lattice: Lattice) -> TaskFamily:

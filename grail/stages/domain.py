@@ -18,7 +18,7 @@ from omegaconf import MISSING
 
 from grail.config.bounds import bounded
 from grail.domain.effects import probe, probe_feedback
-from grail.domain.lattice import fit_lattice, fitted_task, on_lattice, symbols_lattice
+from grail.domain.lattice import check_ground, fit_lattice, fitted_task, on_lattice, symbols_lattice
 from grail.domain.reference import observed_moves
 from grail.domain.generation import DomainResult, domain_prompt, generate_domain
 from grail.pddl.fast_downward import PlanResult
@@ -153,6 +153,8 @@ class DomainStage:
                                   ctx.cfg.simulator.robot)
         symbols = on_lattice(symbols, lattice)
         task = fitted_task(ctx.part("task"), symbols, lattice)
+        if "execution" in ctx.cfg.stages and ctx.cfg.execution.enabled:
+            check_ground(task, lattice)
         prompt = domain_prompt(load_template(ctx.prompts_dir, cfg.prompt), load_template(ctx.prompts_dir, task.human_info),
                                symbols, task.domain_name)
         gates = [SemanticGate.for_run(ctx, symbols, lattice.cell_size_m)] if _drivable(ctx) else []
