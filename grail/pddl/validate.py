@@ -199,11 +199,7 @@ class _World:
             # (= (f) 3) numeric facts and negative literals add nothing to a closed-world state
             self.init_atoms = [self.ground(fact, {}) for fact in problem.init if isinstance(fact, Predicate)]
         self.costs = _cost_effects(domain, problem)
-        self.values: dict[Atom, NumericValue] = {}
-        if self.costs is not None:  # the functions' values, read only when the costs count
-            for fact in problem.init:
-                if isinstance(fact, FunctionEqualTo) and isinstance(fact.operands[0], NumericFunction):
-                    self.values[self.ground(fact.operands[0], {})] = fact.operands[1]  # type: ignore[arg-type]
+        self.values: dict[Atom, int] = {} if isinstance(problem, PlainProblem) else _function_values(problem)
         self.goal = problem.goal
         self.derived_names = frozenset(str(rule.predicate.name).lower() for rule in domain.derived_predicates)
         self.strata = _strata(domain.derived_predicates, self.derived_names)
@@ -287,26 +283,24 @@ class _World:
             why = self.why_false(precondition, state, binding)
             if why is not None:
                 return f"precondition {why}"
+        amount = self.costs.get(name) if self.costs is not None else None
+        if isinstance(amount, NumericFunction):
+            term = self.ground(amount, binding)  # type: ignore[arg-type]
+            if term not in self.values:
+                return (f"its cost ({' '.join(term)}) is not set in the problem's (:init ...) (Fast Downward applies "
+                        "no such step)")
         return action, binding
 
     def step_cost(self, action: Action, binding: Binding) -> int:
-        """What the step adds to the plan's cost, as Fast Downward counts it (1 without a total-cost metric)."""
+        """What an applicable step adds to the plan's cost, as Fast Downward counts it (1 without a total-cost metric)."""
         if self.costs is None:
             return 1
         amount = self.costs.get(str(action.name).lower())
         if amount is None:
             return 0
         if isinstance(amount, NumericFunction):
-            term = self.ground(amount, binding)  # type: ignore[arg-type]
-            if term not in self.values:
-                raise PlanningError(f"action {action.name} costs ({' '.join(term)}), which the problem's (:init ...) "
-                                    "does not set; set it with (= (" + " ".join(term) + ") N)")
-            amount = self.values[term]
-        value = amount.value
-        if value != int(value):
-            raise PlanningError(f"Fractional numbers are not supported. Got: {value} (the cost of action "
-                                f"{action.name}; Fast Downward refuses it too)")
-        return int(value)
+            return self.values[self.ground(amount, binding)]  # type: ignore[arg-type]
+        return int(amount.value)  # a whole number: grail.pddl.parse refuses fractions in a domain
 
     def apply(self, action: Action, binding: Binding, state: frozenset[Atom]) -> frozenset[Atom]:
         adds: set[Atom] = set()
@@ -425,6 +419,23 @@ def _cost_effects(domain: Domain, problem: Problem) -> dict[str, NumericValue | 
             if isinstance(part, Increase) and isinstance(part.operands[1], (NumericValue, NumericFunction)):
                 costs[str(action.name).lower()] = part.operands[1]
     return costs
+
+
+def _function_values(problem: Problem) -> dict[Atom, int]:
+    """The problem's ``(= (road-length a b) 50)`` facts; a fraction or a negative number is refused as
+    Fast Downward refuses it."""
+    values: dict[Atom, int] = {}
+    for fact in problem.init:
+        if isinstance(fact, FunctionEqualTo) and isinstance(fact.operands[0], NumericFunction):
+            function, value = fact.operands
+            number = value.value if isinstance(value, NumericValue) else None
+            words = ("Illegal assignment in initial state specification." if number is None else
+                     "Negative numbers are not allowed." if number < 0 else
+                     "Fractional numbers are not supported." if number != int(number) else "")
+            if words:
+                raise PlanningError(f"PDDL problem {problem.name}: {words} Got: {fact} (Fast Downward refuses it too)")
+            values[(str(function.name).lower(), *(str(term.name).lower() for term in function.terms))] = int(number)
+    return values
 
 
 def _strata(rules: Sequence[DerivedPredicate], derived: frozenset[str]) -> list[list[DerivedPredicate]]:
