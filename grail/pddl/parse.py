@@ -164,9 +164,10 @@ class _FieldDomainTransformer(DomainTransformer):
 
     ``pddl`` 0.5.1 checks types against ``:typing`` itself, not against ``:adl`` (which includes it),
     and every function other than ``total-cost`` against ``:numeric-fluents``. The domain is checked
-    here with its requirements expanded (``:adl`` -> ``:typing``, ...) and, under ``:action-costs``,
-    with functions allowed (what they may do is :func:`_check_numbers`'s job); it keeps the
-    requirements it declares. ``object`` is a type of every domain that writes ``- object``.
+    here with its requirements expanded (``:adl`` -> ``:typing``, ...) and with functions allowed:
+    what they may do is :func:`_check_numbers`'s job, so that GRAIL never asks for
+    ``:numeric-fluents``, which Fast Downward refuses. The domain keeps the requirements it declares.
+    ``object`` is a type of every domain that writes ``- object``.
     """
 
     def __init__(self, object_type: bool) -> None:
@@ -194,8 +195,7 @@ class _FieldDomainTransformer(DomainTransformer):
             kwargs["types"] = {"object": None}
         declared = ensure_set(kwargs.get("requirements"))
         checked = set(_extend_domain_requirements(set(declared)))
-        if Requirements.ACTION_COSTS in checked:
-            checked.add(Requirements.NUMERIC_FLUENTS)
+        checked.add(Requirements.NUMERIC_FLUENTS)
         self._types = None
         domain = Domain(**{**kwargs, "requirements": checked}, actions=actions, derived_predicates=derived)
         domain._requirements = declared  # private attribute of pddl 0.5.1: what the domain declares
