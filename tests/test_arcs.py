@@ -18,7 +18,7 @@ from conftest import REPO, run_grail
 
 pytestmark = pytest.mark.slow
 QUICK = ("tracking.enabled=false", "figures=false", "symbols.candidates.policy=sample")
-LATTICE = re.compile(r"lattice: no turn in place, so cells are the measured turning radius wide \(([\d.]+) m; (.*)\)")
+LATTICE = re.compile(r"lattice: no turn in place, so cells are the measured turning radius wide \(([\d.]+) m; ")
 
 
 def lattice_run(outputs: Path, *overrides: str) -> tuple[str, float, Path]:
@@ -37,6 +37,8 @@ def test_an_arc_only_robot_plans_and_drives_mazes_on_a_lattice_of_its_turning_ra
     stdout, cell, run_dir = lattice_run(outputs, "actuation=arcs_only", f"actuation.commands.arc_left.wz={yaw_rate}",
                                         f"actuation.commands.arc_right.wz={-yaw_rate}", "task.n=6", "execution.mazes=3")
     assert cell == pytest.approx(0.15 / yaw_rate, rel=0.05)  # measured from the clusters, not the commands
+    step = re.search(r"a forward step is one cell \('move forward' ([\d.]+) s\)", stdout)
+    assert step and float(step.group(1)) == pytest.approx(cell / 0.15, rel=0.05)  # one cell at 0.15 m/s
     domain = (run_dir / "domain.pddl").read_text()
     arcs = [s for s in json.loads((run_dir / "action_map.json").read_text()).values() if s != "move_forward"]
     assert len(arcs) == 2 and all(f"(:action {a}" in domain for a in arcs) and "left out" not in stdout

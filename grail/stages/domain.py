@@ -176,7 +176,7 @@ class DomainStage:
         metrics = {"domain_repairs": float(result.repairs), "tasks": float(len(problems)),
                    "tasks_solved_by_validator": float(outcome.n_solved), "domain_normalized_steps": float(len(normalized)),
                    "cell_size_m": float(lattice.cell_size_m)}
-        summary = [lattice.describe()] if lattice.scaled else []
+        summary = [lattice.describe(symbols)] if lattice.scaled else []
         summary.append(f"PDDL domain: actions {', '.join(sorted(result.action_map.values()))}; "
                        f"accepted after {result.repairs} repair round(s)")
         if result.attempts[-1].normalized:
