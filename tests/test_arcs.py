@@ -35,7 +35,8 @@ def lattice_run(outputs: Path, *overrides: str) -> tuple[str, float, Path]:
 def test_an_arc_only_robot_plans_and_drives_mazes_on_a_lattice_of_its_turning_radius(outputs: Path,
                                                                                    yaw_rate: float) -> None:
     stdout, cell, run_dir = lattice_run(outputs, "actuation=arcs_only", f"actuation.commands.arc_left.wz={yaw_rate}",
-                                        f"actuation.commands.arc_right.wz={-yaw_rate}", "task.n=6", "execution.mazes=3")
+                                        f"actuation.commands.arc_right.wz={-yaw_rate}", "task.n=6", "execution.mazes=3",
+                                        "execution.correction=false")  # (the correction would turn in place)
     assert cell == pytest.approx(0.15 / yaw_rate, rel=0.05)  # measured from the clusters, not the commands
     step = re.search(r"a forward step is one cell \('move forward' ([\d.]+) s\)", stdout)
     assert step and float(step.group(1)) == pytest.approx(cell / 0.15, rel=0.05)  # one cell at 0.15 m/s
@@ -43,6 +44,7 @@ def test_an_arc_only_robot_plans_and_drives_mazes_on_a_lattice_of_its_turning_ra
     arcs = [s for s in json.loads((run_dir / "action_map.json").read_text()).values() if s != "move_forward"]
     assert len(arcs) == 2 and all(f"(:action {a}" in domain for a in arcs) and "left out" not in stdout
     # every maze is solved with the arcs the robot has, as short as its own moves allow, and driven to the goal
+    # open-loop, by the primitives alone
     assert "tasks: 6/6 solved by Fast Downward with validated plans" in stdout
     assert "6/6 plans as short as the reference, 0 shorter" in stdout
     plans = [p.read_text() for p in (run_dir / "problems").glob("*.plan")]
