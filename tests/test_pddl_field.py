@@ -14,12 +14,18 @@ import re
 from pathlib import Path
 
 import pytest
-
 from conftest import REPO, run_main
+
 from grail.errors import PlanningError
 from grail.pddl.fast_downward import FastDownward
-from grail.pddl.parse import parse_domain_text, parse_problem_text, read_pddl_file, undeclared_requirements
+from grail.pddl.parse import (
+    parse_domain_text,
+    parse_problem_text,
+    read_pddl_file,
+    undeclared_requirements,
+)
 from grail.pddl.validate import plan_steps, validate_plan
+from grail.tools.compose import fast_downward
 
 FIELD = REPO / "tests" / "data" / "ipc_field"
 COST_FUNCTIONS = ("agricola-opt18-strips", "cavediving-14-adl", "data-network-opt18-strips", "elevators-opt08-strips",
@@ -41,7 +47,7 @@ def task(family: str) -> tuple[str, str, Path]:
 
 
 def planner(family: str) -> FastDownward:
-    return FastDownward(search=SEARCH.get(family, "lazy_greedy([ff()])"), time_limit_s=60, workers=1)
+    return fast_downward(search=SEARCH.get(family, "lazy_greedy([ff()])"), time_limit_s=60, workers=1)
 
 
 def test_the_families_are_the_fifteen_the_issue_names() -> None:
@@ -120,14 +126,14 @@ TWO_PARENTS_PROBLEM = """(define (problem cross) (:domain amphibious)
 
 def test_a_type_with_two_parents_is_both() -> None:
     """Fast Downward reads ``amphibian - car`` and ``amphibian - boat`` as both; so does the validator."""
-    result = FastDownward(workers=1).solve(TWO_PARENTS, TWO_PARENTS_PROBLEM)
+    result = fast_downward(workers=1).solve(TWO_PARENTS, TWO_PARENTS_PROBLEM)
     assert result.solved and result.plan == ("(drive duck town shore)", "(sail duck shore island)")
     check = validate_plan(TWO_PARENTS, TWO_PARENTS_PROBLEM, result.plan)
     assert check.valid and check.cost == result.cost == 2
     one_parent = TWO_PARENTS.replace("  amphibian - boat", "")
     refused = validate_plan(one_parent, TWO_PARENTS_PROBLEM, result.plan)
     assert not refused.valid and "object duck is not of type boat" in refused.first_failure
-    assert not FastDownward(workers=1).solve(one_parent, TWO_PARENTS_PROBLEM).solved
+    assert not fast_downward(workers=1).solve(one_parent, TWO_PARENTS_PROBLEM).solved
 
 
 # -- numbers Fast Downward refuses: refused with its words -----------------------------------------
@@ -155,7 +161,7 @@ REFUSED = {
 
 def test_a_cost_from_a_function_plans_with_that_cost() -> None:
     domain = FUEL.format(condition="", effect="(increase (total-cost) (dist ?x ?y))")
-    result = FastDownward(workers=1).solve(domain, FUEL_PROBLEM)
+    result = fast_downward(workers=1).solve(domain, FUEL_PROBLEM)
     assert result.solved and result.cost == 4
     assert validate_plan(domain, FUEL_PROBLEM, result.plan).cost == 4
 
@@ -164,7 +170,7 @@ def test_a_cost_from_a_function_plans_with_that_cost() -> None:
 def test_numbers_fast_downward_refuses_are_refused_in_one_line_with_its_words(case: str) -> None:
     condition, effect = REFUSED[case]
     domain = FUEL.format(condition=condition, effect=effect)
-    theirs = FastDownward(workers=1, grounder="fast_downward").solve(domain, FUEL_PROBLEM)
+    theirs = fast_downward(workers=1, grounder="fast_downward").solve(domain, FUEL_PROBLEM)
     assert theirs.status == "error" and theirs.reason
     with pytest.raises(PlanningError) as refused:
         parse_domain_text(domain)
@@ -173,9 +179,50 @@ def test_numbers_fast_downward_refuses_are_refused_in_one_line_with_its_words(ca
     assert theirs.reason in line, (theirs.reason, line)
 
 
+def test_a_numeric_fluent_declared_nowhere_is_refused_not_given_a_requirement() -> None:
+    """GRAIL used to add ``:numeric-fluents`` with a warning, and Fast Downward then refused the
+    requirement GRAIL had added; now the line is Fast Downward's refusal of the domain as written."""
+    domain = FUEL.replace(" :action-costs", "").replace(" (total-cost))", ")").format(condition="",
+                                                                                      effect="(decrease (fuel) 1)")
+    problem = FUEL_PROBLEM.replace(" (= (total-cost) 0)", "").replace(" (:metric minimize (total-cost))", "")
+    theirs = fast_downward(workers=1, grounder="fast_downward").solve(domain, problem)
+    assert theirs.status == "error" and theirs.reason == "Undefined predicate. Got: decrease"
+    assert undeclared_requirements(domain) == []
+    with pytest.raises(PlanningError, match=re.escape(theirs.reason)):
+        parse_domain_text(domain)
+
+
+PROBLEM_REFUSED = {
+    "a maximized metric": ("(:metric minimize (total-cost))", "(:metric maximize (total-cost))"),
+    "a fractional function value": ("(= (dist a b) 4)", "(= (dist a b) 4.5)"),
+}
+
+
+@pytest.mark.parametrize("case", list(PROBLEM_REFUSED))
+def test_a_problem_fast_downward_refuses_is_refused_by_the_validator_with_its_words(case: str) -> None:
+    domain = FUEL.format(condition="", effect="(increase (total-cost) (dist ?x ?y))")
+    problem = FUEL_PROBLEM.replace(*PROBLEM_REFUSED[case])
+    theirs = fast_downward(workers=1, grounder="fast_downward").solve(domain, problem)
+    assert theirs.status == "error" and theirs.reason
+    with pytest.raises(PlanningError) as refused:
+        validate_plan(domain, problem, ["(go a b)"])
+    assert "\n" not in str(refused.value) and theirs.reason in str(refused.value)
+
+
+def test_a_step_whose_cost_the_problem_does_not_set_is_not_applied() -> None:
+    """Fast Downward applies no step whose cost function has no value: the task has no plan."""
+    domain = FUEL.format(condition="", effect="(increase (total-cost) (dist ?x ?y))")
+    problem = FUEL_PROBLEM.replace("(= (dist a b) 4)", "")
+    assert fast_downward(workers=1, grounder="fast_downward").solve(domain, problem).status == "unsolvable"
+    check = validate_plan(domain, problem, ["(go a b)"])
+    assert not check.valid and check.steps_applied == 0
+    assert check.first_failure == ("step 1 (go a b): its cost (dist a b) is not set in the problem's (:init ...) "
+                                   "(Fast Downward applies no such step)")
+
+
 def test_arithmetic_in_a_cost_is_refused_where_fast_downward_stops_on_it() -> None:
     domain = FUEL.format(condition="", effect="(increase (total-cost) (+ (dist ?x ?y) 1))")
-    theirs = FastDownward(workers=1, grounder="fast_downward").solve(domain, FUEL_PROBLEM)
+    theirs = fast_downward(workers=1, grounder="fast_downward").solve(domain, FUEL_PROBLEM)
     assert theirs.status == "error" and "TRANSLATE_CRITICAL_ERROR" in theirs.error_text
     with pytest.raises(PlanningError, match=r"action go: an action cost is a number or a function term, not "
                                             r"arithmetic .* Got: \(\+ \(dist \?x \?y\) 1\)"):
