@@ -97,3 +97,13 @@ def test_arcs_that_fit_no_grid_are_refused_before_anything_is_written(outputs: P
     assert line.startswith("grail: error: the robot has no turn in place: its commands turn only while driving")
     assert cause in line and way_out in line
     assert not (outputs / "runs").exists() and not (outputs / "llm_cache").exists()  # no folder, no LLM asked
+
+
+def test_the_way_out_of_a_misfit_runs_the_symbols_alone(outputs: Path) -> None:
+    """The refusal says: run stages=[simulate,symbols] for the symbols alone; that run builds no task and succeeds."""
+    result = run_grail("actuation=arcs_only", "actuation.commands.arc_left.wz=0.3", "stages=[simulate,symbols]",
+                       *QUICK, outputs=outputs, timeout=600)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert "GRAIL run finished" in result.stdout and "lattice" not in result.stdout
+    names = re.findall(r"\s+\[\d+\] '([^']+)'", result.stdout)
+    assert len(names) == 4 and len(set(names)) == 4, names  # still, forward and the two arcs
