@@ -31,7 +31,7 @@ from grail.analysis.ranking import rank_rules
 from grail.analysis.rules import domain_rules, without_rules
 from grail.analysis.optimization import run_analysis_stage
 from grail.errors import ConfigError, InputError
-from grail.pddl.fast_downward import FastDownward
+from grail.tools.compose import fast_downward
 from grail.tasks.maze import generate_mazes, to_problem_pddl
 from grail.pddl.usage import rule_usage
 from grail.pddl.validate import declared_constants, parse_domain_text, validate_plan
@@ -130,7 +130,7 @@ def maze_analysis(tmp_path_factory: pytest.TempPathFactory):
     problems = [to_problem_pddl(m, "simple_maze", f"maze{i:03d}", domain_constants=declared_constants(MAZE_DOMAIN))
                 for i, m in enumerate(mazes, start=1)]
     analysis, objective = _configs("objective=compute_cost", "analysis.ablate=all")  # move is "often": ablate it too
-    planner = FastDownward()
+    planner = fast_downward()
     baseline = planner.solve_many(MAZE_DOMAIN, problems, progress=False)  # as the pipeline's domain stage hands them
     result = run_analysis_stage(MAZE_DOMAIN, problems, baseline, planner, analysis, objective,
                                 tmp_path_factory.mktemp("maze"), task_names=[f"maze{i:03d}" for i in range(1, 9)])
@@ -218,7 +218,7 @@ def test_blocks_compute_cost_with_every_rule_ablated_prunes_only_the_useless_act
     names = sorted(p.stem for p in (DATA / "blocks").glob("p*.pddl"))
     problems = [(DATA / "blocks" / f"{name}.pddl").read_text() for name in names]
     analysis, objective = _configs("analysis.ablate=all", "objective=compute_cost")
-    result = run_analysis_stage((DATA / "blocks" / "domain.pddl").read_text(), problems, None, FastDownward(),
+    result = run_analysis_stage((DATA / "blocks" / "domain.pddl").read_text(), problems, None, fast_downward(),
                                 analysis, objective, tmp_path, task_names=names)
     ranking = result.ranking.set_index("rule")
     assert list(ranking.index) == BLOCKS_RANKING
@@ -250,7 +250,7 @@ def test_a_one_rule_domain_is_reported_and_kept(tmp_path: Path) -> None:
     problem = ("(define (problem two) (:domain lights) (:objects l1 l2) (:init (lamp l1) (lamp l2))"
                " (:goal (and (on l1) (on l2))))")
     analysis, objective = _configs("analysis.ablate=all", "objective=compute_cost")
-    result = run_analysis_stage(domain, [problem], None, FastDownward(), analysis, objective, tmp_path)
+    result = run_analysis_stage(domain, [problem], None, fast_downward(), analysis, objective, tmp_path)
     assert any("the domain has one rule ('switch-on')" in note for note in result.notes)
     assert result.pruning.pruned == [] and result.pruning.kept == ["switch-on"]
     assert result.sensitivity.scenarios.loc["no switch-on", "solved"] == 0
@@ -261,7 +261,7 @@ def test_a_problem_for_another_domain_is_left_out_and_the_rest_analysed(tmp_path
     files = [*sorted((DATA / "gripper").glob("p*.pddl")), DATA / "blocks" / "p01-onto-table.pddl"]
     analysis, objective = _configs("analysis.ablate=all")  # the ranking by hand: every rule removed in turn
     result = run_analysis_stage((DATA / "gripper" / "domain.pddl").read_text(), [f.read_text() for f in files], None,
-                                FastDownward(), analysis, objective, tmp_path, task_names=[f.stem for f in files])
+                                fast_downward(), analysis, objective, tmp_path, task_names=[f.stem for f in files])
     assert result.notes == ["problem p01-onto-table left out: it is for domain blocks, not gripper"]
     assert result.tasks == [f.stem for f in files[:3]]
     assert list(result.ranking["rule"]) == ["drop", "move", "pick"]

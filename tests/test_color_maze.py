@@ -17,7 +17,7 @@ from grail.llm.client import LLMClient
 from grail.offline.domain_skill import compose_domain
 from grail.domain.generation import domain_prompt
 from grail.pddl.parse import extract_pddl
-from grail.pddl.fast_downward import FastDownward
+from grail.tools.compose import fast_downward
 from grail.pddl.validate import parse_problem_text
 from grail.symbols.grounding import ChannelStats, GroundedSymbol, MotorPrimitive, identifier, load_symbols
 from grail.tasks.color_maze import generate_color_mazes, off_colour
@@ -56,7 +56,7 @@ SMALL = ("experiment=color_maze", "task.n=3")
 def run_experiment(symbols, client: LLMClient, run_dir: Path):
     """The experiment as the color_maze stage runs it, on three colour mazes."""
     cfg = compose(*SMALL)
-    return run_color_maze_experiment(symbols, client, FastDownward(workers=2), build_part("task", *SMALL), cfg.domain,
+    return run_color_maze_experiment(symbols, client, fast_downward(workers=2), build_part("task", *SMALL), cfg.domain,
                                      cfg.color_maze, PROMPTS, run_dir)
 
 

@@ -19,12 +19,12 @@ import pytest
 from grail.domain.generation import check_domain
 from grail.domain.normalize import normalize
 from grail.domain.reference import nominal_moves
-from grail.pddl.fast_downward import FastDownward
 from grail.pddl.genplan import GeneralizedPlanner
 from grail.pddl.validate import parse_domain_text, parse_problem_text
 from grail.sim.pybullet_sim import PyBulletWorld
 from grail.stages.domain import SemanticGate
 from grail.tasks.maze import MazeTask
+from grail.tools.compose import fast_downward
 from grail.tools.repairs import corpus_entries, default_symbols
 
 TRAINING = MazeTask(n=3, rows=6, cols=6, blocked_fraction=0.3, min_distance=None, goal_facing=False, seed=0,
@@ -58,7 +58,7 @@ def test_each_domain_is_caught_or_harmless(entry: Path) -> None:
                         {"cell_size_m": 1.0, "rate_hz": 20.0, "robot": "diffdrive", "physics_hz": 60,
                          "world_factory": PyBulletWorld})
     text = normalize(entry.read_bytes().decode(), "grail_maze").text
-    validator = FastDownward(workers=2)
+    validator = fast_downward(workers=2)
     checked = check_domain(text, TRAINING.problems(text), validator, default_symbols(), TRAINING, gates=[gate])
     if checked.errors is not None:
         assert entry.name not in HARMLESS_DOMAINS, checked.errors

@@ -10,7 +10,7 @@ from grail.errors import PlanningError
 from grail.llm.client import LLMClient
 from conftest import build_part, offline_client
 from grail.domain.generation import domain_prompt, extract_pddl, generate_domain
-from grail.pddl.fast_downward import FastDownward
+from grail.tools.compose import fast_downward
 from grail.tasks.maze import Maze, generate_mazes
 from grail.pddl.validate import parse_domain_text, parse_problem_text, successors
 from grail.symbols.grounding import ChannelStats, GroundedSymbol, MotorPrimitive, identifier
@@ -92,7 +92,7 @@ def test_domain_follows_the_human_information(client: LLMClient) -> None:
 def test_left_turns_alone_still_solve_mazes(client: LLMClient) -> None:
     domain = ask(client, [FORWARD, LEFT])
     mazes = generate_mazes(n=3, rows=6, cols=6, seed=3)
-    results = FastDownward().solve_many(domain, MAZES.problems(domain, mazes), progress=False)
+    results = fast_downward().solve_many(domain, MAZES.problems(domain, mazes), progress=False)
     assert all(r.solved for r in results)
     assert all("turn_right" not in " ".join(r.plan) for r in results)
 
@@ -146,7 +146,7 @@ def test_a_symbol_left_out_with_a_reason_is_named_in_the_result(tmp_path: Path) 
     client = offline_client(tmp_path / "cache")
     symbols = [STILL, FORWARD_1M, LEFT, RIGHT, arc("sweep left", 0.10, 15.7)]
     result = generate_domain(client, domain_prompt(TEMPLATE, INFO, symbols, "grail_maze"), REPAIR, symbols,
-                             MAZES, FastDownward(), 3, tmp_path / "attempts")
+                             MAZES, fast_downward(), 3, tmp_path / "attempts")
     assert result.repairs == 0 and "sweep left" not in result.action_map
     assert result.left_out["sweep left"].startswith("it ends neither in its own cell nor in the cell ahead")
     # the accepted domain's plans come with their replays by the validator (the domain stage reports these)
@@ -174,7 +174,7 @@ def test_the_semantic_gate_runs_beside_the_planner_whose_verdict_comes_first(cli
     def crashes(text: str) -> str:
         raise RuntimeError("the simulator fell over")
 
-    planner = FastDownward(workers=1)
+    planner = fast_downward(workers=1)
     feedback, results, _ = check_domain(domain, problems, planner, symbols, MAZES, gates=[complains])
     assert feedback == "the robot turns the other way" and seen == [domain]
     assert len(results) == len(problems) and all(r.solved for r in results)

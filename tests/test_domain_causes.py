@@ -17,7 +17,7 @@ from grail.domain.effects import plan_world_change
 from grail.domain.generation import check_domain, domain_prompt, generate_domain
 from grail.pddl.parse import extract_pddl
 from grail.domain.normalize import normalize
-from grail.pddl.fast_downward import FastDownward
+from grail.tools.compose import fast_downward
 from grail.pddl.validate import parse_domain_text
 from grail.sim.pybullet_sim import PyBulletWorld
 from grail.stages.domain import SemanticGate
@@ -59,7 +59,7 @@ def gate() -> SemanticGate:
 
 
 def checked(text: str, gates=()) -> str | None:
-    return check_domain(text, TASK.problems(text), FastDownward(workers=2), symbols(), TASK, gates=gates).errors
+    return check_domain(text, TASK.problems(text), fast_downward(workers=2), symbols(), TASK, gates=gates).errors
 
 
 def corpus_domain(name: str) -> str:
@@ -164,7 +164,7 @@ def test_the_domain_loop_with_and_without_normalisation(tmp_path: Path, normaliz
         client = server_client(server, tmp_path / "cache")
         try:
             result = generate_domain(client, prompt, load_template(PROMPTS, "domain_repair.txt"), symbols(), TASK,
-                                     FastDownward(workers=2), 1, attempts, gates=[gate()], normalizing=normalizing)
+                                     fast_downward(workers=2), 1, attempts, gates=[gate()], normalizing=normalizing)
         except Exception as failed:  # noqa: BLE001 - the loop may end without a domain: the record says why
             result, error = None, str(failed)
     if normalizing:

@@ -18,7 +18,8 @@ from test_maze_world import DOMAIN_TEXT, PRIMITIVES
 from test_sim import default_actuation, simulator
 
 from grail.errors import ConfigError
-from grail.pddl.fast_downward import FastDownward, driver_path
+from grail.pddl.fast_downward import driver_path
+from grail.tools.compose import fast_downward
 from grail.tasks.maze import Maze, generate_mazes, to_problem_pddl
 from grail.pddl.validate import declared_constants
 from grail.sim.actuation import ActuationSequence
@@ -132,7 +133,7 @@ def solved_6x6() -> tuple[Maze, tuple[str, ...]]:
         pytest.skip(str(error))
     maze = generate_mazes(6, 6, 6, 0.3, seed=0)[5]  # 12 steps, both turns among them
     problem = to_problem_pddl(maze, "simple_maze", "maze6", domain_constants=declared_constants(DOMAIN_TEXT))
-    result = FastDownward(time_limit_s=20, workers=1).solve(DOMAIN_TEXT, problem)
+    result = fast_downward(time_limit_s=20, workers=1).solve(DOMAIN_TEXT, problem)
     assert result.solved, result.error_text
     return maze, result.plan
 

@@ -15,11 +15,11 @@ from grail.errors import PlanningError
 from grail.field.learners import LEARNERS, learn
 from grail.field.traces import drives, random_walk
 from grail.pddl.bfgp import BFGPPlanner, compile_domain
-from grail.pddl.fast_downward import FastDownward
 from grail.pddl.planner import PlannerSession
 from grail.pddl.validate import declared_constants, parse_domain_text, validate_plan
 from grail.symbols.grounding import MotorPrimitive
 from grail.tasks.maze import Maze, fewest_steps, generate_mazes, to_problem_pddl
+from grail.tools.compose import fast_downward
 
 # A maze domain as GRAIL's LLM writes it: the turns are conditional effects on the heading (BFGP++ takes none).
 DOMAIN = """(define (domain grail_maze)
@@ -72,8 +72,8 @@ def test_bfgp_compiled_domain_plans_as_the_original(tmp_path: Path) -> None:
     maze = generate_mazes(1, 5, 5, 0.2, seed=3)[0]
     pins = " ".join(f"({pin} {constant})" for constant, pin in compiled.pins.items())
     problem = _problem(maze, "m1")
-    original = FastDownward(workers=1).solve(DOMAIN, problem)
-    plain = FastDownward(workers=1).solve(text, problem.replace("(:init", f"(:init {pins}", 1))
+    original = fast_downward(workers=1).solve(DOMAIN, problem)
+    plain = fast_downward(workers=1).solve(text, problem.replace("(:init", f"(:init {pins}", 1))
     assert original.solved and plain.solved
     assert len(plain.plan) == len(original.plan) == fewest_steps(maze, MOVES)
     steps = [compiled.original_step(step) for step in plain.plan]
@@ -122,7 +122,7 @@ def test_macq_observer_learns_a_ground_domain_that_plans_where_it_walked(walked)
     learned = learn("observer", traces, "grail_maze")
     domain = parse_domain_text(learned.domain_text)
     assert learned.actions == len(domain.actions) > 3 and all(not a.parameters for a in domain.actions)
-    result = FastDownward(workers=1).solve(learned.domain_text, _problem(maze, "walked", learned.domain_text))
+    result = fast_downward(workers=1).solve(learned.domain_text, _problem(maze, "walked", learned.domain_text))
     assert result.solved, result.error_text
     assert drives(maze, MOVES, [learned.primitive(step) for step in result.plan])
     assert len(result.plan) == fewest_steps(maze, MOVES)
@@ -136,7 +136,7 @@ def test_macq_locm_learns_lifted_actions_in_predicates_of_its_own(walked) -> Non
     domain = parse_domain_text(learned.domain_text)
     assert sorted(str(a.name) for a in domain.actions) == ["move_forward", "turn_left", "turn_right"]
     assert not {str(p.name) for p in domain.predicates} & {"at", "open", "adjacent", "facing"}
-    result = FastDownward(workers=1).solve(learned.domain_text, _problem(maze, "walked"))
+    result = fast_downward(workers=1).solve(learned.domain_text, _problem(maze, "walked"))
     assert result.status == "error" and "Undefined predicate" in result.reason
 
 

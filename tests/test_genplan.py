@@ -20,6 +20,7 @@ from grail.offline.genplan_domain import read_domain
 from grail.offline.genplan_program import program
 from grail.offline.genplan_skill import answer_conversation
 from grail.pddl.fast_downward import FastDownward, PlanResult
+from grail.tools.compose import fast_downward
 from conftest import build_part, offline_client
 from grail.pddl.genplan import CATEGORIES, GeneralizedPlanner, extract_program
 from grail.pddl.planner import PlannerSession
@@ -91,7 +92,7 @@ def training_problems() -> list[str]:
 def evaluation() -> tuple[list[str], list[PlanResult]]:
     """Six random 10x10 mazes (start and goal in opposite corners) and Fast Downward's optimal plans."""
     problems = SIMPLE.problems(DOMAIN_TEXT, generate_mazes(6, 10, 10, 0.3, seed=3, min_distance=18))
-    return problems, FastDownward(workers=2).solve_many(DOMAIN_TEXT, problems, progress=False)
+    return problems, fast_downward(workers=2).solve_many(DOMAIN_TEXT, problems, progress=False)
 
 
 def test_a_program_broken_outside_the_responder_is_debugged_and_solves_every_maze(

@@ -9,6 +9,7 @@ import pytest
 
 from grail.errors import ConfigError, InputError, PlanningError
 from grail.pddl.fast_downward import FastDownward, PlanResult, driver_path
+from grail.tools.compose import fast_downward
 from grail.tasks.maze import (
     DIRECTIONS,
     Maze,
@@ -44,7 +45,7 @@ def planner() -> FastDownward:
         driver_path()
     except ConfigError as error:
         pytest.skip(str(error))
-    return FastDownward(time_limit_s=20, workers=0)
+    return fast_downward(time_limit_s=20, workers=0)
 
 
 @pytest.fixture(scope="module")
@@ -174,7 +175,7 @@ def test_fast_downward_solves_25_mazes_and_every_plan_validates(solved_mazes) ->
 
 def test_parallel_results_keep_the_order_of_the_problems(planner: FastDownward, solved_mazes) -> None:
     _, problems, results = solved_mazes
-    again = FastDownward(workers=1).solve(DOMAIN_TEXT, problems[7])
+    again = fast_downward(workers=1).solve(DOMAIN_TEXT, problems[7])
     assert again.plan == results[7].plan
 
 
@@ -228,7 +229,7 @@ def far_grid(side: int = 30) -> tuple[str, str]:
 
 
 def test_tiny_time_limit_on_a_large_problem_is_a_timeout_not_an_exception() -> None:
-    result = FastDownward(time_limit_s=1, search="astar(hm(m=2))").solve(*far_grid())
+    result = fast_downward(time_limit_s=1, search="astar(hm(m=2))").solve(*far_grid())
     assert result.status == "timeout"
     assert "hit its time limit" in result.error_text  # the CPU-time limit, not the wall-clock backstop
 
@@ -259,16 +260,17 @@ class _ImpatientFastDownward(FastDownward):
 
 
 def test_wall_clock_backstop_kills_the_planner_and_reports_a_timeout() -> None:
-    result = _ImpatientFastDownward(time_limit_s=20, search="astar(hm(m=2))").solve(*far_grid())
+    impatient = _ImpatientFastDownward(**{**vars(fast_downward()), "time_limit_s": 20, "search": "astar(hm(m=2))"})
+    result = impatient.solve(*far_grid())
     assert result.status == "timeout" and "backstop" in result.error_text
 
 
 def test_planner_settings_are_checked() -> None:
     with pytest.raises(ConfigError):
-        FastDownward(time_limit_s=0)
+        fast_downward(time_limit_s=0)
     with pytest.raises(ConfigError):
-        FastDownward(workers=-1)
-    assert FastDownward(workers=3).n_workers == 3 and FastDownward().n_workers >= 1
+        fast_downward(workers=-1)
+    assert fast_downward(workers=3).n_workers == 3 and fast_downward().n_workers >= 1
 
 
 # -- validator -------------------------------------------------------------------------------
@@ -443,7 +445,7 @@ def test_planning_without_a_rule_equals_planning_the_domain_without_it() -> None
 
     mazes = generate_mazes(n=6, rows=6, cols=6, seed=5)
     problems = [problem_text(m) for m in mazes]
-    planner = FastDownward(workers=2)
+    planner = fast_downward(workers=2)
     for rule in domain_rules(DOMAIN_TEXT):
         ablated = planner.solve_many(DOMAIN_TEXT, problems, progress=False, without=[rule])
         edited = planner.solve_many(without_rules(DOMAIN_TEXT, [rule]), problems, progress=False)

@@ -19,6 +19,7 @@ from conftest import REPO, run_main
 import warm_python
 from grail.errors import PlanningError
 from grail.pddl.fast_downward import FastDownward
+from grail.tools.compose import fast_downward
 from grail.pddl.parse import declare_requirements, parse_problem_text, undeclared_requirements
 from grail.pddl.validate import parse_domain_text, validate_plan
 
@@ -254,7 +255,7 @@ def test_a_trivial_task_gives_no_nan_sensitivity(tmp_path: Path) -> None:
 
 @pytest.fixture(scope="module")
 def planner() -> FastDownward:
-    return FastDownward(time_limit_s=20, workers=1)
+    return fast_downward(time_limit_s=20, workers=1)
 
 
 @pytest.mark.parametrize("goal", list(ROOMS_GOALS))
@@ -301,6 +302,6 @@ def test_plan_result_reason_is_the_planners_first_meaningful_line(planner: FastD
     assert result.status == "error"
     assert result.error_text.startswith("Fast Downward translator failed with exit code 31")
     assert result.reason == "Undefined predicate. Got: shiny"
-    bad_search = FastDownward(search="nosuch()", workers=1).solve(GRIPPER, GRIPPER_PROBLEM)
+    bad_search = fast_downward(search="nosuch()", workers=1).solve(GRIPPER, GRIPPER_PROBLEM)
     assert bad_search.reason == "Plugin 'nosuch' is not defined."
     assert planner.solve(GRIPPER, GRIPPER_PROBLEM).reason == ""

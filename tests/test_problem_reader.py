@@ -23,7 +23,8 @@ import test_pddl
 import test_pddl_inputs
 from conftest import REPO
 from grail.errors import PlanningError
-from grail.pddl.fast_downward import FastDownward, clear_memo
+from grail.pddl.fast_downward import clear_memo
+from grail.tools.compose import fast_downward
 from grail.pddl.parse import declared_constants, parse_domain_text, parse_problem_text, parse_problem_with_lark
 from grail.pddl.problem_reader import PlainProblem
 from grail.pddl.validate import validate_plan
@@ -173,14 +174,14 @@ def maze_plans() -> tuple[str, list[str], list]:
     problems = [maze.to_problem_pddl(m, "grail_maze", f"maze{i:03d}", True, constants)
                 for i, m in enumerate(maze.generate_mazes(n=N_MAZES, rows=7, cols=7, seed=5))]
     clear_memo()
-    results = FastDownward().solve_many(domain, problems, progress=False)
+    results = fast_downward().solve_many(domain, problems, progress=False)
     return domain, problems, results
 
 
 def test_the_worker_searches_as_this_process_searches_the_same_translated_tasks(maze_plans) -> None:
     domain, problems, in_worker = maze_plans
     clear_memo(translations=False)  # the tasks stay translated: this time the search runs from this process
-    here = FastDownward().solve_many(domain, problems, progress=False)
+    here = fast_downward().solve_many(domain, problems, progress=False)
     assert sum(r.solved for r in in_worker) == len(problems)
     for a, b in zip(in_worker, here):
         assert (a.status, a.plan, a.cost, a.ground_actions, a.exit_code) == (b.status, b.plan, b.cost,

@@ -161,8 +161,8 @@ def test_a_repair_claims_only_the_edits_its_domain_shows(tmp_path: Path) -> None
     """For every hand-written first reply the checker refuses, the repair note's "Changed:" matches the diff."""
     from grail.domain.generation import check_domain
     from grail.domain.normalize import normalize
-    from grail.pddl.fast_downward import FastDownward
     from grail.tasks.maze import MazeTask
+    from grail.tools.compose import fast_downward
     from grail.tools.repairs import default_symbols
 
     task = MazeTask(n=2, rows=6, cols=6, blocked_fraction=0.3, min_distance=None, goal_facing=False, seed=0,
@@ -180,7 +180,7 @@ def test_a_repair_claims_only_the_edits_its_domain_shows(tmp_path: Path) -> None
     for entry in sorted((REPO / "tests" / "data" / "corpus" / "domains").glob("*.txt")):
         reply = entry.read_bytes().decode()
         for text in dict.fromkeys((normalize(reply, "grail_maze").text, extract_pddl(reply))):  # with and without
-            errors = check_domain(text, task.problems(text), FastDownward(workers=2), default_symbols(), task,
+            errors = check_domain(text, task.problems(text), fast_downward(workers=2), default_symbols(), task,
                                   gates=[gate]).errors
             if errors is None:
                 continue

@@ -16,13 +16,14 @@ import pytest
 
 from grail.errors import ConfigError
 from grail.pddl import fd_components
-from grail.pddl.fast_downward import FastDownward, _bin_folder
+from grail.pddl.fast_downward import _bin_folder
 from grail.pddl.validate import declared_constants, successors, validate_plan
 from grail.tasks.maze import generate_mazes, to_problem_pddl
+from grail.tools.compose import fast_downward
 
 DATA = Path(__file__).parent / "data"
-GRAIL = FastDownward(grounder="grail")
-TRANSLATOR = FastDownward(grounder="fast_downward")
+GRAIL = fast_downward(grounder="grail")
+TRANSLATOR = fast_downward(grounder="fast_downward")
 BY_THE_TRANSLATOR = "Instantiating..."  # printed by Fast Downward's instantiation only
 
 
@@ -188,7 +189,7 @@ def test_on_random_tasks_costs_and_verdicts_are_the_translators_and_every_plan_v
 
 def test_an_unknown_grounder_is_refused_naming_the_valid_ones() -> None:
     with pytest.raises(ConfigError, match="grounder must be one of grail, fast_downward, got 'lifted'"):
-        FastDownward(grounder="lifted")
+        fast_downward(grounder="lifted")
 
 
 def test_parameters_bound_only_by_fluents_are_handed_to_the_translator(tmp_path: Path, caplog) -> None:
@@ -199,7 +200,7 @@ def test_parameters_bound_only_by_fluents_are_handed_to_the_translator(tmp_path:
     assert "GRAIL's grounder gave up: action walk would take 170,859,375 bindings, over the bound of 100,000" in log
     assert BY_THE_TRANSLATOR in log
     with caplog.at_level("WARNING", logger="grail.pddl.fast_downward"):
-        ours = FastDownward(grounder="grail", grounder_bound=100_000).solve(domain, problem)
+        ours = fast_downward(grounder="grail", grounder_bound=100_000).solve(domain, problem)
     theirs = TRANSLATOR.solve(domain, problem)
     assert ours.solved and (ours.plan, ours.cost) == (theirs.plan, theirs.cost) and ours.cost == 2
     assert validate_plan(domain, problem, ours.plan).valid
@@ -209,12 +210,12 @@ def test_parameters_bound_only_by_fluents_are_handed_to_the_translator(tmp_path:
 def test_the_bound_is_a_setting_and_below_it_a_maze_goes_to_the_translator(tmp_path: Path) -> None:
     domain = (DATA / "maze_domain.pddl").read_text()
     problem = _mazes(domain, 1)[0]
-    tight = FastDownward(grounder="grail", grounder_bound=10)
+    tight = fast_downward(grounder="grail", grounder_bound=10)
     assert tight.solve(domain, problem).plan == TRANSLATOR.solve(domain, problem).plan
     log = _translation_log(tmp_path, domain, problem, bound=10)
     assert "over the bound of 10;" in log and BY_THE_TRANSLATOR in log
     with pytest.raises(ConfigError, match="grounder_bound must be >= 1"):
-        FastDownward(grounder_bound=0)
+        fast_downward(grounder_bound=0)
 
 
 @pytest.mark.parametrize("family", sorted(path.name for path in (DATA / "ipc").iterdir() if path.is_dir()))

@@ -87,6 +87,9 @@ GROUNDERS = ("grail", "fast_downward")  # FastDownward.grounder
 class FastDownward:
     """The Fast Downward planner with one search configuration and resource limits.
 
+    Its values are stated once, in conf/validator/fast_downward.yaml (no defaults here): a run builds it
+    from its config, tests and benchmarks with :func:`grail.tools.compose.fast_downward`.
+
     ``search`` is a Fast Downward search string. The default, ``astar(hmax())``, is optimal
     (plan cost = number of actions, which the sensitivity analysis compares) and, unlike
     ``astar(lmcut())``, supports conditional effects, which the paper's turn actions use.
@@ -103,12 +106,12 @@ class FastDownward:
     made) the translator grounds the task, and a warning says so.
     """
 
-    search: str = "astar(hmax())"
-    time_limit_s: float = 20.0
-    memory_limit_mb: int = 2048
-    workers: int = 0
-    grounder: str = "fast_downward"
-    grounder_bound: int = 100_000
+    search: str
+    time_limit_s: float
+    memory_limit_mb: int
+    workers: int
+    grounder: str
+    grounder_bound: int
 
     def __post_init__(self) -> None:
         if not self.search.strip():

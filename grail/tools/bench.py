@@ -120,11 +120,12 @@ def _offline_domain(symbols_json: Path, tmp: Path, info: str = "maze_info.txt", 
 
 
 def _solve_rate(domain: str, problems: list[str], workers: int) -> tuple[float, list]:
-    from grail.pddl.fast_downward import FastDownward, clear_memo
+    from grail.pddl.fast_downward import clear_memo
+    from grail.tools.compose import fast_downward
 
     clear_memo()  # time the planner, not the memo of an earlier call
     start = time.perf_counter()
-    results = FastDownward(workers=workers).solve_many(domain, problems, progress=False)
+    results = fast_downward(workers=workers).solve_many(domain, problems, progress=False)
     return len(problems) / (time.perf_counter() - start), results
 
 
@@ -192,7 +193,8 @@ def analysis_bench(symbols_json: Path, tmp: Path) -> None:
     from grail.analysis.rules import domain_rules
     from grail.analysis.sensitivity import sensitivity_analysis
     from grail.analysis.optimization import run_analysis_stage
-    from grail.pddl.fast_downward import FastDownward, clear_memo
+    from grail.pddl.fast_downward import clear_memo
+    from grail.tools.compose import fast_downward
     from grail.tasks.maze import generate_mazes
 
     domain = _offline_domain(symbols_json, tmp)
@@ -202,13 +204,13 @@ def analysis_bench(symbols_json: Path, tmp: Path) -> None:
     print(f"  {'mazes':<12}{'planner calls':>14}{'sequential [s]':>16}{'parallel [s]':>14}{'speed-up':>10}")
     for n in (25, 200):
         problems = _maze_problems(generate_mazes(n=n, rows=10, cols=10, seed=0, min_distance=18), domain)
-        baseline = FastDownward().solve_many(domain, problems, progress=False)
+        baseline = fast_downward().solve_many(domain, problems, progress=False)
         names = [f"maze{i + 1:03d}" for i in range(n)]
         seconds = {}
         for workers in (1, 0):
             clear_memo()
             start = time.perf_counter()
-            sensitivity_analysis(domain, problems, names, rules, rules, baseline, FastDownward(workers=workers), 500.0)
+            sensitivity_analysis(domain, problems, names, rules, rules, baseline, fast_downward(workers=workers), 500.0)
             seconds[workers] = time.perf_counter() - start
         print(f"  {f'{n} x 10x10':<12}{n * len(rules):>14}{seconds[1]:>16.1f}{seconds[0]:>14.1f}"
               f"{seconds[1] / seconds[0]:>9.2f}x")
@@ -217,14 +219,14 @@ def analysis_bench(symbols_json: Path, tmp: Path) -> None:
     analysis = SimpleNamespace(often_share=0.9, never_share=0.0, ablate="all", penalty=5000.0, frequency_weight=1.0,
                                sensitivity_weight=1.0, sensitivity_scale="percent")
     objective = SimpleNamespace(name="compute_cost", max_cost_increase_pct=None)
-    stage = run_analysis_stage(domain, big, None, FastDownward(workers=1), analysis, objective, tmp / "analysis_50",
+    stage = run_analysis_stage(domain, big, None, fast_downward(workers=1), analysis, objective, tmp / "analysis_50",
                                task_names=["maze50x50"])
     pruned = stage.pruned_domain_text
     runs: dict[str, list] = {"full domain": [], "pruned": []}
     for _ in range(5):  # interleaved repeats: the same load on both, medians printed
         clear_memo()
-        runs["full domain"].append(FastDownward(workers=1).solve(domain, big[0]))
-        runs["pruned"].append(FastDownward(workers=1).solve(pruned, big[0]))
+        runs["full domain"].append(fast_downward(workers=1).solve(domain, big[0]))
+        runs["pruned"].append(fast_downward(workers=1).solve(pruned, big[0]))
     print(f"\n  pruning on one 50x50 maze, objective compute_cost: removed {', '.join(stage.pruning.pruned) or 'nothing'}"
           f" (kept {', '.join(stage.pruning.kept)}); medians of 5 interleaved runs")
     print(f"  {'':<16}{'translate [s]':>14}{'ground actions':>16}{'search [s]':>12}{'plan length':>13}{'wall [s]':>10}")
@@ -247,7 +249,8 @@ def genplan_bench(symbols_json: Path, tmp: Path) -> None:
 
     from grail.sandbox import runner as sandbox
     from grail.config import REPO_ROOT
-    from grail.pddl.fast_downward import FastDownward, clear_memo
+    from grail.pddl.fast_downward import clear_memo
+    from grail.tools.compose import fast_downward
     from grail.pddl.genplan import FUNCTION, judge, problem_data
     from grail.tasks.maze import generate_mazes
     from grail.pddl.validate import parse_domain_text, parse_problem_text, validate_plan
@@ -273,7 +276,7 @@ def genplan_bench(symbols_json: Path, tmp: Path) -> None:
             walls[f"generalized planner, {workers} process(es)"] = time.perf_counter() - start
         clear_memo()
         start = time.perf_counter()
-        fd = FastDownward(workers=max(processes)).solve_many(domain, problems, progress=False)
+        fd = fast_downward(workers=max(processes)).solve_many(domain, problems, progress=False)
         walls[f"Fast Downward, {max(processes)} process(es)"] = time.perf_counter() - start
         outcomes = [judge(parsed_domain, p, r, planner.time_limit_s) for p, r in zip(parsed, results)]
         fd_valid = [r.solved and validate_plan(parsed_domain, p, r.plan).valid for p, r in zip(parsed, fd)]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+from functools import lru_cache
 from typing import Any
 
 from grail.config import REPO_ROOT
@@ -20,3 +22,16 @@ def compose(*overrides: str) -> Any:
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         return hydra_compose(config_name="config", overrides=list(overrides))
+
+
+@lru_cache(maxsize=1)
+def _validator() -> Any:
+    from grail.config import build
+
+    return build(compose()["validator"])
+
+
+def fast_downward(**values: Any) -> Any:
+    """The validator (Fast Downward) as the config builds it, ``values`` in place of the YAML's: for
+    code that plans outside a run (tests, benchmarks); its constructor states no value of its own."""
+    return replace(_validator(), **values)

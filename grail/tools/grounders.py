@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from grail.config import REPO_ROOT
+from grail.pddl.fast_downward import FastDownward
 
 DATA = REPO_ROOT / "tests" / "data"
 GROUNDERS = ("grail", "fast_downward")
@@ -67,7 +68,7 @@ def others_sets() -> list[TaskSet]:
                     [path.read_text() for path in sorted(folder.glob("p*.pddl"))]) for folder, author in folders]
 
 
-def _handed_over(tasks: TaskSet, validator) -> int:  # noqa: ANN001 - a FastDownward
+def _handed_over(tasks: TaskSet, validator: FastDownward) -> int:
     """How many tasks GRAIL's grounder gives to the translator (what the worker printed, untimed)."""
     from grail.pddl import fd_components
     from grail.pddl.fast_downward import _bin_folder
@@ -84,7 +85,7 @@ def _handed_over(tasks: TaskSet, validator) -> int:  # noqa: ANN001 - a FastDown
     return count
 
 
-def measure(sets: Sequence[TaskSet], planner: Callable[[str], object]) -> list[Row]:
+def measure(sets: Sequence[TaskSet], planner: Callable[[str], FastDownward]) -> list[Row]:
     """Each set planned by both grounders, ``REPEATS`` times interleaved (translations forgotten each time);
     ``planner(grounder)`` is the validator with that grounder."""
     from grail.pddl.fast_downward import clear_memo
@@ -139,7 +140,7 @@ def grounder_bench(domains: dict[str, str], part: Callable[..., object]) -> None
     """The section: ``domains`` and ``part`` as :func:`project_sets` takes them."""
     validator = part("validator", "validator.workers=1")
 
-    def planner(grounder: str):  # noqa: ANN202 - a FastDownward
+    def planner(grounder: str) -> FastDownward:
         from dataclasses import replace
 
         return replace(validator, grounder=grounder)

@@ -34,6 +34,11 @@ except ImportError:
     from grail.pddl.maze import generate_mazes, to_problem_pddl
 from grail.pddl.fast_downward import FastDownward
 from grail.pddl.validate import declared_constants, parse_domain_text, parse_problem_text, validate_plan
+import dataclasses
+if any(f.default is dataclasses.MISSING for f in dataclasses.fields(FastDownward)):  # its values only in YAML
+    from grail.tools.compose import fast_downward as configured
+else:  # the code before: its constructor's defaults
+    configured = FastDownward
 domain = open(sys.argv[1]).read()
 def problems(n):
     mazes = generate_mazes(n=n, rows=10, cols=10, seed=0, min_distance=18)
@@ -44,7 +49,7 @@ SENSITIVITY = _MAZES + """
 from grail.analysis.rules import domain_rules
 from grail.analysis.sensitivity import sensitivity_analysis
 tasks = problems(25)
-planner = FastDownward()
+planner = configured()
 baseline = planner.solve_many(domain, tasks, progress=False)  # the domain stage's plans, as in a run
 rules = domain_rules(domain)
 start = time.perf_counter()
@@ -63,10 +68,10 @@ start = time.perf_counter()
 tasks = problems(200)
 parsed = parse_domain_text(domain)
 if overlapped:
-    results, checks = plan_and_validate(parsed, domain, tasks, FastDownward(**options))
+    results, checks = plan_and_validate(parsed, domain, tasks, configured(**options))
     valid = sum(1 for check in checks if check is not None and check.valid)
 else:
-    results = FastDownward().solve_many(domain, tasks, progress=False)
+    results = configured().solve_many(domain, tasks, progress=False)
     valid = sum(validate_plan(parsed, parse_problem_text(p), r.plan).valid for p, r in zip(tasks, results) if r.solved)
 rate = valid / (time.perf_counter() - start)
 try:  # the translator workers, when there are any: reaped, their CPU (and their searches') is counted below
@@ -81,7 +86,7 @@ print(rate)
 ONE_CALL = _MAZES + """
 task = problems(1)[0]
 start = time.perf_counter()
-assert FastDownward(workers=1).solve(domain, task).solved
+assert configured(workers=1).solve(domain, task).solved
 print(time.perf_counter() - start)
 """
 
