@@ -209,10 +209,11 @@ def test_a_problem_fast_downward_refuses_is_refused_by_the_validator_with_its_wo
     assert "\n" not in str(refused.value) and theirs.reason in str(refused.value)
 
 
-def test_a_step_whose_cost_the_problem_does_not_set_is_not_applied() -> None:
-    """Fast Downward applies no step whose cost function has no value: the task has no plan."""
+@pytest.mark.parametrize("metric", ["(:metric minimize (total-cost))", ""])
+def test_a_step_whose_cost_the_problem_does_not_set_is_not_applied(metric: str) -> None:
+    """Fast Downward applies no step whose cost function has no value, metric or not: the task has no plan."""
     domain = FUEL.format(condition="", effect="(increase (total-cost) (dist ?x ?y))")
-    problem = FUEL_PROBLEM.replace("(= (dist a b) 4)", "")
+    problem = FUEL_PROBLEM.replace("(= (dist a b) 4)", "").replace("(:metric minimize (total-cost))", metric)
     assert fast_downward(workers=1, grounder="fast_downward").solve(domain, problem).status == "unsolvable"
     check = validate_plan(domain, problem, ["(go a b)"])
     assert not check.valid and check.steps_applied == 0

@@ -198,7 +198,8 @@ class _World:
                 self.object_types[str(constant.name).lower()] = self._with_ancestors(constant.type_tags)
             # (= (f) 3) numeric facts and negative literals add nothing to a closed-world state
             self.init_atoms = [self.ground(fact, {}) for fact in problem.init if isinstance(fact, Predicate)]
-        self.costs = _cost_effects(domain, problem)
+        self.costs = _cost_effects(domain)
+        self.counts_costs = _counts_costs(problem)
         self.values: dict[Atom, int] = {} if isinstance(problem, PlainProblem) else _function_values(problem)
         self.goal = problem.goal
         self.derived_names = frozenset(str(rule.predicate.name).lower() for rule in domain.derived_predicates)
@@ -283,7 +284,7 @@ class _World:
             why = self.why_false(precondition, state, binding)
             if why is not None:
                 return f"precondition {why}"
-        amount = self.costs.get(name) if self.costs is not None else None
+        amount = self.costs.get(name)
         if isinstance(amount, NumericFunction):
             term = self.ground(amount, binding)  # type: ignore[arg-type]
             if term not in self.values:
@@ -293,7 +294,7 @@ class _World:
 
     def step_cost(self, action: Action, binding: Binding) -> int:
         """What an applicable step adds to the plan's cost, as Fast Downward counts it (1 without a total-cost metric)."""
-        if self.costs is None:
+        if not self.counts_costs:
             return 1
         amount = self.costs.get(str(action.name).lower())
         if amount is None:
@@ -398,27 +399,33 @@ class _World:
         return str(formula)  # quantified conditions: shown as written
 
 
-def _cost_effects(domain: Domain, problem: Problem) -> dict[str, NumericValue | NumericFunction] | None:
-    """Each action's cost amount, as Fast Downward reads it; None when the problem has no total-cost metric.
+def _cost_effects(domain: Domain) -> dict[str, NumericValue | NumericFunction]:
+    """Each action's cost amount as Fast Downward reads it: its last top-level ``(increase (total-cost) ...)``.
 
-    Fast Downward counts costs only under ``(:metric minimize (total-cost))`` (every step costs 1
-    without one) and takes an action's last top-level ``(increase (total-cost) ...)`` (none: 0).
+    A step whose amount is a function the problem does not set is not applied (Fast Downward
+    grounds no such step, with or without a metric).
     """
+    costs: dict[str, NumericValue | NumericFunction] = {}
+    for action in domain.actions:
+        parts = action.effect.operands if isinstance(action.effect, And) else [action.effect]
+        for part in parts:
+            if (isinstance(part, Increase) and str(getattr(part.operands[0], "name", "")) == "total-cost"
+                    and isinstance(part.operands[1], (NumericValue, NumericFunction))):
+                costs[str(action.name).lower()] = part.operands[1]
+    return costs
+
+
+def _counts_costs(problem: Problem) -> bool:
+    """Whether the plan's cost is its steps' costs (``(:metric minimize (total-cost))``) or its length (no metric)."""
     metric = getattr(problem, "metric", None)
     if metric is None:
-        return None
+        return False
     expression = metric.expression
     if not (isinstance(metric, Metric) and metric.optimization == Metric.MINIMIZE
             and isinstance(expression, NumericFunction) and str(expression.name) == "total-cost"):
         raise PlanningError(f"Invalid metric definition. Got: (:metric {metric}) (Fast Downward reads only "
                             "(:metric minimize (total-cost)))")
-    costs: dict[str, NumericValue | NumericFunction] = {}
-    for action in domain.actions:
-        parts = action.effect.operands if isinstance(action.effect, And) else [action.effect]
-        for part in parts:
-            if isinstance(part, Increase) and isinstance(part.operands[1], (NumericValue, NumericFunction)):
-                costs[str(action.name).lower()] = part.operands[1]
-    return costs
+    return True
 
 
 def _function_values(problem: Problem) -> dict[Atom, int]:
