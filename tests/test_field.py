@@ -231,3 +231,4 @@ def test_the_field_table_drives_every_systems_plans(warm_outputs: Path) -> None:
     assert set(curve["learner"]) == set(LEARNERS) and curve["traces"].max() == 2
     line = next(s for s in result.stdout.splitlines() if "traces until every maze is solved:" in s)
     assert "GRAIL domain 0; observer " in line and "amdn more than 2" in line
+    assert "slaf not known (it did not end on 1 trace)" in line  # a learner stopped once is not given more traces

@@ -66,6 +66,7 @@ class LearnedDomain:
     domain_text: str | None
     actions: int
     note: str = ""
+    stopped: bool = False  # it did not end within its time limit (more traces would take longer still)
 
     def primitive(self, step: str) -> str:
         """The robot's primitive a plan step drives (a ground action's name starts with it)."""
@@ -164,7 +165,7 @@ def learn(learner: str, traces: Sequence[Trace], domain_name: str, time_limit_s:
         if receive.poll(time_limit_s):
             return receive.recv()
         return LearnedDomain(learner, len(traces), None, 0, f"macq {learner} did not end within {time_limit_s:g} s "
-                                                             "(field.learner_time_limit_s)")
+                                                             "(field.learner_time_limit_s)", stopped=True)
     except EOFError:
         process.join()
         return LearnedDomain(learner, len(traces), None, 0, f"macq {learner}'s process ended with exit code "

@@ -99,7 +99,7 @@ class FieldStage:
                        for r, v in zip(domain.reference, domain.validations)]
         rows = [_grail_domain_row(domain, reference, ctx.timings.get("domain", math.nan))
                 | {"driven": drive("grail_domain", grail_plans)}]
-        curve, needed = [], {"GRAIL domain": (0, 0)}
+        curve, needed, unfinished = [], {"GRAIL domain": (0, 0)}, {}
         walk_mazes = generate_mazes(cfg.traces, task.rows, task.cols, task.blocked_fraction,
                                     seed=10_000 + task.seed)  # no evaluation maze (seed >= 0, index < n) is one
         traces = walks(walk_mazes, moves, cfg.walk_length, task.seed)
@@ -114,6 +114,9 @@ class FieldStage:
                 if point["mazes solved"] == len(task.instances):
                     solved = solved or n
                     first = point if point["semantic gate"] == "passed" else None
+                if learned.stopped:  # more traces only take a learner longer
+                    unfinished[learner] = n
+                    break
                 n *= 2
             curve += points
             needed[learner] = (solved, first["traces"] if first else None)
@@ -163,7 +166,9 @@ class FieldStage:
         summary += ["  " + line for line in render(outcome.table).splitlines()]
         for i, until in enumerate(("every maze is solved", "every maze is solved and the semantic gate passes")):
             summary += [f"  traces until {until}: " + "; ".join(
-                f"{system} {n[i] if n[i] is not None else f'more than {cfg.traces}'}" for system, n in needed.items())]
+                f"{system} {n[i]}" if n[i] is not None else
+                f"{system} not known (it did not end on {_count(unfinished[system], 'trace')})"
+                if system in unfinished else f"{system} more than {cfg.traces}" for system, n in needed.items())]
         if len(outcome.curve):
             summary += ["  learning curve (traces -> mazes solved):"]
             summary += ["  " + line for line in outcome.curve[["learner", "traces", "actions", "mazes solved",
