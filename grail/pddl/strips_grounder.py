@@ -19,9 +19,10 @@ bindings are counted before they are made, and past ``bound`` :class:`OverBound`
 the translator at the cost of counting.
 
 The encoding differs from the translator's in one way that matters: every reachable fluent atom
-is a binary variable (no mutex groups), so the same states are searched, but a search may pick
-another of several equally good plans. Semantics are PDDL's: effect conditions are read in the
-state before the step, and an atom both added and deleted is true.
+a goal depends on (the translator's causal-graph filter) is a binary variable (no mutex groups), so
+the same states are searched, but a search may pick another of several equally good plans, and
+each state is larger, which a search that expands many pays for. Semantics are PDDL's: effect
+conditions are read in the state before the step, and an atom both added and deleted is true.
 
 Run inside the translator worker (:mod:`grail.pddl.translate_worker`), with Fast Downward's
 ``translate`` package importable; imports nothing of GRAIL's.

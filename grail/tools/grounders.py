@@ -41,7 +41,7 @@ class Row:
     agree: int  # tasks with the same verdict and cost under both
     solved: dict[str, int]
     handed_over: int  # tasks GRAIL's grounder gave to the translator (over its bound)
-    translate_s: dict[str, float]  # summed over the tasks, median of the repeats
+    translate_s: dict[str, float]  # a task's mean, median of the repeats
     total_s: dict[str, float]
 
 
@@ -100,8 +100,9 @@ def measure(sets: Sequence[TaskSet], planner: Callable[[str], FastDownward]) -> 
                 clear_memo()
                 started = time.perf_counter()
                 results[grounder] = planner(grounder).solve_many(tasks.domain, tasks.problems, progress=False)
-                total[grounder].append(time.perf_counter() - started)
-                translate[grounder].append(sum(r.translate_time_s or 0.0 for r in results[grounder]))
+                n = len(tasks.problems)
+                total[grounder].append((time.perf_counter() - started) / n)
+                translate[grounder].append(sum(r.translate_time_s or 0.0 for r in results[grounder]) / n)
         ours, theirs = results["grail"], results["fast_downward"]
         rows.append(Row(tasks, sum((a.status, a.cost) == (b.status, b.cost) for a, b in zip(ours, theirs)),
                         {g: sum(r.solved for r in results[g]) for g in GROUNDERS},
@@ -113,16 +114,17 @@ def measure(sets: Sequence[TaskSet], planner: Callable[[str], FastDownward]) -> 
 
 def print_rows(rows: Sequence[Row], bound: int) -> None:
     print(f"\nGRAIL's STRIPS grounder (bound {bound:,} bindings) against Fast Downward's translator, the validator's "
-          f"search, one process; times summed over a set's tasks, medians of {REPEATS} interleaved repeats")
+          f"search, one process; per task (translate, and all of solve: translate, search, read the plan), "
+          f"medians of {REPEATS} interleaved repeats")
     print(f"  {'task set':<32}{'by':<20}{'tasks':>6}{'agree':>7}{'solved':>8}{'handed':>8}"
-          f"{'translate [ms]':>17}{'ratio':>7}{'total [s]':>15}{'ratio':>7}")
+          f"{'translate [ms]':>17}{'ratio':>7}{'total [ms]':>15}{'ratio':>7}")
     print(f"  {'':<32}{'':<20}{'':>6}{'':>7}{'':>8}{'over':>8}{'GRAIL':>9}{'FD':>8}{'FD/G':>7}{'GRAIL':>8}{'FD':>7}"
           f"{'FD/G':>7}")
     for row in rows:
         t, w = row.translate_s, row.total_s
         print(f"  {row.tasks.name:<32}{row.tasks.author:<20}{len(row.tasks.problems):>6}{row.agree:>7}"
               f"{row.solved['grail']:>8}{row.handed_over:>8}{1000 * t['grail']:>9.1f}{1000 * t['fast_downward']:>8.1f}"
-              f"{t['fast_downward'] / t['grail']:>7.2f}{w['grail']:>8.2f}{w['fast_downward']:>7.2f}"
+              f"{t['fast_downward'] / t['grail']:>7.2f}{1000 * w['grail']:>8.1f}{1000 * w['fast_downward']:>7.1f}"
               f"{w['fast_downward'] / w['grail']:>7.2f}")
     tasks = sum(len(row.tasks.problems) for row in rows)
     agree = sum(row.agree for row in rows)
