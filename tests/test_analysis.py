@@ -22,7 +22,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from conftest import REPO, on_warm_store, run_grail, run_main
+from conftest import REPO, compose, on_warm_store, run_grail, run_main
 import warm_python
 
 from grail.analysis.frequency import class_rule, frequency_table
@@ -42,16 +42,7 @@ MAZE_DOMAIN = (DATA / "maze_domain.pddl").read_text()
 
 def _configs(*overrides: str):
     """The analysis and objective configs as the app composes them from conf/."""
-    from hydra import compose, initialize_config_dir
-    from hydra.core.global_hydra import GlobalHydra
-
-    from grail.config import CONF_DIR, register_configs
-
-    register_configs()
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=list(overrides))
-    GlobalHydra.instance().clear()
+    cfg = compose(*overrides)
     return cfg.analysis, cfg.objective
 
 

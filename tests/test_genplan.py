@@ -21,7 +21,7 @@ from grail.offline.genplan_program import program
 from grail.offline.genplan_skill import answer_conversation
 from grail.pddl.fast_downward import FastDownward, PlanResult
 from grail.tools.compose import fast_downward
-from conftest import build_part, offline_client
+from conftest import build_part, compose, offline_client
 from grail.pddl.genplan import CATEGORIES, GeneralizedPlanner, extract_program
 from grail.pddl.planner import PlannerSession
 from grail.tasks.maze import generate_mazes
@@ -185,17 +185,9 @@ def test_the_program_is_written_from_the_domain_it_is_given(tmp_path: Path) -> N
 
 
 def test_planner_generalized_is_a_config_option_and_bad_values_are_named() -> None:
-    from hydra import compose, initialize_config_dir
-    from hydra.core.global_hydra import GlobalHydra
     from hydra.utils import instantiate
 
-    from grail.config import CONF_DIR, register_configs
-
-    register_configs()
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        cfg = compose("config", overrides=["planner=generalized", "planner.max_debug=2"])
-    GlobalHydra.instance().clear()
+    cfg = compose("planner=generalized", "planner.max_debug=2")
     built = instantiate(cfg.planner)
     assert isinstance(built, GeneralizedPlanner) and built.max_debug == 2
     validator = instantiate(cfg.validator)  # a part of its own, whatever the planner
