@@ -195,11 +195,11 @@ def test_macq_amdn_and_slaf_report_their_own_errors(walked) -> None:
 
 
 def test_a_learner_past_its_time_limit_is_stopped_and_said_so(walked) -> None:
-    """SLAF on a 300-step walk does not end in a second: its process is stopped and the outcome says why."""
+    """SLAF on a 300-step walk does not end in a second of CPU: the kernel stops its process and the outcome says why."""
     _, traces = walked
     learned = learn("slaf", traces[:1], "grail_maze", time_limit_s=1)
     assert learned.domain_text is None
-    assert learned.note == "macq slaf did not end within 1 s (field.learner_time_limit_s)"
+    assert learned.note == "macq slaf did not end within 1 s of CPU (field.learner_time_limit_s)" and learned.stopped
 
 
 @pytest.mark.slow
@@ -222,7 +222,7 @@ def test_the_field_table_drives_every_systems_plans(warm_outputs: Path) -> None:
     assert observer["mazes solved"] == "4/4" and observer["driven"] == "4/4"
     assert observer["semantic gate"].startswith("failed: The domain has no action named move_forward")
     assert table.loc[LEARNERS["amdn"]]["semantic gate"].startswith("no domain: macq amdn: TypeError")
-    assert table.loc[LEARNERS["slaf"]]["semantic gate"] == ("no domain: macq slaf did not end within 10 s "
+    assert table.loc[LEARNERS["slaf"]]["semantic gate"] == ("no domain: macq slaf did not end within 10 s of CPU "
                                                              "(field.learner_time_limit_s)")
     assert table.loc[LEARNERS["locm"]]["semantic gate"].startswith("failed: Fast Downward rejected the domain")
     driven = pd.read_csv(run_dir / "field" / "driven" / "observer" / "execution.csv")

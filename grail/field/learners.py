@@ -20,16 +20,19 @@ learns ground actions with Observer, SLAF and AMDN, lifted ones with ARMS and LO
   it learns no static relation (adjacency) it is not handed.
 
 A learner is third-party code that may not end (ARMS iterates until each action has ``upper_bound``
-relations in a list): :func:`learn` runs it in a child process and stops it past a time limit; what a
-learner raises is its outcome, reported in its own words.
+relations in a list): :func:`learn` runs it in a child process the kernel stops past a CPU limit; what
+a learner raises is its outcome, reported in its own words.
 """
 
 from __future__ import annotations
 
 import contextlib
 import logging
+import math
 import multiprocessing
 import os
+import resource
+import signal
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -54,6 +57,7 @@ NEEDS = {
     "locm": "each step's objects (no states); the task's predicates to plan with",
 }
 GROUND = ("observer", "slaf", "amdn")
+WALL_PER_CPU = 10  # wall seconds a learner may take per second of its CPU limit (2 cores shared by many)
 ARMS_UPPER_BOUND = 1  # relations in one list that end an action's learning: the turns' types allow few
 
 
@@ -145,7 +149,8 @@ def _learn(learner: str, traces: Sequence[Trace], domain_name: str) -> LearnedDo
     return LearnedDomain(learner, len(traces), text, len(model.actions), note)
 
 
-def _child(pipe, learner: str, traces: Sequence[Trace], domain_name: str) -> None:
+def _child(pipe, learner: str, traces: Sequence[Trace], domain_name: str, cpu_s: int) -> None:
+    resource.setrlimit(resource.RLIMIT_CPU, (cpu_s, cpu_s + 5))  # the kernel ends it past its CPU (SIGXCPU)
     logging.disable(logging.WARNING)  # macq logs, per step, that a token with nothing hidden hides nothing
     with open(os.devnull, "w") as quiet, contextlib.redirect_stdout(quiet):  # ARMS prints a blank line a step
         pipe.send(_learn(learner, traces, domain_name))
@@ -153,21 +158,26 @@ def _child(pipe, learner: str, traces: Sequence[Trace], domain_name: str) -> Non
 
 def learn(learner: str, traces: Sequence[Trace], domain_name: str, time_limit_s: float = 300.0) -> LearnedDomain:
     """The domain ``learner`` (a key of :data:`LEARNERS`) learns from ``traces``, in a child process stopped
-    after ``time_limit_s`` (a learner that did not end is reported so)."""
+    past ``time_limit_s`` seconds of its own CPU (the same work on a busy machine as on an idle one; a
+    learner that did not end is reported so)."""
     if learner not in LEARNERS:
         raise PlanningError(f"learner {learner!r} is not one of {sorted(LEARNERS)}")
+    cpu_s = max(1, math.ceil(time_limit_s))
+    stopped = LearnedDomain(learner, len(traces), None, 0, f"macq {learner} did not end within {cpu_s} s of CPU "
+                                                           "(field.learner_time_limit_s)", stopped=True)
     context = multiprocessing.get_context("fork")  # the traces and macq's imports as they are, no re-import
     receive, send = context.Pipe(duplex=False)
-    process = context.Process(target=_child, args=(send, learner, list(traces), domain_name), daemon=True)
+    process = context.Process(target=_child, args=(send, learner, list(traces), domain_name, cpu_s), daemon=True)
     process.start()
     send.close()
     try:
-        if receive.poll(time_limit_s):
+        if receive.poll(WALL_PER_CPU * cpu_s + 60):  # a backstop for a learner that waits instead of working
             return receive.recv()
-        return LearnedDomain(learner, len(traces), None, 0, f"macq {learner} did not end within {time_limit_s:g} s "
-                                                             "(field.learner_time_limit_s)", stopped=True)
+        return stopped
     except EOFError:
         process.join()
+        if process.exitcode == -signal.SIGXCPU:
+            return stopped
         return LearnedDomain(learner, len(traces), None, 0, f"macq {learner}'s process ended with exit code "
                                                              f"{process.exitcode} and no model")
     finally:

@@ -54,7 +54,7 @@ class FieldConfig:
     enabled: bool = MISSING
     learners: list[str] = bounded(subset_of=tuple(LEARNERS))  # macq's learners on the robot's traces
     traces: int = bounded(ge=1, le=4096)  # the learning curve doubles the traces 1, 2, 4, ... up to this
-    learner_time_limit_s: float = bounded(gt=0, le=86400)  # one learner on one trace count, stopped past this
+    learner_time_limit_s: float = bounded(gt=0, le=86400)  # CPU seconds of one learner on one trace count
     driven: int = bounded(ge=0, le=100000)  # how many of each system's solved mazes the robot drives (0: none)
     walk_length: int = bounded(ge=1, le=100000)  # steps of one random walk
     bfgp: Any = MISSING  # BFGP++'s settings (conf/planner/bfgp.yaml)
@@ -122,7 +122,9 @@ class FieldStage:
             needed[learner] = (solved, first["traces"] if first else None)
             best = first or max(points, key=lambda p: (p["mazes solved"], p["optimal"]))  # the fewest traces of the best
             rows.append({"system": LEARNERS[learner], "input it needs": NEEDS[learner],
-                         "traces / examples / LLM calls": f"{_count(best['traces'], 'trace')} of {cfg.walk_length} steps",
+                         "traces / examples / LLM calls": f"{_count(best['traces'], 'trace')} of {cfg.walk_length} steps"
+                                                          + (f" (best of {points[0]['traces']}-{points[-1]['traces']})"
+                                                             if first is None and len(points) > 1 else ""),
                          "mazes solved": f"{best['mazes solved']}/{len(task.instances)}",
                          "optimal": f"{best['optimal']}/{len(task.instances)}",
                          "semantic gate": best["semantic gate"], "driven": drive(learner, best["plans"]),
