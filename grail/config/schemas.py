@@ -215,7 +215,7 @@ class FastDownwardConfig:
     time_limit_s: float = bounded(gt=0)
     memory_limit_mb: int = bounded(ge=64)
     workers: int = bounded(ge=0, le=256)  # 0 = one per core
-    grounder: str = bounded(choices=("grail", "fast_downward"))  # GRAIL's STRIPS grounder where it applies
+    grounder: str = bounded(choices=("grail", "fast_downward"))  # GRAIL's STRIPS grounder, or the translator
     grounder_bound: int = bounded(ge=1)  # bindings GRAIL's grounder may test on a task; past it, the translator
 
 
