@@ -35,7 +35,9 @@ import yaml
 from conftest import REPO, check_sweep_record
 
 README = REPO / "README.md"
-DOCS = (README, REPO / "CONTRIBUTING.md")  # the user's page and the contributor's: their links and paths are checked
+SERVER_DOC = REPO / "docs" / "server.md"  # the grail-server's page: its commands are run as the README's are
+USER_DOCS = (README, SERVER_DOC)  # where the commands that are run come from
+DOCS = (*USER_DOCS, REPO / "CONTRIBUTING.md")  # the user's pages and the contributor's: links and paths checked
 README_MAX_BYTES = 51_000  # a README for users (the target is ~45 KB); CONTRIBUTING.md holds the suite's internals
 COMMAND = re.compile(r"^(?:\$ )?(?:cd \S+ && )?(?:grail|grail-compare|grail-analyze|grail-server|make)(?: |$)")
 MODULES = {"grail": "grail", "grail-compare": "grail.commands.compare", "grail-analyze": "grail.commands.analyze"}
@@ -371,9 +373,9 @@ def fenced_blocks(text: str) -> list[list[str]]:
 
 
 def readme_commands() -> dict[str, list[str]]:
-    """Every command in the README's fenced blocks (comment dropped) -> the output lines shown after it."""
+    """Every command in the user docs' fenced blocks (comment dropped) -> the output lines shown after it."""
     commands: dict[str, list[str]] = {}
-    for block in fenced_blocks(README.read_text()):
+    for block in (block for doc in USER_DOCS for block in fenced_blocks(doc.read_text())):
         current = None
         for line in block:
             if COMMAND.match(line):

@@ -293,7 +293,7 @@ def test_bad_input_and_an_idle_server(tmp_path: Path) -> None:
 
 
 def test_the_readme_session_does_what_it_shows(tmp_path: Path) -> None:
-    """README's grail-server block, each command in its order from a folder of its own, prints what it shows."""
+    """docs/server.md's grail-server block, each command in its order from a folder of its own, prints what it shows."""
     from test_readme import SERVER_SESSION, readme_commands, shown_pattern
 
     shown = readme_commands()
@@ -352,7 +352,7 @@ def test_a_command_that_finds_no_server_starts_one_and_the_next_commands_run_in_
         for code, stdout, stderr in firsts:  # each ran itself, as without a server, after one line
             assert (code, stdout) == (2, fresh.stdout) and stderr.startswith(STARTING), stderr
             assert stderr.splitlines()[1:] == fresh.stderr.splitlines()
-            assert f"\n{stderr.splitlines()[0]}\n" in (REPO / "README.md").read_text()  # the line it shows
+            assert f"\n{stderr.splitlines()[0]}\n" in (REPO / "docs" / "server.md").read_text()  # the line it shows
         _wait_for_server(env)
         time.sleep(1.0)
         assert len(_servers_of(runtime)) == 1  # two commands at once: one server (the other saw its lock)
