@@ -8,7 +8,8 @@ time_limit_s: 20.0      # per problem; a time-out counts as unsolved
 memory_limit_mb: 2048
 workers: 0              # 0 = one more than the cores (one waits while its search starts)
 grounder: fast_downward # Fast Downward's translator. `make bench SECTIONS=grounders` measured GRAIL's STRIPS grounder
-                        # (grail) against it: the same verdict and cost on every task, the task families' checks ~1.5x
-                        # faster (translated ~3x faster), but its encoding (a binary variable per atom) searches ~1.4x
-                        # slower per state, so search-heavy PDDL by others (IPC driverlog, logistics) takes longer
+                        # (grail) against it: the same verdict and cost on every task, the task families' tasks 1.2-1.9x
+                        # faster in all (translated ~2.5x faster), but its encoding (a binary variable per atom) searches
+                        # 1.3-1.5x slower per state, so search-heavy PDDL by others (IPC driverlog, logistics00), which
+                        # grail-analyze takes, is slower: grail is not faster everywhere the validator is used
 grounder_bound: 100000  # grail only: bindings it may test on a task (a 50x50 maze takes ~15,000); past it the translator
