@@ -9,7 +9,8 @@ enabled: true
 learners: [observer, slaf, amdn, arms, locm]  # macq's learners (grail/field/learners.py) on the robot's random walks
 traces: 8                    # the learning curve: 1, 2, 4, ... traces, up to this many or until every maze is solved
                              # and the semantic gate passes
-learner_time_limit_s: 60.0   # CPU seconds of one learner on one trace count (SLAF does not end on 200 steps)
+learner_time_limit_s: 45.0   # CPU seconds of one learner on one trace count (ARMS: about 30 on one walk, 60 on two;
+                             # SLAF does not end on one of 200 steps)
 driven: ${task.n}            # how many of each system's solved mazes the robot drives in the simulator (0: none)
 walk_length: 200             # steps of one random walk (in a 10x10 maze of the task's kind, none an evaluation maze)
 larger: 5                    # larger mazes both generalized planners solve as well

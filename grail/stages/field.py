@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from types import SimpleNamespace
 from typing import Any
 
@@ -162,7 +162,7 @@ class FieldStage:
         outcome = FieldOutcome(pd.DataFrame(rows, columns=COLUMNS),
                                pd.DataFrame([{k: v for k, v in p.items() if k != "plans"} for p in curve]),
                                pd.DataFrame(larger_rows), needed)
-        files = self._write(ctx, outcome)
+        files = self._write(ctx, outcome) | drive.files
         _track(ctx, outcome)
         summary = ["field: GRAIL against the field on the same mazes"]
         summary += ["  " + line for line in render(outcome.table).splitlines()]
@@ -200,6 +200,7 @@ class _Drive:
     ctx: RunContext
     domain: DomainOutcome
     sim_kwargs: dict[str, Any] | None  # None: no simulator world to drive in
+    files: dict[str, Any] = field(default_factory=dict)  # each system's driven table (and figure)
 
     @classmethod
     def for_run(cls, ctx: RunContext, symbols, domain: DomainOutcome) -> "_Drive":
@@ -219,6 +220,7 @@ class _Drive:
         driven = run_execution_stage("", self.domain.instances, list(plans), self.domain.symbols,
                                      self.domain.domain.action_map, how, self.sim_kwargs, folder, self.ctx.progress,
                                      figures=self.ctx.figures)
+        self.files |= {f"field_driven_{system}_{name}": path for name, path in driven.files.items()}
         reached = int(driven.table["success"].sum()) if len(driven.table) else 0
         return f"{reached}/{len(driven.table)}"
 
