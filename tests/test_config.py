@@ -156,7 +156,7 @@ def _restated(schema: type) -> list[str]:
 
 
 # Constructors that still restate their YAML's values; strict: the day one is fixed, its mark must go.
-RESTATING = {("clustering", "hdbscan"): "HDBSCANClusterer"}
+RESTATING: dict[tuple[str, str], str] = {}
 
 
 @pytest.mark.parametrize("group,option", [

@@ -341,6 +341,9 @@ PROSE: dict[str, Example] = {
     "make ui PORT=5001": Example("make", expect=("--port 5001",), why="a server that runs until stopped"),
     "make bench SECTIONS=speed": Example("make", expect=("grail.tools.bench speed",),
                                          why="minutes of timings; not run in tests"),
+    **{f"make bench SECTIONS={section}": Example("make", expect=(f"grail.tools.bench {section}",),
+                                                 why="minutes of timings; not run in tests")
+       for section in ("grounders", "scale")},
     "make bench SECTIONS=fresh_test": Example("make", expect=("grail.tools.bench fresh_test",),
                                               why="a whole make test in a fresh clone (CONTRIBUTING.md); "
                                                   "not run in tests"),

@@ -46,6 +46,11 @@ def arctan(*overrides: str) -> ArctanTransform:
     return build_part("transform", "transform=arctan", *overrides)
 
 
+def hdbscan_clusterer(*overrides: str) -> HDBSCANClusterer:
+    """clustering=hdbscan as a run builds it (conf/clustering/hdbscan.yaml) with these overrides."""
+    return build_part("clustering", *overrides)
+
+
 def test_arctan_deadband_and_scaling() -> None:
     table = pd.DataFrame({"u": [0.01, -0.01, 0.5, -0.5, 0.05]})
     paper = arctan("transform.k=10", "transform.deadband=0.02", "transform.channels=[u]", "transform.scale=none")
@@ -80,7 +85,7 @@ def test_identity_and_standard() -> None:
 def test_hdbscan_finds_the_four_motions_after_arctan() -> None:
     table, truth = synthetic()
     features = arctan("transform.k=10", "transform.deadband=0.02", f"transform.channels=[{','.join(VELOCITY_CHANNELS)}]")(table)
-    result = HDBSCANClusterer(min_cluster_size=30)(features)
+    result = hdbscan_clusterer("clustering.min_cluster_size=30")(features)
     assert result.n_clusters == 4
     assert result.noise_fraction <= 0.05
     assert result.labels[0] == 0  # renumbered by first appearance
@@ -91,14 +96,16 @@ def test_hdbscan_finds_the_four_motions_after_arctan() -> None:
 
 def test_hdbscan_sizes_follow_the_log_and_leave_no_worker_process() -> None:
     """min_cluster_size from the fraction of rows; 20,000 rows (HDBSCAN's parallel path) end with no loky worker."""
-    clusterer = HDBSCANClusterer(min_cluster_fraction=0.02)
+    clusterer = hdbscan_clusterer("clustering.min_cluster_fraction=0.02", "clustering.max_fit_rows=null")
     assert clusterer.size_for(1500) == 30 and clusterer.size_for(40_000) == 800 and clusterer.size_for(100) == 30
-    assert HDBSCANClusterer(min_cluster_size=12).size_for(40_000) == 12
+    assert hdbscan_clusterer().size_for(40_000) == 200  # the default fits 10,000 of them: 2 % of the sample
+    assert hdbscan_clusterer("clustering.min_cluster_size=12").size_for(40_000) == 12
     script = ("import multiprocessing, numpy as np\n"
-              "from grail.symbols.cluster import HDBSCANClusterer\n"
+              "from grail.config import build\n"
+              "from grail.tools.compose import compose\n"
               "x = np.random.default_rng(0).normal(size=(20000, 2))\n"
               "x[:10000] += 8\n"
-              "print(HDBSCANClusterer()(x).n_clusters, len(multiprocessing.active_children()))\n")
+              "print(build(compose('clustering.max_fit_rows=null').clustering)(x).n_clusters, len(multiprocessing.active_children()))\n")
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.split() == ["2", "0"]  # two clusters found, and no worker process left to wait for
@@ -110,7 +117,7 @@ def test_values_hdbscan_cannot_cluster_are_refused_in_one_line(value: float) -> 
     table.loc[17, "u"] = value
     with pytest.raises(InputError, match=r"^u is (1e\+308|inf|3e\+06) in row 18 \(t=0\.850 s\) of the log: "
                                          r"a value to cluster must be a finite number within ±1e\+06") as info:
-        check_clusterable(table, list(VELOCITY_CHANNELS), HDBSCANClusterer())
+        check_clusterable(table, list(VELOCITY_CHANNELS), hdbscan_clusterer())
     assert "\n" not in str(info.value)
     features = np.zeros((4, 2))
     features[2, 1] = float("nan")

@@ -58,17 +58,17 @@ PREDICT_CHUNK = 10_000  # rows assigned per approximate_predict call: bounds its
 class HDBSCANClusterer:
     """HDBSCAN with every parameter from config; labels renumbered by first appearance in time.
 
-    ``min_cluster_size`` None (the default) takes ``min_cluster_fraction`` of the samples (at least
+    Every value comes from ``conf/clustering/hdbscan.yaml``. ``min_cluster_size`` None takes ``min_cluster_fraction`` of the samples (at least
     ``MIN_CLUSTER_FLOOR``): a motion must hold for a share of the log, whether it has 1,500 rows or
     40,000. HDBSCAN's parallel core distances run on threads, so a run leaves no worker process
     behind (loky's would wait out their idle timeout at the interpreter's exit).
     ``max_fit_rows`` (None: no limit) caps the rows fitted; sizes then count rows of that sample.
     """
 
-    def __init__(self, min_cluster_size: Optional[int] = None, min_samples: Optional[int] = None,
-                 cluster_selection_epsilon: float = 0.0, cluster_selection_method: str = "eom",
-                 metric: str = "euclidean", allow_single_cluster: bool = False, min_cluster_fraction: float = 0.02,
-                 max_fit_rows: Optional[int] = None, seed: int = 0, progress: bool = False):
+    def __init__(self, *, min_cluster_size: Optional[int], min_samples: Optional[int],
+                 cluster_selection_epsilon: float, cluster_selection_method: str, metric: str,
+                 allow_single_cluster: bool, min_cluster_fraction: float, max_fit_rows: Optional[int], seed: int,
+                 progress: bool):
         self.min_cluster_fraction = float(min_cluster_fraction)
         self.max_fit_rows = None if max_fit_rows is None else int(max_fit_rows)
         self.seed, self.progress = int(seed), bool(progress)
