@@ -35,8 +35,7 @@ import yaml
 from conftest import REPO, check_sweep_record
 
 README = REPO / "README.md"
-SERVER_DOC = REPO / "docs" / "server.md"  # the grail-server's page: its commands are run as the README's are
-USER_DOCS = (README, SERVER_DOC)  # where the commands that are run come from
+USER_DOCS = (README, REPO / "docs" / "server.md", REPO / "docs" / "cluster.md")  # their commands are run
 DOCS = (*USER_DOCS, REPO / "CONTRIBUTING.md")  # the user's pages and the contributor's: links and paths checked
 README_MAX_BYTES = 51_000  # a README for users (the target is ~45 KB); CONTRIBUTING.md holds the suite's internals
 COMMAND = re.compile(r"^(?:\$ )?(?:cd \S+ && )?(?:grail|grail-compare|grail-analyze|grail-server|make)(?: |$)")
