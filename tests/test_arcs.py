@@ -36,7 +36,7 @@ def test_an_arc_only_robot_plans_and_drives_mazes_on_a_lattice_of_its_turning_ra
                                                                                    yaw_rate: float) -> None:
     stdout, cell, run_dir = lattice_run(outputs, "actuation=arcs_only", f"actuation.commands.arc_left.wz={yaw_rate}",
                                         f"actuation.commands.arc_right.wz={-yaw_rate}", "task.n=6", "execution.mazes=3",
-                                        "execution.correction=false")  # (the correction would turn in place)
+                                        "execution.correction=false")  # open-loop: the primitives alone
     assert cell == pytest.approx(0.15 / yaw_rate, rel=0.05)  # measured from the clusters, not the commands
     step = re.search(r"a forward step is one cell \('move forward' ([\d.]+) s\)", stdout)
     assert step and float(step.group(1)) == pytest.approx(cell / 0.15, rel=0.05)  # one cell at 0.15 m/s
@@ -53,6 +53,15 @@ def test_an_arc_only_robot_plans_and_drives_mazes_on_a_lattice_of_its_turning_ra
     prompt = (run_dir / "domain_attempts" / "prompt.txt").read_text()
     assert f"one step is one cell ({cell:g} m) (translation)" in prompt  # the forward step re-grounded to the cell
     assert prompt.count("one cell ahead and one to the") == 2
+
+
+def test_the_default_correction_drives_an_arc_only_robot_with_its_own_motions_only(outputs: Path) -> None:
+    """Between steps the correction turns a robot in place to square it up; one that has no turn in place is only
+    driven forward to the cell centre (the summary says so), and still reaches every goal."""
+    stdout, _, _ = lattice_run(outputs, "actuation=arcs_only", "task.n=6", "execution.mazes=3")
+    assert "correction between steps: forward to the cell centre only, no turn (the robot has no turn in place)" \
+        in stdout
+    assert re.search(r"semantic agreement (\w+ 100%, ){2}\w+ 100%; robot reached the goal in 3/3 driven mazes", stdout)
 
 
 def test_a_real_arc_only_log_gets_a_lattice_of_its_own_turning_radius(outputs: Path) -> None:

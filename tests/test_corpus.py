@@ -21,10 +21,9 @@ from grail.domain.normalize import normalize
 from grail.domain.reference import nominal_moves
 from grail.pddl.genplan import GeneralizedPlanner
 from grail.pddl.validate import parse_domain_text, parse_problem_text
-from grail.sim.pybullet_sim import PyBulletWorld
 from grail.stages.domain import SemanticGate
 from grail.tasks.maze import MazeTask
-from grail.tools.compose import fast_downward
+from grail.tools.compose import drive, fast_downward
 from grail.tools.repairs import corpus_entries, default_symbols
 
 TRAINING = MazeTask(n=3, rows=6, cols=6, blocked_fraction=0.3, min_distance=None, goal_facing=False, seed=0,
@@ -53,10 +52,7 @@ def test_the_corpus_is_large_enough() -> None:
 
 @pytest.mark.parametrize("entry", corpus_entries("domain"), ids=lambda p: p.stem)
 def test_each_domain_is_caught_or_harmless(entry: Path) -> None:
-    moving = [s for s in default_symbols() if s.primitive]
-    gate = SemanticGate({s.identifier: s.primitive for s in moving}, {s.identifier: s.name for s in moving},
-                        {"cell_size_m": 1.0, "rate_hz": 20.0, "robot": "diffdrive", "physics_hz": 60,
-                         "world_factory": PyBulletWorld})
+    gate = SemanticGate.for_symbols(default_symbols(), drive())
     text = normalize(entry.read_bytes().decode(), "grail_maze").text
     validator = fast_downward(workers=2)
     checked = check_domain(text, TRAINING.problems(text), validator, default_symbols(), TRAINING, gates=[gate])

@@ -17,9 +17,8 @@ from grail.domain.effects import plan_world_change
 from grail.domain.generation import check_domain, domain_prompt, generate_domain
 from grail.pddl.parse import extract_pddl
 from grail.domain.normalize import normalize
-from grail.tools.compose import fast_downward
+from grail.tools.compose import drive, fast_downward
 from grail.pddl.validate import parse_domain_text
-from grail.sim.pybullet_sim import PyBulletWorld
 from grail.stages.domain import SemanticGate
 from grail.tasks.maze import MazeTask
 from grail.templates import load_template
@@ -52,10 +51,7 @@ def symbols():
 
 
 def gate() -> SemanticGate:
-    moving = [s for s in symbols() if s.primitive]
-    return SemanticGate({s.identifier: s.primitive for s in moving}, {s.identifier: s.name for s in moving},
-                        {"cell_size_m": 1.0, "rate_hz": 20.0, "robot": "diffdrive", "physics_hz": 60,
-                         "world_factory": PyBulletWorld})
+    return SemanticGate.for_symbols(symbols(), drive())
 
 
 def checked(text: str, gates=()) -> str | None:

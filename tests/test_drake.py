@@ -19,11 +19,11 @@ from test_sim import default_actuation, simulator
 
 from grail.errors import ConfigError
 from grail.pddl.fast_downward import driver_path
-from grail.tools.compose import fast_downward
+from grail.tools.compose import drive, fast_downward
 from grail.tasks.maze import Maze, generate_mazes, to_problem_pddl
 from grail.pddl.validate import declared_constants
 from grail.sim.actuation import ActuationSequence
-from grail.sim.drake_sim import DRAKE_MODELS, DrakeWorld
+from grail.sim.drake_sim import DRAKE_MODELS
 from grail.sim.maze_world import agreement, execute_plan, plan_cells, semantic_check
 from grail.sim.world import MODELS_DIR, ROBOTS
 from grail.trajectory import COLUMNS, EVAL_COLUMN
@@ -141,7 +141,7 @@ def solved_6x6() -> tuple[Maze, tuple[str, ...]]:
 @needs_drake
 def test_a_fast_downward_plan_drives_the_drake_robot_to_the_goal(solved_6x6) -> None:
     maze, plan = solved_6x6
-    result = execute_plan(maze, plan, PRIMITIVES, world_factory=DrakeWorld)
+    result = execute_plan(maze, plan, PRIMITIVES, drive("simulator=drake"), correction=True)
     assert result.backend == "Drake"
     assert result.success and result.final_cell == maze.goal
     assert not result.entered_blocked and not result.touched_wall
@@ -151,16 +151,17 @@ def test_a_fast_downward_plan_drives_the_drake_robot_to_the_goal(solved_6x6) -> 
 @needs_drake
 def test_a_move_into_a_wall_is_seen_in_drake() -> None:
     maze = Maze(1, 3, frozenset({(0, 1)}), (0, 0), (0, 2), "right")
-    result = execute_plan(maze, ["(move cell0101 cell0102 right)"], PRIMITIVES, world_factory=DrakeWorld)
+    result = execute_plan(maze, ["(move cell0101 cell0102 right)"], PRIMITIVES, drive("simulator=drake"),
+                          correction=True)
     assert result.touched_wall and not result.success and result.final_cell == (0, 0)
 
 
 @needs_drake
 def test_semantic_check_in_drake_agrees_and_catches_a_swap() -> None:
     assert agreement(semantic_check(DOMAIN_TEXT, PRIMITIVES, ["move", "turnleft", "turnright"],
-                                    world_factory=DrakeWorld)) == {"move": 1.0, "turnleft": 1.0, "turnright": 1.0}
+                                    drive("simulator=drake"))) == {"move": 1.0, "turnleft": 1.0, "turnright": 1.0}
     swapped = {**PRIMITIVES, "turnleft": PRIMITIVES["turnright"]}
-    assert agreement(semantic_check(DOMAIN_TEXT, swapped, ["turnleft"], world_factory=DrakeWorld)) == {"turnleft": 0.0}
+    assert agreement(semantic_check(DOMAIN_TEXT, swapped, ["turnleft"], drive("simulator=drake"))) == {"turnleft": 0.0}
 
 
 # -- the symbol stage on both backends --------------------------------------------------------

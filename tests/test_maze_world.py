@@ -10,7 +10,7 @@ from conftest import compose
 
 from grail.errors import ConfigError
 from grail.pddl.fast_downward import driver_path
-from grail.tools.compose import fast_downward
+from grail.tools.compose import drive, fast_downward
 from grail.tasks.maze import Maze, generate_mazes, to_problem_pddl
 from grail.pddl.validate import declared_constants
 from grail.sim.maze_world import (
@@ -55,7 +55,7 @@ def test_maze_walls_leave_the_neighbouring_cells_free() -> None:
 
 
 def test_semantic_check_agrees_for_the_reference_domain() -> None:
-    table = semantic_check(DOMAIN_TEXT, PRIMITIVES, ACTIONS)
+    table = semantic_check(DOMAIN_TEXT, PRIMITIVES, ACTIONS, drive())
     open_rows, walled = table[table["blocked_cell"] == ""], table[table["blocked_cell"] != ""]
     assert len(open_rows) == 12 and set(table["start_heading"]) == {"up", "right", "down", "left"}
     # move also runs once per heading into a blocked neighbour: the robot hits the wall, the domain forbids it
@@ -68,7 +68,7 @@ def test_semantic_check_agrees_for_the_reference_domain() -> None:
 
 def test_semantic_check_catches_a_wrong_mapping() -> None:
     swapped = {**PRIMITIVES, "turnleft": RIGHT}
-    table = semantic_check(DOMAIN_TEXT, swapped, ["turnleft"])
+    table = semantic_check(DOMAIN_TEXT, swapped, ["turnleft"], drive())
     assert agreement(table) == {"turnleft": 0.0}
     row = table[table["start_heading"] == "up"].iloc[0]
     assert (row["predicted_heading"], row["observed_heading"]) == ("left", "right")
@@ -76,7 +76,7 @@ def test_semantic_check_catches_a_wrong_mapping() -> None:
 
 def test_semantic_check_reports_an_action_the_domain_forbids() -> None:
     never = DOMAIN_TEXT.replace("(open ?to))", "(open ?to) (blocked ?to))")  # move can never apply
-    table = semantic_check(never, PRIMITIVES, ["move"])
+    table = semantic_check(never, PRIMITIVES, ["move"], drive())
     open_rows = table[table["blocked_cell"] == ""]
     assert set(table["predicted_cell"]) == {"not applicable"} and not open_rows["agree"].any()
     assert agreement(table) == {"move": 0.5}  # forbidding the move is right only where the cell ahead is blocked
@@ -98,7 +98,7 @@ def solved_6x6() -> tuple[Maze, tuple[str, ...]]:
 def test_fast_downward_plan_drives_the_robot_to_the_goal(solved_6x6, tmp_path: Path) -> None:
     maze, plan = solved_6x6
     assert {"(turnleft)", "(turnright)"} <= set(plan)
-    result = execute_plan(maze, plan, PRIMITIVES)
+    result = execute_plan(maze, plan, PRIMITIVES, drive(), correction=True)
     assert result.success and result.final_cell == maze.goal
     assert not result.entered_blocked and not result.touched_wall
     assert len(result.steps) == len(plan) and result.steps[-1]["cell"] == maze.goal
@@ -112,16 +112,38 @@ def test_fast_downward_plan_drives_the_robot_to_the_goal(solved_6x6, tmp_path: P
 
 def test_a_move_into_a_wall_is_seen() -> None:
     maze = Maze(1, 3, frozenset({(0, 1)}), (0, 0), (0, 2), "right")
-    result = execute_plan(maze, ["(move cell0101 cell0102 right)"], PRIMITIVES)
+    result = execute_plan(maze, ["(move cell0101 cell0102 right)"], PRIMITIVES, drive(), correction=True)
     assert result.touched_wall and not result.success and result.final_cell == (0, 0)
 
 
 def test_unknown_actions_and_uncommandable_channels_are_config_errors() -> None:
     maze = Maze(1, 3, frozenset(), (0, 0), (0, 2), "right")
     with pytest.raises(ConfigError, match="'fly'.*move, turnleft, turnright"):
-        execute_plan(maze, ["(move cell0101 cell0102 right)", "(fly cell0102)"], PRIMITIVES)
+        execute_plan(maze, ["(move cell0101 cell0102 right)", "(fly cell0102)"], PRIMITIVES, drive(), correction=True)
     climbing = {**PRIMITIVES, "move": MotorPrimitive({"u": 0.15, "w": 0.1}, 6.67, "combined", "one cell")}
     with pytest.raises(ConfigError, match="w=0.1"):
-        execute_plan(maze, ["(move cell0101 cell0102 right)"], climbing)
+        execute_plan(maze, ["(move cell0101 cell0102 right)"], climbing, drive(), correction=True)
     with pytest.raises(ConfigError, match="sideways"):
-        semantic_check(DOMAIN_TEXT, {"move": MotorPrimitive({"v": 0.15}, 6.67, "translation", "")}, ["move"])
+        semantic_check(DOMAIN_TEXT, {"move": MotorPrimitive({"v": 0.15}, 6.67, "translation", "")}, ["move"], drive())
+
+
+# An arc-only robot (actuation=arcs_only): forward at 0.15 m/s, quarter arcs of radius 1 m, never a turn in place.
+ARCS = {"forward": MOVE, "veer": MotorPrimitive({"u": 0.15, "wz": 0.15}, 10.47, "combined", "a 90 degree arc")}
+
+
+def test_the_correction_of_a_robot_with_no_turn_in_place_uses_only_its_own_motions() -> None:
+    """Between steps the correction drives forward to a cell centre still ahead; it neither turns the robot in
+    place (its heading stays where its arc left it) nor backs it up (a centre behind stays behind)."""
+    maze = Maze(3, 3, frozenset(), (2, 0), (1, 1), "right")
+    short_arc = {**ARCS, "veer": MotorPrimitive({"u": 0.15, "wz": 0.15}, 9.5, "combined", "")}  # 81.6 degrees
+    arc_end = execute_plan(maze, ["(veer)"], short_arc, drive(), correction=True).steps[-1]
+    assert arc_end["cell"] == (1, 1) and arc_end["yaw"] == pytest.approx(0.15 * 9.5, abs=0.03)
+    squared = execute_plan(maze, ["(veer)"], {**short_arc, "spin": LEFT}, drive(), correction=True).steps[-1]
+    assert squared["yaw"] == pytest.approx(math.pi / 2, abs=0.01)  # a robot that turns in place is squared up
+    row = Maze(1, 3, frozenset(), (0, 0), (0, 1), "right")
+    short = execute_plan(row, ["(forward)"], {**ARCS, "forward": MotorPrimitive({"u": 0.15}, 6.0, "translation", "")},
+                         drive(), correction=True).steps[-1]
+    assert short["x"] == pytest.approx(1.0, abs=0.01)  # 0.9 m driven, then forward to the centre
+    long = execute_plan(row, ["(forward)"], {**ARCS, "forward": MotorPrimitive({"u": 0.15}, 7.3, "translation", "")},
+                        drive(), correction=True).steps[-1]
+    assert long["x"] == pytest.approx(1.095, abs=0.01)  # past the centre: no motion of its own takes it back

@@ -162,20 +162,16 @@ def test_a_repair_claims_only_the_edits_its_domain_shows(tmp_path: Path) -> None
     from grail.domain.generation import check_domain
     from grail.domain.normalize import normalize
     from grail.tasks.maze import MazeTask
-    from grail.tools.compose import fast_downward
+    from grail.tools.compose import drive, fast_downward
     from grail.tools.repairs import default_symbols
 
     task = MazeTask(n=2, rows=6, cols=6, blocked_fraction=0.3, min_distance=None, goal_facing=False, seed=0,
                     human_info="maze_info.txt", domain_name="grail_maze", training_size=6,
                     training_blocked_fraction=0.3)
     from grail.pddl.parse import extract_pddl
-    from grail.sim.pybullet_sim import PyBulletWorld
     from grail.stages.domain import SemanticGate
 
-    moving = [s for s in default_symbols() if s.primitive]
-    gate = SemanticGate({s.identifier: s.primitive for s in moving}, {s.identifier: s.name for s in moving},
-                        {"cell_size_m": 1.0, "rate_hz": 20.0, "robot": "diffdrive", "physics_hz": 60,
-                         "world_factory": PyBulletWorld})
+    gate = SemanticGate.for_symbols(default_symbols(), drive())
     checked = 0
     for entry in sorted((REPO / "tests" / "data" / "corpus" / "domains").glob("*.txt")):
         reply = entry.read_bytes().decode()

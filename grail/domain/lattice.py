@@ -21,7 +21,7 @@ from dataclasses import dataclass, replace
 
 from grail.domain.reference import nominal_moves
 from grail.errors import ConfigError
-from grail.sim.maze_world import BLOCK_FILL
+from grail.sim.maze_world import BLOCK_FILL, STILL, planar_speeds, spins_in_place
 from grail.sim.world import robot_model
 from grail.symbols.grounding import GroundedSymbol
 from grail.tasks.base import TaskFamily
@@ -29,7 +29,6 @@ from grail.tasks.base import TaskFamily
 RADIUS_SPREAD = 0.2
 """Arcs whose turning radii differ by more than this share of their mean fit no one cell."""
 
-_STILL = 1e-6  # a speed (m/s) or a yaw rate (rad/s) below this is none
 GROUND_HALF_M = 100.0  # the simulated ground reaches this far from the maze's first cell (models/plane.urdf, Drake's)
 CLEARANCE_M = 0.1  # what the inner wheel must clear the blocked cell's box by (the arcs' tracking error, driven open-loop)
 
@@ -65,11 +64,6 @@ class Lattice:
                 + (f" ({steps})" if steps else ""))
 
 
-def _speeds(twist: Mapping[str, float]) -> tuple[float, float]:
-    """(linear speed in the plane, |yaw rate|) of a body twist."""
-    return math.hypot(float(twist.get("u", 0.0)), float(twist.get("v", 0.0))), abs(float(twist.get("wz", 0.0)))
-
-
 def fit_lattice(twists: Mapping[str, Mapping[str, float]], cell_size_m: float, turn_angle_deg: float,
                 mode: str, source: str, robot: str) -> Lattice:
     """The lattice the moving twists (name -> body twist) fit, or ConfigError naming the cause and the way out.
@@ -79,9 +73,9 @@ def fit_lattice(twists: Mapping[str, Mapping[str, float]], cell_size_m: float, t
     refuses arcs that do not end on it. ``source`` names what the twists are ("its symbols", "its commands"),
     ``robot`` the simulated robot that drives the mazes (a lattice narrower than it sweeps is refused).
     """
-    speeds = {name: _speeds(twist) for name, twist in twists.items()}
-    spins = [name for name, (speed, rate) in speeds.items() if rate > _STILL and speed <= _STILL]
-    radii = {name: speed / rate for name, (speed, rate) in speeds.items() if rate > _STILL and speed > _STILL}
+    speeds = {name: planar_speeds(twist) for name, twist in twists.items()}
+    spins = [name for name, twist in twists.items() if spins_in_place(twist)]
+    radii = {name: speed / rate for name, (speed, rate) in speeds.items() if rate > STILL and speed > STILL}
     if spins or not radii:
         return Lattice(cell_size_m, {})
     arcs = ", ".join(f"{name!r} {radius:.2f} m" for name, radius in radii.items())
@@ -126,7 +120,7 @@ def on_lattice(symbols: Sequence[GroundedSymbol], lattice: Lattice) -> list[Grou
     for s in symbols:
         p = s.primitive
         if p is not None and p.kind == "translation":
-            speed = _speeds(p.twist)[0]
+            speed = planar_speeds(p.twist)[0]
             p = replace(p, duration_s=round(lattice.cell_size_m / speed, 3), step=f"one cell ({lattice.cell_size_m:g} m)")
         elif p is not None and s.name in lattice.radii:
             backing = float(p.twist.get("u", 0.0)) < 0

@@ -46,13 +46,12 @@ def primitives_by_action(symbols: Sequence[GroundedSymbol], action_map: dict[str
 
 
 def _drive(args: tuple) -> maze_world.ExecutionResult:
-    maze, plan, primitives, kwargs = args
-    return maze_world.execute_plan(maze, plan, primitives, **kwargs)
+    return maze_world.execute_plan(*args)
 
 
 def run_execution_stage(domain_text: str, mazes: Sequence[Maze], plans: Sequence[Sequence[str] | None],
                         symbols: Sequence[GroundedSymbol], action_map: dict[str, str], exec_cfg: Any,
-                        sim_kwargs: dict[str, Any], run_dir: Path, progress: bool = False,
+                        drive: maze_world.DriveSettings, run_dir: Path, progress: bool = False,
                         semantic: pd.DataFrame | None = None, figures: FigureDrawer = INLINE) -> ExecutionOutcome:
     """Semantic check, then drive up to ``exec_cfg.mazes`` plans; writes tables and figures.
 
@@ -64,12 +63,12 @@ def run_execution_stage(domain_text: str, mazes: Sequence[Maze], plans: Sequence
     agreement = {}
     if exec_cfg.semantic_check:
         if semantic is None:
-            semantic = maze_world.semantic_check(domain_text, primitives, sorted(primitives), **sim_kwargs)
+            semantic = maze_world.semantic_check(domain_text, primitives, sorted(primitives), drive)
         agreement = maze_world.agreement(semantic)
         files["semantic"] = run_dir / "semantic_check.csv"
         semantic.to_csv(files["semantic"], index=False)
     chosen = [i for i, p in enumerate(plans) if p is not None][: exec_cfg.mazes]
-    jobs = [(mazes[i], list(plans[i]), primitives, {**sim_kwargs, "correction": exec_cfg.correction}) for i in chosen]
+    jobs = [(mazes[i], list(plans[i]), primitives, drive, exec_cfg.correction) for i in chosen]
     results: list[maze_world.ExecutionResult | None] = [None] * len(plans)
     if jobs:
         import os

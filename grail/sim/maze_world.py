@@ -7,9 +7,10 @@ replayed by the motor primitive of its action, and the cells the robot really re
 recorded. :func:`semantic_check` asks the finer question before any maze is driven: does each
 action do in the simulator what the domain says it does?
 
-Both take a ``world_factory``: the world class to build the maze in (:class:`~grail.sim.
-pybullet_sim.PyBulletWorld`, the default, or :class:`~grail.sim.drake_sim.DrakeWorld`). Any class
-with that constructor and the :class:`MazeWorld` methods will do.
+Both drive as the run's :class:`DriveSettings` say (:func:`drive_settings` reads them off the config), its
+``world_factory`` the world class to build the maze in (:class:`~grail.sim.pybullet_sim.PyBulletWorld`
+or :class:`~grail.sim.drake_sim.DrakeWorld`). Any class with that constructor and the :class:`MazeWorld`
+methods will do.
 
 Grid and world frames: cell ``(r, c)`` (0-based, as in :mod:`grail.tasks.grid`) has its centre at
 ``x = c * cell_size_m``, ``y = -r * cell_size_m``. So "up" (row - 1) is +y (yaw pi/2), "right"
@@ -25,7 +26,7 @@ import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Protocol
+from typing import Any, Protocol
 
 import pandas as pd
 from pddl.core import Domain
@@ -35,7 +36,6 @@ from grail.errors import ConfigError, InputError
 from grail.tasks.grid import DIRECTIONS, ROBOT_AT, Cell, cell_name, cells_visited
 from grail.tasks.maze import Maze, cell_center, draw_maze, maze_legend_handles, to_problem_pddl
 from grail.pddl.validate import declared_constants, parse_domain_text, plan_steps, replay, successors
-from grail.sim.pybullet_sim import PyBulletWorld
 from grail.sim.world import check_twist
 from grail.sim.world import substeps_per_sample as _substeps
 from grail.symbols.grounding import MotorPrimitive
@@ -60,6 +60,26 @@ WorldFactory = Callable[..., MazeWorld]
 """A world class: called as ``factory(robot, room_size_m=..., physics_hz=..., start_pose=(x, y, yaw))``."""
 
 
+@dataclass(frozen=True)
+class DriveSettings:
+    """How mazes are driven, read off a run's config by :func:`drive_settings` alone, so that the semantic check,
+    the execution stage and the field stage drive alike."""
+
+    cell_size_m: float  # the grid's cell: the configured one, or the lattice's (grail.domain.lattice)
+    rate_hz: float  # the control rate the primitives and the correction are commanded at
+    robot: str  # the simulated robot (simulator.robot)
+    physics_hz: int  # physics steps per second while driving (execution.physics_hz)
+    world_factory: WorldFactory  # the simulator's world class
+
+
+def drive_settings(cfg: Any, cell_size_m: float, world_factory: WorldFactory) -> DriveSettings:
+    """The drive settings of a run's config: the simulator's robot and rate (a log's plans: its ``drive_rate_hz``),
+    the execution stage's physics rate; the cell and the world class are the run's (its lattice, its simulator)."""
+    rate_hz = cfg.simulator.get("drive_rate_hz") or cfg.simulator.rate_hz
+    return DriveSettings(float(cell_size_m), float(rate_hz), str(cfg.simulator.robot), int(cfg.execution.physics_hz),
+                         world_factory)
+
+
 def backend_name(world_factory: WorldFactory) -> str:
     """The simulator's name for titles and logs: ``PyBulletWorld`` -> "PyBullet", ``DrakeWorld`` -> "Drake"."""
     return getattr(world_factory, "__name__", "simulator").removesuffix("World")
@@ -79,6 +99,7 @@ SETTLE_S = 0.5  # after each primitive the base is stopped and left to come to r
 K_YAW, MAX_WZ, YAW_TOL = 3.0, 0.8, 0.005  # 1/s, rad/s, rad
 K_POS, MAX_U, POS_TOL = 1.5, 0.2, 0.005  # 1/s, m/s, m
 MAX_CORRECTION_S = 5.0  # per phase (rotate, drive), so a correction can never run away
+STILL = 1e-6  # a speed (m/s) or a yaw rate (rad/s) below this is none
 
 
 # -- grid <-> world -------------------------------------------------------------------------
@@ -115,14 +136,15 @@ def build_maze(world: MazeWorld, maze: Maze, cell_size_m: float, wall_height_m: 
     return ids
 
 
-def _maze_world(maze: Maze, cell_size_m: float, robot: str, physics_hz: int,
-                world_factory: WorldFactory = PyBulletWorld) -> tuple[MazeWorld, list[int]]:
+def _maze_world(maze: Maze, drive: DriveSettings) -> tuple[MazeWorld, list[int]]:
     """A fresh world whose room (centred at the origin) holds the maze and its ring; the robot at the start."""
+    cell_size_m = drive.cell_size_m
     if not cell_size_m > 0:
         raise ConfigError(f"cell_size_m={cell_size_m!r}: must be > 0 (m)")
     room = 2.0 * (max(maze.rows, maze.cols) + 2) * cell_size_m
     x, y = cell_center(maze.start, cell_size_m)
-    world = world_factory(robot, room_size_m=room, physics_hz=physics_hz, start_pose=(x, y, YAWS[maze.start_facing]))
+    world = drive.world_factory(drive.robot, room_size_m=room, physics_hz=drive.physics_hz,
+                                start_pose=(x, y, YAWS[maze.start_facing]))
     try:
         return world, build_maze(world, maze, cell_size_m)
     except BaseException:
@@ -163,6 +185,22 @@ def _primitives_for(actions: Sequence[str], primitives: Mapping[str, MotorPrimit
     return known
 
 
+def planar_speeds(twist: Mapping[str, float]) -> tuple[float, float]:
+    """(linear speed in the plane, |yaw rate|) of a body twist."""
+    return math.hypot(float(twist.get("u", 0.0)), float(twist.get("v", 0.0))), abs(float(twist.get("wz", 0.0)))
+
+
+def spins_in_place(twist: Mapping[str, float]) -> bool:
+    """Whether a body twist turns the robot without driving it (a yaw rate, no speed)."""
+    speed, rate = planar_speeds(twist)
+    return rate > STILL and speed <= STILL
+
+
+def turns_in_place(primitives: Mapping[str, MotorPrimitive]) -> bool:
+    """Whether one of the robot's own motions is a turn in place: only then does the correction turn it so."""
+    return any(spins_in_place(p.twist) for p in primitives.values())
+
+
 def _wrap(angle: float) -> float:
     return math.atan2(math.sin(angle), math.cos(angle))
 
@@ -170,9 +208,9 @@ def _wrap(angle: float) -> float:
 class _Driver:
     """Drives the robot of a maze world and records what a run needs (trajectory, cells, contacts)."""
 
-    def __init__(self, world: MazeWorld, walls: list[int], maze: Maze, cell_size_m: float, rate_hz: float) -> None:
-        self.world, self.walls, self.maze, self.cell_size_m = world, walls, maze, cell_size_m
-        self.substeps = _substeps(world.physics_hz, rate_hz)
+    def __init__(self, world: MazeWorld, walls: list[int], maze: Maze, drive: DriveSettings) -> None:
+        self.world, self.walls, self.maze, self.cell_size_m = world, walls, maze, drive.cell_size_m
+        self.substeps = _substeps(world.physics_hz, drive.rate_hz)
         self.trajectory: list[tuple[float, float]] = []
         self.cells: list[Cell] = []
         self.entered_blocked = False
@@ -211,25 +249,26 @@ class _Driver:
         for _ in range(round(SETTLE_S * self.world.physics_hz / self.substeps)):
             self._tick()
 
-    def correct(self) -> None:
-        """Square up to the nearest grid heading and drive to the centre of the current cell (see execute_plan)."""
+    def correct(self, turn_in_place: bool) -> None:
+        """Square up to the nearest grid heading and drive to the centre of the current cell, or, for a robot
+        with no turn in place (``turn_in_place`` False), only drive forward to it (see execute_plan)."""
         x, y, yaw = self.world.pose()
         target_yaw = YAWS[heading_of(yaw)]
         cx, cy = cell_center(cell_of(x, y, self.cell_size_m), self.cell_size_m)
         ticks = round(MAX_CORRECTION_S * self.world.physics_hz / self.substeps)
-        for _ in range(ticks):  # 1. rotate in place
+        for _ in range(ticks if turn_in_place else 0):  # 1. rotate in place
             error = _wrap(target_yaw - self.world.pose()[2])
             if abs(error) < YAW_TOL:
                 break
             self.world.command({"wz": max(-MAX_WZ, min(MAX_WZ, K_YAW * error))})
             self._tick()
-        for _ in range(ticks):  # 2. drive along the heading, holding it
+        for _ in range(ticks):  # 2. drive along the heading, holding it (or forward alone, without turning)
             x, y, yaw = self.world.pose()
             along = (cx - x) * math.cos(target_yaw) + (cy - y) * math.sin(target_yaw)
-            if abs(along) < POS_TOL:
+            if abs(along) < POS_TOL or (not turn_in_place and along < 0):
                 break
-            self.world.command({"u": max(-MAX_U, min(MAX_U, K_POS * along)),
-                                "wz": max(-MAX_WZ, min(MAX_WZ, K_YAW * _wrap(target_yaw - yaw)))})
+            hold = max(-MAX_WZ, min(MAX_WZ, K_YAW * _wrap(target_yaw - yaw))) if turn_in_place else 0.0
+            self.world.command({"u": max(-MAX_U, min(MAX_U, K_POS * along)), "wz": hold})
             self._tick()
         self.stop()
 
@@ -258,43 +297,38 @@ class ExecutionResult:
     backend: str = "PyBullet"  # the simulator the plan was driven in
 
 
-def execute_plan(
-    maze: Maze,
-    plan: Sequence[str],
-    primitives: Mapping[str, MotorPrimitive],
-    cell_size_m: float = 1.0,
-    correction: bool = True,
-    rate_hz: float = 20.0,
-    robot: str = "diffdrive",
-    physics_hz: int = 240,
-    world_factory: WorldFactory = PyBulletWorld,
-) -> ExecutionResult:
-    """Drive ``plan`` in a fresh maze world of ``world_factory``, each step by its action's motor primitive.
+def execute_plan(maze: Maze, plan: Sequence[str], primitives: Mapping[str, MotorPrimitive], drive: DriveSettings,
+                 correction: bool) -> ExecutionResult:
+    """Drive ``plan`` in a fresh maze world of ``drive.world_factory``, each step by its action's motor primitive.
 
     ``primitives`` maps PDDL action names to motor primitives (the grounded symbols'). Each step
     commands the primitive's twist for its ``duration_s``, then stops the base and lets it come
     to rest (SETTLE_S). With ``correction`` on, a closed-loop correction follows every step, as
     a localized real robot would do: it reads the simulator's pose (standing in for
     localization), rotates in place to the nearest grid heading, then drives along that heading
-    to the centre of the cell it is in, both with saturated proportional control at ``rate_hz``
+    to the centre of the cell it is in, both with saturated proportional control at ``drive.rate_hz``
     and each phase bounded to MAX_CORRECTION_S. It removes the small heading and distance errors
     an open-loop primitive leaves, which would otherwise add up over a 25-step plan; the
     sideways (cross-track) offset is not driven out, as a differential drive would need a
     turn-drive-turn manoeuvre for it, and straight moves keep it negligible. It never picks a
     cell or heading for the robot: a primitive that turns 60 degrees is squared to 90 only if
-    90 is nearer than 0. Unknown actions and primitives with channels a ground base cannot
-    follow raise ConfigError before anything is simulated.
+    90 is nearer than 0. The correction uses the robot's own motions: when none of ``primitives``
+    turns in place (a car-like robot, :mod:`grail.domain.lattice`), it does not turn at all and only
+    drives forward to a centre still ahead (the heading errors stay the arcs' own). Unknown actions
+    and primitives with channels a ground base cannot follow raise ConfigError before anything is
+    simulated.
     """
     steps = plan_steps(plan)
-    known = _primitives_for([_action_of(step) for step in steps], primitives, robot)
-    world, walls = _maze_world(maze, cell_size_m, robot, physics_hz, world_factory)
+    known = _primitives_for([_action_of(step) for step in steps], primitives, drive.robot)
+    turning = turns_in_place(known)
+    world, walls = _maze_world(maze, drive)
     with world:
-        driver = _Driver(world, walls, maze, cell_size_m, rate_hz)
+        driver = _Driver(world, walls, maze, drive)
         observed = []
         for step in steps:
             driver.run(known[_action_of(step)])
             if correction:
-                driver.correct()
+                driver.correct(turning)
             cell, heading = driver.observed()
             x, y, yaw = world.pose()
             observed.append({"step": step, "cell": cell, "heading": heading, "x": x, "y": y, "yaw": yaw})
@@ -309,8 +343,8 @@ def execute_plan(
         cells_visited=driver.cells,
         trajectory_xy=driver.trajectory,
         steps=observed,
-        cell_size_m=float(cell_size_m),
-        backend=backend_name(world_factory),
+        cell_size_m=drive.cell_size_m,
+        backend=backend_name(drive.world_factory),
     )
 
 
@@ -342,23 +376,14 @@ def _predicted(predictions: list[tuple[str, str]]) -> tuple[str, str]:
     return " | ".join(cell for cell, _ in predictions), " | ".join(facing for _, facing in predictions)
 
 
-def semantic_check(
-    domain_text: str,
-    primitives: Mapping[str, MotorPrimitive],
-    action_names: Sequence[str],
-    cell_size_m: float = 1.0,
-    correction: bool = False,
-    rate_hz: float = 20.0,
-    robot: str = "diffdrive",
-    physics_hz: int = 240,
-    world_factory: WorldFactory = PyBulletWorld,
-) -> pd.DataFrame:
+def semantic_check(domain_text: str, primitives: Mapping[str, MotorPrimitive], action_names: Sequence[str],
+                   drive: DriveSettings) -> pd.DataFrame:
     """Check the domain's meaning against the simulator: does each action do what its PDDL says?
 
     A domain can be valid PDDL, solve every maze, and still mean something else than the robot
     does (turnleft bound to a right turn, a move that goes backwards, a move through walls). For
     each named action and each start heading, the robot stands at the centre of an open 3x3
-    maze, the action's motor primitive runs ONCE (no correction unless asked), and the cell and
+    maze, the action's motor primitive runs ONCE (no correction), and the cell and
     heading it ends in are compared with the PDDL prediction: the ``(at ...)`` and ``(facing
     ...)`` atoms of the state :func:`grail.pddl.validate.successors` gives for that action in that
     start state. When no grounding applies, the prediction is "not applicable" (and ``agree`` is
@@ -369,27 +394,25 @@ def semantic_check(
     predicts the cell the robot stayed in. One row per (action, start heading[, blocked]).
     """
     domain = parse_domain_text(domain_text)
-    known = _primitives_for(action_names, primitives, robot)
+    known = _primitives_for(action_names, primitives, drive.robot)
     centre = (1, 1)
     neighbours = frozenset({(0, 1), (1, 0), (1, 2), (2, 1)})
     worlds: dict[bool, tuple[MazeWorld, list[int]]] = {}
     rows = []
 
-    def drive(action: str, heading: str, walled: bool) -> tuple[_Driver, Maze]:
+    def run_once(action: str, heading: str, walled: bool) -> tuple[_Driver, Maze]:
         maze = Maze(3, 3, neighbours if walled else frozenset(), centre, (0, 0), heading)
         if walled not in worlds:
-            worlds[walled] = _maze_world(maze, cell_size_m, robot, physics_hz, world_factory)
+            worlds[walled] = _maze_world(maze, drive)
         world, walls = worlds[walled]
-        world.reset_pose(*cell_center(centre, cell_size_m), YAWS[heading])
-        driver = _Driver(world, walls, maze, cell_size_m, rate_hz)
+        world.reset_pose(*cell_center(centre, drive.cell_size_m), YAWS[heading])
+        driver = _Driver(world, walls, maze, drive)
         driver.run(known[action.lower()])
-        if correction:
-            driver.correct()
         return driver, maze
 
     def case(action: str, heading: str, walled: bool) -> tuple[dict, Cell]:
         """One row and the cell the robot ended in (walled: every neighbour blocked)."""
-        driver, maze = drive(action, heading, walled)
+        driver, maze = run_once(action, heading, walled)
         predictions = _predictions(domain, domain_text, maze, action)
         cell, observed_heading = driver.observed()
         observed = (cell_name(cell) if maze.in_grid(cell) else "outside", observed_heading)

@@ -93,26 +93,27 @@ class SemanticGate:
 
     primitives: dict[str, MotorPrimitive]  # PDDL action (the symbol's identifier) -> its motor primitive
     labels: dict[str, str]  # PDDL action -> symbol name
-    sim_kwargs: dict[str, Any]
+    drive: maze_world.DriveSettings
     tables: dict[str, pd.DataFrame] = field(default_factory=dict)  # domain text -> its semantic check
+
+    @classmethod
+    def for_symbols(cls, symbols: Sequence[GroundedSymbol], drive: maze_world.DriveSettings) -> "SemanticGate":
+        """The gate of these symbols' primitives, driven as ``drive`` says."""
+        moving = [s for s in symbols if s.primitive]  # the null action too: a domain that has it must agree
+        return cls({s.identifier: s.primitive for s in moving}, {s.identifier: s.name for s in moving}, drive)
 
     @classmethod
     def for_run(cls, ctx: RunContext, symbols: Sequence[GroundedSymbol], cell_size_m: float | None = None
                 ) -> "SemanticGate":
-        cfg = ctx.cfg
-        cell_size_m = cfg.symbols.grounding.cell_size_m if cell_size_m is None else cell_size_m
-        moving = [s for s in symbols if s.primitive]  # the null action too: a domain that has it must agree
-        rate_hz = cfg.simulator.get("drive_rate_hz") or cfg.simulator.rate_hz  # a log's plans: the drive rate
-        return cls({s.identifier: s.primitive for s in moving}, {s.identifier: s.name for s in moving},
-                   {"cell_size_m": cell_size_m, "rate_hz": rate_hz,
-                    "robot": cfg.simulator.robot, "physics_hz": cfg.execution.physics_hz,
-                    "world_factory": ctx.part("simulator").world_factory})
+        cell_size_m = ctx.cfg.symbols.grounding.cell_size_m if cell_size_m is None else cell_size_m
+        return cls.for_symbols(symbols, maze_world.drive_settings(ctx.cfg, cell_size_m,
+                                                                  ctx.part("simulator").world_factory))
 
     def __call__(self, domain_text: str) -> str | None:
         domain = parse_domain_text(domain_text)
         actions = {a.name.lower() for a in domain.actions}
         named = sorted(a for a in self.primitives if a.lower() in actions)
-        table = maze_world.semantic_check(domain_text, self.primitives, named, **self.sim_kwargs)
+        table = maze_world.semantic_check(domain_text, self.primitives, named, self.drive)
         self.tables[domain_text] = table
         lines = maze_world.disagreements(table, self.labels)
         world = probe(domain, domain_text, named, observed_moves(table))

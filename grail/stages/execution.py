@@ -12,7 +12,8 @@ from omegaconf import MISSING
 
 from grail.config.bounds import bounded
 from grail.errors import ConfigError
-from grail.sim.execution import ExecutionOutcome, run_execution_stage
+from grail.sim.execution import ExecutionOutcome, primitives_by_action, run_execution_stage
+from grail.sim.maze_world import drive_settings, turns_in_place
 from grail.stages.base import RunContext, StageResult
 from grail.stages.domain import DomainOutcome
 from grail.stages.plan import PlanOutcome
@@ -27,7 +28,7 @@ class ExecutionConfig:
     enabled: bool = MISSING
     mazes: int = bounded(ge=0)  # how many of the mazes the robot drives (in parallel)
     physics_hz: int = bounded(gt=0, le=10000)  # physics steps per second while driving (a multiple of rate_hz)
-    correction: bool = MISSING  # closed-loop heading/centre correction between steps
+    correction: bool = MISSING  # closed-loop heading/centre correction between steps (no turn: forward only)
     semantic_check: bool = MISSING
     workers: int = bounded(ge=0, le=256)  # 0 = one per core
 
@@ -46,14 +47,10 @@ class ExecutionStage:
 
     def run(self, ctx: RunContext) -> StageResult:
         cfg, outcome = ctx.cfg, ctx.get(DomainOutcome)
-        simulator = ctx.part("simulator")
-        rate_hz = cfg.simulator.get("drive_rate_hz") or cfg.simulator.rate_hz  # a log's plans: the drive rate
-        sim_kwargs = {"cell_size_m": outcome.cell_size_m, "rate_hz": rate_hz,
-                      "robot": cfg.simulator.robot, "physics_hz": cfg.execution.physics_hz,
-                      "world_factory": simulator.world_factory}
+        drive = drive_settings(cfg, outcome.cell_size_m, ctx.part("simulator").world_factory)
         result: ExecutionOutcome = run_execution_stage(
             outcome.domain.domain_text, outcome.instances, ctx.get(PlanOutcome).plans,
-            outcome.symbols, outcome.domain.action_map, cfg.execution, sim_kwargs, ctx.run_dir,
+            outcome.symbols, outcome.domain.action_map, cfg.execution, drive, ctx.run_dir,
             ctx.progress, outcome.semantic, ctx.figures)
         metrics = {"execution_success_rate": result.success_rate, "execution_mazes": float(len(result.table))}
         metrics.update({f"semantic_agreement_{a}": v for a, v in result.agreement.items()})
@@ -61,6 +58,10 @@ class ExecutionStage:
         reached = int(result.table["success"].sum()) if len(result.table) else 0
         lines = [f"simulation: semantic agreement {agree or 'not checked'}; robot reached the goal in "
                  f"{reached}/{len(result.table)} driven mazes"]
+        if cfg.execution.correction and len(result.table) and not turns_in_place(
+                primitives_by_action(outcome.symbols, outcome.domain.action_map)):
+            lines.append("  correction between steps: forward to the cell centre only, no turn (the robot has no "
+                         "turn in place)")
         return StageResult(result, result.files, metrics, lines, failed=goal_failures(result, cfg.gates))
 
 

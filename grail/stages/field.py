@@ -35,6 +35,7 @@ from grail.pddl.fast_downward import PlanResult
 from grail.pddl.genplan import GeneralizedPlanner
 from grail.pddl.planner import PlannerSession
 from grail.sim.execution import primitives_by_action, run_execution_stage
+from grail.sim.maze_world import DriveSettings, drive_settings
 from grail.stages.base import RunContext, StageResult
 from grail.stages.domain import DomainOutcome, SemanticGate, _drivable, check_plans
 from grail.stages.plan import PlanOutcome
@@ -199,26 +200,26 @@ class _Drive:
 
     ctx: RunContext
     domain: DomainOutcome
-    sim_kwargs: dict[str, Any] | None  # None: no simulator world to drive in
+    drive: DriveSettings | None  # None: no simulator world to drive in
     files: dict[str, Any] = field(default_factory=dict)  # each system's driven table (and figure)
 
     @classmethod
     def for_run(cls, ctx: RunContext, symbols, domain: DomainOutcome) -> "_Drive":
         world = ctx.part("task").drivable and getattr(ctx.part("simulator"), "world_factory", None) is not None
-        gate = SemanticGate.for_run(ctx, symbols, domain.cell_size_m) if world else None
-        return cls(ctx, domain, gate.sim_kwargs if gate else None)
+        return cls(ctx, domain, drive_settings(ctx.cfg, domain.cell_size_m, ctx.part("simulator").world_factory)
+                   if world else None)
 
     def __call__(self, system: str, plans: list) -> str:
         """``reached/driven`` over the first ``field.driven`` mazes with a plan, its tables in field/driven/<system>/."""
         cfg = self.ctx.cfg
-        if self.sim_kwargs is None or not cfg.field.driven:
+        if self.drive is None or not cfg.field.driven:
             return "not driven"
         how = SimpleNamespace(semantic_check=False, mazes=cfg.field.driven, correction=cfg.execution.correction,
                               workers=cfg.execution.workers)
         folder = self.ctx.run_dir / "field" / "driven" / system
         folder.mkdir(parents=True, exist_ok=True)
         driven = run_execution_stage("", self.domain.instances, list(plans), self.domain.symbols,
-                                     self.domain.domain.action_map, how, self.sim_kwargs, folder, self.ctx.progress,
+                                     self.domain.domain.action_map, how, self.drive, folder, self.ctx.progress,
                                      figures=self.ctx.figures)
         self.files |= {f"field_driven_{system}_{name}": path for name, path in driven.files.items()}
         reached = int(driven.table["success"].sum()) if len(driven.table) else 0

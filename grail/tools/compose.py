@@ -35,3 +35,14 @@ def fast_downward(**values: Any) -> Any:
     """The validator (Fast Downward) as the config builds it, ``values`` in place of the YAML's: for
     code that plans outside a run (tests, benchmarks); its constructor states no value of its own."""
     return replace(_validator(), **values)
+
+
+@lru_cache(maxsize=4)
+def drive(*overrides: str) -> Any:
+    """How a run of the config (with these overrides) drives its mazes on the configured cell
+    (:func:`grail.sim.maze_world.drive_settings`): for code that drives outside a run (tests, drills)."""
+    from grail.config import build
+    from grail.sim.maze_world import drive_settings
+
+    cfg = compose(*overrides)
+    return drive_settings(cfg, cfg.symbols.grounding.cell_size_m, build(cfg.simulator).world_factory)

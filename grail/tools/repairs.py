@@ -141,18 +141,14 @@ def domain_row(mutation: Mutation, workdir: Path, max_repairs: int = MAX_REPAIRS
     """Run the domain loop from the mutated first reply (``normalizing``: as ``domain.normalize``)."""
     from grail.config import build
     from grail.domain.generation import domain_prompt, generate_domain
-    from grail.sim.pybullet_sim import PyBulletWorld
     from grail.stages.domain import SemanticGate
     from grail.templates import load_template
-    from grail.tools.compose import PROMPTS, compose
+    from grail.tools.compose import PROMPTS, compose, drive
 
     symbols = default_symbols()
     cfg = compose("task.n=3", "task.rows=6", "task.cols=6", "task.min_distance=null")
     task, validator = build(cfg.task), build(cfg.validator)
-    moving = [s for s in symbols if not s.is_null]
-    gate = SemanticGate({s.identifier: s.primitive for s in moving}, {s.identifier: s.name for s in moving},
-                        {"cell_size_m": 1.0, "rate_hz": 20.0, "robot": "diffdrive", "physics_hz": 240,
-                         "world_factory": PyBulletWorld})
+    gate = SemanticGate.for_symbols([s for s in symbols if not s.is_null], drive())
     prompt = domain_prompt(load_template(PROMPTS, "domain.txt"), load_template(PROMPTS, task.human_info), symbols,
                            task.domain_name)
     server = MutatingServer(first_domain_request,

@@ -2,8 +2,10 @@
 <!--
   GRAIL ground: one static slab (mass 0) whose top face is the ground at z = 0.
 
-  A 200 m x 200 m x 10 m box centred at z = -5 m: wider than any room or maze the worlds build
-  (grail/sim/world.py), thick enough that no body sinks through it. Lateral friction 1, as the
+  A 200 m x 200 m x 10 m box centred under the origin at z = -5 m, thick enough that no body sinks
+  through it. It reaches 100 m each way from the origin (the simulated room's centre, a maze's
+  first cell): a maze whose cells reach past that (a lattice of a car's turning radius, ~22 m) is
+  refused before it is driven (GROUND_HALF_M in grail/domain/lattice.py). Lateral friction 1, as the
   Drake world's ground (grail/sim/drake_sim.py, GROUND_FRICTION). The visual is the same box, so
   the file needs no mesh.
 -->
