@@ -170,6 +170,25 @@ def test_no_constructor_restates_a_value_its_config_supplies(group: str, option:
         assert _restated(schema) == []
 
 
+def _config_keys(node: object) -> set[str]:
+    """Every key of a resolved config, at any depth (the names its values go by)."""
+    if not isinstance(node, dict):
+        return set()
+    return set(node) | {key for value in node.values() for key in _config_keys(value)}
+
+
+@pytest.mark.parametrize("target", ["grail.sim.maze_world.execute_plan", "grail.sim.maze_world.semantic_check",
+                                    "grail.sim.maze_world.DriveSettings", "grail.offline.settings.OfflineSettings"])
+def test_what_a_run_hands_values_to_by_hand_states_none_of_them(target: str) -> None:
+    """Code the stages call with config values (not a ``_target_`` the config builds) takes each one without a
+    default of its own, so none can drift from the YAML (as the plans' 240 Hz did from execution's 60 Hz)."""
+    module, name = target.rsplit(".", 1)
+    parameters = inspect.signature(getattr(importlib.import_module(module), name)).parameters
+    keys = _config_keys(OmegaConf.to_container(compose(), resolve=True))
+    assert [f"{key}={p.default!r}" for key, p in parameters.items()
+            if key in keys and p.default is not inspect.Parameter.empty] == []
+
+
 def test_the_schemas_of_stages_and_task_families_hold_no_values() -> None:
     from grail.stages import stage_modules
     from grail.tasks.color_maze import ColorMazeTask

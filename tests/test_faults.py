@@ -25,7 +25,7 @@ from grail.tools.faults import (bad_stored_replies, drill_fault, drill_kill, dri
                                  drill_unreachable_tracking, mlflow_runs, stored_replies)
 from grail.llm.client import LLMClient
 from grail.offline.responder import OfflineResponder
-from grail.offline.settings import OfflineSettings
+from grail.tools.compose import offline_settings
 from grail.tracking.tracker import check_writable
 
 PROMPT = ("Row 7, Time 0.30: Given: 1) x body axis linear velocity: 0.151\n2) z body axis angular velocity: 0.002\n"
@@ -49,7 +49,7 @@ def _client(server: FaultServer, cache_dir: Path, timeout_s: float = 2.0) -> LLM
 
 @pytest.mark.parametrize("fault", FAULTS)
 def test_a_fault_once_is_retried_and_only_real_replies_are_stored(fault: str, tmp_path: Path, key: None) -> None:
-    expected = OfflineResponder().respond([{"role": "user", "content": PROMPT}], OfflineSettings(), 0)
+    expected = OfflineResponder().respond([{"role": "user", "content": PROMPT}], offline_settings(), 0)
     with FaultServer(FaultPlan(first_attempts=(fault,)), slow_s=3.0) as server:
         client = _client(server, tmp_path)
         if fault == "empty":  # an empty reply is not retried by the client: it fails at once, in one line

@@ -86,7 +86,7 @@ class OfflineResponder(CustomLLM):
 
     def __init__(self, wrong_rate: float = 0.1, seed: int = 0) -> None:
         super().__init__()
-        self.settings = OfflineSettings(wrong_rate=wrong_rate, seed=seed)
+        self.settings = OfflineSettings(wrong_rate=wrong_rate, seed=seed, domain_mistake="none", genplan_mistake="none")
         self.calls = 0
         self._lock = threading.Lock()
         self._skills: dict[OfflineSettings, list[Skill]] = {}

@@ -25,13 +25,14 @@ class OfflineSettings:
     """What changes the responder's answers (so it is also part of every cache key).
 
     The valid values are declared once, in the config schema (``OfflineResponderConfig`` in
-    :mod:`grail.config`, choices from :mod:`grail.offline.mistakes`).
+    :mod:`grail.config`, choices from :mod:`grail.offline.mistakes`), the values in
+    ``conf/llm/offline.yaml`` (code outside a run: :func:`grail.tools.compose.offline_settings`).
     """
 
-    wrong_rate: float = 0.1
-    seed: int = 0
-    domain_mistake: str = "none"  # the first PDDL domain of a conversation carries this mistake
-    genplan_mistake: str = "none"  # the first generalized-planner program carries this mistake
+    wrong_rate: float
+    seed: int
+    domain_mistake: str  # the first PDDL domain of a conversation carries this mistake
+    genplan_mistake: str  # the first generalized-planner program carries this mistake
 
     @classmethod
     def from_dict(cls, values: dict | None) -> "OfflineSettings":

@@ -46,3 +46,16 @@ def drive(*overrides: str) -> Any:
 
     cfg = compose(*overrides)
     return drive_settings(cfg, cfg.symbols.grounding.cell_size_m, build(cfg.simulator).world_factory)
+
+
+@lru_cache(maxsize=1)
+def _offline() -> Any:
+    from grail.config import build
+
+    return build(compose()["llm"]["offline"]).settings
+
+
+def offline_settings(**values: Any) -> Any:
+    """The offline responder's settings as ``conf/llm/offline.yaml`` gives them, ``values`` in place of the
+    YAML's: for code that asks the responder outside a run (the fault server, tests)."""
+    return replace(_offline(), **values)

@@ -82,7 +82,11 @@ class FaultServer:
         self.latency_s = float(latency_s)  # every chat reply takes this long, as a real provider takes its time
         self.slow_s = float(slow_s)
         self.retry_after_s = int(retry_after_s)
-        self.settings = settings or OfflineSettings()
+        if settings is None:
+            from grail.tools.compose import offline_settings
+
+            settings = offline_settings()  # conf/llm/offline.yaml's
+        self.settings = settings
         self.api_key = api_key
         self.requests: list[Request] = []
         self.delivered: set[str] = set()
