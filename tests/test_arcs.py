@@ -38,8 +38,11 @@ def test_an_arc_only_robot_plans_and_drives_mazes_on_a_lattice_of_its_turning_ra
                                         f"actuation.commands.arc_right.wz={-yaw_rate}", "task.n=6", "execution.mazes=3",
                                         "execution.correction=false")  # open-loop: the primitives alone
     assert cell == pytest.approx(0.15 / yaw_rate, rel=0.05)  # measured from the clusters, not the commands
-    step = re.search(r"a forward step is one cell \('move forward' ([\d.]+) s\)", stdout)
+    step = re.search(r"a forward step is one cell \('move forward' ([\d.]+) s = one cell \(([\d.]+) m\)\)", stdout)
     assert step and float(step.group(1)) == pytest.approx(cell / 0.15, rel=0.05)  # one cell at 0.15 m/s
+    assert float(step.group(2)) == cell  # the step re-grounded to the lattice's cell, not the symbols' 1 m
+    on_lattice = json.loads((run_dir / "symbols_lattice.json").read_text())["symbols"]
+    assert [s["primitive"]["step"] for s in on_lattice if s["name"] == "move forward"] == [f"one cell ({cell:g} m)"]
     domain = (run_dir / "domain.pddl").read_text()
     arcs = [s for s in json.loads((run_dir / "action_map.json").read_text()).values() if s != "move_forward"]
     assert len(arcs) == 2 and all(f"(:action {a}" in domain for a in arcs) and "left out" not in stdout

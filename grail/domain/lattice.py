@@ -57,7 +57,7 @@ class Lattice:
     def describe(self, symbols: Sequence[GroundedSymbol]) -> str:
         """The summary line of a scaled lattice, with the steps the symbols (on it) were re-grounded to."""
         arcs = ", ".join(f"{name!r} {radius:.2f} m" for name, radius in self.radii.items())
-        steps = "; ".join(f"{s.name!r} {s.primitive.duration_s:.2f} s" for s in symbols
+        steps = "; ".join(f"{s.name!r} {s.primitive.duration_s:.2f} s = {s.primitive.step}" for s in symbols
                           if s.primitive is not None and s.primitive.kind == "translation")
         return (f"lattice: no turn in place, so cells are the measured turning radius wide ({self.cell_size_m:.2f} m; "
                 f"{arcs}): a quarter arc ends in the cell ahead and aside, a forward step is one cell"

@@ -26,7 +26,7 @@ from grail.pddl.validate import ValidationResult, parse_domain_text, parse_probl
 from grail.stages.base import RunContext, StageResult
 from grail.sim import maze_world
 from grail.sim.replay import ReplaySimulator
-from grail.symbols.grounding import GroundedSymbol, MotorPrimitive
+from grail.symbols.grounding import GroundedSymbol, MotorPrimitive, save_symbols
 from grail.symbols.induction import SymbolsOutcome
 from grail.tasks.base import TaskFamily
 from grail.templates import load_template
@@ -168,6 +168,8 @@ class DomainStage:
         files = {"domain": ctx.run_dir / "domain.pddl", "action_map": ctx.run_dir / "action_map.json"}
         files["domain"].write_text(result.domain_text)
         files["action_map"].write_text(json.dumps(result.action_map, indent=2))
+        if lattice.scaled:  # symbols.json keeps the steps as measured; these are the ones the domain was written for
+            files["symbols_lattice"] = save_symbols(symbols, ctx.run_dir / "symbols_lattice.json")
         problem_dir = ctx.run_dir / "problems"
         problem_dir.mkdir(exist_ok=True)
         for name, instance, problem in zip(task.task_names(), task.instances, problems):
@@ -177,7 +179,7 @@ class DomainStage:
         metrics = {"domain_repairs": float(result.repairs), "tasks": float(len(problems)),
                    "tasks_solved_by_validator": float(outcome.n_solved), "domain_normalized_steps": float(len(normalized)),
                    "cell_size_m": float(lattice.cell_size_m)}
-        summary = [lattice.describe(symbols)] if lattice.scaled else []
+        summary = [lattice.describe(symbols) + "; the symbols on it: symbols_lattice.json"] if lattice.scaled else []
         summary.append(f"PDDL domain: actions {', '.join(sorted(result.action_map.values()))}; "
                        f"accepted after {result.repairs} repair round(s)")
         if result.attempts[-1].normalized:
