@@ -19,7 +19,7 @@ import math
 import time
 from dataclasses import dataclass, field
 from types import SimpleNamespace
-from typing import Any
+from typing import Any, Callable
 
 import pandas as pd
 from hydra.utils import instantiate
@@ -105,22 +105,13 @@ class FieldStage:
                                     seed=10_000 + task.seed)  # no evaluation maze (seed >= 0, index < n) is one
         traces = walks(walk_mazes, moves, cfg.walk_length, task.seed)
         for learner in cfg.learners:
-            n, first, solved, points = 1, None, None, []
-            while n <= cfg.traces and first is None:  # until every maze is solved and the semantic gate passed
-                started = time.perf_counter()
-                learned = learn(learner, traces[:n], task.domain_name, cfg.learner_time_limit_s)
-                point = _judge(learned, domain, ctx, symbols, gates, moves, reference)
-                point["wall time s"] = time.perf_counter() - started
-                points.append(point)
-                if point["mazes solved"] == len(task.instances):
-                    solved = solved or n
-                    first = point if point["semantic gate"] == "passed" else None
-                if learned.stopped:  # more traces only take a learner longer
-                    unfinished[learner] = n
-                    break
-                n *= 2
+            points, solved, first, stopped_at = _learning_curve(
+                learner, traces, cfg, task,
+                lambda learned: _judge(learned, domain, ctx, symbols, gates, moves, reference))
             curve += points
             needed[learner] = (solved, first["traces"] if first else None)
+            if stopped_at is not None:
+                unfinished[learner] = stopped_at
             best = first or max(points, key=lambda p: (p["mazes solved"], p["optimal"]))  # the fewest traces of the best
             rows.append({"system": LEARNERS[learner], "input it needs": NEEDS[learner],
                          "traces / examples / LLM calls": f"{_count(best['traces'], 'trace')} of {cfg.walk_length} steps"
@@ -237,6 +228,29 @@ def _grail_domain_row(domain: DomainOutcome, reference: list[int | None], wall: 
             "traces / examples / LLM calls": f"0 traces; {_count(len(domain.domain.attempts), 'LLM call')}",
             "mazes solved": f"{domain.n_solved}/{n}", "optimal": f"{_optimal(lengths, reference)}/{n}",
             "semantic gate": "passed" if domain.semantic is not None else "not run", "wall time s": wall}
+
+
+def _learning_curve(learner: str, traces: list, cfg: Any, task: MazeTask,
+                    judge: Callable[[LearnedDomain], dict]) -> tuple[list[dict], int | None, dict | None, int | None]:
+    """One learner on 1, 2, 4, ... traces until every maze is solved and the semantic gate passes, past
+    ``field.traces``, or until it does not end within its limit (more traces only take it longer). Its
+    points, the traces that first solved every maze, the point that also passed the gate, the traces it
+    did not end on."""
+    n, points, solved = 1, [], None
+    while n <= cfg.traces:
+        started = time.perf_counter()
+        learned = learn(learner, traces[:n], task.domain_name, cfg.learner_time_limit_s)
+        point = judge(learned)
+        point["wall time s"] = time.perf_counter() - started
+        points.append(point)
+        if point["mazes solved"] == len(task.instances):
+            solved = solved or n
+            if point["semantic gate"] == "passed":
+                return points, solved, point, None
+        if learned.stopped:
+            return points, solved, None, n
+        n *= 2
+    return points, solved, None, None
 
 
 def _judge(learned: LearnedDomain, domain: DomainOutcome, ctx: RunContext, symbols, gates, moves,
