@@ -1,7 +1,6 @@
-# GRAIL against the field on the same mazes (grail/stages/field.py; experiment=field runs it). The defaults
-# keep a run to a few minutes; the README's table: field.traces=32 field.bfgp.program_lines=8
-# field.bfgp.synthesis_time_limit_s=300 (about half an hour, most of it macq's Observer and Fast Downward
-# on its ground domains).
+# GRAIL against the field on the same mazes (grail/stages/field.py; experiment=field runs it). The README's
+# table is these defaults: about 8 minutes on 2 shared cores, 6 of CPU (SLAF and ARMS up to their limit,
+# BFGP++ its synthesis limit, Fast Downward on Observer's ground domains, 25 mazes driven per system).
 defaults:
   - /planner@bfgp: bfgp   # BFGP++'s settings, as planner=bfgp takes them
   - _self_
