@@ -1,5 +1,5 @@
 # GRAIL against the field on the same mazes (grail/stages/field.py; experiment=field runs it). The README's
-# table is these defaults: about 8 minutes on 2 shared cores, 6 of CPU (SLAF and ARMS up to their limit,
+# table is these defaults: about 7 minutes on 2 shared cores, 6 of CPU (SLAF and ARMS up to their limit,
 # BFGP++ its synthesis limit, Fast Downward on Observer's ground domains, 25 mazes driven per system).
 defaults:
   - /planner@bfgp: bfgp   # BFGP++'s settings, as planner=bfgp takes them
@@ -15,5 +15,5 @@ walk_length: 200             # steps of one random walk (in a 10x10 maze of the 
 larger: 5                    # larger mazes both generalized planners solve as well
 larger_size: 20
 bfgp:
-  program_lines: 5           # searched through in about a minute on the three 6x6 training mazes
-  synthesis_time_limit_s: 120.0
+  program_lines: 5           # searched through in about a minute of CPU on the three 6x6 training mazes
+  synthesis_time_limit_s: 300.0  # wall seconds: on a busy machine that minute takes longer
