@@ -1,6 +1,6 @@
 # GRAIL against the field on the same mazes (grail/stages/field.py; experiment=field runs it). The README's
 # table is these defaults: about 7 minutes on 2 shared cores, 6 of CPU (SLAF and ARMS up to their limit,
-# BFGP++ its synthesis limit, Fast Downward on Observer's ground domains, 25 mazes driven per system).
+# BFGP++ its search, Fast Downward on Observer's ground domains, 25 mazes driven per system).
 defaults:
   - /planner@bfgp: bfgp   # BFGP++'s settings, as planner=bfgp takes them
   - _self_
