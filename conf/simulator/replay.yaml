@@ -28,5 +28,4 @@ cmd_vel_topic: null     # e.g. /cmd_vel (geometry_msgs/Twist or TwistStamped): e
 cmd_vel_timeout_s: 0.5  # a command older than this counts as none: "still" (a base controller's timeout)
 stamps: header          # header (message stamps) | log (the recorder's receive times)
 # plan execution drives the plans in a simulated maze with this robot
-robot: diffdrive
-physics_hz: 240
+robot: diffdrive        # (at execution.physics_hz)

@@ -84,7 +84,6 @@ class ReplayConfig:
     cmd_vel_timeout_s: Optional[float] = bounded(gt=0)  # an older command counts as none (still)
     stamps: str = bounded(choices=("header", "log"))
     robot: str = bounded(choices=("diffdrive",))  # for plan execution in a simulated maze
-    physics_hz: int = bounded(gt=0, le=10000)
     max_table_mb: float = bounded(gt=0)  # a larger CSV/Parquet log is refused (it is read whole)
     progress: bool = "${progress}"  # type: ignore[assignment]
 

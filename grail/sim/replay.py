@@ -295,7 +295,7 @@ class ReplaySimulator:
     ``label_column`` (CSV/Parquet) or ``cmd_vel_topic`` (bags: ``geometry_msgs/Twist`` or
     ``TwistStamped``) gives the evaluation column; a command older than ``cmd_vel_timeout_s``
     counts as none (the robot stands still, as a base controller's command timeout makes it).
-    ``robot`` and ``physics_hz`` are used when plans are later driven in a simulated maze.
+    ``robot`` drives the plans later in a simulated maze (at ``execution.physics_hz``).
     ``max_table_mb`` caps a CSV/Parquet log, which is read whole (bags are read message by message).
     """
 
@@ -317,7 +317,6 @@ class ReplaySimulator:
         cmd_vel_timeout_s: float | None,
         stamps: str,
         robot: str,
-        physics_hz: int,
         progress: bool,
         max_table_mb: float,
         drive_rate_hz: float,
@@ -342,7 +341,7 @@ class ReplaySimulator:
             raise ConfigError(f"simulator.velocity_frame={velocity_frame!r}: choose one of body, world")
         if stamps not in ("header", "log"):
             raise ConfigError(f"simulator.stamps={stamps!r}: choose one of header, log")
-        self.robot, self.physics_hz, self.progress = robot, physics_hz, progress
+        self.robot, self.progress = robot, progress
         if not path:
             raise ConfigError("simulator.path: no log given; set simulator.path=<your log file or bag folder>")
         self.path = Path(path).expanduser()
