@@ -183,8 +183,8 @@ def test_a_joblib_sweep_of_four_runs_two_at_a_time_shares_one_store_and_one_mlfl
                             cwd=REPO, env=env, timeout=120)
     assert table.returncode == 0, table.stderr
     header, *rows = table.stdout.splitlines()[:5]
-    assert header.split()[3:] == ["seed", "simulator.seed", "task.seed", "transform.k", "n_clusters", "ari"]  # (seed
-    # sets the simulator's and the task's seeds: each varies with it)
+    assert header.split()[3:] == ["clustering.seed", "seed", "simulator.seed", "task.seed", "transform.k", "n_clusters",
+                                  "ari"]  # (seed sets the clustering's, the simulator's and the task's seeds)
     assert len(rows) == 4 and (outputs / "sweep.csv").read_text().count("\n") == 5
     same = warm_python.run(compare, cwd=REPO, env=env, timeout=120)
     assert same.stdout.strip() in facts["run"].stdout  # the sweep ended with that very table
