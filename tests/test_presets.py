@@ -20,7 +20,8 @@ PRESETS = sorted(p.stem for p in (REPO / "conf" / "experiment").glob("*.yaml"))
 def test_every_experiment_preset_runs(warm_outputs: Path, preset: str) -> None:
     overrides = {"color_maze": ("task.n=2",),  # (the field's full table is minutes: tests/test_field.py tests its parts)
                  "field": (*QUICK, "field.traces=1", "field.larger=1", "field.larger_size=8",
-                           "field.bfgp.program_lines=3", "field.bfgp.synthesis_time_limit_s=10")}.get(preset, QUICK)
+                           "field.bfgp.program_lines=3", "field.bfgp.synthesis_time_limit_s=10",
+                           "field.learner_time_limit_s=5", "field.walk_length=50")}.get(preset, QUICK)
     result = run_grail(f"experiment={preset}", *overrides, outputs=warm_outputs, timeout=900)
     assert result.returncode == 0, result.stderr[-3000:]
     assert "GRAIL run finished" in result.stdout and "grounded action symbols" in result.stdout
