@@ -37,7 +37,7 @@ from conftest import REPO, check_sweep_record
 README = REPO / "README.md"
 USER_DOCS = (README, REPO / "docs" / "server.md", REPO / "docs" / "cluster.md")  # their commands are run
 DOCS = (*USER_DOCS, REPO / "CONTRIBUTING.md")  # the user's pages and the contributor's: links and paths checked
-README_MAX_BYTES = 51_000  # a README for users (the target is ~45 KB); CONTRIBUTING.md holds the suite's internals
+README_MAX_BYTES = 46_080  # 45 KiB: a README for users; CONTRIBUTING.md and docs/ hold the rest
 COMMAND = re.compile(r"^(?:\$ )?(?:cd \S+ && )?(?:grail|grail-compare|grail-analyze|grail-server|make)(?: |$)")
 MODULES = {"grail": "grail", "grail-compare": "grail.commands.compare", "grail-analyze": "grail.commands.analyze"}
 ECHO_EXIT = '; echo "exit $?"'
