@@ -26,7 +26,7 @@ class OfflineSettings:
 
     The valid values are declared once, in the config schema (``OfflineResponderConfig`` in
     :mod:`grail.config`, choices from :mod:`grail.offline.mistakes`), the values in
-    ``conf/llm/offline.yaml`` (code outside a run: :func:`grail.tools.compose.offline_settings`).
+    ``conf/llm/offline.yaml`` (code outside a run builds them from the composed config, as the tools do).
     """
 
     wrong_rate: float
