@@ -156,7 +156,7 @@ def _summary(plan: PlanOutcome, table: pd.DataFrame, m: dict[str, float], refere
     lines.append(f"  reference: {reference.source}")
     if plan.usage is not None:
         lines.append(f"rule usage (Fig. 9), plans by {plan.planner}:")
-        lines += ["  " + line for line in plan.usage.round(2).to_string().splitlines()]
+        lines += ["  " + line for line in plan.usage.round(2).rename_axis(None).to_string().splitlines()]
     return lines
 
 
