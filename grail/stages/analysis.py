@@ -54,7 +54,7 @@ class AnalysisStage:
             ctx.cfg.objective, ctx.run_dir, ctx.progress, task_names=outcome.task.task_names(),
             figures=ctx.figures)
         lines = ["rule ranking (Fig. 10B):"]
-        lines += ["  " + line for line in result.ranking.round(1).to_string(index=False).splitlines()]
+        lines += ["  " + line for line in result.ranking.round(1).to_string(index=False, na_rep="–").splitlines()]
         lines.append(f"pruning: removed {', '.join(result.pruning.pruned) or 'nothing'}")
         return StageResult(result, {f"analysis_{k}": v for k, v in result.files.items()}, result.metrics, lines)
 
