@@ -72,11 +72,12 @@ def check_plans(domain_text: str, problems: list[str], results: list[PlanResult]
             for p, r in zip(problems, results)]
 
 
-def _drivable(ctx: RunContext) -> bool:
-    """Whether the simulator can check the domain's meaning: a task family it can drive, a simulator world,
-    the check on."""
-    return (ctx.part("task").drivable and bool(ctx.cfg.execution.semantic_check)
-            and getattr(ctx.part("simulator"), "world_factory", None) is not None)
+def semantic_gates(ctx: RunContext, symbols: Sequence[GroundedSymbol], cell_size_m: float) -> list["SemanticGate"]:
+    """The semantic gate of a domain, where the simulator can check its meaning (a task family it can
+    drive, a simulator world, the check on); none otherwise."""
+    checkable = (ctx.part("task").drivable and bool(ctx.cfg.execution.semantic_check)
+                 and getattr(ctx.part("simulator"), "world_factory", None) is not None)
+    return [SemanticGate.for_run(ctx, symbols, cell_size_m)] if checkable else []
 
 
 @dataclass
@@ -158,7 +159,7 @@ class DomainStage:
             check_ground(task, lattice)
         prompt = domain_prompt(load_template(ctx.prompts_dir, cfg.prompt), load_template(ctx.prompts_dir, task.human_info),
                                symbols, task.domain_name)
-        gates = [SemanticGate.for_run(ctx, symbols, lattice.cell_size_m)] if _drivable(ctx) else []
+        gates = semantic_gates(ctx, symbols, lattice.cell_size_m)
         result = generate_domain(ctx.part("client"), prompt, load_template(ctx.prompts_dir, cfg.repair_prompt), symbols,
                                  task, ctx.part("validator"), cfg.max_repairs, ctx.run_dir / "domain_attempts",
                                  ctx.progress, gates, cfg.normalize)

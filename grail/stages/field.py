@@ -37,7 +37,7 @@ from grail.pddl.planner import PlannerSession
 from grail.sim.execution import primitives_by_action, run_execution_stage
 from grail.sim.maze_world import DriveSettings, drive_settings
 from grail.stages.base import RunContext, StageResult
-from grail.stages.domain import DomainOutcome, SemanticGate, _drivable, check_plans
+from grail.stages.domain import DomainOutcome, check_plans, semantic_gates
 from grail.stages.plan import PlanOutcome
 from grail.symbols.induction import SymbolsOutcome
 from grail.tasks.maze import MazeTask, fewest_steps, generate_mazes
@@ -94,7 +94,7 @@ class FieldStage:
         moves = (observed_moves(domain.semantic) if domain.semantic is not None and len(domain.semantic)
                  else nominal_moves(primitives, domain.cell_size_m))
         reference = plan.reference.lengths if plan.reference is not None else task.reference_lengths(moves)
-        gates = [SemanticGate.for_run(ctx, symbols, domain.cell_size_m)] if _drivable(ctx) else []
+        gates = semantic_gates(ctx, symbols, domain.cell_size_m)
         drive = _Drive.for_run(ctx, symbols, domain)
         grail_plans = [r.plan if v is not None and v.valid else None
                        for r, v in zip(domain.reference, domain.validations)]
